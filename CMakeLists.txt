@@ -1,0 +1,66 @@
+cmake_minimum_required(VERSION 3.18)
+project(icejam VERSION 0.1.0 LANGUAGES C)
+
+# Release by default: the models are numerical codes, a Debug build is 10x slower.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ICEJAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ICEJAM_WERROR "Treat warnings as errors" OFF)
+option(ICEJAM_VALIDATE "Heavy invariant checks (slow)" OFF)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS ON)   # POSIX/GNU: clock_gettime, strdup, M_PI
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+find_program(LCM_GEN lcm-gen REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C HL)
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(Threads REQUIRED)
+
+# SuiteSparse ships no CMake config on Debian 12: find KLU and its helpers by hand.
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+foreach(lib klu amd colamd btf suitesparseconfig)
+  find_library(SS_${lib}_LIBRARY ${lib} REQUIRED)
+  list(APPEND KLU_LIBRARIES ${SS_${lib}_LIBRARY})
+endforeach()
+add_library(icejam_klu INTERFACE)
+target_include_directories(icejam_klu INTERFACE ${KLU_INCLUDE_DIR})
+target_link_libraries(icejam_klu INTERFACE ${KLU_LIBRARIES})
+
+add_library(icejam_hdf5 INTERFACE)
+target_include_directories(icejam_hdf5 INTERFACE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(icejam_hdf5 INTERFACE ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
+target_compile_definitions(icejam_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+
+# Project-wide compile options live on an interface target, not in global flags.
+add_library(icejam_options INTERFACE)
+target_compile_options(icejam_options INTERFACE
+  -Wall -Wextra -Wshadow -Wno-unused-parameter -Wformat=2 -Wstrict-prototypes
+  -ffp-contract=off)
+if(ICEJAM_WERROR)
+  target_compile_options(icejam_options INTERFACE -Werror)
+endif()
+if(ICEJAM_VALIDATE)
+  target_compile_definitions(icejam_options INTERFACE ICEJAM_VALIDATE=1)
+endif()
+if(ICEJAM_SANITIZE)
+  target_compile_options(icejam_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(icejam_options INTERFACE -fsanitize=address,undefined)
+endif()
+target_link_libraries(icejam_options INTERFACE m)
+
+add_subdirectory(messages)
+add_subdirectory(common)
+add_subdirectory(flow_service)
+add_subdirectory(dem_service)
+add_subdirectory(tools)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,164 @@
+/* The coupling endpoint: the lockstep protocol between the flow service and
+ * the DEM over LCM (docs/protocol.md has the full description, field by field).
+ *
+ * One endpoint per service. It publishes this service's per-section state each
+ * window, blocks until it holds the partner's state for the step it needs, and
+ * keeps the protocol's promises on the way:
+ *   - messages of another run_id and duplicates are ignored (counted);
+ *   - a state that does not arrive within coupling.resend_timeout is asked for
+ *     again (ICEJAM_REQUEST); the partner re-publishes it from a ring of its
+ *     last IJ_COUPLE_RING publications;
+ *   - a partner silent for longer than coupling.silent_limit ends the wait with
+ *     an error naming the partner, the step and the simulated time;
+ *   - a start handshake checks scene hash, sections, window and the message
+ *     fingerprints; an end message carries the counts of what was published.
+ * A heartbeat thread publishes ICEJAM_STATUS (progress) every `heartbeat`
+ * seconds of wall clock, so a partner busy with a long window is not taken
+ * for a dead one; the silent limit therefore detects dead processes, hung
+ * networks and killed services, within silent_limit + one heartbeat.
+ *
+ * The schedule (who waits for which step) is the caller's, see
+ * ij_couple_ice_step_needed(): in gauss-seidel the flow advances window k with
+ * the ice of window k (published by the DEM just before), in jacobi with the
+ * ice of window k-1, so both advance window k at once.
+ *
+ * Without a partner (partner NULL or "") the endpoint only publishes: a flow
+ * alone or a DEM alone still leaves a complete log for icejam-export.
+ *
+ * Errors: functions return 0, or a negative code after ij_error() printed the
+ * reason (also kept, see ij_couple_error()). Nothing calls exit(). */
+#ifndef IJ_COUPLE_H
+#define IJ_COUPLE_H
+
+#include <stdint.h>
+
+#include "ij_state.h"
+#include "icejam_diag_t.h"
+#include "icejam_floes_t.h"
+
+struct ij_scene;
+struct ij_channel;
+
+/* Channel names (LCM channels; docs/protocol.md). */
+#define IJ_CH_HELLO   "ICEJAM_HELLO"
+#define IJ_CH_FLOW    "ICEJAM_FLOW"
+#define IJ_CH_ICE     "ICEJAM_ICE"
+#define IJ_CH_DIAG    "ICEJAM_DIAG"
+#define IJ_CH_FLOES   "ICEJAM_FLOES"
+#define IJ_CH_STATUS  "ICEJAM_STATUS"
+#define IJ_CH_REQUEST "ICEJAM_REQUEST"
+#define IJ_CH_END     "ICEJAM_END"
+
+/* Publications kept for re-sending, and partner states held ahead. A partner
+ * is never more than one window ahead, so 8 is plenty. */
+#define IJ_COUPLE_RING 8
+
+/* Error codes (negative). */
+enum {
+    IJ_COUPLE_EFAIL = -1,     /* local failure (LCM, memory, bad argument) */
+    IJ_COUPLE_ESILENT = -2,   /* partner silent beyond the limit */
+    IJ_COUPLE_EPARTNER = -3,  /* partner reported a failure */
+    IJ_COUPLE_EMISMATCH = -4  /* handshake: scenes or message types differ */
+};
+
+typedef struct {
+    /* transport */
+    const char *url;          /* LCM URL; NULL: env IJ_LCM_URL, else LCM's default */
+    void *lcm;                /* an lcm_t* to share instead (memq:// unit tests); not closed */
+    /* who */
+    const char *service;      /* "flow" or "dem" */
+    const char *partner;      /* "dem", "flow", or NULL/"" for a run without partner */
+    int64_t run_id;           /* 0: env IJ_RUN_ID, else derived from scene_hash */
+    /* the scene (ij_couple_opts_from_scene fills these) */
+    uint64_t scene_hash;
+    const char *scene_name, *scene_path, *scene_text;
+    int scheme;               /* ij_scheme */
+    double dt_couple;         /* s */
+    int nsteps;               /* windows in the run */
+    double output_interval, snapshot_interval; /* s (recorded in the hello) */
+    double resend_timeout;    /* s */
+    double silent_limit;      /* s */
+    int nsections;
+    const double *chainage, *z_bed, *width, *y_left, *y_right; /* [nsections], may be NULL */
+    int ngauges;
+    const char *const *gauge_name;   /* [ngauges] */
+    const double *gauge_chainage;    /* [ngauges], m */
+    /* behaviour */
+    double heartbeat;         /* s between status messages; 0: default 0.5; < 0: none */
+    double drop_fraction;     /* test only: fraction of protocol messages dropped
+                                 deterministically; < 0: env IJ_COUPLE_DROP (default 0) */
+    uint64_t drop_seed;       /* seed of the drop pattern (env IJ_COUPLE_DROP_SEED) */
+    int quiet;                /* 1: no info messages */
+} ij_couple_opts;
+
+/* Counters (also published in the end message). */
+typedef struct {
+    int published[8];         /* distinct messages per channel, index as ij_couple_channel_names */
+    int resends;              /* states re-published on request */
+    int requests;             /* requests this side sent */
+    int duplicates, foreign, rejected, dropped;
+    double wall_seconds;      /* since open */
+    double wait_seconds;      /* blocked in recv/handshake/finish waiting for the partner */
+    double couple_seconds;    /* in the endpoint otherwise: encode, publish, decode, copy */
+} ij_couple_stats;
+
+/* Water bookkeeping carried with the flow state (NaN when unknown). */
+typedef struct {
+    double water_volume;      /* m^3 in the reach at the state's time */
+    double inflow, outflow;   /* m^3/s at the boundaries */
+    double ice_impulse;       /* N s along x, impulse water -> ice over the last window */
+} ij_flow_book;
+
+typedef struct ij_couple ij_couple;
+
+/* Defaults then scene fields (hash, name, text, scheme, window, nsteps = round(duration/dt),
+ * timeouts, sections and gauges from the channel). `ch` may be NULL. */
+void ij_couple_opts_init(ij_couple_opts *o);
+void ij_couple_opts_from_scene(ij_couple_opts *o, const struct ij_scene *s,
+                               const struct ij_channel *ch);
+
+/* Open: create/attach LCM, subscribe (queue capacities set), start the heartbeat. */
+ij_couple *ij_couple_open(const ij_couple_opts *o);
+/* Stop the heartbeat, unsubscribe, free. Does not publish (see ij_couple_finish). */
+void ij_couple_close(ij_couple *c);
+
+/* Start handshake; returns when both sides agree (or with an error). Without a
+ * partner it publishes one hello (for the log) and returns. */
+int ij_couple_handshake(ij_couple *c);
+
+/* Publish this side's state for `step` (time in s). */
+int ij_couple_send_flow(ij_couple *c, int step, double time, const ij_flow_sections *f,
+                        const ij_flow_book *book);
+int ij_couple_send_ice(ij_couple *c, int step, double time, const ij_ice_sections *s);
+/* Block until the partner's state for `step` is held, then copy it out
+ * (arrays must have nsections entries; time and book may be NULL). */
+int ij_couple_recv_flow(ij_couple *c, int step, ij_flow_sections *f, ij_flow_book *book,
+                        double *time);
+int ij_couple_recv_ice(ij_couple *c, int step, ij_ice_sections *s, double *time);
+
+/* Step of the ice state the flow needs to advance window k (k or k-1). */
+int ij_couple_ice_step_needed(const ij_couple *c, int k);
+
+/* Diagnostics and snapshots: run_id is filled in; not resent when lost. */
+int ij_couple_send_diag(ij_couple *c, icejam_diag_t *d);
+int ij_couple_send_floes(ij_couple *c, icejam_floes_t *f);
+
+/* Record progress for the heartbeat (cheap: call every window). */
+void ij_couple_progress(ij_couple *c, int step, double time);
+/* Serve pending messages without blocking (requests from the partner while
+ * this side computes a long window). */
+int ij_couple_poll(ij_couple *c);
+
+/* Publish the end message (ok = 1 completed, 0 failed with `text`) and a final
+ * status; with a partner and ok, wait (at most silent_limit) for the partner's
+ * end while serving its requests. A missing partner end is a warning, not an
+ * error, once every state was exchanged. */
+int ij_couple_finish(ij_couple *c, int ok, const char *text);
+
+const char *ij_couple_error(const ij_couple *c);
+void ij_couple_get_stats(const ij_couple *c, ij_couple_stats *st);
+int64_t ij_couple_run_id(const ij_couple *c);
+/* Names of the 8 channels, in the order of ij_couple_stats.published. */
+extern const char *const ij_couple_channel_names[8];
+
+#endif

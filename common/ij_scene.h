@@ -1,0 +1,103 @@
+/* The scene: everything a run needs, read from one YAML file.
+ *
+ * Both services load the whole scene with ij_scene_load(), so both validate the
+ * same file the same way and agree on its hash (checked in the start
+ * handshake). The top-level keys, the time, coupling, channel and gauges are
+ * parsed in scene.c; the `flow` section in scene_flow.c (flow service's keys);
+ * the `ice`, `structure` and `prescribed_flow` sections in scene_ice.c (DEM's
+ * keys). docs/scene.md documents every key with its unit. */
+#ifndef IJ_SCENE_H
+#define IJ_SCENE_H
+
+#include <stdint.h>
+
+#include "ij_cfg.h"
+#include "ij_scene_flow.h"
+#include "ij_scene_ice.h"
+
+#define IJ_NAME_LEN 64
+#define IJ_PATH_LEN 4096
+
+typedef enum { IJ_SCHEME_GAUSS_SEIDEL = 0, IJ_SCHEME_JACOBI = 1 } ij_scheme;
+
+typedef enum {
+    IJ_SHAPE_RECTANGULAR = 0,
+    IJ_SHAPE_TRAPEZOIDAL = 1,
+    IJ_SHAPE_SURVEY = 2
+} ij_shape;
+
+typedef struct {
+    double length;        /* m, upstream end to downstream end (prismatic) */
+    double spacing;       /* m, section spacing (3 m in the paper) */
+    double slope;         /* bed slope, m/m, positive falling downstream */
+    double z_downstream;  /* m, bed (lowest point) at the downstream end */
+    double manning_n;     /* bed Manning n, s m^-1/3 */
+    int shape;            /* ij_shape */
+    double bottom_width;  /* m, rectangular width or trapezoid bottom width */
+    double side_slope;    /* trapezoid banks: horizontal m per vertical m */
+    double bank_height;   /* m, bank top above the lowest bed point */
+    char survey_path[IJ_PATH_LEN]; /* CSV "chainage,y,z", resolved against the scene folder */
+    int profile_points;   /* points per reinterpolated surveyed profile */
+    int subsections;      /* transverse subsections for eqs 7-10 */
+} ij_channel_spec;
+
+typedef struct {
+    char name[IJ_NAME_LEN];
+    double chainage;      /* m from the upstream end */
+} ij_gauge;
+
+typedef struct ij_scene {
+    char path[IJ_PATH_LEN];   /* as given */
+    char dir[IJ_PATH_LEN];    /* folder of the scene file (relative paths) */
+    char *text;               /* the file's text (stored as an attribute of /) */
+    uint64_t hash;            /* FNV-1a 64 of the text and any files it names */
+    char name[IJ_NAME_LEN];
+    unsigned long long seed;
+
+    /* time */
+    double duration;          /* s */
+    double dt_couple;         /* s, coupling window */
+    double output_interval;   /* s, state rows in results (multiple of dt_couple) */
+    double snapshot_interval; /* s, floe snapshots */
+
+    /* coupling */
+    int scheme;               /* ij_scheme */
+    double resend_timeout;    /* s, ask again for a missing state after this */
+    double silent_limit;      /* s, a partner silent this long ends the run */
+
+    ij_channel_spec channel;
+    int ngauges;
+    ij_gauge *gauges;
+
+    /* which parts the scene has (decides which services run) */
+    int has_ice;              /* an `ice` section: the DEM runs */
+    int has_prescribed_flow;  /* a `prescribed_flow` section: no flow process */
+
+    ij_flow_scene flow;
+    ij_ice_scene ice;
+
+    ij_cfg cfg;               /* kept for the parsers' error reporting */
+} ij_scene;
+
+/* Load and validate. Returns 0, or -1 after printing "FILE:LINE: key 'K': ..." */
+int ij_scene_load(ij_scene *s, const char *path);
+/* Same from a string (tests); `dir` resolves relative paths. */
+int ij_scene_load_string(ij_scene *s, const char *name, const char *text, const char *dir);
+void ij_scene_free(ij_scene *s);
+
+/* Resolve a path named in the scene against the scene's folder. */
+void ij_scene_resolve(const ij_scene *s, const char *rel, char *out, size_t outsize);
+
+/* FNV-1a 64-bit, continued from h (start with IJ_FNV_OFFSET). */
+#define IJ_FNV_OFFSET 14695981039346656037ULL
+uint64_t ij_fnv1a(uint64_t h, const void *data, size_t n);
+
+/* Section parsers (scene_flow.c, scene_ice.c). They read their keys from the
+ * top-level map `root`, may use the already-parsed time/channel fields of s,
+ * and report errors through s->cfg. Return 0 or -1. */
+int ij_scene_flow_parse(ij_scene *s, const ij_node *root);
+void ij_scene_flow_free(ij_flow_scene *f);
+int ij_scene_ice_parse(ij_scene *s, const ij_node *root);
+void ij_scene_ice_free(ij_ice_scene *ice);
+
+#endif

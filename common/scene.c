@@ -1,0 +1,263 @@
+/* Scene loading: the top-level keys, time, coupling, channel and gauges.
+ * The flow and ice sections are parsed by scene_flow.c and scene_ice.c. */
+#include "ij_scene.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ij_log.h"
+
+uint64_t ij_fnv1a(uint64_t h, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+void ij_scene_resolve(const ij_scene *s, const char *rel, char *out, size_t outsize)
+{
+    /* Built piecewise: too long a path is cut, and then fails to open. */
+    size_t n = 0;
+    const char *parts[3] = {rel[0] != '/' && s->dir[0] ? s->dir : "",
+                            rel[0] != '/' && s->dir[0] ? "/" : "", rel};
+    for (int k = 0; k < 3; k++) {
+        size_t len = strlen(parts[k]);
+        if (n + len >= outsize) len = outsize - 1 - n;
+        memcpy(out + n, parts[k], len);
+        n += len;
+    }
+    out[n] = 0;
+}
+
+static char *read_file(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap);
+    size_t r;
+    while (buf && (r = fread(buf + n, 1, cap - n - 1, f)) > 0) {
+        n += r;
+        if (cap - n < 2) {
+            char *nb = realloc(buf, cap * 2);
+            if (!nb) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = nb;
+            cap *= 2;
+        }
+    }
+    fclose(f);
+    if (buf) buf[n] = 0;
+    if (len) *len = n;
+    return buf;
+}
+
+static int is_multiple(double a, double b)
+{
+    double r = a / b;
+    return fabs(r - nearbyint(r)) < 1e-9 * fmax(1.0, r);
+}
+
+static int parse_time(ij_scene *s, const ij_node *root)
+{
+    ij_cfg *c = &s->cfg;
+    const ij_node *t = ij_cfg_map(c, root, "time", 1);
+    ij_cfg_double(c, t, "duration", 1, 0.0, 1e9, &s->duration);
+    ij_cfg_double(c, t, "dt_couple", 1, 1e-6, 3600.0, &s->dt_couple);
+    s->output_interval = s->dt_couple;
+    ij_cfg_double(c, t, "output_interval", 0, 1e-6, 1e9, &s->output_interval);
+    s->snapshot_interval = 0.0;
+    ij_cfg_double(c, t, "snapshot_interval", 0, 0.0, 1e9, &s->snapshot_interval);
+    if (c->failed) return -1;
+    if (s->duration <= 0.0) return ij_cfg_fail(c, t, "duration", "must be positive");
+    if (!is_multiple(s->output_interval, s->dt_couple))
+        return ij_cfg_fail(c, t, "output_interval", "%g s is not a whole multiple of dt_couple %g s",
+                           s->output_interval, s->dt_couple);
+    if (s->snapshot_interval > 0.0 && !is_multiple(s->snapshot_interval, s->dt_couple))
+        return ij_cfg_fail(c, t, "snapshot_interval",
+                           "%g s is not a whole multiple of dt_couple %g s",
+                           s->snapshot_interval, s->dt_couple);
+    return 0;
+}
+
+static int parse_coupling(ij_scene *s, const ij_node *root)
+{
+    ij_cfg *c = &s->cfg;
+    static const char *const schemes[] = {"gauss-seidel", "jacobi", NULL};
+    s->scheme = IJ_SCHEME_GAUSS_SEIDEL;
+    s->resend_timeout = 0.5;
+    s->silent_limit = 20.0;
+    const ij_node *cp = ij_cfg_map(c, root, "coupling", 0);
+    if (!cp) return c->failed ? -1 : 0;
+    ij_cfg_choice(c, cp, "scheme", 0, schemes, &s->scheme);
+    ij_cfg_double(c, cp, "resend_timeout", 0, 0.001, 60.0, &s->resend_timeout);
+    ij_cfg_double(c, cp, "silent_limit", 0, 0.01, 3600.0, &s->silent_limit);
+    if (c->failed) return -1;
+    if (s->silent_limit <= s->resend_timeout)
+        return ij_cfg_fail(c, cp, "silent_limit", "must exceed resend_timeout (%g s)",
+                           s->resend_timeout);
+    return 0;
+}
+
+static int parse_channel(ij_scene *s, const ij_node *root)
+{
+    ij_cfg *c = &s->cfg;
+    ij_channel_spec *ch = &s->channel;
+    static const char *const shapes[] = {"rectangular", "trapezoidal", "survey", NULL};
+    const ij_node *m = ij_cfg_map(c, root, "channel", 1);
+    if (!m) return -1;
+    ch->spacing = 3.0;
+    ch->profile_points = 41;
+    ch->subsections = 5;
+    ch->z_downstream = 0.0;
+    ij_cfg_choice(c, m, "shape", 1, shapes, &ch->shape);
+    ij_cfg_double(c, m, "spacing", 0, 0.01, 1e4, &ch->spacing);
+    ij_cfg_double(c, m, "manning_n", 1, 0.005, 0.3, &ch->manning_n);
+    ij_cfg_int(c, m, "subsections", 0, 1, 200, &ch->subsections);
+    if (c->failed) return -1;
+    if (ch->shape == IJ_SHAPE_SURVEY) {
+        char rel[IJ_PATH_LEN];
+        ij_cfg_string(c, m, "survey", 1, rel, sizeof rel);
+        ij_cfg_int(c, m, "profile_points", 0, 3, 1000, &ch->profile_points);
+        if (c->failed) return -1;
+        ij_scene_resolve(s, rel, ch->survey_path, sizeof ch->survey_path);
+        size_t len = 0;
+        char *txt = read_file(ch->survey_path, &len);
+        if (!txt)
+            return ij_cfg_fail(c, m, "survey", "cannot read '%s': %s", ch->survey_path,
+                               strerror(errno));
+        s->hash = ij_fnv1a(s->hash, txt, len);
+        free(txt);
+        /* Keys of prismatic channels make no sense here: leave them unread,
+         * so check_unused names them. */
+        return 0;
+    }
+    ij_cfg_double(c, m, "length", 1, 0.0, 1e7, &ch->length);
+    ij_cfg_double(c, m, "slope", 1, -0.1, 0.5, &ch->slope);
+    ij_cfg_double(c, m, "z_downstream", 0, -1e4, 1e4, &ch->z_downstream);
+    ij_cfg_double(c, m, "bottom_width", 1, 0.0, 1e5, &ch->bottom_width);
+    ij_cfg_double(c, m, "bank_height", 1, 0.0, 1e4, &ch->bank_height);
+    if (ch->shape == IJ_SHAPE_TRAPEZOIDAL)
+        ij_cfg_double(c, m, "side_slope", 1, 0.0, 100.0, &ch->side_slope);
+    if (c->failed) return -1;
+    if (ch->bottom_width <= 0.0) return ij_cfg_fail(c, m, "bottom_width", "must be positive");
+    if (ch->bank_height <= 0.0)
+        return ij_cfg_fail(c, m, "bank_height", "must be positive (the bed is above the banks)");
+    if (ch->length < ch->spacing)
+        return ij_cfg_fail(c, m, "length",
+                           "%g m gives fewer than two sections at spacing %g m", ch->length,
+                           ch->spacing);
+    if (!is_multiple(ch->length, ch->spacing))
+        return ij_cfg_fail(c, m, "length", "%g m is not a whole multiple of spacing %g m",
+                           ch->length, ch->spacing);
+    return 0;
+}
+
+static int parse_gauges(ij_scene *s, const ij_node *root)
+{
+    ij_cfg *c = &s->cfg;
+    const ij_node *g = ij_cfg_seq(c, root, "gauges", 0);
+    if (!g) return c->failed ? -1 : 0;
+    s->gauges = calloc((size_t)(g->n ? g->n : 1), sizeof *s->gauges);
+    if (!s->gauges) return ij_cfg_fail(c, g, NULL, "out of memory");
+    s->ngauges = g->n;
+    for (int i = 0; i < g->n; i++) {
+        const ij_node *it = g->items[i];
+        if (it->kind != IJ_NODE_MAP)
+            return ij_cfg_fail(c, it, NULL, "each gauge is a map {name: ..., chainage: ...}");
+        ij_cfg_string(c, it, "name", 1, s->gauges[i].name, sizeof s->gauges[i].name);
+        ij_cfg_double(c, it, "chainage", 1, 0.0, 1e7, &s->gauges[i].chainage);
+        if (c->failed) return -1;
+        if (s->channel.shape != IJ_SHAPE_SURVEY && s->gauges[i].chainage > s->channel.length)
+            return ij_cfg_fail(c, it, "chainage", "%g m is beyond the channel end (%g m)",
+                               s->gauges[i].chainage, s->channel.length);
+        for (const char *p = s->gauges[i].name; *p; p++)
+            if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
+                  *p == '_' || *p == '-' || *p == '+'))
+                return ij_cfg_fail(c, it, "name",
+                                   "'%s': use letters, digits, '_', '-' or '+' (it names an HDF5 group)",
+                                   s->gauges[i].name);
+        for (int j = 0; j < i; j++)
+            if (strcmp(s->gauges[j].name, s->gauges[i].name) == 0)
+                return ij_cfg_fail(c, it, "name", "gauge '%s' is given twice", s->gauges[i].name);
+    }
+    return 0;
+}
+
+static int load_common(ij_scene *s)
+{
+    ij_cfg *c = &s->cfg;
+    const ij_node *root = c->root;
+    s->hash = ij_fnv1a(IJ_FNV_OFFSET, s->text, strlen(s->text));
+    snprintf(s->name, sizeof s->name, "scene");
+    ij_cfg_string(c, root, "name", 0, s->name, sizeof s->name);
+    s->seed = 1;
+    ij_cfg_u64(c, root, "seed", 0, &s->seed);
+    if (c->failed) return -1;
+    if (parse_time(s, root) || parse_coupling(s, root) || parse_channel(s, root) ||
+        parse_gauges(s, root))
+        return -1;
+    if (ij_scene_flow_parse(s, root) != 0 || c->failed) return -1;
+    if (ij_scene_ice_parse(s, root) != 0 || c->failed) return -1;
+    if (ij_cfg_check_unused(c, root) != 0) return -1;
+    return 0;
+}
+
+static int finish(ij_scene *s, int rc)
+{
+    if (rc != 0) {
+        ij_error("%s", s->cfg.msg[0] ? s->cfg.msg : "invalid scene");
+        return -1;
+    }
+    /* Geometry that cannot work (survey files) is reported by
+     * ij_channel_build, which the services call next. */
+    return 0;
+}
+
+int ij_scene_load_string(ij_scene *s, const char *name, const char *text, const char *dir)
+{
+    memset(s, 0, sizeof *s);
+    snprintf(s->path, sizeof s->path, "%s", name);
+    snprintf(s->dir, sizeof s->dir, "%s", dir ? dir : "");
+    s->text = strdup(text);
+    if (!s->text) return -1;
+    if (ij_cfg_load_string(&s->cfg, name, text) != 0) return finish(s, -1);
+    return finish(s, load_common(s));
+}
+
+int ij_scene_load(ij_scene *s, const char *path)
+{
+    memset(s, 0, sizeof *s);
+    snprintf(s->path, sizeof s->path, "%s", path);
+    const char *slash = strrchr(path, '/');
+    if (slash)
+        snprintf(s->dir, sizeof s->dir, "%.*s", (int)(slash - path), path);
+    else
+        snprintf(s->dir, sizeof s->dir, ".");
+    s->text = read_file(path, NULL);
+    if (!s->text) {
+        ij_error("%s: cannot read the scene file: %s", path, strerror(errno));
+        return -1;
+    }
+    if (ij_cfg_load(&s->cfg, path) != 0) return finish(s, -1);
+    return finish(s, load_common(s));
+}
+
+void ij_scene_free(ij_scene *s)
+{
+    ij_scene_flow_free(&s->flow);
+    ij_scene_ice_free(&s->ice);
+    free(s->gauges);
+    free(s->text);
+    ij_cfg_free(&s->cfg);
+    memset(s, 0, sizeof *s);
+}

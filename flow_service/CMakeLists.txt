@@ -1,0 +1,1 @@
+# filled in by the flow_service work

@@ -1,0 +1,25 @@
+# LCM types: one struct per file, messages/NAME.lcm holds "package icejam; struct NAME".
+# lcm-gen -c writes icejam_NAME.c/.h into the build tree at build time; nothing
+# generated is committed. Debian ships no LCM CMake module, so this is by hand.
+file(GLOB ICEJAM_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+set(ICEJAM_LCM_OUT ${CMAKE_CURRENT_BINARY_DIR}/lcmtypes)
+file(MAKE_DIRECTORY ${ICEJAM_LCM_OUT})
+set(ICEJAM_LCM_SOURCES)
+foreach(lcmfile ${ICEJAM_LCM_FILES})
+  get_filename_component(type ${lcmfile} NAME_WE)
+  set(out_c ${ICEJAM_LCM_OUT}/icejam_${type}.c)
+  set(out_h ${ICEJAM_LCM_OUT}/icejam_${type}.h)
+  add_custom_command(
+    OUTPUT ${out_c} ${out_h}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${ICEJAM_LCM_OUT}
+    COMMAND ${LCM_GEN} -c --c-cpath ${ICEJAM_LCM_OUT} --c-hpath ${ICEJAM_LCM_OUT} ${lcmfile}
+    DEPENDS ${lcmfile}
+    COMMENT "lcm-gen -c ${type}.lcm"
+    VERBATIM)
+  list(APPEND ICEJAM_LCM_SOURCES ${out_c})
+endforeach()
+add_library(icejam_messages STATIC ${ICEJAM_LCM_SOURCES})
+target_include_directories(icejam_messages PUBLIC ${ICEJAM_LCM_OUT})
+target_link_libraries(icejam_messages PUBLIC PkgConfig::LCM)
+# Generated code is not ours to lint.
+target_compile_options(icejam_messages PRIVATE -w)

@@ -1,0 +1,8 @@
+foreach(t test_scene test_channel test_h5)
+  add_executable(${t} ${t}.c)
+  target_link_libraries(${t} PRIVATE icejam::common)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  add_test(NAME common.${t} COMMAND ${t})
+  set_tests_properties(common.${t} PROPERTIES LABELS "common;unit" TIMEOUT 60
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()

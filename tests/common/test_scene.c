@@ -1,0 +1,88 @@
+/* The scene loader: a good scene loads; each kind of bad input is an error
+ * that names the line and the key (the message is the user's only guide). */
+#include <string.h>
+
+#include "ij_scene.h"
+#include "ij_test.h"
+
+static const char *good =
+    "name: t\n"
+    "seed: 7\n"
+    "time: {duration: 10, dt_couple: 0.5, output_interval: 1.0}\n"
+    "channel:\n"
+    "  shape: rectangular\n"
+    "  length: 300\n"
+    "  spacing: 3\n"
+    "  slope: 0.001\n"
+    "  manning_n: 0.03\n"
+    "  bottom_width: 40\n"
+    "  bank_height: 5\n"
+    "gauges:\n"
+    "  - {name: up, chainage: 10}\n";
+
+/* Replace the first occurrence of `from` in `good` by `to` and load it;
+ * expect failure with a message containing every piece in `want` (NULL-ended). */
+static void expect_error(const char *from, const char *to, const char *want1, const char *want2)
+{
+    char text[4096];
+    const char *p = strstr(good, from);
+    IJ_CHECK(p != NULL);
+    if (!p) return;
+    snprintf(text, sizeof text, "%.*s%s%s", (int)(p - good), good, to, p + strlen(from));
+    ij_scene s;
+    int rc = ij_scene_load_string(&s, "bad.yaml", text, NULL);
+    IJ_CHECK(rc != 0);
+    if (rc == 0) {
+        fprintf(stderr, "accepted a bad scene:\n%s\n", text);
+    } else {
+        int ok1 = strstr(s.cfg.msg, want1) != NULL, ok2 = !want2 || strstr(s.cfg.msg, want2);
+        IJ_CHECK(ok1 && ok2);
+        if (!(ok1 && ok2)) fprintf(stderr, "message '%s' lacks '%s'/'%s'\n", s.cfg.msg, want1,
+                                   want2 ? want2 : "");
+    }
+    ij_scene_free(&s);
+}
+
+int main(void)
+{
+    ij_scene s;
+    IJ_CHECK(ij_scene_load_string(&s, "good.yaml", good, NULL) == 0);
+    IJ_CHECK(strcmp(s.name, "t") == 0);
+    IJ_CHECK(s.seed == 7);
+    IJ_CHECK_ABS(s.dt_couple, 0.5, 0);
+    IJ_CHECK(s.ngauges == 1 && strcmp(s.gauges[0].name, "up") == 0);
+    IJ_CHECK(s.scheme == IJ_SCHEME_GAUSS_SEIDEL);
+    uint64_t h1 = s.hash;
+    ij_scene_free(&s);
+    /* The hash depends on the text (the handshake compares it). */
+    char other[4096];
+    snprintf(other, sizeof other, "%s# comment\n", good);
+    IJ_CHECK(ij_scene_load_string(&s, "good.yaml", other, NULL) == 0);
+    IJ_CHECK(s.hash != h1);
+    ij_scene_free(&s);
+
+    /* unknown key, with its line (line 9 is manning_n) */
+    expect_error("  manning_n: 0.03\n", "  manning_n: 0.03\n  maning_n: 0.03\n",
+                 "bad.yaml:10: key 'channel.maning_n'", "unknown key");
+    /* missing required key */
+    expect_error("  bottom_width: 40\n", "", "key 'channel.bottom_width'", "required");
+    /* wrong type */
+    expect_error("slope: 0.001", "slope: steep", "bad.yaml:8: key 'channel.slope'", "not a number");
+    /* out of range */
+    expect_error("manning_n: 0.03", "manning_n: 3", "key 'channel.manning_n'", "out of range");
+    /* wrong choice */
+    expect_error("shape: rectangular", "shape: round", "key 'channel.shape'", "not one of");
+    /* fewer than two sections */
+    expect_error("length: 300", "length: 2", "key 'channel.length'", "fewer than two sections");
+    /* a duplicate key */
+    expect_error("seed: 7\n", "seed: 7\nseed: 8\n", "key 'seed'", "duplicate");
+    /* output interval not a multiple of the window */
+    expect_error("output_interval: 1.0", "output_interval: 0.7", "key 'time.output_interval'", NULL);
+    /* gauge beyond the end */
+    expect_error("chainage: 10", "chainage: 400", "gauges[0].chainage", "beyond");
+    /* YAML syntax */
+    expect_error("seed: 7\n", "seed: [7\n", "bad.yaml:", "YAML syntax");
+    /* wrong structure */
+    expect_error("gauges:\n", "gauges: 3\n#", "key 'gauges'", "expected a list");
+    return ij_test_finish("test_scene");
+}
