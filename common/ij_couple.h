@@ -83,6 +83,8 @@ typedef struct {
     int ngauges;
     const char *const *gauge_name;   /* [ngauges] */
     const double *gauge_chainage;    /* [ngauges], m */
+    const struct ij_scene *scene;    /* if set: gauges taken from it */
+    const struct ij_channel *channel;/* if set: sections and bank tops taken from it */
     /* behaviour */
     double heartbeat;         /* s between status messages; 0: default 0.5; < 0: none */
     double drop_fraction;     /* test only: fraction of protocol messages dropped
@@ -105,7 +107,9 @@ typedef struct {
 /* Water bookkeeping carried with the flow state (NaN when unknown). */
 typedef struct {
     double water_volume;      /* m^3 in the reach at the state's time */
-    double inflow, outflow;   /* m^3/s at the boundaries */
+    double inflow_volume;     /* m^3, integral of the upstream discharge since t_0 */
+    double outflow_volume;    /* m^3, same downstream */
+    double momentum;          /* kg m/s, water momentum in the reach */
     double ice_impulse;       /* N s along x, impulse water -> ice over the last window */
 } ij_flow_book;
 

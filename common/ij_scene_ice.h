@@ -1,10 +1,80 @@
 /* The scene's `ice`, `structure` and `prescribed_flow` sections (scene_ice.c).
- * Owned by the DEM service. */
+ * Owned by the DEM service; every key and unit is in docs/scene-ice.md. */
 #ifndef IJ_SCENE_ICE_H
 #define IJ_SCENE_ICE_H
 
 typedef struct {
+    double chainage;      /* m, axis position along x */
+    double y;             /* m, axis position across (left positive) */
+    double diameter;      /* m */
+    double height;        /* m, above the bed under the axis */
+} ij_pier;
+
+typedef struct {
     int present;          /* an `ice` section exists */
+
+    /* material and fluid */
+    double density;       /* kg/m^3, ice (900) */
+    double water_density; /* kg/m^3 (1000) */
+    double gravity;       /* m/s^2 */
+
+    /* floe size: diameter d = 2(R1+R2), thickness h = 2 R2 */
+    double diameter;      /* m, mean */
+    double diameter_sd;   /* m, standard deviation (0: all equal) */
+    double diameter_min, diameter_max; /* m, truncation of the distribution */
+    double thickness;     /* m */
+    double thickness_sd;  /* m */
+
+    /* contacts */
+    double kn;            /* N/m, normal stiffness */
+    double kt_ratio;      /* k_t / k_n */
+    double restitution;   /* normal coefficient of restitution, (0, 1] */
+    double mu_ice;        /* ice/ice friction */
+    double mu_bed;        /* ice/bed friction */
+    double mu_pier;       /* ice/pier friction */
+    double mu_barrier;    /* ice/barrier friction */
+
+    /* water drag (eq 6) and exposure rule */
+    double cd_normal, cd_tangential;
+    double shadow_angle;      /* deg, half angle of the upstream cone */
+    double shadow_distance;   /* x (outer radius_i + outer radius_j) */
+
+    /* numerics */
+    double dt;            /* s, DEM step */
+    double dt_fraction;   /* dt must be <= dt_fraction sqrt(m_eff/k_n) */
+    double max_overlap;   /* fraction of the thickness that stops the run */
+    double skin;          /* m, Verlet list skin */
+    int threads;          /* OpenMP threads, 0 = default */
+    int buoyancy_azimuth, buoyancy_rim; /* buoyancy quadrature nodes */
+
+    /* initial pack */
+    int pack_count;       /* floes placed at t = 0 */
+    double pack_x_min, pack_x_max; /* m, chainage range of the pack (x_max: front) */
+    double pack_gap;      /* m, clearance between placed floes */
+    double pack_margin;   /* m, clearance from the banks */
+
+    /* feed at the upstream end */
+    double feed_rate;     /* floes/s, 0 = no feed */
+    double feed_chainage; /* m */
+    double feed_start, feed_end; /* s */
+    double feed_velocity; /* m/s, along x, initial velocity of fed floes (<0: water velocity) */
+
+    double outflow_chainage; /* m, floes whose centre passes it leave (counted) */
+    int max_floes;        /* snapshot capacity (ids), 0 = pack + expected feed */
+
+    /* structure */
+    int npiers;
+    ij_pier *piers;
+    int has_barrier;
+    double barrier_chainage; /* m, plane x = const, ice on the upstream side */
+    double barrier_remove;   /* s, removal time (< 0: never) */
+
+    /* prescribed flow (DEM-only run) */
+    int pf_n;             /* table rows (1 = uniform) */
+    double *pf_x;         /* m, chainage [pf_n] */
+    double *pf_stage;     /* m, water surface elevation [pf_n] */
+    double *pf_velocity;  /* m/s [pf_n] */
+    double *pf_porous;    /* N/m^3 of solid ice [pf_n] */
 } ij_ice_scene;
 
 #endif

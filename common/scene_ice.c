@@ -1,13 +1,265 @@
+/* The DEM's scene sections: `ice`, `structure` and `prescribed_flow`.
+ * Every key, default and unit is listed in docs/scene-ice.md. Defaults are the
+ * paper's Table 1 where it gives a value. */
 #include "ij_scene.h"
 
-/* Placeholder until the DEM service defines its keys. */
-int ij_scene_ice_parse(ij_scene *s, const ij_node *root)
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void ice_defaults(ij_ice_scene *ice, const ij_scene *s)
+{
+    ice->density = 900.0;
+    ice->water_density = 1000.0;
+    ice->gravity = 9.81;
+    ice->diameter = 2.6;
+    ice->thickness = 0.6;
+    ice->diameter_sd = 0.0;
+    ice->thickness_sd = 0.0;
+    ice->diameter_min = 0.0;
+    ice->diameter_max = INFINITY;
+    ice->kn = 1.0e6;
+    ice->kt_ratio = 0.5;
+    ice->restitution = 0.3;
+    ice->mu_ice = 0.3;
+    ice->mu_bed = 0.6;
+    ice->mu_pier = 0.3;
+    ice->mu_barrier = 0.3;
+    ice->cd_normal = 1.17;
+    ice->cd_tangential = 0.1;
+    ice->shadow_angle = 45.0;
+    ice->shadow_distance = 1.25;
+    ice->dt = 0.004;
+    ice->dt_fraction = 0.3;
+    ice->max_overlap = 0.5;
+    ice->skin = 0.3;
+    ice->threads = 0;
+    ice->buoyancy_azimuth = 8;
+    ice->buoyancy_rim = 4;
+    ice->pack_count = 0;
+    ice->pack_x_min = 0.0;
+    ice->pack_x_max = NAN; /* the channel's end, set by the DEM (survey lengths come later) */
+    ice->pack_gap = 0.05;
+    ice->pack_margin = 0.5;
+    ice->feed_rate = 0.0;
+    ice->feed_chainage = 5.0;
+    ice->feed_start = 0.0;
+    ice->feed_end = INFINITY;
+    ice->feed_velocity = -1.0;
+    ice->outflow_chainage = NAN; /* 1 m before the channel's end, set by the DEM */
+    ice->max_floes = 0;
+    ice->has_barrier = 0;
+    ice->barrier_remove = -1.0;
+}
+
+static int parse_ice(ij_scene *s, const ij_node *ice_node)
 {
     ij_cfg *c = &s->cfg;
-    const ij_node *ice = ij_cfg_map(c, root, "ice", 0);
-    s->ice.present = ice != 0;
-    s->has_ice = s->ice.present;
+    ij_ice_scene *ice = &s->ice;
+    ij_cfg_double(c, ice_node, "density", 0, 1.0, 2000.0, &ice->density);
+    ij_cfg_double(c, ice_node, "water_density", 0, 1.0, 2000.0, &ice->water_density);
+    ij_cfg_double(c, ice_node, "gravity", 0, 0.0, 100.0, &ice->gravity);
+    ij_cfg_double(c, ice_node, "outflow_chainage", 0, -INFINITY, INFINITY, &ice->outflow_chainage);
+    ij_cfg_int(c, ice_node, "max_floes", 0, 0, 100000000, &ice->max_floes);
+
+    const ij_node *f = ij_cfg_map(c, ice_node, "floe", 0);
+    if (f) {
+        ij_cfg_double(c, f, "diameter", 0, 1e-3, 1e3, &ice->diameter);
+        ij_cfg_double(c, f, "thickness", 0, 1e-3, 1e2, &ice->thickness);
+        ij_cfg_double(c, f, "diameter_sd", 0, 0.0, 1e3, &ice->diameter_sd);
+        ij_cfg_double(c, f, "thickness_sd", 0, 0.0, 1e2, &ice->thickness_sd);
+        ij_cfg_double(c, f, "diameter_min", 0, 0.0, 1e3, &ice->diameter_min);
+        ij_cfg_double(c, f, "diameter_max", 0, 0.0, 1e3, &ice->diameter_max);
+        if (!c->failed && ice->thickness >= ice->diameter)
+            ij_cfg_fail(c, f, "thickness", "thickness %g m must be below the diameter %g m "
+                        "(R1 = (d - h)/2 > 0)", ice->thickness, ice->diameter);
+    }
+    const ij_node *k = ij_cfg_map(c, ice_node, "contact", 0);
+    if (k) {
+        ij_cfg_double(c, k, "kn", 0, 1.0, 1e12, &ice->kn);
+        ij_cfg_double(c, k, "kt_ratio", 0, 0.0, 10.0, &ice->kt_ratio);
+        ij_cfg_double(c, k, "restitution", 0, 1e-3, 1.0, &ice->restitution);
+        ij_cfg_double(c, k, "mu_ice", 0, 0.0, 10.0, &ice->mu_ice);
+        ij_cfg_double(c, k, "mu_bed", 0, 0.0, 10.0, &ice->mu_bed);
+        ij_cfg_double(c, k, "mu_pier", 0, 0.0, 10.0, &ice->mu_pier);
+        ij_cfg_double(c, k, "mu_barrier", 0, 0.0, 10.0, &ice->mu_barrier);
+    }
+    const ij_node *d = ij_cfg_map(c, ice_node, "drag", 0);
+    if (d) {
+        ij_cfg_double(c, d, "cd_normal", 0, 0.0, 100.0, &ice->cd_normal);
+        ij_cfg_double(c, d, "cd_tangential", 0, 0.0, 100.0, &ice->cd_tangential);
+        ij_cfg_double(c, d, "shadow_angle", 0, 0.0, 90.0, &ice->shadow_angle);
+        ij_cfg_double(c, d, "shadow_distance", 0, 0.0, 10.0, &ice->shadow_distance);
+    }
+    const ij_node *n = ij_cfg_map(c, ice_node, "numerics", 0);
+    if (n) {
+        ij_cfg_double(c, n, "dt", 0, 1e-7, 1.0, &ice->dt);
+        ij_cfg_double(c, n, "dt_fraction", 0, 1e-3, 1.0, &ice->dt_fraction);
+        ij_cfg_double(c, n, "max_overlap", 0, 1e-3, 1.0, &ice->max_overlap);
+        ij_cfg_double(c, n, "skin", 0, 0.0, 10.0, &ice->skin);
+        ij_cfg_int(c, n, "threads", 0, 0, 1024, &ice->threads);
+        ij_cfg_int(c, n, "buoyancy_azimuth", 0, 4, 256, &ice->buoyancy_azimuth);
+        ij_cfg_int(c, n, "buoyancy_rim", 0, 1, 64, &ice->buoyancy_rim);
+    }
+    const ij_node *p = ij_cfg_map(c, ice_node, "pack", 0);
+    if (p) {
+        ij_cfg_int(c, p, "count", 1, 0, 10000000, &ice->pack_count);
+        ij_cfg_double(c, p, "x_min", 0, -INFINITY, INFINITY, &ice->pack_x_min);
+        ij_cfg_double(c, p, "x_max", 0, -INFINITY, INFINITY, &ice->pack_x_max);
+        ij_cfg_double(c, p, "gap", 0, 0.0, 100.0, &ice->pack_gap);
+        ij_cfg_double(c, p, "margin", 0, 0.0, 100.0, &ice->pack_margin);
+        if (!c->failed && !isnan(ice->pack_x_max) && ice->pack_x_max <= ice->pack_x_min)
+            ij_cfg_fail(c, p, "x_max", "x_max %g must exceed x_min %g", ice->pack_x_max,
+                        ice->pack_x_min);
+    }
+    const ij_node *fd = ij_cfg_map(c, ice_node, "feed", 0);
+    if (fd) {
+        ij_cfg_double(c, fd, "rate", 1, 0.0, 1e4, &ice->feed_rate);
+        ij_cfg_double(c, fd, "chainage", 0, -INFINITY, INFINITY, &ice->feed_chainage);
+        ij_cfg_double(c, fd, "start", 0, 0.0, INFINITY, &ice->feed_start);
+        ij_cfg_double(c, fd, "end", 0, 0.0, INFINITY, &ice->feed_end);
+        ij_cfg_double(c, fd, "velocity", 0, -1.0, 100.0, &ice->feed_velocity);
+    }
     return c->failed ? -1 : 0;
 }
 
-void ij_scene_ice_free(ij_ice_scene *ice) { (void)ice; }
+static int parse_structure(ij_scene *s, const ij_node *st)
+{
+    ij_cfg *c = &s->cfg;
+    ij_ice_scene *ice = &s->ice;
+    const ij_node *piers = ij_cfg_seq(c, st, "piers", 0);
+    const ij_node *row = ij_cfg_map(c, st, "pier_row", 0);
+    if (c->failed) return -1;
+    if (piers && row)
+        return ij_cfg_fail(c, st, "pier_row", "give either 'piers' or 'pier_row', not both");
+    if (piers) {
+        ice->npiers = piers->n;
+        ice->piers = calloc((size_t)(piers->n ? piers->n : 1), sizeof *ice->piers);
+        for (int i = 0; i < piers->n; i++) {
+            const ij_node *it = piers->items[i];
+            if (it->kind != IJ_NODE_MAP)
+                return ij_cfg_fail(c, it, NULL, "a pier is a map {chainage, y, diameter, height}");
+            ij_pier *pp = &ice->piers[i];
+            pp->y = 0.0;
+            pp->height = 10.0;
+            ij_cfg_double(c, it, "chainage", 1, -INFINITY, INFINITY, &pp->chainage);
+            ij_cfg_double(c, it, "y", 0, -INFINITY, INFINITY, &pp->y);
+            ij_cfg_double(c, it, "diameter", 1, 1e-3, 100.0, &pp->diameter);
+            ij_cfg_double(c, it, "height", 0, 1e-3, 1000.0, &pp->height);
+        }
+    }
+    if (row) {
+        int count = 0;
+        double chainage = 0, spacing = 0, diameter = 0, height = 10.0, yc = 0.0;
+        ij_cfg_int(c, row, "count", 1, 1, 10000, &count);
+        ij_cfg_double(c, row, "chainage", 1, -INFINITY, INFINITY, &chainage);
+        ij_cfg_double(c, row, "spacing", 1, 1e-3, 1e4, &spacing);
+        ij_cfg_double(c, row, "diameter", 1, 1e-3, 100.0, &diameter);
+        ij_cfg_double(c, row, "height", 0, 1e-3, 1000.0, &height);
+        ij_cfg_double(c, row, "y_center", 0, -INFINITY, INFINITY, &yc);
+        if (c->failed) return -1;
+        if (diameter >= spacing)
+            return ij_cfg_fail(c, row, "diameter", "pier diameter %g m must be below the spacing %g m",
+                               diameter, spacing);
+        ice->npiers = count;
+        ice->piers = calloc((size_t)count, sizeof *ice->piers);
+        for (int i = 0; i < count; i++) {
+            ice->piers[i].chainage = chainage;
+            ice->piers[i].y = yc + (i - 0.5 * (count - 1)) * spacing;
+            ice->piers[i].diameter = diameter;
+            ice->piers[i].height = height;
+        }
+    }
+    const ij_node *b = ij_cfg_map(c, st, "barrier", 0);
+    if (b) {
+        ice->has_barrier = 1;
+        ij_cfg_double(c, b, "chainage", 1, -INFINITY, INFINITY, &ice->barrier_chainage);
+        ij_cfg_double(c, b, "remove_at", 0, -1.0, INFINITY, &ice->barrier_remove);
+    }
+    return c->failed ? -1 : 0;
+}
+
+static int parse_prescribed(ij_scene *s, const ij_node *pf)
+{
+    ij_cfg *c = &s->cfg;
+    ij_ice_scene *ice = &s->ice;
+    int has_table = ij_cfg_has(pf, "table");
+    int has_stage = ij_cfg_has(pf, "stage");
+    if (has_table == has_stage)
+        return ij_cfg_fail(c, pf, has_table ? "table" : "stage",
+                           "give either 'stage' (uniform still or moving water) or 'table' "
+                           "([[chainage, stage, velocity], ...])");
+    double porous = 0.0;
+    ij_cfg_double(c, pf, "porous_force", 0, -1e6, 1e6, &porous);
+    if (has_stage) {
+        double H = 0, U = 0;
+        ij_cfg_double(c, pf, "stage", 1, -1e4, 1e5, &H);
+        ij_cfg_double(c, pf, "velocity", 0, -100.0, 100.0, &U);
+        ice->pf_n = 1;
+        ice->pf_x = malloc(sizeof(double));
+        ice->pf_stage = malloc(sizeof(double));
+        ice->pf_velocity = malloc(sizeof(double));
+        ice->pf_porous = malloc(sizeof(double));
+        ice->pf_x[0] = 0.0;
+        ice->pf_stage[0] = H;
+        ice->pf_velocity[0] = U;
+        ice->pf_porous[0] = porous;
+        return c->failed ? -1 : 0;
+    }
+    double *t = NULL;
+    int nr = 0;
+    if (ij_cfg_table(c, pf, "table", 1, 3, &t, &nr) != 0) return -1;
+    const ij_node *tn = ij_cfg_get(c, pf, "table");
+    for (int i = 1; i < nr; i++)
+        if (!(t[3 * i] > t[3 * (i - 1)])) {
+            double a = t[3 * i], b = t[3 * (i - 1)];
+            free(t);
+            return ij_cfg_fail(c, tn, NULL, "row %d: chainage must increase (%g after %g)", i + 1, a, b);
+        }
+    ice->pf_n = nr;
+    ice->pf_x = malloc((size_t)nr * sizeof(double));
+    ice->pf_stage = malloc((size_t)nr * sizeof(double));
+    ice->pf_velocity = malloc((size_t)nr * sizeof(double));
+    ice->pf_porous = malloc((size_t)nr * sizeof(double));
+    for (int i = 0; i < nr; i++) {
+        ice->pf_x[i] = t[3 * i];
+        ice->pf_stage[i] = t[3 * i + 1];
+        ice->pf_velocity[i] = t[3 * i + 2];
+        ice->pf_porous[i] = porous;
+    }
+    free(t);
+    return c->failed ? -1 : 0;
+}
+
+int ij_scene_ice_parse(ij_scene *s, const ij_node *root)
+{
+    ij_cfg *c = &s->cfg;
+    ij_ice_scene *ice = &s->ice;
+    memset(ice, 0, sizeof *ice);
+    ice_defaults(ice, s);
+    const ij_node *ice_node = ij_cfg_map(c, root, "ice", 0);
+    const ij_node *st = ij_cfg_map(c, root, "structure", 0);
+    const ij_node *pf = ij_cfg_map(c, root, "prescribed_flow", 0);
+    if (c->failed) return -1;
+    ice->present = ice_node != NULL;
+    s->has_ice = ice->present;
+    s->has_prescribed_flow = pf != NULL;
+    if (ice_node && parse_ice(s, ice_node) != 0) return -1;
+    if (st && parse_structure(s, st) != 0) return -1;
+    if (pf && parse_prescribed(s, pf) != 0) return -1;
+    if (pf && !ice_node)
+        return ij_cfg_fail(c, pf, NULL, "prescribed_flow needs an 'ice' section (it drives the DEM alone)");
+    return c->failed ? -1 : 0;
+}
+
+void ij_scene_ice_free(ij_ice_scene *ice)
+{
+    free(ice->piers);
+    free(ice->pf_x);
+    free(ice->pf_stage);
+    free(ice->pf_velocity);
+    free(ice->pf_porous);
+    ice->piers = NULL;
+    ice->pf_x = ice->pf_stage = ice->pf_velocity = ice->pf_porous = NULL;
+    ice->npiers = ice->pf_n = 0;
+}

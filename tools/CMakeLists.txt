@@ -1,1 +1,19 @@
-# filled in by the tools work
+# Tools: the log exporter, the launcher's progress monitor, the coupling
+# benchmark, and the figures script (Python, run with /usr/bin/python3).
+add_executable(icejam-export export.c)
+target_link_libraries(icejam-export PRIVATE icejam_common)
+
+add_executable(icejam-monitor monitor.c)
+target_link_libraries(icejam-monitor PRIVATE icejam_common)
+
+
+# A stand-in partner that speaks the protocol with a trivial model: the
+# coupling tests use it where the real services are not needed.
+add_executable(icejam-fakepeer fakepeer.c)
+target_link_libraries(icejam-fakepeer PRIVATE icejam_common)
+
+# Open-loop replay of recorded ice through a flow model (flow_service/coupled.c).
+if(TARGET icejam_flow_lib AND EXISTS ${CMAKE_SOURCE_DIR}/flow_service/coupled.c)
+  add_executable(icejam-replay-flow replay_flow.c ${CMAKE_SOURCE_DIR}/flow_service/coupled.c)
+  target_link_libraries(icejam-replay-flow PRIVATE icejam_flow_lib)
+endif()

@@ -1,0 +1,135 @@
+/* icejam-bench-dem: floe-steps per second of a dense jam against a barrier.
+ *
+ *   icejam-bench-dem [--floes 8000] [--steps 500] [--settle 1500] [--threads "1 2"] [--skin 0.3]
+ *
+ * A flat rectangular channel (bed of triangles, side walls), still water
+ * 1.5 m deep, a barrier; floes (Table 1 size) packed in layers against it and
+ * pushed by a porous force so the jam stays compact. After settling, the same
+ * state is timed on each thread count; figures and phase shares are printed
+ * (docs/bench-dem.md). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "dem.h"
+#include "ij_log.h"
+#include "ij_scene.h"
+
+
+static double cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static dem *make_jam(int nfloes, double skin, double *len)
+{
+    static ij_ice_scene ice;
+    memset(&ice, 0, sizeof ice);
+    ice.density = 900; ice.water_density = 1000; ice.gravity = 9.81;
+    ice.diameter = 2.6; ice.thickness = 0.6; ice.diameter_max = INFINITY;
+    ice.kn = 1e6; ice.kt_ratio = 0.5; ice.restitution = 0.3;
+    ice.mu_ice = 0.3; ice.mu_bed = 0.6; ice.mu_pier = 0.3; ice.mu_barrier = 0.3;
+    ice.cd_normal = 1.17; ice.cd_tangential = 0.1; ice.shadow_angle = 45; ice.shadow_distance = 1.25;
+    ice.dt = 0.004; ice.dt_fraction = 0.3; ice.max_overlap = 0.5; ice.skin = skin;
+    ice.buoyancy_azimuth = 8; ice.buoyancy_rim = 4; ice.barrier_remove = -1;
+    ice.outflow_chainage = 1e9;
+    ice.has_barrier = 1;
+    double W = 46.8;                 /* Table 1 channel: 9 x 5.2 m */
+    double a = 2.6 + 0.05;           /* lattice spacing */
+    int per_row = (int)((W - 1.0) / a);
+    int layers = 3;
+    int rows = (nfloes + (per_row - 1) * layers - 1) / ((per_row - 1) * layers) + 1;
+    double L = rows * a * 0.8660254 + 20.0;
+    ice.barrier_chainage = L - 5.0;
+    *len = L;
+    /* flat bed z = 0: two triangles per 5 m x W cell */
+    int nx = (int)(L / 5.0) + 1;
+    double *tri = malloc((size_t)nx * 2 * 9 * sizeof(double));
+    for (int k = 0; k < nx; k++) {
+        double x0 = k * 5.0, x1 = x0 + 5.0, y0 = -0.5 * W - 1, y1 = 0.5 * W + 1;
+        double t1[9] = {x0, y0, 0, x1, y0, 0, x1, y1, 0}, t2[9] = {x0, y0, 0, x1, y1, 0, x0, y1, 0};
+        memcpy(tri + 18 * k, t1, sizeof t1);
+        memcpy(tri + 18 * k + 9, t2, sizeof t2);
+    }
+    double sx[2] = {0, L};
+    dem_config c = {0};
+    c.ice = &ice; c.tri = tri; c.ntri = 2 * nx; c.nsec = 2; c.sec_x = sx; c.subsections = 9;
+    c.seed = 1; c.y_min = -0.5 * W; c.y_max = 0.5 * W;
+    dem *d = dem_create_config(&c);
+    free(tri);
+    if (!d) return NULL;
+    dem_set_uniform_water(d, 1.5, 0.0, 30.0, 0.0);
+    int placed = 0;
+    for (int layer = 0; layer < layers && placed < nfloes; layer++)
+        for (int r = 0; r < rows && placed < nfloes; r++) {
+            double x = ice.barrier_chainage - 1.4 - r * a * 0.8660254;
+            for (int k = 0; k < per_row && placed < nfloes; k++) {
+                double y = -0.5 * W + 0.6 + 1.3 + k * a + ((r + layer) % 2) * 0.5 * a;
+                if (y > 0.5 * W - 1.35) continue;
+                double z = 1.5 - 0.24 + layer * 0.65;
+                dem_add_floe(d, 2.6, 0.6, v3(x, y, z), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
+                placed++;
+            }
+        }
+    return d;
+}
+
+int main(int argc, char **argv)
+{
+    ij_log_set_program("icejam-bench-dem");
+    int nf = 8000, steps = 500, settle = 1500;
+    double skin = 0.3;
+    const char *threads = "1 2";
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--floes") && i + 1 < argc) nf = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--settle") && i + 1 < argc) settle = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = argv[++i];
+        else if (!strcmp(argv[i], "--skin") && i + 1 < argc) skin = atof(argv[++i]);
+        else {
+            fprintf(stderr, "usage: icejam-bench-dem [--floes N] [--steps N] [--settle N] [--threads \"1 2\"] [--skin M]\n");
+            return 2;
+        }
+    }
+    double L;
+    dem *d = make_jam(nf, skin, &L);
+    if (!d) return 1;
+    printf("jam: %d floes, channel %.0f m x 46.8 m, dt %.4f s; settling %d steps...\n", dem_nfloes(d), L,
+           dem_dt(d), settle);
+    fflush(stdout);
+    dem_set_threads(d, 2);
+    for (int s = 0; s < settle; s++)
+        if (dem_step(d) != 0) return 1;
+    printf("settled: %d floe-floe contacts touching (%.2f per floe), %d pairs in the Verlet list\n",
+           dem_ncontacts(d), 2.0 * dem_ncontacts(d) / dem_nfloes(d), dem_npairs(d));
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", threads);
+    double base = 0;
+    for (char *tok = strtok(buf, " ,"); tok; tok = strtok(NULL, " ,")) {
+        int nt = atoi(tok);
+        if (nt < 1) continue;
+        dem_set_threads(d, nt);
+        double ph0[5], ph1[5];
+        dem_phase_times(d, ph0);
+        double t0 = ij_wtime(), c0 = cpu_seconds();
+        for (int s = 0; s < steps; s++)
+            if (dem_step(d) != 0) return 1;
+        double el = ij_wtime() - t0, cpu = cpu_seconds() - c0;
+        dem_phase_times(d, ph1);
+        double rate = (double)dem_nfloes(d) * steps / el;
+        if (base == 0) base = rate;
+        printf("threads %d: %.3f s wall for %d steps: %.3g floe-steps/s (%.3g per thread), speed-up %.2f; "
+               "per CPU-second %.3g floe-steps (robust to a loaded machine)\n", nt, el, steps, rate, rate / nt,
+               rate / base, (double)dem_nfloes(d) * steps / cpu);
+        const char *names[5] = {"list", "pairs", "floes (walls+fluid+gather)", "integrate", "serial sums"};
+        for (int k = 0; k < 5; k++)
+            printf("    %-28s %5.1f %%\n", names[k], 100.0 * (ph1[k] - ph0[k]) / el);
+        fflush(stdout);
+    }
+    dem_free(d);
+    return 0;
+}

@@ -1,0 +1,422 @@
+/* The DEM service's coupled mode: the DEM (dem.h) driven window by window by
+ * the lockstep protocol (common/ij_couple.h, docs/protocol.md).
+ *
+ *   handshake
+ *   build the DEM; F(-1) <- flow (open water); place the pack floating on it;
+ *   publish I(-1): the initial ice, drag 0
+ *   for k = 0 .. nsteps-1:
+ *       F(k) <- flow (the water at t_k)   | prescribed_flow: from the scene
+ *       dem_set_flow(F(k)); dem_advance to t_k+1 in m pieces (sub-cycles
+ *       with ice.dt), averaging the m samples of the sections
+ *       publish I(k) (eqs 7-10, window means), diagnostics of window k,
+ *       and every snapshot_interval a floe snapshot
+ *   end message
+ *
+ * The DEM's loop is the same in both schemes: it always advances window k with
+ * the water of t_k. The scheme only changes which ice the flow uses (k or
+ * k-1), so in jacobi the flow's window k runs while the DEM computes it. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "dem.h"
+#include "dem_service.h"
+#include "ij_channel.h"
+#include "ij_couple.h"
+#include "ij_log.h"
+
+/* Water from the scene's prescribed_flow table, linear in chainage (constant
+ * outside); slope by central differences of the interpolated stage. */
+static void prescribed_flow(const ij_scene *s, const ij_channel *ch, ij_flow_sections *f)
+{
+    const ij_ice_scene *ice = &s->ice;
+    const int n = ch->n;
+    for (int i = 0; i < n; i++) {
+        double x = ch->x[i], H, V, P;
+        if (ice->pf_n <= 1 || x <= ice->pf_x[0]) {
+            H = ice->pf_stage[0];
+            V = ice->pf_velocity[0];
+            P = ice->pf_porous[0];
+        } else if (x >= ice->pf_x[ice->pf_n - 1]) {
+            int k = ice->pf_n - 1;
+            H = ice->pf_stage[k];
+            V = ice->pf_velocity[k];
+            P = ice->pf_porous[k];
+        } else {
+            int k = 0;
+            while (k + 1 < ice->pf_n - 1 && ice->pf_x[k + 1] < x)
+                k++;
+            double w = (x - ice->pf_x[k]) / (ice->pf_x[k + 1] - ice->pf_x[k]);
+            H = (1 - w) * ice->pf_stage[k] + w * ice->pf_stage[k + 1];
+            V = (1 - w) * ice->pf_velocity[k] + w * ice->pf_velocity[k + 1];
+            P = (1 - w) * ice->pf_porous[k] + w * ice->pf_porous[k + 1];
+        }
+        f->stage[i] = H;
+        f->velocity[i] = V;
+        f->porous_force[i] = P;
+        f->discharge[i] = NAN; /* not prescribed, not used by the DEM */
+    }
+    for (int i = 0; i < n; i++) {
+        int a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i;
+        f->slope[i] = b > a ? (f->stage[b] - f->stage[a]) / (ch->x[b] - ch->x[a]) : 0.0;
+    }
+}
+
+/* Message buffers. lcm-gen represents double a[n][3] as double ** (row
+ * pointers), so every 2-D field is a flat array plus its row pointers. */
+typedef struct {
+    icejam_diag_t m;
+    double *pier_force;       /* [npier*3] */
+    double **pier_force_rows;
+    double *pier_moment;
+    icejam_floes_t f;
+    double *pos, *quat;       /* [cap*3], [cap*4] */
+    double **pos_rows, **quat_rows;
+    double *r1, *r2;
+    double *pier_pos;         /* [npier*3] */
+    double **pier_pos_rows;
+    double *pier_r;
+    int cap;
+} dem_out;
+
+static void fill_diag(dem *d, const dem_diag *g, int step, double t, double dtc, dem_out *o)
+{
+    icejam_diag_t *m = &o->m;
+    m->step = step;
+    m->time = t;
+    for (int j = 0; j < 3; j++) {
+        m->f_piers[j] = g->force[DEM_F_PIERS][j];
+        m->f_bed[j] = g->force[DEM_F_BED][j];
+        m->f_barrier[j] = g->force[DEM_F_BARRIER][j];
+        m->f_drag[j] = g->force[DEM_F_DRAG][j];
+        m->f_porous[j] = g->force[DEM_F_POROUS][j];
+        m->f_pressure[j] = g->force[DEM_F_PRESSURE][j];
+        m->f_gravity_buoyancy[j] = g->force[DEM_F_BUOYANCY][j] + g->force[DEM_F_GRAVITY][j];
+        m->momentum_rate[j] = g->momentum_rate[j];
+        m->residual[j] = g->residual[j];
+    }
+    /* total momentum of the ice now (N s) */
+    double P[3] = {0, 0, 0};
+    int nf = dem_nfloes(d);
+    for (int i = 0; i < nf; i++) {
+        ij_vec3 x, v, w;
+        ij_quat q;
+        double mass, vol, I1, I3;
+        dem_floe_state(d, i, &x, &v, &q, &w);
+        dem_floe_props(d, i, &mass, &vol, &I1, &I3);
+        P[0] += mass * v.x;
+        P[1] += mass * v.y;
+        P[2] += mass * v.z;
+    }
+    memcpy(m->momentum, P, sizeof P);
+    m->npier = g->npier;
+    for (int p = 0; p < g->npier; p++) {
+        for (int j = 0; j < 3; j++)
+            o->pier_force[3 * p + j] = g->pier_force[3 * p + j];
+        o->pier_moment[p] = g->pier_moment[p];
+    }
+    m->pier_force = o->pier_force_rows;
+    m->pier_moment = o->pier_moment;
+    m->kinetic = g->energy.kinetic;
+    m->potential = g->energy.potential;
+    m->elastic = g->energy.elastic;
+    m->dissipated_normal = g->energy.dissipated_normal;
+    m->dissipated_friction = g->energy.dissipated_friction;
+    m->fluid_work = g->energy.fluid_work;
+    m->energy_inflow = g->energy.inflow;
+    m->energy_outflow = g->energy.outflow;
+    m->energy_error = g->energy.error;
+    m->nfloes = g->nfloes;
+    m->entered = g->entered;
+    m->left = g->left;
+    m->ncontacts = dem_ncontacts(d);
+    m->max_overlap = g->max_overlap;
+    m->substeps = (int)floor(dtc / dem_dt(d) + 0.5);
+}
+
+static int send_snapshot(ij_couple *c, dem *d, int step, double t, double R1, double R2,
+                         dem_out *o)
+{
+    int cap = dem_capacity(d);
+    if (cap > o->cap) {
+        o->cap = cap;
+        o->pos = realloc(o->pos, sizeof(double) * 3 * (size_t)cap);
+        o->quat = realloc(o->quat, sizeof(double) * 4 * (size_t)cap);
+        o->pos_rows = realloc(o->pos_rows, sizeof(double *) * (size_t)cap);
+        o->quat_rows = realloc(o->quat_rows, sizeof(double *) * (size_t)cap);
+        if (!o->pos || !o->quat || !o->pos_rows || !o->quat_rows)
+            return -1;
+        for (int i = 0; i < cap; i++) {
+            o->pos_rows[i] = o->pos + 3 * (size_t)i;
+            o->quat_rows[i] = o->quat + 4 * (size_t)i;
+        }
+    }
+    dem_snapshot(d, cap, o->pos, o->quat);
+    o->f.step = step;
+    o->f.time = t;
+    o->f.nf = cap;
+    o->f.position = o->pos_rows;
+    o->f.orientation = o->quat_rows;
+    o->f.r1 = realloc(o->r1, sizeof(double) * (size_t)(cap + 1));
+    o->f.r2 = realloc(o->r2, sizeof(double) * (size_t)(cap + 1));
+    o->r1 = o->f.r1;
+    o->r2 = o->f.r2;
+    if (!o->r1 || !o->r2)
+        return -1;
+    /* radii: the scene's mean floe (the DEM API has no per-floe radii) */
+    for (int i = 0; i < cap; i++) {
+        int present = isfinite(o->pos[3 * i]);
+        o->r1[i] = present ? R1 : NAN;
+        o->r2[i] = present ? R2 : NAN;
+    }
+    return ij_couple_send_floes(c, &o->f);
+}
+
+/* Window means. The flow needs the ice averaged over the window (DESIGN.md:
+ * "what it sends is averaged over the window"), but dem_get_ice() gives the
+ * sections at one instant. So the window is advanced in m equal pieces and the
+ * m samples are averaged; drag and the diagnostics of dem_get_diag() are
+ * already means over each piece, so their average is the window mean, and the
+ * impulse exchanged stays exact. m is the largest of 5..1 dividing the
+ * window's DEM steps, so every piece is a whole number of steps and the
+ * trajectory is the one of an undivided window. */
+static int samples_per_window(const ij_scene *s)
+{
+    long nsub = s->ice.dt > 0 ? lround(s->dt_couple / s->ice.dt) : 1;
+    for (int m = 5; m > 1; m--)
+        if (nsub % m == 0)
+            return m;
+    return 1;
+}
+
+typedef struct {
+    ij_ice_sections sum;      /* sums of the samples */
+    dem_diag g;               /* averaged diagnostics (pier arrays owned here) */
+} window_mean;
+
+static void ice_add(ij_ice_sections *acc, const ij_ice_sections *x, int first)
+{
+    double *a[6] = {acc->bottom, acc->top, acc->porosity, acc->volume, acc->velocity, acc->drag};
+    double *b[6] = {x->bottom, x->top, x->porosity, x->volume, x->velocity, x->drag};
+    for (int f = 0; f < 6; f++)
+        for (int i = 0; i < acc->n; i++)
+            a[f][i] = first ? b[f][i] : a[f][i] + b[f][i];
+}
+
+static void diag_add(dem_diag *acc, const dem_diag *g, int first)
+{
+    for (int k = 0; k < DEM_F_NKIND; k++)
+        for (int j = 0; j < 3; j++)
+            acc->force[k][j] = first ? g->force[k][j] : acc->force[k][j] + g->force[k][j];
+    for (int j = 0; j < 3; j++) {
+        acc->momentum_rate[j] = first ? g->momentum_rate[j] : acc->momentum_rate[j] + g->momentum_rate[j];
+        acc->residual[j] = first ? g->residual[j] : acc->residual[j] + g->residual[j];
+    }
+    for (int p = 0; p < g->npier && p < acc->npier; p++) {
+        for (int j = 0; j < 3; j++)
+            acc->pier_force[3 * p + j] =
+                first ? g->pier_force[3 * p + j] : acc->pier_force[3 * p + j] + g->pier_force[3 * p + j];
+        acc->pier_moment[p] = first ? g->pier_moment[p] : acc->pier_moment[p] + g->pier_moment[p];
+    }
+    acc->max_overlap = first || g->max_overlap > acc->max_overlap ? g->max_overlap : acc->max_overlap;
+    /* state at the end of the window: the last sample's */
+    acc->t1 = g->t1;
+    acc->energy = g->energy;
+    acc->nfloes = g->nfloes;
+    acc->entered = g->entered;
+    acc->left = g->left;
+}
+
+static void window_scale(window_mean *w, ij_ice_sections *out, int m)
+{
+    const double f = 1.0 / m;
+    double *a[6] = {w->sum.bottom, w->sum.top, w->sum.porosity, w->sum.volume, w->sum.velocity,
+                    w->sum.drag};
+    double *b[6] = {out->bottom, out->top, out->porosity, out->volume, out->velocity, out->drag};
+    for (int k = 0; k < 6; k++)
+        for (int i = 0; i < out->n; i++)
+            b[k][i] = m == 1 ? a[k][i] : a[k][i] * f;
+    if (m == 1)
+        return;
+    dem_diag *g = &w->g;
+    for (int k = 0; k < DEM_F_NKIND; k++)
+        for (int j = 0; j < 3; j++)
+            g->force[k][j] *= f;
+    for (int j = 0; j < 3; j++) {
+        g->momentum_rate[j] *= f;
+        g->residual[j] *= f;
+    }
+    for (int p = 0; p < g->npier; p++) {
+        for (int j = 0; j < 3; j++)
+            g->pier_force[3 * p + j] *= f;
+        g->pier_moment[p] *= f;
+    }
+}
+
+int dem_run_coupled(const ij_scene *s, const ij_channel *ch, int argc, char **argv)
+{
+    (void)argc;
+    (void)argv;
+    const int has_partner = !s->has_prescribed_flow;
+    ij_couple_opts opt;
+    ij_couple_opts_init(&opt);
+    ij_couple_opts_from_scene(&opt, s, ch);
+    opt.service = "dem";
+    opt.partner = has_partner ? "flow" : "";
+    ij_couple *c = ij_couple_open(&opt);
+    if (!c)
+        return 1;
+    const int n = ch->n;
+    const int nsteps = opt.nsteps;
+    const double dtc = s->dt_couple;
+    int rc = ij_couple_handshake(c);
+    char why[700] = "";
+    dem *d = NULL;
+    dem_out o;
+    memset(&o, 0, sizeof o);
+    ij_flow_sections fl;
+    ij_ice_sections ice;
+    memset(&fl, 0, sizeof fl);
+    memset(&ice, 0, sizeof ice);
+    if (rc == 0) {
+        d = dem_create(s, ch);
+        if (!d) {
+            rc = -1;
+            snprintf(why, sizeof why, "dem: the DEM could not be built from the scene (see dem.log)");
+        }
+    }
+    window_mean wm;
+    memset(&wm, 0, sizeof wm);
+    const int m = samples_per_window(s);
+    wm.g.npier = s->ice.npiers;
+    wm.g.pier_force = calloc(3 * (size_t)s->ice.npiers + 3, sizeof(double));
+    wm.g.pier_moment = calloc((size_t)s->ice.npiers + 1, sizeof(double));
+    if (rc == 0 && (ij_flow_sections_alloc(&fl, n) || ij_ice_sections_alloc(&ice, n) ||
+                    ij_ice_sections_alloc(&wm.sum, n) || !wm.g.pier_force || !wm.g.pier_moment)) {
+        rc = -1;
+        snprintf(why, sizeof why, "dem: out of memory");
+    }
+    /* piers (static) for the snapshots and uniform floe radii from the scene */
+    int np = s->ice.npiers;
+    o.pier_force = calloc(3 * (size_t)np + 3, sizeof(double));
+    o.pier_force_rows = calloc((size_t)np + 1, sizeof(double *));
+    o.pier_moment = calloc((size_t)np + 1, sizeof(double));
+    o.pier_pos = calloc(3 * (size_t)np + 3, sizeof(double));
+    o.pier_pos_rows = calloc((size_t)np + 1, sizeof(double *));
+    o.pier_r = calloc((size_t)np + 1, sizeof(double));
+    if (!o.pier_force || !o.pier_force_rows || !o.pier_moment || !o.pier_pos ||
+        !o.pier_pos_rows || !o.pier_r)
+        rc = -1;
+    for (int p = 0; p < np && rc == 0; p++) {
+        const ij_pier *pr = &s->ice.piers[p];
+        o.pier_force_rows[p] = o.pier_force + 3 * p;
+        o.pier_pos_rows[p] = o.pier_pos + 3 * p;
+        o.pier_pos[3 * p] = pr->chainage;
+        o.pier_pos[3 * p + 1] = pr->y;
+        o.pier_pos[3 * p + 2] = ij_channel_bed_z(ch, pr->chainage, pr->y);
+        o.pier_r[p] = 0.5 * pr->diameter;
+    }
+    o.f.npier = np;
+    o.f.pier_position = o.pier_pos_rows;
+    o.f.pier_radius = o.pier_r;
+    const double R2 = 0.5 * s->ice.thickness, R1 = 0.5 * s->ice.diameter - R2;
+    long snap_every = s->snapshot_interval > 0 ? lround(s->snapshot_interval / dtc) : 0;
+
+    /* The pack floats on the open-water state F(-1) of the flow (or on the
+     * prescribed flow); its aggregation is the initial ice I(-1). */
+    if (rc == 0) {
+        if (has_partner)
+            rc = ij_couple_recv_flow(c, -1, &fl, NULL, NULL);
+        else
+            prescribed_flow(s, ch, &fl);
+        if (rc == 0 && (dem_set_flow(d, &fl) != 0 || dem_prepare(d) != 0)) {
+            rc = -1;
+            snprintf(why, sizeof why, "dem: the initial pack could not be placed (see dem.log)");
+        }
+    }
+    if (rc == 0) {
+        if (dem_get_ice(d, &ice) != 0) {
+            rc = -1;
+        } else {
+            for (int i = 0; i < n; i++)
+                ice.drag[i] = 0.0; /* no window yet */
+            rc = ij_couple_send_ice(c, -1, 0.0, &ice);
+        }
+    }
+    if (rc == 0 && snap_every > 0)
+        send_snapshot(c, d, -1, 0.0, R1, R2, &o);
+    for (int k = 0; k < nsteps && rc == 0; k++) {
+        const double tk1 = (k + 1) * dtc;
+        if (has_partner) {
+            if ((rc = ij_couple_recv_flow(c, k, &fl, NULL, NULL)) != 0)
+                break;
+        } else {
+            prescribed_flow(s, ch, &fl);
+        }
+        if (dem_set_flow(d, &fl) != 0) {
+            rc = -1;
+            break;
+        }
+        for (int j = 0; j < m && rc == 0; j++) {
+            double tj = j + 1 == m ? tk1 : k * dtc + (j + 1) * (dtc / m);
+            if (dem_advance(d, tj) != 0) {
+                rc = -1;
+                snprintf(why, sizeof why,
+                         "dem: the DEM stopped in window %d (t = %g .. %g s); the reason is in "
+                         "dem.log",
+                         k, k * dtc, tk1);
+                break;
+            }
+            if (dem_get_ice(d, &ice) != 0) {
+                rc = -1;
+                break;
+            }
+            ice_add(&wm.sum, &ice, j == 0);
+            diag_add(&wm.g, dem_get_diag(d), j == 0);
+        }
+        if (rc != 0)
+            break;
+        window_scale(&wm, &ice, m);
+        wm.g.t0 = k * dtc;
+        if ((rc = ij_couple_send_ice(c, k, tk1, &ice)) != 0)
+            break;
+        const dem_diag *g = &wm.g;
+        fill_diag(d, g, k, tk1, dtc, &o);
+        if ((rc = ij_couple_send_diag(c, &o.m)) != 0)
+            break;
+        if (snap_every > 0 && (k + 1) % snap_every == 0)
+            send_snapshot(c, d, k, tk1, R1, R2, &o);
+        ij_couple_progress(c, k, tk1);
+    }
+    const char *text = why[0] ? why : ij_couple_error(c);
+    int frc = ij_couple_finish(c, rc == 0, rc == 0 ? NULL : (text[0] ? text : "dem failed"));
+    if (rc == 0 && frc == 0) {
+        ij_couple_stats st;
+        ij_couple_get_stats(c, &st);
+        ij_info("dem: %d windows done in %.2f s (waiting for the flow %.2f s, endpoint %.3f s, "
+                "%d resends)",
+                nsteps, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
+    }
+    ij_couple_close(c);
+    if (d)
+        dem_free(d);
+    ij_flow_sections_free(&fl);
+    ij_ice_sections_free(&ice);
+    ij_ice_sections_free(&wm.sum);
+    free(wm.g.pier_force);
+    free(wm.g.pier_moment);
+    free(o.pier_force);
+    free(o.pier_force_rows);
+    free(o.pier_moment);
+    free(o.pier_pos);
+    free(o.pier_pos_rows);
+    free(o.pier_r);
+    free(o.pos);
+    free(o.quat);
+    free(o.pos_rows);
+    free(o.quat_rows);
+    free(o.r1);
+    free(o.r2);
+    return rc == 0 && frc == 0 ? 0 : 1;
+}

@@ -1,0 +1,1290 @@
+/* DEM context: floes, pair list, time stepping, windows (docs/model-dem.md).
+ *
+ * One step (leapfrog / central differences, velocities at half steps):
+ *   A  pairs (parallel over the Verlet list): each pair's contact -> its record
+ *   B  floes (parallel): gather the pair records in a fixed (CSR) order, walls,
+ *      fluid; forces and torques of the floe
+ *   C  floes (parallel): v += F/m dt, x += v dt; implicit-midpoint Euler
+ *      equations in the body frame, q <- q exp(w dt); energy work with the
+ *      mid-step velocity (exactly what changed the kinetic energy)
+ *   serial: checks, pier and section sums, then the world may change.
+ * No reduction depends on the thread count: every sum over floes or pairs is
+ * done serially in index order or per floe in CSR order. */
+#include "dem_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "ij_log.h"
+
+const char *const dem_force_names[DEM_F_NKIND] = {"piers", "bed", "barrier", "drag", "porous",
+                                                  "pressure", "buoyancy", "gravity", "contacts"};
+
+/* ---- shape ------------------------------------------------------------------ */
+
+double dem_shape_volume(double R1, double R2)
+{
+    return 2 * M_PI * R1 * R1 * R2 + M_PI * M_PI * R1 * R2 * R2 + 4.0 / 3.0 * M_PI * R2 * R2 * R2;
+}
+
+double dem_shape_surface(double R1, double R2)
+{
+    return 2 * M_PI * R1 * R1 + 2 * M_PI * M_PI * R1 * R2 + 4 * M_PI * R2 * R2;
+}
+
+/* Cylinder r <= R1, |z| <= R2 plus the rim: the half disk s = r - R1 in
+ * [0, sqrt(R2^2 - z^2)] revolved about the axis. With the half-disk moments
+ * int s dA = 2R2^3/3, int s^2 dA = int z^2 dA = pi R2^4/8, int s^3 dA = 4R2^5/15,
+ * int s z^2 dA = 2R2^5/15 (derived in docs/model-dem.md):
+ *   I3 = rho [pi R1^4 R2 + 2 pi (pi R1^3 R2^2/2 + 2 R1^2 R2^3 + 3 pi R1 R2^4/8 + 4 R2^5/15)]
+ *   Z  = int rho z^2 dV = rho [2 pi R1^2 R2^3/3 + 2 pi (pi R1 R2^4/8 + 2 R2^5/15)]
+ *   I1 = I3/2 + Z. */
+void dem_shape_inertia(double R1, double R2, double *I1, double *I3)
+{
+    double r2 = R2 * R2, r3 = r2 * R2, r4 = r3 * R2, r5 = r4 * R2;
+    double i3 = M_PI * R1 * R1 * R1 * R1 * R2 +
+                2 * M_PI * (M_PI * R1 * R1 * R1 * r2 / 2 + 2 * R1 * R1 * r3 + 3 * M_PI * R1 * r4 / 8 +
+                            4 * r5 / 15);
+    double z = 2 * M_PI * R1 * R1 * r3 / 3 + 2 * M_PI * (M_PI * R1 * r4 / 8 + 2 * r5 / 15);
+    *I3 = i3;
+    *I1 = 0.5 * i3 + z;
+}
+
+/* ---- random numbers (splitmix64: seeded, platform independent) ---------------- */
+
+static unsigned long long rng_next(unsigned long long *s)
+{
+    unsigned long long z = (*s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+static double rng_uniform(unsigned long long *s) { return (rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
+static double rng_normal(unsigned long long *s)
+{
+    double u1 = rng_uniform(s), u2 = rng_uniform(s);
+    if (u1 < 1e-300) u1 = 1e-300;
+    return sqrt(-2 * log(u1)) * cos(2 * M_PI * u2);
+}
+
+/* ---- storage ------------------------------------------------------------------ */
+
+#define GROW(p, n) ((p) = realloc((p), (size_t)(n) * sizeof *(p)))
+
+static int floes_reserve(dem *d, int cap)
+{
+    if (cap <= d->cap) return 0;
+    int nc = d->cap ? d->cap : 64;
+    while (nc < cap) nc *= 2;
+    int ok = 1;
+#define R(p) ok &= GROW(d->p, nc) != NULL
+#define RK(p, k) ok &= ((d->p = realloc(d->p, (size_t)nc * (k) * sizeof *d->p)) != NULL)
+    R(id); R(r1); R(r2); R(mass); R(inv_m); R(i1); R(i3); R(vol); R(rout);
+    R(x); R(v); R(wb); R(ww); R(q); R(ex); R(ey); R(ez); R(geo); R(f); R(tq);
+    R(fe); R(te); R(fd); R(td); R(ft); R(tt); R(ff); R(tf);
+    RK(fk, DEM_F_NKIND); RK(imp, DEM_F_NKIND);
+    R(vsub); R(ovl); R(eel); R(eelt); R(pot); R(hbed); R(hbar); R(hwl); R(hwr); R(hup);
+    RK(pslot_k, DEM_NPSLOT); RK(pslot_h, DEM_NPSLOT); RK(pslot_f, DEM_NPSLOT); RK(pslot_x, DEM_NPSLOT);
+    R(xbuild); R(held); R(exposed); R(w_damp); R(w_tan); R(w_fluid);
+#undef R
+#undef RK
+    if (!ok) {
+        ij_error("dem: out of memory for %d floes", nc);
+        return -1;
+    }
+    d->cap = nc;
+    return 0;
+}
+
+static void refresh_axes(dem *d, int i)
+{
+    q4_axes(d->q[i], &d->ex[i], &d->ey[i], &d->ez[i]);
+    d->ww[i] = q4_rotate(d->q[i], d->wb[i]);
+    dem_geo *g = &d->geo[i];
+    g->x = d->x[i];
+    g->n = d->ez[i];
+    g->r1 = d->r1[i];
+    g->r2 = d->r2[i];
+    g->rout = d->rout[i];
+    g->mass = d->mass[i];
+}
+
+static double floe_energy(const dem *d, int i)
+{
+    ij_vec3 w = d->wb[i];
+    return 0.5 * d->mass[i] * v3_norm2(d->v[i]) +
+           0.5 * (d->i1[i] * (w.x * w.x + w.y * w.y) + d->i3[i] * w.z * w.z) + d->mass[i] * d->g * d->x[i].z;
+}
+
+static int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_quat q, ij_vec3 wb)
+{
+    if (floes_reserve(d, d->n + 1) != 0) return -1;
+    int i = d->n++;
+    d->id[i] = d->next_id++;
+    d->r1[i] = R1;
+    d->r2[i] = R2;
+    d->vol[i] = dem_shape_volume(R1, R2);
+    d->mass[i] = d->rho_i * d->vol[i];
+    d->inv_m[i] = 1.0 / d->mass[i];
+    double I1, I3;
+    dem_shape_inertia(R1, R2, &I1, &I3);
+    d->i1[i] = d->rho_i * I1;
+    d->i3[i] = d->rho_i * I3;
+    d->rout[i] = R1 + R2;
+    d->x[i] = x;
+    d->v[i] = v;
+    d->q[i] = q4_normalize(q);
+    d->wb[i] = wb;
+    refresh_axes(d, i);
+    const ij_vec3 z = v3(0, 0, 0);
+    d->f[i] = d->tq[i] = d->fe[i] = d->te[i] = d->fd[i] = d->td[i] = d->ft[i] = d->tt[i] = z;
+    d->ff[i] = d->tf[i] = z;
+    for (int k = 0; k < DEM_F_NKIND; k++) d->fk[(size_t)i * DEM_F_NKIND + k] = d->imp[(size_t)i * DEM_F_NKIND + k] = z;
+    d->vsub[i] = d->ovl[i] = d->eel[i] = d->eelt[i] = d->pot[i] = 0;
+    d->hbed[i] = d->hbar[i] = d->hwl[i] = d->hwr[i] = d->hup[i] = z;
+    for (int s = 0; s < DEM_NPSLOT; s++) {
+        d->pslot_k[(size_t)i * DEM_NPSLOT + s] = -1;
+        d->pslot_h[(size_t)i * DEM_NPSLOT + s] = d->pslot_f[(size_t)i * DEM_NPSLOT + s] = z;
+        d->pslot_x[(size_t)i * DEM_NPSLOT + s] = z;
+    }
+    d->xbuild[i] = x;
+    d->held[i] = 0;
+    d->exposed[i] = 1;
+    d->w_damp[i] = d->w_tan[i] = d->w_fluid[i] = 0;
+    d->entered++;
+    d->need_rebuild = 1;
+    if (d->e0_set) {
+        d->e_in += floe_energy(d, i);
+        d->win_pflux = v3_axpy(d->win_pflux, -d->mass[i], v);
+    }
+    return d->id[i];
+}
+
+int dem_add_floe(dem *d, double diameter, double thickness, ij_vec3 x, ij_vec3 v, ij_quat q,
+                 ij_vec3 w_body)
+{
+    double R2 = 0.5 * thickness, R1 = 0.5 * diameter - R2;
+    if (!(R1 > 0) || !(R2 > 0)) {
+        ij_error("dem: floe diameter %g m must exceed its thickness %g m", diameter, thickness);
+        return -1;
+    }
+    return add_floe_raw(d, R1, R2, x, v, q, w_body);
+}
+
+/* Floe leaves: its energy and momentum are booked, arrays compacted (order kept). */
+static void remove_floes(dem *d, const unsigned char *gone)
+{
+    int *map = malloc((size_t)(d->n ? d->n : 1) * sizeof(int));
+    int m = 0;
+    for (int i = 0; i < d->n; i++) {
+        if (gone[i]) {
+            map[i] = -1;
+            d->e_out += floe_energy(d, i);
+            d->gone_w_damp += d->w_damp[i];
+            d->gone_w_tan += d->w_tan[i];
+            d->gone_w_fluid += d->w_fluid[i];
+            d->win_pflux = v3_axpy(d->win_pflux, d->mass[i], d->v[i]);
+            for (int k = 0; k < DEM_F_NKIND; k++)
+                d->gone_imp[k] = v3_add(d->gone_imp[k], d->imp[(size_t)i * DEM_F_NKIND + k]);
+            d->left++;
+            continue;
+        }
+        map[i] = m;
+        if (m != i) {
+#define MV(p) d->p[m] = d->p[i]
+#define MVK(p, k) memcpy(&d->p[(size_t)m * (k)], &d->p[(size_t)i * (k)], (k) * sizeof *d->p)
+            MV(id); MV(r1); MV(r2); MV(mass); MV(inv_m); MV(i1); MV(i3); MV(vol); MV(rout);
+            MV(x); MV(v); MV(wb); MV(ww); MV(q); MV(ex); MV(ey); MV(ez); MV(geo); MV(f); MV(tq);
+            MV(fe); MV(te); MV(fd); MV(td); MV(ft); MV(tt); MV(ff); MV(tf);
+            MVK(fk, DEM_F_NKIND); MVK(imp, DEM_F_NKIND);
+            MV(vsub); MV(ovl); MV(eel); MV(eelt); MV(pot); MV(hbed); MV(hbar); MV(hwl); MV(hwr); MV(hup);
+            MVK(pslot_k, DEM_NPSLOT); MVK(pslot_h, DEM_NPSLOT); MVK(pslot_f, DEM_NPSLOT); MVK(pslot_x, DEM_NPSLOT);
+            MV(xbuild); MV(held); MV(exposed); MV(w_damp); MV(w_tan); MV(w_fluid);
+#undef MV
+#undef MVK
+        }
+        m++;
+    }
+    /* pair list: drop pairs of gone floes, renumber (monotone: stays sorted) */
+    int np = 0;
+    for (int p = 0; p < d->np; p++) {
+        int a = map[d->pi[p]], b = map[d->pj[p]];
+        if (a < 0 || b < 0) continue;
+        d->pi[np] = a;
+        d->pj[np] = b;
+        d->ph[np] = d->ph[p];
+        np++;
+    }
+    d->np = np;
+    d->n = m;
+    d->need_rebuild = 1;
+    free(map);
+}
+
+/* ---- Verlet list ------------------------------------------------------------- */
+
+static int cmp_int(const void *a, const void *b)
+{
+    int x = *(const int *)a, y = *(const int *)b;
+    return (x > y) - (x < y);
+}
+
+static int build_list(dem *d)
+{
+    double t0 = ij_wtime();
+    int n = d->n;
+    int *oi = d->pi, *oj = d->pj;
+    ij_vec3 *oh = d->ph;
+    int onp = d->np;
+    d->pi = d->pj = NULL;
+    d->ph = NULL;
+    int cap = d->pcap > 16 ? d->pcap : 16, np = 0;
+    int *ni = malloc((size_t)cap * sizeof(int)), *nj = malloc((size_t)cap * sizeof(int));
+    ij_vec3 *nh = malloc((size_t)cap * sizeof(ij_vec3));
+    if (n > 0) {
+        double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, rmax = 0;
+        for (int i = 0; i < n; i++) {
+            x0 = fmin(x0, d->x[i].x);
+            x1 = fmax(x1, d->x[i].x);
+            y0 = fmin(y0, d->x[i].y);
+            y1 = fmax(y1, d->x[i].y);
+            rmax = fmax(rmax, d->rout[i]);
+        }
+        double cs = 2 * rmax + d->P.skin;
+        int gx = (int)((x1 - x0) / cs) + 1, gy = (int)((y1 - y0) / cs) + 1;
+        if ((double)gx * gy > 4.0 * n + 1024) { /* sparse: cap the grid, cells get longer */
+            double sc = sqrt((double)gx * gy / (4.0 * n + 1024));
+            cs *= sc;
+            gx = (int)((x1 - x0) / cs) + 1;
+            gy = (int)((y1 - y0) / cs) + 1;
+        }
+        size_t nc = (size_t)gx * gy;
+        int *cstart = calloc(nc + 1, sizeof(int)), *cell = malloc((size_t)n * sizeof(int));
+        int *items = malloc((size_t)n * sizeof(int)), *fill = calloc(nc, sizeof(int));
+        for (int i = 0; i < n; i++) {
+            int cx = (int)((d->x[i].x - x0) / cs), cy = (int)((d->x[i].y - y0) / cs);
+            cell[i] = cx * gy + cy;
+            cstart[cell[i] + 1]++;
+        }
+        for (size_t c = 0; c < nc; c++) cstart[c + 1] += cstart[c];
+        for (int i = 0; i < n; i++) items[cstart[cell[i]] + fill[cell[i]]++] = i;
+        int *cand = malloc((size_t)n * sizeof(int));
+        int op = 0;
+        for (int i = 0; i < n; i++) {
+            int cx = cell[i] / gy, cy = cell[i] % gy, nc2 = 0;
+            for (int ax = cx - 1; ax <= cx + 1; ax++)
+                for (int ay = cy - 1; ay <= cy + 1; ay++) {
+                    if (ax < 0 || ay < 0 || ax >= gx || ay >= gy) continue;
+                    size_t c = (size_t)ax * gy + ay;
+                    for (int k = cstart[c]; k < cstart[c + 1]; k++) {
+                        int j = items[k];
+                        if (j <= i) continue;
+                        double r = d->rout[i] + d->rout[j] + d->P.skin;
+                        if (v3_norm2(v3_sub(d->x[i], d->x[j])) < r * r) cand[nc2++] = j;
+                    }
+                }
+            qsort(cand, (size_t)nc2, sizeof(int), cmp_int);
+            for (int k = 0; k < nc2; k++) {
+                int j = cand[k];
+                if (np == cap) {
+                    cap *= 2;
+                    GROW(ni, cap);
+                    GROW(nj, cap);
+                    GROW(nh, cap);
+                }
+                while (op < onp && (oi[op] < i || (oi[op] == i && oj[op] < j))) op++;
+                nh[np] = (op < onp && oi[op] == i && oj[op] == j) ? oh[op] : v3(0, 0, 0);
+                ni[np] = i;
+                nj[np] = j;
+                np++;
+            }
+        }
+        free(cand);
+        free(cstart);
+        free(cell);
+        free(items);
+        free(fill);
+    }
+    free(oi);
+    free(oj);
+    free(oh);
+    d->pi = ni;
+    d->pj = nj;
+    d->ph = nh;
+    d->np = np;
+    d->pcap = cap;
+    free(d->pout);
+    d->pout = malloc((size_t)(cap ? cap : 1) * sizeof *d->pout);
+    free(d->ptouch);
+    d->ptouch = calloc((size_t)(cap ? cap : 1), 1);
+    free(d->adj_start);
+    free(d->adj);
+    d->adj_start = calloc((size_t)n + 1, sizeof(int));
+    d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
+    if (!d->pout || !d->ptouch || !d->adj_start || !d->adj || !ni || !nj || !nh) {
+        ij_error("dem: out of memory for the pair list (%d pairs)", np);
+        return -1;
+    }
+    for (int p = 0; p < np; p++) {
+        d->adj_start[ni[p] + 1]++;
+        d->adj_start[nj[p] + 1]++;
+    }
+    for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
+    int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
+    memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
+    for (int p = 0; p < np; p++) {
+        d->adj[pos[ni[p]]++] = p;
+        d->adj[pos[nj[p]]++] = p;
+    }
+    free(pos);
+    for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
+    d->need_rebuild = 0;
+    d->tph[0] += ij_wtime() - t0;
+    return 0;
+}
+
+/* Spatial order: floes are renumbered by their cell of the list grid (x-major)
+ * at every list rebuild, so that neighbours sit close in memory (the pair loop
+ * reads both floes of a pair). Serial and deterministic; ids, histories and
+ * accumulators move with their floes. */
+typedef struct {
+    int i, j;
+    ij_vec3 h;
+} pair_rec;
+
+static int cmp_pair(const void *a, const void *b)
+{
+    const pair_rec *x = a, *y = b;
+    if (x->i != y->i) return (x->i > y->i) - (x->i < y->i);
+    return (x->j > y->j) - (x->j < y->j);
+}
+
+static void permute(void *base, size_t elem, const int *perm, int n, void *tmp)
+{
+    char *b = base, *t = tmp;
+    for (int k = 0; k < n; k++) memcpy(t + (size_t)k * elem, b + (size_t)perm[k] * elem, elem);
+    memcpy(b, t, (size_t)n * elem);
+}
+
+static int sort_floes(dem *d)
+{
+    int n = d->n;
+    if (n < 2) return 0;
+    double x0 = INFINITY, y0 = INFINITY, y1 = -INFINITY, rmax = 0;
+    for (int i = 0; i < n; i++) {
+        x0 = fmin(x0, d->x[i].x);
+        y0 = fmin(y0, d->x[i].y);
+        y1 = fmax(y1, d->x[i].y);
+        rmax = fmax(rmax, d->rout[i]);
+    }
+    double cs = 2 * rmax + d->P.skin;
+    long gy = (long)((y1 - y0) / cs) + 1;
+    long *key = malloc((size_t)n * sizeof(long));
+    int *perm = malloc((size_t)n * sizeof(int)), *inv = malloc((size_t)n * sizeof(int));
+    void *tmp = malloc((size_t)n * sizeof(ij_vec3) * DEM_F_NKIND);
+    if (!key || !perm || !inv || !tmp) {
+        free(key), free(perm), free(inv), free(tmp);
+        return -1;
+    }
+    int sorted = 1;
+    for (int i = 0; i < n; i++) {
+        key[i] = (long)((d->x[i].x - x0) / cs) * gy + (long)((d->x[i].y - y0) / cs);
+        if (i > 0 && key[i] < key[i - 1]) sorted = 0;
+        perm[i] = i;
+    }
+    if (!sorted) {
+        /* stable insertion into key order via merge sort on (key, index) */
+        int *a = perm, *b = inv;
+        for (int w = 1; w < n; w *= 2) {
+            for (int lo = 0; lo < n; lo += 2 * w) {
+                int mid = lo + w < n ? lo + w : n, hi = lo + 2 * w < n ? lo + 2 * w : n;
+                int p = lo, q = mid, k = lo;
+                while (p < mid && q < hi) b[k++] = key[a[q]] < key[a[p]] ? a[q++] : a[p++];
+                while (p < mid) b[k++] = a[p++];
+                while (q < hi) b[k++] = a[q++];
+            }
+            int *t = a;
+            a = b;
+            b = t;
+        }
+        if (a != perm) memcpy(perm, a, (size_t)n * sizeof(int));
+        for (int k = 0; k < n; k++) inv[perm[k]] = k;
+#define PM(p) permute(d->p, sizeof *d->p, perm, n, tmp)
+#define PMK(p, k) permute(d->p, (k) * sizeof *d->p, perm, n, tmp)
+        PM(id); PM(r1); PM(r2); PM(mass); PM(inv_m); PM(i1); PM(i3); PM(vol); PM(rout);
+        PM(x); PM(v); PM(wb); PM(ww); PM(q); PM(ex); PM(ey); PM(ez); PM(geo); PM(f); PM(tq);
+        PM(fe); PM(te); PM(fd); PM(td); PM(ft); PM(tt); PM(ff); PM(tf);
+        PMK(fk, DEM_F_NKIND); PMK(imp, DEM_F_NKIND);
+        PM(vsub); PM(ovl); PM(eel); PM(eelt); PM(pot); PM(hbed); PM(hbar); PM(hwl); PM(hwr); PM(hup);
+        PMK(pslot_k, DEM_NPSLOT); PMK(pslot_h, DEM_NPSLOT); PMK(pslot_f, DEM_NPSLOT); PMK(pslot_x, DEM_NPSLOT);
+        PM(xbuild); PM(held); PM(exposed); PM(w_damp); PM(w_tan); PM(w_fluid);
+#undef PM
+#undef PMK
+        /* the pair list keeps its springs: renumber, orient i < j (the spring
+         * is the force on i: flip it with the pair), sort by (i, j) */
+        pair_rec *pr = malloc((size_t)(d->np ? d->np : 1) * sizeof *pr);
+        if (!pr) {
+            free(key), free(perm), free(inv), free(tmp);
+            return -1;
+        }
+        for (int p = 0; p < d->np; p++) {
+            int a2 = inv[d->pi[p]], b2 = inv[d->pj[p]];
+            pr[p].h = d->ph[p];
+            if (a2 > b2) {
+                int t = a2;
+                a2 = b2;
+                b2 = t;
+                pr[p].h = v3_neg(pr[p].h);
+            }
+            pr[p].i = a2;
+            pr[p].j = b2;
+        }
+        qsort(pr, (size_t)d->np, sizeof *pr, cmp_pair);
+        for (int p = 0; p < d->np; p++) {
+            d->pi[p] = pr[p].i;
+            d->pj[p] = pr[p].j;
+            d->ph[p] = pr[p].h;
+        }
+        free(pr);
+    }
+    free(key), free(perm), free(inv), free(tmp);
+    return 0;
+}
+
+/* ---- creation ---------------------------------------------------------------- */
+
+static int setup_common(dem *d, const dem_config *c)
+{
+    d->P = *c->ice;
+    d->rho_i = d->P.density;
+    d->rho_w = d->P.water_density;
+    d->g = d->P.gravity;
+    d->dt = d->P.dt;
+    double le = log(d->P.restitution);
+    d->zeta = -le / sqrt(M_PI * M_PI + le * le);
+    d->sqrt_kt_ratio = sqrt(d->P.kt_ratio);
+    d->nthreads = d->P.threads;
+    d->rng = c->seed ^ 0x1CE1CE1CE1CEULL;
+    d->nsec = c->nsec > 0 ? c->nsec : 1;
+    d->nsub = c->subsections > 0 ? c->subsections : 1;
+    d->sx = malloc((size_t)d->nsec * sizeof(double));
+    for (int i = 0; i < d->nsec; i++) d->sx[i] = c->sec_x ? c->sec_x[i] : 0.0;
+    if (ij_flow_sections_alloc(&d->flow, d->nsec) != 0 || ij_ice_sections_alloc(&d->ice_out, d->nsec) != 0)
+        return -1;
+    d->sec_drag = calloc((size_t)d->nsec, sizeof(double));
+    d->ch = c->ch;
+    d->wall_ymin = c->y_min;
+    d->wall_ymax = c->y_max;
+    if (dem_bed_build(d, c->tri, c->ntri) != 0) {
+        ij_error("dem: out of memory for the bed grid");
+        return -1;
+    }
+    d->barrier_on = d->P.has_barrier;
+    int npier = d->P.npiers;
+    d->pier_zbase = calloc((size_t)(npier ? npier : 1), sizeof(double));
+    d->win_pier_imp = calloc((size_t)(npier ? npier : 1) * 3, sizeof(double));
+    d->win_pier_mom = calloc((size_t)(npier ? npier : 1), sizeof(double));
+    d->diag.npier = npier;
+    d->diag.pier_force = calloc((size_t)(npier ? npier : 1) * 3, sizeof(double));
+    d->diag.pier_moment = calloc((size_t)(npier ? npier : 1), sizeof(double));
+    /* copy the piers: the scene may be freed before the DEM */
+    if (npier) {
+        d->P.piers = malloc((size_t)npier * sizeof(ij_pier));
+        memcpy(d->P.piers, c->ice->piers, (size_t)npier * sizeof(ij_pier));
+    }
+    d->P.pf_x = d->P.pf_stage = d->P.pf_velocity = d->P.pf_porous = NULL; /* not used inside */
+    for (int k = 0; k < npier; k++) {
+        double z = 0;
+        if (d->ch) z = ij_channel_bed_z(d->ch, d->P.piers[k].chainage, d->P.piers[k].y);
+        else dem_bed_height(d, d->P.piers[k].chainage, d->P.piers[k].y, &z);
+        d->pier_zbase[k] = z;
+    }
+    /* buoyancy quadrature */
+    int naz = d->P.buoyancy_azimuth, nr = d->P.buoyancy_rim;
+    d->qcos = malloc((size_t)naz * sizeof(double));
+    d->qsin = malloc((size_t)naz * sizeof(double));
+    for (int a = 0; a < naz; a++) {
+        double phi = (a + 0.5) * 2 * M_PI / naz;
+        d->qcos[a] = cos(phi);
+        d->qsin[a] = sin(phi);
+    }
+    dem_gauss01(2, d->qcore_x, d->qcore_w);
+    d->qrim_x = malloc((size_t)nr * sizeof(double));
+    d->qrim_w = malloc((size_t)nr * sizeof(double));
+    dem_gauss01(nr, d->qrim_x, d->qrim_w);
+    /* still water at the lowest bed + 1 m until a flow is set */
+    for (int i = 0; i < d->nsec; i++) d->flow.stage[i] = d->ch ? d->ch->z_bed[i] + 1.0 : 0.0;
+    d->pack_pending = d->P.pack_count > 0;
+    d->need_rebuild = 1;
+
+    /* Time-step check: central differences are stable for omega dt < 2; we ask
+     * dt <= dt_fraction sqrt(m_eff/k_n) with m_eff the pair mass of two of the
+     * lightest floes struck at the rim (rotation makes the rim lighter:
+     * m / (1 + m r^2 / I1)). */
+    double d_min = d->P.diameter - 3 * d->P.diameter_sd, h_min = d->P.thickness - 3 * d->P.thickness_sd;
+    if (d_min < d->P.diameter_min) d_min = d->P.diameter_min;
+    if (d_min <= h_min) d_min = d->P.diameter;
+    if (h_min <= 0) h_min = d->P.thickness;
+    double R2 = 0.5 * h_min, R1 = 0.5 * d_min - R2;
+    if (R1 <= 0) R1 = 0.5 * (d->P.diameter - d->P.thickness), R2 = 0.5 * d->P.thickness;
+    double m = d->rho_i * dem_shape_volume(R1, R2), I1, I3;
+    dem_shape_inertia(R1, R2, &I1, &I3);
+    I1 *= d->rho_i;
+    double mr = m / (1 + m * (R1 + R2) * (R1 + R2) / I1);
+    double dt_max = d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn);
+    if (d->dt > dt_max) {
+        ij_error("dem: time step ice.numerics.dt = %g s is too large for the stiffness k_n = %g N/m "
+                 "(lightest floe %.0f kg, rim-struck pair mass %.0f kg): use dt <= %.4g s "
+                 "(= %.2f sqrt(m_eff/k_n)) or a softer ice.contact.kn",
+                 d->dt, d->P.kn, m, 0.5 * mr, dt_max, d->P.dt_fraction);
+        return -1;
+    }
+    return 0;
+}
+
+dem *dem_create_config(const dem_config *c)
+{
+    dem *d = calloc(1, sizeof *d);
+    if (!d) return NULL;
+    if (setup_common(d, c) != 0) {
+        dem_free(d);
+        return NULL;
+    }
+    return d;
+}
+
+dem *dem_create(const ij_scene *s, const ij_channel *ch)
+{
+    if (!s->has_ice) {
+        ij_error("%s: the scene has no 'ice' section", s->path);
+        return NULL;
+    }
+    double *tri = NULL;
+    int ntri = 0;
+    if (ij_channel_triangles(ch, &tri, &ntri) != 0) return NULL;
+    dem_config c = {0};
+    c.ice = &s->ice;
+    c.tri = tri;
+    c.ntri = ntri;
+    c.ch = ch;
+    c.nsec = ch->n;
+    c.sec_x = ch->x;
+    c.subsections = s->channel.subsections;
+    c.seed = s->seed;
+    dem *d = dem_create_config(&c);
+    free(tri);
+    if (d) { /* defaults that need the built channel (a survey's length is known only now) */
+        double xend = ch->x[ch->n - 1];
+        if (isnan(d->P.outflow_chainage)) d->P.outflow_chainage = xend - 1.0;
+        if (isnan(d->P.pack_x_max)) d->P.pack_x_max = xend;
+        if (d->P.pack_count > 0 && d->P.pack_x_max <= d->P.pack_x_min) {
+            ij_error("%s: ice.pack.x_max %g m must exceed ice.pack.x_min %g m", s->path, d->P.pack_x_max,
+                     d->P.pack_x_min);
+            dem_free(d);
+            return NULL;
+        }
+    }
+    if (d && d->P.max_floes <= 0) {
+        double dur = s->duration;
+        double fe = fmin(d->P.feed_end, dur) - d->P.feed_start;
+        int nfeed = d->P.feed_rate > 0 && fe > 0 ? (int)ceil(d->P.feed_rate * fe) + 1 : 0;
+        d->P.max_floes = d->P.pack_count + nfeed;
+    }
+    return d;
+}
+
+void dem_free(dem *d)
+{
+    if (!d) return;
+    void *ptrs[] = {d->id, d->r1, d->r2, d->mass, d->inv_m, d->i1, d->i3, d->vol, d->rout, d->x, d->v,
+                    d->wb, d->ww, d->q, d->ex, d->ey, d->ez, d->geo, d->f, d->tq, d->fe, d->te, d->fd, d->td,
+                    d->ft, d->tt, d->ff, d->tf, d->fk, d->imp, d->vsub, d->ovl, d->eel, d->eelt, d->pot,
+                    d->hbed, d->hbar, d->hwl, d->hwr, d->hup, d->pslot_k, d->pslot_h, d->pslot_f, d->pslot_x,
+                    d->xbuild, d->held, d->exposed, d->w_damp, d->w_tan, d->w_fluid, d->pi, d->pj,
+                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->tri, d->gstart, d->gitem, d->gzmax,
+                    d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
+                    d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
+                    d->P.piers, d->size_r1, d->size_r2};
+    for (size_t k = 0; k < sizeof ptrs / sizeof ptrs[0]; k++) free(ptrs[k]);
+    ij_flow_sections_free(&d->flow);
+    ij_ice_sections_free(&d->ice_out);
+    free(d);
+}
+
+/* ---- water ------------------------------------------------------------------- */
+
+int dem_set_flow(dem *d, const ij_flow_sections *f)
+{
+    if (f->n != d->nsec) {
+        ij_error("dem: flow has %d sections, the DEM %d", f->n, d->nsec);
+        return -1;
+    }
+    size_t b = (size_t)d->nsec * sizeof(double);
+    memcpy(d->flow.stage, f->stage, b);
+    memcpy(d->flow.discharge, f->discharge, b);
+    memcpy(d->flow.velocity, f->velocity, b);
+    memcpy(d->flow.porous_force, f->porous_force, b);
+    memcpy(d->flow.slope, f->slope, b);
+    return 0;
+}
+
+void dem_set_uniform_water(dem *d, double stage, double velocity, double porous_force, double slope)
+{
+    for (int i = 0; i < d->nsec; i++) {
+        d->flow.stage[i] = stage + (d->nsec > 1 ? slope * (d->sx[i] - d->sx[0]) : 0.0);
+        d->flow.velocity[i] = velocity;
+        d->flow.porous_force[i] = porous_force;
+        d->flow.slope[i] = slope;
+        d->flow.discharge[i] = 0;
+    }
+}
+
+/* ---- pack and feed --------------------------------------------------------------- */
+
+static void draw_size_rng(dem *d, double *R1, double *R2)
+{
+    double dd = d->P.diameter, h = d->P.thickness;
+    for (int it = 0; it < 1000; it++) {
+        dd = d->P.diameter + (d->P.diameter_sd > 0 ? d->P.diameter_sd * rng_normal(&d->rng) : 0);
+        h = d->P.thickness + (d->P.thickness_sd > 0 ? d->P.thickness_sd * rng_normal(&d->rng) : 0);
+        if (dd >= d->P.diameter_min && dd <= d->P.diameter_max && h > 0.01 * d->P.thickness && dd > 1.2 * h)
+            break;
+        dd = d->P.diameter;
+        h = d->P.thickness;
+    }
+    *R2 = 0.5 * h;
+    *R1 = 0.5 * dd - *R2;
+}
+
+/* Size of the next id: drawn up front for ids < max_floes (reproducible by id). */
+static void draw_size(dem *d, double *R1, double *R2)
+{
+    int id = d->next_id;
+    if (id < d->nsize) {
+        *R1 = d->size_r1[id];
+        *R2 = d->size_r2[id];
+    } else {
+        draw_size_rng(d, R1, R2);
+    }
+}
+
+static void draw_sizes(dem *d)
+{
+    if (d->nsize > 0 || d->P.max_floes <= 0) return;
+    d->nsize = d->P.max_floes;
+    d->size_r1 = malloc((size_t)d->nsize * sizeof(double));
+    d->size_r2 = malloc((size_t)d->nsize * sizeof(double));
+    for (int k = 0; k < d->nsize; k++) draw_size_rng(d, &d->size_r1[k], &d->size_r2[k]);
+}
+
+void dem_id_sizes(const dem *d, int cap, double *diameter, double *thickness)
+{
+    for (int k = 0; k < cap; k++) {
+        double R1 = NAN, R2 = NAN;
+        if (k < d->nsize) {
+            R1 = d->size_r1[k];
+            R2 = d->size_r2[k];
+        }
+        if (diameter) diameter[k] = 2 * (R1 + R2);
+        if (thickness) thickness[k] = 2 * R2;
+    }
+    for (int i = 0; i < d->n; i++) {
+        int k = d->id[i];
+        if (k < cap && k >= d->nsize) {
+            if (diameter) diameter[k] = 2 * (d->r1[i] + d->r2[i]);
+            if (thickness) thickness[k] = 2 * d->r2[i];
+        }
+    }
+}
+
+static void wet_extent(const dem *d, double x, double H, double *yr, double *yl)
+{
+    if (d->ch) {
+        int k;
+        double w;
+        ij_channel_locate(d->ch, x, &k, &w);
+        int kk = w < 0.5 ? k : k + 1;
+        ij_wet wt;
+        ij_section_wet(d->ch, kk, H, &wt);
+        *yr = wt.y_right;
+        *yl = wt.y_left;
+    } else {
+        *yr = d->wall_ymin;
+        *yl = d->wall_ymax;
+    }
+}
+
+/* Clear of the bed: the bottom of a flat floe at (x, y, z) is above the bed at
+ * its centre and 6 rim points. */
+static int clear_of_bed(const dem *d, double x, double y, double zc, double R, double R2, double gap)
+{
+    for (int k = -1; k < 6; k++) {
+        double px = x, py = y;
+        if (k >= 0) {
+            px += R * cos(k * M_PI / 3);
+            py += R * sin(k * M_PI / 3);
+        }
+        double zb;
+        if (d->ch) zb = ij_channel_bed_z(d->ch, px, py);
+        else if (!dem_bed_height(d, px, py, &zb)) continue;
+        if (zc - R2 - gap < zb) return 0;
+    }
+    return 1;
+}
+
+static double float_z(const dem *d, double H, double R2)
+{
+    /* slab estimate of the draft; the floe settles to the exact one */
+    return H - (2 * d->rho_i / d->rho_w - 1) * R2;
+}
+
+static int place_pack(dem *d)
+{
+    draw_sizes(d);
+    int want = d->P.pack_count, placed = 0;
+    double R1, R2;
+    double dmax = d->P.diameter + 3 * d->P.diameter_sd;
+    if (dmax > d->P.diameter_max) dmax = d->P.diameter_max;
+    double a = dmax + d->P.pack_gap; /* lattice spacing */
+    double layer_h = d->P.thickness + 3 * d->P.thickness_sd + d->P.pack_gap;
+    for (int layer = 0; layer < 40 && placed < want; layer++) {
+        double off = (layer % 2) * 0.5 * a;
+        int row = 0;
+        for (double x = d->P.pack_x_max - 0.5 * a - (layer % 2) * 0.25 * a; x >= d->P.pack_x_min + 0.5 * a && placed < want;
+             x -= a * 0.8660254037844386, row++) {
+            double H, U, fp, S;
+            dem_water_at(d, x, &H, &U, &fp, &S);
+            double yr, yl;
+            wet_extent(d, x, H, &yr, &yl);
+            double y0 = yr + d->P.pack_margin + 0.5 * a + ((row % 2) ? 0.5 * a : 0) + off * 0.5;
+            for (double y = y0; y <= yl - d->P.pack_margin - 0.5 * a && placed < want; y += a) {
+                draw_size(d, &R1, &R2);
+                double z = float_z(d, H, d->P.thickness * 0.5) + layer * layer_h;
+                if (!clear_of_bed(d, x, y, z, R1 + R2, d->P.thickness * 0.5 + 1.5 * d->P.thickness_sd, d->P.pack_gap))
+                    continue;
+                if (d->barrier_on && x + R1 + R2 > d->P.barrier_chainage - d->P.pack_gap) continue;
+                int ok = 1;
+                for (int k = 0; k < d->P.npiers; k++) {
+                    double dx = x - d->P.piers[k].chainage, dy = y - d->P.piers[k].y;
+                    double r = R1 + R2 + 0.5 * d->P.piers[k].diameter + d->P.pack_gap;
+                    if (dx * dx + dy * dy < r * r) ok = 0;
+                }
+                if (!ok) continue;
+                double vx = U;
+                if (add_floe_raw(d, R1, R2, v3(x, y, z), v3(vx, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0)) < 0)
+                    return -1;
+                placed++;
+            }
+        }
+    }
+    if (placed < want) {
+        ij_error("dem: ice.pack.count = %d floes do not fit between chainage %g and %g m "
+                 "(placed %d in 40 layers): widen ice.pack.x_min/x_max or lower the count",
+                 want, d->P.pack_x_min, d->P.pack_x_max, placed);
+        return -1;
+    }
+    d->pack_pending = 0;
+    return 0;
+}
+
+static void feed(dem *d)
+{
+    draw_sizes(d);
+    if (!(d->P.feed_rate > 0) || d->t < d->P.feed_start || d->t >= d->P.feed_end) return;
+    if (d->P.max_floes > 0 && d->next_id >= d->P.max_floes) return;
+    d->feed_credit += d->P.feed_rate * d->dt;
+    if (d->feed_credit < 1.0) return;
+    double x = d->P.feed_chainage, H, U, fp, S;
+    dem_water_at(d, x, &H, &U, &fp, &S);
+    double R1, R2;
+    draw_size(d, &R1, &R2);
+    double yr, yl;
+    wet_extent(d, x, H, &yr, &yl);
+    double lo = yr + d->P.pack_margin + R1 + R2, hi = yl - d->P.pack_margin - R1 - R2;
+    if (hi <= lo) return;
+    double y = lo + (hi - lo) * rng_uniform(&d->rng);
+    double z = float_z(d, H, R2);
+    if (!clear_of_bed(d, x, y, z, R1 + R2, R2, 0.0)) return;
+    for (int j = 0; j < d->n; j++) { /* one try per step; the credit waits */
+        double r = R1 + R2 + d->rout[j] + d->P.pack_gap;
+        if (v3_norm2(v3_sub(d->x[j], v3(x, y, z))) < r * r) return;
+    }
+    double vx = d->P.feed_velocity >= 0 ? d->P.feed_velocity : U;
+    if (add_floe_raw(d, R1, R2, v3(x, y, z), v3(vx, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0)) >= 0)
+        d->feed_credit -= 1.0;
+}
+
+int dem_prepare(dem *d)
+{
+    draw_sizes(d);
+    if (d->pack_pending) return place_pack(d);
+    return 0;
+}
+
+/* Changes of the world, only between steps. */
+static int world_changes(dem *d)
+{
+    if (d->pack_pending && place_pack(d) != 0) return -1;
+    if (d->barrier_on && d->P.barrier_remove >= 0 && d->t >= d->P.barrier_remove - 1e-9 * d->dt) {
+        d->barrier_on = 0;
+        ij_info("dem: barrier at chainage %g m removed at t = %g s", d->P.barrier_chainage, d->t);
+    }
+    unsigned char *gone = NULL;
+    for (int i = 0; i < d->n; i++)
+        if (d->x[i].x > d->P.outflow_chainage && !d->held[i]) {
+            if (!gone) gone = calloc((size_t)d->n, 1);
+            gone[i] = 1;
+        }
+    if (gone) {
+        remove_floes(d, gone);
+        free(gone);
+    }
+    feed(d);
+    return 0;
+}
+
+/* ---- the step ---------------------------------------------------------------- */
+
+static void gather_floe(dem *d, int i)
+{
+    const ij_vec3 z = v3(0, 0, 0);
+    ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
+    double eel = 0, eelt = 0, ovl = 0;
+    double H, U, fp, S;
+    dem_water_at(d, d->x[i].x, &H, &U, &fp, &S);
+    ij_vec3 rel = v3_sub(d->v[i], v3(U, 0, 0)); /* the water comes from direction rel */
+    double relm = v3_norm(rel);
+    double cosa = cos(d->P.shadow_angle * (M_PI / 180.0));
+    int shadowed = 0;
+    for (int k = d->adj_start[i]; k < d->adj_start[i + 1]; k++) {
+        int p = d->adj[k];
+        const dem_contact_out *o = &d->pout[p];
+        const int touching = d->ptouch[p]; /* compact flag: untouched records stay out of cache */
+        int j;
+        if (d->pi[p] == i) {
+            j = d->pj[p];
+            if (touching) {
+                fe = v3_add(fe, o->f_el);
+                fd = v3_add(fd, o->f_damp);
+                ft = v3_add(ft, o->f_t);
+                te = v3_add(te, o->t_el);
+                td = v3_add(td, o->t_damp);
+                tt = v3_add(tt, o->t_t);
+            }
+        } else {
+            j = d->pi[p];
+            if (touching) {
+                fe = v3_sub(fe, o->f_el);
+                fd = v3_sub(fd, o->f_damp);
+                ft = v3_sub(ft, o->f_t);
+                te = v3_add(te, o->tb_el);
+                td = v3_add(td, o->tb_damp);
+                tt = v3_add(tt, o->tb_t);
+            }
+        }
+        if (touching) {
+            eel += 0.5 * o->e_el;
+            eelt += 0.5 * o->e_t;
+            if (o->overlap > ovl) ovl = o->overlap;
+        }
+        if (!shadowed && relm > 1e-9) { /* squared form of the cone test, no sqrt */
+            ij_vec3 dj = v3_sub(d->x[j], d->x[i]);
+            double dm2 = v3_norm2(dj), lim = d->P.shadow_distance * (d->rout[i] + d->rout[j]);
+            double dr = v3_dot(dj, rel);
+            if (dm2 < lim * lim && dr > 0 && dr * dr > cosa * cosa * dm2 * relm * relm) shadowed = 1;
+        }
+    }
+    d->exposed[i] = !shadowed;
+    d->fe[i] = fe;
+    d->fd[i] = fd;
+    d->ft[i] = ft;
+    d->te[i] = te;
+    d->td[i] = td;
+    d->tt[i] = tt;
+    d->eel[i] = eel;
+    d->eelt[i] = eelt;
+    d->ovl[i] = ovl;
+    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
+    for (int k = 0; k < DEM_F_NKIND; k++) fk[k] = z;
+    fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
+    dem_floe_walls(d, i);
+    dem_fluid(d, i);
+    d->pot[i] = d->mass[i] * d->g * d->x[i].z;
+    d->f[i] = v3_add(v3_add(v3_add(d->fe[i], d->fd[i]), v3_add(d->ft[i], d->ff[i])),
+                     fk[DEM_F_GRAVITY]);
+    d->tq[i] = v3_add(v3_add(d->te[i], d->td[i]), v3_add(d->tt[i], d->tf[i]));
+}
+
+static void integrate_floe(dem *d, int i)
+{
+    const double dt = d->dt;
+    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND], *imp = &d->imp[(size_t)i * DEM_F_NKIND];
+    for (int k = 0; k < DEM_F_NKIND; k++) imp[k] = v3_axpy(imp[k], dt, fk[k]);
+    if (d->held[i]) {
+        d->v[i] = d->wb[i] = d->ww[i] = v3(0, 0, 0);
+        return;
+    }
+    ij_vec3 v0 = d->v[i];
+    ij_vec3 v1 = v3_axpy(v0, dt * d->inv_m[i], d->f[i]);
+    ij_vec3 vm = v3_scale(v3_add(v0, v1), 0.5);
+    /* Euler's equations in the body frame, implicit midpoint (it keeps the
+     * kinetic energy and |L| of a torque-free body exactly):
+     *   w1 = w0 + dt I^-1 (tau_b - wm x I wm),  wm = (w0 + w1)/2 */
+    ij_quat q = d->q[i];
+    ij_vec3 tb = q4_rotate_inv(q, d->tq[i]);
+    double I1 = d->i1[i], I3 = d->i3[i];
+    ij_vec3 w0 = d->wb[i], w1 = w0;
+    for (int it = 0; it < 4; it++) {
+        ij_vec3 wm = v3_scale(v3_add(w0, w1), 0.5);
+        ij_vec3 L = v3(I1 * wm.x, I1 * wm.y, I3 * wm.z);
+        ij_vec3 g = v3_sub(tb, v3_cross(wm, L));
+        w1 = v3(w0.x + dt * g.x / I1, w0.y + dt * g.y / I1, w0.z + dt * g.z / I3);
+    }
+    ij_vec3 wmb = v3_scale(v3_add(w0, w1), 0.5);
+    ij_vec3 wmw = q4_rotate(q, wmb);
+    /* work of each force family with the mid-step velocities (docs: energy) */
+    d->w_damp[i] += dt * (v3_dot(d->fd[i], vm) + v3_dot(d->td[i], wmw));
+    d->w_tan[i] += dt * (v3_dot(d->ft[i], vm) + v3_dot(d->tt[i], wmw));
+    d->w_fluid[i] += dt * (v3_dot(d->ff[i], vm) + v3_dot(d->tf[i], wmw));
+    d->v[i] = v1;
+    d->x[i] = v3_axpy(d->x[i], dt, v1);
+    d->wb[i] = w1;
+    d->q[i] = q4_normalize(q4_mul(q, q4_exp_half(v3_scale(w1, dt))));
+    refresh_axes(d, i);
+}
+
+static double sum_energy(const dem *d, dem_energy *e)
+{
+    double K = 0, U = 0, E = 0, Et = 0, wd = d->gone_w_damp, wt = d->gone_w_tan, wf = d->gone_w_fluid;
+    for (int i = 0; i < d->n; i++) {
+        ij_vec3 w = d->wb[i];
+        K += 0.5 * d->mass[i] * v3_norm2(d->v[i]) +
+             0.5 * (d->i1[i] * (w.x * w.x + w.y * w.y) + d->i3[i] * w.z * w.z);
+        U += d->mass[i] * d->g * d->x[i].z;
+        E += d->eel[i];
+        Et += d->eelt[i];
+        wd += d->w_damp[i];
+        wt += d->w_tan[i];
+        wf += d->w_fluid[i];
+    }
+    e->kinetic = K;
+    e->potential = U;
+    e->elastic = E + Et;
+    e->dissipated_normal = -wd;
+    e->dissipated_friction = -wt - (Et - d->e_tan0);
+    e->fluid_work = wf;
+    e->inflow = d->e_in;
+    e->outflow = d->e_out;
+    double now = K + U + E + Et;
+    double res = now + d->e_out - d->e_in - d->e0 - wf + e->dissipated_normal + e->dissipated_friction;
+    double scale = fabs(e->dissipated_normal) + fabs(e->dissipated_friction) + fabs(wf) + K + E + Et;
+    e->error = d->e0_set && scale > 0 ? fabs(res) / scale : 0.0;
+    return now;
+}
+
+void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
+
+int dem_step(dem *d)
+{
+    if (d->failed) return -1;
+    if (world_changes(d) != 0) return -1;
+    if (d->need_rebuild && (sort_floes(d) != 0 || build_list(d) != 0)) return -1;
+#ifdef _OPENMP
+    if (d->nthreads > 0) omp_set_num_threads(d->nthreads);
+#endif
+    double t0 = ij_wtime();
+    const int np = d->np, n = d->n;
+#pragma omp parallel for schedule(static) if (n > 512)
+    for (int p = 0; p < np; p++) {
+        dem_pair_contact(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p]);
+        d->ptouch[p] = (unsigned char)d->pout[p].touching;
+    }
+    double t1 = ij_wtime();
+#pragma omp parallel for schedule(static) if (n > 512)
+    for (int i = 0; i < n; i++) gather_floe(d, i);
+    double t2 = ij_wtime();
+    if (!d->e0_set) {
+        dem_energy e;
+        d->e_tan0 = 0;
+        for (int i = 0; i < n; i++) d->e_tan0 += d->eelt[i];
+        d->e0 = sum_energy(d, &e);
+        d->e0_set = 1;
+    }
+#pragma omp parallel for schedule(static) if (n > 512)
+    for (int i = 0; i < n; i++) integrate_floe(d, i);
+    double t3 = ij_wtime();
+
+    /* serial: checks, piers, sections, list age (index order: deterministic) */
+    double lim = d->P.max_overlap * d->P.thickness, skin2 = 0.25 * d->P.skin * d->P.skin;
+    int touch = 0;
+    for (int p = 0; p < np; p++) touch += d->ptouch[p];
+    d->ntouch = touch;
+    double sdx = d->nsec > 1 ? (d->sx[d->nsec - 1] - d->sx[0]) / (d->nsec - 1) : 1.0;
+    for (int i = 0; i < n; i++) {
+        if (d->ovl[i] > d->win_maxovl) d->win_maxovl = d->ovl[i];
+        if (d->ovl[i] > lim || !isfinite(d->x[i].x) || !isfinite(d->x[i].y) || !isfinite(d->x[i].z)) {
+            double mr = d->mass[i] / (1 + d->mass[i] * d->rout[i] * d->rout[i] / d->i1[i]);
+            ij_error("dem: floe %d at (%.2f, %.2f, %.2f) m, t = %.4f s: %s (overlap %.3f m, limit %.3f m "
+                     "= ice.numerics.max_overlap x thickness). Largest stable step for this floe ~ %.4g s "
+                     "(dt now %g s); lower ice.numerics.dt or check the forcing/stiffness",
+                     d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t,
+                     isfinite(d->x[i].x) ? "overlap too large" : "position not finite", d->ovl[i], lim,
+                     d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn), d->dt);
+            d->failed = 1;
+            return -1;
+        }
+        for (int s = 0; s < DEM_NPSLOT; s++) {
+            size_t si = (size_t)i * DEM_NPSLOT + s;
+            int k = d->pslot_k[si];
+            if (k < 0) continue;
+            ij_vec3 F = d->pslot_f[si]; /* on the ice; the pier gets -F */
+            d->win_pier_imp[3 * k] -= F.x * d->dt;
+            d->win_pier_imp[3 * k + 1] -= F.y * d->dt;
+            d->win_pier_imp[3 * k + 2] -= F.z * d->dt;
+            d->win_pier_mom[k] += -F.x * (d->pslot_x[si].z - d->pier_zbase[k]) * d->dt;
+        }
+        const ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
+        int sec = d->nsec > 1 ? (int)floor((d->x[i].x - d->sx[0]) / sdx + 0.5) : 0;
+        if (sec < 0) sec = 0;
+        if (sec >= d->nsec) sec = d->nsec - 1;
+        d->sec_drag[sec] -= (fk[DEM_F_DRAG].x + fk[DEM_F_POROUS].x) * d->dt;
+        if (v3_norm2(v3_sub(d->x[i], d->xbuild[i])) > skin2) d->need_rebuild = 1;
+    }
+    d->t += d->dt;
+    d->step++;
+    double t4 = ij_wtime();
+    d->tph[1] += t1 - t0;
+    d->tph[2] += t2 - t1;
+    d->tph[3] += t3 - t2;
+    d->tph[4] += t4 - t3;
+    return 0;
+}
+
+/* ---- windows ----------------------------------------------------------------- */
+
+static ij_vec3 momentum(const dem *d)
+{
+    ij_vec3 P = v3(0, 0, 0);
+    for (int i = 0; i < d->n; i++) P = v3_axpy(P, d->mass[i], d->v[i]);
+    return P;
+}
+
+int dem_advance(dem *d, double t_end)
+{
+    if (d->failed) return -1;
+    double T = t_end - d->t;
+    if (!(T > 0)) return 0;
+    if (d->pack_pending && place_pack(d) != 0) return -1;
+    int nst = (int)ceil(T / d->P.dt - 1e-9);
+    if (nst < 1) nst = 1;
+    d->dt = T / nst; /* the window is a whole number of steps */
+    double t0 = d->t;
+    d->win_t0 = t0;
+    d->win_p0 = momentum(d);
+    d->win_pflux = v3(0, 0, 0);
+    d->win_maxovl = 0;
+    for (int i = 0; i < d->n; i++)
+        for (int k = 0; k < DEM_F_NKIND; k++) d->imp[(size_t)i * DEM_F_NKIND + k] = v3(0, 0, 0);
+    for (int k = 0; k < DEM_F_NKIND; k++) d->gone_imp[k] = v3(0, 0, 0);
+    memset(d->sec_drag, 0, (size_t)d->nsec * sizeof(double));
+    memset(d->win_pier_imp, 0, (size_t)(d->P.npiers ? d->P.npiers : 1) * 3 * sizeof(double));
+    memset(d->win_pier_mom, 0, (size_t)(d->P.npiers ? d->P.npiers : 1) * sizeof(double));
+    for (int s = 0; s < nst; s++) {
+        if (dem_step(d) != 0) return -1;
+        d->t = t0 + (s + 1) * d->dt;
+    }
+    d->t = t_end;
+    /* window means */
+    dem_diag *g = &d->diag;
+    g->t0 = t0;
+    g->t1 = t_end;
+    double sum[3] = {0, 0, 0};
+    for (int k = 0; k < DEM_F_NKIND; k++) {
+        ij_vec3 I = d->gone_imp[k];
+        for (int i = 0; i < d->n; i++) I = v3_add(I, d->imp[(size_t)i * DEM_F_NKIND + k]);
+        g->force[k][0] = I.x / T;
+        g->force[k][1] = I.y / T;
+        g->force[k][2] = I.z / T;
+        sum[0] += g->force[k][0];
+        sum[1] += g->force[k][1];
+        sum[2] += g->force[k][2];
+    }
+    ij_vec3 P1 = momentum(d);
+    ij_vec3 dP = v3_add(v3_sub(P1, d->win_p0), d->win_pflux);
+    g->momentum_rate[0] = dP.x / T;
+    g->momentum_rate[1] = dP.y / T;
+    g->momentum_rate[2] = dP.z / T;
+    for (int c = 0; c < 3; c++) g->residual[c] = sum[c] - g->momentum_rate[c];
+    for (int k = 0; k < d->P.npiers; k++) {
+        for (int c = 0; c < 3; c++) g->pier_force[3 * k + c] = d->win_pier_imp[3 * k + c] / T;
+        g->pier_moment[k] = d->win_pier_mom[k] / T;
+    }
+    sum_energy(d, &g->energy);
+    g->nfloes = d->n;
+    g->entered = d->entered;
+    g->left = d->left;
+    g->max_overlap = d->win_maxovl;
+    for (int i = 0; i < d->nsec; i++) d->sec_drag[i] /= T;
+    return 0;
+}
+
+const dem_diag *dem_get_diag(const dem *d) { return &d->diag; }
+
+/* ---- section aggregation, eqs 7-10 -------------------------------------------- */
+
+int dem_get_ice(dem *d, ij_ice_sections *out)
+{
+    int n = d->nsec, J = d->nsub;
+    if (out->n != n) {
+        ij_error("dem_get_ice: output has %d sections, the DEM %d", out->n, n);
+        return -1;
+    }
+    size_t nb = (size_t)n * J;
+    int *cnt = calloc(nb, sizeof(int));
+    double *vol = calloc(nb, sizeof(double)), *zmax = malloc(nb * sizeof(double));
+    double *zmin = malloc(nb * sizeof(double)), *mv = calloc((size_t)n, sizeof(double));
+    double *vs = calloc((size_t)n, sizeof(double));
+    if (!cnt || !vol || !zmax || !zmin || !mv || !vs) {
+        free(cnt), free(vol), free(zmax), free(zmin), free(mv), free(vs);
+        return -1;
+    }
+    for (size_t b = 0; b < nb; b++) {
+        zmax[b] = -INFINITY;
+        zmin[b] = INFINITY;
+    }
+    double sdx = n > 1 ? (d->sx[n - 1] - d->sx[0]) / (n - 1) : 1.0;
+    for (int i = 0; i < d->n; i++) {
+        ij_vec3 c = d->x[i];
+        int s = n > 1 ? (int)floor((c.x - d->sx[0]) / sdx + 0.5) : 0;
+        if (s < 0 || s >= n) continue;
+        double yr, yl;
+        if (d->ch) {
+            yr = d->ch->py[(size_t)s * d->ch->np];
+            yl = d->ch->py[(size_t)s * d->ch->np + d->ch->np - 1];
+        } else {
+            yr = d->wall_ymin;
+            yl = d->wall_ymax;
+        }
+        int j = yl > yr ? (int)floor((c.y - yr) / (yl - yr) * J) : 0;
+        if (j < 0) j = 0;
+        if (j >= J) j = J - 1;
+        double hz = d->r1[i] * sqrt(fmax(0.0, 1 - d->ez[i].z * d->ez[i].z)) + d->r2[i];
+        size_t b = (size_t)s * J + j;
+        cnt[b]++;
+        vol[b] += d->vol[i];
+        zmax[b] = fmax(zmax[b], c.z + hz);
+        zmin[b] = fmin(zmin[b], c.z - hz);
+        mv[s] += d->vol[i] * d->v[i].x;
+        vs[s] += d->vol[i];
+    }
+    for (int s = 0; s < n; s++) {
+        double yr, yl, zb_sec;
+        if (d->ch) {
+            yr = d->ch->py[(size_t)s * d->ch->np];
+            yl = d->ch->py[(size_t)s * d->ch->np + d->ch->np - 1];
+            zb_sec = d->ch->z_bed[s];
+        } else {
+            yr = d->wall_ymin;
+            yl = d->wall_ymax;
+            zb_sec = 0;
+            dem_bed_height(d, d->sx[s], 0.5 * (yr + yl), &zb_sec);
+        }
+        double dy = (yl - yr) / J;
+        double Vp = 0, Vi = 0, nsum = 0, bsum = 0, tsum = 0;
+        for (int j = 0; j < J; j++) {
+            size_t b = (size_t)s * J + j;
+            if (!cnt[b]) continue;
+            double yc = yr + (j + 0.5) * dy, zbj = zb_sec;
+            if (d->ch) zbj = ij_channel_bed_z(d->ch, d->sx[s], yc);
+            else dem_bed_height(d, d->sx[s], yc, &zbj);
+            Vp += sdx * dy * (zmax[b] - zmin[b]);          /* eq 7 */
+            Vi += vol[b];                                  /* eq 8 */
+            nsum += cnt[b];
+            bsum += cnt[b] * (zmin[b] - zbj);              /* eq 10 numerator */
+            tsum += cnt[b] * zmax[b];
+        }
+        if (nsum > 0) {
+            double e = Vp > 0 ? (Vp - Vi) / Vp : 0;        /* eq 9 */
+            out->porosity[s] = fmin(fmax(e, 0.0), 0.99);
+            out->bottom[s] = zb_sec + bsum / nsum;         /* eq 10 */
+            out->top[s] = tsum / nsum;
+            out->volume[s] = Vi;
+            out->velocity[s] = vs[s] > 0 ? mv[s] / vs[s] : 0;
+        } else {
+            out->porosity[s] = 1.0;
+            out->bottom[s] = out->top[s] = d->flow.stage[s];
+            out->volume[s] = 0;
+            out->velocity[s] = 0;
+        }
+        out->drag[s] = d->sec_drag[s];
+    }
+    free(cnt), free(vol), free(zmax), free(zmin), free(mv), free(vs);
+    return 0;
+}
+
+/* ---- snapshot and introspection ------------------------------------------------- */
+
+int dem_capacity(const dem *d)
+{
+    return d->P.max_floes > d->next_id ? d->P.max_floes : d->next_id;
+}
+
+int dem_snapshot(const dem *d, int cap, double *pos, double *quat)
+{
+    for (int k = 0; k < cap; k++) {
+        for (int c = 0; c < 3; c++) pos[3 * k + c] = NAN;
+        for (int c = 0; c < 4; c++) quat[4 * k + c] = NAN;
+    }
+    int m = 0;
+    for (int i = 0; i < d->n; i++) {
+        int k = d->id[i];
+        if (k < 0 || k >= cap) continue;
+        pos[3 * k] = d->x[i].x;
+        pos[3 * k + 1] = d->x[i].y;
+        pos[3 * k + 2] = d->x[i].z;
+        quat[4 * k] = d->q[i].w;
+        quat[4 * k + 1] = d->q[i].x;
+        quat[4 * k + 2] = d->q[i].y;
+        quat[4 * k + 3] = d->q[i].z;
+        m++;
+    }
+    return m;
+}
+
+double dem_time(const dem *d) { return d->t; }
+double dem_dt(const dem *d) { return d->dt; }
+int dem_nfloes(const dem *d) { return d->n; }
+int dem_ncontacts(const dem *d) { return d->ntouch; }
+int dem_npairs(const dem *d) { return d->np; }
+int dem_find(const dem *d, int id)
+{
+    for (int i = 0; i < d->n; i++)
+        if (d->id[i] == id) return i;
+    return -1;
+}
+void dem_floe_state(const dem *d, int i, ij_vec3 *x, ij_vec3 *v, ij_quat *q, ij_vec3 *w)
+{
+    if (x) *x = d->x[i];
+    if (v) *v = d->v[i];
+    if (q) *q = d->q[i];
+    if (w) *w = d->wb[i];
+}
+void dem_floe_props(const dem *d, int i, double *m, double *V, double *I1, double *I3)
+{
+    if (m) *m = d->mass[i];
+    if (V) *V = d->vol[i];
+    if (I1) *I1 = d->i1[i];
+    if (I3) *I3 = d->i3[i];
+}
+ij_vec3 dem_floe_force(const dem *d, int i, int kind) { return d->fk[(size_t)i * DEM_F_NKIND + kind]; }
+ij_vec3 dem_floe_fluid_torque(const dem *d, int i) { return d->tf[i]; }
+void dem_set_threads(dem *d, int nt) { d->nthreads = nt; }
+void dem_hold_floe(dem *d, int i, int hold) { d->held[i] = (unsigned char)(hold != 0); }
+void dem_phase_times(const dem *d, double t[5])
+{
+    for (int k = 0; k < 5; k++) t[k] = d->tph[k];
+}

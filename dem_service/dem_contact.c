@@ -1,0 +1,621 @@
+/* Contact geometry and force laws (docs/model-dem.md "Contacts").
+ *
+ * Every contact is a small manifold: a few sample points on the core disk of
+ * floe a, each with a signed gap (core-to-surface distance minus the swept
+ * radii) and a normal pointing from the other body towards a. A single
+ * closest point jumps when two flat faces touch (stacked floes, a floe lying
+ * on the bed); several samples whose forces are weighted by their share of
+ * the overlap give a continuous force with the right limits: one touching
+ * sample -> k_n delta, n equal samples -> k_n delta in total. */
+#include "dem_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+static inline ij_vec3 disk_closest(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
+{
+    ij_vec3 d = v3_perp(v3_sub(p, c), n);
+    double r2 = v3_norm2(d);
+    if (r2 > R * R) d = v3_scale(d, R / sqrt(r2));
+    return v3_add(c, d);
+}
+
+/* Combine samples into one contact: normal spring + dashpot per sample,
+ * weighted by delta_s / sum(delta); one tangential spring with history and a
+ * Coulomb cap at the force-weighted contact point. b may be static (mb = INF). */
+void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
+                 ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
+                 double mb, double mu, ij_vec3 *hist, dem_contact_out *o)
+{
+    const ij_vec3 zero = v3(0, 0, 0);
+    double S = 0, dmax = 0;
+    for (int s = 0; s < ns; s++)
+        if (gap[s] < 0) {
+            S += -gap[s];
+            if (-gap[s] > dmax) dmax = -gap[s];
+        }
+    if (!(S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
+        *hist = zero;
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
+    o->f_el = o->f_damp = o->f_t = zero;
+    o->t_el = o->t_damp = o->t_t = zero;
+    o->tb_el = o->tb_damp = o->tb_t = zero;
+    o->e_el = 0;
+    o->e_t = 0;
+    const double kn = d->P.kn, kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
+    double meff = isinf(mb) ? ma : ma * mb / (ma + mb);
+    double cn = 2.0 * d->zeta * sqrt(meff * kn);
+    double ct = cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
+    double N = 0, wtot = 0;
+    ij_vec3 xbar = zero, nbar = zero;
+    for (int s = 0; s < ns; s++) {
+        if (!(gap[s] < 0)) continue;
+        double del = -gap[s], w = del / S;
+        ij_vec3 x = pt[s], n = nrm[s];
+        ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
+        ij_vec3 vrel = v3_sub(v3_add(va, v3_cross(wa, ra)), v3_add(vb, v3_cross(wb, rb)));
+        double vapp = -v3_dot(vrel, n);
+        double fe = w * kn * del, fdmp = w * cn * vapp;
+        if (fe + fdmp < 0) fdmp = -fe; /* no tension */
+        ij_vec3 Fe = v3_scale(n, fe), Fd = v3_scale(n, fdmp);
+        o->f_el = v3_add(o->f_el, Fe);
+        o->f_damp = v3_add(o->f_damp, Fd);
+        o->t_el = v3_add(o->t_el, v3_cross(ra, Fe));
+        o->t_damp = v3_add(o->t_damp, v3_cross(ra, Fd));
+        o->tb_el = v3_sub(o->tb_el, v3_cross(rb, Fe));
+        o->tb_damp = v3_sub(o->tb_damp, v3_cross(rb, Fd));
+        o->e_el += 0.5 * w * kn * del * del;
+        double F = fe + fdmp;
+        /* weights of the tangential point: the sample's force share (its
+         * overlap share, tiny, when every sample is unloading at F = 0) */
+        double wt = F > 0 ? F : 1e-30 * w;
+        N += F;
+        wtot += wt;
+        xbar = v3_axpy(xbar, wt, x);
+        nbar = v3_axpy(nbar, wt, n);
+    }
+    o->touching = 1;
+    o->overlap = dmax;
+    ij_vec3 n = v3_unit_or(nbar, 1e-300, nrm[0]);
+    ij_vec3 x = v3_scale(xbar, 1.0 / wtot);
+    o->point = x;
+
+    /* tangential spring at x, normal n */
+    ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
+    ij_vec3 vrel = v3_sub(v3_add(va, v3_cross(wa, ra)), v3_add(vb, v3_cross(wb, rb)));
+    ij_vec3 vt = v3_perp(vrel, n);
+    ij_vec3 h = *hist;
+    double hm2 = v3_norm2(h);
+    ij_vec3 hp = v3_perp(h, n);
+    double hpm2 = v3_norm2(hp);
+    /* rotate the stored spring into the current tangent plane, keeping its length */
+    h = hpm2 > 1e-300 ? v3_scale(hp, sqrt(hm2 / hpm2)) : v3(0, 0, 0);
+    h = v3_axpy(h, -kt * dt, vt);
+    double cap = mu * N;
+    ij_vec3 F;
+    double h2 = v3_norm2(h);
+    if (h2 > cap * cap) { /* sliding: Coulomb */
+        h = v3_scale(h, cap / sqrt(h2));
+        F = h;
+    } else {
+        F = v3_axpy(h, -ct, vt);
+        double F2 = v3_norm2(F);
+        if (F2 > cap * cap && F2 > 0) F = v3_scale(F, cap / sqrt(F2));
+    }
+    *hist = h;
+    if (kt > 0) o->e_t = 0.5 * v3_norm2(h) / kt;
+    o->f_t = F;
+    o->t_t = v3_cross(ra, F);
+    o->tb_t = v3_neg(v3_cross(rb, F));
+}
+
+/* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top). */
+void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n;
+    double Ra = gi->r1, Rb = gj->r1, sa = gi->r2, sb = gj->r2;
+    ij_vec3 dab = v3_sub(cb, ca);
+    double reach = gi->rout + gj->rout;
+    ij_vec3 pa[DEM_MAXS], pb[DEM_MAXS];
+    int ns = 0;
+    if (v3_norm2(dab) >= reach * reach) { /* bounding spheres apart */
+        *hist = v3(0, 0, 0);
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
+    {
+        /* The closest pair of the two core disks, by alternating projections
+         * (convex sets: converges to the closest points) started from A's rim
+         * point towards B's centre, where edge-to-edge contacts already are.
+         * At the closest pair the force k delta n is the exact gradient of the
+         * contact energy (envelope theorem), so the contact is conservative;
+         * a rim point only "towards the other centre" is not, once floes tilt
+         * or raft (this was the dominant energy-balance error). */
+        /* Near-parallel floes whose projections overlap (stacked): the face
+         * contact has no unique closest pair and the projections would only
+         * creep along the faces; there the lens points and the rim points
+         * nearest the other plane carry the contact, and pair 0 gets one
+         * iteration. */
+        double cab = v3_dot(na, nb);
+        int lens = 0;
+        if (fabs(cab) > 0.9) {
+            ij_vec3 m = v3_unit_or(v3_axpy(na, cab > 0 ? 1.0 : -1.0, nb), 1e-12, na);
+            double dd2 = v3_norm2(v3_perp(dab, m));
+            lens = dd2 < (Ra + Rb) * (Ra + Rb);
+        }
+        const int iters0 = lens ? 1 : DEM_PROJ_ITERS;
+        ij_vec3 u = v3_perp(dab, na);
+        double um = v3_norm(u);
+        pa[0] = um > 1e-9 * Ra ? v3_axpy(ca, Ra / um, u) : ca;
+        pb[0] = disk_closest(cb, nb, Rb, pa[0]);
+        int converged = 0;
+        for (int it = 0; it < iters0; it++) {
+            ij_vec3 qa = disk_closest(ca, na, Ra, pb[0]);
+            double mv = v3_norm2(v3_sub(qa, pa[0]));
+            pa[0] = qa;
+            if (mv < 1e-12) { /* moved < 1 um: at the closest pair (pb within 1 um too) */
+                converged = 1;
+                break;
+            }
+            pb[0] = disk_closest(cb, nb, Rb, pa[0]);
+        }
+        ns = 1;
+        double gap0 = v3_norm(v3_sub(pa[0], pb[0])) - (sa + sb);
+        /* Apart: the refined pair bounds the distance from above and is the
+         * minimum once converged. Unconverged stacked floes are checked with
+         * the other samples. */
+        /* converged: pair 0 is the minimum distance, no other sample can touch */
+        if (gap0 > 0 && (!lens || converged)) {
+            *hist = v3(0, 0, 0); /* apart: no further samples needed */
+            o->touching = 0;
+            o->overlap = 0;
+            o->e_el = o->e_t = 0;
+            return;
+        }
+        /* Touching (or parallel): more starts, each refined the same way. For
+         * non-parallel disks they land on the same closest pair (duplicates do
+         * not change the overlap-weighted force); for stacked or tilted floes
+         * they give the other points of the manifold. */
+        u = v3_perp(v3_neg(dab), nb);
+        um = v3_norm(u);
+        int has_s2 = 0;
+        if (um > 1e-9 * Rb && (lens || fabs(cab) < 0.999)) { /* else it lands on pair 0 */
+            has_s2 = 1;
+            pb[ns] = v3_axpy(cb, Rb / um, u);
+            pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
+            ns++;
+        }
+        ij_vec3 w = v3_perp(nb, na);
+        double wm = v3_norm(w);
+        if (wm > 0.05) { /* rim points nearest the other floe's plane */
+            double ha = v3_dot(v3_sub(ca, cb), nb);
+            pa[ns] = v3_axpy(ca, (ha > 0 ? -Ra : Ra) / wm, w);
+            pb[ns] = disk_closest(cb, nb, Rb, pa[ns]);
+            ns++;
+            ij_vec3 w2 = v3_perp(na, nb);
+            double wm2 = v3_norm(w2);
+            double hb = v3_dot(v3_sub(cb, ca), na);
+            pb[ns] = v3_axpy(cb, (hb > 0 ? -Rb : Rb) / wm2, w2);
+            pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
+            ns++;
+        }
+        for (int s = 1; s < ns; s++)
+            for (int it = 0; it < (lens && s == 1 && has_s2 ? 1 : DEM_PROJ_ITERS); it++) {
+                ij_vec3 qa = disk_closest(ca, na, Ra, pb[s]);
+                double mv = v3_norm2(v3_sub(qa, pa[s]));
+                pa[s] = qa;
+                if (mv < 1e-12) break;
+                pb[s] = disk_closest(cb, nb, Rb, pa[s]);
+            }
+        /* flat on flat: the lens where the two projected disks overlap */
+        if (fabs(cab) > 0.9) {
+            ij_vec3 m = v3_unit_or(v3_axpy(na, cab > 0 ? 1.0 : -1.0, nb), 1e-12, na);
+            ij_vec3 d2 = v3_perp(dab, m);
+            double dd = v3_norm(d2);
+            double mna = v3_dot(m, na);
+            if (dd < Ra + Rb) {
+                if (dd > fabs(Ra - Rb) + 1e-6 * Ra) {
+                    ij_vec3 uu = v3_scale(d2, 1.0 / dd), vv = v3_cross(m, uu);
+                    double aa = (dd * dd + Ra * Ra - Rb * Rb) / (2 * dd);
+                    double hh = sqrt(fmax(Ra * Ra - aa * aa, 0.0));
+                    for (int sgn = -1; sgn <= 1; sgn += 2) {
+                        ij_vec3 P = v3_axpy(v3_axpy(ca, aa, uu), sgn * hh, vv);
+                        double t = -v3_dot(v3_sub(P, ca), na) / mna;
+                        pa[ns] = disk_closest(ca, na, Ra, v3_axpy(P, t, m));
+                        pb[ns] = disk_closest(cb, nb, Rb, pa[ns]);
+                        ns++;
+                    }
+                } else {
+                    /* one projected disk inside the other: two rim points of the
+                     * smaller one across the line of centres */
+                    ij_vec3 vv = v3_unit_or(dd > 1e-9 ? v3_cross(m, d2) : v3_perp(d->ex[i], m), 1e-12,
+                                            d->ey[i]);
+                    for (int sgn = -1; sgn <= 1; sgn += 2) {
+                        if (Ra <= Rb) {
+                            pa[ns] = disk_closest(ca, na, Ra, v3_axpy(ca, sgn * Ra, vv));
+                            pb[ns] = disk_closest(cb, nb, Rb, pa[ns]);
+                        } else {
+                            pb[ns] = disk_closest(cb, nb, Rb, v3_axpy(cb, sgn * Rb, vv));
+                            pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
+                        }
+                        ns++;
+                    }
+                }
+            }
+        }
+    }
+    ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
+    double gp[DEM_MAXS];
+    for (int s = 0; s < ns; s++) {
+        ij_vec3 r = v3_sub(pa[s], pb[s]);
+        double dist = v3_norm(r);
+        ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3_unit_or(v3_neg(dab), 1e-12, nb);
+        gp[s] = dist - (sa + sb);
+        nr[s] = n;
+        /* midpoint of the overlap between the two surfaces */
+        pt[s] = v3_scale(v3_add(v3_axpy(pb[s], sb, n), v3_axpy(pa[s], -sa, n)), 0.5);
+    }
+    dem_combine(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
+                gj->mass, d->P.mu_ice, hist, o);
+}
+
+/* ---- bed: triangles binned once in a static grid ---------------------------- */
+
+static ij_vec3 tri_closest(const dem_tri *t, ij_vec3 p)
+{
+    /* Ericson, Real-Time Collision Detection, 5.1.5 */
+    ij_vec3 a = t->a, b = t->b, c = t->c;
+    ij_vec3 ab = v3_sub(b, a), ac = v3_sub(c, a), ap = v3_sub(p, a);
+    double d1 = v3_dot(ab, ap), d2 = v3_dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    ij_vec3 bp = v3_sub(p, b);
+    double d3 = v3_dot(ab, bp), d4 = v3_dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return v3_axpy(a, d1 / (d1 - d3), ab);
+    ij_vec3 cp = v3_sub(p, c);
+    double d5 = v3_dot(ab, cp), d6 = v3_dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return v3_axpy(a, d2 / (d2 - d6), ac);
+    double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+        return v3_axpy(b, (d4 - d3) / ((d4 - d3) + (d5 - d6)), v3_sub(c, b));
+    double den = 1.0 / (va + vb + vc);
+    double v = vb * den, w = vc * den;
+    return v3_add(a, v3_add(v3_scale(ab, v), v3_scale(ac, w)));
+}
+
+int dem_bed_build(dem *d, const double *tri, int ntri)
+{
+    d->ntri = ntri;
+    if (ntri <= 0) return 0;
+    d->tri = malloc((size_t)ntri * sizeof *d->tri);
+    if (!d->tri) return -1;
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (int t = 0; t < ntri; t++) {
+        const double *p = tri + 9 * t;
+        dem_tri *T = &d->tri[t];
+        T->a = v3(p[0], p[1], p[2]);
+        T->b = v3(p[3], p[4], p[5]);
+        T->c = v3(p[6], p[7], p[8]);
+        T->n = v3_unit_or(v3_cross(v3_sub(T->b, T->a), v3_sub(T->c, T->a)), 1e-300, v3(0, 0, 1));
+        if (T->n.z < 0) T->n = v3_neg(T->n);
+        for (int k = 0; k < 3; k++) {
+            x0 = fmin(x0, p[3 * k]);
+            x1 = fmax(x1, p[3 * k]);
+            y0 = fmin(y0, p[3 * k + 1]);
+            y1 = fmax(y1, p[3 * k + 1]);
+        }
+    }
+    /* Reach of a sample point: the swept radius (plus skin); for the quick
+     * reject of a whole floe: its outer radius. Largest sizes bound both. */
+    double rmax = d->P.diameter_max < INFINITY ? 0.5 * d->P.diameter_max
+                                               : 0.5 * (d->P.diameter + 4 * d->P.diameter_sd);
+    double reach_s = 0.5 * (d->P.thickness + 4 * d->P.thickness_sd) + d->P.skin;
+    double reach_f = rmax + d->P.skin;
+    d->gcs = 2.0;
+    d->gx0 = x0 - reach_f - d->gcs;
+    d->gy0 = y0 - reach_f - d->gcs;
+    d->gnx = (int)((x1 - x0 + 2 * reach_f) / d->gcs) + 3;
+    d->gny = (int)((y1 - y0 + 2 * reach_f) / d->gcs) + 3;
+    size_t nc = (size_t)d->gnx * d->gny;
+    d->gstart = calloc(nc + 1, sizeof(int));
+    d->gzmax = malloc(nc * sizeof(double));
+    if (!d->gstart || !d->gzmax) return -1;
+    for (size_t c = 0; c < nc; c++) d->gzmax[c] = -INFINITY;
+    /* two passes: count, then fill (CSR) */
+    for (int pass = 0; pass < 2; pass++) {
+        int *fill = NULL;
+        if (pass == 1) {
+            for (size_t c = 0; c < nc; c++) d->gstart[c + 1] += d->gstart[c];
+            d->gitem = malloc((size_t)(d->gstart[nc] ? d->gstart[nc] : 1) * sizeof(int));
+            fill = calloc(nc, sizeof(int));
+            if (!d->gitem || !fill) return -1;
+        }
+        for (int t = 0; t < ntri; t++) {
+            const dem_tri *T = &d->tri[t];
+            double bx0 = fmin(T->a.x, fmin(T->b.x, T->c.x)), bx1 = fmax(T->a.x, fmax(T->b.x, T->c.x));
+            double by0 = fmin(T->a.y, fmin(T->b.y, T->c.y)), by1 = fmax(T->a.y, fmax(T->b.y, T->c.y));
+            double zt = fmax(T->a.z, fmax(T->b.z, T->c.z));
+            for (int pass2 = 0; pass2 < 2; pass2++) {
+                double r = pass2 == 0 ? reach_s : reach_f;
+                int ix0 = (int)floor((bx0 - r - d->gx0) / d->gcs), ix1 = (int)floor((bx1 + r - d->gx0) / d->gcs);
+                int iy0 = (int)floor((by0 - r - d->gy0) / d->gcs), iy1 = (int)floor((by1 + r - d->gy0) / d->gcs);
+                if (ix0 < 0) ix0 = 0;
+                if (iy0 < 0) iy0 = 0;
+                if (ix1 >= d->gnx) ix1 = d->gnx - 1;
+                if (iy1 >= d->gny) iy1 = d->gny - 1;
+                for (int ix = ix0; ix <= ix1; ix++)
+                    for (int iy = iy0; iy <= iy1; iy++) {
+                        size_t c = (size_t)ix * d->gny + iy;
+                        if (pass2 == 0) {
+                            if (pass == 0) d->gstart[c + 1]++;
+                            else d->gitem[d->gstart[c] + fill[c]++] = t;
+                        } else if (pass == 0 && zt > d->gzmax[c]) {
+                            d->gzmax[c] = zt;
+                        }
+                    }
+            }
+        }
+        free(fill);
+    }
+    return 0;
+}
+
+static inline long bed_cell(const dem *d, double x, double y)
+{
+    int ix = (int)floor((x - d->gx0) / d->gcs), iy = (int)floor((y - d->gy0) / d->gcs);
+    if (ix < 0 || iy < 0 || ix >= d->gnx || iy >= d->gny) return -1;
+    return (long)ix * d->gny + iy;
+}
+
+/* Nearest bed point to p among the triangles binned at p. Returns 0 if none. */
+static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
+{
+    long c = bed_cell(d, p.x, p.y);
+    if (c < 0) return 0;
+    double best = INFINITY;
+    for (int k = d->gstart[c]; k < d->gstart[c + 1]; k++) {
+        const dem_tri *T = &d->tri[d->gitem[k]];
+        ij_vec3 cq = tri_closest(T, p);
+        double d2 = v3_norm2(v3_sub(p, cq));
+        if (d2 < best) {
+            best = d2;
+            *q = cq;
+            *ntri = T->n;
+        }
+    }
+    return best < INFINITY;
+}
+
+/* Plane wall: o on the plane, nw its unit normal pointing into the ice side. */
+static void plane_contact(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_vec3 *hist,
+                          dem_contact_out *out)
+{
+    ij_vec3 c = d->x[i];
+    double R = d->r1[i], s = d->r2[i];
+    ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
+    double gp[DEM_MAXS];
+    int ns = 0;
+    if (v3_dot(v3_sub(c, o), nw) < d->rout[i]) {
+        ij_vec3 cand[5];
+        int nc = 0;
+        ij_vec3 u = v3_perp(v3_neg(nw), d->ez[i]);
+        double um = v3_norm(u);
+        if (um > 1e-6) cand[nc++] = v3_axpy(c, R / um, u);
+        cand[nc++] = v3_axpy(c, R, d->ex[i]);
+        cand[nc++] = v3_axpy(c, -R, d->ex[i]);
+        cand[nc++] = v3_axpy(c, R, d->ey[i]);
+        cand[nc++] = v3_axpy(c, -R, d->ey[i]);
+        for (int k = 0; k < nc; k++) {
+            double dist = v3_dot(v3_sub(cand[k], o), nw);
+            gp[ns] = dist - s;
+            nr[ns] = nw;
+            pt[ns] = v3_axpy(cand[k], -0.5 * (s + dist), nw);
+            ns++;
+        }
+    }
+    dem_combine(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], o, v3(0, 0, 0), v3(0, 0, 0),
+                INFINITY, mu, hist, out);
+}
+
+static void add_out(dem *d, int i, const dem_contact_out *o, int kind)
+{
+    if (!o->touching) return;
+    d->fe[i] = v3_add(d->fe[i], o->f_el);
+    d->fd[i] = v3_add(d->fd[i], o->f_damp);
+    d->ft[i] = v3_add(d->ft[i], o->f_t);
+    d->te[i] = v3_add(d->te[i], o->t_el);
+    d->td[i] = v3_add(d->td[i], o->t_damp);
+    d->tt[i] = v3_add(d->tt[i], o->t_t);
+    ij_vec3 F = v3_add(v3_add(o->f_el, o->f_damp), o->f_t);
+    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND + kind];
+    *fk = v3_add(*fk, F);
+    d->eel[i] += o->e_el;
+    d->eelt[i] += o->e_t;
+    if (o->overlap > d->ovl[i]) d->ovl[i] = o->overlap;
+}
+
+/* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
+void dem_floe_walls(dem *d, int i)
+{
+    ij_vec3 c = d->x[i], n = d->ez[i];
+    double R = d->r1[i], s = d->r2[i];
+    dem_contact_out o;
+
+    /* bed */
+    if (d->ntri > 0) {
+        long cell = bed_cell(d, c.x, c.y);
+        double zlow = c.z - (R * sqrt(fmax(0.0, 1.0 - n.z * n.z)) + s);
+        if (cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin) {
+            ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
+            double gp[DEM_MAXS];
+            ij_vec3 cand[DEM_MAXS];
+            int nc = 0;
+            cand[nc++] = c;
+            for (int k = 0; k < 6; k++) {
+                double a = k * (M_PI / 3.0);
+                cand[nc++] = v3_axpy(v3_axpy(c, R * cos(a), d->ex[i]), R * sin(a), d->ey[i]);
+            }
+            ij_vec3 q0, n0;
+            if (bed_nearest(d, c, &q0, &n0)) {
+                ij_vec3 u = v3_perp(v3_neg(n0), n);
+                double um = v3_norm(u);
+                if (um > 1e-3) cand[nc++] = v3_axpy(c, R / um, u);
+            }
+            int ns = 0;
+            for (int k = 0; k < nc; k++) {
+                ij_vec3 q, nt;
+                /* a sample higher than R2 above every bed point within reach of its
+                 * cell cannot touch (gzmax covers the cell grown by a floe radius) */
+                long ck = bed_cell(d, cand[k].x, cand[k].y);
+                if (ck < 0 || cand[k].z - s > d->gzmax[ck]) continue;
+                if (!bed_nearest(d, cand[k], &q, &nt)) continue;
+                ij_vec3 r = v3_sub(cand[k], q);
+                double dist = v3_norm(r);
+                ij_vec3 nn;
+                if (v3_dot(r, nt) < 0) { /* below the bed surface */
+                    dist = -dist;
+                    nn = nt;
+                } else {
+                    nn = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : nt;
+                }
+                gp[ns] = dist - s;
+                nr[ns] = nn;
+                pt[ns] = v3_scale(v3_add(q, v3_axpy(cand[k], -s, nn)), 0.5);
+                ns++;
+            }
+            dem_combine(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, v3(0, 0, 0),
+                        v3(0, 0, 0), INFINITY, d->P.mu_bed, &d->hbed[i], &o);
+            add_out(d, i, &o, DEM_F_BED);
+        } else {
+            d->hbed[i] = v3(0, 0, 0);
+        }
+    }
+
+    /* side walls: vertical "glass walls" at the bank tops */
+    double yr, yl;
+    int walls = 0;
+    if (d->ch) {
+        int k;
+        double w;
+        ij_channel_locate(d->ch, c.x, &k, &w);
+        const int np = d->ch->np;
+        yr = (1 - w) * d->ch->py[(size_t)k * np] + w * d->ch->py[(size_t)(k + 1) * np];
+        yl = (1 - w) * d->ch->py[(size_t)k * np + np - 1] + w * d->ch->py[(size_t)(k + 1) * np + np - 1];
+        walls = 1;
+    } else if (d->wall_ymax > d->wall_ymin) {
+        yr = d->wall_ymin;
+        yl = d->wall_ymax;
+        walls = 1;
+    }
+    if (walls) {
+        plane_contact(d, i, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], &o);
+        add_out(d, i, &o, DEM_F_BED);
+        plane_contact(d, i, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], &o);
+        add_out(d, i, &o, DEM_F_BED);
+    }
+
+    /* upstream end of the reach: a wall at the first section */
+    if (d->nsec > 1) {
+        plane_contact(d, i, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i], &o);
+        add_out(d, i, &o, DEM_F_BED);
+    }
+
+    /* barrier */
+    if (d->barrier_on) {
+        plane_contact(d, i, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0), d->P.mu_barrier,
+                      &d->hbar[i], &o);
+        add_out(d, i, &o, DEM_F_BARRIER);
+    } else {
+        d->hbar[i] = v3(0, 0, 0);
+    }
+
+    /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius) */
+    for (int s2 = 0; s2 < DEM_NPSLOT; s2++) d->pslot_f[(size_t)i * DEM_NPSLOT + s2] = v3(0, 0, 0);
+    for (int k = 0; k < d->P.npiers; k++) {
+        const ij_pier *P = &d->P.piers[k];
+        double rp = 0.5 * P->diameter;
+        double dx = P->chainage - c.x, dy = P->y - c.y;
+        int slot = -1;
+        for (int s2 = 0; s2 < DEM_NPSLOT; s2++)
+            if (d->pslot_k[(size_t)i * DEM_NPSLOT + s2] == k) slot = s2;
+        if (dx * dx + dy * dy > (d->rout[i] + rp + d->P.skin) * (d->rout[i] + rp + d->P.skin)) {
+            if (slot >= 0) {
+                d->pslot_k[(size_t)i * DEM_NPSLOT + slot] = -1;
+                d->pslot_h[(size_t)i * DEM_NPSLOT + slot] = v3(0, 0, 0);
+            }
+            continue;
+        }
+        if (slot < 0)
+            for (int s2 = 0; s2 < DEM_NPSLOT; s2++)
+                if (d->pslot_k[(size_t)i * DEM_NPSLOT + s2] < 0) {
+                    slot = s2;
+                    break;
+                }
+        if (slot < 0) continue; /* more piers than slots within reach: cannot happen for
+                                   spacing > floe diameter; documented */
+        size_t si = (size_t)i * DEM_NPSLOT + slot;
+        d->pslot_k[si] = k;
+        double zbase = d->pier_zbase[k], ztop = zbase + P->height;
+        ij_vec3 cand[2];
+        int nc = 0;
+        ij_vec3 u = v3_perp(v3(dx, dy, 0), n);
+        double um = v3_norm(u);
+        if (um > 1e-6) cand[nc++] = v3_axpy(c, R / um, u);
+        cand[nc++] = disk_closest(c, n, R, v3(P->chainage, P->y, c.z));
+        ij_vec3 pt[2], nr[2];
+        double gp[2];
+        for (int m = 0; m < nc; m++) {
+            ij_vec3 p = cand[m];
+            ij_vec3 qa = v3(P->chainage, P->y, fmin(fmax(p.z, zbase), ztop));
+            ij_vec3 r = v3_sub(p, qa);
+            double dist = v3_norm(r);
+            ij_vec3 nn = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3(-1, 0, 0);
+            gp[m] = dist - rp - s;
+            nr[m] = nn;
+            pt[m] = v3_scale(v3_add(v3_axpy(qa, rp, nn), v3_axpy(p, -s, nn)), 0.5);
+        }
+        dem_combine(d, nc, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, v3(0, 0, 0), v3(0, 0, 0),
+                    INFINITY, d->P.mu_pier, &d->pslot_h[si], &o);
+        add_out(d, i, &o, DEM_F_PIERS);
+        if (o.touching) {
+            d->pslot_f[si] = v3_add(v3_add(o.f_el, o.f_damp), o.f_t);
+            d->pslot_x[si] = o.point;
+        } else {
+            d->pslot_k[si] = -1;
+            d->pslot_h[si] = v3(0, 0, 0);
+        }
+    }
+}
+
+/* Bed elevation under (x, y) from the binned triangles (pier bases). 0 if none. */
+int dem_bed_height(const dem *d, double x, double y, double *z)
+{
+    if (d->ntri <= 0) return 0;
+    long c = bed_cell(d, x, y);
+    if (c < 0) return 0;
+    for (int k = d->gstart[c]; k < d->gstart[c + 1]; k++) {
+        const dem_tri *T = &d->tri[d->gitem[k]];
+        /* barycentric coordinates in the xy projection */
+        double x1 = T->a.x, y1 = T->a.y, x2 = T->b.x, y2 = T->b.y, x3 = T->c.x, y3 = T->c.y;
+        double det = (y2 - y3) * (x1 - x3) + (x3 - x2) * (y1 - y3);
+        if (fabs(det) < 1e-300) continue;
+        double l1 = ((y2 - y3) * (x - x3) + (x3 - x2) * (y - y3)) / det;
+        double l2 = ((y3 - y1) * (x - x3) + (x1 - x3) * (y - y3)) / det;
+        double l3 = 1 - l1 - l2;
+        if (l1 >= -1e-12 && l2 >= -1e-12 && l3 >= -1e-12) {
+            *z = l1 * T->a.z + l2 * T->b.z + l3 * T->c.z;
+            return 1;
+        }
+    }
+    return 0;
+}

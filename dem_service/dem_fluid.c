@@ -1,0 +1,228 @@
+/* Fluid and body forces on one floe (paper section 4, eq 6; docs/model-dem.md).
+ *
+ * Buoyancy: the floe is split into prisms along its own axis over a polar grid
+ * of its planform (core disk: Gauss points in r^2; rounded rim: Gauss points
+ * in theta with s = R2 sin(theta), where the local half thickness is
+ * R2 cos(theta), which keeps the integrand smooth). Each prism is a segment
+ * along the floe normal; its part below the local water surface is exact, so
+ * the submerged volume and its centroid converge with the grid only. */
+#include "dem_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+
+void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S)
+{
+    const ij_flow_sections *f = &d->flow;
+    int n = d->nsec;
+    if (n == 1) {
+        *H = f->stage[0];
+        *U = f->velocity[0];
+        *fp = f->porous_force[0];
+        *S = f->slope[0];
+        return;
+    }
+    int k;
+    double w;
+    if (x <= d->sx[0]) {
+        k = 0;
+        w = 0;
+    } else if (x >= d->sx[n - 1]) {
+        k = n - 2;
+        w = 1;
+    } else {
+        double dx = (d->sx[n - 1] - d->sx[0]) / (n - 1);
+        k = (int)((x - d->sx[0]) / dx);
+        if (k > n - 2) k = n - 2;
+        while (k > 0 && d->sx[k] > x) k--;
+        while (k < n - 2 && d->sx[k + 1] <= x) k++;
+        w = (x - d->sx[k]) / (d->sx[k + 1] - d->sx[k]);
+    }
+    *H = (1 - w) * f->stage[k] + w * f->stage[k + 1];
+    *U = (1 - w) * f->velocity[k] + w * f->velocity[k + 1];
+    *fp = (1 - w) * f->porous_force[k] + w * f->porous_force[k + 1];
+    *S = (1 - w) * f->slope[k] + w * f->slope[k + 1];
+}
+
+/* Gauss-Legendre nodes on [0, 1] (Newton on P_n). */
+void dem_gauss01(int n, double *x, double *w)
+{
+    for (int i = 0; i < n; i++) {
+        double z = cos(M_PI * (i + 0.75) / (n + 0.5)), pp = 1;
+        for (int it = 0; it < 100; it++) {
+            double p1 = 1, p2 = 0;
+            for (int j = 0; j < n; j++) {
+                double p3 = p2;
+                p2 = p1;
+                p1 = ((2 * j + 1) * z * p2 - j * p3) / (j + 1);
+            }
+            pp = n * (z * p1 - p2) / (z * z - 1);
+            double z1 = z;
+            z = z1 - p1 / pp;
+            if (fabs(z - z1) < 1e-15) break;
+        }
+        x[i] = 0.5 * (1 - z);
+        w[i] = 1.0 / ((1 - z * z) * pp * pp);
+    }
+}
+
+/* Submerged part of the prism at planform point p (half length t along n). */
+static inline void prism(ij_vec3 p, ij_vec3 n, double t, double dA, double H0, double S, double cx,
+                         double *V, ij_vec3 *M)
+{
+    double Hp = H0 + S * (p.x - cx), nz = n.z, lo, hi;
+    if (fabs(nz) < 1e-12) {
+        if (p.z >= Hp) return;
+        lo = -t;
+        hi = t;
+    } else {
+        double lamH = (Hp - p.z) / nz;
+        if (nz > 0) {
+            lo = -t;
+            hi = fmin(t, lamH);
+        } else {
+            lo = fmax(-t, lamH);
+            hi = t;
+        }
+        if (hi <= lo) return;
+    }
+    double dV = (hi - lo) * dA;
+    *V += dV;
+    *M = v3_axpy(*M, dV, v3_axpy(p, 0.5 * (lo + hi), n));
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Breaks of [lo, hi]: lo, the kinks inside, hi (sorted). Returns the count. */
+static int breaks(double lo, double hi, const double *k, int nk, double *out)
+{
+    int m = 0;
+    out[m++] = lo;
+    for (int i = 0; i < nk; i++)
+        if (k[i] > lo && k[i] < hi) out[m++] = k[i];
+    qsort(out + 1, (size_t)(m - 1), sizeof(double), cmp_dbl);
+    out[m++] = hi;
+    return m;
+}
+
+/* Submerged volume and its centroid below the plane z = H0 + S (x - c.x).
+ * Along each azimuth ray the submerged length of the prisms is piecewise
+ * smooth, with kinks where the water plane meets the floe's top or bottom
+ * face (core, in r) or its rounded rim (in theta: a sin + b cos = c, closed
+ * form). The Gauss rules are applied between kinks, so a flat or tilted floe
+ * is integrated to near machine precision along the rays. */
+static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
+{
+    ij_vec3 c = d->x[i], n = d->ez[i], e1 = d->ex[i], e2 = d->ey[i];
+    double R1 = d->r1[i], R2 = d->r2[i];
+    double hz = R1 * sqrt(fmax(0.0, 1.0 - n.z * n.z)) + R2; /* vertical half extent */
+    double slack = fabs(S) * d->rout[i];
+    if (c.z + hz <= H0 - slack) {
+        *cb = c;
+        return d->vol[i];
+    }
+    if (c.z - hz >= H0 + slack) {
+        *cb = c;
+        return 0.0;
+    }
+    /* Nearly flat floes (tilt < 5.7 deg): the faces stay on their side of the
+     * water plane and the submerged length is linear in cos(phi), sin(phi)
+     * around the rim, which 4 rays integrate exactly (righting moment
+     * included); tilted floes use the scene's azimuth count. */
+    static const double c4[4] = {M_SQRT1_2, -M_SQRT1_2, -M_SQRT1_2, M_SQRT1_2};
+    static const double s4[4] = {M_SQRT1_2, M_SQRT1_2, -M_SQRT1_2, -M_SQRT1_2};
+    const int flat = fabs(n.z) > 0.995;
+    const int naz = flat ? 4 : d->P.buoyancy_azimuth, nrim = d->P.buoyancy_rim;
+    const double *tc = flat ? c4 : d->qcos, *ts = flat ? s4 : d->qsin;
+    double V = 0;
+    ij_vec3 M = v3(0, 0, 0);
+    double dphi = 2 * M_PI / naz, nz = n.z;
+    for (int a = 0; a < naz; a++) {
+        ij_vec3 dir = v3_add(v3_scale(e1, tc[a]), v3_scale(e2, ts[a]));
+        double dz = dir.z;
+        double Hr = H0 + S * R1 * dir.x; /* water level near the rim of this ray */
+        double C = Hr - c.z;
+        /* core, r in [0, R1]: kinks where c.z + r dz + lam nz = H with lam = -+R2 */
+        double kk[4], br[6];
+        int nk = 0;
+        if (fabs(dz) > 1e-12) {
+            kk[nk++] = (C + R2 * nz) / dz;
+            kk[nk++] = (C - R2 * nz) / dz;
+        }
+        int nb = breaks(0.0, R1, kk, nk, br);
+        for (int b = 0; b + 1 < nb; b++) {
+            double r0 = br[b], r1 = br[b + 1], h = r1 - r0;
+            for (int g = 0; g < 2; g++) {
+                double r = r0 + h * d->qcore_x[g];
+                prism(v3_axpy(c, r, dir), n, R2, r * h * d->qcore_w[g] * dphi, H0, S, c.x, &V, &M);
+            }
+        }
+        /* rim, th in [0, pi/2]: R2 (dz sin th +- nz cos th) = C - R1 dz */
+        nk = 0;
+        for (int sg = -1; sg <= 1; sg += 2) {
+            double A = R2 * dz, B = sg * R2 * nz, rho = sqrt(A * A + B * B), Cc = C - R1 * dz;
+            if (rho < 1e-15 || fabs(Cc) > rho) continue;
+            double psi = atan2(B, A), as = asin(Cc / rho);
+            kk[nk++] = as - psi;
+            kk[nk++] = M_PI - as - psi;
+        }
+        for (int k = 0; k < nk; k++) { /* into [0, 2 pi) */
+            while (kk[k] < 0) kk[k] += 2 * M_PI;
+            while (kk[k] >= 2 * M_PI) kk[k] -= 2 * M_PI;
+        }
+        nb = breaks(0.0, 0.5 * M_PI, kk, nk, br);
+        for (int b = 0; b + 1 < nb; b++) {
+            double t0 = br[b], h = br[b + 1] - t0;
+            for (int g = 0; g < nrim; g++) {
+                double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g];
+                double st = sin(th), ct = cos(th);
+                double rad = R1 + R2 * st;
+                prism(v3_axpy(c, rad, dir), n, R2 * ct, rad * R2 * ct * wt * dphi, H0, S, c.x, &V, &M);
+            }
+        }
+    }
+    *cb = V > 0 ? v3_scale(M, 1.0 / V) : c;
+    return V;
+}
+
+/* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
+ * water drag (eq 6) on exposed ones. Writes floe i only. */
+void dem_fluid(dem *d, int i)
+{
+    double H, U, fp, S;
+    ij_vec3 c = d->x[i];
+    dem_water_at(d, c.x, &H, &U, &fp, &S);
+    ij_vec3 cb;
+    double Vs = submerged(d, i, H, S, &cb);
+    d->vsub[i] = Vs;
+    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
+    const double rw = d->rho_w, g = d->g;
+    ij_vec3 Fb = v3(0, 0, rw * g * Vs);
+    ij_vec3 Fp = v3(-rw * g * Vs * S, 0, 0);
+    ij_vec3 Fs = v3(fp * Vs, 0, 0);
+    ij_vec3 Fd = v3(0, 0, 0);
+    if (Vs > 0 && d->exposed[i]) {
+        ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
+        ij_vec3 n = d->ez[i];
+        double vn = v3_dot(V, n);
+        ij_vec3 Vt = v3_axpy(V, -vn, n);
+        double R = d->r1[i] + d->r2[i];
+        double A = M_PI * R * R, frac = Vs / d->vol[i];
+        double kq = -0.5 * rw * A * frac;
+        Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
+                    v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
+    }
+    fk[DEM_F_BUOYANCY] = Fb;
+    fk[DEM_F_PRESSURE] = Fp;
+    fk[DEM_F_POROUS] = Fs;
+    fk[DEM_F_DRAG] = Fd;
+    fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
+    /* buoyancy, pressure and seepage act at the centre of buoyancy; drag at the centre */
+    ij_vec3 Fc = v3_add(v3_add(Fb, Fp), Fs);
+    d->ff[i] = v3_add(Fc, Fd);
+    d->tf[i] = v3_cross(v3_sub(cb, c), Fc);
+}

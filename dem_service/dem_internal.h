@@ -1,0 +1,156 @@
+/* Private layout of the DEM context (dem.c, dem_contact.c, dem_sections.c). */
+#ifndef DEM_INTERNAL_H
+#define DEM_INTERNAL_H
+
+#include "dem.h"
+
+#define DEM_MAXS 8     /* contact samples per contact (manifold points) */
+#define DEM_NPSLOT 2
+#ifndef DEM_PROJ_ITERS
+#define DEM_PROJ_ITERS 4   /* alternating projections per rim sample */
+#endif   /* pier contacts a floe may hold at once */
+
+/* Result of one contact evaluation (force on the first body "a"). */
+typedef struct {
+    ij_vec3 f_el, f_damp, f_t;    /* N: normal spring, normal damping, tangential (all) */
+    ij_vec3 t_el, t_damp, t_t;    /* N m torques on a about its centre, same split */
+    ij_vec3 tb_el, tb_damp, tb_t; /* torques on b about its centre (force -f) */
+    ij_vec3 point;                /* force-weighted contact point */
+    double e_el;                  /* J, stored energy of the normal springs */
+    double e_t;                   /* J, stored energy of the tangential spring */
+    double overlap;               /* m, largest sample overlap (0 when apart) */
+    int touching;
+} dem_contact_out;
+
+/* What the pair loop reads of a floe, packed in one record (two cache lines
+ * instead of six scattered ones); refreshed whenever x or q change. */
+typedef struct {
+    ij_vec3 x, n;
+    double r1, r2, rout, mass;
+} dem_geo;
+
+/* Bed triangle with its plane. */
+typedef struct {
+    ij_vec3 a, b, c, n;
+} dem_tri;
+
+struct dem {
+    /* parameters */
+    ij_ice_scene P;
+    double rho_i, rho_w, g;
+    double dt, t;
+    long long step;
+    double zeta;              /* damping ratio from the restitution */
+    double sqrt_kt_ratio;     /* sqrt(k_t / k_n) */
+    int nthreads;
+
+    /* floes: hot SoA (every step) */
+    int n, cap;
+    int *id;
+    double *r1, *r2, *mass, *inv_m, *i1, *i3, *vol, *rout;
+    ij_vec3 *x, *v, *wb, *ww;      /* position, velocity (half step), body/world ang. velocity */
+    ij_quat *q;
+    ij_vec3 *ex, *ey, *ez;         /* body axes in world (cached from q) */
+    dem_geo *geo;                  /* packed copy for the pair loop */
+    ij_vec3 *f, *tq;               /* total force / world torque of the step */
+    ij_vec3 *fe, *te, *fd, *td, *ft, *tt, *ff, *tf; /* split: elastic, damping, tangential, fluid */
+    ij_vec3 *fk;                   /* [n*DEM_F_NKIND] force of each kind this step */
+    double *vsub;                  /* m^3 submerged volume this step */
+    double *ovl;                   /* m, largest overlap this step */
+    double *eel, *eelt;            /* J, stored normal / tangential energy (walls + half of pairs) */
+    double *pot;                   /* J, m g z at the force evaluation */
+    ij_vec3 *hbed, *hbar, *hwl, *hwr, *hup; /* tangential springs: bed, barrier, side walls, upstream end */
+    int *pslot_k;                  /* [n*DEM_NPSLOT] pier index or -1 */
+    ij_vec3 *pslot_h, *pslot_f, *pslot_x; /* spring, force on ice, contact point */
+    ij_vec3 *xbuild;               /* position at the last list build */
+    unsigned char *held, *exposed;
+    /* per-floe cumulative energy work (J) */
+    double *w_damp, *w_tan, *w_fluid;
+    /* per-floe window impulses (N s) per kind */
+    ij_vec3 *imp;                  /* [n*DEM_F_NKIND] */
+
+    /* totals from floes that have left */
+    double gone_w_damp, gone_w_tan, gone_w_fluid;
+    double e_in, e_out;            /* energies brought in / carried out */
+    double e_tan0;                 /* tangential stored energy at start (0) */
+    double e0;                     /* K + U + E_el at the start (set at the first step) */
+    int e0_set;
+    int next_id, entered, left;
+
+    /* pair list (Verlet list with skin), sorted by (i, j) */
+    int np, pcap;
+    int *pi, *pj;
+    ij_vec3 *ph;                   /* tangential spring (force on i), persistent */
+    dem_contact_out *pout;
+    unsigned char *ptouch;         /* pout[p].touching, compact */
+    int *adj_start, *adj;          /* CSR: pairs of each floe */
+    int need_rebuild;
+    int ntouch;
+
+    /* bed */
+    int ntri;
+    dem_tri *tri;
+    double gx0, gy0, gcs;          /* grid origin, cell size */
+    int gnx, gny;
+    int *gstart, *gitem;           /* CSR triangle lists per cell */
+    double *gzmax;                 /* highest bed point within reach of the cell */
+
+    /* side walls (glass walls at the bank tops) */
+    const ij_channel *ch;
+    double wall_ymin, wall_ymax;   /* used when ch == NULL */
+
+    /* sections */
+    int nsec, nsub;
+    double *sx;
+    ij_flow_sections flow;
+    double *sec_drag;              /* window impulse of the ice on the water, N s */
+
+    /* structure */
+    int barrier_on;
+    double *pier_zbase;            /* [npier] m, bed under each pier axis */
+
+    /* pack / feed */
+    int pack_pending;
+    int nsize;                     /* sizes drawn per id up front */
+    double *size_r1, *size_r2;
+    double feed_credit;
+    unsigned long long rng;
+
+    /* window diagnostics */
+    double win_t0;
+    ij_vec3 win_p0;                /* momentum at window start */
+    ij_vec3 win_pflux;             /* momentum carried out - brought in during window */
+    double *win_pier_imp;          /* [npier*3] N s */
+    double *win_pier_mom;          /* [npier] N m s */
+    double win_maxovl;
+    ij_vec3 gone_imp[DEM_F_NKIND]; /* impulses of floes that left mid-window */
+    dem_diag diag;
+    ij_ice_sections ice_out;       /* last aggregation */
+
+    /* buoyancy quadrature */
+    double *qcos, *qsin;           /* [azimuth] */
+    double qcore_x[2], qcore_w[2]; /* Gauss on [0,1] in u = (r/R1)^2 */
+    double *qrim_x, *qrim_w;       /* Gauss on [0,1] in theta/(pi/2) */
+
+    /* error reporting */
+    int failed;
+
+    /* timing */
+    double tph[5];
+};
+
+/* dem_contact.c */
+void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+void dem_floe_walls(dem *d, int i);
+int dem_bed_height(const dem *d, double x, double y, double *z);
+int dem_bed_build(dem *d, const double *tri, int ntri);
+void dem_combine(const dem *d, int na, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
+                 ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
+                 double mb, double mu, ij_vec3 *hist, dem_contact_out *o);
+
+/* dem_fluid.c */
+void dem_fluid(dem *d, int i);
+void dem_gauss01(int n, double *x, double *w);
+void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S);
+
+#endif

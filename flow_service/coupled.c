@@ -1,0 +1,426 @@
+/* The flow service's coupled mode: the flow model behind flow_model.h driven
+ * window by window by the lockstep protocol (common/ij_couple.h,
+ * docs/protocol.md).
+ *
+ *   handshake
+ *   init(no ice); publish F(-1)          (the DEM floats its pack on it)
+ *   I(-1) <- DEM (initial ice)           | no partner: ice from flow.ice
+ *   init(ice I(-1)); publish F(0)
+ *   for k = 0 .. nsteps-1:
+ *       I <- DEM, step k (gauss-seidel) or k-1 (jacobi)
+ *       set_ice(I); advance [t_k, t_k+1] in flow.dt sub-steps
+ *       publish F(k+1) (+ water volume, boundary volumes, momentum, and the
+ *       impulse -sum_i drag_i dt_couple the water gave the ice)
+ *   end message
+ *
+ * Without an `ice` section the same loop runs with no partner (ice from the
+ * scene's flow.ice, like --standalone) and only publishes, so the launcher's
+ * logger records a complete log for icejam-export.
+ *
+ * flow_run_replay() uses the same loop with the ice read from a log. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lcm/eventlog.h>
+
+#include "flow_model.h"
+#include "flow_replay.h"
+#include "flow_service.h"
+#include "icejam_hello_t.h"
+#include "icejam_ice_state_t.h"
+#include "ij_channel.h"
+#include "ij_couple.h"
+#include "ij_h5.h"
+#include "ij_log.h"
+#include "prescribed_ice.h"
+
+enum { ICE_PARTNER, ICE_PRESCRIBED, ICE_REPLAY };
+
+/* Ice states read from a log: [nsteps+1][6][n], index step+1. */
+typedef struct {
+    int nsteps, n, scheme;
+    double dt;
+    double *data;
+    unsigned char *have;
+} replay_ice;
+
+typedef struct {
+    const ij_scene *s;
+    ij_channel ch;
+    int have_ch;
+    const flow_model_ops *ops;
+    void *m;
+    ij_couple *c;              /* NULL in a replay */
+    int ice_mode;
+    const replay_ice *rp;
+    ij_ice_sections ice;
+    ij_flow_sections fl;
+    ij_h5 *h5;
+    long every;                /* windows between result rows */
+    int *g_i;
+    double *g_w;
+    int nsteps;
+    int scheme;
+    char err[512];
+} flow_run;
+
+static int replay_get(const flow_run *r, int step, ij_ice_sections *out)
+{
+    const replay_ice *rp = r->rp;
+    if (step < -1 || step >= rp->nsteps || !rp->have[step + 1]) {
+        ij_error("replay: the log holds no ice state for step %d (t = %g s): the recorded run is "
+                 "incomplete (see icejam-export's report)",
+                 step, (step + 1) * rp->dt);
+        return -1;
+    }
+    const int n = rp->n;
+    const double *base = rp->data + (size_t)(step + 1) * 6 * n;
+    double *dst[6] = {out->bottom, out->top, out->porosity, out->volume, out->velocity, out->drag};
+    for (int f = 0; f < 6; f++)
+        memcpy(dst[f], base + (size_t)f * n, sizeof(double) * n);
+    return 0;
+}
+
+/* HDF5 rows (only with out_path): DESIGN.md names, as standalone.c. */
+static int write_rows(flow_run *r, double t)
+{
+    if (!r->h5)
+        return 0;
+    const int n = r->ch.n;
+    ij_h5 *h = r->h5;
+    size_t dn[1] = {(size_t)n};
+    flow_totals tot;
+    if (r->ops->totals(r->m, &tot))
+        return -1;
+    int rc = 0;
+    rc |= ij_h5_append(h, "/flow/time", &t, 0, NULL);
+    rc |= ij_h5_append(h, "/flow/stage", r->fl.stage, 1, dn);
+    rc |= ij_h5_append(h, "/flow/discharge", r->fl.discharge, 1, dn);
+    rc |= ij_h5_append(h, "/flow/velocity", r->fl.velocity, 1, dn);
+    rc |= ij_h5_append(h, "/flow/slope", r->fl.slope, 1, dn);
+    rc |= ij_h5_append(h, "/flow/porous_force", r->fl.porous_force, 1, dn);
+    rc |= ij_h5_append(h, "/flow/water_volume", &tot.water_volume, 0, NULL);
+    rc |= ij_h5_append(h, "/flow/inflow_volume", &tot.inflow, 0, NULL);
+    rc |= ij_h5_append(h, "/flow/outflow_volume", &tot.outflow, 0, NULL);
+    rc |= ij_h5_append(h, "/ice/time", &t, 0, NULL);
+    rc |= ij_h5_append(h, "/ice/bottom", r->ice.bottom, 1, dn);
+    rc |= ij_h5_append(h, "/ice/top", r->ice.top, 1, dn);
+    rc |= ij_h5_append(h, "/ice/porosity", r->ice.porosity, 1, dn);
+    rc |= ij_h5_append(h, "/ice/volume", r->ice.volume, 1, dn);
+    rc |= ij_h5_append(h, "/ice/drag", r->ice.drag, 1, dn);
+    for (int k = 0; k < r->s->ngauges; k++) {
+        char name[600];
+        int i = r->g_i[k];
+        double w = r->g_w[k];
+        int i1 = i + 1 < n ? i + 1 : i;
+        double st = (1 - w) * r->fl.stage[i] + w * r->fl.stage[i1];
+        snprintf(name, sizeof name, "/gauges/%s/stage", r->s->gauges[k].name);
+        rc |= ij_h5_append(h, name, &st, 0, NULL);
+        rc |= ij_h5_attr_double(h, name, "chainage", r->s->gauges[k].chainage);
+    }
+    rc |= ij_h5_flush(h);
+    if (rc)
+        ij_error("flow: writing results at t = %g s failed", t);
+    return rc ? -1 : 0;
+}
+
+static int publish(flow_run *r, int step, double t)
+{
+    if (!r->c)
+        return 0;
+    flow_totals tot;
+    ij_flow_book b;
+    if (r->ops->totals(r->m, &tot))
+        return -1;
+    b.water_volume = tot.water_volume;
+    b.inflow_volume = tot.inflow;
+    b.outflow_volume = tot.outflow;
+    b.momentum = tot.momentum;
+    /* drag_i is the force of the ice on the water; the water gives the ice the
+     * opposite impulse over the window it was applied (the previous one). */
+    double J = 0;
+    for (int i = 0; i < r->ch.n; i++)
+        J -= r->ice.drag[i];
+    b.ice_impulse = step <= 0 ? 0.0 : J * r->s->dt_couple;
+    return ij_couple_send_flow(r->c, step, t, &r->fl, &b);
+}
+
+/* The loop shared by coupled, flow-alone and replay runs. */
+static int run_loop(flow_run *r)
+{
+    const ij_scene *s = r->s;
+    const double dtc = s->dt_couple;
+    const double t0 = 0.0;
+    /* Initial state. The DEM places its floes on the water, and the water's
+     * steady state depends on the ice: so first the open-water steady state,
+     * published as F(-1); the DEM floats its pack on it and answers with I(-1);
+     * then the steady state under that ice is F(0). A replay repeats the same
+     * two solves, so that its Newton starts from the same guess. */
+    if (r->ice_mode == ICE_PARTNER || r->ice_mode == ICE_REPLAY) {
+        if (r->ops->init(r->m, t0, NULL) != 0) {
+            snprintf(r->err, sizeof r->err, "flow: no open-water steady state (%s)",
+                     r->ops->message ? r->ops->message(r->m) : "");
+            return -1;
+        }
+        if (r->ops->state(r->m, &r->fl))
+            return -1;
+        for (int i = 0; i < r->ch.n; i++)
+            r->ice.drag[i] = 0.0;
+        if (r->ice_mode == ICE_PARTNER) {
+            if (publish(r, -1, t0) != 0 || ij_couple_recv_ice(r->c, -1, &r->ice, NULL) != 0)
+                return -1;
+        } else if (replay_get(r, -1, &r->ice) != 0) {
+            return -1;
+        }
+    } else {
+        if (r->ops->state(r->m, &r->fl))
+            return -1;
+        flow_prescribed_ice(s, &r->ch, r->fl.stage, t0, &r->ice);
+    }
+    if (r->ops->init(r->m, t0, &r->ice) != 0) {
+        snprintf(r->err, sizeof r->err, "flow: no initial steady state for the initial ice (%s)",
+                 r->ops->message ? r->ops->message(r->m) : "");
+        return -1;
+    }
+    if (r->ops->state(r->m, &r->fl))
+        return -1;
+    if (r->ice_mode == ICE_PRESCRIBED)
+        flow_prescribed_ice(s, &r->ch, r->fl.stage, t0, &r->ice);
+    if (publish(r, 0, t0) || write_rows(r, t0))
+        return -1;
+
+    /* flow sub-steps per window: flow.dt divides dt_couple (scene_flow.c checks) */
+    double fdt = s->flow.dt > 0 ? s->flow.dt : dtc;
+    int sub = (int)floor(dtc / fdt + 0.5);
+    if (sub < 1)
+        sub = 1;
+    const double h = dtc / sub;
+    int have = -1;
+    double w0 = ij_wtime(), next_report = w0 + 10;
+    for (int k = 0; k < r->nsteps; k++) {
+        const double tk = t0 + k * dtc, tk1 = t0 + (k + 1) * dtc;
+        int need = r->scheme == IJ_SCHEME_JACOBI ? k - 1 : k;
+        if (r->ice_mode == ICE_PARTNER && need > have) {
+            if (ij_couple_recv_ice(r->c, need, &r->ice, NULL) != 0)
+                return -1;
+            have = need;
+        } else if (r->ice_mode == ICE_REPLAY && need > have) {
+            if (replay_get(r, need, &r->ice) != 0)
+                return -1;
+            have = need;
+        } else if (r->ice_mode == ICE_PRESCRIBED) {
+            flow_prescribed_ice(s, &r->ch, r->fl.stage, tk1, &r->ice);
+        }
+        for (int j = 0; j < sub; j++) {
+            double t = tk + j * h;
+            if (r->ops->set_ice(r->m, &r->ice))
+                return -1;
+            int rc = r->ops->step(r->m, t, h);
+            if (rc != 0) {
+                snprintf(r->err, sizeof r->err,
+                         "flow: %s step failed at t = %g s (window %d): %s", r->ops->name, t, k,
+                         r->ops->message ? r->ops->message(r->m) : "see above");
+                ij_error("%s", r->err);
+                return -1;
+            }
+        }
+        if (r->ops->state(r->m, &r->fl))
+            return -1;
+        if (publish(r, k + 1, tk1))
+            return -1;
+        if (r->c)
+            ij_couple_progress(r->c, k, tk1);
+        if ((k + 1) % r->every == 0 || k + 1 == r->nsteps) {
+            if (r->ice_mode == ICE_PRESCRIBED)
+                flow_prescribed_ice(s, &r->ch, r->fl.stage, tk1, &r->ice);
+            if (write_rows(r, tk1))
+                return -1;
+        }
+        if (!r->c && ij_wtime() > next_report) {
+            ij_info("t = %.1f of %.1f s", tk1, s->duration);
+            next_report += 10;
+        }
+    }
+    return 0;
+}
+
+static int setup(flow_run *r, const ij_scene *s, const char *model_name, const char *out_path)
+{
+    memset(r, 0, sizeof *r);
+    r->s = s;
+    if (ij_channel_build(s, &r->ch) != 0)
+        return -1;
+    r->have_ch = 1;
+    r->ops = flow_model_find(model_name);
+    if (!r->ops) {
+        ij_error("%s: flow model '%s' is unknown", s->path, model_name);
+        return -1;
+    }
+    const int n = r->ch.n;
+    if (ij_ice_sections_alloc(&r->ice, n) || ij_flow_sections_alloc(&r->fl, n))
+        return -1;
+    r->g_i = calloc((size_t)s->ngauges + 1, sizeof(int));
+    r->g_w = calloc((size_t)s->ngauges + 1, sizeof(double));
+    if (!r->g_i || !r->g_w)
+        return -1;
+    for (int k = 0; k < s->ngauges; k++)
+        ij_channel_locate(&r->ch, s->gauges[k].chainage, &r->g_i[k], &r->g_w[k]);
+    r->nsteps = (int)floor(s->duration / s->dt_couple + 0.5);
+    r->scheme = s->scheme;
+    r->every = lround(s->output_interval / s->dt_couple);
+    if (r->every < 1)
+        r->every = 1;
+    if (r->ops->create(s, &r->ch, &r->m) != 0)
+        return -1;
+    if (out_path) {
+        r->h5 = ij_h5_create(out_path, s->text);
+        if (!r->h5 || ij_h5_write_sections(r->h5, &r->ch) != 0)
+            return -1;
+        ij_h5_attr_string(r->h5, "/flow", "model", r->ops->name);
+    }
+    return 0;
+}
+
+static int teardown(flow_run *r, int code)
+{
+    if (r->h5 && ij_h5_close(r->h5) != 0)
+        code = 1;
+    if (r->m)
+        r->ops->destroy(r->m);
+    ij_ice_sections_free(&r->ice);
+    ij_flow_sections_free(&r->fl);
+    free(r->g_i);
+    free(r->g_w);
+    if (r->have_ch)
+        ij_channel_free(&r->ch);
+    return code;
+}
+
+int flow_run_coupled(const ij_scene *s, const char *model_name, const char *out_path)
+{
+    flow_run r;
+    if (setup(&r, s, model_name, out_path) != 0)
+        return teardown(&r, 1);
+    r.ice_mode = s->has_ice ? ICE_PARTNER : ICE_PRESCRIBED;
+    ij_couple_opts o;
+    ij_couple_opts_init(&o);
+    ij_couple_opts_from_scene(&o, s, &r.ch);
+    o.service = "flow";
+    o.partner = s->has_ice ? "dem" : "";
+    r.c = ij_couple_open(&o);
+    if (!r.c)
+        return teardown(&r, 1);
+    int rc = ij_couple_handshake(r.c);
+    if (rc == 0)
+        rc = run_loop(&r);
+    const char *why = r.err[0] ? r.err : ij_couple_error(r.c);
+    int frc = ij_couple_finish(r.c, rc == 0, rc == 0 ? NULL : (why[0] ? why : "flow failed"));
+    if (rc == 0 && frc == 0) {
+        ij_couple_stats st;
+        ij_couple_get_stats(r.c, &st);
+        ij_info("flow: %d windows done in %.2f s (waiting for the DEM %.2f s, endpoint %.3f s, "
+                "%d resends)",
+                r.nsteps, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
+    }
+    ij_couple_close(r.c);
+    r.c = NULL;
+    return teardown(&r, rc == 0 && frc == 0 ? 0 : 1);
+}
+
+/* ---- replay ---- */
+
+static int read_replay(const char *path, const ij_scene *s, int n, replay_ice *rp)
+{
+    memset(rp, 0, sizeof *rp);
+    lcm_eventlog_t *log = lcm_eventlog_create(path, "r");
+    if (!log) {
+        ij_error("replay: cannot open LCM log '%s'", path);
+        return -1;
+    }
+    lcm_eventlog_event_t *ev;
+    int64_t run_id = 0;
+    int have_hello = 0;
+    while ((ev = lcm_eventlog_read_next_event(log))) {
+        if (!have_hello && strcmp(ev->channel, IJ_CH_HELLO) == 0) {
+            icejam_hello_t h;
+            if (icejam_hello_t_decode(ev->data, 0, ev->datalen, &h) >= 0) {
+                have_hello = 1;
+                run_id = h.run_id;
+                rp->nsteps = h.nsteps;
+                rp->n = h.nsections;
+                rp->dt = h.dt_couple;
+                rp->scheme = h.scheme;
+                if (h.scene_hash != (int64_t)s->hash)
+                    ij_info("replay: the log's scene differs from %s (fine if only the flow "
+                            "section changed)",
+                            s->path);
+                icejam_hello_t_decode_cleanup(&h);
+                if (rp->n != n || fabs(rp->dt - s->dt_couple) > 1e-12) {
+                    ij_error("replay: %s has %d sections and windows of %g s; the scene %s has "
+                             "%d and %g s: they must match",
+                             path, rp->n, rp->dt, s->path, n, s->dt_couple);
+                    lcm_eventlog_free_event(ev);
+                    lcm_eventlog_destroy(log);
+                    return -1;
+                }
+                rp->data = malloc(sizeof(double) * (size_t)(rp->nsteps + 1) * 6 * n);
+                rp->have = calloc((size_t)rp->nsteps + 1, 1);
+                if (!rp->data || !rp->have) {
+                    lcm_eventlog_destroy(log);
+                    return -1;
+                }
+            }
+        } else if (have_hello && strcmp(ev->channel, IJ_CH_ICE) == 0) {
+            icejam_ice_state_t m;
+            if (icejam_ice_state_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
+                if (m.run_id == run_id && m.n == n && m.step >= -1 && m.step < rp->nsteps &&
+                    !rp->have[m.step + 1]) {
+                    double *base = rp->data + (size_t)(m.step + 1) * 6 * n;
+                    double *src[6] = {m.bottom, m.top, m.porosity, m.volume, m.velocity, m.drag};
+                    for (int f = 0; f < 6; f++)
+                        memcpy(base + (size_t)f * n, src[f], sizeof(double) * n);
+                    rp->have[m.step + 1] = 1;
+                }
+                icejam_ice_state_t_decode_cleanup(&m);
+            }
+        }
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(log);
+    if (!have_hello) {
+        ij_error("replay: %s holds no ICEJAM_HELLO: not an icejam run log", path);
+        return -1;
+    }
+    return 0;
+}
+
+int flow_run_replay(const ij_scene *s, const char *model_name, const char *log_path,
+                    const char *out_path)
+{
+    flow_run r;
+    replay_ice rp;
+    memset(&rp, 0, sizeof rp);
+    if (!out_path) {
+        ij_error("replay: an output file is required");
+        return 1;
+    }
+    if (setup(&r, s, model_name, out_path) != 0)
+        return teardown(&r, 1);
+    int code = 1;
+    if (read_replay(log_path, s, r.ch.n, &rp) == 0) {
+        r.ice_mode = ICE_REPLAY;
+        r.rp = &rp;
+        r.scheme = rp.scheme; /* the recorded schedule, so the inputs are the same */
+        if (rp.nsteps < r.nsteps)
+            r.nsteps = rp.nsteps;
+        code = run_loop(&r) == 0 ? 0 : 1;
+        if (code == 0)
+            ij_info("replay: %d windows of %s on the ice of %s -> %s", r.nsteps, r.ops->name,
+                    log_path, out_path);
+    }
+    free(rp.data);
+    free(rp.have);
+    return teardown(&r, code);
+}

@@ -1,0 +1,15 @@
+/* Open-loop replay (flow_service/coupled.c): the ice states recorded in the LCM
+ * log of a coupled run drive a flow model again, window by window in the
+ * run's own schedule (its scheme), so two flow models can be compared on the
+ * same ice. Results go to out_path with the names of DESIGN.md "Outputs".
+ * With the same model and scene the replay reproduces the recorded flow
+ * exactly (tests/coupling). Returns a process exit code. */
+#ifndef FLOW_REPLAY_H
+#define FLOW_REPLAY_H
+
+#include "ij_scene.h"
+
+int flow_run_replay(const ij_scene *s, const char *model_name, const char *log_path,
+                    const char *out_path);
+
+#endif

@@ -1,0 +1,94 @@
+/* icejam-flow: the hydraulic process.
+ *   icejam-flow --scene S.yaml [--model NAME] [--standalone --out F.h5]
+ * Without --standalone it runs coupled to the DEM (flow_run_coupled). */
+#include <stdio.h>
+#include <string.h>
+
+#include "flow_model.h"
+#include "flow_service.h"
+#include "ij_log.h"
+#include "ij_scene.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: icejam-flow --scene S.yaml [--model NAME] [--standalone --out F.h5] [-v|-q]\n"
+            "  --scene S.yaml   scene file (required)\n"
+            "  --model NAME     flow model (default: the scene's flow.model); one of:");
+    for (int k = 0; k < flow_model_count(); k++) fprintf(f, " %s", flow_model_get(k)->name);
+    fprintf(f, "\n"
+               "  --standalone     run without the DEM, ice from the scene's flow.ice\n"
+               "  --out F.h5       results file (required with --standalone)\n"
+               "  -v / -q          more / fewer messages\n");
+}
+
+int main(int argc, char **argv)
+{
+    ij_log_set_program("icejam-flow");
+    const char *scene = NULL, *model = NULL, *out = NULL;
+    int standalone = 0;
+    for (int a = 1; a < argc; a++) {
+        const char *o = argv[a];
+        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(o, "--standalone")) {
+            standalone = 1;
+        } else if (!strcmp(o, "-v")) {
+            ij_log_set_level(IJ_LOG_DEBUG);
+        } else if (!strcmp(o, "-q")) {
+            ij_log_set_level(IJ_LOG_WARN);
+        } else if (!strcmp(o, "--scene") || !strcmp(o, "--model") || !strcmp(o, "--out")) {
+            if (a + 1 >= argc || argv[a + 1][0] == '-') {
+                fprintf(stderr, "icejam-flow: option %s needs a value\n", o);
+                usage(stderr);
+                return 2;
+            }
+            const char *v = argv[++a];
+            if (!strcmp(o, "--scene")) scene = v;
+            else if (!strcmp(o, "--model")) model = v;
+            else out = v;
+        } else {
+            fprintf(stderr, "icejam-flow: unknown option '%s'\n", o);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (!scene) {
+        fprintf(stderr, "icejam-flow: --scene is required\n");
+        usage(stderr);
+        return 2;
+    }
+    if (standalone && !out) {
+        fprintf(stderr, "icejam-flow: --standalone needs --out F.h5\n");
+        usage(stderr);
+        return 2;
+    }
+    if (model && !flow_model_find(model)) {
+        fprintf(stderr, "icejam-flow: unknown model '%s'\n", model);
+        usage(stderr);
+        return 2;
+    }
+    ij_scene s;
+    if (ij_scene_load(&s, scene) != 0) {
+        ij_scene_free(&s);
+        return 1;
+    }
+    int code;
+    if (!s.flow.present) {
+        ij_error("%s: the scene has no 'flow' section", scene);
+        code = 1;
+    } else {
+        const char *name = model ? model : s.flow.model;
+        if (!flow_model_find(name)) {
+            ij_error("%s: key 'flow.model': '%s' is not a flow model", scene, name);
+            code = 1;
+        } else if (standalone) {
+            code = flow_run_standalone(&s, name, out);
+        } else {
+            code = flow_run_coupled(&s, name, out);
+        }
+    }
+    ij_scene_free(&s);
+    return code;
+}

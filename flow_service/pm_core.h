@@ -1,0 +1,35 @@
+/* Internal: the implicit four-point (Preissmann) solver shared by the
+ * "preissmann" (full Saint-Venant) and "diffusive" (no inertia) models.
+ * Exposed for the tests (Jacobian against finite differences) and benchmarks;
+ * other code uses flow_model.h only. docs/model-flow.md derives every term. */
+#ifndef FLOW_PM_CORE_H
+#define FLOW_PM_CORE_H
+
+#include "flow_model.h"
+#include "flow_section.h"
+
+typedef struct flow_pm flow_pm;
+
+/* inertia = 1: full equations; 0: local and convective acceleration dropped. */
+int flow_pm_create(const ij_scene *s, const ij_channel *ch, double inertia, flow_pm **out);
+void flow_pm_destroy(flow_pm *pm);
+int flow_pm_init(flow_pm *pm, double t0, const ij_ice_sections *ice);
+int flow_pm_set_ice(flow_pm *pm, const ij_ice_sections *ice);
+int flow_pm_step(flow_pm *pm, double t, double dt);
+int flow_pm_state(const flow_pm *pm, ij_flow_sections *out);
+int flow_pm_totals(const flow_pm *pm, flow_totals *out);
+int flow_pm_diag(const flow_pm *pm, flow_diag *out);
+const char *flow_pm_message(const flow_pm *pm);
+
+/* --- for tests ----------------------------------------------------------- */
+/* Unknowns x = [H_0, Q_0, H_1, Q_1, ...] (2n). Prepare an unsteady step of
+ * length dt from the current state (level n) towards t + dt, with the ice
+ * already set; then residual(x) and the analytic Jacobian (dense, row-major
+ * [2n][2n], zero outside the pattern). steady != 0: the steady system. */
+int flow_pm_test_prepare(flow_pm *pm, double t, double dt, int steady);
+int flow_pm_test_residual(flow_pm *pm, const double *x, double *r, double *jac_dense);
+int flow_pm_size(const flow_pm *pm);
+/* Overwrite the current state (level n and iterate). */
+void flow_pm_test_set_state(flow_pm *pm, const double *H, const double *Q);
+
+#endif

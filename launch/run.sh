@@ -1,0 +1,207 @@
+#!/usr/bin/env bash
+# Run a scene end to end: install what is missing, build, start the logger and
+# the services the scene needs, show progress, stop cleanly, export the log to
+# HDF5 and draw the figures.
+#
+#   launch/run.sh [S.yaml] [--out DIR] [--flow-cmd "CMD"] [--dem-cmd "CMD"]
+#
+# DIR (default runs/NAME-YYYYmmdd-HHMMSS) receives run.lcm (every message),
+# results.h5 (+ results.xdmf for ParaView), figures/*.png, summary.json and the
+# services' logs flow.log / dem.log.
+#
+# Services: a scene with no `ice` section runs the flow alone; one with a
+# `prescribed_flow` section runs the DEM alone; otherwise both. --flow-cmd
+# replaces the flow process by any program that speaks the protocol
+# (docs/protocol.md); it gets IJ_SCENE, IJ_RUN_ID and IJ_LCM_URL in its
+# environment.
+#
+# Network: the run isolates itself in a private network namespace when it can
+# (root: unshare -n; otherwise unprivileged user namespaces: unshare -rn), with
+# loopback up and the multicast route 224.0.0.0/4 on lo. Otherwise it stays on
+# the host with ttl=0 (nothing leaves the machine) and a port of its own.
+set -uo pipefail
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+# shellcheck source=launch/lib.sh
+source "$HERE/lib.sh"
+
+usage() {
+    sed -n '2,20p' "$HERE/run.sh" | sed 's/^# \{0,1\}//'
+}
+
+SCENE=""
+OUT=""
+FLOW_CMD=""
+DEM_CMD=""
+ARGS=("$@")
+while [ $# -gt 0 ]; do
+    case "$1" in
+        --out) OUT=${2:?--out needs a folder}; shift 2 ;;
+        --flow-cmd) FLOW_CMD=${2:?--flow-cmd needs a command}; shift 2 ;;
+        --dem-cmd) DEM_CMD=${2:?--dem-cmd needs a command}; shift 2 ;;
+        -h|--help) usage; exit 0 ;;
+        -*) echo "run.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
+        *) if [ -n "$SCENE" ]; then echo "run.sh: one scene only ('$SCENE', '$1')" >&2; exit 2; fi
+           SCENE=$1; shift ;;
+    esac
+done
+SCENE=${SCENE:-$IJ_ROOT/launch/scenes/default.yaml}
+if [ ! -r "$SCENE" ]; then
+    echo "run.sh: cannot read scene '$SCENE'" >&2
+    exit 2
+fi
+SCENE=$(cd "$(dirname "$SCENE")" && pwd)/$(basename "$SCENE")
+
+# ---- outside the namespace: install, build, then re-enter isolated ----
+if [ "${IJ_RUN_INNER:-0}" != 1 ]; then
+    # IJ_RUN_NO_BUILD=1 (tests, an existing build in ICEJAM_BUILD_DIR): skip both
+    if [ "${IJ_RUN_NO_BUILD:-0}" != 1 ]; then
+        ij_install_deps || exit 1
+        ij_build || exit 1
+    fi
+    export ICEJAM_BUILD_DIR
+    # IJ_RUN_HOST=1 forces the host network (ttl=0, own port), e.g. to debug
+    if [ "${IJ_RUN_HOST:-0}" = 1 ]; then
+        :
+    elif [ "$(id -u)" -eq 0 ] && unshare -n true 2>/dev/null; then
+        IJ_RUN_INNER=1 IJ_NETNS=1 exec unshare -n -- bash "$HERE/run.sh" "${ARGS[@]}"
+    elif unshare -rn true 2>/dev/null; then
+        IJ_RUN_INNER=1 IJ_NETNS=1 exec unshare -rn -- bash "$HERE/run.sh" "${ARGS[@]}"
+    fi
+    echo "run.sh: no private network namespace available: running on the host with ttl=0" >&2
+    IJ_RUN_INNER=1 IJ_NETNS=0 exec bash "$HERE/run.sh" "${ARGS[@]}"
+fi
+
+B=$ICEJAM_BUILD_DIR
+NAME=$(sed -n 's/^name:[[:space:]]*\([^#[:space:]]*\).*/\1/p' "$SCENE" | head -1)
+NAME=${NAME:-run}
+OUT=${OUT:-$IJ_ROOT/runs/$NAME-$(date +%Y%m%d-%H%M%S)}
+mkdir -p "$OUT/figures" || exit 1
+OUT=$(cd "$OUT" && pwd)
+
+if [ "${IJ_NETNS:-0}" = 1 ]; then
+    ip link set lo up && ip link set lo multicast on &&
+        ip route add 224.0.0.0/4 dev lo 2>/dev/null || true
+    PORT=7667
+else
+    PORT=$((20000 + $$ % 20000))
+fi
+export IJ_LCM_URL="udpm://239.255.76.67:$PORT?ttl=0&recv_buf_size=4194304"
+export IJ_RUN_ID=$(( $(od -An -N8 -tu8 /dev/urandom | tr -d ' ') & 0x7fffffffffffffff ))
+export IJ_SCENE=$SCENE
+
+# Which services: top-level keys of the scene (the services validate the rest).
+HAS_ICE=0; HAS_PF=0
+grep -qE '^ice:' "$SCENE" && HAS_ICE=1
+grep -qE '^prescribed_flow:' "$SCENE" && HAS_PF=1
+SERVICES=()
+[ $HAS_PF = 0 ] && SERVICES+=(flow)
+[ $HAS_ICE = 1 ] && SERVICES+=(dem)
+if [ ${#SERVICES[@]} = 0 ]; then
+    echo "run.sh: $SCENE: a prescribed_flow section needs an ice section" >&2
+    exit 2
+fi
+EXPECT=$(IFS=,; echo "${SERVICES[*]}")
+
+declare -A PID=()
+LOGGER=""
+MONITOR=""
+T0=$(date +%s.%N)
+FAILED=""
+INTERRUPTED=0
+
+stop_all() {  # stop the services we started, by pid: TERM, then KILL
+    local s p
+    for s in "${!PID[@]}"; do
+        p=${PID[$s]}
+        kill -0 "$p" 2>/dev/null && kill -TERM "$p" 2>/dev/null
+    done
+    for _ in 1 2 3 4 5 6 7 8 9 10; do
+        local alive=0
+        for s in "${!PID[@]}"; do kill -0 "${PID[$s]}" 2>/dev/null && alive=1; done
+        [ $alive = 0 ] && break
+        sleep 0.2
+    done
+    for s in "${!PID[@]}"; do kill -0 "${PID[$s]}" 2>/dev/null && kill -KILL "${PID[$s]}" 2>/dev/null; done
+}
+on_interrupt() {
+    INTERRUPTED=1
+    echo "" >&2
+    echo "run.sh: interrupted: stopping the services" >&2
+    stop_all
+}
+trap on_interrupt INT TERM
+# never leave our logger or monitor behind, whatever the exit path
+trap '[ -n "$LOGGER" ] && kill -INT "$LOGGER" 2>/dev/null; [ -n "$MONITOR" ] && kill -TERM "$MONITOR" 2>/dev/null' EXIT
+
+echo "icejam: scene $SCENE -> $OUT (services: $EXPECT; run $IJ_RUN_ID; $IJ_LCM_URL$([ "${IJ_NETNS:-0}" = 1 ] && echo ', private network namespace'))" >&2
+lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$OUT/run.lcm" &
+LOGGER=$!
+for _ in $(seq 1 50); do [ -e "$OUT/run.lcm" ] && break; sleep 0.05; done
+sleep 0.2
+"$B/tools/icejam-monitor" --run-id "$IJ_RUN_ID" --expect "$EXPECT" --lcm-url "$IJ_LCM_URL" &
+MONITOR=$!
+
+for s in "${SERVICES[@]}"; do
+    if [ "$s" = flow ]; then
+        cmd=${FLOW_CMD:-"'$B/flow_service/icejam-flow' --scene '$SCENE'"}
+    else
+        cmd=${DEM_CMD:-"'$B/dem_service/icejam-dem' --scene '$SCENE'"}
+    fi
+    bash -c "exec $cmd" > >(tee "$OUT/$s.log") 2>&1 &
+    PID[$s]=$!
+done
+
+# Wait: the first non-zero exit stops the others.
+declare -A CODE=()
+while [ ${#CODE[@]} -lt ${#PID[@]} ] && [ $INTERRUPTED = 0 ]; do
+    for s in "${!PID[@]}"; do
+        [ -n "${CODE[$s]:-}" ] && continue
+        if ! kill -0 "${PID[$s]}" 2>/dev/null; then
+            wait "${PID[$s]}"
+            CODE[$s]=$?
+            if [ "${CODE[$s]}" != 0 ] && [ -z "$FAILED" ]; then
+                FAILED=$s
+                echo "" >&2
+                echo "run.sh: $s exited with code ${CODE[$s]} (see $OUT/$s.log): stopping the run" >&2
+                # give the partner a moment to report the failure itself, then stop it
+                sleep 1
+                stop_all
+            fi
+        fi
+    done
+    sleep 0.1
+done
+for s in "${!PID[@]}"; do
+    [ -n "${CODE[$s]:-}" ] || { wait "${PID[$s]}"; CODE[$s]=$?; }
+done
+sleep 0.3   # let the logger write the last messages
+kill -INT "$LOGGER" 2>/dev/null; wait "$LOGGER" 2>/dev/null; LOGGER=""
+kill -TERM "$MONITOR" 2>/dev/null; wait "$MONITOR" 2>/dev/null; MONITOR=""
+T1=$(date +%s.%N)
+WALL=$(awk -v a="$T0" -v b="$T1" 'BEGIN { printf "%.3f", b - a }')
+
+STATUS=ok
+[ -n "$FAILED" ] && STATUS=failed
+[ $INTERRUPTED = 1 ] && STATUS=interrupted
+for s in "${!CODE[@]}"; do [ "${CODE[$s]}" != 0 ] && [ "$STATUS" = ok ] && STATUS=failed && FAILED=$s; done
+
+echo "icejam: exporting the log" >&2
+"$B/tools/icejam-export" "$OUT/run.lcm" "$OUT/results.h5" > "$OUT/export.txt"
+ERC=$?
+cat "$OUT/export.txt" >&2
+if [ $ERC = 1 ]; then
+    # nothing to export (e.g. a scene error before the handshake): say so in summary.json
+    printf '{\n  "status": "%s",\n  "failed_process": "%s",\n  "wall_seconds": %s,\n  "log_complete": false,\n  "log_report": "no results: see %s"\n}\n' \
+        "failed" "${FAILED:-export}" "$WALL" "$OUT/export.txt" > "$OUT/summary.json"
+    echo "run.sh: export failed: no results (see the services' logs in $OUT)" >&2
+    exit 1
+fi
+CODES=""
+for s in "${!CODE[@]}"; do CODES="$CODES $s=${CODE[$s]}"; done
+/usr/bin/python3 "$IJ_ROOT/tools/figures.py" "$OUT/results.h5" --out "$OUT/figures" \
+    --summary "$OUT/summary.json" --status "$STATUS" --wall "$WALL" \
+    --failed "${FAILED:-}" --codes "$CODES" --log-complete $([ $ERC = 0 ] && echo 1 || echo 0) >&2 ||
+    echo "run.sh: figures failed (results.h5 is fine)" >&2
+echo "icejam: $STATUS; results in $OUT" >&2
+[ "$STATUS" = ok ] && exit 0
+exit 1

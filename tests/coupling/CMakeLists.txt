@@ -1,0 +1,24 @@
+# Coupling tests: the endpoint over memq:// (unit), then real processes over
+# udpm in private network namespaces (integration, scripts in this folder).
+add_executable(test_couple_endpoint test_endpoint.c)
+target_link_libraries(test_couple_endpoint PRIVATE icejam_common)
+target_include_directories(test_couple_endpoint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+add_test(NAME coupling_endpoint COMMAND test_couple_endpoint)
+set_tests_properties(coupling_endpoint PROPERTIES TIMEOUT 30 LABELS coupling)
+
+# Integration over real udpm in private network namespaces (skip code 77
+# when namespaces are impossible). The fake peer isolates the protocol.
+foreach(t fake_loss fake_kill fake_two_runs)
+  add_test(NAME coupling_${t} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(coupling_${t} PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77 LABELS coupling)
+endforeach()
+
+# Real services (flow + DEM) on a short jam: both schemes, loss, replay, kill.
+if(TARGET icejam-flow AND TARGET icejam-dem AND TARGET icejam-replay-flow)
+  add_test(NAME coupling_real COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_real.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(coupling_real PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 LABELS coupling)
+endif()
+if(TARGET icejam-flow AND TARGET icejam-dem)
+  add_test(NAME coupling_launcher COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_launcher.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(coupling_launcher PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77 LABELS coupling)
+endif()

@@ -1,0 +1,37 @@
+# Sourced by the coupling integration tests: re-runs the calling script inside a
+# private network namespace (root: unshare -n; else unprivileged: unshare -rn)
+# with loopback up and the multicast route on lo, so no test traffic leaves
+# the namespace and parallel tests cannot hear each other. Exits 77 (ctest
+# SKIP_RETURN_CODE) with a clear message when namespaces are impossible.
+if [ "${IJ_TEST_NETNS:-0}" != 1 ]; then
+    if [ "$(id -u)" = 0 ] && unshare -n true 2>/dev/null; then
+        IJ_TEST_NETNS=1 exec unshare -n -- bash "$0" "$@"
+    elif unshare -rn true 2>/dev/null; then
+        IJ_TEST_NETNS=1 exec unshare -rn -- bash "$0" "$@"
+    fi
+    echo "SKIP: cannot create a private network namespace (needs root or unprivileged user" \
+         "namespaces); the coupling integration tests never run on the host network"
+    exit 77
+fi
+ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || {
+    echo "FAIL: cannot set up loopback multicast in the namespace"; exit 1; }
+export IJ_LCM_URL="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
+
+# start_logger FILE: lcm-logger in the background (pid in LOGGER_PID)
+LOGGER_PID=""
+# a failing test must not leave its logger behind
+trap '[ -n "$LOGGER_PID" ] && kill -INT $LOGGER_PID 2>/dev/null' EXIT
+start_logger() {
+    lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$1" &
+    LOGGER_PID=$!
+    for _ in $(seq 1 50); do [ -e "$1" ] && break; sleep 0.05; done
+    sleep 0.2
+}
+stop_logger() {
+    sleep 0.3
+    kill -INT "$LOGGER_PID" 2>/dev/null
+    wait "$LOGGER_PID" 2>/dev/null
+    LOGGER_PID=""
+    return 0
+}
+fail() { echo "FAIL: $*"; exit 1; }

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Real icejam-flow and icejam-dem over udpm in a private network namespace on
+# tests/coupling/jam_short.yaml (200 floes jamming at a row of piers):
+#   1. gauss-seidel run completes, log complete, balances close (check_run.py)
+#   2. the same run with 15% injected message loss gives identical results
+#   3. jacobi run completes and its balances close with the one-window lag
+#   4. the recorded ice replayed open loop through the flow model reproduces
+#      the recorded flow exactly
+#   5. the DEM killed mid-run: the flow exits non-zero within the silent limit
+#      (3 s) with an error naming the DEM; the export reports the truncation
+B=$1
+HERE=$(cd "$(dirname "$0")" && pwd)
+source "$HERE/netns.sh"
+T=$(mktemp -d)
+S=$T/gs.yaml
+cp "$HERE/jam_short.yaml" "$S"
+sed 's/scheme: gauss-seidel/scheme: jacobi/' "$S" > "$T/jacobi.yaml"
+# loss costs one resend_timeout per lost message: a short one keeps the test short
+sed 's/resend_timeout: 0.2/resend_timeout: 0.03/' "$S" > "$T/lossy.yaml"
+CHECK="/usr/bin/python3 $HERE/check_run.py"
+
+run() {  # tag scene run_id [VAR=value...]
+    local tag=$1 scene=$2 id=$3; shift 3
+    start_logger "$T/$tag.lcm"
+    env IJ_RUN_ID=$id "$@" "$B/dem_service/icejam-dem" --scene "$scene" 2> "$T/$tag.dem.log" &
+    local d=$! frc=0 drc=0
+    env IJ_RUN_ID=$id "$@" "$B/flow_service/icejam-flow" --scene "$scene" 2> "$T/$tag.flow.log" || frc=$?
+    wait $d || drc=$?
+    stop_logger
+    [ $frc = 0 ] || { cat "$T/$tag.flow.log"; fail "$tag: flow exited $frc"; }
+    [ $drc = 0 ] || { cat "$T/$tag.dem.log"; fail "$tag: dem exited $drc"; }
+    "$B/tools/icejam-export" "$T/$tag.lcm" "$T/$tag.h5" > "$T/$tag.export" ||
+        { cat "$T/$tag.export"; fail "$tag: log incomplete"; }
+    echo "$tag: $(grep 'flow: ended' "$T/$tag.export")"
+}
+run gs "$S" 101
+$CHECK balance "$T/gs.h5" gauss-seidel || fail "gauss-seidel balances"
+run lossy "$T/lossy.yaml" 102 IJ_COUPLE_DROP=0.15 IJ_COUPLE_DROP_SEED=21
+grep -qE "ended ok.* [1-9][0-9]* resends" "$T/lossy.export" || fail "15% loss but no resend"
+$CHECK same "$T/gs.h5" "$T/lossy.h5" || fail "results differ with message loss"
+run jacobi "$T/jacobi.yaml" 103
+$CHECK balance "$T/jacobi.h5" jacobi || fail "jacobi balances"
+"$B/tools/icejam-replay-flow" --scene "$S" --ice "$T/gs.lcm" --out "$T/replay.h5" 2> "$T/replay.log" ||
+    { cat "$T/replay.log"; fail "replay failed"; }
+$CHECK replay "$T/gs.h5" "$T/replay.h5" || fail "replay differs"
+
+# 5. kill the DEM mid-run
+start_logger "$T/kill.lcm"
+export IJ_RUN_ID=104
+"$B/dem_service/icejam-dem" --scene "$S" 2> "$T/kill.dem.log" &
+d=$!
+"$B/flow_service/icejam-flow" --scene "$S" 2> "$T/kill.flow.log" &
+fpid=$!
+# wait until the run is under way (a few windows in the log), then SIGKILL the DEM
+for _ in $(seq 1 100); do
+    [ "$(stat -c %s "$T/kill.lcm")" -gt 60000 ] && break
+    sleep 0.05
+done
+kill -KILL $d
+t0=$(date +%s.%N)
+wait $fpid; frc=$?
+t1=$(date +%s.%N)
+stop_logger
+cat "$T/kill.flow.log" | tail -2
+[ $frc != 0 ] || fail "flow exited 0 after the DEM was killed"
+el=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.3f", b - a }')
+# silent_limit 3 s + heartbeat 0.5 s + one window + slack
+awk -v e="$el" 'BEGIN { exit !(e < 5.5) }' || fail "flow needed $el s to stop (limit 3 s)"
+grep -q "partner 'dem' silent" "$T/kill.flow.log" || fail "flow's error does not name the DEM"
+grep -qE "step [0-9]+ \(t = [0-9.]+ s\)" "$T/kill.flow.log" || fail "flow's error lacks step and time"
+"$B/tools/icejam-export" "$T/kill.lcm" "$T/kill.h5" > "$T/kill.export"
+erc=$?
+[ $erc = 3 ] || { cat "$T/kill.export"; fail "export of the killed run exit $erc, want 3"; }
+grep -q "dem: NO END MESSAGE" "$T/kill.export" || fail "truncation not reported"
+echo "kill: flow stopped $el s after the kill; export: $(grep MISSING "$T/kill.export" | head -1)"
+rm -rf "$T"
+echo PASS

@@ -1,0 +1,181 @@
+/* Shape, mass, inertia; floating draft; heave period (docs/model-dem.md). */
+#include "dem_test_util.h"
+#include "ij_test.h"
+
+#define SCENE_YAML                                                                         \
+    "name: float\nseed: 3\n"                                                               \
+    "time: {duration: 10, dt_couple: 0.1}\n"                                               \
+    "channel: {shape: rectangular, length: 30, spacing: 3, slope: 0, z_downstream: 100,"   \
+    " manning_n: 0.03, bottom_width: 30, bank_height: 12}\n"                               \
+    "ice:\n"                                                                               \
+    "  numerics: {dt: 0.002, buoyancy_azimuth: 32}\n"                                                          \
+    "  drag: {cd_normal: %s, cd_tangential: %s}\n"                                         \
+    "prescribed_flow: {stage: 105.0}\n"
+
+int main(void)
+{
+    ij_log_set_level(IJ_LOG_WARN);
+    char yaml[2048];
+
+    /* --- shape: volume from the paper's formula, mass from Table 1 -------- */
+    double V = dem_shape_volume(T1_R1, T1_R2);
+    /* 2.886 m^3 and 2598 kg are the paper/DESIGN figures, rounded: 1e-3 rel */
+    IJ_CHECK_REL(V, 2.886, 1e-3);
+    IJ_CHECK_REL(900 * V, 2598, 1e-3);
+    /* independent: volume by integrating the cross-section (Simpson, 2e4
+     * intervals: error far below 1e-9 rel) */
+    IJ_CHECK_REL(V, floe_vol_below(T1_R1, T1_R2, T1_R2), 1e-9);
+
+    /* inertia: midpoint quadrature over the meridian section (r, z), 2000^2
+     * cells: error ~1e-6 rel, so 1e-5 */
+    {
+        double I1, I3, R1 = T1_R1, R2 = T1_R2;
+        dem_shape_inertia(R1, R2, &I1, &I3);
+        int N = 2000;
+        double rm = R1 + R2, i3 = 0, zz = 0;
+        for (int a = 0; a < N; a++) {
+            double r = (a + 0.5) * rm / N;
+            for (int b = 0; b < N; b++) {
+                double z = -R2 + (b + 0.5) * 2 * R2 / N;
+                double s = r - R1;
+                if (s > 0 && s * s + z * z > R2 * R2) continue;
+                double dV = 2 * M_PI * r * (rm / N) * (2 * R2 / N);
+                i3 += r * r * dV;
+                zz += z * z * dV;
+            }
+        }
+        IJ_CHECK_REL(I3, i3, 1e-4);
+        IJ_CHECK_REL(I1, 0.5 * i3 + zz, 1e-4);
+    }
+
+    /* --- buoyancy of held floes at many waterlines, flat and tilted --------
+     * Flat: against the Simpson integral of the cross-section (the quadrature
+     * splits at the waterline kinks: < 2e-5 m^3, i.e. < 0.004 mm of draft).
+     * Tilted 20 deg: against a 3-D midpoint count of the shape below the
+     * water plane (200^3 cells: the count moves by < 1e-4 rel and < 0.1 mm
+     * from 160^3 to 240^3) for force and righting moment. The scene uses 32
+     * azimuthal rays here; the default 8 are 0.13 % / 3.5 mm off for this
+     * sliver case (docs/model-dem.md). */
+    {
+        char y2[2048];
+        snprintf(y2, sizeof y2, SCENE_YAML, "1.17", "0.1");
+        dem_fixture g;
+        if (fixture_open(&g, y2) != 0) return 1;
+        dem_set_uniform_water(g.d, 105.0, 0.0, 0.0, 0.0);
+        double tilt = 20 * M_PI / 180;
+        int k = 0, ids[18];
+        double zws[9] = {-0.28, -0.2, -0.12, -0.04, 0.0, 0.06, 0.14, 0.22, 0.28};
+        for (int t = 0; t < 2; t++)
+            for (int m = 0; m < 9; m++, k++) {
+                ij_quat qq = t ? q4_axis_angle(v3(0, 1, 0), tilt) : q4(1, 0, 0, 0);
+                ids[k] = dem_add_floe(g.d, T1_D, T1_H, v3(1.5 + 3.2 * (k % 9), -6 + 8 * t, 105.0 - zws[m]),
+                                      v3(0, 0, 0), qq, v3(0, 0, 0));
+                dem_hold_floe(g.d, dem_find(g.d, ids[k]), 1);
+            }
+        dem_step(g.d);
+        for (int m = 0; m < 9; m++) {
+            /* indices change when the list is rebuilt (spatial order): look up by id */
+            ij_vec3 F = dem_floe_force(g.d, dem_find(g.d, ids[m]), DEM_F_BUOYANCY);
+            IJ_CHECK_ABS(F.z / (1000 * 9.81), floe_vol_below(T1_R1, T1_R2, zws[m]), 2e-5);
+        }
+        /* tilted: independent 3-D count. Body frame: inside if r <= R1 and
+         * |z| <= R2, or (r - R1)^2 + z^2 <= R2^2; world z = x sin(t) + z cos(t)
+         * relative to the centre (rotation about y by t). */
+        for (int m = 1; m < 9; m += 3) {
+            int N = 200;
+            double L = T1_R1 + T1_R2, hx = 2 * L / N, hz = 2 * T1_R2 / N, Vs = 0, Mx = 0;
+            for (int a = 0; a < N; a++) {
+                double x = -L + (a + 0.5) * hx;
+                for (int b = 0; b < N; b++) {
+                    double yy = -L + (b + 0.5) * hx, r = sqrt(x * x + yy * yy);
+                    if (r > L) continue;
+                    for (int c = 0; c < N; c++) {
+                        double z = -T1_R2 + (c + 0.5) * hz;
+                        if (r > T1_R1 && (r - T1_R1) * (r - T1_R1) + z * z > T1_R2 * T1_R2) continue;
+                        double zw_ = -x * sin(tilt) + z * cos(tilt); /* world height above the centre */
+                        double xw = x * cos(tilt) + z * sin(tilt);
+                        if (zw_ > zws[m]) continue;
+                        double dV = hx * hx * hz;
+                        Vs += dV;
+                        Mx += dV * xw; /* lever arm along world x */
+                    }
+                }
+            }
+            int idx = dem_find(g.d, ids[9 + m]);
+            ij_vec3 F = dem_floe_force(g.d, idx, DEM_F_BUOYANCY);
+            IJ_CHECK_REL(F.z / (1000 * 9.81), Vs, 5e-4);
+            /* moment of buoyancy about the centre, y component: -x_b F_z
+             * (torque = r x F with F = (0, 0, Fz): tau_y = -x Fz) */
+            double xb = Mx / Vs;
+            printf("tilted, waterline %+.2f m: V_sub %.5f (count %.5f), x_b %.5f m (count %.5f)\n", zws[m],
+                   F.z / (1000 * 9.81), Vs, -dem_floe_fluid_torque(g.d, idx).y / F.z, xb);
+            /* torque (dx, dy, dz) x (0, 0, Fz) has y component -dx Fz */
+            double xb_code = -dem_floe_fluid_torque(g.d, idx).y / F.z;
+            /* centroid: 0.5 mm (count error < 0.1 mm, 32-ray trapezoid ~0.1 mm) */
+            IJ_CHECK_ABS(xb_code, xb, 5e-4);
+        }
+        fixture_close(&g);
+    }
+
+    /* --- draft: solve rho_w V_sub(zw) = rho_i V by bisection, independent ---- */
+    double lo = -T1_R2, hi = T1_R2;
+    for (int it = 0; it < 200; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (1000 * floe_vol_below(T1_R1, T1_R2, mid) < 900 * V) lo = mid;
+        else hi = mid;
+    }
+    double zw = 0.5 * (lo + hi); /* waterline above the floe centre */
+    double Awl = floe_area_at(T1_R1, T1_R2, zw);
+
+    /* settle with drag on (it damps the heave) */
+    snprintf(yaml, sizeof yaml, SCENE_YAML, "1.17", "0.1");
+    dem_fixture f;
+    if (fixture_open(&f, yaml) != 0) return 1;
+    dem_set_uniform_water(f.d, 105.0, 0.0, 0.0, 0.0);
+    dem_add_floe(f.d, T1_D, T1_H, v3(15, 0, 105.0 - zw + 0.02), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
+    for (int k = 0; k < 400; k++) dem_advance(f.d, dem_time(f.d) + 0.1);
+    /* mean over 4 heave periods: the slowly decaying oscillation averages out */
+    double Tq = 2 * M_PI * sqrt(900 * V / (1000 * 9.81 * Awl)), zsum = 0;
+    int nz = (int)floor(4 * Tq / dem_dt(f.d) + 0.5);
+    ij_vec3 x;
+    for (int k = 0; k < nz; k++) {
+        dem_step(f.d);
+        dem_floe_state(f.d, 0, &x, NULL, NULL, NULL);
+        zsum += x.z;
+    }
+    x.z = zsum / nz;
+    /* Tolerance 0.2 mm: the buoyancy quadrature splits every ray at the
+     * waterline kinks (volume error < 1e-5 m^3 -> < 0.01 mm of draft); the rest
+     * is what is left of the decaying heave after averaging over 4 periods. */
+    IJ_CHECK_ABS(x.z, 105.0 - zw, 2e-4);
+    fixture_close(&f);
+
+    /* --- heave period without drag: T = 2 pi sqrt(m / (rho_w g A_wl)) --------
+     * No added mass: the model has none (DESIGN: drag + buoyancy only), so
+     * m_eff = m. 1 cm amplitude: A_wl changes by < 0.3 % over the stroke. */
+    snprintf(yaml, sizeof yaml, SCENE_YAML, "0", "0");
+    if (fixture_open(&f, yaml) != 0) return 1;
+    dem_set_uniform_water(f.d, 105.0, 0.0, 0.0, 0.0);
+    double zeq = 105.0 - zw;
+    dem_add_floe(f.d, T1_D, T1_H, v3(15, 0, zeq + 0.01), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
+    double m = 900 * V, T = 2 * M_PI * sqrt(m / (1000 * 9.81 * Awl));
+    double prev = 0.01, tcross[16];
+    int nc = 0;
+    while (dem_time(f.d) < 6 * T && nc < 16) {
+        double t0 = dem_time(f.d);
+        dem_step(f.d);
+        dem_floe_state(f.d, 0, &x, NULL, NULL, NULL);
+        double y = x.z - zeq;
+        if (prev > 0 && y <= 0) /* downward crossing, linear interpolation */
+            tcross[nc++] = t0 + dem_dt(f.d) * prev / (prev - y);
+        prev = y;
+    }
+    IJ_CHECK(nc >= 4);
+    if (nc >= 4) {
+        double Tm = (tcross[nc - 1] - tcross[0]) / (nc - 1);
+        /* 1 %: amplitude nonlinearity (< 0.3 %) + quadrature (< 0.2 %) */
+        IJ_CHECK_REL(Tm, T, 0.01);
+    }
+    fixture_close(&f);
+    return ij_test_finish("dem_float");
+}

@@ -1,0 +1,19 @@
+# Flow model tests: verification against closed forms and conservation laws
+# (each test states its tolerances and why), plus the real executable.
+set(FLOW_TESTS
+  test_flow_conformance test_flow_gvf test_flow_macdonald test_flow_wave test_flow_grounded test_flow_jacobian test_flow_section test_flow_scene test_flow_halving test_flow_drag test_flow_lagged_ice)
+foreach(t ${FLOW_TESTS})
+  add_executable(${t} ${t}.c)
+  target_link_libraries(${t} PRIVATE icejam_flow_lib)
+  target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  add_test(NAME flow.${t} COMMAND ${t})
+  set_tests_properties(flow.${t} PROPERTIES LABELS "flow" TIMEOUT 120
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()
+
+add_executable(test_flow_cli test_flow_cli.c)
+target_link_libraries(test_flow_cli PRIVATE icejam_options icejam_hdf5)
+target_include_directories(test_flow_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_test(NAME flow.test_flow_cli COMMAND test_flow_cli $<TARGET_FILE:icejam-flow>)
+set_tests_properties(flow.test_flow_cli PROPERTIES LABELS "flow;integration" TIMEOUT 120
+  WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

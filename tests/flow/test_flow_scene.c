@@ -1,0 +1,68 @@
+/* Bad flow: keys are errors naming the file, line and key (the message is
+ * the user's only guide); a good section loads with its defaults. */
+#include "flow_test_util.h"
+#include "ij_test.h"
+
+static const char *good =
+    "name: t\n"
+    "time: {duration: 10, dt_couple: 0.5}\n"
+    "channel: {shape: rectangular, length: 300, spacing: 3, slope: 0.001, manning_n: 0.03,"
+    " bottom_width: 40, bank_height: 5}\n"
+    "flow:\n"
+    "  theta: 0.6\n"
+    "  dt: 0.25\n"
+    "  newton: {tol: 1.0e-10, max_iter: 20, max_halvings: 4}\n"
+    "  upstream: {hydrograph: [[0, 44], [100, 80]]}\n"
+    "  downstream: {type: normal_depth}\n"
+    "  ice: {type: jam, elevation: bed, table: [[100, 0.5, 1.5, 0.4], [200, 0.5, 1.5, 0.4]]}\n";
+
+static void expect_error(const char *from, const char *to, const char *want1, const char *want2)
+{
+    char text[4096];
+    const char *p = strstr(good, from);
+    IJ_CHECK(p != NULL);
+    if (!p) return;
+    snprintf(text, sizeof text, "%.*s%s%s", (int)(p - good), good, to, p + strlen(from));
+    ij_scene s;
+    int rc = ij_scene_load_string(&s, "bad.yaml", text, NULL);
+    IJ_CHECK(rc != 0);
+    if (rc == 0) {
+        fprintf(stderr, "accepted a bad scene:\n%s\n", text);
+    } else {
+        int ok1 = strstr(s.cfg.msg, want1) != NULL, ok2 = !want2 || strstr(s.cfg.msg, want2);
+        IJ_CHECK(ok1 && ok2);
+        if (!(ok1 && ok2)) fprintf(stderr, "message '%s' lacks '%s'/'%s'\n", s.cfg.msg, want1, want2);
+        else printf("ok: %s\n", s.cfg.msg);
+    }
+    ij_scene_free(&s);
+}
+
+int main(void)
+{
+    ij_log_set_level(IJ_LOG_WARN);
+    ij_scene s;
+    IJ_CHECK(ij_scene_load_string(&s, "good.yaml", good, NULL) == 0);
+    IJ_CHECK_ABS(s.flow.theta, 0.6, 0);
+    IJ_CHECK_ABS(s.flow.dt, 0.25, 0);
+    IJ_CHECK(s.flow.up_n == 2 && s.flow.jam_n == 2 && s.flow.jam_relative == 1);
+    IJ_CHECK(strcmp(s.flow.model, "preissmann") == 0);
+    IJ_CHECK_ABS(s.flow.k_p, 0.7, 0); /* Table 1 */
+    IJ_CHECK_ABS(s.flow.down_slope, 0.001, 0); /* defaults to the channel slope */
+    ij_scene_free(&s);
+
+    expect_error("theta: 0.6", "theta: 0.4", "bad.yaml:5", "flow.theta");
+    expect_error("dt: 0.25", "dt: 0.3", "bad.yaml:6", "flow.dt");
+    expect_error("max_iter: 20", "max_iter: 0", "bad.yaml:7", "flow.newton.max_iter");
+    expect_error("  theta: 0.6\n", "  thta: 0.6\n", "bad.yaml:5", "flow.thta");
+    expect_error("[[0, 44], [100, 80]]", "[[0, 44], [0, 80]]", "bad.yaml:8", "flow.upstream.hydrograph");
+    expect_error("[[0, 44], [100, 80]]", "[[0, 44], [100, -1]]", "bad.yaml:8", "flow.upstream.hydrograph");
+    expect_error("upstream: {hydrograph: [[0, 44], [100, 80]]}", "upstream: {}", "bad.yaml:8",
+                 "flow.upstream");
+    expect_error("type: normal_depth", "type: weir", "bad.yaml:9", "flow.downstream.type");
+    expect_error("type: normal_depth", "type: stage", "bad.yaml:9", "flow.downstream");
+    expect_error("[200, 0.5, 1.5, 0.4]", "[200, 0.5, 1.5, 1.4]", "bad.yaml:10", "flow.ice.table");
+    expect_error("[200, 0.5, 1.5, 0.4]", "[200, 1.5, 0.5, 0.4]", "bad.yaml:10", "flow.ice.table");
+    expect_error("type: jam", "type: floes", "bad.yaml:10", "flow.ice.type");
+    expect_error("  dt: 0.25\n", "  dt: 0.25\n  ice_density: 1200\n", "bad.yaml:7", "flow.ice_density");
+    return ij_test_finish("flow.scene");
+}

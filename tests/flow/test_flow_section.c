@@ -1,0 +1,105 @@
+/* Section hydraulics pieces against independent values:
+ * - the stage tables reproduce ij_section_wet (the exact polyline) for a
+ *   trapezoid and an irregular survey-like profile, below and above the banks;
+ * - Sabaneev's composite n (DESIGN.md), eq 5's lambda, the Table 1 floe d_s;
+ * - grounding: the conveyance stays finite and continuous as the ice bottom
+ *   passes through the bed (no 0/0 in the hydraulic radius). */
+#include "flow_section.h"
+#include "flow_test_util.h"
+#include "ij_test.h"
+
+static void tables_match(ij_channel *ch)
+{
+    flow_geom g;
+    IJ_CHECK(flow_geom_build(&g, ch) == 0);
+    double worst = 0;
+    unsigned s = 12345;
+    for (int i = 0; i < ch->n; i++)
+        for (int k = 0; k < 200; k++) {
+            s = s * 1103515245u + 12345u;
+            double u = (s >> 8) / (double)(1u << 24);
+            double H = ch->z_bed[i] + (ch->z_bank[i] - ch->z_bed[i] + 2.0) * u; /* up to 2 m over the bank */
+            ij_wet w;
+            flow_wet f;
+            ij_section_wet(ch, i, H, &w);
+            flow_geom_eval(&g, i, H, &f);
+            double sc = fmax(w.area, 1.0);
+            worst = fmax(worst, fabs(f.A - w.area) / sc);
+            worst = fmax(worst, fabs(f.B - w.top_width) / fmax(w.top_width, 1.0));
+            worst = fmax(worst, fabs(f.P - w.perimeter) / fmax(w.perimeter, 1.0));
+        }
+    /* Exact piecewise polynomials on both sides: round-off only (1e-10). */
+    printf("stage tables vs ij_section_wet: worst relative difference %.2e\n", worst);
+    IJ_CHECK_ABS(worst, 0, 1e-10);
+    flow_geom_free(&g);
+}
+
+int main(void)
+{
+    ij_log_set_level(IJ_LOG_WARN);
+    ij_scene s;
+    const char *text =
+        "name: sec\ntime: {duration: 1, dt_couple: 1}\n"
+        "channel: {shape: trapezoidal, length: 30, spacing: 3, slope: 0.001, z_downstream: 100, "
+        "manning_n: 0.03, bottom_width: 46.8, side_slope: 2, bank_height: 6}\n"
+        "flow: {upstream: {discharge: 44}}\n";
+    IJ_CHECK(ij_scene_load_string(&s, "sec.yaml", text, NULL) == 0);
+    ij_channel ch;
+    IJ_CHECK(ij_channel_build(&s, &ch) == 0);
+    tables_match(&ch);
+
+    /* Table 1 floe: d_s = 6 V / S with V = 2.886 m^3 (DESIGN.md). */
+    const double pi = 3.14159265358979323846, r1 = 1.0, r2 = 0.3;
+    double V = 2 * pi * r1 * r1 * r2 + pi * pi * r1 * r2 * r2 + 4.0 / 3 * pi * r2 * r2 * r2;
+    double A = 2 * pi * r1 * r1 + 2 * pi * pi * r1 * r2 + 4 * pi * r2 * r2;
+    IJ_CHECK_ABS(V, 2.886, 5e-4); /* DESIGN.md gives 4 digits */
+    IJ_CHECK_REL(s.flow.d_s, 6 * V / A, 1e-12);
+    /* eq 5 at e = 0.4 by hand: sqrt(0.7 * 0.064/0.6 * 9.81 * d_s) */
+    IJ_CHECK_REL(flow_seepage_lambda(0.7, 0.4, 0.95, 9.81, s.flow.d_s),
+                 sqrt(0.7 * 0.064 / 0.6 * 9.81 * s.flow.d_s), 1e-14);
+    /* the cap: e above e_max uses e_max */
+    IJ_CHECK_REL(flow_seepage_lambda(0.7, 0.99, 0.95, 9.81, 1.0), ft_lambda(0.7, 0.95, 9.81, 1.0), 1e-14);
+    /* Sabaneev */
+    IJ_CHECK_REL(flow_composite_n(0.03, 0.05, 1.0), ft_sabaneev(0.03, 0.05), 1e-14);
+    IJ_CHECK_REL(flow_composite_n(0.03, 0.05, 0.0), 0.03, 1e-14);
+    IJ_CHECK_REL(flow_composite_n(0.03, 0.03, 1.0), 0.03, 1e-14);
+
+    /* Grounding: bottom from 1 mm above the bed to 1 mm below, absolute ice. */
+    flow_geom g;
+    flow_geom_build(&g, &ch);
+    flow_sec_par par = {0.05, 0.02, 0.05};
+    flow_sec_ice ice = {1, 0, 0, 0, 0.4, 0.0, flow_seepage_lambda(0.7, 0.4, 0.95, 9.81, 1.3)};
+    const double zb = ch.z_bed[0], H = zb + 2.0;
+    ice.t = zb + 3.0;
+    double prevK = -1, maxjump = 0;
+    int finite = 1;
+    for (int k = -100; k <= 100; k++) {
+        flow_hyd h;
+        ice.b = zb + 1e-5 * k;
+        flow_section_hyd(&g, 0, zb, 0.03, &par, &ice, H, 50.0, &h);
+        finite &= isfinite(h.K) && isfinite(h.dK) && isfinite(h.Aw);
+        if (prevK >= 0) maxjump = fmax(maxjump, fabs(h.K - prevK));
+        prevK = h.K;
+        if (k <= 0) IJ_CHECK_ABS(h.Ko, 0, 0); /* grounded: no under-ice flow */
+    }
+    IJ_CHECK(finite);
+    /* K changes by lambda dA_ig ~ lambda B db ~ 1 * 46.8 * 1e-5 = 5e-4 m^3/s per
+     * 1e-5 m of bottom (plus K_o ~ d^(5/3), smaller): no jump above 1e-3. */
+    printf("grounding: largest change of K per 10 um of ice bottom %.3e m^3/s\n", maxjump);
+    IJ_CHECK(maxjump < 1e-3);
+    flow_geom_free(&g);
+
+    /* An irregular (survey-like) profile: zigzag the points of the channel. */
+    for (int i = 0; i < ch.n; i++)
+        for (int k = 1; k + 1 < ch.np; k++) ch.pz[(size_t)i * ch.np + k] += 0.3 * ((k * 7 + i) % 5) / 4.0;
+    for (int i = 0; i < ch.n; i++) {
+        double zmin = 1e300;
+        for (int k = 0; k < ch.np; k++) zmin = fmin(zmin, ch.pz[(size_t)i * ch.np + k]);
+        ch.z_bed[i] = zmin;
+    }
+    tables_match(&ch);
+
+    ij_channel_free(&ch);
+    ij_scene_free(&s);
+    return ij_test_finish("flow.section");
+}

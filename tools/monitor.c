@@ -1,0 +1,182 @@
+/* icejam-monitor: the launcher's progress line. Listens to ICEJAM_STATUS and
+ * ICEJAM_END of one run and prints simulated time, speed (simulated seconds
+ * per wall second) and the time left, once a second; exits when every
+ * expected service has ended (or on SIGINT/SIGTERM).
+ *
+ *   icejam-monitor --run-id ID --expect flow,dem [--lcm-url URL] */
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <lcm/lcm.h>
+
+#include "icejam_end_t.h"
+#include "icejam_status_t.h"
+#include "ij_couple.h"
+#include "ij_log.h"
+
+typedef struct {
+    char name[16];
+    int expected, seen, ended, failed;
+    double time, duration, wall;
+    int step, nsteps;
+    char text[256];
+} svc;
+
+typedef struct {
+    int64_t run_id;
+    svc s[2];
+    int ns;
+} mon;
+
+static volatile sig_atomic_t stop_flag = 0;
+static void on_sig(int sig) { (void)sig; stop_flag = 1; }
+
+static svc *find(mon *m, const char *name)
+{
+    for (int i = 0; i < m->ns; i++)
+        if (strcmp(m->s[i].name, name) == 0)
+            return &m->s[i];
+    return NULL;
+}
+
+static void on_status(const lcm_recv_buf_t *rb, const char *ch, const icejam_status_t *st, void *u)
+{
+    mon *m = u;
+    if (m->run_id && st->run_id != m->run_id)
+        return;
+    svc *s = find(m, st->service);
+    if (!s)
+        return;
+    s->seen = 1;
+    if (st->time >= s->time) {
+        s->time = st->time;
+        s->step = st->step;
+    }
+    s->duration = st->duration;
+    s->nsteps = st->nsteps;
+    s->wall = st->wall_seconds;
+    if (st->state == 2 && !s->failed) {
+        s->failed = 1;
+        snprintf(s->text, sizeof s->text, "%s", st->text);
+        fprintf(stderr, "\n[icejam] %s FAILED at t = %g s: %s\n", s->name, st->time, st->text);
+    }
+    if (st->state >= 1)
+        s->ended = 1;
+}
+
+static void on_end(const lcm_recv_buf_t *rb, const char *ch, const icejam_end_t *e, void *u)
+{
+    mon *m = u;
+    if (m->run_id && e->run_id != m->run_id)
+        return;
+    svc *s = find(m, e->service);
+    if (s)
+        s->ended = 1;
+}
+
+int main(int argc, char **argv)
+{
+    ij_log_set_program("icejam-monitor");
+    mon m;
+    memset(&m, 0, sizeof m);
+    const char *url = NULL, *expect = "flow,dem";
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--run-id") == 0 && i + 1 < argc)
+            m.run_id = (int64_t)strtoull(argv[++i], NULL, 0);
+        else if (strcmp(argv[i], "--expect") == 0 && i + 1 < argc)
+            expect = argv[++i];
+        else if (strcmp(argv[i], "--lcm-url") == 0 && i + 1 < argc)
+            url = argv[++i];
+        else {
+            fprintf(stderr, "usage: icejam-monitor --run-id ID --expect flow,dem [--lcm-url URL]\n");
+            return 1;
+        }
+    }
+    char buf[64];
+    snprintf(buf, sizeof buf, "%s", expect);
+    for (char *t = strtok(buf, ","); t && m.ns < 2; t = strtok(NULL, ","))
+        snprintf(m.s[m.ns++].name, sizeof m.s[0].name, "%s", t);
+    if (!url)
+        url = getenv("IJ_LCM_URL");
+    lcm_t *lcm = lcm_create(url);
+    if (!lcm) {
+        ij_error("cannot open LCM '%s'", url ? url : "(default)");
+        return 1;
+    }
+    icejam_status_t_subscription_t *a = icejam_status_t_subscribe(lcm, IJ_CH_STATUS, on_status, &m);
+    icejam_status_t_subscription_set_queue_capacity(a, 1000);
+    icejam_end_t_subscription_t *b = icejam_end_t_subscribe(lcm, IJ_CH_END, on_end, &m);
+    icejam_end_t_subscription_set_queue_capacity(b, 100);
+    signal(SIGINT, on_sig);
+    signal(SIGTERM, on_sig);
+    int tty = isatty(2);
+    double last_print = 0, last_line = 0;
+    /* speed from the first progress seen, so start-up (building the floes,
+     * the handshake) does not spoil the estimate */
+    double first_t = -1, first_wall = 0;
+    while (!stop_flag) {
+        lcm_handle_timeout(lcm, 100);
+        int all = m.ns > 0;
+        for (int i = 0; i < m.ns; i++)
+            all &= m.s[i].ended;
+        double now = ij_wtime();
+        if (now - last_print >= 1.0 || all) {
+            last_print = now;
+            /* the slowest service sets the pace */
+            double t = 1e300, dur = 0;
+            int any = 0;
+            char who[160] = "";
+            size_t u = 0;
+            for (int i = 0; i < m.ns; i++) {
+                if (!m.s[i].seen)
+                    continue;
+                any = 1;
+                if (m.s[i].time < t)
+                    t = m.s[i].time;
+                dur = m.s[i].duration;
+                u += (size_t)snprintf(who + u, sizeof who - u, "  %s %d/%d", m.s[i].name,
+                                      m.s[i].step + 1, m.s[i].nsteps);
+            }
+            if (any && first_t < 0) {
+                first_t = t;
+                first_wall = now;
+            }
+            if (any) {
+                double span = now - first_wall;
+                double speed = span > 0.5 ? (t - first_t) / span : 0;
+                double left = speed > 0 ? (dur - t) / speed : 0;
+                char line[320];
+                /* time left in a readable unit */
+                char lt[32];
+                if (speed <= 0)
+                    snprintf(lt, sizeof lt, "?");
+                else if (left >= 3600)
+                    snprintf(lt, sizeof lt, "%.1f h", left / 3600);
+                else if (left >= 120)
+                    snprintf(lt, sizeof lt, "%.0f min", left / 60);
+                else
+                    snprintf(lt, sizeof lt, "%.0f s", left);
+                snprintf(line, sizeof line,
+                         "[icejam] t = %8.2f / %.2f s (%5.1f%%)  %6.2fx real time  ~%s left%s", t,
+                         dur, dur > 0 ? 100 * t / dur : 0, speed, lt, who);
+                if (tty)
+                    fprintf(stderr, "\r%s   ", line);
+                else if (now - last_line >= 10.0 || all) {
+                    fprintf(stderr, "%s\n", line);
+                    last_line = now;
+                }
+            }
+        }
+        if (all)
+            break;
+    }
+    if (tty)
+        fprintf(stderr, "\n");
+    icejam_status_t_unsubscribe(lcm, a);
+    icejam_end_t_unsubscribe(lcm, b);
+    lcm_destroy(lcm);
+    return 0;
+}
