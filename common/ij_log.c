@@ -5,6 +5,9 @@
 
 static const char *g_prog = "icejam";
 static int g_level = IJ_LOG_INFO;
+static char g_last_error[1024];
+
+const char *ij_log_last_error(void) { return g_last_error; }
 
 void ij_log_set_program(const char *name) { g_prog = name ? name : "icejam"; }
 void ij_log_set_level(int level) { g_level = level; }
@@ -12,6 +15,12 @@ int ij_log_get_level(void) { return g_level; }
 
 static void vlog(int level, const char *tag, const char *fmt, va_list ap)
 {
+    if (level == IJ_LOG_ERROR) {
+        va_list cp;
+        va_copy(cp, ap);
+        vsnprintf(g_last_error, sizeof g_last_error, fmt, cp);
+        va_end(cp);
+    }
     if (level > g_level) return;
     fprintf(stderr, "%s: %s: ", g_prog, tag);
     vfprintf(stderr, fmt, ap);

@@ -22,6 +22,10 @@ void ij_warn(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void ij_info(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 void ij_debug(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 
+/* The text of the last ij_error() of this process ("" if none): a service
+ * that stops passes it to its partner, so the partner's message says why. */
+const char *ij_log_last_error(void);
+
 /* Wall-clock seconds from a monotonic clock (for progress and benchmarks). */
 double ij_wtime(void);
 

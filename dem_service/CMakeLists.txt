@@ -1,12 +1,6 @@
 # The ice process: a static library (tests, benchmark, coupling link it) and
 # two executables.
-# coupled.c (coupling work) replaces coupled_stub.c once it exists.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/coupled.c)
-  set(ICEJAM_DEM_COUPLED coupled.c)
-else()
-  set(ICEJAM_DEM_COUPLED coupled_stub.c)
-endif()
-add_library(icejam_dem_lib STATIC dem.c dem_contact.c dem_fluid.c dem_output.c ${ICEJAM_DEM_COUPLED})
+add_library(icejam_dem_lib STATIC dem.c dem_contact.c dem_fluid.c dem_output.c coupled.c)
 target_include_directories(icejam_dem_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(icejam_dem_lib PUBLIC icejam_common icejam_options OpenMP::OpenMP_C)
 

@@ -17,6 +17,19 @@
 #include "ij_log.h"
 #include "ij_scene.h"
 
+/* Under `valgrind --tool=callgrind --instr-atstart=no` only the timed steps are
+ * counted (instruction counts are repeatable on a busy machine); natively the
+ * macros do nothing. */
+#if defined(__has_include)
+#if __has_include(<valgrind/callgrind.h>)
+#include <valgrind/callgrind.h>
+#endif
+#endif
+#ifndef CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_START_INSTRUMENTATION
+#define CALLGRIND_STOP_INSTRUMENTATION
+#endif
+
 
 static double cpu_seconds(void)
 {
@@ -116,8 +129,10 @@ int main(int argc, char **argv)
         double ph0[5], ph1[5];
         dem_phase_times(d, ph0);
         double t0 = ij_wtime(), c0 = cpu_seconds();
+        CALLGRIND_START_INSTRUMENTATION;
         for (int s = 0; s < steps; s++)
             if (dem_step(d) != 0) return 1;
+        CALLGRIND_STOP_INSTRUMENTATION;
         double el = ij_wtime() - t0, cpu = cpu_seconds() - c0;
         dem_phase_times(d, ph1);
         double rate = (double)dem_nfloes(d) * steps / el;

@@ -283,7 +283,8 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, int argc, char **ar
         d = dem_create(s, ch);
         if (!d) {
             rc = -1;
-            snprintf(why, sizeof why, "dem: the DEM could not be built from the scene (see dem.log)");
+            snprintf(why, sizeof why, "dem: the DEM could not be built from the scene: %s",
+                     ij_log_last_error());
         }
     }
     window_mean wm;
@@ -332,7 +333,8 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, int argc, char **ar
             prescribed_flow(s, ch, &fl);
         if (rc == 0 && (dem_set_flow(d, &fl) != 0 || dem_prepare(d) != 0)) {
             rc = -1;
-            snprintf(why, sizeof why, "dem: the initial pack could not be placed (see dem.log)");
+            snprintf(why, sizeof why, "dem: the initial pack could not be placed: %s",
+                     ij_log_last_error());
         }
     }
     if (rc == 0) {
@@ -362,10 +364,8 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, int argc, char **ar
             double tj = j + 1 == m ? tk1 : k * dtc + (j + 1) * (dtc / m);
             if (dem_advance(d, tj) != 0) {
                 rc = -1;
-                snprintf(why, sizeof why,
-                         "dem: the DEM stopped in window %d (t = %g .. %g s); the reason is in "
-                         "dem.log",
-                         k, k * dtc, tk1);
+                snprintf(why, sizeof why, "dem: the DEM stopped in window %d (t = %g .. %g s): %s",
+                         k, k * dtc, tk1, ij_log_last_error());
                 break;
             }
             if (dem_get_ice(d, &ice) != 0) {

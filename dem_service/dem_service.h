@@ -5,9 +5,8 @@
 #include "ij_channel.h"
 #include "ij_scene.h"
 
-/* Coupled run over LCM (dem_service/coupled.c, written by the coupling work;
- * coupled_stub.c until then). argc/argv are the full command line. Returns the
- * process exit code. */
+/* Coupled run over LCM (dem_service/coupled.c). argc/argv are the full
+ * command line. Returns the process exit code. */
 int dem_run_coupled(const ij_scene *s, const ij_channel *ch, int argc, char **argv);
 
 /* Standalone run with the scene's prescribed_flow, writing `out` (HDF5) and an

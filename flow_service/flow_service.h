@@ -8,9 +8,8 @@
  * DESIGN.md names). Returns a process exit code (0 ok, 1 failure). */
 int flow_run_standalone(const ij_scene *s, const char *model_name, const char *out_path);
 
-/* Coupled run with the DEM over LCM (flow_service/coupled.c, written by the
- * coupling work; coupled_stub.c until then). out_path may be NULL. Returns a
- * process exit code. The model is chosen with flow_model_find(model_name)
+/* Coupled run with the DEM over LCM (flow_service/coupled.c). out_path may
+ * be NULL. Returns a process exit code. The model is chosen with flow_model_find(model_name)
  * and driven only through flow_model.h. */
 int flow_run_coupled(const ij_scene *s, const char *model_name, const char *out_path);
 

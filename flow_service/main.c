@@ -1,10 +1,12 @@
 /* icejam-flow: the hydraulic process.
  *   icejam-flow --scene S.yaml [--model NAME] [--standalone --out F.h5]
+ *   icejam-flow --scene S.yaml [--model NAME] --replay-ice RUN.lcm --out F.h5
  * Without --standalone it runs coupled to the DEM (flow_run_coupled). */
 #include <stdio.h>
 #include <string.h>
 
 #include "flow_model.h"
+#include "flow_replay.h"
 #include "flow_service.h"
 #include "ij_log.h"
 #include "ij_scene.h"
@@ -13,19 +15,22 @@ static void usage(FILE *f)
 {
     fprintf(f,
             "usage: icejam-flow --scene S.yaml [--model NAME] [--standalone --out F.h5] [-v|-q]\n"
+            "       icejam-flow --scene S.yaml [--model NAME] --replay-ice RUN.lcm --out F.h5\n"
             "  --scene S.yaml   scene file (required)\n"
             "  --model NAME     flow model (default: the scene's flow.model); one of:");
     for (int k = 0; k < flow_model_count(); k++) fprintf(f, " %s", flow_model_get(k)->name);
     fprintf(f, "\n"
                "  --standalone     run without the DEM, ice from the scene's flow.ice\n"
-               "  --out F.h5       results file (required with --standalone)\n"
+               "  --replay-ice L   open loop: drive the model with the ice states recorded in\n"
+               "                   the LCM log L of a coupled run (compare flow models)\n"
+               "  --out F.h5       results file (required with --standalone and --replay-ice)\n"
                "  -v / -q          more / fewer messages\n");
 }
 
 int main(int argc, char **argv)
 {
     ij_log_set_program("icejam-flow");
-    const char *scene = NULL, *model = NULL, *out = NULL;
+    const char *scene = NULL, *model = NULL, *out = NULL, *replay = NULL;
     int standalone = 0;
     for (int a = 1; a < argc; a++) {
         const char *o = argv[a];
@@ -38,7 +43,8 @@ int main(int argc, char **argv)
             ij_log_set_level(IJ_LOG_DEBUG);
         } else if (!strcmp(o, "-q")) {
             ij_log_set_level(IJ_LOG_WARN);
-        } else if (!strcmp(o, "--scene") || !strcmp(o, "--model") || !strcmp(o, "--out")) {
+        } else if (!strcmp(o, "--scene") || !strcmp(o, "--model") || !strcmp(o, "--out") ||
+                   !strcmp(o, "--replay-ice")) {
             if (a + 1 >= argc || argv[a + 1][0] == '-') {
                 fprintf(stderr, "icejam-flow: option %s needs a value\n", o);
                 usage(stderr);
@@ -47,6 +53,7 @@ int main(int argc, char **argv)
             const char *v = argv[++a];
             if (!strcmp(o, "--scene")) scene = v;
             else if (!strcmp(o, "--model")) model = v;
+            else if (!strcmp(o, "--replay-ice")) replay = v;
             else out = v;
         } else {
             fprintf(stderr, "icejam-flow: unknown option '%s'\n", o);
@@ -59,8 +66,13 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
-    if (standalone && !out) {
-        fprintf(stderr, "icejam-flow: --standalone needs --out F.h5\n");
+    if ((standalone || replay) && !out) {
+        fprintf(stderr, "icejam-flow: %s needs --out F.h5\n", standalone ? "--standalone" : "--replay-ice");
+        usage(stderr);
+        return 2;
+    }
+    if (standalone && replay) {
+        fprintf(stderr, "icejam-flow: --standalone and --replay-ice exclude each other\n");
         usage(stderr);
         return 2;
     }
@@ -85,6 +97,8 @@ int main(int argc, char **argv)
             code = 1;
         } else if (standalone) {
             code = flow_run_standalone(&s, name, out);
+        } else if (replay) {
+            code = flow_run_replay(&s, name, replay, out);
         } else {
             code = flow_run_coupled(&s, name, out);
         }

@@ -11,9 +11,3 @@ target_link_libraries(icejam-monitor PRIVATE icejam_common)
 # coupling tests use it where the real services are not needed.
 add_executable(icejam-fakepeer fakepeer.c)
 target_link_libraries(icejam-fakepeer PRIVATE icejam_common)
-
-# Open-loop replay of recorded ice through a flow model (flow_service/coupled.c).
-if(TARGET icejam_flow_lib AND EXISTS ${CMAKE_SOURCE_DIR}/flow_service/coupled.c)
-  add_executable(icejam-replay-flow replay_flow.c ${CMAKE_SOURCE_DIR}/flow_service/coupled.c)
-  target_link_libraries(icejam-replay-flow PRIVATE icejam_flow_lib)
-endif()

@@ -14,7 +14,7 @@ foreach(t fake_loss fake_kill fake_two_runs)
 endforeach()
 
 # Real services (flow + DEM) on a short jam: both schemes, loss, replay, kill.
-if(TARGET icejam-flow AND TARGET icejam-dem AND TARGET icejam-replay-flow)
+if(TARGET icejam-flow AND TARGET icejam-dem )
   add_test(NAME coupling_real COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_real.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(coupling_real PROPERTIES TIMEOUT 150 SKIP_RETURN_CODE 77 LABELS coupling)
 endif()

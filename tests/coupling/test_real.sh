@@ -40,7 +40,7 @@ grep -qE "ended ok.* [1-9][0-9]* resends" "$T/lossy.export" || fail "15% loss bu
 $CHECK same "$T/gs.h5" "$T/lossy.h5" || fail "results differ with message loss"
 run jacobi "$T/jacobi.yaml" 103
 $CHECK balance "$T/jacobi.h5" jacobi || fail "jacobi balances"
-"$B/tools/icejam-replay-flow" --scene "$S" --ice "$T/gs.lcm" --out "$T/replay.h5" 2> "$T/replay.log" ||
+"$B/flow_service/icejam-flow" --scene "$S" --replay-ice "$T/gs.lcm" --out "$T/replay.h5" 2> "$T/replay.log" ||
     { cat "$T/replay.log"; fail "replay failed"; }
 $CHECK replay "$T/gs.h5" "$T/replay.h5" || fail "replay differs"
 
