@@ -1090,6 +1090,7 @@ int ij_couple_send_ice(ij_couple *c, int step, double time, const ij_ice_section
     m.volume = s->volume;
     m.velocity = s->velocity;
     m.drag = s->drag;
+    m.coverage = s->coverage;
     void *buf;
     int len;
     if (ENCODE(icejam_ice_state_t, &m, &buf, &len) != 0)
@@ -1165,12 +1166,11 @@ int ij_couple_recv_ice(ij_couple *c, int step, ij_ice_sections *s, double *time)
     double t0 = ij_wtime();
     icejam_ice_state_t *m = take_state(c, step);
     int n = c->o.nsections;
-    copy_n(s->bottom, m->bottom, n);
-    copy_n(s->top, m->top, n);
-    copy_n(s->porosity, m->porosity, n);
-    copy_n(s->volume, m->volume, n);
-    copy_n(s->velocity, m->velocity, n);
-    copy_n(s->drag, m->drag, n);
+    double *dst[IJ_ICE_NFIELDS], *src[IJ_ICE_NFIELDS];
+    ij_ice_sections_fields(s, dst);
+    ij_ice_msg_fields(m, src);
+    for (int f = 0; f < IJ_ICE_NFIELDS; f++)
+        copy_n(dst[f], src[f], n);
     if (time)
         *time = m->time;
     icejam_ice_state_t_destroy(m);
@@ -1237,4 +1237,15 @@ int ij_couple_finish(ij_couple *c, int ok, const char *text)
         if (pump(c, 10) < 0)
             break;
     return 0;
+}
+
+void ij_ice_msg_fields(const icejam_ice_state_t *m, double *f[IJ_ICE_NFIELDS])
+{
+    f[0] = m->bottom;
+    f[1] = m->top;
+    f[2] = m->porosity;
+    f[3] = m->volume;
+    f[4] = m->velocity;
+    f[5] = m->drag;
+    f[6] = m->coverage;
 }

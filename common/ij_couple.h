@@ -35,6 +35,7 @@
 #include "ij_state.h"
 #include "icejam_diag_t.h"
 #include "icejam_floes_t.h"
+#include "icejam_ice_state_t.h"
 
 struct ij_scene;
 struct ij_channel;
@@ -164,5 +165,9 @@ void ij_couple_get_stats(const ij_couple *c, ij_couple_stats *st);
 int64_t ij_couple_run_id(const ij_couple *c);
 /* Names of the 8 channels, in the order of ij_couple_stats.published. */
 extern const char *const ij_couple_channel_names[8];
+
+/* The per-section arrays of an ice_state_t message in the order of
+ * ij_ice_field_names (for the export and the replay). */
+void ij_ice_msg_fields(const icejam_ice_state_t *m, double *f[IJ_ICE_NFIELDS]);
 
 #endif

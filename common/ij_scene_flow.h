@@ -43,6 +43,8 @@ typedef struct {
     int ice_type;         /* IJ_FLOW_ICE_* */
     double ice_velocity;  /* m/s, the prescribed ice pattern moves downstream at this speed */
     double cover_thickness, cover_porosity; /* m, - */
+    double cover_coverage;  /* -, fraction of the width the cover spans (its
+                               thickness spread over the whole width) */
     double cover_from, cover_to;            /* m, chainage extent at t = 0 */
     int jam_n;
     double *jam_table;    /* rows [x, bottom, top, porosity]; elevations absolute m */

@@ -10,13 +10,24 @@
 typedef struct {
     int n;
     double *bottom;    /* m, ice bottom elevation ibp_i (eq 10); = top where no ice */
-    double *top;       /* m, mean top of the ice mass */
+    double *top;       /* m, top of the equivalent layer: bottom + V'_i / (dx T), the gross
+                          ice volume of eq 7 spread over the water-surface width T */
     double *porosity;  /* -, e_i (eq 9), 0..1 */
     double *volume;    /* m^3, solid ice volume V_i whose centres lie in section i (eq 8) */
     double *velocity;  /* m/s, mean ice velocity along x, volume weighted */
     double *drag;      /* N, water drag of the floes of section i on the water, along x
-                          (minus the drag the water exerts on the ice), window mean */
+                          (minus the eq 6 drag the water exerts on the ice; not the
+                          porous force, which is the flow's own friction), window mean */
+    double *coverage;  /* -, fraction of the water-surface width under ice, 0..1 (the
+                          ice friction of the flow applies to this fraction) */
 } ij_ice_sections;
+
+/* The per-section arrays of ij_ice_sections in one fixed order, with their
+ * names (the HDF5 names /ice/NAME and the message fields): code that copies
+ * or averages ice states loops over these instead of naming each field. */
+#define IJ_ICE_NFIELDS 7
+extern const char *const ij_ice_field_names[IJ_ICE_NFIELDS];
+void ij_ice_sections_fields(const ij_ice_sections *s, double *f[IJ_ICE_NFIELDS]);
 
 /* flow -> DEM: the water in each section at the end of the window. */
 typedef struct {

@@ -34,6 +34,47 @@ static inline ij_vec3 v3_unit_or(ij_vec3 a, double eps, ij_vec3 fallback)
 /* Component of a perpendicular to unit n. */
 static inline ij_vec3 v3_perp(ij_vec3 a, ij_vec3 n) { return v3_axpy(a, -v3_dot(a, n), n); }
 
+/* sin and cos of x, inline: Taylor series to x^21 / x^22 for |x| <= pi/2
+ * (first omitted terms 1.2e-18 and 8e-20 at pi/2, far below an ulp of
+ * the result), libm outside. The DEM's buoyancy quadrature and rotation call
+ * this ~12 times per floe-step with arguments in [0, pi/2]; the libm call
+ * cost ~110 instructions, this ~50. tests/dem/test_numerics.c checks it
+ * against libm (|error| < 4e-16). */
+static inline void ij_sincos(double x, double *s, double *c)
+{
+    if (!(fabs(x) <= 1.5707963267948966)) {
+        *s = sin(x);
+        *c = cos(x);
+        return;
+    }
+    double x2 = x * x;
+    /* sin x = x + x x2 Q(x2), cos x = 1 + x2 R(x2); Horner with the
+     * coefficients (-1)^k / (2k+1)! and (-1)^k / (2k)! */
+    double q = 1.0 / 51090942171709440000.0;                  /* 1/21! */
+    q = -1.0 / 121645100408832000.0 + x2 * q;                 /* 1/19! */
+    q = 1.0 / 355687428096000.0 + x2 * q;                     /* 1/17! */
+    q = -1.0 / 1307674368000.0 + x2 * q;                      /* 1/15! */
+    q = 1.0 / 6227020800.0 + x2 * q;                          /* 1/13! */
+    q = -1.0 / 39916800.0 + x2 * q;                           /* 1/11! */
+    q = 1.0 / 362880.0 + x2 * q;                              /* 1/9! */
+    q = -1.0 / 5040.0 + x2 * q;                               /* 1/7! */
+    q = 1.0 / 120.0 + x2 * q;
+    q = -1.0 / 6.0 + x2 * q;
+    double r = -1.0 / 1124000727777607680000.0;               /* 1/22! */
+    r = 1.0 / 2432902008176640000.0 + x2 * r;                 /* 1/20! */
+    r = -1.0 / 6402373705728000.0 + x2 * r;                   /* 1/18! */
+    r = 1.0 / 20922789888000.0 + x2 * r;                      /* 1/16! */
+    r = -1.0 / 87178291200.0 + x2 * r;                        /* 1/14! */
+    r = 1.0 / 479001600.0 + x2 * r;                           /* 1/12! */
+    r = -1.0 / 3628800.0 + x2 * r;                            /* 1/10! */
+    r = 1.0 / 40320.0 + x2 * r;                               /* 1/8! */
+    r = -1.0 / 720.0 + x2 * r;
+    r = 1.0 / 24.0 + x2 * r;
+    r = -0.5 + x2 * r;
+    *s = x + x * (x2 * q);
+    *c = 1.0 + x2 * r;
+}
+
 static inline ij_quat q4(double w, double x, double y, double z) { ij_quat q = {w, x, y, z}; return q; }
 static inline ij_quat q4_mul(ij_quat a, ij_quat b)
 {
@@ -58,8 +99,10 @@ static inline ij_quat q4_exp_half(ij_vec3 h)
 {
     double a = v3_norm(h);
     if (a < 1e-300) return q4(1, 0, 0, 0);
-    double s = sin(0.5 * a) / a;
-    return q4(cos(0.5 * a), h.x * s, h.y * s, h.z * s);
+    double sh, ch;
+    ij_sincos(0.5 * a, &sh, &ch);
+    double s = sh / a;
+    return q4(ch, h.x * s, h.y * s, h.z * s);
 }
 /* Body -> world. */
 static inline ij_vec3 q4_rotate(ij_quat q, ij_vec3 v)

@@ -94,10 +94,12 @@ static int parse_ice(ij_scene *s, const ij_node *f)
     ij_cfg_double(c, ic, "velocity", 0, -20, 20, &fl->ice_velocity);
     if (fl->ice_type == IJ_FLOW_ICE_COVER) {
         fl->cover_porosity = 0;
+        fl->cover_coverage = 1;
         fl->cover_from = -1e9;
         fl->cover_to = 1e9;
         ij_cfg_double(c, ic, "thickness", 1, 1e-3, 50, &fl->cover_thickness);
         ij_cfg_double(c, ic, "porosity", 0, 0, 0.99, &fl->cover_porosity);
+        ij_cfg_double(c, ic, "coverage", 0, 1e-3, 1, &fl->cover_coverage);
         ij_cfg_double(c, ic, "from", 0, -1e9, 1e9, &fl->cover_from);
         ij_cfg_double(c, ic, "to", 0, -1e9, 1e9, &fl->cover_to);
         if (c->failed) return -1;

@@ -1,6 +1,11 @@
 /* icejam-bench-dem: floe-steps per second of a dense jam against a barrier.
  *
  *   icejam-bench-dem [--floes 8000] [--steps 500] [--settle 1500] [--threads "1 2"] [--skin 0.3]
+ *                    [--save FILE | --load FILE]
+ *
+ * --save writes the settled floes (x, v, q, w per floe, binary); --load starts
+ * from such a file instead of settling (tangential springs restart at zero),
+ * e.g. for callgrind runs where settling would take most of the time.
  *
  * A flat rectangular channel (bed of triangles, side walls), still water
  * 1.5 m deep, a barrier; floes (Table 1 size) packed in layers against it and
@@ -38,7 +43,7 @@ static double cpu_seconds(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static dem *make_jam(int nfloes, double skin, double *len)
+static dem *make_jam(int nfloes, double skin, double *len, int place)
 {
     static ij_ice_scene ice;
     memset(&ice, 0, sizeof ice);
@@ -76,7 +81,7 @@ static dem *make_jam(int nfloes, double skin, double *len)
     free(tri);
     if (!d) return NULL;
     dem_set_uniform_water(d, 1.5, 0.0, 30.0, 0.0);
-    int placed = 0;
+    int placed = place ? 0 : nfloes;
     for (int layer = 0; layer < layers && placed < nfloes; layer++)
         for (int r = 0; r < rows && placed < nfloes; r++) {
             double x = ice.barrier_chainage - 1.4 - r * a * 0.8660254;
@@ -96,27 +101,67 @@ int main(int argc, char **argv)
     ij_log_set_program("icejam-bench-dem");
     int nf = 8000, steps = 500, settle = 1500;
     double skin = 0.3;
-    const char *threads = "1 2";
+    const char *threads = "1 2", *save = NULL, *load = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--floes") && i + 1 < argc) nf = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--settle") && i + 1 < argc) settle = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = argv[++i];
         else if (!strcmp(argv[i], "--skin") && i + 1 < argc) skin = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--save") && i + 1 < argc) save = argv[++i];
+        else if (!strcmp(argv[i], "--load") && i + 1 < argc) load = argv[++i];
         else {
-            fprintf(stderr, "usage: icejam-bench-dem [--floes N] [--steps N] [--settle N] [--threads \"1 2\"] [--skin M]\n");
+            fprintf(stderr, "usage: icejam-bench-dem [--floes N] [--steps N] [--settle N] [--threads \"1 2\"] "
+                            "[--skin M] [--save FILE | --load FILE]\n");
             return 2;
         }
     }
     double L;
-    dem *d = make_jam(nf, skin, &L);
+    FILE *lf = NULL;
+    if (load) {
+        lf = fopen(load, "rb");
+        if (!lf || fread(&nf, sizeof nf, 1, lf) != 1) {
+            fprintf(stderr, "icejam-bench-dem: cannot read %s\n", load);
+            return 1;
+        }
+        settle = 0;
+    }
+    dem *d = make_jam(nf, skin, &L, !load);
     if (!d) return 1;
+    if (lf) { /* x, v, q, w_body per floe, as written by --save */
+        for (int k = 0; k < nf; k++) {
+            double b[13];
+            if (fread(b, sizeof b, 1, lf) != 1) {
+                fprintf(stderr, "icejam-bench-dem: %s: short file\n", load);
+                return 1;
+            }
+            dem_add_floe(d, 2.6, 0.6, v3(b[0], b[1], b[2]), v3(b[3], b[4], b[5]), q4(b[6], b[7], b[8], b[9]),
+                         v3(b[10], b[11], b[12]));
+        }
+        fclose(lf);
+    }
     printf("jam: %d floes, channel %.0f m x 46.8 m, dt %.4f s; settling %d steps...\n", dem_nfloes(d), L,
            dem_dt(d), settle);
     fflush(stdout);
     dem_set_threads(d, 2);
     for (int s = 0; s < settle; s++)
         if (dem_step(d) != 0) return 1;
+    if (save) {
+        FILE *sf = fopen(save, "wb");
+        int n = dem_nfloes(d);
+        if (!sf || fwrite(&n, sizeof n, 1, sf) != 1) {
+            fprintf(stderr, "icejam-bench-dem: cannot write %s\n", save);
+            return 1;
+        }
+        for (int k = 0; k < n; k++) {
+            ij_vec3 x, v, w;
+            ij_quat q;
+            dem_floe_state(d, k, &x, &v, &q, &w);
+            double b[13] = {x.x, x.y, x.z, v.x, v.y, v.z, q.w, q.x, q.y, q.z, w.x, w.y, w.z};
+            fwrite(b, sizeof b, 1, sf);
+        }
+        fclose(sf);
+    }
     printf("settled: %d floe-floe contacts touching (%.2f per floe), %d pairs in the Verlet list\n",
            dem_ncontacts(d), 2.0 * dem_ncontacts(d) / dem_nfloes(d), dem_npairs(d));
     char buf[256];

@@ -197,9 +197,10 @@ typedef struct {
 
 static void ice_add(ij_ice_sections *acc, const ij_ice_sections *x, int first)
 {
-    double *a[6] = {acc->bottom, acc->top, acc->porosity, acc->volume, acc->velocity, acc->drag};
-    double *b[6] = {x->bottom, x->top, x->porosity, x->volume, x->velocity, x->drag};
-    for (int f = 0; f < 6; f++)
+    double *a[IJ_ICE_NFIELDS], *b[IJ_ICE_NFIELDS];
+    ij_ice_sections_fields(acc, a);
+    ij_ice_sections_fields(x, b);
+    for (int f = 0; f < IJ_ICE_NFIELDS; f++)
         for (int i = 0; i < acc->n; i++)
             a[f][i] = first ? b[f][i] : a[f][i] + b[f][i];
 }
@@ -231,10 +232,10 @@ static void diag_add(dem_diag *acc, const dem_diag *g, int first)
 static void window_scale(window_mean *w, ij_ice_sections *out, int m)
 {
     const double f = 1.0 / m;
-    double *a[6] = {w->sum.bottom, w->sum.top, w->sum.porosity, w->sum.volume, w->sum.velocity,
-                    w->sum.drag};
-    double *b[6] = {out->bottom, out->top, out->porosity, out->volume, out->velocity, out->drag};
-    for (int k = 0; k < 6; k++)
+    double *a[IJ_ICE_NFIELDS], *b[IJ_ICE_NFIELDS];
+    ij_ice_sections_fields(&w->sum, a);
+    ij_ice_sections_fields(out, b);
+    for (int k = 0; k < IJ_ICE_NFIELDS; k++)
         for (int i = 0; i < out->n; i++)
             b[k][i] = m == 1 ? a[k][i] : a[k][i] * f;
     if (m == 1)

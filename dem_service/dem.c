@@ -467,6 +467,11 @@ static int setup_common(dem *d, const dem_config *c)
     double le = log(d->P.restitution);
     d->zeta = -le / sqrt(M_PI * M_PI + le * le);
     d->sqrt_kt_ratio = sqrt(d->P.kt_ratio);
+    d->shadow_cos = cos(d->P.shadow_angle * (M_PI / 180.0));
+    for (int k = 0; k < 6; k++) { /* bed samples: rim directions at 60 deg */
+        d->rim6_cos[k] = cos(k * (M_PI / 3.0));
+        d->rim6_sin[k] = sin(k * (M_PI / 3.0));
+    }
     d->nthreads = d->P.threads;
     d->rng = c->seed ^ 0x1CE1CE1CE1CEULL;
     d->nsec = c->nsec > 0 ? c->nsec : 1;
@@ -858,7 +863,7 @@ static void gather_floe(dem *d, int i)
     dem_water_at(d, d->x[i].x, &H, &U, &fp, &S);
     ij_vec3 rel = v3_sub(d->v[i], v3(U, 0, 0)); /* the water comes from direction rel */
     double relm = v3_norm(rel);
-    double cosa = cos(d->P.shadow_angle * (M_PI / 180.0));
+    const double cosa = d->shadow_cos;
     int shadowed = 0;
     for (int k = d->adj_start[i]; k < d->adj_start[i + 1]; k++) {
         int p = d->adj[k];
@@ -912,7 +917,7 @@ static void gather_floe(dem *d, int i)
     for (int k = 0; k < DEM_F_NKIND; k++) fk[k] = z;
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
     dem_floe_walls(d, i);
-    dem_fluid(d, i);
+    dem_fluid(d, i, H, U, fp, S);
     d->pot[i] = d->mass[i] * d->g * d->x[i].z;
     d->f[i] = v3_add(v3_add(v3_add(d->fe[i], d->fd[i]), v3_add(d->ft[i], d->ff[i])),
                      fk[DEM_F_GRAVITY]);
@@ -1051,7 +1056,12 @@ int dem_step(dem *d)
         int sec = d->nsec > 1 ? (int)floor((d->x[i].x - d->sx[0]) / sdx + 0.5) : 0;
         if (sec < 0) sec = 0;
         if (sec >= d->nsec) sec = d->nsec - 1;
-        d->sec_drag[sec] -= (fk[DEM_F_DRAG].x + fk[DEM_F_POROUS].x) * d->dt;
+        /* Only the water drag of eq 6 goes back to the flow as a momentum
+         * source: the porous force comes from the flow's own seepage
+         * friction (ij_flow_sections.porous_force = rho g Sf e/(1-e)), which
+         * the flow's friction term already takes from the water; sending it
+         * back as well would count it twice. */
+        d->sec_drag[sec] -= fk[DEM_F_DRAG].x * d->dt;
         if (v3_norm2(v3_sub(d->x[i], d->xbuild[i])) > skin2) d->need_rebuild = 1;
     }
     d->t += d->dt;
@@ -1136,6 +1146,27 @@ const dem_diag *dem_get_diag(const dem *d) { return &d->diag; }
 
 /* ---- section aggregation, eqs 7-10 -------------------------------------------- */
 
+/* Section aggregation (eqs 7-10), evaluated on a cloud-in-cell assignment.
+ *
+ * Eq 8 puts a floe in the section that holds its centre. With 3 m sections
+ * and 2.6 m floes that makes every section's ice volume jump by a whole floe
+ * as a centre crosses a section boundary, and a drifting pack (whose rows
+ * cross together) then pumps the water: the displaced volume jumps, and so
+ * does the discharge. So each floe is shared between the two sections around
+ * its centre with the linear (cloud-in-cell) weights w = 1 - |x - x_s|/dx:
+ * the volume per section is then continuous in the floe positions, and the
+ * sum over sections is still exactly the ice volume.
+ *
+ * Pass 1 (eqs 7-9 as in the paper, centres): per section s and transverse
+ * subsection j, the envelope Zmax_j - Zmin_j of the floes centred there and
+ * their volume give the porosity e_sj of that bin (eq 9 per bin).
+ * Pass 2 (weights): floe k, in bin (s0, j), adds w V_k to the solid volume,
+ * w V_k/(1 - e_s0j) to the gross volume V' (its share of the bin's envelope),
+ * w to the count n_j and w (Zmin_s0j - Zbed_j) to the sum of eq 10 of each of
+ * its two sections. Then e_s = 1 - V_s/V'_s (eq 9), ibp_s by eq 10, and the
+ * equivalent layer for the hydraulic model: top = ibp + V'_s/(dx T), T the
+ * water-surface width, and the covered fraction of T (subsections holding at
+ * least one floe's weight). */
 int dem_get_ice(dem *d, ij_ice_sections *out)
 {
     int n = d->nsec, J = d->nsub;
@@ -1146,41 +1177,25 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
     size_t nb = (size_t)n * J;
     int *cnt = calloc(nb, sizeof(int));
     double *vol = calloc(nb, sizeof(double)), *zmax = malloc(nb * sizeof(double));
-    double *zmin = malloc(nb * sizeof(double)), *mv = calloc((size_t)n, sizeof(double));
-    double *vs = calloc((size_t)n, sizeof(double));
-    if (!cnt || !vol || !zmax || !zmin || !mv || !vs) {
-        free(cnt), free(vol), free(zmax), free(zmin), free(mv), free(vs);
-        return -1;
+    double *zmin = malloc(nb * sizeof(double)), *zbj = malloc(nb * sizeof(double));
+    double *wcnt = calloc(nb, sizeof(double));     /* pass 2: CIC weight per bin */
+    double *sv = calloc((size_t)n, sizeof(double)), *sg = calloc((size_t)n, sizeof(double));
+    double *sw = calloc((size_t)n, sizeof(double)), *sb = calloc((size_t)n, sizeof(double));
+    double *smv = calloc((size_t)n, sizeof(double));
+    int *bin = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(int));
+    double *yr_s = malloc((size_t)n * sizeof(double)), *dy_s = malloc((size_t)n * sizeof(double));
+    int rc = 0;
+    if (!cnt || !vol || !zmax || !zmin || !zbj || !wcnt || !sv || !sg || !sw || !sb || !smv ||
+        !bin || !yr_s || !dy_s) {
+        ij_error("dem_get_ice: out of memory");
+        rc = -1;
+        goto done;
     }
     for (size_t b = 0; b < nb; b++) {
         zmax[b] = -INFINITY;
         zmin[b] = INFINITY;
     }
-    double sdx = n > 1 ? (d->sx[n - 1] - d->sx[0]) / (n - 1) : 1.0;
-    for (int i = 0; i < d->n; i++) {
-        ij_vec3 c = d->x[i];
-        int s = n > 1 ? (int)floor((c.x - d->sx[0]) / sdx + 0.5) : 0;
-        if (s < 0 || s >= n) continue;
-        double yr, yl;
-        if (d->ch) {
-            yr = d->ch->py[(size_t)s * d->ch->np];
-            yl = d->ch->py[(size_t)s * d->ch->np + d->ch->np - 1];
-        } else {
-            yr = d->wall_ymin;
-            yl = d->wall_ymax;
-        }
-        int j = yl > yr ? (int)floor((c.y - yr) / (yl - yr) * J) : 0;
-        if (j < 0) j = 0;
-        if (j >= J) j = J - 1;
-        double hz = d->r1[i] * sqrt(fmax(0.0, 1 - d->ez[i].z * d->ez[i].z)) + d->r2[i];
-        size_t b = (size_t)s * J + j;
-        cnt[b]++;
-        vol[b] += d->vol[i];
-        zmax[b] = fmax(zmax[b], c.z + hz);
-        zmin[b] = fmin(zmin[b], c.z - hz);
-        mv[s] += d->vol[i] * d->v[i].x;
-        vs[s] += d->vol[i];
-    }
+    const double sdx = n > 1 ? (d->sx[n - 1] - d->sx[0]) / (n - 1) : 1.0;
     for (int s = 0; s < n; s++) {
         double yr, yl, zb_sec;
         if (d->ch) {
@@ -1193,37 +1208,99 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
             zb_sec = 0;
             dem_bed_height(d, d->sx[s], 0.5 * (yr + yl), &zb_sec);
         }
-        double dy = (yl - yr) / J;
-        double Vp = 0, Vi = 0, nsum = 0, bsum = 0, tsum = 0;
+        yr_s[s] = yr;
+        dy_s[s] = (yl - yr) / J;
         for (int j = 0; j < J; j++) {
-            size_t b = (size_t)s * J + j;
-            if (!cnt[b]) continue;
-            double yc = yr + (j + 0.5) * dy, zbj = zb_sec;
-            if (d->ch) zbj = ij_channel_bed_z(d->ch, d->sx[s], yc);
-            else dem_bed_height(d, d->sx[s], yc, &zbj);
-            Vp += sdx * dy * (zmax[b] - zmin[b]);          /* eq 7 */
-            Vi += vol[b];                                  /* eq 8 */
-            nsum += cnt[b];
-            bsum += cnt[b] * (zmin[b] - zbj);              /* eq 10 numerator */
-            tsum += cnt[b] * zmax[b];
+            double yc = yr + (j + 0.5) * dy_s[s], z = zb_sec;
+            if (d->ch) z = ij_channel_bed_z(d->ch, d->sx[s], yc);
+            else dem_bed_height(d, d->sx[s], yc, &z);
+            zbj[(size_t)s * J + j] = z;
         }
-        if (nsum > 0) {
-            double e = Vp > 0 ? (Vp - Vi) / Vp : 0;        /* eq 9 */
-            out->porosity[s] = fmin(fmax(e, 0.0), 0.99);
-            out->bottom[s] = zb_sec + bsum / nsum;         /* eq 10 */
-            out->top[s] = tsum / nsum;
-            out->volume[s] = Vi;
-            out->velocity[s] = vs[s] > 0 ? mv[s] / vs[s] : 0;
-        } else {
+    }
+    /* pass 1: bins by centre (eqs 7-9 per bin) */
+    for (int i = 0; i < d->n; i++) {
+        ij_vec3 c = d->x[i];
+        bin[i] = -1;
+        int s = n > 1 ? (int)floor((c.x - d->sx[0]) / sdx + 0.5) : 0;
+        if (s < 0 || s >= n) continue;
+        double span = dy_s[s] * J;
+        int j = span > 0 ? (int)floor((c.y - yr_s[s]) / span * J) : 0;
+        if (j < 0) j = 0;
+        if (j >= J) j = J - 1;
+        double hz = d->r1[i] * sqrt(fmax(0.0, 1 - d->ez[i].z * d->ez[i].z)) + d->r2[i];
+        size_t b = (size_t)s * J + j;
+        bin[i] = (int)b;
+        cnt[b]++;
+        vol[b] += d->vol[i];
+        zmax[b] = fmax(zmax[b], c.z + hz);
+        zmin[b] = fmin(zmin[b], c.z - hz);
+    }
+    /* pass 2: cloud-in-cell shares of every floe (floe order: deterministic) */
+    for (int i = 0; i < d->n; i++) {
+        if (bin[i] < 0) continue;
+        const size_t b = (size_t)bin[i];
+        const int j = (int)(b % (size_t)J);
+        double Vp_bin = sdx * dy_s[b / (size_t)J] * (zmax[b] - zmin[b]);       /* eq 7 */
+        double e_bin = Vp_bin > 0 ? (Vp_bin - vol[b]) / Vp_bin : 0;             /* eq 9 */
+        e_bin = fmin(fmax(e_bin, 0.0), 0.95);
+        double xi = n > 1 ? (d->x[i].x - d->sx[0]) / sdx : 0;
+        int s0 = (int)floor(xi);
+        double f = xi - s0;
+        for (int k = 0; k < 2; k++) {
+            int s = s0 + k;
+            double w = k ? f : 1 - f;
+            if (n == 1) { s = 0; w = k ? 0 : 1; }
+            if (s < 0) { s = 0; }
+            if (s >= n) { s = n - 1; }
+            if (w <= 0) continue;
+            double V = d->vol[i];
+            sv[s] += w * V;                                        /* eq 8 */
+            sg[s] += w * V / (1 - e_bin);                          /* eq 7 share */
+            sw[s] += w;                                            /* n_j of eq 10 */
+            sb[s] += w * (zmin[b] - zbj[b]);                       /* eq 10 numerator */
+            smv[s] += w * V * d->v[i].x;
+            /* the floe's subsection in section s (same y, that section's strips) */
+            double span = dy_s[s] * J;
+            int jj = span > 0 ? (int)floor((d->x[i].y - yr_s[s]) / span * J) : j;
+            if (jj < 0) jj = 0;
+            if (jj >= J) jj = J - 1;
+            wcnt[(size_t)s * J + jj] += w;
+        }
+    }
+    for (int s = 0; s < n; s++) {
+        out->drag[s] = d->sec_drag[s];
+        if (!(sw[s] > 0) || !(sv[s] > 0)) {
             out->porosity[s] = 1.0;
             out->bottom[s] = out->top[s] = d->flow.stage[s];
+            out->coverage[s] = 0;
             out->volume[s] = 0;
             out->velocity[s] = 0;
+            continue;
         }
-        out->drag[s] = d->sec_drag[s];
+        double zb_sec = d->ch ? d->ch->z_bed[s] : zbj[(size_t)s * J];
+        if (!d->ch) dem_bed_height(d, d->sx[s], yr_s[s] + 0.5 * dy_s[s] * J, &zb_sec);
+        double e = (sg[s] - sv[s]) / sg[s];                        /* eq 9 */
+        out->porosity[s] = fmin(fmax(e, 0.0), 0.99);
+        out->bottom[s] = zb_sec + sb[s] / sw[s];                   /* eq 10 */
+        /* the equivalent layer over the water-surface width T */
+        double T = dy_s[s] * J;
+        if (d->ch) {
+            ij_wet w;
+            ij_section_wet(d->ch, s, d->flow.stage[s], &w);
+            if (w.top_width > 0) T = w.top_width;
+        }
+        double wcov = 0;
+        for (int j = 0; j < J; j++) wcov += dy_s[s] * fmin(1.0, wcnt[(size_t)s * J + j]);
+        double span = fmax(T, wcov);
+        out->top[s] = out->bottom[s] + sg[s] / (sdx * span);
+        out->coverage[s] = wcov / span;
+        out->volume[s] = sv[s];
+        out->velocity[s] = smv[s] / sv[s];
     }
-    free(cnt), free(vol), free(zmax), free(zmin), free(mv), free(vs);
-    return 0;
+done:
+    free(cnt), free(vol), free(zmax), free(zmin), free(zbj), free(wcnt);
+    free(sv), free(sg), free(sw), free(sb), free(smv), free(bin), free(yr_s), free(dy_s);
+    return rc;
 }
 
 /* ---- snapshot and introspection ------------------------------------------------- */

@@ -92,9 +92,10 @@ int dem_advance(dem *d, double t_end);
 /* Single step (tests). */
 int dem_step(dem *d);
 
-/* Ice per section (eqs 7-10) at the end of the last window; drag is the window
- * mean of the ice on the water (minus drag+porous force on the floes). out must
- * be allocated with nsec. */
+/* Ice per section (eqs 7-10 on a cloud-in-cell share of each floe, see
+ * dem.c) at the end of the last window, with the equivalent layer (top) and
+ * the covered fraction; drag is the window mean of the ice on the water (minus
+ * the eq 6 drag on the floes). out must be allocated with nsec. */
 int dem_get_ice(dem *d, ij_ice_sections *out);
 /* Diagnostics of the last window (pointers inside stay owned by d). */
 const dem_diag *dem_get_diag(const dem *d);

@@ -130,6 +130,19 @@ void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out
         o->e_el = o->e_t = 0;
         return;
     }
+    /* Pairs that pass the sphere test but are apart by an exact lower bound
+     * of the core-disk distance (dem_disk_dist2_lower): the projections
+     * below would reach the same verdict, at several times the cost. In the
+     * jam this rejects half the pairs that pass the sphere test (floes a
+     * layer apart, in-layer neighbours just out of reach). The 1e-9 margin
+     * (far above round-off) leaves borderline pairs to the full test. */
+    if (dem_disk_dist2_lower(dab, na, nb, Ra, Rb) > (sa + sb) * (sa + sb) * (1.0 + 1e-9)) {
+        *hist = v3(0, 0, 0);
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
     {
         /* The closest pair of the two core disks, by alternating projections
          * (convex sets: converges to the closest points) started from A's rim
@@ -461,10 +474,8 @@ void dem_floe_walls(dem *d, int i)
             ij_vec3 cand[DEM_MAXS];
             int nc = 0;
             cand[nc++] = c;
-            for (int k = 0; k < 6; k++) {
-                double a = k * (M_PI / 3.0);
-                cand[nc++] = v3_axpy(v3_axpy(c, R * cos(a), d->ex[i]), R * sin(a), d->ey[i]);
-            }
+            for (int k = 0; k < 6; k++)
+                cand[nc++] = v3_axpy(v3_axpy(c, R * d->rim6_cos[k], d->ex[i]), R * d->rim6_sin[k], d->ey[i]);
             ij_vec3 q0, n0;
             if (bed_nearest(d, c, &q0, &n0)) {
                 ij_vec3 u = v3_perp(v3_neg(n0), n);

@@ -79,9 +79,9 @@ static inline void prism(ij_vec3 p, ij_vec3 n, double t, double dA, double H0, d
         double lamH = (Hp - p.z) / nz;
         if (nz > 0) {
             lo = -t;
-            hi = fmin(t, lamH);
+            hi = lamH < t ? lamH : t; /* fmin without the libm call (no NaN here) */
         } else {
-            lo = fmax(-t, lamH);
+            lo = lamH > -t ? lamH : -t;
             hi = t;
         }
         if (hi <= lo) return;
@@ -91,20 +91,21 @@ static inline void prism(ij_vec3 p, ij_vec3 n, double t, double dA, double H0, d
     *M = v3_axpy(*M, dV, v3_axpy(p, 0.5 * (lo + hi), n));
 }
 
-static int cmp_dbl(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* Breaks of [lo, hi]: lo, the kinks inside, hi (sorted). Returns the count. */
+/* Breaks of [lo, hi]: lo, the kinks inside, hi (sorted). Returns the count.
+ * At most 4 kinks: insertion sort (qsort's call overhead dominated here). */
 static int breaks(double lo, double hi, const double *k, int nk, double *out)
 {
     int m = 0;
     out[m++] = lo;
     for (int i = 0; i < nk; i++)
-        if (k[i] > lo && k[i] < hi) out[m++] = k[i];
-    qsort(out + 1, (size_t)(m - 1), sizeof(double), cmp_dbl);
+        if (k[i] > lo && k[i] < hi) {
+            int j = m++;
+            while (j > 1 && out[j - 1] > k[i]) {
+                out[j] = out[j - 1];
+                j--;
+            }
+            out[j] = k[i];
+        }
     out[m++] = hi;
     return m;
 }
@@ -179,7 +180,8 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
             double t0 = br[b], h = br[b + 1] - t0;
             for (int g = 0; g < nrim; g++) {
                 double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g];
-                double st = sin(th), ct = cos(th);
+                double st, ct;
+                ij_sincos(th, &st, &ct); /* th in [0, pi/2]: inline series */
                 double rad = R1 + R2 * st;
                 prism(v3_axpy(c, rad, dir), n, R2 * ct, rad * R2 * ct * wt * dphi, H0, S, c.x, &V, &M);
             }
@@ -191,11 +193,9 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
 
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
  * water drag (eq 6) on exposed ones. Writes floe i only. */
-void dem_fluid(dem *d, int i)
+void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
 {
-    double H, U, fp, S;
     ij_vec3 c = d->x[i];
-    dem_water_at(d, c.x, &H, &U, &fp, &S);
     ij_vec3 cb;
     double Vs = submerged(d, i, H, S, &cb);
     d->vsub[i] = Vs;

@@ -42,6 +42,8 @@ struct dem {
     long long step;
     double zeta;              /* damping ratio from the restitution */
     double sqrt_kt_ratio;     /* sqrt(k_t / k_n) */
+    double shadow_cos;        /* cos(shadow_angle) of the exposure cone */
+    double rim6_cos[6], rim6_sin[6]; /* bed sample directions (k 60 deg) */
     int nthreads;
 
     /* floes: hot SoA (every step) */
@@ -139,6 +141,24 @@ struct dem {
     double tph[5];
 };
 
+/* Lower bound of the squared distance between two core disks (centres ca,
+ * cb = ca + dab, unit normals na, nb, radii Ra, Rb), exact (no estimate):
+ * every point of disk B lies at a height dab.na +- Rb sqrt(1 - (na.nb)^2)
+ * above A's plane, and its projection on that plane within |u| +- Rb of A's
+ * axis (u: dab in A's plane); every point of A is in the plane within Ra of
+ * ca. The normal and in-plane parts of pb - pa are orthogonal, so
+ *   |pb - pa|^2 >= max(0, |dab.na| - Rb s)^2 + max(0, |u| - Ra - Rb)^2.
+ * tests/dem/test_numerics.c checks it against converged projections. */
+static inline double dem_disk_dist2_lower(ij_vec3 dab, ij_vec3 na, ij_vec3 nb, double Ra, double Rb)
+{
+    double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
+    double u2 = v3_norm2(dab) - hn * hn;
+    double sab2 = 1.0 - cab * cab;
+    double lv = fabs(hn) - Rb * sqrt(sab2 > 0 ? sab2 : 0.0);
+    double lh = sqrt(u2 > 0 ? u2 : 0.0) - (Ra + Rb);
+    return (lv > 0 ? lv * lv : 0.0) + (lh > 0 ? lh * lh : 0.0);
+}
+
 /* dem_contact.c */
 void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
 void dem_floe_walls(dem *d, int i);
@@ -149,7 +169,8 @@ void dem_combine(const dem *d, int na, const ij_vec3 *pt, const ij_vec3 *nrm, co
                  double mb, double mu, ij_vec3 *hist, dem_contact_out *o);
 
 /* dem_fluid.c */
-void dem_fluid(dem *d, int i);
+/* Water forces on floe i; H, U, fp, S: dem_water_at at its centre. */
+void dem_fluid(dem *d, int i, double H, double U, double fp, double S);
 void dem_gauss01(int n, double *x, double *w);
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S);
 

@@ -183,6 +183,7 @@ int dem_run_standalone(const ij_scene *s, const ij_channel *ch, const char *out)
             ij_h5_append(h, "/ice/volume", ice.volume, 1, rown);
             ij_h5_append(h, "/ice/velocity", ice.velocity, 1, rown);
             ij_h5_append(h, "/ice/drag", ice.drag, 1, rown);
+            ij_h5_append(h, "/ice/coverage", ice.coverage, 1, rown);
             ij_h5_append(h, "/flow/time", &t, 0, NULL);
             ij_h5_append(h, "/flow/stage", flow.stage, 1, rown);
             ij_h5_append(h, "/flow/discharge", flow.discharge, 1, rown);

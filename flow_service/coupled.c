@@ -76,9 +76,10 @@ static int replay_get(const flow_run *r, int step, ij_ice_sections *out)
         return -1;
     }
     const int n = rp->n;
-    const double *base = rp->data + (size_t)(step + 1) * 6 * n;
-    double *dst[6] = {out->bottom, out->top, out->porosity, out->volume, out->velocity, out->drag};
-    for (int f = 0; f < 6; f++)
+    const double *base = rp->data + (size_t)(step + 1) * IJ_ICE_NFIELDS * n;
+    double *dst[IJ_ICE_NFIELDS];
+    ij_ice_sections_fields(out, dst);
+    for (int f = 0; f < IJ_ICE_NFIELDS; f++)
         memcpy(dst[f], base + (size_t)f * n, sizeof(double) * n);
     return 0;
 }
@@ -110,6 +111,7 @@ static int write_rows(flow_run *r, double t)
     rc |= ij_h5_append(h, "/ice/porosity", r->ice.porosity, 1, dn);
     rc |= ij_h5_append(h, "/ice/volume", r->ice.volume, 1, dn);
     rc |= ij_h5_append(h, "/ice/drag", r->ice.drag, 1, dn);
+    rc |= ij_h5_append(h, "/ice/coverage", r->ice.coverage, 1, dn);
     for (int k = 0; k < r->s->ngauges; k++) {
         char name[600];
         int i = r->g_i[k];
@@ -365,7 +367,7 @@ static int read_replay(const char *path, const ij_scene *s, int n, replay_ice *r
                     lcm_eventlog_destroy(log);
                     return -1;
                 }
-                rp->data = malloc(sizeof(double) * (size_t)(rp->nsteps + 1) * 6 * n);
+                rp->data = malloc(sizeof(double) * (size_t)(rp->nsteps + 1) * IJ_ICE_NFIELDS * n);
                 rp->have = calloc((size_t)rp->nsteps + 1, 1);
                 if (!rp->data || !rp->have) {
                     lcm_eventlog_destroy(log);
@@ -377,9 +379,10 @@ static int read_replay(const char *path, const ij_scene *s, int n, replay_ice *r
             if (icejam_ice_state_t_decode(ev->data, 0, ev->datalen, &m) >= 0) {
                 if (m.run_id == run_id && m.n == n && m.step >= -1 && m.step < rp->nsteps &&
                     !rp->have[m.step + 1]) {
-                    double *base = rp->data + (size_t)(m.step + 1) * 6 * n;
-                    double *src[6] = {m.bottom, m.top, m.porosity, m.volume, m.velocity, m.drag};
-                    for (int f = 0; f < 6; f++)
+                    double *base = rp->data + (size_t)(m.step + 1) * IJ_ICE_NFIELDS * n;
+                    double *src[IJ_ICE_NFIELDS];
+                    ij_ice_msg_fields(&m, src);
+                    for (int f = 0; f < IJ_ICE_NFIELDS; f++)
                         memcpy(base + (size_t)f * n, src[f], sizeof(double) * n);
                     rp->have[m.step + 1] = 1;
                 }

@@ -218,7 +218,12 @@ void flow_section_hyd(const flow_geom *g, int i, double z_bed, double n_b,
     double dws, w = smoothstep(sg * (Uw - ice->ui) / par->du, &dws);
     double dw_dQ = h->Aw > 0 ? dws * sg / par->du / h->Aw : 0;
     double dw_dH = h->Aw > 0 ? -dws * sg / par->du * Q * h->dAw / (h->Aw * h->Aw) : 0;
-    double ww = w * c, dww = w * dc + c * dw_dH, dww_dQ = c * dw_dQ;
+    /* cov: the fraction of the width under ice (DEM subsections holding
+     * floes). A few floes in a section are a thin equivalent layer (their
+     * gross volume spread over the width) whose friction acts on the covered
+     * fraction only, so ice arriving in a section changes K gradually. */
+    const double cov = ice->cov;
+    double ww = w * c * cov, dww = (w * dc + c * dw_dH) * cov, dww_dQ = c * dw_dQ * cov;
     h->w = ww;
 
     /* Eq 2-3: under-ice layer. Ice adds its width B(y) to the wetted perimeter;

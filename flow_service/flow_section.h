@@ -46,6 +46,8 @@ typedef struct {
     double ui;         /* m/s, ice velocity along x (the composite n applies
                           only where the ice is slower than the water) */
     double lam;        /* m/s, seepage coefficient lambda of eq 5 */
+    double cov;        /* -, fraction of the width under ice (0..1]: the ice
+                          friction acts on this fraction of the ice underside */
 } flow_sec_ice;
 
 /* Constants of the section hydraulics. */

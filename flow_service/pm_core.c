@@ -278,6 +278,9 @@ static void convert_ice(flow_pm *pm, const ij_ice_sections *ice, flow_sec_ice *d
         if (e < 0) e = 0;
         d->present = 1;
         d->e = e;
+        /* Without a coverage (a producer that does not send it), a layer is
+         * taken to span the whole width. */
+        d->cov = ice->coverage ? fmin(1.0, fmax(0.0, ice->coverage[i])) : 1.0;
         d->lam = flow_seepage_lambda(pm->k_p, e, pm->e_max, pm->g, pm->d_s);
         if (pm->floating && b > pm->ch->z_bed[i]) {
             /* Floating: hydrostatic draft (rho_i/rho_w) T of the layer
@@ -326,6 +329,7 @@ static void ice_at(const flow_pm *pm, double f, flow_sec_ice *dst, double *drag)
             dst[i].t = (1 - f) * a->t + f * b->t;
             dst[i].e = (1 - f) * a->e + f * b->e;
             dst[i].ui = (1 - f) * a->ui + f * b->ui;
+            dst[i].cov = (1 - f) * a->cov + f * b->cov;
             dst[i].lam = flow_seepage_lambda(pm->k_p, dst[i].e, pm->e_max, pm->g, pm->d_s);
         }
     }

@@ -24,10 +24,14 @@ void flow_prescribed_ice(const ij_scene *s, const ij_channel *ch, const double *
         out->volume[i] = 0;
         out->velocity[i] = 0;
         out->drag[i] = 0;
+        out->coverage[i] = 0;
         if (f->ice_type == IJ_FLOW_ICE_COVER) {
             double a = fmax(ch->x[i] - 0.5 * dx, f->cover_from + shift);
             double b = fmin(ch->x[i] + 0.5 * dx, f->cover_to + shift);
-            double frac = b > a ? (b - a) / dx : 0;
+            /* A section partly under the cover (its edge, or a cover over part
+             * of the width) sees the equivalent layer: the ice volume spread
+             * over the section, and ice friction on the covered fraction. */
+            double frac = (b > a ? (b - a) / dx : 0) * f->cover_coverage;
             double T = frac * f->cover_thickness;
             if (T < 1e-6) continue;
             double bot = H - f->rho_i / f->rho_w * T;
@@ -35,6 +39,7 @@ void flow_prescribed_ice(const ij_scene *s, const ij_channel *ch, const double *
             out->top[i] = bot + T;
             out->porosity[i] = f->cover_porosity;
             out->velocity[i] = f->ice_velocity;
+            out->coverage[i] = frac;
         } else if (f->ice_type == IJ_FLOW_ICE_JAM) {
             double xs = ch->x[i] - shift;
             const double *tab = f->jam_table;
@@ -56,6 +61,7 @@ void flow_prescribed_ice(const ij_scene *s, const ij_channel *ch, const double *
             out->top[i] = top;
             out->porosity[i] = e;
             out->velocity[i] = f->ice_velocity;
+            out->coverage[i] = 1;
         } else {
             continue;
         }

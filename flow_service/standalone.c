@@ -57,6 +57,7 @@ static int write_rows(standalone_run *r, double t)
     rc |= ij_h5_append(h, "/ice/top", r->ice.top, 1, dn);
     rc |= ij_h5_append(h, "/ice/porosity", r->ice.porosity, 1, dn);
     rc |= ij_h5_append(h, "/ice/volume", r->ice.volume, 1, dn);
+    rc |= ij_h5_append(h, "/ice/coverage", r->ice.coverage, 1, dn);
     for (int k = 0; k < r->s->ngauges; k++) {
         char name[256];
         int i = r->g_i[k];

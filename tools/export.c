@@ -59,7 +59,7 @@ typedef struct {
     int rows;
     double *time;
     unsigned char *have;
-    double *a[6];                 /* [rows * n] fields */
+    double *a[8];                 /* [rows * n] fields (at most 8) */
     double *b[5];                 /* [rows] scalars */
 } series;
 
@@ -92,7 +92,7 @@ static void series_free(series *s)
 {
     free(s->time);
     free(s->have);
-    for (int f = 0; f < 6; f++)
+    for (int f = 0; f < 8; f++)
         free(s->a[f]);
     for (int f = 0; f < 5; f++)
         free(s->b[f]);
@@ -382,7 +382,7 @@ static int write_rows1(ij_h5 *h, const char *name, const double *a, int rows)
 }
 
 /* Compact rows that are present (have[r]) into the front of the arrays. */
-static int compact(series *s, int n, int nf, int nb, int rowlen[6])
+static int compact(series *s, int n, int nf, int nb, int rowlen[8])
 {
     int w = 0;
     for (int r = 0; r < s->rows; r++) {
@@ -442,7 +442,7 @@ int main(int argc, char **argv)
 
     series fl, ic, dg;
     /* diag rows: scalars in b, pier arrays below */
-    if (series_alloc(&fl, rows, n, 5, 5) || series_alloc(&ic, rows, n, 6, 0) ||
+    if (series_alloc(&fl, rows, n, 5, 5) || series_alloc(&ic, rows, n, IJ_ICE_NFIELDS, 0) ||
         series_alloc(&dg, rows, 1, 0, 0)) {
         ij_error("out of memory");
         return 1;
@@ -527,9 +527,9 @@ int main(int argc, char **argv)
                     if (row >= 0 && !ic.have[row]) {
                         ic.have[row] = 1;
                         ic.time[row] = m.time;
-                        double *src[6] = {m.bottom, m.top, m.porosity, m.volume, m.velocity,
-                                          m.drag};
-                        for (int f = 0; f < 6; f++)
+                        double *src[IJ_ICE_NFIELDS];
+                        ij_ice_msg_fields(&m, src);
+                        for (int f = 0; f < IJ_ICE_NFIELDS; f++)
                             memcpy(ic.a[f] + (size_t)row * n, src[f], sizeof(double) * n);
                     }
                 }
@@ -717,12 +717,11 @@ int main(int argc, char **argv)
         free(gq);
     }
     if (r.present[SV_DEM]) {
-        int nt = compact(&ic, n, 6, 0, NULL);
+        int nt = compact(&ic, n, IJ_ICE_NFIELDS, 0, NULL);
         write_rows1(h, "/ice/time", ic.time, nt);
-        const char *names[6] = {"bottom", "top", "porosity", "volume", "velocity", "drag"};
         char path[600];
-        for (int f = 0; f < 6; f++) {
-            snprintf(path, sizeof path, "/ice/%s", names[f]);
+        for (int f = 0; f < IJ_ICE_NFIELDS; f++) {
+            snprintf(path, sizeof path, "/ice/%s", ij_ice_field_names[f]);
             write_rows2(h, path, ic.a[f], nt, n);
         }
         if (npier >= 0) {

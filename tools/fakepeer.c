@@ -128,11 +128,13 @@ int main(int argc, char **argv)
             rc = ij_couple_send_flow(c, -1, 0.0, &f, NULL);
             if (rc == 0)
                 rc = ij_couple_recv_ice(c, -1, &s, NULL);
-            double *a[6] = {s.bottom, s.top, s.porosity, s.volume, s.velocity, s.drag};
-            sum = sum_arrays(sum, a, 6, n);
+            double *a[IJ_ICE_NFIELDS];
+            ij_ice_sections_fields(&s, a);
+            sum = sum_arrays(sum, a, IJ_ICE_NFIELDS, n);
         } else {
             for (int i = 0; i < n; i++)
-                s.bottom[i] = s.top[i] = s.porosity[i] = s.volume[i] = s.velocity[i] = s.drag[i] = 0;
+                s.bottom[i] = s.top[i] = s.porosity[i] = s.volume[i] = s.velocity[i] = s.drag[i] =
+                    s.coverage[i] = 0;
         }
         for (int i = 0; i < n; i++) {
             f.stage[i] = 100 + 0.001 * i + 0.01 * s.bottom[i];
@@ -150,8 +152,9 @@ int main(int argc, char **argv)
                 if (rc)
                     break;
                 have = need;
-                double *a[6] = {s.bottom, s.top, s.porosity, s.volume, s.velocity, s.drag};
-                sum = sum_arrays(sum, a, 6, n);
+                double *a[IJ_ICE_NFIELDS];
+                ij_ice_sections_fields(&s, a);
+                sum = sum_arrays(sum, a, IJ_ICE_NFIELDS, n);
             }
             if (k == die_at)
                 raise(SIGKILL);
@@ -181,6 +184,7 @@ int main(int argc, char **argv)
             s.volume[i] = 10;
             s.velocity[i] = 0;
             s.drag[i] = 0;
+            s.coverage[i] = 0.5 + 0.001 * i;
         }
         if (rc == 0)
             rc = ij_couple_send_ice(c, -1, 0.0, &s);
@@ -203,6 +207,7 @@ int main(int argc, char **argv)
                 s.top[i] = s.bottom[i] + 0.6;
                 s.velocity[i] = 0.5 * s.velocity[i] + 0.25 * f.velocity[i];
                 s.drag[i] = 100 * (f.velocity[i] - s.velocity[i]);
+                s.coverage[i] = 0.5 * s.coverage[i] + 0.25 + 0.001 * f.velocity[i];
             }
             rc = ij_couple_send_ice(c, k, (k + 1) * dt, &s);
             icejam_diag_t d;

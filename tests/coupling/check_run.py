@@ -34,13 +34,14 @@ def balance(path, scheme):
     check(err <= 1e-9 * V[0], f"water mass closes: max |dV - (in - out)| = {err:.3g} m^3 "
           f"(tol {1e-9 * V[0]:.3g})")
     # 2. Impulse, window by window: what the water gave the ice in window k
-    # (flow side: -sum_i drag_i dt of the ice it applied) equals what the ice
-    # received from the water (DEM side: drag + porous forces, window means,
-    # times dt). Gauss-Seidel: the flow's window k uses the ice of window k;
+    # through the drag source of its momentum equation (flow side: -sum_i
+    # drag_i dt of the ice it applied) equals the water drag (eq 6) the ice
+    # received (DEM side: window mean times dt). The porous force is not in
+    # it: the flow takes it from the water through its seepage friction. Gauss-Seidel: the flow's window k uses the ice of window k;
     # jacobi: of window k-1 (the initial ice, drag 0, for k = 0). Both sides
     # are sums of the same doubles in another order: relative 1e-9.
     J = f["flow/ice_impulse"][()][1:]                  # windows 0..N-1
-    Fw = (f["forces/ice/drag"][()][:, 0] + f["forces/ice/porous"][()][:, 0]) * dt
+    Fw = f["forces/ice/drag"][()][:, 0] * dt
     if scheme == "jacobi":
         want = np.concatenate([[0.0], Fw[:-1]])
     else:
@@ -53,7 +54,7 @@ def balance(path, scheme):
     # The DEM's section drag (what the flow receives) sums to its force diagnostics.
     drag = f["ice/drag"][()][1:].sum(axis=1)
     d2 = np.abs(drag + Fw / dt).max()
-    check(d2 <= 1e-9 * scale / dt, f"sum of section drag = -(drag + porous) on the ice: {d2:.3g} N")
+    check(d2 <= 1e-9 * scale / dt, f"sum of section drag = -(water drag on the ice): {d2:.3g} N")
     # 3. Ice momentum: sum of forces - rate of change of momentum (the DEM's
     # residual) stays below 1e-6 of the largest force (contact forces
     # are exchanged in equal and opposite pairs; anything else would show).

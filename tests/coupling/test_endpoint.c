@@ -78,6 +78,7 @@ static void fill_ice(ij_ice_sections *s, int step)
         s->volume[i] = val(step, 8, i);
         s->velocity[i] = val(step, 9, i);
         s->drag[i] = val(step, 10, i);
+        s->coverage[i] = val(step, 11, i);
     }
 }
 
@@ -86,7 +87,8 @@ static int ice_ok(const ij_ice_sections *s, int step)
     for (int i = 0; i < NS; i++)
         if (s->bottom[i] != val(step, 5, i) || s->top[i] != val(step, 6, i) ||
             s->porosity[i] != val(step, 7, i) || s->volume[i] != val(step, 8, i) ||
-            s->velocity[i] != val(step, 9, i) || s->drag[i] != val(step, 10, i))
+            s->velocity[i] != val(step, 9, i) || s->drag[i] != val(step, 10, i) ||
+            s->coverage[i] != val(step, 11, i))
             return 0;
     return 1;
 }
@@ -179,7 +181,7 @@ int main(void)
         icejam_ice_state_t m = {0};
         m.run_id = RUN; m.step = 11; m.n = NS;
         m.bottom = s.bottom; m.top = s.top; m.porosity = s.porosity;
-        m.volume = s.volume; m.velocity = s.velocity; m.drag = s.drag;
+        m.volume = s.volume; m.velocity = s.velocity; m.drag = s.drag; m.coverage = s.coverage;
         icejam_ice_state_t_publish(lcm, IJ_CH_FLOW, &m);
         char junk[5] = {1, 2, 3, 4, 5};
         lcm_publish(lcm, IJ_CH_FLOW, junk, sizeof junk);

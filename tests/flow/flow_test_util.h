@@ -123,6 +123,21 @@ static inline double ft_uniform_q(double b, double z, double nb, double ni, doub
     return (Ko + Ks) * sqrt(S);
 }
 
+/* The same under a partial cover: coverage c of the width, the layer (T where
+ * it lies) spread over the width as an equivalent layer c T; the ice friction
+ * acts on c of the underside: P = P_b + c B and n_c^1.5 = (1 - c/2) n_b^1.5 +
+ * (c/2) n_i^1.5 (docs/model-flow.md section 3; eq 3 at c = 1, eq 1 at c = 0). */
+static inline double ft_uniform_q_cov(double b, double z, double nb, double ni, double S, double h,
+                                      double T, double c, double rho, double lam)
+{
+    double Te = c * T, y = h - rho * Te;
+    double Ao = tz_A(b, z, y), Po = tz_P(b, z, y) + c * tz_B(b, z, y);
+    double n15 = (1 - 0.5 * c) * pow(nb, 1.5) + 0.5 * c * pow(ni, 1.5);
+    double Ko = pow(Ao, 5.0 / 3.0) / (pow(n15, 2.0 / 3.0) * pow(Po, 2.0 / 3.0));
+    double Ks = lam * (tz_A(b, z, h) - Ao);
+    return (Ko + Ks) * sqrt(S);
+}
+
 /* Normal depth by bisection on the formula above. */
 static inline double ft_normal_depth(double Q, double b, double z, double nb, double ni, double S,
                                      double T, double rho, double lam)

@@ -68,7 +68,8 @@ int main(void)
     flow_geom g;
     flow_geom_build(&g, &ch);
     flow_sec_par par = {0.05, 0.02, 0.05};
-    flow_sec_ice ice = {1, 0, 0, 0, 0.4, 0.0, flow_seepage_lambda(0.7, 0.4, 0.95, 9.81, 1.3)};
+    flow_sec_ice ice = {.present = 1, .e = 0.4, .lam = flow_seepage_lambda(0.7, 0.4, 0.95, 9.81, 1.3),
+                        .cov = 1.0};
     const double zb = ch.z_bed[0], H = zb + 2.0;
     ice.t = zb + 3.0;
     double prevK = -1, maxjump = 0;

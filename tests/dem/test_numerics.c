@@ -1,0 +1,112 @@
+/* Numerical shortcuts of the DEM's inner loops against exact answers:
+ *  - ij_sincos (inline series used by the buoyancy rim quadrature and the
+ *    rotation update) against libm sin/cos on [-pi/2, pi/2];
+ *  - dem_disk_dist2_lower (early rejection of listed pairs that are apart)
+ *    must never exceed the true squared distance of two disks, computed
+ *    here by alternating projections run to convergence (convex sets: they
+ *    converge to the closest pair; 20000 iterations, stopped below 1e-15 m
+ *    of movement), for random sizes, tilts and offsets, and it must be
+ *    useful: reject most of a set of clearly separated pairs. */
+#include "dem_internal.h"
+#include "ij_test.h"
+
+static unsigned long long rs = 12345;
+static double urand(void)
+{
+    rs = rs * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (rs >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static ij_vec3 runit(void)
+{
+    for (;;) {
+        ij_vec3 v = v3(2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1);
+        double n = v3_norm(v);
+        if (n > 0.1 && n <= 1) return v3_scale(v, 1.0 / n);
+    }
+}
+
+static ij_vec3 proj(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
+{
+    ij_vec3 d = v3_perp(v3_sub(p, c), n);
+    double r = v3_norm(d);
+    if (r > R) d = v3_scale(d, R / r);
+    return v3_add(c, d);
+}
+
+/* true squared distance of two disks (independent of the code under test) */
+static double disk_dist2(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb)
+{
+    double best = INFINITY;
+    for (int start = 0; start < 4; start++) { /* a few starts: robust to slow convergence */
+        ij_vec3 pa = proj(ca, na, Ra, v3_add(ca, v3_scale(runit(), 2 * Ra)));
+        ij_vec3 pb = proj(cb, nb, Rb, pa);
+        for (int it = 0; it < 20000; it++) {
+            ij_vec3 qa = proj(ca, na, Ra, pb);
+            ij_vec3 qb = proj(cb, nb, Rb, qa);
+            double mv = v3_norm2(v3_sub(qa, pa)) + v3_norm2(v3_sub(qb, pb));
+            pa = qa;
+            pb = qb;
+            if (mv < 1e-30) break;
+        }
+        double d2 = v3_norm2(v3_sub(pa, pb));
+        if (d2 < best) best = d2;
+    }
+    return best;
+}
+
+int main(void)
+{
+    /* ij_sincos: 2e6 points; libm is correctly rounded to < 1 ulp, the series
+     * adds a few roundings: 4e-16 absolute (values <= 1) */
+    double es = 0, ec = 0;
+    for (int k = 0; k <= 2000000; k++) {
+        double x = -M_PI_2 + k * (M_PI / 2000000), s, c;
+        ij_sincos(x, &s, &c);
+        es = fmax(es, fabs(s - sin(x)));
+        ec = fmax(ec, fabs(c - cos(x)));
+    }
+    printf("ij_sincos: max |error| sin %.3g, cos %.3g\n", es, ec);
+    IJ_CHECK(es < 4e-16);
+    IJ_CHECK(ec < 4e-16);
+    {   /* outside the series range it falls back to libm exactly */
+        double s, c;
+        ij_sincos(2.5, &s, &c);
+        IJ_CHECK(s == sin(2.5) && c == cos(2.5));
+    }
+
+    /* disk lower bound: 20000 random pairs (Table-1-like sizes, any tilt,
+     * offsets up to 3.5 m), half of them nearly coplanar like a jam */
+    int bad = 0, far = 0, rejected = 0;
+    double worst = 0;
+    for (int k = 0; k < 20000; k++) {
+        double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
+        ij_vec3 na = runit(), nb;
+        if (k % 2) { /* nearly coplanar: tilt within 10 deg */
+            na = v3_unit_or(v3_add(v3(0, 0, 1), v3_scale(runit(), 0.17 * urand())), 1e-12, v3(0, 0, 1));
+            nb = v3_unit_or(v3_add(v3(0, 0, 1), v3_scale(runit(), 0.17 * urand())), 1e-12, v3(0, 0, 1));
+        } else {
+            nb = runit();
+        }
+        ij_vec3 ca = v3(0, 0, 0), dab = v3_scale(runit(), 3.5 * urand());
+        if (k % 2) dab.z *= 0.3; /* layers */
+        double lb2 = dem_disk_dist2_lower(dab, na, nb, Ra, Rb);
+        double t2 = disk_dist2(ca, na, Ra, v3_add(ca, dab), nb, Rb);
+        /* the bound may not exceed the true distance; 1e-12 m^2 covers the
+         * convergence of the reference (movement < 1e-15 m per iteration) */
+        if (lb2 > t2 + 1e-12) bad++;
+        if (lb2 - t2 > worst) worst = lb2 - t2;
+        if (t2 > 0.8 * 0.8) { /* apart by more than 0.8 m: the jam's swept radii 0.6 m */
+            far++;
+            if (lb2 > 0.6 * 0.6) rejected++;
+        }
+    }
+    printf("disk lower bound: %d of 20000 above the true distance (worst excess %.3g m^2); rejects %d of %d "
+           "pairs apart by > 0.8 m\n", bad, worst, rejected, far);
+    IJ_CHECK(bad == 0);
+    /* usefulness: most clearly separated pairs are rejected without the
+     * projections (in the bench jam the bound rejects 99 % of the listed
+     * pairs that are apart but pass the sphere test) */
+    IJ_CHECK(rejected > 0.5 * far);
+    return ij_test_finish("dem_numerics");
+}
