@@ -49,7 +49,10 @@ if(ICEJAM_VALIDATE)
   target_compile_definitions(icejam_options INTERFACE ICEJAM_VALIDATE=1)
 endif()
 if(ICEJAM_SANITIZE)
-  target_compile_options(icejam_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: a UBSan finding aborts the program, so a test
+  # whose services log to files still fails on it.
+  target_compile_options(icejam_options INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(icejam_options INTERFACE -fsanitize=address,undefined)
 endif()
 target_link_libraries(icejam_options INTERFACE m)

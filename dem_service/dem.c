@@ -943,11 +943,12 @@ static void integrate_floe(dem *d, int i)
     ij_vec3 tb = q4_rotate_inv(q, d->tq[i]);
     double I1 = d->i1[i], I3 = d->i3[i];
     ij_vec3 w0 = d->wb[i], w1 = w0;
+    const double dtI1 = dt / I1, dtI3 = dt / I3; /* 2 divisions instead of 12 */
     for (int it = 0; it < 4; it++) {
         ij_vec3 wm = v3_scale(v3_add(w0, w1), 0.5);
         ij_vec3 L = v3(I1 * wm.x, I1 * wm.y, I3 * wm.z);
         ij_vec3 g = v3_sub(tb, v3_cross(wm, L));
-        w1 = v3(w0.x + dt * g.x / I1, w0.y + dt * g.y / I1, w0.z + dt * g.z / I3);
+        w1 = v3(w0.x + dtI1 * g.x, w0.y + dtI1 * g.y, w0.z + dtI3 * g.z);
     }
     ij_vec3 wmb = v3_scale(v3_add(w0, w1), 0.5);
     ij_vec3 wmw = q4_rotate(q, wmb);
@@ -1005,8 +1006,7 @@ int dem_step(dem *d)
     const int np = d->np, n = d->n;
 #pragma omp parallel for schedule(static) if (n > 512)
     for (int p = 0; p < np; p++) {
-        dem_pair_contact(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p]);
-        d->ptouch[p] = (unsigned char)d->pout[p].touching;
+        d->ptouch[p] = (unsigned char)dem_pair_contact(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p]);
     }
     double t1 = ij_wtime();
 #pragma omp parallel for schedule(static) if (n > 512)

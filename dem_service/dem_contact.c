@@ -43,7 +43,6 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
     }
     o->f_el = o->f_damp = o->f_t = zero;
     o->t_el = o->t_damp = o->t_t = zero;
-    o->tb_el = o->tb_damp = o->tb_t = zero;
     o->e_el = 0;
     o->e_t = 0;
     const double kn = d->P.kn, kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
@@ -61,13 +60,13 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
         double vapp = -v3_dot(vrel, n);
         double fe = w * kn * del, fdmp = w * cn * vapp;
         if (fe + fdmp < 0) fdmp = -fe; /* no tension */
-        ij_vec3 Fe = v3_scale(n, fe), Fd = v3_scale(n, fdmp);
-        o->f_el = v3_add(o->f_el, Fe);
-        o->f_damp = v3_add(o->f_damp, Fd);
-        o->t_el = v3_add(o->t_el, v3_cross(ra, Fe));
-        o->t_damp = v3_add(o->t_damp, v3_cross(ra, Fd));
-        o->tb_el = v3_sub(o->tb_el, v3_cross(rb, Fe));
-        o->tb_damp = v3_sub(o->tb_damp, v3_cross(rb, Fd));
+        /* both forces act along n at x: one lever arm ra x n for both torques;
+         * b's torques follow from the totals below */
+        ij_vec3 rn = v3_cross(ra, n);
+        o->f_el = v3_axpy(o->f_el, fe, n);
+        o->f_damp = v3_axpy(o->f_damp, fdmp, n);
+        o->t_el = v3_axpy(o->t_el, fe, rn);
+        o->t_damp = v3_axpy(o->t_damp, fdmp, rn);
         o->e_el += 0.5 * w * kn * del * del;
         double F = fe + fdmp;
         /* weights of the tangential point: the sample's force share (its
@@ -80,6 +79,11 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
     }
     o->touching = 1;
     o->overlap = dmax;
+    /* torques on b about cb from -F at the same points:
+     * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
+    ij_vec3 dcab = v3_sub(ca, cb);
+    o->tb_el = v3_neg(v3_add(o->t_el, v3_cross(dcab, o->f_el)));
+    o->tb_damp = v3_neg(v3_add(o->t_damp, v3_cross(dcab, o->f_damp)));
     ij_vec3 n = v3_unit_or(nbar, 1e-300, nrm[0]);
     ij_vec3 x = v3_scale(xbar, 1.0 / wtot);
     o->point = x;
@@ -113,8 +117,11 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
     o->tb_t = v3_neg(v3_cross(rb, F));
 }
 
-/* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top). */
-void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o)
+/* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top).
+ * Returns o->touching; pairs found apart before the force law leave *o as it
+ * was (only the flag returned and *hist = 0 are written: most listed pairs
+ * are apart, and their 270-byte records then stay out of the cache). */
+int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o)
 {
     const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
     ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n;
@@ -125,10 +132,7 @@ void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out
     int ns = 0;
     if (v3_norm2(dab) >= reach * reach) { /* bounding spheres apart */
         *hist = v3(0, 0, 0);
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
-        return;
+        return 0; /* apart: the record is not touched (readers check the flag) */
     }
     /* Pairs that pass the sphere test but are apart by an exact lower bound
      * of the core-disk distance (dem_disk_dist2_lower): the projections
@@ -138,10 +142,7 @@ void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out
      * (far above round-off) leaves borderline pairs to the full test. */
     if (dem_disk_dist2_lower(dab, na, nb, Ra, Rb) > (sa + sb) * (sa + sb) * (1.0 + 1e-9)) {
         *hist = v3(0, 0, 0);
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
-        return;
+        return 0; /* apart: the record is not touched (readers check the flag) */
     }
     {
         /* The closest pair of the two core disks, by alternating projections
@@ -187,10 +188,7 @@ void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out
         /* converged: pair 0 is the minimum distance, no other sample can touch */
         if (gap0 > 0 && (!lens || converged)) {
             *hist = v3(0, 0, 0); /* apart: no further samples needed */
-            o->touching = 0;
-            o->overlap = 0;
-            o->e_el = o->e_t = 0;
-            return;
+            return 0;
         }
         /* Touching (or parallel): more starts, each refined the same way. For
          * non-parallel disks they land on the same closest pair (duplicates do
@@ -277,6 +275,7 @@ void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out
     }
     dem_combine(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
                 gj->mass, d->P.mu_ice, hist, o);
+    return o->touching;
 }
 
 /* ---- bed: triangles binned once in a static grid ---------------------------- */
@@ -321,6 +320,13 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         T->c = v3(p[6], p[7], p[8]);
         T->n = v3_unit_or(v3_cross(v3_sub(T->b, T->a), v3_sub(T->c, T->a)), 1e-300, v3(0, 0, 1));
         if (T->n.z < 0) T->n = v3_neg(T->n);
+        T->e0 = v3_sub(T->b, T->a);
+        T->e1 = v3_sub(T->c, T->a);
+        T->d00 = v3_dot(T->e0, T->e0);
+        T->d01 = v3_dot(T->e0, T->e1);
+        T->d11 = v3_dot(T->e1, T->e1);
+        double den = T->d00 * T->d11 - T->d01 * T->d01;
+        T->inv = den > 1e-300 * T->d00 * T->d11 ? 1.0 / den : NAN;
         for (int k = 0; k < 3; k++) {
             x0 = fmin(x0, p[3 * k]);
             x1 = fmax(x1, p[3 * k]);
@@ -398,8 +404,27 @@ static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
     double best = INFINITY;
     for (int k = d->gstart[c]; k < d->gstart[c + 1]; k++) {
         const dem_tri *T = &d->tri[d->gitem[k]];
-        ij_vec3 cq = tri_closest(T, p);
-        double d2 = v3_norm2(v3_sub(p, cq));
+        /* no point of the triangle is closer than its plane: skip it when the
+         * plane is already no closer than the best (one dot product instead
+         * of the full closest-point test; on a flat bed every triangle after
+         * the one under p is skipped) */
+        ij_vec3 ap = v3_sub(p, T->a);
+        double hp = v3_dot(ap, T->n);
+        if (hp * hp >= best) continue;
+        /* the usual case, the projection of p inside the triangle: it is the
+         * closest point (barycentric coordinates from the precomputed Gram
+         * matrix); otherwise the edge/vertex cases of Ericson's test */
+        double d20 = v3_dot(ap, T->e0), d21 = v3_dot(ap, T->e1);
+        double bb = (T->d11 * d20 - T->d01 * d21) * T->inv, cc = (T->d00 * d21 - T->d01 * d20) * T->inv;
+        ij_vec3 cq;
+        double d2;
+        if (bb >= 0 && cc >= 0 && bb + cc <= 1) {
+            cq = v3_axpy(p, -hp, T->n);
+            d2 = hp * hp;
+        } else {
+            cq = tri_closest(T, p);
+            d2 = v3_norm2(v3_sub(p, cq));
+        }
         if (d2 < best) {
             best = d2;
             *q = cq;
@@ -418,7 +443,16 @@ static void plane_contact(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_ve
     ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
     double gp[DEM_MAXS];
     int ns = 0;
-    if (v3_dot(v3_sub(c, o), nw) < d->rout[i]) {
+    if (!(v3_dot(v3_sub(c, o), nw) < d->rout[i])) {
+        /* out of reach (nearly every floe, every wall): what dem_combine
+         * does with no sample, without the call */
+        *hist = v3(0, 0, 0);
+        out->touching = 0;
+        out->overlap = 0;
+        out->e_el = out->e_t = 0;
+        return;
+    }
+    {
         ij_vec3 cand[5];
         int nc = 0;
         ij_vec3 u = v3_perp(v3_neg(nw), d->ez[i]);

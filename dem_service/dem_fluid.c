@@ -164,12 +164,16 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
         }
         /* rim, th in [0, pi/2]: R2 (dz sin th +- nz cos th) = C - R1 dz */
         nk = 0;
-        for (int sg = -1; sg <= 1; sg += 2) {
-            double A = R2 * dz, B = sg * R2 * nz, rho = sqrt(A * A + B * B), Cc = C - R1 * dz;
-            if (rho < 1e-15 || fabs(Cc) > rho) continue;
-            double psi = atan2(B, A), as = asin(Cc / rho);
-            kk[nk++] = as - psi;
-            kk[nk++] = M_PI - as - psi;
+        {   /* rho and Cc do not depend on the sign: one asin, one atan2
+             * (atan2(-B, A) = -atan2(B, A)) for both */
+            double A = R2 * dz, B = R2 * nz, rho = sqrt(A * A + B * B), Cc = C - R1 * dz;
+            if (!(rho < 1e-15 || fabs(Cc) > rho)) {
+                double psi = atan2(B, A), as = asin(Cc / rho);
+                for (int sg = -1; sg <= 1; sg += 2) { /* B = sg R2 nz: its angle is sg psi */
+                    kk[nk++] = as - sg * psi;
+                    kk[nk++] = M_PI - as - sg * psi;
+                }
+            }
         }
         for (int k = 0; k < nk; k++) { /* into [0, 2 pi) */
             while (kk[k] < 0) kk[k] += 2 * M_PI;

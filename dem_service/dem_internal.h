@@ -29,9 +29,13 @@ typedef struct {
     double r1, r2, rout, mass;
 } dem_geo;
 
-/* Bed triangle with its plane. */
+/* Bed triangle with its plane, and what the barycentric test of a point's
+ * projection needs: edges e0 = b - a, e1 = c - a, their Gram matrix
+ * (d00 d01; d01 d11) and 1 / its determinant (NaN when degenerate). */
 typedef struct {
     ij_vec3 a, b, c, n;
+    ij_vec3 e0, e1;
+    double d00, d01, d11, inv;
 } dem_tri;
 
 struct dem {
@@ -160,7 +164,7 @@ static inline double dem_disk_dist2_lower(ij_vec3 dab, ij_vec3 na, ij_vec3 nb, d
 }
 
 /* dem_contact.c */
-void dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
 void dem_floe_walls(dem *d, int i);
 int dem_bed_height(const dem *d, double x, double y, double *z);
 int dem_bed_build(dem *d, const double *tri, int ntri);

@@ -11,6 +11,8 @@ if [ "${IJ_TEST_NETNS:-0}" != 1 ]; then
     fi
     echo "SKIP: cannot create a private network namespace (needs root or unprivileged user" \
          "namespaces); the coupling integration tests never run on the host network"
+    # CI runs as root and must run them: there a skip is a failure.
+    [ "${CI:-}" = true ] && { echo "FAIL: CI=true and no network namespace"; exit 1; }
     exit 77
 fi
 ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo || {
