@@ -103,7 +103,8 @@ static int floes_reserve(dem *d, int cap)
 static void refresh_axes(dem *d, int i)
 {
     q4_axes(d->q[i], &d->ex[i], &d->ey[i], &d->ez[i]);
-    d->ww[i] = q4_rotate(d->q[i], d->wb[i]);
+    ij_vec3 w = d->wb[i]; /* body -> world with the axes just computed */
+    d->ww[i] = v3_axpy(v3_axpy(v3_scale(d->ex[i], w.x), w.y, d->ey[i]), w.z, d->ez[i]);
     dem_geo *g = &d->geo[i];
     g->x = d->x[i];
     g->n = d->ez[i];
@@ -940,7 +941,9 @@ static void integrate_floe(dem *d, int i)
      * kinetic energy and |L| of a torque-free body exactly):
      *   w1 = w0 + dt I^-1 (tau_b - wm x I wm),  wm = (w0 + w1)/2 */
     ij_quat q = d->q[i];
-    ij_vec3 tb = q4_rotate_inv(q, d->tq[i]);
+    /* world -> body with the cached axes (the rotation matrix of q) */
+    const ij_vec3 ax = d->ex[i], ay = d->ey[i], az = d->ez[i];
+    ij_vec3 tb = v3(v3_dot(ax, d->tq[i]), v3_dot(ay, d->tq[i]), v3_dot(az, d->tq[i]));
     double I1 = d->i1[i], I3 = d->i3[i];
     ij_vec3 w0 = d->wb[i], w1 = w0;
     const double dtI1 = dt / I1, dtI3 = dt / I3; /* 2 divisions instead of 12 */
@@ -951,7 +954,7 @@ static void integrate_floe(dem *d, int i)
         w1 = v3(w0.x + dtI1 * g.x, w0.y + dtI1 * g.y, w0.z + dtI3 * g.z);
     }
     ij_vec3 wmb = v3_scale(v3_add(w0, w1), 0.5);
-    ij_vec3 wmw = q4_rotate(q, wmb);
+    ij_vec3 wmw = v3_axpy(v3_axpy(v3_scale(ax, wmb.x), wmb.y, ay), wmb.z, az);
     /* work of each force family with the mid-step velocities (docs: energy) */
     d->w_damp[i] += dt * (v3_dot(d->fd[i], vm) + v3_dot(d->td[i], wmw));
     d->w_tan[i] += dt * (v3_dot(d->ft[i], vm) + v3_dot(d->tt[i], wmw));
@@ -1006,7 +1009,17 @@ int dem_step(dem *d)
     const int np = d->np, n = d->n;
 #pragma omp parallel for schedule(static) if (n > 512)
     for (int p = 0; p < np; p++) {
-        d->ptouch[p] = (unsigned char)dem_pair_contact(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p]);
+        const int i = d->pi[p], j = d->pj[p];
+        /* bounding spheres apart (half the listed pairs in a jam): decided
+         * here, without the call (dem_pair_contact starts with the same test) */
+        const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+        double reach = gi->rout + gj->rout;
+        if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) {
+            d->ph[p] = v3(0, 0, 0);
+            d->ptouch[p] = 0;
+            continue;
+        }
+        d->ptouch[p] = (unsigned char)dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]);
     }
     double t1 = ij_wtime();
 #pragma omp parallel for schedule(static) if (n > 512)

@@ -159,10 +159,11 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
          * iteration. */
         double cab = v3_dot(na, nb);
         int lens = 0;
+        ij_vec3 lm = na, ld2 = dab; /* mean normal and dab across it (reused for the lens points) */
         if (fabs(cab) > 0.9) {
-            ij_vec3 m = v3_unit_or(v3_axpy(na, cab > 0 ? 1.0 : -1.0, nb), 1e-12, na);
-            double dd2 = v3_norm2(v3_perp(dab, m));
-            lens = dd2 < (Ra + Rb) * (Ra + Rb);
+            lm = v3_unit_or(v3_axpy(na, cab > 0 ? 1.0 : -1.0, nb), 1e-12, na);
+            ld2 = v3_perp(dab, lm);
+            lens = v3_norm2(ld2) < (Ra + Rb) * (Ra + Rb);
         }
         const int iters0 = lens ? 1 : DEM_PROJ_ITERS;
         ij_vec3 u = v3_perp(dab, na);
@@ -227,8 +228,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
             }
         /* flat on flat: the lens where the two projected disks overlap */
         if (fabs(cab) > 0.9) {
-            ij_vec3 m = v3_unit_or(v3_axpy(na, cab > 0 ? 1.0 : -1.0, nb), 1e-12, na);
-            ij_vec3 d2 = v3_perp(dab, m);
+            const ij_vec3 m = lm, d2 = ld2;
             double dd = v3_norm(d2);
             double mna = v3_dot(m, na);
             if (dd < Ra + Rb) {
@@ -341,6 +341,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
     double reach_s = 0.5 * (d->P.thickness + 4 * d->P.thickness_sd) + d->P.skin;
     double reach_f = rmax + d->P.skin;
     d->gcs = 2.0;
+    d->ginv = 1.0 / d->gcs;
     d->gx0 = x0 - reach_f - d->gcs;
     d->gy0 = y0 - reach_f - d->gcs;
     d->gnx = (int)((x1 - x0 + 2 * reach_f) / d->gcs) + 3;
@@ -391,9 +392,12 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
 
 static inline long bed_cell(const dem *d, double x, double y)
 {
-    int ix = (int)floor((x - d->gx0) / d->gcs), iy = (int)floor((y - d->gy0) / d->gcs);
-    if (ix < 0 || iy < 0 || ix >= d->gnx || iy >= d->gny) return -1;
-    return (long)ix * d->gny + iy;
+    /* multiply by the inverse cell size, and truncate only non-negative
+     * in-range values (truncation = floor there): no division, no floor()
+     * (this runs ~8 times per floe near the bed) */
+    double fx = (x - d->gx0) * d->ginv, fy = (y - d->gy0) * d->ginv;
+    if (!(fx >= 0 && fy >= 0 && fx < d->gnx && fy < d->gny)) return -1;
+    return (long)(int)fx * d->gny + (int)fy;
 }
 
 /* Nearest bed point to p among the triangles binned at p. Returns 0 if none. */

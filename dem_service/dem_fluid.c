@@ -144,15 +144,16 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
     double dphi = 2 * M_PI / naz, nz = n.z;
     for (int a = 0; a < naz; a++) {
         ij_vec3 dir = v3_add(v3_scale(e1, tc[a]), v3_scale(e2, ts[a]));
-        double dz = dir.z;
-        double Hr = H0 + S * R1 * dir.x; /* water level near the rim of this ray */
-        double C = Hr - c.z;
-        /* core, r in [0, R1]: kinks where c.z + r dz + lam nz = H with lam = -+R2 */
+        /* Height of the water plane above the floe's mid-plane point at
+         * radius r of this ray: C0 - r dz (exact: the slope S enters dz) */
+        double dz = dir.z - S * dir.x, C0 = H0 - c.z;
+        /* core, r in [0, R1]: kinks where the water meets the faces lam = -+R2:
+         * C0 - r dz = -+R2 nz */
         double kk[4], br[6];
         int nk = 0;
         if (fabs(dz) > 1e-12) {
-            kk[nk++] = (C + R2 * nz) / dz;
-            kk[nk++] = (C - R2 * nz) / dz;
+            kk[nk++] = (C0 + R2 * nz) / dz;
+            kk[nk++] = (C0 - R2 * nz) / dz;
         }
         int nb = breaks(0.0, R1, kk, nk, br);
         for (int b = 0; b + 1 < nb; b++) {
@@ -162,11 +163,12 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
                 prism(v3_axpy(c, r, dir), n, R2, r * h * d->qcore_w[g] * dphi, H0, S, c.x, &V, &M);
             }
         }
-        /* rim, th in [0, pi/2]: R2 (dz sin th +- nz cos th) = C - R1 dz */
+        /* rim, th in [0, pi/2]: kinks where the water meets the prism ends,
+         * R2 (dz sin th +- nz cos th) = C0 - R1 dz */
         nk = 0;
         {   /* rho and Cc do not depend on the sign: one asin, one atan2
              * (atan2(-B, A) = -atan2(B, A)) for both */
-            double A = R2 * dz, B = R2 * nz, rho = sqrt(A * A + B * B), Cc = C - R1 * dz;
+            double A = R2 * dz, B = R2 * nz, rho = sqrt(A * A + B * B), Cc = C0 - R1 * dz;
             if (!(rho < 1e-15 || fabs(Cc) > rho)) {
                 double psi = atan2(B, A), as = asin(Cc / rho);
                 for (int sg = -1; sg <= 1; sg += 2) { /* B = sg R2 nz: its angle is sg psi */
@@ -180,14 +182,72 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
             while (kk[k] >= 2 * M_PI) kk[k] -= 2 * M_PI;
         }
         nb = breaks(0.0, 0.5 * M_PI, kk, nk, br);
-        for (int b = 0; b + 1 < nb; b++) {
-            double t0 = br[b], h = br[b + 1] - t0;
-            for (int g = 0; g < nrim; g++) {
-                double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g];
-                double st, ct;
-                ij_sincos(th, &st, &ct); /* th in [0, pi/2]: inline series */
-                double rad = R1 + R2 * st;
-                prism(v3_axpy(c, rad, dir), n, R2 * ct, rad * R2 * ct * wt * dphi, H0, S, c.x, &V, &M);
+        if (fabs(nz) > 1e-6) {
+            /* Exact integral of each piece between kinks (derived in
+             * docs/model-dem.md, "Buoyancy"): with u = sin th, v = cos th the
+             * prism at th has half length t = R2 v, radius rho = R1 + R2 u,
+             * planform weight rho R2 v dth dphi, and its end on the water side
+             * is Ls = a + b u along the water-side normal; the submerged
+             * length is 2t (full), 0 (dry) or t + Ls (cut), so every moment
+             * is a polynomial in u, v whose primitives need th, u, v at the
+             * breaks only. */
+            double an = fabs(nz), sig = nz > 0 ? 1.0 : -1.0;
+            double pa = (C0 - R1 * dz) / an, pb = -R2 * dz / an;
+            double t0 = 0, u0 = 0, v0 = 1;
+            for (int b = 0; b + 1 < nb; b++) {
+                double t1 = br[b + 1], u1, v1;
+                if (b + 2 == nb) {
+                    u1 = 1;
+                    v1 = 0;
+                } else {
+                    ij_sincos(t1, &u1, &v1);
+                }
+                double um, vm;
+                ij_sincos(0.5 * (t0 + t1), &um, &vm); /* regime of the piece */
+                double Lm = pa + pb * um, tm = R2 * vm;
+                if (Lm > -tm) { /* not dry */
+                    double dt_ = t1 - t0;
+                    double u02 = u0 * u0, u12 = u1 * u1;
+                    double dP0 = u1 - u0, dP1 = 0.5 * (u12 - u02), dP2 = (u12 * u1 - u02 * u0) / 3.0;
+                    double dP3 = 0.25 * (u12 * u12 - u02 * u02);
+                    double dQ0 = 0.5 * (dt_ + (u1 * v1 - u0 * v0));
+                    double dQ1 = -(v1 * v1 * v1 - v0 * v0 * v0) / 3.0;
+                    double dQ2 = 0.125 * (dt_ - (u1 * v1 * (1 - 2 * u12) - u0 * v0 * (1 - 2 * u02)));
+                    double Vp, Mr, Mn;
+                    if (Lm >= tm) { /* fully submerged prisms */
+                        Vp = 2 * R2 * R2 * (R1 * dQ0 + R2 * dQ1);
+                        Mr = 2 * R2 * R2 * (R1 * R1 * dQ0 + 2 * R1 * R2 * dQ1 + R2 * R2 * dQ2);
+                        Mn = 0;
+                    } else { /* cut by the water plane */
+                        double dR0 = dP0 - dP2, dR1 = dP1 - dP3; /* int u^k v^3 dth */
+                        Vp = R2 * (pa * R1 * dP0 + (pa * R2 + pb * R1) * dP1 + pb * R2 * dP2 + R1 * R2 * dQ0 +
+                                   R2 * R2 * dQ1);
+                        Mr = R2 * (pa * R1 * R1 * dP0 + (2 * pa * R1 * R2 + pb * R1 * R1) * dP1 +
+                                   (pa * R2 * R2 + 2 * pb * R1 * R2) * dP2 + pb * R2 * R2 * dP3 +
+                                   R2 * (R1 * R1 * dQ0 + 2 * R1 * R2 * dQ1 + R2 * R2 * dQ2));
+                        Mn = 0.5 * sig * R2 *
+                             (pa * pa * R1 * dP0 + (pa * pa * R2 + 2 * pa * pb * R1) * dP1 +
+                              (2 * pa * pb * R2 + pb * pb * R1) * dP2 + pb * pb * R2 * dP3 -
+                              R2 * R2 * (R1 * dR0 + R2 * dR1));
+                    }
+                    V += dphi * Vp;
+                    M = v3_add(M, v3_add(v3_scale(c, dphi * Vp), v3_add(v3_scale(dir, dphi * Mr),
+                                                                        v3_scale(n, dphi * Mn))));
+                }
+                t0 = t1;
+                u0 = u1;
+                v0 = v1;
+            }
+        } else { /* floe on edge: Gauss-Legendre between the kinks */
+            for (int b = 0; b + 1 < nb; b++) {
+                double t0 = br[b], h = br[b + 1] - t0;
+                for (int g = 0; g < nrim; g++) {
+                    double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g];
+                    double st, ct;
+                    ij_sincos(th, &st, &ct); /* th in [0, pi/2]: inline series */
+                    double rad = R1 + R2 * st;
+                    prism(v3_axpy(c, rad, dir), n, R2 * ct, rad * R2 * ct * wt * dphi, H0, S, c.x, &V, &M);
+                }
             }
         }
     }

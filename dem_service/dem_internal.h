@@ -96,7 +96,7 @@ struct dem {
     /* bed */
     int ntri;
     dem_tri *tri;
-    double gx0, gy0, gcs;          /* grid origin, cell size */
+    double gx0, gy0, gcs, ginv;    /* grid origin, cell size, 1 / cell size */
     int gnx, gny;
     int *gstart, *gitem;           /* CSR triangle lists per cell */
     double *gzmax;                 /* highest bed point within reach of the cell */

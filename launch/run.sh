@@ -147,7 +147,9 @@ for s in "${SERVICES[@]}"; do
     else
         cmd=${DEM_CMD:-"'$B/dem_service/icejam-dem' --scene '$SCENE'"}
     fi
-    bash -c "exec $cmd" > >(tee "$OUT/$s.log") 2>&1 &
+    # The services run at a lower priority than the logger: on a busy machine
+    # the recorder must keep up (LCM drops silently when its ring is full).
+    bash -c "exec nice -n 5 $cmd" > >(tee "$OUT/$s.log") 2>&1 &
     PID[$s]=$!
 done
 

@@ -8,11 +8,11 @@ source "$(dirname "$0")/netns.sh"
 P=$B/tools/icejam-fakepeer
 T=$(mktemp -d)
 start_logger "$T/run.lcm"
-$P --service dem --run-id 9 --steps 400 --sections 50 --silent 2 --work-ms 2 --die-at 40 \
+nice -n 5 $P --service dem --run-id 9 --steps 400 --sections 50 --silent 2 --work-ms 2 --die-at 40 \
     > /dev/null 2>&1 &
 d=$!
 t0=$(date +%s.%N)
-$P --service flow --run-id 9 --steps 400 --sections 50 --silent 2 --work-ms 2 > "$T/flow.out" 2> "$T/flow.err"
+nice -n 5 $P --service flow --run-id 9 --steps 400 --sections 50 --silent 2 --work-ms 2 > "$T/flow.out" 2> "$T/flow.err"
 rc=$?
 t1=$(date +%s.%N)
 wait $d

@@ -14,10 +14,10 @@ T=$(mktemp -d)
 run_pair() {  # scheme drop tag
     local scheme=$1 drop=$2 tag=$3
     start_logger "$T/$tag.lcm"
-    IJ_COUPLE_DROP=$drop IJ_COUPLE_DROP_SEED=11 $P --service dem --run-id 5 --steps 200 \
+    IJ_COUPLE_DROP=$drop IJ_COUPLE_DROP_SEED=11 nice -n 5 $P --service dem --run-id 5 --steps 200 \
         --sections 120 --scheme $scheme --resend 0.02 --work-ms 2 > "$T/$tag.dem" &
     local d=$!
-    IJ_COUPLE_DROP=$drop IJ_COUPLE_DROP_SEED=12 $P --service flow --run-id 5 --steps 200 \
+    IJ_COUPLE_DROP=$drop IJ_COUPLE_DROP_SEED=12 nice -n 5 $P --service flow --run-id 5 --steps 200 \
         --sections 120 --scheme $scheme --resend 0.02 --work-ms 2 > "$T/$tag.flow" || fail "flow ($tag) failed"
     wait $d || fail "dem ($tag) failed"
     stop_logger

@@ -9,14 +9,14 @@ P=$B/tools/icejam-fakepeer
 T=$(mktemp -d)
 common="--steps 300 --sections 80 --resend 0.05"
 # reference: run 1 alone
-$P --service dem --run-id 1 $common > "$T/ref.dem" & d=$!
-$P --service flow --run-id 1 $common > "$T/ref.flow" || fail "reference run failed"
+nice -n 5 $P --service dem --run-id 1 $common > "$T/ref.dem" & d=$!
+nice -n 5 $P --service flow --run-id 1 $common > "$T/ref.flow" || fail "reference run failed"
 wait $d || fail "reference dem failed"
 # run 1 and run 2 (other scene hash too) together
-$P --service dem --run-id 1 $common > "$T/a.dem" & a1=$!
-$P --service dem --run-id 2 --hash 0xbeef $common > "$T/b.dem" & b1=$!
-$P --service flow --run-id 2 --hash 0xbeef $common > "$T/b.flow" & b2=$!
-$P --service flow --run-id 1 $common > "$T/a.flow" || fail "run 1 flow failed"
+nice -n 5 $P --service dem --run-id 1 $common > "$T/a.dem" & a1=$!
+nice -n 5 $P --service dem --run-id 2 --hash 0xbeef $common > "$T/b.dem" & b1=$!
+nice -n 5 $P --service flow --run-id 2 --hash 0xbeef $common > "$T/b.flow" & b2=$!
+nice -n 5 $P --service flow --run-id 1 $common > "$T/a.flow" || fail "run 1 flow failed"
 wait $a1 || fail "run 1 dem failed"
 wait $b1 || fail "run 2 dem failed"
 wait $b2 || fail "run 2 flow failed"

@@ -22,9 +22,9 @@ CHECK="/usr/bin/python3 $HERE/check_run.py"
 run() {  # tag scene run_id [VAR=value...]
     local tag=$1 scene=$2 id=$3; shift 3
     start_logger "$T/$tag.lcm"
-    env IJ_RUN_ID=$id "$@" "$B/dem_service/icejam-dem" --scene "$scene" 2> "$T/$tag.dem.log" &
+    env IJ_RUN_ID=$id "$@" nice -n 5 "$B/dem_service/icejam-dem" --scene "$scene" 2> "$T/$tag.dem.log" &
     local d=$! frc=0 drc=0
-    env IJ_RUN_ID=$id "$@" "$B/flow_service/icejam-flow" --scene "$scene" 2> "$T/$tag.flow.log" || frc=$?
+    env IJ_RUN_ID=$id "$@" nice -n 5 "$B/flow_service/icejam-flow" --scene "$scene" 2> "$T/$tag.flow.log" || frc=$?
     wait $d || drc=$?
     stop_logger
     [ $frc = 0 ] || { cat "$T/$tag.flow.log"; fail "$tag: flow exited $frc"; }
@@ -47,9 +47,9 @@ $CHECK replay "$T/gs.h5" "$T/replay.h5" || fail "replay differs"
 # 5. kill the DEM mid-run
 start_logger "$T/kill.lcm"
 export IJ_RUN_ID=104
-"$B/dem_service/icejam-dem" --scene "$S" 2> "$T/kill.dem.log" &
+nice -n 5 "$B/dem_service/icejam-dem" --scene "$S" 2> "$T/kill.dem.log" &
 d=$!
-"$B/flow_service/icejam-flow" --scene "$S" 2> "$T/kill.flow.log" &
+nice -n 5 "$B/flow_service/icejam-flow" --scene "$S" 2> "$T/kill.flow.log" &
 fpid=$!
 # wait until the run is under way (a few windows in the log), then SIGKILL the DEM
 for _ in $(seq 1 100); do

@@ -50,7 +50,10 @@ int main(void)
 
     /* --- buoyancy of held floes at many waterlines, flat and tilted --------
      * Flat: against the Simpson integral of the cross-section (the quadrature
-     * splits at the waterline kinks: < 2e-5 m^3, i.e. < 0.004 mm of draft).
+     * splits at the waterline kinks and integrates the rim pieces in closed
+     * form: exact up to round-off; 1e-9 m^3 covers the Simpson reference
+     * (2e4 intervals). The Gauss rule on the rim it replaced was 1.1e-5 m^3
+     * off here, the old tolerance 2e-5).
      * Tilted 20 deg: against a 3-D midpoint count of the shape below the
      * water plane (200^3 cells: the count moves by < 1e-4 rel and < 0.1 mm
      * from 160^3 to 240^3) for force and righting moment. The scene uses 32
@@ -76,7 +79,7 @@ int main(void)
         for (int m = 0; m < 9; m++) {
             /* indices change when the list is rebuilt (spatial order): look up by id */
             ij_vec3 F = dem_floe_force(g.d, dem_find(g.d, ids[m]), DEM_F_BUOYANCY);
-            IJ_CHECK_ABS(F.z / (1000 * 9.81), floe_vol_below(T1_R1, T1_R2, zws[m]), 2e-5);
+            IJ_CHECK_ABS(F.z / (1000 * 9.81), floe_vol_below(T1_R1, T1_R2, zws[m]), 1e-9);
         }
         /* tilted: independent 3-D count. Body frame: inside if r <= R1 and
          * |z| <= R2, or (r - R1)^2 + z^2 <= R2^2; world z = x sin(t) + z cos(t)
