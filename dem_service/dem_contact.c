@@ -41,10 +41,10 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
         o->e_el = o->e_t = 0;
         return;
     }
-    o->f_el = o->f_damp = o->f_t = zero;
-    o->t_el = o->t_damp = o->t_t = zero;
-    o->e_el = 0;
-    o->e_t = 0;
+    /* sums in locals: as far as the compiler knows, o may alias the sample
+     * arrays, so every update through o would be a load and a store */
+    ij_vec3 f_el = zero, f_damp = zero, t_el = zero, t_damp = zero;
+    double e_el = 0;
     const double kn = d->P.kn, kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
     double meff = isinf(mb) ? ma : ma * mb / (ma + mb);
     double cn = 2.0 * d->zeta * sqrt(meff * kn);
@@ -63,11 +63,11 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
         /* both forces act along n at x: one lever arm ra x n for both torques;
          * b's torques follow from the totals below */
         ij_vec3 rn = v3_cross(ra, n);
-        o->f_el = v3_axpy(o->f_el, fe, n);
-        o->f_damp = v3_axpy(o->f_damp, fdmp, n);
-        o->t_el = v3_axpy(o->t_el, fe, rn);
-        o->t_damp = v3_axpy(o->t_damp, fdmp, rn);
-        o->e_el += 0.5 * w * kn * del * del;
+        f_el = v3_axpy(f_el, fe, n);
+        f_damp = v3_axpy(f_damp, fdmp, n);
+        t_el = v3_axpy(t_el, fe, rn);
+        t_damp = v3_axpy(t_damp, fdmp, rn);
+        e_el += 0.5 * w * kn * del * del;
         double F = fe + fdmp;
         /* weights of the tangential point: the sample's force share (its
          * overlap share, tiny, when every sample is unloading at F = 0) */
@@ -79,11 +79,17 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
     }
     o->touching = 1;
     o->overlap = dmax;
+    o->f_el = f_el;
+    o->f_damp = f_damp;
+    o->t_el = t_el;
+    o->t_damp = t_damp;
+    o->e_el = e_el;
+    o->e_t = 0;
     /* torques on b about cb from -F at the same points:
      * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
     ij_vec3 dcab = v3_sub(ca, cb);
-    o->tb_el = v3_neg(v3_add(o->t_el, v3_cross(dcab, o->f_el)));
-    o->tb_damp = v3_neg(v3_add(o->t_damp, v3_cross(dcab, o->f_damp)));
+    o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
+    o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
     ij_vec3 n = v3_unit_or(nbar, 1e-300, nrm[0]);
     ij_vec3 x = v3_scale(xbar, 1.0 / wtot);
     o->point = x;

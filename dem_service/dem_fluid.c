@@ -1,11 +1,13 @@
 /* Fluid and body forces on one floe (paper section 4, eq 6; docs/model-dem.md).
  *
- * Buoyancy: the floe is split into prisms along its own axis over a polar grid
- * of its planform (core disk: Gauss points in r^2; rounded rim: Gauss points
- * in theta with s = R2 sin(theta), where the local half thickness is
- * R2 cos(theta), which keeps the integrand smooth). Each prism is a segment
- * along the floe normal; its part below the local water surface is exact, so
- * the submerged volume and its centroid converge with the grid only. */
+ * Buoyancy: the floe is split into prisms along its own axis over its
+ * planform, ray by ray in azimuth (core disk: 2-point Gauss in r between the
+ * kinks, exact; rounded rim, parametrised by theta with s = R2 sin(theta) and
+ * local half thickness R2 cos(theta): each piece between kinks integrated in
+ * closed form). Each prism is a segment along the floe normal; its part below
+ * the local water surface is exact, so the submerged volume and its centroid
+ * are exact along every ray and only the azimuthal sum (trapezoid over the
+ * rays) approximates. */
 #include "dem_internal.h"
 
 #include <math.h>
@@ -202,8 +204,10 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
                 } else {
                     ij_sincos(t1, &u1, &v1);
                 }
-                double um, vm;
-                ij_sincos(0.5 * (t0 + t1), &um, &vm); /* regime of the piece */
+                /* regime of the piece, read at its mid-angle: the normalised
+                 * chord mid-point (the arc is < pi/2), no sin/cos needed */
+                double su = u0 + u1, sv = v0 + v1, sn = 1.0 / sqrt(su * su + sv * sv);
+                double um = su * sn, vm = sv * sn;
                 double Lm = pa + pb * um, tm = R2 * vm;
                 if (Lm > -tm) { /* not dry */
                     double dt_ = t1 - t0;
