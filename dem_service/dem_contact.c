@@ -406,35 +406,39 @@ static inline long bed_cell(const dem *d, double x, double y)
     return (long)(int)fx * d->gny + (int)fy;
 }
 
-/* Nearest bed point to p among the triangles binned at p. Returns 0 if none. */
+/* Nearest bed point to p among the triangles binned at p. Returns 0 if none.
+ * Pass 1: triangles under which p projects inside (barycentric coordinates
+ * from the precomputed Gram matrix): their nearest point is the projection,
+ * at the plane distance. Pass 2: Ericson's closest-point test for the
+ * others, skipping every triangle whose plane is no closer than the best so
+ * far (no point of a triangle is closer than its plane). On a piecewise
+ * planar bed pass 1 finds the triangle under p and pass 2 skips all the
+ * rest: one barycentric test per listed triangle instead of Ericson's test. */
 static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
 {
     long c = bed_cell(d, p.x, p.y);
     if (c < 0) return 0;
     double best = INFINITY;
-    for (int k = d->gstart[c]; k < d->gstart[c + 1]; k++) {
+    const int k0 = d->gstart[c], k1 = d->gstart[c + 1];
+    for (int k = k0; k < k1; k++) {
         const dem_tri *T = &d->tri[d->gitem[k]];
-        /* no point of the triangle is closer than its plane: skip it when the
-         * plane is already no closer than the best (one dot product instead
-         * of the full closest-point test; on a flat bed every triangle after
-         * the one under p is skipped) */
         ij_vec3 ap = v3_sub(p, T->a);
         double hp = v3_dot(ap, T->n);
         if (hp * hp >= best) continue;
-        /* the usual case, the projection of p inside the triangle: it is the
-         * closest point (barycentric coordinates from the precomputed Gram
-         * matrix); otherwise the edge/vertex cases of Ericson's test */
         double d20 = v3_dot(ap, T->e0), d21 = v3_dot(ap, T->e1);
         double bb = (T->d11 * d20 - T->d01 * d21) * T->inv, cc = (T->d00 * d21 - T->d01 * d20) * T->inv;
-        ij_vec3 cq;
-        double d2;
         if (bb >= 0 && cc >= 0 && bb + cc <= 1) {
-            cq = v3_axpy(p, -hp, T->n);
-            d2 = hp * hp;
-        } else {
-            cq = tri_closest(T, p);
-            d2 = v3_norm2(v3_sub(p, cq));
+            best = hp * hp;
+            *q = v3_axpy(p, -hp, T->n);
+            *ntri = T->n;
         }
+    }
+    for (int k = k0; k < k1; k++) {
+        const dem_tri *T = &d->tri[d->gitem[k]];
+        double hp = v3_dot(v3_sub(p, T->a), T->n);
+        if (hp * hp >= best) continue; /* includes the triangles of pass 1 */
+        ij_vec3 cq = tri_closest(T, p);
+        double d2 = v3_norm2(v3_sub(p, cq));
         if (d2 < best) {
             best = d2;
             *q = cq;

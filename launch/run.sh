@@ -149,7 +149,12 @@ for s in "${SERVICES[@]}"; do
     fi
     # The services run at a lower priority than the logger: on a busy machine
     # the recorder must keep up (LCM drops silently when its ring is full).
-    bash -c "exec nice -n 5 $cmd" > >(tee "$OUT/$s.log") 2>&1 &
+    # OMP_WAIT_POLICY=passive: the DEM's OpenMP threads sleep instead of
+    # spinning between parallel regions, so they do not take the core the flow
+    # (or any other process) needs; measured: 2 threads on a shared machine
+    # fall from 9.2e5 to 3.2e5 floe-steps/s with spinning (docs/bench-dem.md).
+    OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive} bash -c "exec nice -n 5 $cmd" \
+        > >(tee "$OUT/$s.log") 2>&1 &
     PID[$s]=$!
 done
 
