@@ -899,9 +899,14 @@ static void gather_floe(dem *d, int i)
         }
         if (!shadowed && relm > 1e-9) { /* squared form of the cone test, no sqrt */
             ij_vec3 dj = v3_sub(d->x[j], d->x[i]);
-            double dm2 = v3_norm2(dj), lim = d->P.shadow_distance * (d->rout[i] + d->rout[j]);
             double dr = v3_dot(dj, rel);
-            if (dm2 < lim * lim && dr > 0 && dr * dr > cosa * cosa * dm2 * relm * relm) shadowed = 1;
+            /* the upstream side first (dr > 0: about half the neighbours
+             * fail it, and then skip the distance): the same conjunction of
+             * side-effect-free comparisons, so the same verdict */
+            if (dr > 0) {
+                double dm2 = v3_norm2(dj), lim = d->P.shadow_distance * (d->rout[i] + d->rout[j]);
+                if (dm2 < lim * lim && dr * dr > cosa * cosa * dm2 * relm * relm) shadowed = 1;
+            }
         }
     }
     d->exposed[i] = !shadowed;

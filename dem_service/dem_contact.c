@@ -23,9 +23,14 @@ static inline ij_vec3 disk_closest(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
 /* Combine samples into one contact: normal spring + dashpot per sample,
  * weighted by delta_s / sum(delta); one tangential spring with history and a
  * Coulomb cap at the force-weighted contact point. b may be static (mb = INF). */
-void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
-                 ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
-                 double mb, double mu, ij_vec3 *hist, dem_contact_out *o)
+/* The body, inlined into dem_combine (any b) and combine_static (b fixed:
+ * vb = wb = 0, mb = INF: bed, walls, barrier, piers). For a fixed b the
+ * velocity of b's point, 0 + 0 x rb, is +0 in every component (rb finite),
+ * and v - (+0) = v exactly, so skipping it gives the same bits. */
+static inline __attribute__((always_inline)) void
+combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap, ij_vec3 ca,
+             ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb, double mu,
+             ij_vec3 *hist, dem_contact_out *o, const int bstatic)
 {
     const ij_vec3 zero = v3(0, 0, 0);
     double S = 0, dmax = 0;
@@ -55,8 +60,9 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
         if (!(gap[s] < 0)) continue;
         double del = -gap[s], w = del / S;
         ij_vec3 x = pt[s], n = nrm[s];
-        ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
-        ij_vec3 vrel = v3_sub(v3_add(va, v3_cross(wa, ra)), v3_add(vb, v3_cross(wb, rb)));
+        ij_vec3 ra = v3_sub(x, ca);
+        ij_vec3 vrel = v3_add(va, v3_cross(wa, ra));
+        if (!bstatic) vrel = v3_sub(vrel, v3_add(vb, v3_cross(wb, v3_sub(x, cb))));
         double vapp = -v3_dot(vrel, n);
         double fe = w * kn * del, fdmp = w * cn * vapp;
         if (fe + fdmp < 0) fdmp = -fe; /* no tension */
@@ -96,7 +102,8 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
 
     /* tangential spring at x, normal n */
     ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
-    ij_vec3 vrel = v3_sub(v3_add(va, v3_cross(wa, ra)), v3_add(vb, v3_cross(wb, rb)));
+    ij_vec3 vrel = v3_add(va, v3_cross(wa, ra));
+    if (!bstatic) vrel = v3_sub(vrel, v3_add(vb, v3_cross(wb, rb)));
     ij_vec3 vt = v3_perp(vrel, n);
     ij_vec3 h = *hist;
     double hm2 = v3_norm2(h);
@@ -121,6 +128,22 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
     o->tb_t = v3_neg(v3_cross(rb, F));
+}
+
+void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
+                 ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
+                 double mb, double mu, ij_vec3 *hist, dem_contact_out *o)
+{
+    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, vb, wb, mb, mu, hist, o, 0);
+}
+
+/* dem_combine against a fixed body b (zero velocity, infinite mass) */
+static void combine_static(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
+                           ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, double mu,
+                           ij_vec3 *hist, dem_contact_out *o)
+{
+    const ij_vec3 z = v3(0, 0, 0);
+    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, z, z, INFINITY, mu, hist, o, 1);
 }
 
 /* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top).
@@ -279,8 +302,9 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
         /* midpoint of the overlap between the two surfaces */
         pt[s] = v3_scale(v3_add(v3_axpy(pb[s], sb, n), v3_axpy(pa[s], -sa, n)), 0.5);
     }
-    dem_combine(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
-                gj->mass, d->P.mu_ice, hist, o);
+    /* the force law inlined here (the hottest caller) */
+    combine_impl(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
+                 gj->mass, d->P.mu_ice, hist, o, 0);
     return o->touching;
 }
 
@@ -414,16 +438,20 @@ static inline long bed_cell(const dem *d, double x, double y)
  * far (no point of a triangle is closer than its plane). On a piecewise
  * planar bed pass 1 finds the triangle under p and pass 2 skips all the
  * rest: one barycentric test per listed triangle instead of Ericson's test. */
-static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
+static int bed_nearest_in(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
 {
-    long c = bed_cell(d, p.x, p.y);
-    if (c < 0) return 0;
     double best = INFINITY;
     const int k0 = d->gstart[c], k1 = d->gstart[c + 1];
+    /* plane distances^2 of pass 1, kept for pass 2 (same expression, so the
+     * same values: pass 2 need not recompute them); cells listing more
+     * triangles than the buffer recompute them */
+    double h2[16];
+    const int keep = k1 - k0 <= 16;
     for (int k = k0; k < k1; k++) {
         const dem_tri *T = &d->tri[d->gitem[k]];
         ij_vec3 ap = v3_sub(p, T->a);
         double hp = v3_dot(ap, T->n);
+        if (keep) h2[k - k0] = hp * hp;
         if (hp * hp >= best) continue;
         double d20 = v3_dot(ap, T->e0), d21 = v3_dot(ap, T->e1);
         double bb = (T->d11 * d20 - T->d01 * d21) * T->inv, cc = (T->d00 * d21 - T->d01 * d20) * T->inv;
@@ -435,8 +463,14 @@ static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
     }
     for (int k = k0; k < k1; k++) {
         const dem_tri *T = &d->tri[d->gitem[k]];
-        double hp = v3_dot(v3_sub(p, T->a), T->n);
-        if (hp * hp >= best) continue; /* includes the triangles of pass 1 */
+        double hp2;
+        if (keep) {
+            hp2 = h2[k - k0];
+        } else {
+            double hp = v3_dot(v3_sub(p, T->a), T->n);
+            hp2 = hp * hp;
+        }
+        if (hp2 >= best) continue; /* includes the triangles of pass 1 */
         ij_vec3 cq = tri_closest(T, p);
         double d2 = v3_norm2(v3_sub(p, cq));
         if (d2 < best) {
@@ -448,24 +482,25 @@ static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
     return best < INFINITY;
 }
 
-/* Plane wall: o on the plane, nw its unit normal pointing into the ice side. */
-static void plane_contact(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_vec3 *hist,
-                          dem_contact_out *out)
+/* bed_nearest_in for the cell of p (callers that have the cell call the
+ * former directly: one cell computation less per sample) */
+static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
+{
+    long c = bed_cell(d, p.x, p.y);
+    if (c < 0) return 0;
+    return bed_nearest_in(d, c, p, q, ntri);
+}
+
+/* Plane wall, within reach (plane_contact below decides that): o on the
+ * plane, nw its unit normal pointing into the ice side. */
+static void plane_contact_near(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_vec3 *hist,
+                               dem_contact_out *out)
 {
     ij_vec3 c = d->x[i];
     double R = d->r1[i], s = d->r2[i];
     ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
     double gp[DEM_MAXS];
     int ns = 0;
-    if (!(v3_dot(v3_sub(c, o), nw) < d->rout[i])) {
-        /* out of reach (nearly every floe, every wall): what dem_combine
-         * does with no sample, without the call */
-        *hist = v3(0, 0, 0);
-        out->touching = 0;
-        out->overlap = 0;
-        out->e_el = out->e_t = 0;
-        return;
-    }
     {
         ij_vec3 cand[5];
         int nc = 0;
@@ -484,8 +519,26 @@ static void plane_contact(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_ve
             ns++;
         }
     }
-    dem_combine(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], o, v3(0, 0, 0), v3(0, 0, 0),
-                INFINITY, mu, hist, out);
+    combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], o, mu, hist, out);
+}
+
+/* Plane wall: the reach test inlined in the caller (4 walls per floe per
+ * step, nearly all out of reach: the call with two vectors by value cost
+ * more than the test), the samples out of line. Same test as before, same
+ * results. */
+static inline void plane_contact(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_vec3 *hist,
+                                 dem_contact_out *out)
+{
+    if (!(v3_dot(v3_sub(d->x[i], o), nw) < d->rout[i])) {
+        /* out of reach (nearly every floe, every wall): what dem_combine
+         * does with no sample, without the call */
+        *hist = v3(0, 0, 0);
+        out->touching = 0;
+        out->overlap = 0;
+        out->e_el = out->e_t = 0;
+        return;
+    }
+    plane_contact_near(d, i, o, nw, mu, hist, out);
 }
 
 static void add_out(dem *d, int i, const dem_contact_out *o, int kind)
@@ -525,7 +578,10 @@ void dem_floe_walls(dem *d, int i)
             for (int k = 0; k < 6; k++)
                 cand[nc++] = v3_axpy(v3_axpy(c, R * d->rim6_cos[k], d->ex[i]), R * d->rim6_sin[k], d->ey[i]);
             ij_vec3 q0, n0;
-            if (bed_nearest(d, c, &q0, &n0)) {
+            /* the centre is also sample 0 below: its nearest bed point is
+             * found once and reused there (same call, same result) */
+            const int have0 = bed_nearest(d, c, &q0, &n0);
+            if (have0) {
                 ij_vec3 u = v3_perp(v3_neg(n0), n);
                 double um = v3_norm(u);
                 if (um > 1e-3) cand[nc++] = v3_axpy(c, R / um, u);
@@ -537,7 +593,13 @@ void dem_floe_walls(dem *d, int i)
                  * cell cannot touch (gzmax covers the cell grown by a floe radius) */
                 long ck = bed_cell(d, cand[k].x, cand[k].y);
                 if (ck < 0 || cand[k].z - s > d->gzmax[ck]) continue;
-                if (!bed_nearest(d, cand[k], &q, &nt)) continue;
+                if (k == 0) {
+                    if (!have0) continue;
+                    q = q0;
+                    nt = n0;
+                } else if (!bed_nearest_in(d, ck, cand[k], &q, &nt)) {
+                    continue;
+                }
                 ij_vec3 r = v3_sub(cand[k], q);
                 double dist = v3_norm(r);
                 ij_vec3 nn;
@@ -552,8 +614,8 @@ void dem_floe_walls(dem *d, int i)
                 pt[ns] = v3_scale(v3_add(q, v3_axpy(cand[k], -s, nn)), 0.5);
                 ns++;
             }
-            dem_combine(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, v3(0, 0, 0),
-                        v3(0, 0, 0), INFINITY, d->P.mu_bed, &d->hbed[i], &o);
+            combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, d->P.mu_bed,
+                           &d->hbed[i], &o);
             add_out(d, i, &o, DEM_F_BED);
         } else {
             d->hbed[i] = v3(0, 0, 0);
@@ -643,8 +705,8 @@ void dem_floe_walls(dem *d, int i)
             nr[m] = nn;
             pt[m] = v3_scale(v3_add(v3_axpy(qa, rp, nn), v3_axpy(p, -s, nn)), 0.5);
         }
-        dem_combine(d, nc, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, v3(0, 0, 0), v3(0, 0, 0),
-                    INFINITY, d->P.mu_pier, &d->pslot_h[si], &o);
+        combine_static(d, nc, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, d->P.mu_pier,
+                       &d->pslot_h[si], &o);
         add_out(d, i, &o, DEM_F_PIERS);
         if (o.touching) {
             d->pslot_f[si] = v3_add(v3_add(o.f_el, o.f_damp), o.f_t);

@@ -157,7 +157,7 @@ static int wave_run(double dt, const char *model, double *st, int nst, double sa
 
 int main(int argc, char **argv)
 {
-    ij_log_set_level(IJ_LOG_WARN);
+    ij_log_set_level(getenv("IJ_BENCH_DEBUG") ? IJ_LOG_DEBUG : IJ_LOG_WARN);
     int nsec = 300, steps = 3000;
     const char *model = NULL;
     for (int a = 1; a < argc; a++) {
@@ -171,11 +171,14 @@ int main(int argc, char **argv)
     }
     if (nsec < 3 || steps < 1) return 2;
     printf("# speed: %d sections, %d steps\n", nsec, steps);
+    int cases = getenv("IJ_BENCH_CASE") ? atoi(getenv("IJ_BENCH_CASE")) : -1;
     for (int k = 0; k < flow_model_count(); k++) {
         const char *m = flow_model_get(k)->name;
         if (model && strcmp(model, m)) continue;
-        for (int c = 0; c < 3; c++) speed(nsec, steps, m, c);
+        for (int c = 0; c < 3; c++)
+            if (cases < 0 || cases == c) speed(nsec, steps, m, c);
     }
+    if (getenv("IJ_BENCH_NOWAVE")) return 0;
     /* speed against error: the wave at x = 3000 m, sampled every 2 s */
     const char *wm = model ? model : "preissmann";
     printf("# wave case (%s, theta 0.5, dx 5 m, 801 sections): stage error at x = 3000 m against a reference run with dt = 0.0625 s\n", wm);

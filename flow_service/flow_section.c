@@ -3,6 +3,7 @@
 #include "flow_section.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -126,6 +127,56 @@ double flow_composite_n(double n_b, double n_i, double w)
  * A (A / (P n^1.5))^(2/3), one cbrt, several times cheaper than two pow
  * calls (perf: pow was the largest single cost of a step). */
 
+/* Cube root, correctly rounded in all but rare cases (error < 0.667 ulp):
+ * the algorithm of FreeBSD/musl libm (s_cbrt.c, Bruce D. Evans; MIT/BSD
+ * licence). An estimate to 5 bits from the exponent bits divided by 3, a
+ * polynomial to 23 bits, rounding to 32 bits, then one Newton step in
+ * double. glibc's cbrt goes through frexp and scalbn calls and was 15 % of a
+ * step (perf); this is inline and branch-light. Tested against libm's cbrt
+ * and against t^3 = x (tests/flow/test_flow_section.c). */
+static inline double fast_cbrt(double x)
+{
+    static const uint32_t B1 = 715094163, /* (1023 - 1023/3 - 0.03306235651) * 2^20 */
+        B2 = 696219795;                   /* (1023 - 1023/3 - 54/3 - 0.03306235651) * 2^20 */
+    static const double P0 = 1.87595182427177009643, P1 = -1.88497979543377169875,
+                        P2 = 1.621429720105354466140, P3 = -0.758397934778766047437,
+                        P4 = 0.145996192886612446982;
+    union {
+        double f;
+        uint64_t i;
+    } u = {x};
+    double r, s, t, w;
+    uint32_t hx = (uint32_t)(u.i >> 32) & 0x7fffffff;
+    if (hx >= 0x7ff00000) return x + x; /* NaN, inf */
+    if (hx < 0x00100000) {              /* zero or subnormal */
+        u.f = x * 0x1p54;
+        hx = (uint32_t)(u.i >> 32) & 0x7fffffff;
+        if (hx == 0) return x;
+        hx = hx / 3 + B2;
+    } else {
+        hx = hx / 3 + B1;
+    }
+    u.i &= (uint64_t)1 << 63;
+    u.i |= (uint64_t)hx << 32;
+    t = u.f;
+    /* |1/cbrt(x) - p(t)| < 2^-23.5 with the polynomial p of the 5-bit t */
+    r = (t * t) * (t / x);
+    t = t * ((P0 + r * (P1 + r * P2)) + ((r * r) * r) * (P3 + r * P4));
+    /* round t away from zero to 23 bits: t*t is then exact */
+    u.f = t;
+    u.i = (u.i + 0x80000000) & 0xffffffffc0000000ULL;
+    t = u.f;
+    /* one Newton step to 53 bits, error < 0.667 ulp */
+    s = t * t;
+    r = x / s;
+    w = t + t;
+    r = (r - t) / (w + r);
+    t = t + t * r;
+    return t;
+}
+
+double flow_cbrt(double x) { return fast_cbrt(x); }
+
 /* Smoothstep 3s^2 - 2s^3 on s in [0,1] and its derivative. */
 static double smoothstep(double s, double *ds)
 {
@@ -159,7 +210,7 @@ void flow_section_hyd(const flow_geom *g, int i, double z_bed, double n_b,
         h->bottom = h->top = H;
         if (wh.A > 0) {
             double r = wh.A / (wh.P * n_b * sqrt(n_b)); /* K = A (A / (P n^1.5))^(2/3) */
-            h->Ko = wh.A * cbrt(r * r);
+            h->Ko = wh.A * fast_cbrt(r * r);
             h->dK = h->Ko * (5.0 / 3.0 * wh.B / wh.A - 2.0 / 3.0 * wh.dP / wh.P);
         } else {
             h->Ko = h->dK = 0;
@@ -211,13 +262,16 @@ void flow_section_hyd(const flow_geom *g, int i, double z_bed, double n_b,
      * excess speed. Water speed: the section mean Q/Aw, so that w does not
      * depend on the conveyance it modifies. Both are smoothsteps, so K is C1
      * and Newton sees the switch. */
-    double dcs, c = smoothstep((H - b) / par->contact_depth, &dcs);
-    double dc = dcs * (1 - db) / par->contact_depth;
-    double Uw = h->Aw > 0 ? Q / h->Aw : 0;
+    /* (reciprocals: a division is several multiplications' time, perf) */
+    const double icd = 1 / par->contact_depth, idu = 1 / par->du;
+    const double iAw = h->Aw > 0 ? 1 / h->Aw : 0;
+    double dcs, c = smoothstep((H - b) * icd, &dcs);
+    double dc = dcs * (1 - db) * icd;
+    double Uw = Q * iAw;
     double sg = Uw >= 0 ? 1.0 : -1.0;
-    double dws, w = smoothstep(sg * (Uw - ice->ui) / par->du, &dws);
-    double dw_dQ = h->Aw > 0 ? dws * sg / par->du / h->Aw : 0;
-    double dw_dH = h->Aw > 0 ? -dws * sg / par->du * Q * h->dAw / (h->Aw * h->Aw) : 0;
+    double dws, w = smoothstep(sg * (Uw - ice->ui) * idu, &dws);
+    double dw_dQ = dws * sg * idu * iAw;
+    double dw_dH = -dws * sg * idu * Q * h->dAw * (iAw * iAw);
     /* cov: the fraction of the width under ice (DEM subsections holding
      * floes). A few floes in a section are a thin equivalent layer (their
      * gross volume spread over the width) whose friction acts on the covered
@@ -233,11 +287,12 @@ void flow_section_hyd(const flow_geom *g, int i, double z_bed, double n_b,
     double Po = wy.P + ww * wy.B;
     double Ko = 0, dKo = 0, dKo_dQ = 0;
     if (wy.A > 0 && Po > 0) {
-        double r = wy.A / (Po * n3); /* one cbrt: K = A (A / (P n_c^1.5))^(2/3) */
-        Ko = wy.A * cbrt(r * r);
+        const double iPo = 1 / Po, in3 = 1 / n3;
+        double r = wy.A * iPo * in3; /* one cbrt: K = A (A / (P n_c^1.5))^(2/3) */
+        Ko = wy.A * fast_cbrt(r * r);
         /* d ln K_o / d ww: the ice perimeter and the composite n */
-        double dlnK_dww = -2.0 / 3.0 * wy.B / Po - (2.0 / 3.0) * 0.5 * (ni15 - nb15) / n3;
-        dKo = Ko * (5.0 / 3.0 * wy.B * dy / wy.A - 2.0 / 3.0 * (wy.dP + ww * wy.dB) * dy / Po) +
+        double dlnK_dww = -2.0 / 3.0 * wy.B * iPo - (2.0 / 3.0) * 0.5 * (ni15 - nb15) * in3;
+        dKo = Ko * (5.0 / 3.0 * wy.B * dy / wy.A - 2.0 / 3.0 * (wy.dP + ww * wy.dB) * dy * iPo) +
               Ko * dlnK_dww * dww;
         dKo_dQ = Ko * dlnK_dww * dww_dQ;
     }
@@ -250,7 +305,7 @@ void flow_section_hyd(const flow_geom *g, int i, double z_bed, double n_b,
     if (Aov > 0 && wh.B > 0) {
         double dAov = wh.B - wu.B * du;
         double r = Aov / (wh.B * n_b * sqrt(n_b));
-        Kov = Aov * cbrt(r * r);
+        Kov = Aov * fast_cbrt(r * r);
         dKov = Kov * (5.0 / 3.0 * dAov / Aov - 2.0 / 3.0 * wh.dB / wh.B);
     }
     h->Ko = Ko;

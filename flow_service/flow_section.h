@@ -77,6 +77,9 @@ void flow_section_hyd(const flow_geom *g, int i, double z_bed, double n_bed,
                       const flow_sec_par *par, const flow_sec_ice *ice, double H, double Q,
                       flow_hyd *h);
 
+/* Cube root (< 0.667 ulp; the hydraulics' own, inline: flow_section.c). */
+double flow_cbrt(double x);
+
 /* lambda of eq 5: sqrt(k_p e^3/(1-e) g d_s), e capped at e_max. */
 double flow_seepage_lambda(double k_p, double e, double e_max, double g, double d_s);
 

@@ -33,6 +33,11 @@ struct flow_pm {
     double *H, *Q;         /* current iterate / state [n] */
     double *Hn, *Qn;       /* state at the start of the (sub)step */
     double *dxr;           /* [n-1] reach lengths */
+    double *idxr;          /* [n-1] 1 / reach length */
+    /* per-section terms of the momentum equation at the iterate, computed
+     * once per section (each section belongs to two reaches): friction slope
+     * Sf = Q|Q|/K^2, momentum flux M = beta Q^2/Aw, and their derivatives */
+    double *sSf, *sM, *sSfH, *sSfQ, *sMH, *sMQ;
     /* ice: the ice of the current state, the target of the next step, and the
      * ice of the (sub)step in progress (interpolated) */
     flow_sec_ice *ice_cur, *ice_tgt, *ice_a, *ice_b;
@@ -43,6 +48,8 @@ struct flow_pm {
     double *Awn;           /* [n] water area at level n */
     double *dHl, *dQl;     /* [n] change over the last accepted (sub)step (predictor) */
     double hl;             /* s, length of that step (0: none yet) */
+    double *dHl2, *dQl2;   /* [n] change over the (sub)step before it */
+    double hl2;            /* s, length of that step (0: none: linear predictor) */
     int hyd_is_cur;        /* hyd[] holds the hydraulics of (H, ice_cur) */
 
     /* step being solved */
@@ -68,6 +75,11 @@ struct flow_pm {
 };
 
 /* ---- small helpers ------------------------------------------------------- */
+
+/* max(a, b) with a NaN in b propagated (an update that is NaN must fail the
+ * finiteness checks, which fmax would hide by dropping it). Explicit: without
+ * -ffast-math fmax is a library call (perf: 5 % of a step). */
+static inline double dmax(double a, double b) { return a >= b ? a : b; }
 
 static double table_interp(const double *tab, int n, double t)
 {
@@ -206,11 +218,14 @@ int flow_pm_create(const ij_scene *s, const ij_channel *ch, double inertia, flow
     }
     const int n = pm->n;
     int ok = ALLOC(pm->H, n) && ALLOC(pm->Q, n) && ALLOC(pm->Hn, n) && ALLOC(pm->Qn, n) &&
-             ALLOC(pm->dxr, n) && ALLOC(pm->ice_cur, n) && ALLOC(pm->ice_tgt, n) &&
+             ALLOC(pm->dxr, n) && ALLOC(pm->idxr, n) && ALLOC(pm->sSf, n) &&
+             ALLOC(pm->sM, n) && ALLOC(pm->sSfH, n) && ALLOC(pm->sSfQ, n) && ALLOC(pm->sMH, n) &&
+             ALLOC(pm->sMQ, n) && ALLOC(pm->ice_cur, n) && ALLOC(pm->ice_tgt, n) &&
              ALLOC(pm->ice_a, n) && ALLOC(pm->ice_b, n) && ALLOC(pm->drag_cur, n) &&
              ALLOC(pm->drag_tgt, n) && ALLOC(pm->drag_a, n) && ALLOC(pm->drag_b, n) &&
              ALLOC(pm->uice_tgt, n) && ALLOC(pm->hyd, n) && ALLOC(pm->Fn, n) &&
              ALLOC(pm->Cn, n) && ALLOC(pm->Awn, n) && ALLOC(pm->r, pm->N) && ALLOC(pm->dHl, n) && ALLOC(pm->dQl, n) &&
+             ALLOC(pm->dHl2, n) && ALLOC(pm->dQl2, n) &&
              ALLOC(pm->Hp, n) && ALLOC(pm->Qp, n) && ALLOC(pm->dxp, pm->N) && ALLOC(pm->rs, pm->N) &&
              ALLOC(pm->H0, n) && ALLOC(pm->Q0, n) &&
              ALLOC(pm->dxv, pm->N);
@@ -221,6 +236,7 @@ int flow_pm_create(const ij_scene *s, const ij_channel *ch, double inertia, flow
     }
     for (int j = 0; j + 1 < n; j++) {
         pm->dxr[j] = ch->x[j + 1] - ch->x[j];
+        pm->idxr[j] = 1 / pm->dxr[j];
         if (!(pm->dxr[j] > 0)) {
             ij_error("flow: sections %d and %d have chainage %g and %g m (must increase)", j,
                      j + 1, ch->x[j], ch->x[j + 1]);
@@ -250,9 +266,10 @@ void flow_pm_destroy(flow_pm *pm)
     if (pm->num) klu_free_numeric(&pm->num, &pm->kc);
     if (pm->sym) klu_free_symbolic(&pm->sym, &pm->kc);
     flow_geom_free(&pm->geom);
-    void *p[] = {pm->H, pm->Q, pm->Hn, pm->Qn, pm->dxr, pm->ice_cur, pm->ice_tgt, pm->ice_a,
+    void *p[] = {pm->H, pm->Q, pm->Hn, pm->Qn, pm->dxr, pm->idxr, pm->sSf, pm->sM, pm->sSfH,
+                 pm->sSfQ, pm->sMH, pm->sMQ, pm->ice_cur, pm->ice_tgt, pm->ice_a,
                  pm->ice_b, pm->drag_cur, pm->drag_tgt, pm->drag_a, pm->drag_b, pm->uice_tgt,
-                 pm->hyd, pm->Fn, pm->Cn, pm->Awn, pm->dHl, pm->dQl, pm->Hp, pm->Qp, pm->dxp, pm->rs, pm->H0, pm->Q0, pm->r, pm->dxv, pm->Ap, pm->Ai, pm->Ax,
+                 pm->hyd, pm->Fn, pm->Cn, pm->Awn, pm->dHl, pm->dQl, pm->dHl2, pm->dQl2, pm->Hp, pm->Qp, pm->dxp, pm->rs, pm->H0, pm->Q0, pm->r, pm->dxv, pm->Ap, pm->Ai, pm->Ax,
                  pm->pos};
     for (size_t k = 0; k < sizeof p / sizeof p[0]; k++) free(p[k]);
     free(pm);
@@ -384,42 +401,58 @@ static int eval_system(flow_pm *pm, int want_jac)
     /* upstream: Q_0 = Q_up(t_new) */
     r[0] = Q[0] - q_up(pm, pm->t_new);
     if (want_jac) A[pos[0]] = 1;
+    /* Per-section terms first (one reciprocal of Aw and of K per section
+     * instead of some 25 divisions per reach: perf), then the reaches. The
+     * terms are those of reach_terms, differentiated:
+     * dSf/dH = -2 Sf K'/K, dSf/dQ = 2|Q|/K^2 - 2 Sf (dK/dQ)/K,
+     * dM/dH = -beta Q^2 Aw'/Aw^2, dM/dQ = 2 beta Q/Aw. */
+    double *sSf = pm->sSf, *sM = pm->sM, *sSfH = pm->sSfH, *sSfQ = pm->sSfQ, *sMH = pm->sMH,
+           *sMQ = pm->sMQ;
+    for (int i = 0; i < n; i++) {
+        const double iA = 1 / hy[i].Aw, iK = 1 / hy[i].K, q = Q[i], aq = fabs(q);
+        const double iK2 = iK * iK, Sf = q * aq * iK2, bqA = beta * q * iA;
+        sSf[i] = Sf;
+        sM[i] = bqA * q;
+        if (!want_jac) continue;
+        sSfH[i] = -2 * Sf * hy[i].dK * iK;
+        sSfQ[i] = 2 * aq * iK2 - 2 * Sf * hy[i].dKdQ * iK;
+        sMH[i] = -bqA * q * hy[i].dAw * iA;
+        sMQ[i] = 2 * bqA;
+    }
+    const double src_f = pm->use_drag ? 1 / (2 * pm->rho_w * pm->sec_len) : 0;
+    const double *drag = pm->drag_b;
     for (int j = 0; j + 1 < n; j++) {
         const int i = j, k = j + 1, rc = 2 * j + 1, rm = 2 * j + 2;
-        const double dx = pm->dxr[j];
-        double C, F;
-        reach_terms(pm, j, H, Q, hy, pm->drag_b, &C, &F);
+        const double idx = pm->idxr[j];
+        const double Ab = 0.5 * (hy[i].Aw + hy[k].Aw), dH = H[k] - H[i];
+        const double Sb = 0.5 * (sSf[i] + sSf[k]), gAb = g * Ab;
+        /* continuity by the division, as in reach_terms: dx C = Q_k - Q_i
+         * to round-off, so the storage telescopes (mass balance) */
+        const double C = (Q[k] - Q[i]) / pm->dxr[j];
+        const double src = pm->use_drag ? (drag[i] + drag[k]) * src_f : 0;
+        const double F = (sM[k] - sM[i]) * idx + gAb * dH * idx + gAb * Sb - src;
         r[rc] = (hy[i].Aw + hy[k].Aw - pm->Awn[i] - pm->Awn[k]) * i2 + th_c * C +
                 (1 - th_c) * pm->Cn[j];
         r[rm] = beta * (Q[i] + Q[k] - pm->Qn[i] - pm->Qn[k]) * i2 + th_m * F +
                 (1 - th_m) * pm->Fn[j];
         if (!want_jac) continue;
         /* continuity row: d/dH_i, d/dQ_i, d/dH_k, d/dQ_k */
-        A[pos[rc * 4 + 0]] = hy[i].dAw * i2;
-        A[pos[rc * 4 + 1]] = -th_c / dx;
-        A[pos[rc * 4 + 2]] = hy[k].dAw * i2;
-        A[pos[rc * 4 + 3]] = th_c / dx;
+        const int *pc = pos + rc * 4, *pmm = pos + rm * 4;
+        A[pc[0]] = hy[i].dAw * i2;
+        A[pc[1]] = -th_c * idx;
+        A[pc[2]] = hy[k].dAw * i2;
+        A[pc[3]] = th_c * idx;
         /* momentum row */
-        const double Ai = hy[i].Aw, Ak = hy[k].Aw, Ab = 0.5 * (Ai + Ak);
-        const double Ki = hy[i].K, Kk = hy[k].K;
-        const double Sfi = Q[i] * fabs(Q[i]) / (Ki * Ki), Sfk = Q[k] * fabs(Q[k]) / (Kk * Kk);
-        const double Sb = 0.5 * (Sfi + Sfk), dH = H[k] - H[i];
-        /* K depends on Q through the ice friction weight: dK/dQ term */
-        const double dSfi_dQ = 2 * fabs(Q[i]) / (Ki * Ki) - 2 * Sfi * hy[i].dKdQ / Ki;
-        const double dSfk_dQ = 2 * fabs(Q[k]) / (Kk * Kk) - 2 * Sfk * hy[k].dKdQ / Kk;
-        const double dSfi_dH = -2 * Sfi * hy[i].dK / Ki, dSfk_dH = -2 * Sfk * hy[k].dK / Kk;
-        double dF_dHi = -beta * (-Q[i] * Q[i] * hy[i].dAw / (Ai * Ai)) / dx +
-                        g * 0.5 * hy[i].dAw * dH / dx - g * Ab / dx + g * 0.5 * hy[i].dAw * Sb +
-                        g * Ab * 0.5 * dSfi_dH;
-        double dF_dQi = -beta * 2 * Q[i] / Ai / dx + g * Ab * 0.5 * dSfi_dQ;
-        double dF_dHk = beta * (-Q[k] * Q[k] * hy[k].dAw / (Ak * Ak)) / dx +
-                        g * 0.5 * hy[k].dAw * dH / dx + g * Ab / dx + g * 0.5 * hy[k].dAw * Sb +
-                        g * Ab * 0.5 * dSfk_dH;
-        double dF_dQk = beta * 2 * Q[k] / Ak / dx + g * Ab * 0.5 * dSfk_dQ;
-        A[pos[rm * 4 + 0]] = th_m * dF_dHi;
-        A[pos[rm * 4 + 1]] = beta * i2 + th_m * dF_dQi;
-        A[pos[rm * 4 + 2]] = th_m * dF_dHk;
-        A[pos[rm * 4 + 3]] = beta * i2 + th_m * dF_dQk;
+        const double hg = 0.5 * g, t_i = hg * hy[i].dAw * (dH * idx + Sb),
+                     t_k = hg * hy[k].dAw * (dH * idx + Sb);
+        double dF_dHi = -sMH[i] * idx + t_i - gAb * idx + 0.5 * gAb * sSfH[i];
+        double dF_dQi = -sMQ[i] * idx + 0.5 * gAb * sSfQ[i];
+        double dF_dHk = sMH[k] * idx + t_k + gAb * idx + 0.5 * gAb * sSfH[k];
+        double dF_dQk = sMQ[k] * idx + 0.5 * gAb * sSfQ[k];
+        A[pmm[0]] = th_m * dF_dHi;
+        A[pmm[1]] = beta * i2 + th_m * dF_dQi;
+        A[pmm[2]] = th_m * dF_dHk;
+        A[pmm[3]] = beta * i2 + th_m * dF_dQk;
     }
     const int l = n - 1, rd = pm->N - 1;
     if (pm->fs->down_type == IJ_FLOW_DOWN_NORMAL) {
@@ -501,14 +534,14 @@ static void merit_scales(const flow_pm *pm, double *rs)
     for (int q = 0; q < pm->N; q++) rs[q] = 0;
     for (int c = 0; c < pm->N; c++)
         for (int p = pm->Ap[c]; p < pm->Ap[c + 1]; p++)
-            rs[pm->Ai[p]] = fmax(rs[pm->Ai[p]], fabs(pm->Ax[p]));
+            rs[pm->Ai[p]] = dmax(rs[pm->Ai[p]], fabs(pm->Ax[p]));
     for (int q = 0; q < pm->N; q++) rs[q] = rs[q] > 0 ? 1 / rs[q] : 1;
 }
 
 static double merit(const flow_pm *pm, const double *rs)
 {
     double m = 0;
-    for (int q = 0; q < pm->N; q++) m = fmax(m, fabs(pm->r[q]) * rs[q]);
+    for (int q = 0; q < pm->N; q++) m = dmax(m, fabs(pm->r[q]) * rs[q]);
     return m;
 }
 
@@ -517,10 +550,22 @@ static int newton(flow_pm *pm, int *iters)
     const int n = pm->n;
     double prev_norm = 0, prev_merit = INFINITY, lambda = 1;
     int backtracks = 0;
+    /* Jacobian reuse (chord step): after a full Newton step whose correction
+     * was below chord_rel (1e-5 m in H, 1e-5 (1 + max|Q|) in Q), the
+     * Jacobian at the new iterate differs from the factored one by a relative
+     * O(1e-5) (its terms vary on scales of centimetres of depth and cm/s of
+     * speed at the sharpest switch, docs/model-flow.md section 3), so the
+     * chord step contracts the error by that factor: as good as a Newton step
+     * for the final iteration, without the assembly and refactor (a third of
+     * an iteration). The convergence tests below judge the corrections
+     * actually made, so they stay as strict. */
+    const double chord_rel = 1e-5;
+    int may_reuse = 0;
     *iters = 0;
     for (int it = 1; it <= pm->max_iter; it++) {
         *iters = it;
-        int rc = eval_system(pm, 1);
+        const int reuse = may_reuse && pm->num;
+        int rc = eval_system(pm, !reuse);
         if (rc > 0 && it > 1 && backtracks < 8) rc = 2; /* a dry iterate: back off below */
         else if (rc) return rc;
         /* Line search (backtracking on the scaled residual): if a full step
@@ -538,11 +583,12 @@ static int newton(flow_pm *pm, int *iters)
             }
             it--; /* a backtrack is not a Newton iteration */
             prev_norm = 0;
+            may_reuse = 0;
             continue;
         }
         prev_merit = mer;
         lambda = 1;
-        if ((rc = factor(pm)) != 0) return rc;
+        if (!reuse && (rc = factor(pm)) != 0) return rc;
         for (int q = 0; q < pm->N; q++) pm->dxv[q] = -pm->r[q];
         if (klu_solve(pm->sym, pm->num, pm->N, 1, pm->dxv, &pm->kc) != 1) {
             snprintf(pm->msg, sizeof pm->msg, "KLU solve failed at t = %.4f s", pm->t_new);
@@ -554,20 +600,24 @@ static int newton(flow_pm *pm, int *iters)
         for (int i = 0; i < n; i++) {
             double d = pm->H[i] - pm->ch->z_bed[i], s = pm->dxv[2 * i];
             if (s < 0 && d + alpha * s < 0.2 * d) alpha = 0.8 * d / -s;
-            qmax = fmax(qmax, fabs(pm->Q[i]));
+            qmax = dmax(qmax, fabs(pm->Q[i]));
         }
         int worst = 0;
         double wv = -1;
-        memcpy(pm->Hp, pm->H, (size_t)n * sizeof(double));
-        memcpy(pm->Qp, pm->Q, (size_t)n * sizeof(double));
-        for (int q = 0; q < pm->N; q++) pm->dxp[q] = alpha * pm->dxv[q];
+        /* one pass: keep the iterate and its step (line search), update */
+        const double iq = 1 / (1 + qmax);
         for (int i = 0; i < n; i++) {
+            const double sH = alpha * pm->dxv[2 * i], sQ = alpha * pm->dxv[2 * i + 1];
             double a = fabs(pm->dxv[2 * i]), b = fabs(pm->dxv[2 * i + 1]);
-            pm->H[i] += alpha * pm->dxv[2 * i];
-            pm->Q[i] += alpha * pm->dxv[2 * i + 1];
-            dh = fmax(dh, a);
-            dq = fmax(dq, b);
-            double v = a + b / (1 + qmax);
+            pm->Hp[i] = pm->H[i];
+            pm->Qp[i] = pm->Q[i];
+            pm->dxp[2 * i] = sH;
+            pm->dxp[2 * i + 1] = sQ;
+            pm->H[i] += sH;
+            pm->Q[i] += sQ;
+            dh = dmax(dh, a);
+            dq = dmax(dq, b);
+            double v = a + b * iq;
             if (v > wv) {
                 wv = v;
                 worst = i;
@@ -583,7 +633,7 @@ static int newton(flow_pm *pm, int *iters)
          * contraction rho predicts the remaining error rho |dx| / (1 - rho)
          * below tol (the convergence test of CVODE's Newton iteration); the
          * latter saves the final check iteration of quadratic convergence. */
-        double norm = fmax(dh / pm->tol, dq / (pm->tol * (1 + qmax)));
+        double norm = dmax(dh / pm->tol, dq / (pm->tol * (1 + qmax)));
         if (ij_log_get_level() >= IJ_LOG_DEBUG)
             ij_debug("flow: Newton t = %.5f s it %d: damping %g, |dH| %.3e m, |dQ| %.3e m^3/s "
                      "(section %d)", pm->t_new, it, alpha, dh, dq, worst);
@@ -595,6 +645,7 @@ static int newton(flow_pm *pm, int *iters)
             }
         }
         prev_norm = alpha == 1 ? norm : 0;
+        may_reuse = alpha == 1 && norm * pm->tol <= chord_rel;
     }
     snprintf(pm->msg, sizeof pm->msg,
              "Newton did not converge in %d iterations at t = %.4f s; largest correction at "
@@ -621,14 +672,23 @@ static int solve_substep(flow_pm *pm, double t0, double h, double fa, double fb,
     pm->t_new = t0 + h;
     int rc = prepare_level_n(pm, fa <= 0);
     if (rc) return rc;
-    /* Predictor: extrapolate the last step's change (Newton then needs about
-     * two iterations instead of three). */
+    /* Predictor: extrapolate the last steps' change (Newton then needs about
+     * two iterations instead of three). With two steps of history the
+     * extrapolation is quadratic in time: the mean rates s1 = d1/h1, s2 = d2/h2
+     * over the last two steps sit at their midpoints, so x'' ~ (s1 - s2) /
+     * ((h1 + h2)/2), and the change over the next step h is
+     * h s1 + h x'' (h + h1)/2 (equal steps: d1 + (d1 - d2)). The first
+     * iterate's error falls from O(dt^2) to O(dt^3): for ice moving at about
+     * the water speed (the friction switch active) that saves the third
+     * Newton iteration (docs/bench-flow.md). */
     if (pm->hl > 0) {
-        double f = h / pm->hl;
+        const double f = h / pm->hl;
+        const double c2 = pm->hl2 > 0 ? h * (h + pm->hl) / (pm->hl + pm->hl2) : 0;
+        const double a1 = f + c2 / pm->hl, a2 = pm->hl2 > 0 ? c2 / pm->hl2 : 0;
         for (int i = 0; i < pm->n; i++) {
-            double Hp = pm->H[i] + f * pm->dHl[i];
+            double Hp = pm->H[i] + a1 * pm->dHl[i] - a2 * pm->dHl2[i];
             if (Hp - pm->ch->z_bed[i] > 0.5 * (pm->H[i] - pm->ch->z_bed[i])) pm->H[i] = Hp;
-            pm->Q[i] += f * pm->dQl[i];
+            pm->Q[i] += a1 * pm->dQl[i] - a2 * pm->dQl2[i];
         }
     }
     pm->inv2dt = 0.5 / h;
@@ -679,10 +739,17 @@ int flow_pm_step(flow_pm *pm, double t, double dt)
             pm->tot.inflow += h * (th * pm->Q[0] + (1 - th) * pm->Qn[0]);
             pm->tot.outflow += h * (th * pm->Q[n - 1] + (1 - th) * pm->Qn[n - 1]);
             pm->tot.steps++;
+            double *t2 = pm->dHl2;
+            pm->dHl2 = pm->dHl;
+            pm->dHl = t2;
+            t2 = pm->dQl2;
+            pm->dQl2 = pm->dQl;
+            pm->dQl = t2;
             for (int i = 0; i < n; i++) {
                 pm->dHl[i] = pm->H[i] - pm->Hn[i];
                 pm->dQl[i] = pm->Q[i] - pm->Qn[i];
             }
+            pm->hl2 = pm->hl;
             pm->hl = h;
             tc += h;
             /* after two good sub-steps at a cut step, try twice as long again */
@@ -713,6 +780,7 @@ int flow_pm_step(flow_pm *pm, double t, double dt)
         pm->tot.newton_iters = iters_spent;
         pm->tot.halvings = cuts;
         pm->hl = hl0;
+        pm->hl2 = 0; /* the history was overwritten by the failed attempt */
         refresh_hyd(pm);
         return rc > 0 ? 1 : -1;
     }
@@ -870,6 +938,7 @@ int flow_pm_init(flow_pm *pm, double t0, const ij_ice_sections *ice)
     memset(&pm->tot, 0, sizeof pm->tot);
     pm->tot.newton_iters = iters;
     pm->hl = 0;
+    pm->hl2 = 0;
     refresh_hyd(pm);
     pm->initialised = 1;
     return 0;

@@ -3,10 +3,38 @@
  *   trapezoid and an irregular survey-like profile, below and above the banks;
  * - Sabaneev's composite n (DESIGN.md), eq 5's lambda, the Table 1 floe d_s;
  * - grounding: the conveyance stays finite and continuous as the ice bottom
- *   passes through the bed (no 0/0 in the hydraulic radius). */
+ *   passes through the bed (no 0/0 in the hydraulic radius);
+ * - the hydraulics' inline cube root against long-double cbrtl (rounded
+ *   to double) and its identities on exact cubes. */
 #include "flow_section.h"
 #include "flow_test_util.h"
 #include "ij_test.h"
+
+/* flow_cbrt (FreeBSD/musl algorithm) claims < 0.667 ulp: against cbrtl
+ * (64-bit mantissa, 11 more bits than needed) the relative error must stay
+ * below 2^-52 (one ulp at the bottom of a binade: a wrong rounding of more
+ * than one ulp, or a bad polynomial, fails), over 1e-300..1e300 and both
+ * signs, subnormals included; exact cubes k^3 give k exactly. */
+static void cbrt_accuracy(void)
+{
+    double worst = 0;
+    unsigned s = 4321;
+    for (int k = 0; k < 200000; k++) {
+        s = s * 1103515245u + 12345u;
+        double u = (s >> 8) / (double)(1u << 24);
+        double x = pow(10.0, -300 + 600 * u) * (k % 3 == 0 ? -1 : 1);
+        long double e = cbrtl((long double)x);
+        double d = (double)(fabsl((long double)flow_cbrt(x) - e) / fabsl(e));
+        worst = fmax(worst, d);
+    }
+    double sub = 3e-320, es = (double)cbrtl((long double)sub);
+    printf("flow_cbrt: worst relative error %.3e (2^-52 = %.3e)\n", worst, 0x1p-52);
+    IJ_CHECK(worst < 0x1p-52);
+    IJ_CHECK_REL(flow_cbrt(sub), es, 0x1p-52);
+    for (int k = 1; k <= 1000; k++) IJ_CHECK_ABS(flow_cbrt((double)k * k * k), (double)k, 0);
+    IJ_CHECK_ABS(flow_cbrt(-27.0), -3.0, 0);
+    IJ_CHECK_ABS(flow_cbrt(0.0), 0.0, 0);
+}
 
 static void tables_match(ij_channel *ch)
 {
@@ -37,6 +65,7 @@ static void tables_match(ij_channel *ch)
 int main(void)
 {
     ij_log_set_level(IJ_LOG_WARN);
+    cbrt_accuracy();
     ij_scene s;
     const char *text =
         "name: sec\ntime: {duration: 1, dt_couple: 1}\n"
