@@ -1,4 +1,4 @@
-/* DEM context: floes, pair list, time stepping, windows (docs/model-dem.md).
+/* DEM context: floes, pair list, time stepping, windows (docs/model.md (part 3)).
  *
  * One step (leapfrog / central differences, velocities at half steps):
  *   A  pairs (parallel over the Verlet list): each pair's contact -> its record
@@ -39,7 +39,7 @@ double dem_shape_surface(double R1, double R2)
 /* Cylinder r <= R1, |z| <= R2 plus the rim: the half disk s = r - R1 in
  * [0, sqrt(R2^2 - z^2)] revolved about the axis. With the half-disk moments
  * int s dA = 2R2^3/3, int s^2 dA = int z^2 dA = pi R2^4/8, int s^3 dA = 4R2^5/15,
- * int s z^2 dA = 2R2^5/15 (derived in docs/model-dem.md):
+ * int s z^2 dA = 2R2^5/15 (derived in docs/model.md (part 3)):
  *   I3 = rho [pi R1^4 R2 + 2 pi (pi R1^3 R2^2/2 + 2 R1^2 R2^3 + 3 pi R1 R2^4/8 + 4 R2^5/15)]
  *   Z  = int rho z^2 dV = rho [2 pi R1^2 R2^3/3 + 2 pi (pi R1 R2^4/8 + 2 R2^5/15)]
  *   I1 = I3/2 + Z. */

@@ -4,7 +4,7 @@
  * through: dem_set_flow() -> dem_advance(t_end) -> dem_get_ice()/dem_get_diag().
  * The world only changes between steps (feeding, outflow, barrier removal).
  * Units SI. Axes as common/ij_channel.h: x downstream, y left, z up.
- * docs/model-dem.md documents every equation. */
+ * docs/model.md (part 3) documents every equation. */
 #ifndef DEM_H
 #define DEM_H
 
@@ -35,7 +35,7 @@ typedef struct {
     double kinetic, potential, elastic;
     double dissipated_normal, dissipated_friction, fluid_work;
     double inflow, outflow;   /* kinetic+potential brought in by fed floes / carried out */
-    double error;             /* relative balance error, see docs/model-dem.md */
+    double error;             /* relative balance error, see docs/model.md (part 3) */
 } dem_energy;
 
 /* Window diagnostics (means over the last completed window). */
@@ -132,7 +132,7 @@ void dem_hold_floe(dem *d, int idx, int hold);  /* held floes do not move (tests
 /* Wall-clock seconds spent per phase since creation: list, pairs, floes, integrate, other. */
 void dem_phase_times(const dem *d, double t[5]);
 
-/* Exact shape properties (docs/model-dem.md): volume, surface, principal moments
+/* Exact shape properties (docs/model.md (part 3)): volume, surface, principal moments
  * of inertia per unit density about the centre (I1 = I2 in-plane, I3 axis). */
 double dem_shape_volume(double R1, double R2);
 double dem_shape_surface(double R1, double R2);

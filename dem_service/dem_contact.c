@@ -1,4 +1,4 @@
-/* Contact geometry and force laws (docs/model-dem.md "Contacts").
+/* Contact geometry and force laws (docs/model.md (part 3) "Contacts").
  *
  * Every contact is a small manifold: a few sample points on the core disk of
  * floe a, each with a signed gap (core-to-surface distance minus the swept

@@ -1,4 +1,4 @@
-/* Fluid and body forces on one floe (paper section 4, eq 6; docs/model-dem.md).
+/* Fluid and body forces on one floe (paper section 4, eq 6; docs/model.md (part 3)).
  *
  * Buoyancy: the floe is split into prisms along its own axis over its
  * planform, ray by ray in azimuth (core disk: 2-point Gauss in r between the
@@ -186,7 +186,7 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
         nb = breaks(0.0, 0.5 * M_PI, kk, nk, br);
         if (fabs(nz) > 1e-6) {
             /* Exact integral of each piece between kinks (derived in
-             * docs/model-dem.md, "Buoyancy"): with u = sin th, v = cos th the
+             * docs/model.md (part 3), "Buoyancy"): with u = sin th, v = cos th the
              * prism at th has half length t = R2 v, radius rho = R1 + R2 u,
              * planform weight rho R2 v dth dphi, and its end on the water side
              * is Ls = a + b u along the water-side normal; the submerged

@@ -1,5 +1,5 @@
 /* Stage tables and two-layer section hydraulics (see flow_section.h and
- * docs/model-flow.md sections 3-5). */
+ * docs/model.md (part 2) sections 3-5). */
 #include "flow_section.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
 /* Section hydraulics of the flow models: exact stage tables of the channel
- * polylines and the two-layer (ice) section of docs/model-flow.md section 3.
+ * polylines and the two-layer (ice) section of docs/model.md (part 2) section 3.
  *
  * Stage tables: for a polyline profile the top width B(H) and the wetted
  * perimeter P(H) are piecewise linear in H between the elevations of the

@@ -1,7 +1,7 @@
 /* The implicit four-point solver (Cunge et al. 1980; Preissmann 1961) for
  * stage H and discharge Q at every section, Newton-Raphson on the full
  * nonlinear system, the sparse Jacobian factored with KLU (analyse once,
- * refactor afterwards). See docs/model-flow.md for the equations. */
+ * refactor afterwards). See docs/model.md (part 2) for the equations. */
 #include "pm_core.h"
 
 #include <klu.h>
@@ -305,7 +305,7 @@ static void convert_ice(flow_pm *pm, const ij_ice_sections *ice, flow_sec_ice *d
              * float on the stage it was sent, which lags the model's stage by
              * a window under the jacobi scheme, and re-anchoring the ice to
              * that lagged elevation every window pumps water (a measured
-             * instability, docs/model-flow.md section 2). */
+             * instability, docs/model.md (part 2) section 2). */
             double T = t - b;
             d->floating = 1;
             d->b = pm->rho_i / pm->rho_w * T; /* draft */
@@ -554,7 +554,7 @@ static int newton(flow_pm *pm, int *iters)
      * was below chord_rel (1e-5 m in H, 1e-5 (1 + max|Q|) in Q), the
      * Jacobian at the new iterate differs from the factored one by a relative
      * O(1e-5) (its terms vary on scales of centimetres of depth and cm/s of
-     * speed at the sharpest switch, docs/model-flow.md section 3), so the
+     * speed at the sharpest switch, docs/model.md (part 2) section 3), so the
      * chord step contracts the error by that factor: as good as a Newton step
      * for the final iteration, without the assembly and refactor (a third of
      * an iteration). The convergence tests below judge the corrections

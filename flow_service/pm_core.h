@@ -1,7 +1,7 @@
 /* Internal: the implicit four-point (Preissmann) solver shared by the
  * "preissmann" (full Saint-Venant) and "diffusive" (no inertia) models.
  * Exposed for the tests (Jacobian against finite differences) and benchmarks;
- * other code uses flow_model.h only. docs/model-flow.md derives every term. */
+ * other code uses flow_model.h only. docs/model.md (part 2) derives every term. */
 #ifndef FLOW_PM_CORE_H
 #define FLOW_PM_CORE_H
 

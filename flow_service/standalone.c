@@ -1,6 +1,6 @@
 /* Standalone run of a flow model: the ice comes from the scene (flow.ice),
  * results go to HDF5 with the names of DESIGN.md "Outputs" plus extras
- * (docs/model-flow.md, "Outputs"). */
+ * (docs/model.md (part 2), "Outputs"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,4 +1,4 @@
-/* Shape, mass, inertia; floating draft; heave period (docs/model-dem.md). */
+/* Shape, mass, inertia; floating draft; heave period (docs/model.md (part 3)). */
 #include "dem_test_util.h"
 #include "ij_test.h"
 
@@ -58,7 +58,7 @@ int main(void)
      * water plane (200^3 cells: the count moves by < 1e-4 rel and < 0.1 mm
      * from 160^3 to 240^3) for force and righting moment. The scene uses 32
      * azimuthal rays here; the default 8 are 0.13 % / 3.5 mm off for this
-     * sliver case (docs/model-dem.md). */
+     * sliver case (docs/model.md (part 3)). */
     {
         char y2[2048];
         snprintf(y2, sizeof y2, SCENE_YAML, "1.17", "0.1");

@@ -126,7 +126,7 @@ static inline double ft_uniform_q(double b, double z, double nb, double ni, doub
 /* The same under a partial cover: coverage c of the width, the layer (T where
  * it lies) spread over the width as an equivalent layer c T; the ice friction
  * acts on c of the underside: P = P_b + c B and n_c^1.5 = (1 - c/2) n_b^1.5 +
- * (c/2) n_i^1.5 (docs/model-flow.md section 3; eq 3 at c = 1, eq 1 at c = 0). */
+ * (c/2) n_i^1.5 (docs/model.md (part 2) section 3; eq 3 at c = 1, eq 1 at c = 0). */
 static inline double ft_uniform_q_cov(double b, double z, double nb, double ni, double S, double h,
                                       double T, double c, double rho, double lam)
 {

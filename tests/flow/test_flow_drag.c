@@ -54,7 +54,7 @@ static void run(const char *model, double D)
     for (int i = 0; i < r.ch.n; i++) worst = fmax(worst, fabs(r.fl.stage[i] - r.ch.z_bed[i] - hd));
     printf("%-10s drag %+8.0f N per section: uniform depth %.6f m (closed form), worst %.2e m\n",
            model, D, hd, worst);
-    /* uniform flow is exact in the scheme (docs/model-flow.md section 5):
+    /* uniform flow is exact in the scheme (docs/model.md (part 2) section 5):
      * Newton tolerance and round-off, 1e-8 m */
     IJ_CHECK_ABS(worst, 0, 1e-8);
     ft_close(&r);

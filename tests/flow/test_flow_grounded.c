@@ -61,7 +61,7 @@ int main(void)
     for (int i = 0; i + 1 < r.ch.n; i++) mono &= r.fl.stage[i + 1] < r.fl.stage[i];
     IJ_CHECK(mono);
     /* The porous force on the ice, per m^3 of solid ice: rho g S e/(1-e)
-     * (the pore water's friction; docs/model-flow.md). */
+     * (the pore water's friction; docs/model.md (part 2)). */
     IJ_CHECK_REL(r.fl.porous_force[r.ch.n - 2], 1000 * g * S * e / (1 - e), 1e-6);
     /* unsteady steps keep the steady state (1e-8 m) */
     for (int k = 0; k < 10 && rc == 0; k++) rc = ft_step(&r, 1);
