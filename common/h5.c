@@ -224,6 +224,20 @@ fail:
     return -1;
 }
 
+int ij_h5_append_ice(ij_h5 *h, double t, const ij_ice_sections *ice)
+{
+    size_t n = (size_t)ice->n;
+    double *f[IJ_ICE_NFIELDS];
+    ij_ice_sections_fields(ice, f);
+    int rc = ij_h5_append(h, "/ice/time", &t, 0, NULL);
+    char name[64];
+    for (int k = 0; k < IJ_ICE_NFIELDS && rc == 0; k++) {
+        snprintf(name, sizeof name, "/ice/%s", ij_ice_field_names[k]);
+        rc = ij_h5_append(h, name, f[k], 1, &n);
+    }
+    return rc;
+}
+
 int ij_h5_write_sections(ij_h5 *h, const ij_channel *ch)
 {
     size_t n = (size_t)ch->n;

@@ -27,6 +27,10 @@ int ij_h5_append(ij_h5 *h, const char *name, const double *row, int rowrank, con
 int ij_h5_attr_double(ij_h5 *h, const char *obj, const char *attr, double v);
 int ij_h5_attr_string(ij_h5 *h, const char *obj, const char *attr, const char *v);
 
+/* One row of every /ice/NAME field of ij_ice_sections, with /ice/time. */
+#include "ij_state.h"
+int ij_h5_append_ice(ij_h5 *h, double t, const ij_ice_sections *ice);
+
 /* Write the /sections group from a channel. */
 struct ij_channel;
 int ij_h5_write_sections(ij_h5 *h, const struct ij_channel *ch);

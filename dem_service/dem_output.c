@@ -176,14 +176,7 @@ int dem_run_standalone(const ij_scene *s, const ij_channel *ch, const char *out)
         }
         if (w % out_every == 0) {
             dem_get_ice(d, &ice);
-            ij_h5_append(h, "/ice/time", &t, 0, NULL);
-            ij_h5_append(h, "/ice/bottom", ice.bottom, 1, rown);
-            ij_h5_append(h, "/ice/top", ice.top, 1, rown);
-            ij_h5_append(h, "/ice/porosity", ice.porosity, 1, rown);
-            ij_h5_append(h, "/ice/volume", ice.volume, 1, rown);
-            ij_h5_append(h, "/ice/velocity", ice.velocity, 1, rown);
-            ij_h5_append(h, "/ice/drag", ice.drag, 1, rown);
-            ij_h5_append(h, "/ice/coverage", ice.coverage, 1, rown);
+            ij_h5_append_ice(h, t, &ice);
             ij_h5_append(h, "/flow/time", &t, 0, NULL);
             ij_h5_append(h, "/flow/stage", flow.stage, 1, rown);
             ij_h5_append(h, "/flow/discharge", flow.discharge, 1, rown);

@@ -1056,3 +1056,14 @@ int flow_pm_test_residual(flow_pm *pm, const double *x, double *r, double *jac)
     }
     return 0;
 }
+
+/* ---- the ops shared by the models built on this solver ------------------- */
+
+int flow_pm_op_init(void *m, double t0, const ij_ice_sections *ice) { return flow_pm_init(m, t0, ice); }
+int flow_pm_op_set_ice(void *m, const ij_ice_sections *ice) { return flow_pm_set_ice(m, ice); }
+int flow_pm_op_step(void *m, double t, double dt) { return flow_pm_step(m, t, dt); }
+int flow_pm_op_state(const void *m, ij_flow_sections *o) { return flow_pm_state(m, o); }
+int flow_pm_op_totals(const void *m, flow_totals *o) { return flow_pm_totals(m, o); }
+int flow_pm_op_diag(const void *m, flow_diag *o) { return flow_pm_diag(m, o); }
+const char *flow_pm_op_message(const void *m) { return flow_pm_message(m); }
+void flow_pm_op_destroy(void *m) { flow_pm_destroy(m); }

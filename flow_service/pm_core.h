@@ -21,6 +21,25 @@ int flow_pm_totals(const flow_pm *pm, flow_totals *out);
 int flow_pm_diag(const flow_pm *pm, flow_diag *out);
 const char *flow_pm_message(const flow_pm *pm);
 
+/* The ops of every model built on this solver (all but create, which fixes
+ * the model's equations): a model file is its create and its table,
+ * FLOW_PM_OPS(name, summary, create). */
+int flow_pm_op_init(void *m, double t0, const ij_ice_sections *ice);
+int flow_pm_op_set_ice(void *m, const ij_ice_sections *ice);
+int flow_pm_op_step(void *m, double t, double dt);
+int flow_pm_op_state(const void *m, ij_flow_sections *o);
+int flow_pm_op_totals(const void *m, flow_totals *o);
+int flow_pm_op_diag(const void *m, flow_diag *o);
+const char *flow_pm_op_message(const void *m);
+void flow_pm_op_destroy(void *m);
+#define FLOW_PM_OPS(NAME, SUMMARY, CREATE)                                                     \
+    {                                                                                          \
+        .name = NAME, .summary = SUMMARY, .create = CREATE, .init = flow_pm_op_init,           \
+        .set_ice = flow_pm_op_set_ice, .step = flow_pm_op_step, .state = flow_pm_op_state,     \
+        .totals = flow_pm_op_totals, .diag = flow_pm_op_diag, .message = flow_pm_op_message,   \
+        .destroy = flow_pm_op_destroy                                                          \
+    }
+
 /* --- for tests ----------------------------------------------------------- */
 /* Unknowns x = [H_0, Q_0, H_1, Q_1, ...] (2n). Prepare an unsteady step of
  * length dt from the current state (level n) towards t + dt, with the ice

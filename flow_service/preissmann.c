@@ -11,25 +11,6 @@ static int pm_create(const ij_scene *s, const ij_channel *ch, void **m)
     *m = pm;
     return rc;
 }
-static int pm_init(void *m, double t0, const ij_ice_sections *ice) { return flow_pm_init(m, t0, ice); }
-static int pm_set_ice(void *m, const ij_ice_sections *ice) { return flow_pm_set_ice(m, ice); }
-static int pm_step(void *m, double t, double dt) { return flow_pm_step(m, t, dt); }
-static int pm_state(const void *m, ij_flow_sections *o) { return flow_pm_state(m, o); }
-static int pm_totals(const void *m, flow_totals *o) { return flow_pm_totals(m, o); }
-static int pm_diag(const void *m, flow_diag *o) { return flow_pm_diag(m, o); }
-static const char *pm_message(const void *m) { return flow_pm_message(m); }
-static void pm_destroy(void *m) { flow_pm_destroy(m); }
-
-const flow_model_ops flow_preissmann_ops = {
-    .name = "preissmann",
-    .summary = "full Saint-Venant, four-point implicit Preissmann scheme, Newton + KLU",
-    .create = pm_create,
-    .init = pm_init,
-    .set_ice = pm_set_ice,
-    .step = pm_step,
-    .state = pm_state,
-    .totals = pm_totals,
-    .diag = pm_diag,
-    .message = pm_message,
-    .destroy = pm_destroy,
-};
+const flow_model_ops flow_preissmann_ops =
+    FLOW_PM_OPS("preissmann", "full Saint-Venant, four-point implicit Preissmann scheme, Newton + KLU",
+                pm_create);

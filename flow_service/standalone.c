@@ -52,12 +52,7 @@ static int write_rows(standalone_run *r, double t)
     rc |= ij_h5_append(h, "/flow/water_volume", &tot.water_volume, 0, NULL);
     rc |= ij_h5_append(h, "/flow/inflow_volume", &tot.inflow, 0, NULL);
     rc |= ij_h5_append(h, "/flow/outflow_volume", &tot.outflow, 0, NULL);
-    rc |= ij_h5_append(h, "/ice/time", &t, 0, NULL);
-    rc |= ij_h5_append(h, "/ice/bottom", r->ice.bottom, 1, dn);
-    rc |= ij_h5_append(h, "/ice/top", r->ice.top, 1, dn);
-    rc |= ij_h5_append(h, "/ice/porosity", r->ice.porosity, 1, dn);
-    rc |= ij_h5_append(h, "/ice/volume", r->ice.volume, 1, dn);
-    rc |= ij_h5_append(h, "/ice/coverage", r->ice.coverage, 1, dn);
+    rc |= ij_h5_append_ice(h, t, &r->ice);
     for (int k = 0; k < r->s->ngauges; k++) {
         char name[256];
         int i = r->g_i[k];
