@@ -83,13 +83,7 @@ static int floes_reserve(dem *d, int cap)
     int ok = 1;
 #define R(p) ok &= GROW(d->p, nc) != NULL
 #define RK(p, k) ok &= ((d->p = realloc(d->p, (size_t)nc * (k) * sizeof *d->p)) != NULL)
-    R(id); R(r1); R(r2); R(mass); R(inv_m); R(i1); R(i3); R(vol); R(rout);
-    R(x); R(v); R(wb); R(ww); R(q); R(ex); R(ey); R(ez); R(geo); R(f); R(tq);
-    R(fe); R(te); R(fd); R(td); R(ft); R(tt); R(ff); R(tf);
-    RK(fk, DEM_F_NKIND); RK(imp, DEM_F_NKIND);
-    R(vsub); R(ovl); R(eel); R(eelt); R(pot); R(hbed); R(hbar); R(hwl); R(hwr); R(hup);
-    RK(pslot_k, DEM_NPSLOT); RK(pslot_h, DEM_NPSLOT); RK(pslot_f, DEM_NPSLOT); RK(pslot_x, DEM_NPSLOT);
-    R(xbuild); R(held); R(exposed); R(w_damp); R(w_tan); R(w_fluid);
+    DEM_FLOE_ARRAYS(R, RK)
 #undef R
 #undef RK
     if (!ok) {
@@ -198,13 +192,7 @@ static void remove_floes(dem *d, const unsigned char *gone)
         if (m != i) {
 #define MV(p) d->p[m] = d->p[i]
 #define MVK(p, k) memcpy(&d->p[(size_t)m * (k)], &d->p[(size_t)i * (k)], (k) * sizeof *d->p)
-            MV(id); MV(r1); MV(r2); MV(mass); MV(inv_m); MV(i1); MV(i3); MV(vol); MV(rout);
-            MV(x); MV(v); MV(wb); MV(ww); MV(q); MV(ex); MV(ey); MV(ez); MV(geo); MV(f); MV(tq);
-            MV(fe); MV(te); MV(fd); MV(td); MV(ft); MV(tt); MV(ff); MV(tf);
-            MVK(fk, DEM_F_NKIND); MVK(imp, DEM_F_NKIND);
-            MV(vsub); MV(ovl); MV(eel); MV(eelt); MV(pot); MV(hbed); MV(hbar); MV(hwl); MV(hwr); MV(hup);
-            MVK(pslot_k, DEM_NPSLOT); MVK(pslot_h, DEM_NPSLOT); MVK(pslot_f, DEM_NPSLOT); MVK(pslot_x, DEM_NPSLOT);
-            MV(xbuild); MV(held); MV(exposed); MV(w_damp); MV(w_tan); MV(w_fluid);
+            DEM_FLOE_ARRAYS(MV, MVK)
 #undef MV
 #undef MVK
         }
@@ -416,13 +404,7 @@ static int sort_floes(dem *d)
         for (int k = 0; k < n; k++) inv[perm[k]] = k;
 #define PM(p) permute(d->p, sizeof *d->p, perm, n, tmp)
 #define PMK(p, k) permute(d->p, (k) * sizeof *d->p, perm, n, tmp)
-        PM(id); PM(r1); PM(r2); PM(mass); PM(inv_m); PM(i1); PM(i3); PM(vol); PM(rout);
-        PM(x); PM(v); PM(wb); PM(ww); PM(q); PM(ex); PM(ey); PM(ez); PM(geo); PM(f); PM(tq);
-        PM(fe); PM(te); PM(fd); PM(td); PM(ft); PM(tt); PM(ff); PM(tf);
-        PMK(fk, DEM_F_NKIND); PMK(imp, DEM_F_NKIND);
-        PM(vsub); PM(ovl); PM(eel); PM(eelt); PM(pot); PM(hbed); PM(hbar); PM(hwl); PM(hwr); PM(hup);
-        PMK(pslot_k, DEM_NPSLOT); PMK(pslot_h, DEM_NPSLOT); PMK(pslot_f, DEM_NPSLOT); PMK(pslot_x, DEM_NPSLOT);
-        PM(xbuild); PM(held); PM(exposed); PM(w_damp); PM(w_tan); PM(w_fluid);
+        DEM_FLOE_ARRAYS(PM, PMK)
 #undef PM
 #undef PMK
         /* the pair list keeps its springs: renumber, orient i < j (the spring
@@ -606,11 +588,12 @@ dem *dem_create(const ij_scene *s, const ij_channel *ch)
 void dem_free(dem *d)
 {
     if (!d) return;
-    void *ptrs[] = {d->id, d->r1, d->r2, d->mass, d->inv_m, d->i1, d->i3, d->vol, d->rout, d->x, d->v,
-                    d->wb, d->ww, d->q, d->ex, d->ey, d->ez, d->geo, d->f, d->tq, d->fe, d->te, d->fd, d->td,
-                    d->ft, d->tt, d->ff, d->tf, d->fk, d->imp, d->vsub, d->ovl, d->eel, d->eelt, d->pot,
-                    d->hbed, d->hbar, d->hwl, d->hwr, d->hup, d->pslot_k, d->pslot_h, d->pslot_f, d->pslot_x,
-                    d->xbuild, d->held, d->exposed, d->w_damp, d->w_tan, d->w_fluid, d->pi, d->pj,
+#define FR(p) free(d->p)
+#define FRK(p, k) free(d->p)
+    DEM_FLOE_ARRAYS(FR, FRK)
+#undef FR
+#undef FRK
+    void *ptrs[] = {d->pi, d->pj,
                     d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->tri, d->gstart, d->gitem, d->gzmax,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,

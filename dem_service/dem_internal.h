@@ -178,4 +178,17 @@ void dem_fluid(dem *d, int i, double H, double U, double fp, double S);
 void dem_gauss01(int n, double *x, double *w);
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S);
 
+/* Every per-floe array of struct dem, for code that must touch all of them
+ * (grow, compact, permute): F(name) for one element per floe, FK(name, k) for
+ * k elements per floe. A new per-floe array is added here once. */
+#define DEM_FLOE_ARRAYS(F, FK)                                                                \
+    F(id); F(r1); F(r2); F(mass); F(inv_m); F(i1); F(i3); F(vol); F(rout);                   \
+    F(x); F(v); F(wb); F(ww); F(q); F(ex); F(ey); F(ez); F(geo); F(f); F(tq);                 \
+    F(fe); F(te); F(fd); F(td); F(ft); F(tt); F(ff); F(tf);                                   \
+    FK(fk, DEM_F_NKIND); FK(imp, DEM_F_NKIND);                                                \
+    F(vsub); F(ovl); F(eel); F(eelt); F(pot); F(hbed); F(hbar); F(hwl); F(hwr); F(hup);       \
+    FK(pslot_k, DEM_NPSLOT); FK(pslot_h, DEM_NPSLOT); FK(pslot_f, DEM_NPSLOT);                \
+    FK(pslot_x, DEM_NPSLOT);                                                                  \
+    F(xbuild); F(held); F(exposed); F(w_damp); F(w_tan); F(w_fluid);
+
 #endif
