@@ -4,6 +4,7 @@
 
 #include "ij_scene.h"
 #include "ij_test.h"
+#include "scene_test_util.h"
 
 static const char *good =
     "name: t\n"
@@ -24,23 +25,7 @@ static const char *good =
  * expect failure with a message containing every piece in `want` (NULL-ended). */
 static void expect_error(const char *from, const char *to, const char *want1, const char *want2)
 {
-    char text[4096];
-    const char *p = strstr(good, from);
-    IJ_CHECK(p != NULL);
-    if (!p) return;
-    snprintf(text, sizeof text, "%.*s%s%s", (int)(p - good), good, to, p + strlen(from));
-    ij_scene s;
-    int rc = ij_scene_load_string(&s, "bad.yaml", text, NULL);
-    IJ_CHECK(rc != 0);
-    if (rc == 0) {
-        fprintf(stderr, "accepted a bad scene:\n%s\n", text);
-    } else {
-        int ok1 = strstr(s.cfg.msg, want1) != NULL, ok2 = !want2 || strstr(s.cfg.msg, want2);
-        IJ_CHECK(ok1 && ok2);
-        if (!(ok1 && ok2)) fprintf(stderr, "message '%s' lacks '%s'/'%s'\n", s.cfg.msg, want1,
-                                   want2 ? want2 : "");
-    }
-    ij_scene_free(&s);
+    ij_expect_scene_error(good, from, to, want1, want2);
 }
 
 int main(void)
