@@ -313,12 +313,41 @@ const ij_node *ij_cfg_get(ij_cfg *c, const ij_node *map, const char *key)
     return NULL;
 }
 
-/* Common prologue of the getters: NULL when absent (error if required). */
+/* Edit distance of two short keys (a misspelt key is usually 1-2 edits away). */
+static int edit_distance(const char *a, const char *b)
+{
+    int la = (int)strlen(a), lb = (int)strlen(b);
+    if (la > 63 || lb > 63) return 99;
+    int d[64][64];
+    for (int i = 0; i <= la; i++) d[i][0] = i;
+    for (int j = 0; j <= lb; j++) d[0][j] = j;
+    for (int i = 1; i <= la; i++)
+        for (int j = 1; j <= lb; j++) {
+            int sub = d[i - 1][j - 1] + (a[i - 1] != b[j - 1]);
+            int del = d[i - 1][j] + 1, ins = d[i][j - 1] + 1;
+            d[i][j] = sub < del ? (sub < ins ? sub : ins) : (del < ins ? del : ins);
+        }
+    return d[la][lb];
+}
+
+/* Common prologue of the getters: NULL when absent (error if required). A
+ * missing key next to an unknown one that is close to it names that one: it
+ * is the likely typo. */
 static const ij_node *getter(ij_cfg *c, const ij_node *map, const char *key, int required)
 {
     if (c->failed || !map) return NULL;
     const ij_node *v = ij_cfg_get(c, map, key);
-    if (!v && required) ij_cfg_fail(c, map, key, "required key is missing");
+    if (!v && required) {
+        for (int i = 0; i < map->n; i++)
+            if (!map->used[i] && edit_distance(map->keys[i], key) <= 2) {
+                char *cp = child_path(map->path, map->keys[i], 0);
+                fail_at_line(c, map->key_lines[i], cp,
+                             "unknown key: did you mean '%s' (required, missing)?", key);
+                free(cp);
+                return NULL;
+            }
+        ij_cfg_fail(c, map, key, "required key is missing");
+    }
     return v;
 }
 

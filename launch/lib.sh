@@ -45,6 +45,9 @@ ij_build() {
     cmake -S "$IJ_ROOT" -B "$ICEJAM_BUILD_DIR" -DCMAKE_BUILD_TYPE="$ICEJAM_BUILD_TYPE" \
         "$@" >"$ICEJAM_BUILD_DIR/configure.log" 2>&1 ||
         { cat "$ICEJAM_BUILD_DIR/configure.log" >&2; echo "icejam: cmake configure failed" >&2; return 1; }
-    cmake --build "$ICEJAM_BUILD_DIR" -j "$jobs" >&2 ||
-        { echo "icejam: build failed" >&2; return 1; }
+    # The build's own output goes to build.log; on failure its end is shown.
+    cmake --build "$ICEJAM_BUILD_DIR" -j "$jobs" >"$ICEJAM_BUILD_DIR/build.log" 2>&1 ||
+        { tail -n 40 "$ICEJAM_BUILD_DIR/build.log" >&2;
+          echo "icejam: build failed (full output: $ICEJAM_BUILD_DIR/build.log)" >&2; return 1; }
+    grep -E "warning:" "$ICEJAM_BUILD_DIR/build.log" >&2 || true
 }

@@ -49,6 +49,9 @@ int main(void)
     /* unknown key, with its line (line 9 is manning_n) */
     expect_error("  manning_n: 0.03\n", "  manning_n: 0.03\n  maning_n: 0.03\n",
                  "bad.yaml:10: key 'channel.maning_n'", "unknown key");
+    /* a misspelt required key: the typo is named, with the key meant */
+    expect_error("  bottom_width: 40\n", "  botom_width: 40\n", "bad.yaml:10: key 'channel.botom_width'",
+                 "did you mean 'bottom_width'");
     /* missing required key */
     expect_error("  bottom_width: 40\n", "", "key 'channel.bottom_width'", "required");
     /* wrong type */
