@@ -3,40 +3,57 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dem.h"
 #include "dem_service.h"
 #include "ij_log.h"
 
-static void usage(void)
+static void usage(FILE *f)
 {
-    fprintf(stderr, "usage: icejam-dem --scene S.yaml [--standalone --out F.h5] [--quiet]\n"
-                    "  --standalone  run with the scene's prescribed_flow, no flow process\n"
-                    "  --out F.h5    results file of the standalone run (XDMF beside it)\n");
+    fprintf(f, "usage: icejam-dem --scene S.yaml [--standalone --out F.h5 | --check] [--quiet]\n"
+               "  --scene S.yaml  scene file (required)\n"
+               "  --standalone    run with the scene's prescribed_flow, no flow process\n"
+               "  --out F.h5      results file of the standalone run (XDMF beside it)\n"
+               "  --check         load and check the scene, the channel and the DEM set-up, then exit\n"
+               "  --quiet         warnings and errors only\n"
+               "Without --standalone or --check it runs coupled to a flow process over LCM\n"
+               "(docs/protocol.md).\n");
 }
 
 int main(int argc, char **argv)
 {
     ij_log_set_program("icejam-dem");
     const char *scene = NULL, *out = NULL;
-    int standalone = 0;
+    int standalone = 0, check = 0;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--scene") && i + 1 < argc) scene = argv[++i];
-        else if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-        else if (!strcmp(argv[i], "--standalone")) standalone = 1;
-        else if (!strcmp(argv[i], "--quiet")) ij_log_set_level(IJ_LOG_WARN);
-        else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage();
+        const char *o = argv[i];
+        if (!strcmp(o, "--scene") || !strcmp(o, "--out")) {
+            if (i + 1 >= argc || argv[i + 1][0] == '-') {
+                ij_error("option %s needs a value", o);
+                usage(stderr);
+                return 2;
+            }
+            if (!strcmp(o, "--scene")) scene = argv[++i];
+            else out = argv[++i];
+        } else if (!strcmp(o, "--standalone")) standalone = 1;
+        else if (!strcmp(o, "--check")) check = 1;
+        else if (!strcmp(o, "--quiet")) ij_log_set_level(IJ_LOG_WARN);
+        else if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+            usage(stdout);
             return 0;
-        } else if (!standalone) {
-            continue; /* options of the coupled mode are read by dem_run_coupled */
         } else {
-            ij_error("unknown argument '%s'", argv[i]);
-            usage();
+            ij_error("unknown option '%s'", o);
+            usage(stderr);
             return 2;
         }
     }
     if (!scene) {
         ij_error("--scene is required");
-        usage();
+        usage(stderr);
+        return 2;
+    }
+    if (standalone && check) {
+        ij_error("--standalone and --check exclude each other");
+        usage(stderr);
         return 2;
     }
     ij_scene s;
@@ -47,7 +64,12 @@ int main(int argc, char **argv)
         return 1;
     }
     int rc;
-    if (standalone) {
+    if (check) {
+        dem *d = dem_create(&s, &ch);
+        rc = d ? 0 : 1;
+        if (d) ij_info("%s: scene, channel (%d sections) and DEM set-up are valid", scene, ch.n);
+        dem_free(d);
+    } else if (standalone) {
         if (!out) {
             ij_error("--standalone needs --out F.h5");
             rc = 2;

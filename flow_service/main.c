@@ -16,22 +16,38 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: icejam-flow --scene S.yaml [--model NAME] [--standalone --out F.h5] [-v|-q]\n"
             "       icejam-flow --scene S.yaml [--model NAME] --replay-ice RUN.lcm --out F.h5\n"
+            "       icejam-flow --scene S.yaml [--model NAME] --check\n"
             "  --scene S.yaml   scene file (required)\n"
             "  --model NAME     flow model (default: the scene's flow.model); one of:");
     for (int k = 0; k < flow_model_count(); k++) fprintf(f, " %s", flow_model_get(k)->name);
     fprintf(f, "\n"
                "  --standalone     run without the DEM, ice from the scene's flow.ice\n"
+               "  --check          load and check the scene, the channel and the model, then exit\n"
                "  --replay-ice L   open loop: drive the model with the ice states recorded in\n"
                "                   the LCM log L of a coupled run (compare flow models)\n"
                "  --out F.h5       results file (required with --standalone and --replay-ice)\n"
                "  -v / -q          more / fewer messages\n");
 }
 
+/* --check: everything a run does before its first step but the steady state. */
+static int flow_check(const ij_scene *s, const char *name)
+{
+    ij_channel ch;
+    if (ij_channel_build(s, &ch) != 0) return 1;
+    const flow_model_ops *ops = flow_model_find(name);
+    void *m = NULL;
+    int rc = ops->create(s, &ch, &m) == 0 ? 0 : 1;
+    if (m) ops->destroy(m);
+    if (rc == 0) ij_info("%s: scene, channel (%d sections) and model '%s' are valid", s->path, ch.n, name);
+    ij_channel_free(&ch);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     ij_log_set_program("icejam-flow");
     const char *scene = NULL, *model = NULL, *out = NULL, *replay = NULL;
-    int standalone = 0;
+    int standalone = 0, check = 0;
     for (int a = 1; a < argc; a++) {
         const char *o = argv[a];
         if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
@@ -39,6 +55,8 @@ int main(int argc, char **argv)
             return 0;
         } else if (!strcmp(o, "--standalone")) {
             standalone = 1;
+        } else if (!strcmp(o, "--check")) {
+            check = 1;
         } else if (!strcmp(o, "-v")) {
             ij_log_set_level(IJ_LOG_DEBUG);
         } else if (!strcmp(o, "-q")) {
@@ -95,6 +113,8 @@ int main(int argc, char **argv)
         if (!flow_model_find(name)) {
             ij_error("%s: key 'flow.model': '%s' is not a flow model", scene, name);
             code = 1;
+        } else if (check) {
+            code = flow_check(&s, name);
         } else if (standalone) {
             code = flow_run_standalone(&s, name, out);
         } else if (replay) {

@@ -102,6 +102,17 @@ if [ ${#SERVICES[@]} = 0 ]; then
 fi
 EXPECT=$(IFS=,; echo "${SERVICES[*]}")
 
+# Check the scene before anything starts: a bad scene is one clear message
+# (file, line, key) and exit 2, not an empty log. Every service loads the
+# whole scene, so the DEM's check (or the flow's, without ice) covers it.
+if [ $HAS_ICE = 1 ]; then
+    "$B/dem_service/icejam-dem" --scene "$SCENE" --check --quiet || {
+        echo "run.sh: $SCENE is not a valid scene (above); nothing was run" >&2; exit 2; }
+else
+    "$B/flow_service/icejam-flow" --scene "$SCENE" --check -q || {
+        echo "run.sh: $SCENE is not a valid scene (above); nothing was run" >&2; exit 2; }
+fi
+
 declare -A PID=()
 LOGGER=""
 MONITOR=""

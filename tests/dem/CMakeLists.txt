@@ -9,3 +9,6 @@ foreach(t ${DEM_TESTS})
     set_tests_properties(dem_${t} PROPERTIES TIMEOUT 120)
   endif()
 endforeach()
+
+add_test(NAME dem_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(dem_cli PROPERTIES TIMEOUT 60)

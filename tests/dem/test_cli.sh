@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# icejam-dem's command line: --check accepts a good scene (exit 0) and refuses
+# a bad one naming the file, line and key (exit 1); an unknown option or a
+# missing value is a usage error (exit 2), in every mode.
+B=$1; ROOT=$2
+D=$B/dem_service/icejam-dem
+T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+"$D" --scene "$ROOT/launch/scenes/dem_still.yaml" --check --quiet || fail "--check of a good scene"
+sed 's/^  numerics: {dt: /  numerics: {dtt: /' "$ROOT/launch/scenes/dem_still.yaml" > "$T/bad.yaml"
+grep -q 'dtt' "$T/bad.yaml" || fail "the test scene no longer has numerics.dt"
+"$D" --scene "$T/bad.yaml" --check 2> "$T/err"; rc=$?
+[ $rc = 1 ] || fail "bad scene: exit $rc, want 1"
+grep -q "bad.yaml:[0-9]*: key 'ice.numerics.dtt'" "$T/err" || { cat "$T/err"; fail "message lacks file, line and key"; }
+"$D" --scene "$ROOT/launch/scenes/dem_still.yaml" --bogus 2> "$T/err"; rc=$?
+[ $rc = 2 ] && grep -q "unknown option '--bogus'" "$T/err" || fail "unknown option: exit $rc"
+"$D" --scene 2> "$T/err"; rc=$?
+[ $rc = 2 ] || fail "missing value: exit $rc"
+echo PASS
