@@ -461,6 +461,7 @@ static int setup_common(dem *d, const dem_config *c)
     d->nsub = c->subsections > 0 ? c->subsections : 1;
     d->sx = malloc((size_t)d->nsec * sizeof(double));
     for (int i = 0; i < d->nsec; i++) d->sx[i] = c->sec_x ? c->sec_x[i] : 0.0;
+    d->sx_inv_dx = d->nsec > 1 ? (d->nsec - 1) / (d->sx[d->nsec - 1] - d->sx[0]) : 0.0;
     if (ij_flow_sections_alloc(&d->flow, d->nsec) != 0 || ij_ice_sections_alloc(&d->ice_out, d->nsec) != 0)
         return -1;
     d->sec_drag = calloc((size_t)d->nsec, sizeof(double));

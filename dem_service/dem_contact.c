@@ -264,7 +264,8 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                 if (dd > fabs(Ra - Rb) + 1e-6 * Ra) {
                     ij_vec3 uu = v3_scale(d2, 1.0 / dd), vv = v3_cross(m, uu);
                     double aa = (dd * dd + Ra * Ra - Rb * Rb) / (2 * dd);
-                    double hh = sqrt(fmax(Ra * Ra - aa * aa, 0.0));
+                    double q = Ra * Ra - aa * aa; /* fmax(q, 0) inline (same value) */
+                    double hh = sqrt(q > 0 ? q : 0.0);
                     for (int sgn = -1; sgn <= 1; sgn += 2) {
                         ij_vec3 P = v3_axpy(v3_axpy(ca, aa, uu), sgn * hh, vv);
                         double t = -v3_dot(v3_sub(P, ca), na) / mna;
@@ -568,7 +569,8 @@ void dem_floe_walls(dem *d, int i)
     /* bed */
     if (d->ntri > 0) {
         long cell = bed_cell(d, c.x, c.y);
-        double zlow = c.z - (R * sqrt(fmax(0.0, 1.0 - n.z * n.z)) + s);
+        double q1 = 1.0 - n.z * n.z; /* q1 > 0 ? q1 : 0: fmax(0, q1) without the libm call */
+        double zlow = c.z - (R * sqrt(q1 > 0 ? q1 : 0.0) + s);
         if (cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin) {
             ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
             double gp[DEM_MAXS];

@@ -33,8 +33,11 @@ void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, doub
         k = n - 2;
         w = 1;
     } else {
-        double dx = (d->sx[n - 1] - d->sx[0]) / (n - 1);
-        k = (int)((x - d->sx[0]) / dx);
+        /* first guess by a multiplication (no division); the two loops
+         * below make k exact whatever the guess, so k is the same as
+         * with the division */
+        k = (int)((x - d->sx[0]) * d->sx_inv_dx);
+        if (k < 0) k = 0;
         if (k > n - 2) k = n - 2;
         while (k > 0 && d->sx[k] > x) k--;
         while (k < n - 2 && d->sx[k + 1] <= x) k++;
@@ -122,7 +125,10 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
 {
     ij_vec3 c = d->x[i], n = d->ez[i], e1 = d->ex[i], e2 = d->ey[i];
     double R1 = d->r1[i], R2 = d->r2[i];
-    double hz = R1 * sqrt(fmax(0.0, 1.0 - n.z * n.z)) + R2; /* vertical half extent */
+    /* vertical half extent; q > 0 ? q : 0 is fmax(0, q) without the libm
+     * call (same value, NaN included: both give 0) */
+    double q = 1.0 - n.z * n.z;
+    double hz = R1 * sqrt(q > 0 ? q : 0.0) + R2;
     double slack = fabs(S) * d->rout[i];
     if (c.z + hz <= H0 - slack) {
         *cb = c;

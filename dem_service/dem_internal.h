@@ -108,6 +108,7 @@ struct dem {
     /* sections */
     int nsec, nsub;
     double *sx;
+    double sx_inv_dx;              /* (nsec - 1) / (sx[nsec-1] - sx[0]): first guess of a section index, 1/m */
     ij_flow_sections flow;
     double *sec_drag;              /* window impulse of the ice on the water, N s */
 
