@@ -32,6 +32,7 @@
 #include "icejam_ice_state_t.h"
 #include "ij_channel.h"
 #include "ij_couple.h"
+#include "flow_output.h"
 #include "ij_h5.h"
 #include "ij_log.h"
 #include "prescribed_ice.h"
@@ -57,10 +58,8 @@ typedef struct {
     const replay_ice *rp;
     ij_ice_sections ice;
     ij_flow_sections fl;
-    ij_h5 *h5;
+    flow_writer out;           /* out.h5 NULL: no results file */
     long every;                /* windows between result rows */
-    int *g_i;
-    double *g_w;
     int nsteps;
     int scheme;
     char err[512];
@@ -84,42 +83,12 @@ static int replay_get(const flow_run *r, int step, ij_ice_sections *out)
     return 0;
 }
 
-/* HDF5 rows (only with out_path): DESIGN.md names, as standalone.c. */
+/* HDF5 rows (only with out_path): the shared writer of flow_output.c. */
 static int write_rows(flow_run *r, double t)
 {
-    if (!r->h5)
+    if (!r->out.h5)
         return 0;
-    const int n = r->ch.n;
-    ij_h5 *h = r->h5;
-    size_t dn[1] = {(size_t)n};
-    flow_totals tot;
-    if (r->ops->totals(r->m, &tot))
-        return -1;
-    int rc = 0;
-    rc |= ij_h5_append(h, "/flow/time", &t, 0, NULL);
-    rc |= ij_h5_append(h, "/flow/stage", r->fl.stage, 1, dn);
-    rc |= ij_h5_append(h, "/flow/discharge", r->fl.discharge, 1, dn);
-    rc |= ij_h5_append(h, "/flow/velocity", r->fl.velocity, 1, dn);
-    rc |= ij_h5_append(h, "/flow/slope", r->fl.slope, 1, dn);
-    rc |= ij_h5_append(h, "/flow/porous_force", r->fl.porous_force, 1, dn);
-    rc |= ij_h5_append(h, "/flow/water_volume", &tot.water_volume, 0, NULL);
-    rc |= ij_h5_append(h, "/flow/inflow_volume", &tot.inflow, 0, NULL);
-    rc |= ij_h5_append(h, "/flow/outflow_volume", &tot.outflow, 0, NULL);
-    rc |= ij_h5_append_ice(h, t, &r->ice);
-    for (int k = 0; k < r->s->ngauges; k++) {
-        char name[600];
-        int i = r->g_i[k];
-        double w = r->g_w[k];
-        int i1 = i + 1 < n ? i + 1 : i;
-        double st = (1 - w) * r->fl.stage[i] + w * r->fl.stage[i1];
-        snprintf(name, sizeof name, "/gauges/%s/stage", r->s->gauges[k].name);
-        rc |= ij_h5_append(h, name, &st, 0, NULL);
-        rc |= ij_h5_attr_double(h, name, "chainage", r->s->gauges[k].chainage);
-    }
-    rc |= ij_h5_flush(h);
-    if (rc)
-        ij_error("flow: writing results at t = %g s failed", t);
-    return rc ? -1 : 0;
+    return flow_writer_row(&r->out, t, r->ops, r->m, &r->fl, &r->ice);
 }
 
 static int publish(flow_run *r, int step, double t)
@@ -257,12 +226,6 @@ static int setup(flow_run *r, const ij_scene *s, const char *model_name, const c
     const int n = r->ch.n;
     if (ij_ice_sections_alloc(&r->ice, n) || ij_flow_sections_alloc(&r->fl, n))
         return -1;
-    r->g_i = calloc((size_t)s->ngauges + 1, sizeof(int));
-    r->g_w = calloc((size_t)s->ngauges + 1, sizeof(double));
-    if (!r->g_i || !r->g_w)
-        return -1;
-    for (int k = 0; k < s->ngauges; k++)
-        ij_channel_locate(&r->ch, s->gauges[k].chainage, &r->g_i[k], &r->g_w[k]);
     r->nsteps = (int)floor(s->duration / s->dt_couple + 0.5);
     r->scheme = s->scheme;
     r->every = lround(s->output_interval / s->dt_couple);
@@ -271,24 +234,20 @@ static int setup(flow_run *r, const ij_scene *s, const char *model_name, const c
     if (r->ops->create(s, &r->ch, &r->m) != 0)
         return -1;
     if (out_path) {
-        r->h5 = ij_h5_create(out_path, s->text);
-        if (!r->h5 || ij_h5_write_sections(r->h5, &r->ch) != 0)
+        if (flow_writer_open(&r->out, out_path, s, &r->ch, r->ops->name) != 0)
             return -1;
-        ij_h5_attr_string(r->h5, "/flow", "model", r->ops->name);
     }
     return 0;
 }
 
 static int teardown(flow_run *r, int code)
 {
-    if (r->h5 && ij_h5_close(r->h5) != 0)
+    if (flow_writer_close(&r->out) != 0)
         code = 1;
     if (r->m)
         r->ops->destroy(r->m);
     ij_ice_sections_free(&r->ice);
     ij_flow_sections_free(&r->fl);
-    free(r->g_i);
-    free(r->g_w);
     if (r->have_ch)
         ij_channel_free(&r->ch);
     return code;

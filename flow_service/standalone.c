@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "flow_model.h"
+#include "flow_output.h"
 #include "flow_service.h"
 #include "ij_channel.h"
 #include "ij_h5.h"
@@ -14,73 +15,25 @@
 #include "prescribed_ice.h"
 
 typedef struct {
-    const ij_scene *s;
-    const ij_channel *ch;
     const flow_model_ops *ops;
     void *m;
-    ij_h5 *h5;
+    flow_writer out;
     ij_ice_sections ice;
     ij_flow_sections fl;
-    double *row, *wa, *sq;
-    int *g_i;       /* gauge: section and weight */
-    double *g_w;
-    int gauges_attr_done;
 } standalone_run;
 
 static int write_rows(standalone_run *r, double t)
 {
-    const int n = r->ch->n;
-    ij_h5 *h = r->h5;
-    size_t dn[1] = {(size_t)n};
-    flow_totals tot;
-    flow_diag dg = {0};
-    dg.water_area = r->wa;
-    dg.seepage_q = r->sq;
-    if (r->ops->state(r->m, &r->fl) || r->ops->totals(r->m, &tot)) return -1;
-    if (r->ops->diag) r->ops->diag(r->m, &dg);
-    int rc = 0;
-    rc |= ij_h5_append(h, "/flow/time", &t, 0, NULL);
-    rc |= ij_h5_append(h, "/flow/stage", r->fl.stage, 1, dn);
-    rc |= ij_h5_append(h, "/flow/discharge", r->fl.discharge, 1, dn);
-    rc |= ij_h5_append(h, "/flow/velocity", r->fl.velocity, 1, dn);
-    rc |= ij_h5_append(h, "/flow/slope", r->fl.slope, 1, dn);
-    rc |= ij_h5_append(h, "/flow/porous_force", r->fl.porous_force, 1, dn);
-    if (r->ops->diag) {
-        rc |= ij_h5_append(h, "/flow/water_area", r->wa, 1, dn);
-        rc |= ij_h5_append(h, "/flow/seepage_discharge", r->sq, 1, dn);
-    }
-    rc |= ij_h5_append(h, "/flow/water_volume", &tot.water_volume, 0, NULL);
-    rc |= ij_h5_append(h, "/flow/inflow_volume", &tot.inflow, 0, NULL);
-    rc |= ij_h5_append(h, "/flow/outflow_volume", &tot.outflow, 0, NULL);
-    rc |= ij_h5_append_ice(h, t, &r->ice);
-    for (int k = 0; k < r->s->ngauges; k++) {
-        char name[256];
-        int i = r->g_i[k];
-        double w = r->g_w[k];
-        double st = (1 - w) * r->fl.stage[i] + w * r->fl.stage[i + 1];
-        snprintf(name, sizeof name, "/gauges/%s/stage", r->s->gauges[k].name);
-        rc |= ij_h5_append(h, name, &st, 0, NULL);
-        if (!r->gauges_attr_done) {
-            char grp[256];
-            snprintf(grp, sizeof grp, "/gauges/%s", r->s->gauges[k].name);
-            rc |= ij_h5_attr_double(h, name, "chainage", r->s->gauges[k].chainage);
-            rc |= ij_h5_attr_double(h, grp, "chainage", r->s->gauges[k].chainage);
-        }
-    }
-    r->gauges_attr_done = 1;
-    rc |= ij_h5_flush(h);
-    if (rc) ij_error("flow: writing results at t = %g s failed", t);
-    return rc ? -1 : 0;
+    if (r->ops->state(r->m, &r->fl)) return -1;
+    return flow_writer_row(&r->out, t, r->ops, r->m, &r->fl, &r->ice);
 }
 
 int flow_run_standalone(const ij_scene *s, const char *model_name, const char *out_path)
 {
     standalone_run r;
     memset(&r, 0, sizeof r);
-    r.s = s;
     ij_channel ch;
     if (ij_channel_build(s, &ch) != 0) return 1;
-    r.ch = &ch;
     int code = 1;
     const int n = ch.n;
     r.ops = flow_model_find(model_name);
@@ -89,12 +42,6 @@ int flow_run_standalone(const ij_scene *s, const char *model_name, const char *o
         goto done;
     }
     if (ij_ice_sections_alloc(&r.ice, n) || ij_flow_sections_alloc(&r.fl, n)) goto done;
-    r.wa = calloc((size_t)n, sizeof(double));
-    r.sq = calloc((size_t)n, sizeof(double));
-    r.g_i = calloc((size_t)(s->ngauges + 1), sizeof(int));
-    r.g_w = calloc((size_t)(s->ngauges + 1), sizeof(double));
-    if (!r.wa || !r.sq || !r.g_i || !r.g_w) goto done;
-    for (int k = 0; k < s->ngauges; k++) ij_channel_locate(&ch, s->gauges[k].chainage, &r.g_i[k], &r.g_w[k]);
     if (r.ops->create(s, &ch, &r.m) != 0) goto done;
 
     /* Initial state: the model's first guess places floating ice; then the
@@ -102,9 +49,7 @@ int flow_run_standalone(const ij_scene *s, const char *model_name, const char *o
     const double t0 = 0;
     if (flow_init_prescribed(r.ops, r.m, s, &ch, t0, &r.ice, &r.fl) != 0) goto done;
 
-    r.h5 = ij_h5_create(out_path, s->text);
-    if (!r.h5 || ij_h5_write_sections(r.h5, &ch) != 0) goto done;
-    ij_h5_attr_string(r.h5, "/flow", "model", r.ops->name);
+    if (flow_writer_open(&r.out, out_path, s, &ch, r.ops->name) != 0) goto done;
     if (write_rows(&r, t0)) goto done;
 
     const double dt = s->flow.dt;
@@ -137,14 +82,10 @@ int flow_run_standalone(const ij_scene *s, const char *model_name, const char *o
             nsteps ? 1e6 * (ij_wtime() - w0) / nsteps : 0.0);
     code = 0;
 done:
-    if (r.h5 && ij_h5_close(r.h5) != 0) code = 1;
+    if (flow_writer_close(&r.out) != 0) code = 1;
     if (r.m) r.ops->destroy(r.m);
     ij_ice_sections_free(&r.ice);
     ij_flow_sections_free(&r.fl);
-    free(r.wa);
-    free(r.sq);
-    free(r.g_i);
-    free(r.g_w);
     ij_channel_free(&ch);
     return code;
 }
