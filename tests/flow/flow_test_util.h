@@ -152,4 +152,18 @@ static inline double ft_normal_depth(double Q, double b, double z, double nb, do
     return 0.5 * (lo + hi);
 }
 
+/* Normal depth under a partial cover (ft_uniform_q_cov), by bisection. */
+static inline double ft_normal_depth_cov(double Q, double b, double z, double nb, double ni,
+                                         double S, double T, double c, double rho, double lam)
+{
+    double lo = rho * c * T, hi = lo + 1;
+    while (ft_uniform_q_cov(b, z, nb, ni, S, hi, T, c, rho, lam) < Q) hi = lo + 2 * (hi - lo);
+    for (int k = 0; k < 200; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (ft_uniform_q_cov(b, z, nb, ni, S, mid, T, c, rho, lam) < Q) lo = mid;
+        else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
 #endif

@@ -24,9 +24,11 @@ static char *scene(char *buf, size_t n, const char *shape, double W, double z, d
                   dur, dtc, shape, L, dx, S, nb, W, zs, flow);
 }
 
-/* Uniform flow: every section at normal depth, before and after 20 steps. */
+/* Uniform flow: every section at normal depth, before and after 20 steps.
+ * c < 1: a cover on the fraction c of the width (the equivalent layer of
+ * ft_uniform_q_cov); c = 1: a full cover, eq 3 written out (ft_uniform_q). */
 static void case_uniform(const char *model, const char *shape, double W, double z, double Q,
-                         double T, double e, double ni)
+                         double T, double e, double ni, double c)
 {
     char flow[1024], text[4096];
     const double S = 0.001, nb = 0.03, rho = 0.9, g = 9.81, kp = 0.7;
@@ -38,7 +40,7 @@ static void case_uniform(const char *model, const char *shape, double W, double 
     if (T > 0)
         ft_fmt(flow, sizeof flow,
                "  upstream: {discharge: %g}\n  ice_manning_n: %g\n"
-               "  ice: {type: cover, thickness: %g, porosity: %g}\n", Q, ni, T, e);
+               "  ice: {type: cover, thickness: %g, porosity: %g, coverage: %g}\n", Q, ni, T, e, c);
     else
         ft_fmt(flow, sizeof flow, "  upstream: {discharge: %g}\n", Q);
     scene(text, sizeof text, shape, W, z, 600, 10, S, nb, 100, 5, flow);
@@ -49,7 +51,8 @@ static void case_uniform(const char *model, const char *shape, double W, double 
         ft_close(&r);
         return;
     }
-    const double hn = ft_normal_depth(Q, W, z, nb, ni, S, T, rho, lam);
+    const double hn = c < 1 ? ft_normal_depth_cov(Q, W, z, nb, ni, S, T, c, rho, lam)
+                            : ft_normal_depth(Q, W, z, nb, ni, S, T, rho, lam);
     /* The discrete steady equations hold uniform flow exactly (the friction
      * term equals the bed-slope term at every reach), so the only errors are
      * the Newton tolerance (1e-10 m) and round-off: 1e-8 m. */
@@ -63,48 +66,8 @@ static void case_uniform(const char *model, const char *shape, double W, double 
     worst = 0;
     for (int i = 0; i < r.ch.n; i++) worst = fmax(worst, fabs(r.fl.stage[i] - r.ch.z_bed[i] - hn));
     IJ_CHECK_ABS(worst, 0, 1e-8);
-    printf("  %-10s uniform %-11s T=%.1f e=%.1f: h_n = %.6f m, worst %.2e m\n", model, shape, T, e,
-           hn, worst);
-    ft_close(&r);
-}
-
-/* Uniform flow under a partial cover (coverage c): normal depth of the
- * formula ft_uniform_q_cov, found by bisection here. Tolerance as above. */
-static void case_uniform_partial(const char *model, double W, double Q, double T, double c,
-                                 double e, double ni)
-{
-    char flow[1024], text[4096];
-    const double S = 0.001, nb = 0.03, rho = 0.9, g = 9.81, kp = 0.7;
-    const double pi = 3.14159265358979323846, r1 = 1.0, r2 = 0.3;
-    const double V = 2 * pi * r1 * r1 * r2 + pi * pi * r1 * r2 * r2 + 4.0 / 3 * pi * r2 * r2 * r2;
-    const double Sa = 2 * pi * r1 * r1 + 2 * pi * pi * r1 * r2 + 4 * pi * r2 * r2;
-    const double lam = ft_lambda(kp, e, g, 6 * V / Sa);
-    ft_fmt(flow, sizeof flow,
-           "  upstream: {discharge: %g}\n  ice_manning_n: %g\n"
-           "  ice: {type: cover, thickness: %g, porosity: %g, coverage: %g}\n", Q, ni, T, e, c);
-    scene(text, sizeof text, "rectangular", W, 0, 600, 10, S, nb, 100, 5, flow);
-    ft_run r;
-    int rc = ft_open(&r, text, model);
-    IJ_CHECK(rc == 0);
-    if (rc) {
-        ft_close(&r);
-        return;
-    }
-    double lo = rho * c * T, hi = lo + 1;
-    while (ft_uniform_q_cov(W, 0, nb, ni, S, hi, T, c, rho, lam) < Q) hi = lo + 2 * (hi - lo);
-    for (int k = 0; k < 200; k++) {
-        double mid = 0.5 * (lo + hi);
-        if (ft_uniform_q_cov(W, 0, nb, ni, S, mid, T, c, rho, lam) < Q) lo = mid;
-        else hi = mid;
-    }
-    const double hn = 0.5 * (lo + hi);
-    for (int k = 0; k < 20 && rc == 0; k++) rc = ft_step(&r, 5);
-    IJ_CHECK(rc == 0);
-    double worst = 0;
-    for (int i = 0; i < r.ch.n; i++) worst = fmax(worst, fabs(r.fl.stage[i] - r.ch.z_bed[i] - hn));
-    IJ_CHECK_ABS(worst, 0, 1e-8);
-    printf("  %-10s uniform partial cover c=%.2f T=%.1f e=%.1f: h_n = %.6f m, worst %.2e m\n",
-           model, c, T, e, hn, worst);
+    printf("  %-10s uniform %-11s T=%.1f e=%.1f c=%.2f: h_n = %.6f m, worst %.2e m\n", model, shape,
+           T, e, c, hn, worst);
     ft_close(&r);
 }
 
@@ -252,11 +215,11 @@ int main(void)
     for (int k = 0; k < flow_model_count(); k++) {
         const char *m = flow_model_get(k)->name;
         printf("model %s\n", m);
-        case_uniform(m, "rectangular", 20, 0, 30, 0, 0, 0.03);
-        case_uniform(m, "trapezoidal", 46.8, 2, 44, 0, 0, 0.03);
-        case_uniform(m, "rectangular", 20, 0, 30, 0.6, 0.0, 0.045);
-        case_uniform(m, "trapezoidal", 46.8, 2, 44, 1.2, 0.4, 0.045);
-        case_uniform_partial(m, 20, 30, 0.6, 0.4, 0.3, 0.045);
+        case_uniform(m, "rectangular", 20, 0, 30, 0, 0, 0.03, 1);
+        case_uniform(m, "trapezoidal", 46.8, 2, 44, 0, 0, 0.03, 1);
+        case_uniform(m, "rectangular", 20, 0, 30, 0.6, 0.0, 0.045, 1);
+        case_uniform(m, "trapezoidal", 46.8, 2, 44, 1.2, 0.4, 0.045, 1);
+        case_uniform(m, "rectangular", 20, 0, 30, 0.6, 0.3, 0.045, 0.4);
         case_m1(m);
         case_hydrograph(m);
         case_ice_mass(m);
