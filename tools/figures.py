@@ -47,6 +47,16 @@ def attr(f, obj, name, default=None):
     return v
 
 
+def finish(fig, ax, xlabel, ylabel, title, out, name, made, ncol=1):
+    """Labels, grid and legend of a one-axis figure, then save it."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=ncol)
+    save(fig, out, name, made)
+
+
 def save(fig, out, name, made):
     path = os.path.join(out, name)
     fig.tight_layout()
@@ -66,12 +76,7 @@ def fig_hydrographs(f, out, made):
             continue
         x = attr(f, "gauges/" + name, "chainage", float("nan"))
         ax.plot(t[: len(g["stage"])], g["stage"][()], label=f"{name} (x = {x:.0f} m)")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("stage (m)")
-    ax.set_title("Hydrographs at the gauges")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    save(fig, out, "hydrographs.png", made)
+    finish(fig, ax, "time (s)", "stage (m)", "Hydrographs at the gauges", out, "hydrographs.png", made)
 
 
 def fig_discharge(f, out, made):
@@ -87,11 +92,7 @@ def fig_discharge(f, out, made):
             g = f["gauges"][name]
             if "discharge" in g:
                 ax.plot(t, g["discharge"][()], "--", label=name)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("discharge (m$^3$/s)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    save(fig, out, "discharge.png", made)
+    finish(fig, ax, "time (s)", "discharge (m$^3$/s)", "Discharge", out, "discharge.png", made)
 
 
 def fig_forces(f, out, made):
@@ -104,12 +105,7 @@ def fig_forces(f, out, made):
         key = "forces/ice/" + name
         if key in f:
             ax.plot(t, f[key][()][:, 0] / 1e3, label=name, lw=2 if name == "residual" else 1.2)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("force on the ice along x (kN)")
-    ax.set_title("Forces on the ice mass (residual = sum - momentum rate)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, ncol=2)
-    save(fig, out, "forces.png", made)
+    finish(fig, ax, "time (s)", "force on the ice along x (kN)", "Forces on the ice mass (residual = sum - momentum rate)", out, "forces.png", made, ncol=2)
 
 
 def fig_moments(f, out, made):
@@ -121,12 +117,7 @@ def fig_moments(f, out, made):
     for p in range(m.shape[1]):
         ax.plot(t, m[:, p] / 1e3, lw=0.7, alpha=0.6)
     ax.plot(t, m.mean(axis=1) / 1e3, "k", lw=2, label="mean over the piers")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("overturning moment (kN m)")
-    ax.set_title("Moments on the piers")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    save(fig, out, "pier_moments.png", made)
+    finish(fig, ax, "time (s)", "overturning moment (kN m)", "Moments on the piers", out, "pier_moments.png", made)
 
 
 def fig_thickness(f, out, made):
@@ -153,12 +144,7 @@ def fig_thickness(f, out, made):
         if st is not None and tf is not None and len(tf):
             kk = int(np.argmin(np.abs(tf - ti[k])))
             ax.plot(x, st[kk], color=c, lw=1)
-    ax.set_xlabel("chainage (m)")
-    ax.set_ylabel("elevation (m)")
-    ax.set_title("Ice top and bottom along the channel (lines: stage)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    save(fig, out, "ice_thickness.png", made)
+    finish(fig, ax, "chainage (m)", "elevation (m)", "Ice top and bottom along the channel (lines: stage)", out, "ice_thickness.png", made)
 
 
 def fig_plan(f, out, made):
