@@ -164,7 +164,7 @@ static inline double dem_disk_dist2_lower(ij_vec3 dab, ij_vec3 na, ij_vec3 nb, d
     return (lv > 0 ? lv * lv : 0.0) + (lh > 0 ? lh * lh : 0.0);
 }
 
-/* dem_contact.c */
+/* dem_contact.c, dem_walls.c */
 int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
 void dem_floe_walls(dem *d, int i);
 int dem_bed_height(const dem *d, double x, double y, double *z);
