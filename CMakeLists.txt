@@ -9,6 +9,12 @@ endif()
 option(ICEJAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ICEJAM_WERROR "Treat warnings as errors" OFF)
 option(ICEJAM_VALIDATE "Heavy invariant checks (slow)" OFF)
+# Instruction set: "auto" uses x86-64-v3 (AVX2, BMI2) when the build machine
+# has it, "x86-64-v3" forces it, "baseline" keeps plain x86-64. With
+# -ffp-contract=off the results are the same bits either way (no FMA is
+# formed); the wider instructions only make the DEM ~14 % cheaper
+# (docs/bench-dem.md). A binary built with v3 does not run on an older CPU.
+set(ICEJAM_ARCH "auto" CACHE STRING "auto | x86-64-v3 | baseline")
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -56,6 +62,25 @@ if(ICEJAM_SANITIZE)
   target_link_options(icejam_options INTERFACE -fsanitize=address,undefined)
 endif()
 target_link_libraries(icejam_options INTERFACE m)
+# Math functions never set errno here (nothing reads it): sqrt becomes one
+# instruction without the error branch. Same results.
+target_compile_options(icejam_options INTERFACE -fno-math-errno)
+if(ICEJAM_ARCH STREQUAL "auto")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND NOT CMAKE_CROSSCOMPILING)
+    include(CheckCSourceRuns)
+    set(CMAKE_REQUIRED_QUIET ON)
+    check_c_source_runs("int main(void) { __builtin_cpu_init(); return __builtin_cpu_supports(\"x86-64-v3\") ? 0 : 1; }"
+      ICEJAM_HOST_X86_64_V3)
+    unset(CMAKE_REQUIRED_QUIET)
+    if(ICEJAM_HOST_X86_64_V3)
+      target_compile_options(icejam_options INTERFACE -march=x86-64-v3)
+    endif()
+  endif()
+elseif(ICEJAM_ARCH STREQUAL "x86-64-v3")
+  target_compile_options(icejam_options INTERFACE -march=x86-64-v3)
+elseif(NOT ICEJAM_ARCH STREQUAL "baseline")
+  message(FATAL_ERROR "ICEJAM_ARCH must be auto, x86-64-v3 or baseline (got '${ICEJAM_ARCH}')")
+endif()
 
 add_subdirectory(messages)
 add_subdirectory(common)
