@@ -94,15 +94,47 @@ static inline ij_quat q4_axis_angle(ij_vec3 u, double a)
     double s = sin(0.5 * a);
     return q4(cos(0.5 * a), u.x * s, u.y * s, u.z * s);
 }
-/* exp((0, h/2)): the rotation by the vector h (rad, body frame), exact. */
+/* exp((0, h/2)): the rotation by the vector h (rad, body frame), exact.
+ * For |h| < 0.1 rad (a floe turns ~0.004 rad a step) cos(a/2) and
+ * sin(a/2)/a are even series in a, so neither the norm's square root nor a
+ * division is needed: with x2 = (a/2)^2 <= 2.5e-3 the first omitted terms,
+ * x2^5/10! <= 2.7e-20 and x2^5/11! <= 2.4e-21 relative, are far below an ulp
+ * (tests/dem/test_numerics.c checks both branches against libm). */
 static inline ij_quat q4_exp_half(ij_vec3 h)
 {
-    double a = v3_norm(h);
-    if (a < 1e-300) return q4(1, 0, 0, 0);
+    double a2 = v3_norm2(h);
+    if (a2 < 0.01) {
+        double x2 = 0.25 * a2;
+        /* sin(x)/x = 1 - x2/3! + x2^2/5! - x2^3/7! + x2^4/9!; s = sin(x)/(2x) */
+        double sn = 1.0 / 362880.0;
+        sn = -1.0 / 5040.0 + x2 * sn;
+        sn = 1.0 / 120.0 + x2 * sn;
+        sn = -1.0 / 6.0 + x2 * sn;
+        double s = 0.5 + 0.5 * (x2 * sn);
+        double cs = 1.0 / 40320.0;
+        cs = -1.0 / 720.0 + x2 * cs;
+        cs = 1.0 / 24.0 + x2 * cs;
+        cs = -0.5 + x2 * cs;
+        return q4(1.0 + x2 * cs, h.x * s, h.y * s, h.z * s);
+    }
+    double a = sqrt(a2);
     double sh, ch;
     ij_sincos(0.5 * a, &sh, &ch);
     double s = sh / a;
     return q4(ch, h.x * s, h.y * s, h.z * s);
+}
+/* q / |q| for a q within round-off of unit length (the product of two unit
+ * quaternions): 1/sqrt(n2) = 1 - (n2 - 1)/2 + 3 (n2 - 1)^2/8 - ..., and for
+ * |n2 - 1| < 1e-8 the terms from the square on are < 4e-17, below an ulp:
+ * one multiplication per component, no square root or division. Farther
+ * from unit length, the exact q4_normalize. */
+static inline ij_quat q4_renormalize(ij_quat q)
+{
+    double n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
+    double e = n2 - 1.0;
+    if (!(fabs(e) < 1e-8)) return q4_normalize(q);
+    double f = 1.0 - 0.5 * e;
+    return q4(q.w * f, q.x * f, q.y * f, q.z * f);
 }
 /* Body -> world. */
 static inline ij_vec3 q4_rotate(ij_quat q, ij_vec3 v)

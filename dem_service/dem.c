@@ -94,18 +94,20 @@ static int floes_reserve(dem *d, int cap)
     return 0;
 }
 
-static void refresh_axes(dem *d, int i)
+/* The pose-dependent caches of floe i: body axes, world angular velocity
+ * and the pair loop's record (its sizes and mass are set once, in add_floe_raw). */
+static inline void refresh_axes(dem *d, int i)
 {
-    q4_axes(d->q[i], &d->ex[i], &d->ey[i], &d->ez[i]);
+    ij_vec3 ex, ey, ez;
+    q4_axes(d->q[i], &ex, &ey, &ez);
+    d->ex[i] = ex;
+    d->ey[i] = ey;
+    d->ez[i] = ez;
     ij_vec3 w = d->wb[i]; /* body -> world with the axes just computed */
-    d->ww[i] = v3_axpy(v3_axpy(v3_scale(d->ex[i], w.x), w.y, d->ey[i]), w.z, d->ez[i]);
+    d->ww[i] = v3_axpy(v3_axpy(v3_scale(ex, w.x), w.y, ey), w.z, ez);
     dem_geo *g = &d->geo[i];
     g->x = d->x[i];
-    g->n = d->ez[i];
-    g->r1 = d->r1[i];
-    g->r2 = d->r2[i];
-    g->rout = d->rout[i];
-    g->mass = d->mass[i];
+    g->n = ez;
 }
 
 static double floe_energy(const dem *d, int i)
@@ -134,6 +136,11 @@ static int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_q
     d->v[i] = v;
     d->q[i] = q4_normalize(q);
     d->wb[i] = wb;
+    dem_geo *g = &d->geo[i];
+    g->r1 = R1;
+    g->r2 = R2;
+    g->rout = d->rout[i];
+    g->mass = d->mass[i];
     refresh_axes(d, i);
     const ij_vec3 z = v3(0, 0, 0);
     d->f[i] = d->tq[i] = d->fe[i] = d->te[i] = d->fd[i] = d->td[i] = d->ft[i] = d->tt[i] = z;
@@ -847,49 +854,50 @@ static void gather_floe(dem *d, int i)
     double H, U, fp, S;
     dem_water_at(d, d->x[i].x, &H, &U, &fp, &S);
     ij_vec3 rel = v3_sub(d->v[i], v3(U, 0, 0)); /* the water comes from direction rel */
-    double relm = v3_norm(rel);
-    const double cosa = d->shadow_cos;
-    int shadowed = 0;
-    for (int k = d->adj_start[i]; k < d->adj_start[i + 1]; k++) {
+    const double relm2 = v3_norm2(rel);
+    const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
+    for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
+        if (!d->ptouch[p]) continue; /* compact flag: untouched records stay out of cache */
         const dem_contact_out *o = &d->pout[p];
-        const int touching = d->ptouch[p]; /* compact flag: untouched records stay out of cache */
-        int j;
         if (d->pi[p] == i) {
-            j = d->pj[p];
-            if (touching) {
-                fe = v3_add(fe, o->f_el);
-                fd = v3_add(fd, o->f_damp);
-                ft = v3_add(ft, o->f_t);
-                te = v3_add(te, o->t_el);
-                td = v3_add(td, o->t_damp);
-                tt = v3_add(tt, o->t_t);
-            }
+            fe = v3_add(fe, o->f_el);
+            fd = v3_add(fd, o->f_damp);
+            ft = v3_add(ft, o->f_t);
+            te = v3_add(te, o->t_el);
+            td = v3_add(td, o->t_damp);
+            tt = v3_add(tt, o->t_t);
         } else {
-            j = d->pi[p];
-            if (touching) {
-                fe = v3_sub(fe, o->f_el);
-                fd = v3_sub(fd, o->f_damp);
-                ft = v3_sub(ft, o->f_t);
-                te = v3_add(te, o->tb_el);
-                td = v3_add(td, o->tb_damp);
-                tt = v3_add(tt, o->tb_t);
-            }
+            fe = v3_sub(fe, o->f_el);
+            fd = v3_sub(fd, o->f_damp);
+            ft = v3_sub(ft, o->f_t);
+            te = v3_add(te, o->tb_el);
+            td = v3_add(td, o->tb_damp);
+            tt = v3_add(tt, o->tb_t);
         }
-        if (touching) {
-            eel += 0.5 * o->e_el;
-            eelt += 0.5 * o->e_t;
-            if (o->overlap > ovl) ovl = o->overlap;
-        }
-        if (!shadowed && relm > 1e-9) { /* squared form of the cone test, no sqrt */
-            ij_vec3 dj = v3_sub(d->x[j], d->x[i]);
+        eel += 0.5 * o->e_el;
+        eelt += 0.5 * o->e_t;
+        if (o->overlap > ovl) ovl = o->overlap;
+    }
+    /* exposure: shadowed by the first listed neighbour found inside the
+     * upstream cone (docs/model.md part 3, "Which floes are exposed"); the
+     * squared form of the cone test, no square root:
+     *   dr > 0, |dj| < L,  dr^2 > cos^2 |dj|^2 |rel|^2 */
+    int shadowed = 0;
+    if (relm2 > 1e-18) { /* |rel| > 1e-9 m/s */
+        const double c2r2 = d->shadow_cos * d->shadow_cos * relm2;
+        const double sdist = d->P.shadow_distance, ri = d->rout[i];
+        const ij_vec3 xi = d->x[i];
+        for (int k = k0; k < k1; k++) {
+            int p = d->adj[k];
+            int j = d->pi[p] + d->pj[p] - i; /* the other floe of the pair */
+            ij_vec3 dj = v3_sub(d->x[j], xi);
             double dr = v3_dot(dj, rel);
-            /* the upstream side first (dr > 0: about half the neighbours
-             * fail it, and then skip the distance): the same conjunction of
-             * side-effect-free comparisons, so the same verdict */
-            if (dr > 0) {
-                double dm2 = v3_norm2(dj), lim = d->P.shadow_distance * (d->rout[i] + d->rout[j]);
-                if (dm2 < lim * lim && dr * dr > cosa * cosa * dm2 * relm * relm) shadowed = 1;
+            if (!(dr > 0)) continue; /* downstream half: no distance needed */
+            double dm2 = v3_norm2(dj), lim = sdist * (ri + d->rout[j]);
+            if (dm2 < lim * lim && dr * dr > c2r2 * dm2) {
+                shadowed = 1;
+                break;
             }
         }
     }
@@ -936,11 +944,18 @@ static void integrate_floe(dem *d, int i)
     double I1 = d->i1[i], I3 = d->i3[i];
     ij_vec3 w0 = d->wb[i], w1 = w0;
     const double dtI1 = dt / I1, dtI3 = dt / I3; /* 2 divisions instead of 12 */
+    /* fixed-point iterations (a contraction by ~dt |w| (I3 - I1) / I1 per
+     * pass), at most 4, ended once an iterate repeats itself exactly: a
+     * floe turning slowly gets there in 2-3, and then more passes would
+     * give the same bits */
     for (int it = 0; it < 4; it++) {
         ij_vec3 wm = v3_scale(v3_add(w0, w1), 0.5);
         ij_vec3 L = v3(I1 * wm.x, I1 * wm.y, I3 * wm.z);
         ij_vec3 g = v3_sub(tb, v3_cross(wm, L));
-        w1 = v3(w0.x + dtI1 * g.x, w0.y + dtI1 * g.y, w0.z + dtI3 * g.z);
+        ij_vec3 wn = v3(w0.x + dtI1 * g.x, w0.y + dtI1 * g.y, w0.z + dtI3 * g.z);
+        int same = wn.x == w1.x && wn.y == w1.y && wn.z == w1.z;
+        w1 = wn;
+        if (same) break;
     }
     ij_vec3 wmb = v3_scale(v3_add(w0, w1), 0.5);
     ij_vec3 wmw = v3_axpy(v3_axpy(v3_scale(ax, wmb.x), wmb.y, ay), wmb.z, az);
@@ -951,7 +966,8 @@ static void integrate_floe(dem *d, int i)
     d->v[i] = v1;
     d->x[i] = v3_axpy(d->x[i], dt, v1);
     d->wb[i] = w1;
-    d->q[i] = q4_normalize(q4_mul(q, q4_exp_half(v3_scale(w1, dt))));
+    /* q stays unit to round-off: the cheap renormalisation (ij_vec.h) */
+    d->q[i] = q4_renormalize(q4_mul(q, q4_exp_half(v3_scale(w1, dt))));
     refresh_axes(d, i);
 }
 

@@ -75,6 +75,33 @@ int main(void)
         IJ_CHECK(s == sin(2.5) && c == cos(2.5));
     }
 
+    /* q4_exp_half against libm's cos(a/2), sin(a/2)/a on both branches
+     * (series below |h| = 0.1 rad, ij_sincos above): the series' omitted
+     * terms are < 3e-20, so the error is rounding only; 4e-16 as above.
+     * q4_renormalize: exact normalisation of a near-unit product to 2 ulp. */
+    {
+        double eq = 0, en = 0;
+        for (int k = 0; k < 200000; k++) {
+            double a = k < 100000 ? 0.1 * urand() : 0.1 + 2.0 * urand();
+            ij_vec3 u = runit(), h = v3_scale(u, a);
+            ij_quat e = q4_exp_half(h);
+            double an = v3_norm(h);
+            double sref = sin(0.5 * an) / an, cref = cos(0.5 * an);
+            eq = fmax(eq, fabs(e.w - cref));
+            eq = fmax(eq, fmax(fabs(e.x - h.x * sref), fmax(fabs(e.y - h.y * sref), fabs(e.z - h.z * sref))));
+            ij_quat q = q4_normalize(q4(urand() - 0.5, urand() - 0.5, urand() - 0.5, urand() - 0.5));
+            ij_quat p = q4_mul(q, e), r = q4_renormalize(p);
+            double nn = sqrt(p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z);
+            en = fmax(en, fmax(fmax(fabs(r.w - p.w / nn), fabs(r.x - p.x / nn)),
+                               fmax(fabs(r.y - p.y / nn), fabs(r.z - p.z / nn))));
+        }
+        printf("q4_exp_half: max |error| %.3g; q4_renormalize: %.3g\n", eq, en);
+        IJ_CHECK(eq < 4e-16);
+        IJ_CHECK(en < 4.5e-16);
+        ij_quat far = q4_renormalize(q4(2, 0, 0, 0)); /* far from unit: exact branch */
+        IJ_CHECK(far.w == 1.0 && far.x == 0.0);
+    }
+
     /* disk lower bound: 20000 random pairs (Table-1-like sizes, any tilt,
      * offsets up to 3.5 m), half of them nearly coplanar like a jam */
     int bad = 0, far = 0, rejected = 0;
