@@ -185,9 +185,11 @@ int main(int argc, char **argv)
         printf("threads %d: %.3f s wall for %d steps: %.3g floe-steps/s (%.3g per thread), speed-up %.2f; "
                "per CPU-second %.3g floe-steps (robust to a loaded machine)\n", nt, el, steps, rate, rate / nt,
                rate / base, (double)dem_nfloes(d) * steps / cpu);
-        const char *names[5] = {"list", "pairs", "floes (walls+fluid+gather)", "integrate", "serial sums"};
+        /* the floes phase advances each floe right after its forces (gather,
+         * bed/walls/piers, fluid, integration); phase 3 is no longer used */
+        const char *names[5] = {"list", "pairs", "floes (forces + integration)", "-", "serial sums"};
         for (int k = 0; k < 5; k++)
-            printf("    %-28s %5.1f %%\n", names[k], 100.0 * (ph1[k] - ph0[k]) / el);
+            if (ph1[k] > ph0[k]) printf("    %-28s %5.1f %%\n", names[k], 100.0 * (ph1[k] - ph0[k]) / el);
         fflush(stdout);
     }
     dem_free(d);

@@ -136,6 +136,7 @@ static int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_q
     d->v[i] = v;
     d->q[i] = q4_normalize(q);
     d->wb[i] = wb;
+    d->water_stale = 1;
     dem_geo *g = &d->geo[i];
     g->r1 = R1;
     g->r2 = R2;
@@ -218,6 +219,7 @@ static void remove_floes(dem *d, const unsigned char *gone)
     d->np = np;
     d->n = m;
     d->need_rebuild = 1;
+    d->water_stale = 1;
     free(map);
 }
 
@@ -626,6 +628,7 @@ int dem_set_flow(dem *d, const ij_flow_sections *f)
     memcpy(d->flow.velocity, f->velocity, b);
     memcpy(d->flow.porous_force, f->porous_force, b);
     memcpy(d->flow.slope, f->slope, b);
+    d->water_stale = 1;
     return 0;
 }
 
@@ -638,6 +641,7 @@ void dem_set_uniform_water(dem *d, double stage, double velocity, double porous_
         d->flow.slope[i] = slope;
         d->flow.discharge[i] = 0;
     }
+    d->water_stale = 1;
 }
 
 /* ---- pack and feed --------------------------------------------------------------- */
@@ -846,21 +850,36 @@ static int world_changes(dem *d)
 
 /* ---- the step ---------------------------------------------------------------- */
 
+/* The water at floe i's centre and what the pair loop's exposure test needs
+ * of it (rel, c2r2 in dem_geo); after the floe moves or the flow changes. */
+static void floe_water(dem *d, int i)
+{
+    dem_water *w = &d->wat[i];
+    dem_water_at(d, d->x[i].x, &w->H, &w->U, &w->fp, &w->S);
+    dem_geo *g = &d->geo[i];
+    g->rel = v3_sub(d->v[i], v3(w->U, 0, 0)); /* the water comes from direction rel */
+    double relm2 = v3_norm2(g->rel);
+    g->c2r2 = relm2 > 1e-18 ? d->shadow_cos * d->shadow_cos * relm2 : INFINITY; /* |rel| > 1e-9 m/s */
+}
+
 static void gather_floe(dem *d, int i)
 {
     const ij_vec3 z = v3(0, 0, 0);
     ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
     double eel = 0, eelt = 0, ovl = 0;
-    double H, U, fp, S;
-    dem_water_at(d, d->x[i].x, &H, &U, &fp, &S);
-    ij_vec3 rel = v3_sub(d->v[i], v3(U, 0, 0)); /* the water comes from direction rel */
-    const double relm2 = v3_norm2(rel);
+    const dem_water w = d->wat[i];
+    /* exposure: shadowed when a listed neighbour lies in the upstream cone
+     * (decided per pair in the pair loop: DEM_PAIR_SHADE_I / _J) */
+    int shade = 0;
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
-        if (!d->ptouch[p]) continue; /* compact flag: untouched records stay out of cache */
+        const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
+        const int mine = d->pi[p] == i;
+        shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
+        if (!(fl & DEM_PAIR_TOUCH)) continue;
         const dem_contact_out *o = &d->pout[p];
-        if (d->pi[p] == i) {
+        if (mine) {
             fe = v3_add(fe, o->f_el);
             fd = v3_add(fd, o->f_damp);
             ft = v3_add(ft, o->f_t);
@@ -879,28 +898,7 @@ static void gather_floe(dem *d, int i)
         eelt += 0.5 * o->e_t;
         if (o->overlap > ovl) ovl = o->overlap;
     }
-    /* exposure: shadowed by the first listed neighbour found inside the
-     * upstream cone (docs/model.md part 3, "Which floes are exposed"); the
-     * squared form of the cone test, no square root:
-     *   dr > 0, |dj| < L,  dr^2 > cos^2 |dj|^2 |rel|^2 */
-    int shadowed = 0;
-    if (relm2 > 1e-18) { /* |rel| > 1e-9 m/s */
-        const double c2r2 = d->shadow_cos * d->shadow_cos * relm2;
-        const double sdist = d->P.shadow_distance, ri = d->rout[i];
-        const ij_vec3 xi = d->x[i];
-        for (int k = k0; k < k1; k++) {
-            int p = d->adj[k];
-            int j = d->pi[p] + d->pj[p] - i; /* the other floe of the pair */
-            ij_vec3 dj = v3_sub(d->x[j], xi);
-            double dr = v3_dot(dj, rel);
-            if (!(dr > 0)) continue; /* downstream half: no distance needed */
-            double dm2 = v3_norm2(dj), lim = sdist * (ri + d->rout[j]);
-            if (dm2 < lim * lim && dr * dr > c2r2 * dm2) {
-                shadowed = 1;
-                break;
-            }
-        }
-    }
+    const int shadowed = shade != 0;
     d->exposed[i] = !shadowed;
     d->fe[i] = fe;
     d->fd[i] = fd;
@@ -915,7 +913,7 @@ static void gather_floe(dem *d, int i)
     for (int k = 0; k < DEM_F_NKIND; k++) fk[k] = z;
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
     dem_floe_walls(d, i);
-    dem_fluid(d, i, H, U, fp, S);
+    dem_fluid(d, i, w.H, w.U, w.fp, w.S);
     d->pot[i] = d->mass[i] * d->g * d->x[i].z;
     d->f[i] = v3_add(v3_add(v3_add(d->fe[i], d->fd[i]), v3_add(d->ft[i], d->ff[i])),
                      fk[DEM_F_GRAVITY]);
@@ -971,6 +969,16 @@ static void integrate_floe(dem *d, int i)
     refresh_axes(d, i);
 }
 
+/* Forces on floe i, then its integration: the pair records were all made
+ * from the state before the step, and the rest reads floe i only, so floes
+ * can be advanced one by one, in any order (docs/model.md part 3, section 8). */
+static void step_floe(dem *d, int i)
+{
+    gather_floe(d, i);
+    integrate_floe(d, i);
+    floe_water(d, i);
+}
+
 static double sum_energy(const dem *d, dem_energy *e)
 {
     double K = 0, U = 0, E = 0, Et = 0, wd = d->gone_w_damp, wt = d->gone_w_tan, wf = d->gone_w_fluid;
@@ -1012,39 +1020,63 @@ int dem_step(dem *d)
 #endif
     double t0 = ij_wtime();
     const int np = d->np, n = d->n;
+    if (d->water_stale) {
+#pragma omp parallel for schedule(static) if (n > 512)
+        for (int i = 0; i < n; i++) floe_water(d, i);
+        d->water_stale = 0;
+    }
+    const double sdist = d->P.shadow_distance;
 #pragma omp parallel for schedule(static) if (n > 512)
     for (int p = 0; p < np; p++) {
         const int i = d->pi[p], j = d->pj[p];
+        const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+        const ij_vec3 dab = v3_sub(gj->x, gi->x);
+        const double dm2 = v3_norm2(dab), reach = gi->rout + gj->rout;
+        /* exposure (the squared cone test, no square root): j shadows i when
+         * dr = dab.rel_i > 0, |dab| < L and dr^2 > cos^2 |dab|^2 |rel_i|^2,
+         * L = shadow_distance (R_out,i + R_out,j); i shadows j the same way
+         * with -dab */
+        int fl = 0;
+        const double lim = sdist * reach;
+        if (dm2 < lim * lim) {
+            double dri = v3_dot(dab, gi->rel), drj = -v3_dot(dab, gj->rel);
+            if (dri > 0 && dri * dri > gi->c2r2 * dm2) fl |= DEM_PAIR_SHADE_I;
+            if (drj > 0 && drj * drj > gj->c2r2 * dm2) fl |= DEM_PAIR_SHADE_J;
+        }
         /* bounding spheres apart (half the listed pairs in a jam): decided
          * here, without the call (dem_pair_contact starts with the same test) */
-        const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-        double reach = gi->rout + gj->rout;
-        if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) {
+        if (dm2 >= reach * reach) {
             d->ph[p] = v3(0, 0, 0);
-            d->ptouch[p] = 0;
+            d->ptouch[p] = (unsigned char)fl;
             continue;
         }
-        d->ptouch[p] = (unsigned char)dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]);
+        fl |= dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
+        d->ptouch[p] = (unsigned char)fl;
     }
     double t1 = ij_wtime();
+    if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */
 #pragma omp parallel for schedule(static) if (n > 512)
-    for (int i = 0; i < n; i++) gather_floe(d, i);
-    double t2 = ij_wtime();
-    if (!d->e0_set) {
+        for (int i = 0; i < n; i++) gather_floe(d, i);
         dem_energy e;
         d->e_tan0 = 0;
         for (int i = 0; i < n; i++) d->e_tan0 += d->eelt[i];
         d->e0 = sum_energy(d, &e);
         d->e0_set = 1;
-    }
 #pragma omp parallel for schedule(static) if (n > 512)
-    for (int i = 0; i < n; i++) integrate_floe(d, i);
-    double t3 = ij_wtime();
+        for (int i = 0; i < n; i++) {
+            integrate_floe(d, i);
+            floe_water(d, i);
+        }
+    } else {
+#pragma omp parallel for schedule(static) if (n > 512)
+        for (int i = 0; i < n; i++) step_floe(d, i);
+    }
+    double t2 = ij_wtime(), t3 = t2; /* (no separate integration phase any more) */
 
     /* serial: checks, piers, sections, list age (index order: deterministic) */
     double lim = d->P.max_overlap * d->P.thickness, skin2 = 0.25 * d->P.skin * d->P.skin;
     int touch = 0;
-    for (int p = 0; p < np; p++) touch += d->ptouch[p];
+    for (int p = 0; p < np; p++) touch += d->ptouch[p] & DEM_PAIR_TOUCH;
     d->ntouch = touch;
     double sdx = d->nsec > 1 ? (d->sx[d->nsec - 1] - d->sx[0]) / (d->nsec - 1) : 1.0;
     for (int i = 0; i < n; i++) {
@@ -1378,7 +1410,11 @@ void dem_floe_props(const dem *d, int i, double *m, double *V, double *I1, doubl
 ij_vec3 dem_floe_force(const dem *d, int i, int kind) { return d->fk[(size_t)i * DEM_F_NKIND + kind]; }
 ij_vec3 dem_floe_fluid_torque(const dem *d, int i) { return d->tf[i]; }
 void dem_set_threads(dem *d, int nt) { d->nthreads = nt; }
-void dem_hold_floe(dem *d, int i, int hold) { d->held[i] = (unsigned char)(hold != 0); }
+void dem_hold_floe(dem *d, int i, int hold)
+{
+    d->held[i] = (unsigned char)(hold != 0);
+    d->water_stale = 1; /* a held floe's rel changes at its next integration only */
+}
 void dem_phase_times(const dem *d, double t[5])
 {
     for (int k = 0; k < 5; k++) t[k] = d->tph[k];

@@ -27,7 +27,23 @@ typedef struct {
 typedef struct {
     ij_vec3 x, n;
     double r1, r2, rout, mass;
+    /* exposure (docs/model.md part 3, "Exposure rule"), decided per pair in
+     * the pair loop: rel = v - (U, 0, 0) at the floe's centre, and
+     * c2r2 = cos^2(shadow_angle) |rel|^2 (INFINITY when |rel| <= 1e-9 m/s:
+     * never shadowed) */
+    ij_vec3 rel;
+    double c2r2;
 } dem_geo;
+
+/* The water at a floe's centre (dem_water_at), kept from the end of the
+ * floe's last integration to its next force evaluation (same x, same flow). */
+typedef struct {
+    double H, U, fp, S;
+} dem_water;
+
+/* pair flags (ptouch[p]): the pair touches; j lies in i's shadow cone (j
+ * shadows i); i shadows j */
+enum { DEM_PAIR_TOUCH = 1, DEM_PAIR_SHADE_I = 2, DEM_PAIR_SHADE_J = 4 };
 
 /* Bed triangle with its plane, and what the barycentric test of a point's
  * projection needs: edges e0 = b - a, e1 = c - a, their Gram matrix
@@ -69,6 +85,7 @@ struct dem {
     int *pslot_k;                  /* [n*DEM_NPSLOT] pier index or -1 */
     ij_vec3 *pslot_h, *pslot_f, *pslot_x; /* spring, force on ice, contact point */
     ij_vec3 *xbuild;               /* position at the last list build */
+    dem_water *wat;                /* water at the centre (valid unless water_stale) */
     unsigned char *held, *exposed;
     /* per-floe cumulative energy work (J) */
     double *w_damp, *w_tan, *w_fluid;
@@ -92,6 +109,7 @@ struct dem {
     int *adj_start, *adj;          /* CSR: pairs of each floe */
     int need_rebuild;
     int ntouch;
+    int water_stale;               /* wat and geo[].rel must be recomputed before the step */
 
     /* bed */
     int ntri;
@@ -190,6 +208,6 @@ void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, doub
     F(vsub); F(ovl); F(eel); F(eelt); F(pot); F(hbed); F(hbar); F(hwl); F(hwr); F(hup);       \
     FK(pslot_k, DEM_NPSLOT); FK(pslot_h, DEM_NPSLOT); FK(pslot_f, DEM_NPSLOT);                \
     FK(pslot_x, DEM_NPSLOT);                                                                  \
-    F(xbuild); F(held); F(exposed); F(w_damp); F(w_tan); F(w_fluid);
+    F(xbuild); F(wat); F(held); F(exposed); F(w_damp); F(w_tan); F(w_fluid);
 
 #endif
