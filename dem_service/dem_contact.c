@@ -19,6 +19,71 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
     combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, vb, wb, mb, mu, hist, o, 0);
 }
 
+/* One sample of a stacked (lens) contact: the point P of one disk against
+ * its closest point Q of the other disk Y (centre cy, unit normal ny, radius
+ * Ry). When P projects inside Y's disk, Q is that projection, the distance
+ * is |h|, h = (P - cy).ny (one dot product, no square root), and the normal
+ * is +-ny: the sample goes to the axis group X of ny. sgn = +1 when P is on
+ * a (the normal points from Q to P), -1 when P is on b. |h| >= R2a + R2b:
+ * apart (the distance is at least |h|). Returns 0, adding nothing, when P
+ * projects outside Y's disk and might touch (the caller decides). */
+static inline __attribute__((always_inline)) int lens_add(dem_acc *A, dem_axis *X, ij_vec3 P, ij_vec3 ca, ij_vec3 cy, ij_vec3 ny, double Ry,
+                           double sgn, double ssum, double hds, ij_vec3 dab, ij_vec3 nb)
+{
+    ij_vec3 e = v3_sub(P, cy);
+    double h = v3_dot(e, ny), ah = fabs(h);
+    if (ah >= ssum) return 1; /* apart */
+    ij_vec3 q = v3_axpy(e, -h, ny);
+    if (v3_norm2(q) > Ry * Ry) return 0;
+    if (ah > 1e-12) {
+        double sig = h * sgn > 0 ? 1.0 : -1.0;
+        /* midpoint of the overlap: (P + Q)/2 + (R2b - R2a)/2 n, Q = P - h ny */
+        axis_add(A, X, ssum - ah, v3_axpy(v3_sub(P, ca), hds * sig - 0.5 * h, ny), sig);
+    } else { /* P on Y's face: no normal from the pair (cores intersect) */
+        ij_vec3 n = v3_unit_or(v3_neg(dab), 1e-12, nb);
+        acc_add(A, ssum, v3_axpy(v3_sub(P, ca), hds, n), n);
+    }
+    return 1;
+}
+
+/* Sample of a refined pair (pa on a, pb on b), general normal */
+static inline __attribute__((always_inline)) void pair_add(dem_acc *A, ij_vec3 pa, ij_vec3 pb, ij_vec3 ca, double ssum, double hds,
+                            ij_vec3 dab, ij_vec3 nb)
+{
+    ij_vec3 r = v3_sub(pa, pb);
+    double dist = v3_norm(r);
+    if (!(dist < ssum)) return;
+    ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3_unit_or(v3_neg(dab), 1e-12, nb);
+    acc_add(A, ssum - dist, v3_axpy(v3_sub(v3_scale(v3_add(pa, pb), 0.5), ca), hds, n), n);
+}
+
+/* P on a (sgn > 0) or b, projecting outside the other disk Y: against Y's
+ * nearest rim point */
+static inline __attribute__((always_inline)) void rim_add(dem_acc *A, ij_vec3 P, ij_vec3 cy, ij_vec3 ny, double Ry, double sgn, ij_vec3 ca,
+                           double ssum, double hds, ij_vec3 dab, ij_vec3 nb)
+{
+    ij_vec3 Q = disk_closest(cy, ny, Ry, P);
+    if (sgn > 0)
+        pair_add(A, P, Q, ca, ssum, hds, dab, nb);
+    else
+        pair_add(A, Q, P, ca, ssum, hds, dab, nb);
+}
+
+/* Alternating projections from (pa, pb), at most DEM_PROJ_ITERS, stopped
+ * when pa moved less than 1 um; returns 1 when stopped that way. */
+static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb, int iters,
+                              ij_vec3 *pa, ij_vec3 *pb)
+{
+    for (int it = 0; it < iters; it++) {
+        ij_vec3 qa = disk_closest(ca, na, Ra, *pb);
+        double mv = v3_norm2(v3_sub(qa, *pa));
+        *pa = qa;
+        if (mv < 1e-12) return 1;
+        *pb = disk_closest(cb, nb, Rb, *pa);
+    }
+    return 0;
+}
+
 /* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top).
  * Returns o->touching; pairs found apart before the force law leave *o as it
  * was (only the flag returned and *hist = 0 are written: most listed pairs
@@ -30,7 +95,9 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
     double Ra = gi->r1, Rb = gj->r1, sa = gi->r2, sb = gj->r2;
     ij_vec3 dab = v3_sub(cb, ca);
     double reach = gi->rout + gj->rout;
-    ij_vec3 pa[DEM_MAXS], pb[DEM_MAXS];
+    const double ssum = sa + sb, hds = 0.5 * (sb - sa);
+    ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
+    double gp[DEM_MAXS];
     int ns = 0;
     if (v3_norm2(dab) >= reach * reach) { /* bounding spheres apart */
         *hist = v3(0, 0, 0);
@@ -42,9 +109,103 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
      * jam this rejects half the pairs that pass the sphere test (floes a
      * layer apart, in-layer neighbours just out of reach). The 1e-9 margin
      * (far above round-off) leaves borderline pairs to the full test. */
-    if (dem_disk_dist2_lower(dab, na, nb, Ra, Rb) > (sa + sb) * (sa + sb) * (1.0 + 1e-9)) {
+    if (dem_disk_dist2_lower(dab, na, nb, Ra, Rb) > ssum * ssum * (1.0 + 1e-9)) {
         *hist = v3(0, 0, 0);
         return 0; /* apart: the record is not touched (readers check the flag) */
+    }
+    double cab = v3_dot(na, nb);
+    /* Near-parallel floes whose projections overlap (stacked, the common
+     * case in a jam): a face contact with no unique closest pair. Its
+     * samples are the ends of the lens where the projected disks overlap
+     * (each rim point towards the other centre, the two lens vertices) and,
+     * when tilted, each rim point nearest the other plane; every sample is
+     * a point P of one disk against its closest point of the other, which
+     * is P's projection (distance one dot product) whenever that lies inside
+     * the other disk: closed form, no alternating projections
+     * (docs/model.md (part 3) "Contact manifold"). */
+    if (fabs(cab) > 0.9) {
+        const double sg = cab > 0 ? 1.0 : -1.0;
+        const ij_vec3 m = v3_unit_or(v3_axpy(na, sg, nb), 1e-12, na); /* mean normal */
+        const ij_vec3 d2 = v3_perp(dab, m);                             /* dab across it */
+        const double dd2 = v3_norm2(d2);
+        if (dd2 < (Ra + Rb) * (Ra + Rb)) {
+            dem_acc A;
+            dem_axis X[2]; /* samples on a (normal +-nb), on b (normal +-na) */
+            acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);
+            axis_init(&X[0], &A, nb);
+            axis_init(&X[1], &A, na);
+            /* rim point of a towards b's centre */
+            ij_vec3 u = v3_perp(dab, na);
+            double um = v3_norm(u);
+            ij_vec3 P = um > 1e-9 * Ra ? v3_axpy(ca, Ra / um, u) : ca;
+            if (!lens_add(&A, &X[0], P, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb))
+                rim_add(&A, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+            /* rim point of b towards a's centre */
+            u = v3_perp(dab, nb);
+            um = v3_norm(u);
+            if (um > 1e-9 * Rb) {
+                P = v3_axpy(cb, -Rb / um, u);
+                if (!lens_add(&A, &X[1], P, ca, ca, na, Ra, -1.0, ssum, hds, dab, nb))
+                    rim_add(&A, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+            }
+            /* tilted by more than ~2.9 deg (|na x nb| > 0.05): each rim point
+             * nearest the other plane. Projecting inside the other disk it is
+             * the closest pair already (a fixed point of the projections);
+             * otherwise it is refined as before. */
+            if (1.0 - cab * cab > 0.0025) {
+                ij_vec3 w = v3_perp(nb, na);
+                double wm = v3_norm(w);
+                double ha = v3_dot(dab, nb); /* = -(ca - cb).nb */
+                ij_vec3 pa = v3_axpy(ca, (ha < 0 ? -Ra : Ra) / wm, w), pb;
+                if (!lens_add(&A, &X[0], pa, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb)) {
+                    pb = disk_closest(cb, nb, Rb, pa);
+                    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                    pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                }
+                ij_vec3 w2 = v3_perp(na, nb);
+                double hb = v3_dot(dab, na);
+                pb = v3_axpy(cb, (hb > 0 ? -Rb : Rb) / wm, w2);
+                if (!lens_add(&A, &X[1], pb, ca, ca, na, Ra, -1.0, ssum, hds, dab, nb)) {
+                    pa = disk_closest(ca, na, Ra, pb);
+                    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                    pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                }
+            }
+            /* the lens vertices (projected circles intersect), on a's rim */
+            double dd = sqrt(dd2);
+            if (dd > fabs(Ra - Rb) + 1e-6 * Ra) {
+                ij_vec3 uu = v3_scale(d2, 1.0 / dd), vv = v3_cross(m, uu);
+                double aa = (dd2 + Ra * Ra - Rb * Rb) / (2 * dd);
+                double q = Ra * Ra - aa * aa;
+                double hh = sqrt(q > 0 ? q : 0.0);
+                /* lens vertex ca + aa uu +- hh vv, moved along m into a's plane */
+                double imna = 1.0 / v3_dot(m, na), una = v3_dot(uu, na), vna = v3_dot(vv, na);
+                for (int sgn = -1; sgn <= 1; sgn += 2) {
+                    double t = -(aa * una + sgn * hh * vna) * imna;
+                    ij_vec3 Xv = v3_axpy(v3_axpy(v3_axpy(ca, aa, uu), sgn * hh, vv), t, m);
+                    P = disk_closest(ca, na, Ra, Xv);
+                    if (!lens_add(&A, &X[0], P, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb))
+                        rim_add(&A, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                }
+            } else {
+                /* one projected disk inside the other: two rim points of the
+                 * smaller one across the line of centres */
+                ij_vec3 vv = v3_unit_or(dd > 1e-9 ? v3_cross(m, d2) : v3_perp(d->ex[i], m), 1e-12, d->ey[i]);
+                for (int sgn = -1; sgn <= 1; sgn += 2) {
+                    if (Ra <= Rb) {
+                        P = disk_closest(ca, na, Ra, v3_axpy(ca, sgn * Ra, vv));
+                        if (!lens_add(&A, &X[0], P, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb))
+                            rim_add(&A, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                    } else {
+                        P = disk_closest(cb, nb, Rb, v3_axpy(cb, sgn * Rb, vv));
+                        if (!lens_add(&A, &X[1], P, ca, ca, na, Ra, -1.0, ssum, hds, dab, nb))
+                            rim_add(&A, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+                    }
+                }
+            }
+            acc_finish(d, &A, &X[0], &X[1], ca, cb, d->P.mu_ice, v3_scale(nb, v3_dot(dab, nb) > 0 ? -1.0 : 1.0), hist, o, 0);
+            return o->touching;
+        }
     }
     {
         /* The closest pair of the two core disks, by alternating projections
@@ -54,54 +215,27 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
          * contact energy (envelope theorem), so the contact is conservative;
          * a rim point only "towards the other centre" is not, once floes tilt
          * or raft (this was the dominant energy-balance error). */
-        /* Near-parallel floes whose projections overlap (stacked): the face
-         * contact has no unique closest pair and the projections would only
-         * creep along the faces; there the lens points and the rim points
-         * nearest the other plane carry the contact, and pair 0 gets one
-         * iteration. */
-        double cab = v3_dot(na, nb);
-        int lens = 0;
-        ij_vec3 lm = na, ld2 = dab; /* mean normal and dab across it (reused for the lens points) */
-        if (fabs(cab) > 0.9) {
-            lm = v3_unit_or(v3_axpy(na, cab > 0 ? 1.0 : -1.0, nb), 1e-12, na);
-            ld2 = v3_perp(dab, lm);
-            lens = v3_norm2(ld2) < (Ra + Rb) * (Ra + Rb);
-        }
-        const int iters0 = lens ? 1 : DEM_PROJ_ITERS;
+        ij_vec3 pa[DEM_MAXS], pb[DEM_MAXS];
         ij_vec3 u = v3_perp(dab, na);
         double um = v3_norm(u);
         pa[0] = um > 1e-9 * Ra ? v3_axpy(ca, Ra / um, u) : ca;
         pb[0] = disk_closest(cb, nb, Rb, pa[0]);
-        int converged = 0;
-        for (int it = 0; it < iters0; it++) {
-            ij_vec3 qa = disk_closest(ca, na, Ra, pb[0]);
-            double mv = v3_norm2(v3_sub(qa, pa[0]));
-            pa[0] = qa;
-            if (mv < 1e-12) { /* moved < 1 um: at the closest pair (pb within 1 um too) */
-                converged = 1;
-                break;
-            }
-            pb[0] = disk_closest(cb, nb, Rb, pa[0]);
-        }
+        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa[0], &pb[0]);
         ns = 1;
-        double gap0 = v3_norm(v3_sub(pa[0], pb[0])) - (sa + sb);
+        double gap0 = v3_norm(v3_sub(pa[0], pb[0])) - ssum;
         /* Apart: the refined pair bounds the distance from above and is the
-         * minimum once converged. Unconverged stacked floes are checked with
-         * the other samples. */
-        /* converged: pair 0 is the minimum distance, no other sample can touch */
-        if (gap0 > 0 && (!lens || converged)) {
+         * minimum once converged (or after DEM_PROJ_ITERS, as before) */
+        if (gap0 > 0) {
             *hist = v3(0, 0, 0); /* apart: no further samples needed */
             return 0;
         }
-        /* Touching (or parallel): more starts, each refined the same way. For
-         * non-parallel disks they land on the same closest pair (duplicates do
-         * not change the overlap-weighted force); for stacked or tilted floes
-         * they give the other points of the manifold. */
+        /* Touching: more starts, each refined the same way. For non-parallel
+         * disks they land on the same closest pair (duplicates do not change
+         * the overlap-weighted force); for tilted floes they give the other
+         * points of the manifold. */
         u = v3_perp(v3_neg(dab), nb);
         um = v3_norm(u);
-        int has_s2 = 0;
-        if (um > 1e-9 * Rb && (lens || fabs(cab) < 0.999)) { /* else it lands on pair 0 */
-            has_s2 = 1;
+        if (um > 1e-9 * Rb && fabs(cab) < 0.999) { /* else it lands on pair 0 */
             pb[ns] = v3_axpy(cb, Rb / um, u);
             pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
             ns++;
@@ -120,61 +254,17 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
             pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
             ns++;
         }
-        for (int s = 1; s < ns; s++)
-            for (int it = 0; it < (lens && s == 1 && has_s2 ? 1 : DEM_PROJ_ITERS); it++) {
-                ij_vec3 qa = disk_closest(ca, na, Ra, pb[s]);
-                double mv = v3_norm2(v3_sub(qa, pa[s]));
-                pa[s] = qa;
-                if (mv < 1e-12) break;
-                pb[s] = disk_closest(cb, nb, Rb, pa[s]);
-            }
-        /* flat on flat: the lens where the two projected disks overlap */
-        if (fabs(cab) > 0.9) {
-            const ij_vec3 m = lm, d2 = ld2;
-            double dd = v3_norm(d2);
-            double mna = v3_dot(m, na);
-            if (dd < Ra + Rb) {
-                if (dd > fabs(Ra - Rb) + 1e-6 * Ra) {
-                    ij_vec3 uu = v3_scale(d2, 1.0 / dd), vv = v3_cross(m, uu);
-                    double aa = (dd * dd + Ra * Ra - Rb * Rb) / (2 * dd);
-                    double q = Ra * Ra - aa * aa; /* fmax(q, 0) inline (same value) */
-                    double hh = sqrt(q > 0 ? q : 0.0);
-                    for (int sgn = -1; sgn <= 1; sgn += 2) {
-                        ij_vec3 P = v3_axpy(v3_axpy(ca, aa, uu), sgn * hh, vv);
-                        double t = -v3_dot(v3_sub(P, ca), na) / mna;
-                        pa[ns] = disk_closest(ca, na, Ra, v3_axpy(P, t, m));
-                        pb[ns] = disk_closest(cb, nb, Rb, pa[ns]);
-                        ns++;
-                    }
-                } else {
-                    /* one projected disk inside the other: two rim points of the
-                     * smaller one across the line of centres */
-                    ij_vec3 vv = v3_unit_or(dd > 1e-9 ? v3_cross(m, d2) : v3_perp(d->ex[i], m), 1e-12,
-                                            d->ey[i]);
-                    for (int sgn = -1; sgn <= 1; sgn += 2) {
-                        if (Ra <= Rb) {
-                            pa[ns] = disk_closest(ca, na, Ra, v3_axpy(ca, sgn * Ra, vv));
-                            pb[ns] = disk_closest(cb, nb, Rb, pa[ns]);
-                        } else {
-                            pb[ns] = disk_closest(cb, nb, Rb, v3_axpy(cb, sgn * Rb, vv));
-                            pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
-                        }
-                        ns++;
-                    }
-                }
-            }
+        for (int s = 1; s < ns; s++) refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa[s], &pb[s]);
+        const ij_vec3 nfb = v3_unit_or(v3_neg(dab), 1e-12, nb);
+        for (int s = 0; s < ns; s++) {
+            ij_vec3 r = v3_sub(pa[s], pb[s]);
+            double dist = v3_norm(r);
+            ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : nfb;
+            gp[s] = dist - ssum;
+            nr[s] = n;
+            /* midpoint of the overlap between the two surfaces */
+            pt[s] = v3_axpy(v3_scale(v3_add(pa[s], pb[s]), 0.5), hds, n);
         }
-    }
-    ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
-    double gp[DEM_MAXS];
-    for (int s = 0; s < ns; s++) {
-        ij_vec3 r = v3_sub(pa[s], pb[s]);
-        double dist = v3_norm(r);
-        ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3_unit_or(v3_neg(dab), 1e-12, nb);
-        gp[s] = dist - (sa + sb);
-        nr[s] = n;
-        /* midpoint of the overlap between the two surfaces */
-        pt[s] = v3_scale(v3_add(v3_axpy(pb[s], sb, n), v3_axpy(pa[s], -sa, n)), 0.5);
     }
     /* the force law inlined here (the hottest caller) */
     combine_impl(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],

@@ -17,88 +17,164 @@ static inline ij_vec3 disk_closest(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
 
 /* Combine samples into one contact: normal spring + dashpot per sample,
  * weighted by delta_s / sum(delta); one tangential spring with history and a
- * Coulomb cap at the force-weighted contact point. b may be static (mb = INF). */
-/* The body, inlined into dem_combine (any b) and combine_static (b fixed:
- * vb = wb = 0, mb = INF: bed, walls, barrier, piers). For a fixed b the
- * velocity of b's point, 0 + 0 x rb, is +0 in every component (rb finite),
- * and v - (+0) = v exactly, so skipping it gives the same bits. */
-static inline __attribute__((always_inline)) void
-combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap, ij_vec3 ca,
-             ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb, double mu,
-             ij_vec3 *hist, dem_contact_out *o, const int bstatic)
+ * Coulomb cap at the force-weighted contact point. b may be static (mb = INF).
+ *
+ * One pass: with w_s = delta_s / S the sample forces are
+ *   fe_s = w_s kn delta_s = (kn delta_s^2) / S,  fd_s = (cn delta_s v_s) / S,
+ * and the no-tension test fe_s + fd_s < 0 does not depend on S (S > 0), so
+ * the sums are taken over kn delta^2, cn delta v (clipped) and divided by S
+ * once at the end (docs/model.md (part 3) "Force laws"). The relative
+ * velocity of a's point x against b's is linear in x:
+ *   v(x) = v0 + om x (x - ca),  v0 = va - vb - wb x (ca - cb),  om = wa - wb.
+ * Samples that share an axis e (face contacts: n = +-e for every sample on
+ * one disk, e the other disk's normal) are summed as scalars along e, and
+ * their torques as (sum sig f (x - ca)) x e: one cross product per axis
+ * instead of one per sample. */
+typedef struct {
+    ij_vec3 v0, om;           /* relative velocity of a's point x: v0 + om x (x - ca) */
+    double kn, cn;
+    double S, dmax, e3, N, wtot; /* sums of delta, kn delta^3, F' = S F_s, wt'; max delta */
+    ij_vec3 fe, fd, te, td;   /* sums of fe' n, fd' n and (x - ca) x (fe' n), (x - ca) x (fd' n) */
+    ij_vec3 xw, nw;           /* sums of wt' (x - ca), wt' n */
+} dem_acc;
+
+/* samples whose normal is sig e (sig = +-1) for a fixed unit axis e */
+typedef struct {
+    ij_vec3 e, g;             /* axis; g = e x om: the approach speed is -sig (c0 + r.g) */
+    double c0;                /* v0.e */
+    double fe, fd, nw;        /* sums of sig fe', sig fd', sig wt' */
+    ij_vec3 te, td;           /* sums of sig fe' r, sig fd' r (r = x - ca) */
+} dem_axis;
+
+static inline __attribute__((always_inline)) void acc_init(dem_acc *A, const dem *d, ij_vec3 ca, ij_vec3 va,
+                                                           ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb,
+                                                           ij_vec3 wb, double mb, const int bstatic)
 {
     const ij_vec3 zero = v3(0, 0, 0);
-    double S = 0, dmax = 0;
-    for (int s = 0; s < ns; s++)
-        if (gap[s] < 0) {
-            S += -gap[s];
-            if (-gap[s] > dmax) dmax = -gap[s];
-        }
-    if (!(S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
-        *hist = zero;
+    A->kn = d->P.kn;
+    double meff = isinf(mb) ? ma : ma * mb / (ma + mb);
+    A->cn = 2.0 * d->zeta * sqrt(meff * A->kn);
+    if (bstatic) {
+        A->v0 = va;
+        A->om = wa;
+    } else {
+        A->v0 = v3_sub(va, v3_add(vb, v3_cross(wb, v3_sub(ca, cb))));
+        A->om = v3_sub(wa, wb);
+    }
+    A->S = A->dmax = A->e3 = A->N = A->wtot = 0;
+    A->fe = A->fd = A->te = A->td = A->xw = A->nw = zero;
+}
+
+static inline __attribute__((always_inline)) void axis_init(dem_axis *X, const dem_acc *A, ij_vec3 e)
+{
+    const ij_vec3 zero = v3(0, 0, 0);
+    X->e = e;
+    X->g = v3_cross(e, A->om);
+    X->c0 = v3_dot(A->v0, e);
+    X->fe = X->fd = X->nw = 0;
+    X->te = X->td = zero;
+}
+
+/* one touching sample (del > 0) at r = x - ca with normal n (from b towards a) */
+static inline __attribute__((always_inline)) void acc_add(dem_acc *A, double del, ij_vec3 r, ij_vec3 n)
+{
+    ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, r));
+    double vapp = -v3_dot(vrel, n);
+    double fe = A->kn * del * del, fd = A->cn * del * vapp;
+    if (fe + fd < 0) fd = -fe; /* no tension */
+    /* both forces act along n at x: one lever arm r x n for both torques */
+    ij_vec3 rn = v3_cross(r, n);
+    A->fe = v3_axpy(A->fe, fe, n);
+    A->fd = v3_axpy(A->fd, fd, n);
+    A->te = v3_axpy(A->te, fe, rn);
+    A->td = v3_axpy(A->td, fd, rn);
+    double F = fe + fd;
+    /* weights of the tangential point: the sample's force share (its
+     * overlap share, tiny, when every sample is unloading at F = 0) */
+    double wt = F > 0 ? F : 1e-30 * del;
+    A->e3 += fe * del;
+    A->S += del;
+    if (del > A->dmax) A->dmax = del;
+    A->N += F;
+    A->wtot += wt;
+    A->xw = v3_axpy(A->xw, wt, r);
+    A->nw = v3_axpy(A->nw, wt, n);
+}
+
+/* one touching sample (del > 0) at r = x - ca with normal sig X->e */
+static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis *X, double del, ij_vec3 r,
+                                                           double sig)
+{
+    double vapp = -sig * (X->c0 + v3_dot(r, X->g));
+    double fe = A->kn * del * del, fd = A->cn * del * vapp;
+    if (fe + fd < 0) fd = -fe; /* no tension */
+    double F = fe + fd;
+    double wt = F > 0 ? F : 1e-30 * del;
+    double sfe = sig * fe, sfd = sig * fd;
+    X->fe += sfe;
+    X->fd += sfd;
+    X->te = v3_axpy(X->te, sfe, r);
+    X->td = v3_axpy(X->td, sfd, r);
+    X->nw += sig * wt;
+    A->e3 += fe * del;
+    A->S += del;
+    if (del > A->dmax) A->dmax = del;
+    A->N += F;
+    A->wtot += wt;
+    A->xw = v3_axpy(A->xw, wt, r);
+}
+
+/* Totals of the samples (and of up to two axis groups) -> the contact record,
+ * with the tangential spring at the force-weighted point. X0, X1: axis
+ * groups or NULL; nfb: normal when the weighted normals cancel. */
+static inline __attribute__((always_inline)) void acc_finish(const dem *d, dem_acc *A, const dem_axis *X0,
+                                                             const dem_axis *X1, ij_vec3 ca, ij_vec3 cb, double mu,
+                                                             ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o,
+                                                             const int bstatic)
+{
+    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
+        *hist = v3(0, 0, 0);
         o->touching = 0;
         o->overlap = 0;
         o->e_el = o->e_t = 0;
         return;
     }
-    /* sums in locals: as far as the compiler knows, o may alias the sample
-     * arrays, so every update through o would be a load and a store */
-    ij_vec3 f_el = zero, f_damp = zero, t_el = zero, t_damp = zero;
-    double e_el = 0;
-    const double kn = d->P.kn, kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
-    double meff = isinf(mb) ? ma : ma * mb / (ma + mb);
-    double cn = 2.0 * d->zeta * sqrt(meff * kn);
-    double ct = cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
-    double N = 0, wtot = 0;
-    ij_vec3 xbar = zero, nbar = zero;
-    for (int s = 0; s < ns; s++) {
-        if (!(gap[s] < 0)) continue;
-        double del = -gap[s], w = del / S;
-        ij_vec3 x = pt[s], n = nrm[s];
-        ij_vec3 ra = v3_sub(x, ca);
-        ij_vec3 vrel = v3_add(va, v3_cross(wa, ra));
-        if (!bstatic) vrel = v3_sub(vrel, v3_add(vb, v3_cross(wb, v3_sub(x, cb))));
-        double vapp = -v3_dot(vrel, n);
-        double fe = w * kn * del, fdmp = w * cn * vapp;
-        if (fe + fdmp < 0) fdmp = -fe; /* no tension */
-        /* both forces act along n at x: one lever arm ra x n for both torques;
-         * b's torques follow from the totals below */
-        ij_vec3 rn = v3_cross(ra, n);
-        f_el = v3_axpy(f_el, fe, n);
-        f_damp = v3_axpy(f_damp, fdmp, n);
-        t_el = v3_axpy(t_el, fe, rn);
-        t_damp = v3_axpy(t_damp, fdmp, rn);
-        e_el += 0.5 * w * kn * del * del;
-        double F = fe + fdmp;
-        /* weights of the tangential point: the sample's force share (its
-         * overlap share, tiny, when every sample is unloading at F = 0) */
-        double wt = F > 0 ? F : 1e-30 * w;
-        N += F;
-        wtot += wt;
-        xbar = v3_axpy(xbar, wt, x);
-        nbar = v3_axpy(nbar, wt, n);
+    ij_vec3 fe = A->fe, fd = A->fd, te = A->te, td = A->td, nw = A->nw;
+    for (int k = 0; k < 2; k++) {
+        const dem_axis *X = k ? X1 : X0;
+        if (!X) continue;
+        fe = v3_axpy(fe, X->fe, X->e);
+        fd = v3_axpy(fd, X->fd, X->e);
+        te = v3_add(te, v3_cross(X->te, X->e));
+        td = v3_add(td, v3_cross(X->td, X->e));
+        nw = v3_axpy(nw, X->nw, X->e);
     }
+    const double iS = 1.0 / A->S;
+    const ij_vec3 f_el = v3_scale(fe, iS), f_damp = v3_scale(fd, iS);
+    const ij_vec3 t_el = v3_scale(te, iS), t_damp = v3_scale(td, iS);
     o->touching = 1;
-    o->overlap = dmax;
+    o->overlap = A->dmax;
     o->f_el = f_el;
     o->f_damp = f_damp;
     o->t_el = t_el;
     o->t_damp = t_damp;
-    o->e_el = e_el;
+    o->e_el = 0.5 * A->e3 * iS;
     o->e_t = 0;
     /* torques on b about cb from -F at the same points:
      * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
     ij_vec3 dcab = v3_sub(ca, cb);
     o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
     o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
-    ij_vec3 n = v3_unit_or(nbar, 1e-300, nrm[0]);
-    ij_vec3 x = v3_scale(xbar, 1.0 / wtot);
+    ij_vec3 n = v3_unit_or(nw, 1e-300, nfb);
+    ij_vec3 ra = v3_scale(A->xw, 1.0 / A->wtot);
+    ij_vec3 x = v3_add(ca, ra);
     o->point = x;
 
     /* tangential spring at x, normal n */
-    ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
-    ij_vec3 vrel = v3_add(va, v3_cross(wa, ra));
-    if (!bstatic) vrel = v3_sub(vrel, v3_add(vb, v3_cross(wb, rb)));
+    const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
+    const double ct = A->cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
+    ij_vec3 rb = v3_sub(x, cb);
+    ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, ra));
     ij_vec3 vt = v3_perp(vrel, n);
     ij_vec3 h = *hist;
     double hm2 = v3_norm2(h);
@@ -107,7 +183,7 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
     /* rotate the stored spring into the current tangent plane, keeping its length */
     h = hpm2 > 1e-300 ? v3_scale(hp, sqrt(hm2 / hpm2)) : v3(0, 0, 0);
     h = v3_axpy(h, -kt * dt, vt);
-    double cap = mu * N;
+    double cap = mu * A->N * iS;
     ij_vec3 F;
     double h2 = v3_norm2(h);
     if (h2 > cap * cap) { /* sliding: Coulomb */
@@ -123,6 +199,30 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
     o->tb_t = v3_neg(v3_cross(rb, F));
+    (void)bstatic;
+}
+
+/* The body, inlined into dem_combine (any b) and combine_static (b fixed:
+ * vb = wb = 0, mb = INF: bed, walls, barrier, piers). */
+static inline __attribute__((always_inline)) void
+combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap, ij_vec3 ca,
+             ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb, double mu,
+             ij_vec3 *hist, dem_contact_out *o, const int bstatic)
+{
+    int any = 0;
+    for (int s = 0; s < ns; s++) any |= gap[s] < 0;
+    if (!any) { /* apart: readers look at `touching` first, the rest is left as is */
+        *hist = v3(0, 0, 0);
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
+    dem_acc A;
+    acc_init(&A, d, ca, va, wa, ma, cb, vb, wb, mb, bstatic);
+    for (int s = 0; s < ns; s++)
+        if (gap[s] < 0) acc_add(&A, -gap[s], v3_sub(pt[s], ca), nrm[s]);
+    acc_finish(d, &A, NULL, NULL, ca, cb, mu, ns > 0 ? nrm[0] : v3(0, 0, 1), hist, o, bstatic);
 }
 
 /* dem_combine against a fixed body b (zero velocity, infinite mass) */
