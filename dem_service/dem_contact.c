@@ -69,6 +69,37 @@ static inline __attribute__((always_inline)) void rim_add(dem_acc *A, ij_vec3 P,
         pair_add(A, Q, P, ca, ssum, hds, dab, nb);
 }
 
+/* One disk of a stacked pair in its own 2-D frame (fast path): points
+ * P = c0 + c p1 + s p2 (p1, p2 orthogonal, length R, in the disk's plane;
+ * rim points have c^2 + s^2 = 1) lie at the height h = h0 + h1 c + h2 s
+ * above the other disk's plane (along its normal ny), and project inside
+ * the other disk (radius Ro) iff Q - T c - h^2 <= Ro^2 (the squared in-plane
+ * distance of the projection from the other centre, for rim points). */
+typedef struct {
+    ij_vec3 c0, p1, p2;
+    double h0, h1, h2, Q, T, Ro2, sgn; /* sgn: +1 disk a, -1 disk b */
+} lens_side;
+
+/* rim point (c, s) of side L: a face sample when it projects inside the
+ * other disk (Q - T c - h^2 <= Ro^2 + tol) or is
+ * apart by its height; returns 0 (nothing added) otherwise */
+static inline __attribute__((always_inline)) int side_add(dem_acc *A, dem_face *F, const lens_side *L, double c,
+                                                          double s, double tol, double ssum, double hds)
+{
+    double h = L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
+    if (ah >= ssum) return 1; /* apart: the distance is at least |h| */
+    if (L->Q - L->T * c - h * h > L->Ro2 + tol || !(ah > 1e-12)) return 0;
+    double sig = h * L->sgn > 0 ? 1.0 : -1.0;
+    /* overlap midpoint (P + Q)/2 + (R2b - R2a)/2 n: offset along the axis */
+    face_add(A, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h);
+    return 1;
+}
+
+static inline __attribute__((always_inline)) ij_vec3 side_point(const lens_side *L, double c, double s)
+{
+    return v3_axpy(v3_axpy(L->c0, c, L->p1), s, L->p2);
+}
+
 /* Alternating projections from (pa, pb), at most DEM_PROJ_ITERS, stopped
  * when pa moved less than 1 um; returns 1 when stopped that way. */
 static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb, int iters,
@@ -124,11 +155,112 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
      * the other disk: closed form, no alternating projections
      * (docs/model.md (part 3) "Contact manifold"). */
     if (fabs(cab) > 0.9) {
-        const double sg = cab > 0 ? 1.0 : -1.0;
-        const ij_vec3 m = v3_unit_or(v3_axpy(na, sg, nb), 1e-12, na); /* mean normal */
-        const ij_vec3 d2 = v3_perp(dab, m);                             /* dab across it */
-        const double dd2 = v3_norm2(d2);
-        if (dd2 < (Ra + Rb) * (Ra + Rb)) {
+        /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
+        const double hn = v3_dot(dab, na), hnb = v3_dot(dab, nb);
+        const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
+        const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
+        if (um2 < (Ra + Rb) * (Ra + Rb)) { /* the projections overlap (in a's plane) */
+            const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
+            if (um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb) {
+                /* Fast path (the common stacked pair), each disk in its 2-D
+                 * frame: p1 towards the other centre, p2 = n x p1. */
+                const double D2 = v3_norm2(dab), um = sqrt(um2), umb = sqrt(umb2);
+                lens_side LA, LB;
+                LA.c0 = ca;
+                LA.p1 = v3_scale(uA, Ra / um);
+                LA.p2 = v3_cross(na, LA.p1);
+                LA.h0 = -hnb;
+                LA.h1 = v3_dot(LA.p1, nb);
+                LA.h2 = v3_dot(LA.p2, nb);
+                LA.Q = D2 + Ra * Ra;
+                LA.T = 2 * Ra * um;
+                LA.Ro2 = Rb * Rb;
+                LA.sgn = 1.0;
+                LB.c0 = cb;
+                LB.p1 = v3_scale(uB, -Rb / umb);
+                LB.p2 = v3_cross(nb, LB.p1);
+                LB.h0 = hn;
+                LB.h1 = v3_dot(LB.p1, na);
+                LB.h2 = v3_dot(LB.p2, na);
+                LB.Q = D2 + Rb * Rb;
+                LB.T = 2 * Rb * umb;
+                LB.Ro2 = Ra * Ra;
+                LB.sgn = -1.0;
+                dem_acc A;
+                acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);
+                dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
+                {
+                    ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
+                    face_init(&FA, v3_dot(A.v0, nb), v3_dot(LA.p1, gb), v3_dot(LA.p2, gb));
+                    face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(LB.p1, ga), v3_dot(LB.p2, ga));
+                }
+                /* each rim point towards the other centre */
+                if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds))
+                    rim_add(&A, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds))
+                    rim_add(&A, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+                /* tilted by more than ~2.9 deg: each rim point nearest the
+                 * other plane, direction -+(h1, h2); projecting inside the
+                 * other disk it is the closest pair (a fixed point of the
+                 * projections), else refined as before */
+                if (1.0 - cab * cab > 0.0025) {
+                    for (int k = 0; k < 2; k++) {
+                        const lens_side *L = k ? &LB : &LA;
+                        double ih = (L->h0 > 0 ? -1.0 : 1.0) / sqrt(L->h1 * L->h1 + L->h2 * L->h2);
+                        double c = L->h1 * ih, sn = L->h2 * ih;
+                        if (!side_add(&A, k ? &FB : &FA, L, c, sn, 0.0, ssum, hds)) {
+                            ij_vec3 pa, pb;
+                            if (k) {
+                                pb = side_point(L, c, sn);
+                                pa = disk_closest(ca, na, Ra, pb);
+                            } else {
+                                pa = side_point(L, c, sn);
+                                pb = disk_closest(cb, nb, Rb, pa);
+                            }
+                            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                            pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                        }
+                    }
+                }
+                /* the two corners of the face region: where a's rim crosses
+                 * the cylinder over b's rim, Q - T c - h(c, s)^2 = Rb^2 with
+                 * s = +-sqrt(1 - c^2), by fixed-point iteration on h from the
+                 * centre height. Converged (|dh| < 1e-6 m) the projection is
+                 * off b's rim by at most |dh| (|h| + |h'|) / (2 Rb) <
+                 * 1e-6 ssum / Rb and is taken as on it: the distance is |h|
+                 * to within (1e-6 ssum / Rb)^2 / (2 |h|) (~1e-13 m); not
+                 * converged (8 steps) or clamped (c = +-1): tested exactly */
+                const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
+                for (int sgs = -1; sgs <= 1; sgs += 2) {
+                    double h = LA.h0, c = 1.0, sn = 0.0;
+                    int conv = 0;
+                    for (int it = 0; it < 8; it++) {
+                        c = (QR - h * h) * iT;
+                        c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c);
+                        sn = sgs * sqrt(1.0 - c * c);
+                        double h1 = LA.h0 + LA.h1 * c + LA.h2 * sn;
+                        double dh = h1 - h;
+                        h = h1;
+                        if (fabs(dh) < 1e-6) {
+                            conv = 1;
+                            break;
+                        }
+                    }
+                    if (!side_add(&A, &FA, &LA, c, sn, conv ? 3e-6 * ssum : 0.0, ssum, hds))
+                        rim_add(&A, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                }
+                face_fold(&A, &FA, nb, LA.p1, LA.p2, dab, 0);
+                face_fold(&A, &FB, na, LB.p1, LB.p2, dab, 1);
+                acc_finish(d, &A, NULL, NULL, ca, cb, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o, 0);
+                return o->touching;
+            }
+            /* rare cases (one projection inside the other, centres on one
+             * axis): the samples in 3-D, the lens from the projection along
+             * the mean normal m */
+            const double sg = cab > 0 ? 1.0 : -1.0;
+            const ij_vec3 m = v3_unit_or(v3_axpy(na, sg, nb), 1e-12, na); /* mean normal */
+            const ij_vec3 d2 = v3_perp(dab, m);                             /* dab across it */
+            const double dd2 = v3_norm2(d2);
             dem_acc A;
             dem_axis X[2]; /* samples on a (normal +-nb), on b (normal +-na) */
             acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);

@@ -124,6 +124,80 @@ static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis 
     A->xw = v3_axpy(A->xw, wt, r);
 }
 
+/* Face samples of one disk in 2-D: points P = c0 + c p1 + s p2 (p1, p2
+ * orthogonal in-plane vectors of length R, (c, s) the coordinates) whose
+ * normal is sig e (e: the other disk's axis). The offset o = P's lever-arm
+ * part not in p1, p2 (0 for samples on a, cb - ca for samples on b) and the
+ * component along e do not enter the torque about e except through o;
+ * the approach speed is -sig (k0 + g1 c + g2 s) (k0, g1, g2 from v(x) and
+ * the frame). Sums of sig fe', sig fd', sig wt' and their c, s moments. */
+typedef struct {
+    double k0, g1, g2;                 /* approach speed coefficients */
+    double fe, fd, nw, w;              /* sums of sig fe', sig fd', sig wt', wt' */
+    double tec, tes, tdc, tds;         /* sums of sig fe' (c, s), sig fd' (c, s) */
+    double xc, xs, xn;                 /* sums of wt' (c, s, offset along e) */
+} dem_face;
+
+static inline __attribute__((always_inline)) void face_init(dem_face *F, double k0, double g1, double g2)
+{
+    F->k0 = k0;
+    F->g1 = g1;
+    F->g2 = g2;
+    F->fe = F->fd = F->nw = F->w = 0;
+    F->tec = F->tes = F->tdc = F->tds = 0;
+    F->xc = F->xs = F->xn = 0;
+}
+
+/* one touching face sample: overlap del > 0, normal sig e, coordinates
+ * (c, s), overlap midpoint offset ce along e */
+static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face *F, double del, double sig,
+                                                           double c, double s, double ce)
+{
+    double vapp = -sig * (F->k0 + F->g1 * c + F->g2 * s);
+    double fe = A->kn * del * del, fd = A->cn * del * vapp;
+    if (fe + fd < 0) fd = -fe; /* no tension */
+    double Ft = fe + fd;
+    double wt = Ft > 0 ? Ft : 1e-30 * del;
+    double sfe = sig * fe, sfd = sig * fd;
+    F->fe += sfe;
+    F->fd += sfd;
+    F->nw += sig * wt;
+    F->w += wt;
+    F->tec += sfe * c;
+    F->tes += sfe * s;
+    F->tdc += sfd * c;
+    F->tds += sfd * s;
+    F->xc += wt * c;
+    F->xs += wt * s;
+    F->xn += wt * ce;
+    A->e3 += fe * del;
+    A->S += del;
+    if (del > A->dmax) A->dmax = del;
+    A->N += Ft;
+}
+
+/* the face sums into the 3-D totals: forces along e, torques
+ * (sum sig f (o + c p1 + s p2)) x e, weighted point */
+static inline __attribute__((always_inline)) void face_fold(dem_acc *A, const dem_face *F, ij_vec3 e, ij_vec3 p1,
+                                                            ij_vec3 p2, ij_vec3 off, const int has_off)
+{
+    A->fe = v3_axpy(A->fe, F->fe, e);
+    A->fd = v3_axpy(A->fd, F->fd, e);
+    A->nw = v3_axpy(A->nw, F->nw, e);
+    ij_vec3 re = v3_axpy(v3_scale(p1, F->tec), F->tes, p2);
+    ij_vec3 rd = v3_axpy(v3_scale(p1, F->tdc), F->tds, p2);
+    ij_vec3 rx = v3_axpy(v3_axpy(v3_scale(p1, F->xc), F->xs, p2), F->xn, e);
+    if (has_off) {
+        re = v3_axpy(re, F->fe, off);
+        rd = v3_axpy(rd, F->fd, off);
+        rx = v3_axpy(rx, F->w, off);
+    }
+    A->te = v3_add(A->te, v3_cross(re, e));
+    A->td = v3_add(A->td, v3_cross(rd, e));
+    A->xw = v3_add(A->xw, rx);
+    A->wtot += F->w;
+}
+
 /* Totals of the samples (and of up to two axis groups) -> the contact record,
  * with the tangential spring at the force-weighted point. X0, X1: axis
  * groups or NULL; nfb: normal when the weighted normals cancel. */
