@@ -130,7 +130,8 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
     ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
     double gp[DEM_MAXS];
     int ns = 0;
-    if (v3_norm2(dab) >= reach * reach) { /* bounding spheres apart */
+    const double D2 = v3_norm2(dab);
+    if (D2 >= reach * reach) { /* bounding spheres apart */
         *hist = v3(0, 0, 0);
         return 0; /* apart: the record is not touched (readers check the flag) */
     }
@@ -144,7 +145,8 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
         *hist = v3(0, 0, 0);
         return 0; /* apart: the record is not touched (readers check the flag) */
     }
-    double cab = v3_dot(na, nb);
+    /* the same dot products as in the bound (the compiler shares them) */
+    const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
     /* Near-parallel floes whose projections overlap (stacked, the common
      * case in a jam): a face contact with no unique closest pair. Its
      * samples are the ends of the lens where the projected disks overlap
@@ -156,7 +158,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
      * (docs/model.md (part 3) "Contact manifold"). */
     if (fabs(cab) > 0.9) {
         /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
-        const double hn = v3_dot(dab, na), hnb = v3_dot(dab, nb);
+        const double hnb = v3_dot(dab, nb);
         const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
         const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
         if (um2 < (Ra + Rb) * (Ra + Rb)) { /* the projections overlap (in a's plane) */
@@ -164,7 +166,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
             if (um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb) {
                 /* Fast path (the common stacked pair), each disk in its 2-D
                  * frame: p1 towards the other centre, p2 = n x p1. */
-                const double D2 = v3_norm2(dab), um = sqrt(um2), umb = sqrt(umb2);
+                const double um = sqrt(um2), umb = sqrt(umb2);
                 lens_side LA, LB;
                 LA.c0 = ca;
                 LA.p1 = v3_scale(uA, Ra / um);
@@ -204,22 +206,20 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                  * other disk it is the closest pair (a fixed point of the
                  * projections), else refined as before */
                 if (1.0 - cab * cab > 0.0025) {
-                    for (int k = 0; k < 2; k++) {
-                        const lens_side *L = k ? &LB : &LA;
-                        double ih = (L->h0 > 0 ? -1.0 : 1.0) / sqrt(L->h1 * L->h1 + L->h2 * L->h2);
-                        double c = L->h1 * ih, sn = L->h2 * ih;
-                        if (!side_add(&A, k ? &FB : &FA, L, c, sn, 0.0, ssum, hds)) {
-                            ij_vec3 pa, pb;
-                            if (k) {
-                                pb = side_point(L, c, sn);
-                                pa = disk_closest(ca, na, Ra, pb);
-                            } else {
-                                pa = side_point(L, c, sn);
-                                pb = disk_closest(cb, nb, Rb, pa);
-                            }
-                            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-                            pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
-                        }
+                    double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
+                    double c = LA.h1 * ih, sn = LA.h2 * ih;
+                    if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds)) {
+                        ij_vec3 pa = side_point(&LA, c, sn), pb = disk_closest(cb, nb, Rb, pa);
+                        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                    }
+                    ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
+                    c = LB.h1 * ih;
+                    sn = LB.h2 * ih;
+                    if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds)) {
+                        ij_vec3 pb = side_point(&LB, c, sn), pa = disk_closest(ca, na, Ra, pb);
+                        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
                     }
                 }
                 /* the two corners of the face region: where a's rim crosses
@@ -249,9 +249,11 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     if (!side_add(&A, &FA, &LA, c, sn, conv ? 3e-6 * ssum : 0.0, ssum, hds))
                         rim_add(&A, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 }
-                face_fold(&A, &FA, nb, LA.p1, LA.p2, dab, 0);
-                face_fold(&A, &FB, na, LB.p1, LB.p2, dab, 1);
-                acc_finish(d, &A, NULL, NULL, ca, cb, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o, 0);
+                ij_vec3 fe = A.fe, fd = A.fd, te = A.te, td = A.td, xw = A.xw, nw = A.nw;
+                face_fold(&FA, nb, LA.p1, LA.p2, dab, 0, &fe, &fd, &te, &td, &xw, &nw);
+                face_fold(&FB, na, LB.p1, LB.p2, dab, 1, &fe, &fd, &te, &td, &xw, &nw);
+                acc_finish(d, &A, fe, fd, te, td, xw, nw, A.wtot + FA.w + FB.w, ca, cb, d->P.mu_ice,
+                           v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
                 return o->touching;
             }
             /* rare cases (one projection inside the other, centres on one
@@ -335,7 +337,8 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     }
                 }
             }
-            acc_finish(d, &A, &X[0], &X[1], ca, cb, d->P.mu_ice, v3_scale(nb, v3_dot(dab, nb) > 0 ? -1.0 : 1.0), hist, o, 0);
+            acc_finish_axes(d, &A, &X[0], &X[1], ca, cb, d->P.mu_ice,
+                            v3_scale(nb, v3_dot(dab, nb) > 0 ? -1.0 : 1.0), hist, o);
             return o->touching;
         }
     }

@@ -176,14 +176,16 @@ static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face 
     A->N += Ft;
 }
 
-/* the face sums into the 3-D totals: forces along e, torques
- * (sum sig f (o + c p1 + s p2)) x e, weighted point */
-static inline __attribute__((always_inline)) void face_fold(dem_acc *A, const dem_face *F, ij_vec3 e, ij_vec3 p1,
-                                                            ij_vec3 p2, ij_vec3 off, const int has_off)
+/* the face sums into 3-D totals (added to *fe ... *nw): forces along e,
+ * torques (sum sig f (o + c p1 + s p2)) x e, weighted point */
+static inline __attribute__((always_inline)) void face_fold(const dem_face *F, ij_vec3 e, ij_vec3 p1, ij_vec3 p2,
+                                                            ij_vec3 off, const int has_off, ij_vec3 *fe,
+                                                            ij_vec3 *fd, ij_vec3 *te, ij_vec3 *td, ij_vec3 *xw,
+                                                            ij_vec3 *nw)
 {
-    A->fe = v3_axpy(A->fe, F->fe, e);
-    A->fd = v3_axpy(A->fd, F->fd, e);
-    A->nw = v3_axpy(A->nw, F->nw, e);
+    *fe = v3_axpy(*fe, F->fe, e);
+    *fd = v3_axpy(*fd, F->fd, e);
+    *nw = v3_axpy(*nw, F->nw, e);
     ij_vec3 re = v3_axpy(v3_scale(p1, F->tec), F->tes, p2);
     ij_vec3 rd = v3_axpy(v3_scale(p1, F->tdc), F->tds, p2);
     ij_vec3 rx = v3_axpy(v3_axpy(v3_scale(p1, F->xc), F->xs, p2), F->xn, e);
@@ -192,19 +194,18 @@ static inline __attribute__((always_inline)) void face_fold(dem_acc *A, const de
         rd = v3_axpy(rd, F->fd, off);
         rx = v3_axpy(rx, F->w, off);
     }
-    A->te = v3_add(A->te, v3_cross(re, e));
-    A->td = v3_add(A->td, v3_cross(rd, e));
-    A->xw = v3_add(A->xw, rx);
-    A->wtot += F->w;
+    *te = v3_add(*te, v3_cross(re, e));
+    *td = v3_add(*td, v3_cross(rd, e));
+    *xw = v3_add(*xw, rx);
 }
 
-/* Totals of the samples (and of up to two axis groups) -> the contact record,
- * with the tangential spring at the force-weighted point. X0, X1: axis
- * groups or NULL; nfb: normal when the weighted normals cancel. */
-static inline __attribute__((always_inline)) void acc_finish(const dem *d, dem_acc *A, const dem_axis *X0,
-                                                             const dem_axis *X1, ij_vec3 ca, ij_vec3 cb, double mu,
-                                                             ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o,
-                                                             const int bstatic)
+/* Totals of the samples -> the contact record, with the tangential spring
+ * at the force-weighted point. fe ... nw, wtot: the sums (of A's samples
+ * and any face or axis groups); nfb: normal when the weighted normals
+ * cancel. */
+static inline __attribute__((always_inline)) void
+acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, ij_vec3 td, ij_vec3 xw, ij_vec3 nw,
+           double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o)
 {
     if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
         *hist = v3(0, 0, 0);
@@ -212,16 +213,6 @@ static inline __attribute__((always_inline)) void acc_finish(const dem *d, dem_a
         o->overlap = 0;
         o->e_el = o->e_t = 0;
         return;
-    }
-    ij_vec3 fe = A->fe, fd = A->fd, te = A->te, td = A->td, nw = A->nw;
-    for (int k = 0; k < 2; k++) {
-        const dem_axis *X = k ? X1 : X0;
-        if (!X) continue;
-        fe = v3_axpy(fe, X->fe, X->e);
-        fd = v3_axpy(fd, X->fd, X->e);
-        te = v3_add(te, v3_cross(X->te, X->e));
-        td = v3_add(td, v3_cross(X->td, X->e));
-        nw = v3_axpy(nw, X->nw, X->e);
     }
     const double iS = 1.0 / A->S;
     const ij_vec3 f_el = v3_scale(fe, iS), f_damp = v3_scale(fd, iS);
@@ -240,7 +231,7 @@ static inline __attribute__((always_inline)) void acc_finish(const dem *d, dem_a
     o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
     o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
     ij_vec3 n = v3_unit_or(nw, 1e-300, nfb);
-    ij_vec3 ra = v3_scale(A->xw, 1.0 / A->wtot);
+    ij_vec3 ra = v3_scale(xw, 1.0 / wtot);
     ij_vec3 x = v3_add(ca, ra);
     o->point = x;
 
@@ -273,7 +264,21 @@ static inline __attribute__((always_inline)) void acc_finish(const dem *d, dem_a
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
     o->tb_t = v3_neg(v3_cross(rb, F));
-    (void)bstatic;
+}
+
+/* the sums of A plus two axis groups, into acc_finish */
+static inline __attribute__((always_inline)) void acc_finish_axes(const dem *d, const dem_acc *A,
+                                                                  const dem_axis *X0, const dem_axis *X1,
+                                                                  ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb,
+                                                                  ij_vec3 *hist, dem_contact_out *o)
+{
+    ij_vec3 fe = A->fe, fd = A->fd, te = A->te, td = A->td, nw = A->nw;
+    fe = v3_axpy(v3_axpy(fe, X0->fe, X0->e), X1->fe, X1->e);
+    fd = v3_axpy(v3_axpy(fd, X0->fd, X0->e), X1->fd, X1->e);
+    te = v3_add(v3_add(te, v3_cross(X0->te, X0->e)), v3_cross(X1->te, X1->e));
+    td = v3_add(v3_add(td, v3_cross(X0->td, X0->e)), v3_cross(X1->td, X1->e));
+    nw = v3_axpy(v3_axpy(nw, X0->nw, X0->e), X1->nw, X1->e);
+    acc_finish(d, A, fe, fd, te, td, A->xw, nw, A->wtot, ca, cb, mu, nfb, hist, o);
 }
 
 /* The body, inlined into dem_combine (any b) and combine_static (b fixed:
@@ -296,7 +301,8 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
     acc_init(&A, d, ca, va, wa, ma, cb, vb, wb, mb, bstatic);
     for (int s = 0; s < ns; s++)
         if (gap[s] < 0) acc_add(&A, -gap[s], v3_sub(pt[s], ca), nrm[s]);
-    acc_finish(d, &A, NULL, NULL, ca, cb, mu, ns > 0 ? nrm[0] : v3(0, 0, 1), hist, o, bstatic);
+    acc_finish(d, &A, A.fe, A.fd, A.te, A.td, A.xw, A.nw, A.wtot, ca, cb, mu, ns > 0 ? nrm[0] : v3(0, 0, 1), hist,
+               o);
 }
 
 /* dem_combine against a fixed body b (zero velocity, infinite mass) */
