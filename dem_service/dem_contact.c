@@ -223,30 +223,33 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     }
                 }
                 /* the two corners of the face region: where a's rim crosses
-                 * the cylinder over b's rim, Q - T c - h(c, s)^2 = Rb^2 with
-                 * s = +-sqrt(1 - c^2), by fixed-point iteration on h from the
-                 * centre height. Converged (|dh| < 1e-6 m) the projection is
-                 * off b's rim by at most |dh| (|h| + |h'|) / (2 Rb) <
-                 * 1e-6 ssum / Rb and is taken as on it: the distance is |h|
-                 * to within (1e-6 ssum / Rb)^2 / (2 |h|) (~1e-13 m); not
-                 * converged (8 steps) or clamped (c = +-1): tested exactly */
+                 * the cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0
+                 * with s = +-sqrt(1 - c^2) (res: squared in-plane distance of
+                 * the projection from cb, minus Rb^2), by Newton's method in c
+                 * from the crossing at the centre height h0. Converged
+                 * (|res| < 1e-9 m^2) the projection is off b's rim by at most
+                 * 5e-10 / Rb m and the point is taken as on it: the distance
+                 * |h| is then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m);
+                 * not converged in 8 steps (no crossing: c stays clamped at
+                 * +-1): that rim point, tested exactly */
                 const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
                 for (int sgs = -1; sgs <= 1; sgs += 2) {
-                    double h = LA.h0, c = 1.0, sn = 0.0;
-                    int conv = 0;
-                    for (int it = 0; it < 8; it++) {
-                        c = (QR - h * h) * iT;
-                        c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c);
+                    double c = (QR - LA.h0 * LA.h0) * iT, sn = 0.0, tol = 0.0;
+                    for (int it = 0;; it++) {
+                        c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); /* on a's rim */
                         sn = sgs * sqrt(1.0 - c * c);
-                        double h1 = LA.h0 + LA.h1 * c + LA.h2 * sn;
-                        double dh = h1 - h;
-                        h = h1;
-                        if (fabs(dh) < 1e-6) {
-                            conv = 1;
+                        if (it == 8) break;
+                        double h = LA.h0 + LA.h1 * c + LA.h2 * sn;
+                        double res = QR - LA.T * c - h * h;
+                        if (fabs(res) < 1e-9) {
+                            tol = 1e-9;
                             break;
                         }
+                        /* dh/dc = h1 - h2 c / s (s != 0) */
+                        double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
+                        c += res / (LA.T + 2.0 * h * dh);
                     }
-                    if (!side_add(&A, &FA, &LA, c, sn, conv ? 3e-6 * ssum : 0.0, ssum, hds))
+                    if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds))
                         rim_add(&A, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 }
                 ij_vec3 fe = A.fe, fd = A.fd, te = A.te, td = A.td, xw = A.xw, nw = A.nw;

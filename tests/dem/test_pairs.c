@@ -1,0 +1,213 @@
+/* Stacked floe-floe contacts (dem_pair_contact's closed-form face path)
+ * against the same samples built in 3-D, independently of the 2-D frames
+ * (docs/model.md (part 3) "Stacked floes"):
+ *  - each rim point towards the other centre, each rim point nearest the
+ *    other plane (tilt > 2.9 deg), against its closest point of the other
+ *    disk (projection, clamped to the disk);
+ *  - the two corners where a's rim crosses the cylinder over b's rim, found
+ *    here by scanning a's rim and bisection (to 1e-13 rad);
+ *  - the general force law (dem_combine: per-sample normals, no face sums)
+ *    on those samples.
+ * Random stacked pairs (tilts up to 20 deg, offsets across the lens range,
+ * overlaps up to 5 cm, random velocities and spins; half of them within
+ * 2.9 deg, the others up to 20 deg where the rim points nearest the other
+ * plane project inside the other disk); the forces, torques (on both
+ * floes) and elastic energy must agree to 1e-8 of their scale (the code's
+ * corners: Newton to a residual of 1e-9 m^2). */
+#include <string.h>
+
+#include "dem_internal.h"
+#include "dem_test_util.h"
+#include "ij_test.h"
+
+static const char *yaml =
+    "name: pairs\n"
+    "time: {duration: 10, dt_couple: 0.1}\n"
+    "channel: {shape: rectangular, length: 40, spacing: 4, slope: 0, z_downstream: 100,"
+    " manning_n: 0.03, bottom_width: 40, bank_height: 20}\n"
+    "ice:\n"
+    "  gravity: 0\n"
+    "  contact: {kn: 1.0e6, restitution: 0.3}\n"
+    "  numerics: {dt: 4.0e-3}\n"
+    "prescribed_flow: {stage: 90}\n";
+
+static unsigned long long rs = 777;
+static double urand(void)
+{
+    rs = rs * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (rs >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static ij_vec3 runit(void)
+{
+    for (;;) {
+        ij_vec3 v = v3(2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1);
+        double n = v3_norm(v);
+        if (n > 0.1 && n <= 1) return v3_scale(v, 1.0 / n);
+    }
+}
+
+static ij_vec3 tilted(double maxdeg)
+{
+    double t = maxdeg * M_PI / 180 * urand(), p = 2 * M_PI * urand();
+    return v3(sin(t) * cos(p), sin(t) * sin(p), cos(t));
+}
+
+/* closest point of disk (c, n, R) to p */
+static ij_vec3 proj(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p, int *inside)
+{
+    ij_vec3 d = v3_sub(p, c);
+    d = v3_sub(d, v3_scale(n, v3_dot(d, n)));
+    double r = v3_norm(d);
+    *inside = r <= R;
+    if (r > R) d = v3_scale(d, R / r);
+    return v3_add(c, d);
+}
+
+/* sample of P (on a if ona, else on b) against the other disk */
+static void sample(ij_vec3 P, int ona, ij_vec3 cy, ij_vec3 ny, double Ry, double sa, double sb, ij_vec3 *pt,
+                   ij_vec3 *nr, double *gp, int *inside)
+{
+    ij_vec3 Q = proj(cy, ny, Ry, P, inside);
+    ij_vec3 r = ona ? v3_sub(P, Q) : v3_sub(Q, P); /* from b's point to a's */
+    double dist = v3_norm(r);
+    *nr = v3_scale(r, 1.0 / dist);
+    *gp = dist - (sa + sb);
+    *pt = v3_add(v3_scale(v3_add(P, Q), 0.5), v3_scale(*nr, 0.5 * (sb - sa)));
+}
+
+int main(void)
+{
+    dem_fixture f;
+    if (fixture_open(&f, yaml) != 0) return 1;
+    dem *d = f.d;
+    dem_set_uniform_water(d, 90, 0, 0, 0);
+    dem_add_floe(d, T1_D, T1_H, v3(5, 0, 110), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
+    dem_add_floe(d, T1_D, T1_H, v3(15, 0, 110), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
+    if (dem_prepare(d) != 0) return 1;
+    int used = 0, tried = 0, withtilt = 0;
+    double worst_f = 0, worst_t = 0, worst_e = 0;
+    for (int k = 0; k < 40000 && used < 3000; k++) {
+        double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
+        double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
+        double tmax = k % 2 ? 20 : 1.4; /* half of them within 2.9 deg of each other */
+        ij_vec3 na = tilted(tmax), nb = tilted(tmax);
+        double off = (Ra + Rb) * urand(), ph = 2 * M_PI * urand();
+        double ovl = 0.05 * urand();
+        ij_vec3 ca = v3(0, 0, 0);
+        ij_vec3 dab = v3(off * cos(ph), off * sin(ph), sa + sb - ovl);
+        ij_vec3 cb = v3_add(ca, dab);
+        /* the fast path's domain: stacked, lens corners exist */
+        double cab = v3_dot(na, nb), hn = v3_dot(dab, na), hnb = v3_dot(dab, nb);
+        ij_vec3 uA = v3_sub(dab, v3_scale(na, hn)), uB = v3_sub(dab, v3_scale(nb, hnb));
+        double um = v3_norm(uA), umb = v3_norm(uB);
+        /* (not within 5 cm of internal tangency, where the two crossings
+         * merge and the code's Newton start may reach either) */
+        if (!(fabs(cab) > 0.9 && um < Ra + Rb && um > fabs(Ra - Rb) + 0.05 && umb > 1e-3)) continue;
+        tried++;
+        ij_vec3 pt[8], nr[8];
+        double gp[8];
+        int ns = 0, ok = 1, in;
+        ij_vec3 e1 = v3_scale(uA, 1.0 / um), e2 = v3_cross(na, e1);
+        /* rim points towards the other centre */
+        sample(v3_add(ca, v3_scale(e1, Ra)), 1, cb, nb, Rb, sa, sb, &pt[ns], &nr[ns], &gp[ns], &in);
+        ns++;
+        sample(v3_add(cb, v3_scale(uB, -Rb / umb)), 0, ca, na, Ra, sa, sb, &pt[ns], &nr[ns], &gp[ns], &in);
+        ns++;
+        if (1 - cab * cab > 0.0025) { /* rim points nearest the other plane */
+            ij_vec3 w = v3_sub(nb, v3_scale(na, cab)), w2 = v3_sub(na, v3_scale(nb, cab));
+            double ha = v3_dot(v3_sub(ca, cb), nb), hb = v3_dot(dab, na);
+            ij_vec3 P = v3_add(ca, v3_scale(w, (ha > 0 ? -Ra : Ra) / v3_norm(w)));
+            sample(P, 1, cb, nb, Rb, sa, sb, &pt[ns], &nr[ns], &gp[ns], &in);
+            ok &= in; /* outside: refined by projections in the code, not compared */
+            ns++;
+            P = v3_add(cb, v3_scale(w2, (hb > 0 ? -Rb : Rb) / v3_norm(w2)));
+            sample(P, 0, ca, na, Ra, sa, sb, &pt[ns], &nr[ns], &gp[ns], &in);
+            ok &= in;
+            ns++;
+            withtilt++;
+        }
+        /* corners: g(phi) = (in-plane distance of the projection)^2 - Rb^2
+         * along a's rim, sign changes bracketed on 3600 steps, bisected */
+        int nc = 0;
+        double roots[4];
+        for (int m = 0; m < 3600 && nc < 4; m++) {
+            double p0 = 2 * M_PI * m / 3600, p1 = 2 * M_PI * (m + 1) / 3600;
+            double g0, g1;
+            for (int q = 0; q < 2; q++) {
+                double p = q ? p1 : p0;
+                ij_vec3 P = v3_add(ca, v3_add(v3_scale(e1, Ra * cos(p)), v3_scale(e2, Ra * sin(p))));
+                ij_vec3 r = v3_sub(P, cb);
+                r = v3_sub(r, v3_scale(nb, v3_dot(r, nb)));
+                *(q ? &g1 : &g0) = v3_norm2(r) - Rb * Rb;
+            }
+            if ((g0 > 0) != (g1 > 0)) {
+                for (int it = 0; it < 60; it++) {
+                    double pm = 0.5 * (p0 + p1);
+                    ij_vec3 P = v3_add(ca, v3_add(v3_scale(e1, Ra * cos(pm)), v3_scale(e2, Ra * sin(pm))));
+                    ij_vec3 r = v3_sub(P, cb);
+                    r = v3_sub(r, v3_scale(nb, v3_dot(r, nb)));
+                    double gm = v3_norm2(r) - Rb * Rb;
+                    if ((gm > 0) == (g0 > 0)) {
+                        p0 = pm;
+                        g0 = gm;
+                    } else {
+                        p1 = pm;
+                    }
+                }
+                roots[nc++] = 0.5 * (p0 + p1);
+            }
+        }
+        if (nc != 2 || !ok) continue; /* tangent or degenerate crossings: not compared */
+        for (int q = 0; q < 2; q++) {
+            ij_vec3 P = v3_add(ca, v3_add(v3_scale(e1, Ra * cos(roots[q])), v3_scale(e2, Ra * sin(roots[q]))));
+            /* on the cylinder: the projection is on b's rim, take it as inside */
+            sample(P, 1, cb, nb, Rb, sa, sb, &pt[ns], &nr[ns], &gp[ns], &in);
+            ns++;
+        }
+        /* the code under test */
+        ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
+        ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
+        dem_geo *g = d->geo;
+        g[0].x = ca;
+        g[0].n = na;
+        g[0].r1 = Ra;
+        g[0].r2 = sa;
+        g[0].rout = Ra + sa;
+        g[1].x = cb;
+        g[1].n = nb;
+        g[1].r1 = Rb;
+        g[1].r2 = sb;
+        g[1].rout = Rb + sb;
+        d->v[0] = va;
+        d->v[1] = vb;
+        d->ww[0] = wa;
+        d->ww[1] = wb;
+        ij_vec3 h1 = v3(0, 0, 0), h2 = v3(0, 0, 0);
+        dem_contact_out o1, o2;
+        memset(&o1, 0, sizeof o1);
+        memset(&o2, 0, sizeof o2);
+        int t1 = dem_pair_contact(d, 0, 1, &h1, &o1);
+        dem_combine(d, ns, pt, nr, gp, ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass, d->P.mu_ice, &h2, &o2);
+        IJ_CHECK(t1 == o2.touching);
+        if (!o2.touching) continue;
+        used++;
+        double fs = d->P.kn * 0.05, ts = fs * (Ra + Rb), es = fs * 0.05;
+        ij_vec3 df[] = {v3_sub(o1.f_el, o2.f_el), v3_sub(o1.f_damp, o2.f_damp), v3_sub(o1.f_t, o2.f_t)};
+        ij_vec3 dt[] = {v3_sub(o1.t_el, o2.t_el),   v3_sub(o1.t_damp, o2.t_damp), v3_sub(o1.t_t, o2.t_t),
+                        v3_sub(o1.tb_el, o2.tb_el), v3_sub(o1.tb_damp, o2.tb_damp), v3_sub(o1.tb_t, o2.tb_t)};
+        for (int q = 0; q < 3; q++) worst_f = fmax(worst_f, v3_norm(df[q]) / fs);
+        for (int q = 0; q < 6; q++) worst_t = fmax(worst_t, v3_norm(dt[q]) / ts);
+        worst_e = fmax(worst_e, fabs(o1.e_el - o2.e_el) / es);
+    }
+    printf("stacked pairs: %d compared (%d in the domain, %d tilted > 2.9 deg); worst relative differences: "
+           "force %.3g, torque %.3g, energy %.3g\n",
+           used, tried, withtilt, worst_f, worst_t, worst_e);
+    IJ_CHECK(used > 1000);
+    IJ_CHECK(withtilt > 300);
+    IJ_CHECK(worst_f < 1e-8);
+    IJ_CHECK(worst_t < 1e-8);
+    IJ_CHECK(worst_e < 1e-8);
+    fixture_close(&f);
+    return ij_test_finish("dem_pairs");
+}
