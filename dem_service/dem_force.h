@@ -36,6 +36,7 @@ typedef struct {
     double S, dmax, e3, N, wtot; /* sums of delta, kn delta^3, F' = S F_s, wt'; max delta */
     ij_vec3 fe, fd, te, td;   /* sums of fe' n, fd' n and (x - ca) x (fe' n), (x - ca) x (fd' n) */
     ij_vec3 xw, nw;           /* sums of wt' (x - ca), wt' n */
+    int ngen;                 /* samples added by acc_add (general normals) */
 } dem_acc;
 
 /* samples whose normal is sig e (sig = +-1) for a fixed unit axis e */
@@ -63,6 +64,7 @@ static inline __attribute__((always_inline)) void acc_init(dem_acc *A, const dem
     }
     A->S = A->dmax = A->e3 = A->N = A->wtot = 0;
     A->fe = A->fd = A->te = A->td = A->xw = A->nw = zero;
+    A->ngen = 0;
 }
 
 static inline __attribute__((always_inline)) void axis_init(dem_axis *X, const dem_acc *A, ij_vec3 e)
@@ -80,6 +82,7 @@ static inline __attribute__((always_inline)) void acc_add(dem_acc *A, double del
 {
     ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, r));
     double vapp = -v3_dot(vrel, n);
+    A->ngen = 1;
     double fe = A->kn * del * del, fd = A->cn * del * vapp;
     if (fe + fd < 0) fd = -fe; /* no tension */
     /* both forces act along n at x: one lever arm r x n for both torques */
@@ -176,16 +179,23 @@ static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face 
     A->N += Ft;
 }
 
-/* the face sums into 3-D totals (added to *fe ... *nw): forces along e,
- * torques (sum sig f (o + c p1 + s p2)) x e, weighted point */
+/* the face sums into 3-D totals (added to *fe ... *nw, or written when
+ * first): forces along e, torques (sum sig f (o + c p1 + s p2)) x e,
+ * weighted point */
 static inline __attribute__((always_inline)) void face_fold(const dem_face *F, ij_vec3 e, ij_vec3 p1, ij_vec3 p2,
-                                                            ij_vec3 off, const int has_off, ij_vec3 *fe,
-                                                            ij_vec3 *fd, ij_vec3 *te, ij_vec3 *td, ij_vec3 *xw,
-                                                            ij_vec3 *nw)
+                                                            ij_vec3 off, const int has_off, const int first,
+                                                            ij_vec3 *fe, ij_vec3 *fd, ij_vec3 *te, ij_vec3 *td,
+                                                            ij_vec3 *xw, ij_vec3 *nw)
 {
-    *fe = v3_axpy(*fe, F->fe, e);
-    *fd = v3_axpy(*fd, F->fd, e);
-    *nw = v3_axpy(*nw, F->nw, e);
+    if (first) {
+        *fe = v3_scale(e, F->fe);
+        *fd = v3_scale(e, F->fd);
+        *nw = v3_scale(e, F->nw);
+    } else {
+        *fe = v3_axpy(*fe, F->fe, e);
+        *fd = v3_axpy(*fd, F->fd, e);
+        *nw = v3_axpy(*nw, F->nw, e);
+    }
     ij_vec3 re = v3_axpy(v3_scale(p1, F->tec), F->tes, p2);
     ij_vec3 rd = v3_axpy(v3_scale(p1, F->tdc), F->tds, p2);
     ij_vec3 rx = v3_axpy(v3_axpy(v3_scale(p1, F->xc), F->xs, p2), F->xn, e);
@@ -194,9 +204,15 @@ static inline __attribute__((always_inline)) void face_fold(const dem_face *F, i
         rd = v3_axpy(rd, F->fd, off);
         rx = v3_axpy(rx, F->w, off);
     }
-    *te = v3_add(*te, v3_cross(re, e));
-    *td = v3_add(*td, v3_cross(rd, e));
-    *xw = v3_add(*xw, rx);
+    if (first) {
+        *te = v3_cross(re, e);
+        *td = v3_cross(rd, e);
+        *xw = rx;
+    } else {
+        *te = v3_add(*te, v3_cross(re, e));
+        *td = v3_add(*td, v3_cross(rd, e));
+        *xw = v3_add(*xw, rx);
+    }
 }
 
 /* Totals of the samples -> the contact record, with the tangential spring
