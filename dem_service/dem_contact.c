@@ -149,13 +149,13 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
     const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
     /* Near-parallel floes whose projections overlap (stacked, the common
      * case in a jam): a face contact with no unique closest pair. Its
-     * samples are the ends of the lens where the projected disks overlap
-     * (each rim point towards the other centre, the two lens vertices) and,
-     * when tilted, each rim point nearest the other plane; every sample is
-     * a point P of one disk against its closest point of the other, which
+     * samples are each rim point towards the other centre, the two corners
+     * of the face region (where a's rim crosses the cylinder over b's rim)
+     * and, when tilted, each rim point nearest the other plane; every sample
+     * is a point P of one disk against its closest point of the other, which
      * is P's projection (distance one dot product) whenever that lies inside
      * the other disk: closed form, no alternating projections
-     * (docs/model.md (part 3) "Contact manifold"). */
+     * (docs/model.md (part 3) "Stacked floes"). */
     if (fabs(cab) > 0.9) {
         /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
         const double hnb = v3_dot(dab, nb);
