@@ -19,6 +19,102 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
     combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, vb, wb, mb, mu, hist, o, 0);
 }
 
+/* One sample of a stacked (lens) contact: the point P of one disk against
+ * its closest point Q of the other disk Y (centre cy, unit normal ny, radius
+ * Ry). When P projects inside Y's disk, Q is that projection, the distance
+ * is |h|, h = (P - cy).ny (one dot product, no square root), and the normal
+ * is +-ny: the sample goes to the axis group X of ny. sgn = +1 when P is on
+ * a (the normal points from Q to P), -1 when P is on b. |h| >= R2a + R2b:
+ * apart (the distance is at least |h|). Returns 0, adding nothing, when P
+ * projects outside Y's disk and might touch (the caller decides). */
+static inline __attribute__((always_inline)) int lens_add(dem_acc *A, dem_axis *X, ij_vec3 P, ij_vec3 ca, ij_vec3 cy, ij_vec3 ny, double Ry,
+                           double sgn, double ssum, double hds, ij_vec3 dab, ij_vec3 nb)
+{
+    ij_vec3 e = v3_sub(P, cy);
+    double h = v3_dot(e, ny), ah = fabs(h);
+    if (ah >= ssum) return 1; /* apart */
+    ij_vec3 q = v3_axpy(e, -h, ny);
+    if (v3_norm2(q) > Ry * Ry) return 0;
+    if (ah > 1e-12) {
+        double sig = h * sgn > 0 ? 1.0 : -1.0;
+        /* midpoint of the overlap: (P + Q)/2 + (R2b - R2a)/2 n, Q = P - h ny */
+        axis_add(A, X, ssum - ah, v3_axpy(v3_sub(P, ca), hds * sig - 0.5 * h, ny), sig);
+    } else { /* P on Y's face: no normal from the pair (cores intersect) */
+        ij_vec3 n = v3_unit_or(v3_neg(dab), 1e-12, nb);
+        acc_add(A, ssum, v3_axpy(v3_sub(P, ca), hds, n), n);
+    }
+    return 1;
+}
+
+/* Sample of a refined pair (pa on a, pb on b), general normal */
+static inline __attribute__((always_inline)) void pair_add(dem_acc *A, ij_vec3 pa, ij_vec3 pb, ij_vec3 ca, double ssum, double hds,
+                            ij_vec3 dab, ij_vec3 nb)
+{
+    ij_vec3 r = v3_sub(pa, pb);
+    double dist = v3_norm(r);
+    if (!(dist < ssum)) return;
+    ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3_unit_or(v3_neg(dab), 1e-12, nb);
+    acc_add(A, ssum - dist, v3_axpy(v3_sub(v3_scale(v3_add(pa, pb), 0.5), ca), hds, n), n);
+}
+
+/* P on a (sgn > 0) or b, projecting outside the other disk Y: against Y's
+ * nearest rim point */
+static inline __attribute__((always_inline)) void rim_add(dem_acc *A, ij_vec3 P, ij_vec3 cy, ij_vec3 ny, double Ry, double sgn, ij_vec3 ca,
+                           double ssum, double hds, ij_vec3 dab, ij_vec3 nb)
+{
+    ij_vec3 Q = disk_closest(cy, ny, Ry, P);
+    if (sgn > 0)
+        pair_add(A, P, Q, ca, ssum, hds, dab, nb);
+    else
+        pair_add(A, Q, P, ca, ssum, hds, dab, nb);
+}
+
+/* One disk of a stacked pair in its own 2-D frame (fast path): points
+ * P = c0 + c p1 + s p2 (p1, p2 orthogonal, length R, in the disk's plane;
+ * rim points have c^2 + s^2 = 1) lie at the height h = h0 + h1 c + h2 s
+ * above the other disk's plane (along its normal ny), and project inside
+ * the other disk (radius Ro) iff Q - T c - h^2 <= Ro^2 (the squared in-plane
+ * distance of the projection from the other centre, for rim points). */
+typedef struct {
+    ij_vec3 c0, p1, p2;
+    double h0, h1, h2, Q, T, Ro2, sgn; /* sgn: +1 disk a, -1 disk b */
+} lens_side;
+
+/* rim point (c, s) of side L: a face sample when it projects inside the
+ * other disk (Q - T c - h^2 <= Ro^2 + tol) or is
+ * apart by its height; returns 0 (nothing added) otherwise */
+static inline __attribute__((always_inline)) int side_add(dem_acc *A, dem_face *F, const lens_side *L, double c,
+                                                          double s, double tol, double ssum, double hds)
+{
+    double h = L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
+    if (ah >= ssum) return 1; /* apart: the distance is at least |h| */
+    if (L->Q - L->T * c - h * h > L->Ro2 + tol || !(ah > 1e-12)) return 0;
+    double sig = h * L->sgn > 0 ? 1.0 : -1.0;
+    /* overlap midpoint (P + Q)/2 + (R2b - R2a)/2 n: offset along the axis */
+    face_add(A, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h);
+    return 1;
+}
+
+static inline __attribute__((always_inline)) ij_vec3 side_point(const lens_side *L, double c, double s)
+{
+    return v3_axpy(v3_axpy(L->c0, c, L->p1), s, L->p2);
+}
+
+/* Alternating projections from (pa, pb), at most DEM_PROJ_ITERS, stopped
+ * when pa moved less than 1 um; returns 1 when stopped that way. */
+static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb, int iters,
+                              ij_vec3 *pa, ij_vec3 *pb)
+{
+    for (int it = 0; it < iters; it++) {
+        ij_vec3 qa = disk_closest(ca, na, Ra, *pb);
+        double mv = v3_norm2(v3_sub(qa, *pa));
+        *pa = qa;
+        if (mv < 1e-12) return 1;
+        *pb = disk_closest(cb, nb, Rb, *pa);
+    }
+    return 0;
+}
+
 /* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top).
  * Returns o->touching; pairs found apart before the force law leave *o as it
  * was (only the flag returned and *hist = 0 are written: most listed pairs
@@ -30,9 +126,12 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
     double Ra = gi->r1, Rb = gj->r1, sa = gi->r2, sb = gj->r2;
     ij_vec3 dab = v3_sub(cb, ca);
     double reach = gi->rout + gj->rout;
-    ij_vec3 pa[DEM_MAXS], pb[DEM_MAXS];
+    const double ssum = sa + sb, hds = 0.5 * (sb - sa);
+    ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
+    double gp[DEM_MAXS];
     int ns = 0;
-    if (v3_norm2(dab) >= reach * reach) { /* bounding spheres apart */
+    const double D2 = v3_norm2(dab);
+    if (D2 >= reach * reach) { /* bounding spheres apart */
         *hist = v3(0, 0, 0);
         return 0; /* apart: the record is not touched (readers check the flag) */
     }
@@ -42,9 +141,217 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
      * jam this rejects half the pairs that pass the sphere test (floes a
      * layer apart, in-layer neighbours just out of reach). The 1e-9 margin
      * (far above round-off) leaves borderline pairs to the full test. */
-    if (dem_disk_dist2_lower(dab, na, nb, Ra, Rb) > (sa + sb) * (sa + sb) * (1.0 + 1e-9)) {
+    if (dem_disk_dist2_lower(dab, na, nb, Ra, Rb) > ssum * ssum * (1.0 + 1e-9)) {
         *hist = v3(0, 0, 0);
         return 0; /* apart: the record is not touched (readers check the flag) */
+    }
+    /* the same dot products as in the bound (the compiler shares them) */
+    const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
+    /* Near-parallel floes whose projections overlap (stacked, the common
+     * case in a jam): a face contact with no unique closest pair. Its
+     * samples are each rim point towards the other centre, the two corners
+     * of the face region (where a's rim crosses the cylinder over b's rim)
+     * and, when tilted, each rim point nearest the other plane; every sample
+     * is a point P of one disk against its closest point of the other, which
+     * is P's projection (distance one dot product) whenever that lies inside
+     * the other disk: closed form, no alternating projections
+     * (docs/model.md (part 3) "Stacked floes"). */
+    if (fabs(cab) > 0.9) {
+        /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
+        const double hnb = v3_dot(dab, nb);
+        const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
+        const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
+        if (um2 < (Ra + Rb) * (Ra + Rb)) { /* the projections overlap (in a's plane) */
+            const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
+            if (um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb) {
+                /* Fast path (the common stacked pair), each disk in its 2-D
+                 * frame: p1 towards the other centre, p2 = n x p1. */
+                const double um = sqrt(um2), umb = sqrt(umb2);
+                lens_side LA, LB;
+                LA.c0 = ca;
+                LA.p1 = v3_scale(uA, Ra / um);
+                LA.p2 = v3_cross(na, LA.p1);
+                LA.h0 = -hnb;
+                LA.h1 = v3_dot(LA.p1, nb);
+                LA.h2 = v3_dot(LA.p2, nb);
+                LA.Q = D2 + Ra * Ra;
+                LA.T = 2 * Ra * um;
+                LA.Ro2 = Rb * Rb;
+                LA.sgn = 1.0;
+                LB.c0 = cb;
+                LB.p1 = v3_scale(uB, -Rb / umb);
+                LB.p2 = v3_cross(nb, LB.p1);
+                LB.h0 = hn;
+                LB.h1 = v3_dot(LB.p1, na);
+                LB.h2 = v3_dot(LB.p2, na);
+                LB.Q = D2 + Rb * Rb;
+                LB.T = 2 * Rb * umb;
+                LB.Ro2 = Ra * Ra;
+                LB.sgn = -1.0;
+                dem_acc A;
+                acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);
+                dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
+                {
+                    ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
+                    face_init(&FA, v3_dot(A.v0, nb), v3_dot(LA.p1, gb), v3_dot(LA.p2, gb));
+                    face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(LB.p1, ga), v3_dot(LB.p2, ga));
+                }
+                /* each rim point towards the other centre */
+                if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds))
+                    rim_add(&A, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds))
+                    rim_add(&A, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+                /* tilted by more than ~2.9 deg: each rim point nearest the
+                 * other plane, direction -+(h1, h2); projecting inside the
+                 * other disk it is the closest pair (a fixed point of the
+                 * projections), else refined as before */
+                if (1.0 - cab * cab > 0.0025) {
+                    double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
+                    double c = LA.h1 * ih, sn = LA.h2 * ih;
+                    if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds)) {
+                        ij_vec3 pa = side_point(&LA, c, sn), pb = disk_closest(cb, nb, Rb, pa);
+                        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                    }
+                    ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
+                    c = LB.h1 * ih;
+                    sn = LB.h2 * ih;
+                    if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds)) {
+                        ij_vec3 pb = side_point(&LB, c, sn), pa = disk_closest(ca, na, Ra, pb);
+                        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                    }
+                }
+                /* the two corners of the face region: where a's rim crosses
+                 * the cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0
+                 * with s = +-sqrt(1 - c^2) (res: squared in-plane distance of
+                 * the projection from cb, minus Rb^2), by Newton's method in c
+                 * from the crossing at the centre height h0. Converged
+                 * (|res| < 1e-9 m^2) the projection is off b's rim by at most
+                 * 5e-10 / Rb m and the point is taken as on it: the distance
+                 * |h| is then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m);
+                 * not converged in 8 steps (no crossing: c stays clamped at
+                 * +-1): that rim point, tested exactly */
+                const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
+                for (int sgs = -1; sgs <= 1; sgs += 2) {
+                    double c = (QR - LA.h0 * LA.h0) * iT, sn = 0.0, tol = 0.0;
+                    for (int it = 0;; it++) {
+                        c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); /* on a's rim */
+                        sn = sgs * sqrt(1.0 - c * c);
+                        if (it == 8) break;
+                        double h = LA.h0 + LA.h1 * c + LA.h2 * sn;
+                        double res = QR - LA.T * c - h * h;
+                        if (fabs(res) < 1e-9) {
+                            tol = 1e-9;
+                            break;
+                        }
+                        /* dh/dc = h1 - h2 c / s (s != 0) */
+                        double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
+                        c += res / (LA.T + 2.0 * h * dh);
+                    }
+                    if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds))
+                        rim_add(&A, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                }
+                ij_vec3 fe, fd, te, td, xw, nw;
+                face_fold(&FA, nb, LA.p1, LA.p2, dab, 0, 1, &fe, &fd, &te, &td, &xw, &nw);
+                face_fold(&FB, na, LB.p1, LB.p2, dab, 1, 0, &fe, &fd, &te, &td, &xw, &nw);
+                if (A.ngen) { /* samples with general normals (rare) */
+                    fe = v3_add(fe, A.fe);
+                    fd = v3_add(fd, A.fd);
+                    te = v3_add(te, A.te);
+                    td = v3_add(td, A.td);
+                    xw = v3_add(xw, A.xw);
+                    nw = v3_add(nw, A.nw);
+                }
+                acc_finish(d, &A, fe, fd, te, td, xw, nw, A.wtot + FA.w + FB.w, ca, cb, d->P.mu_ice,
+                           v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
+                return o->touching;
+            }
+            /* rare cases (one projection inside the other, centres on one
+             * axis): the samples in 3-D, the lens from the projection along
+             * the mean normal m */
+            const double sg = cab > 0 ? 1.0 : -1.0;
+            const ij_vec3 m = v3_unit_or(v3_axpy(na, sg, nb), 1e-12, na); /* mean normal */
+            const ij_vec3 d2 = v3_perp(dab, m);                             /* dab across it */
+            const double dd2 = v3_norm2(d2);
+            dem_acc A;
+            dem_axis X[2]; /* samples on a (normal +-nb), on b (normal +-na) */
+            acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);
+            axis_init(&X[0], &A, nb);
+            axis_init(&X[1], &A, na);
+            /* rim point of a towards b's centre */
+            ij_vec3 u = v3_perp(dab, na);
+            double um = v3_norm(u);
+            ij_vec3 P = um > 1e-9 * Ra ? v3_axpy(ca, Ra / um, u) : ca;
+            if (!lens_add(&A, &X[0], P, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb))
+                rim_add(&A, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+            /* rim point of b towards a's centre */
+            u = v3_perp(dab, nb);
+            um = v3_norm(u);
+            if (um > 1e-9 * Rb) {
+                P = v3_axpy(cb, -Rb / um, u);
+                if (!lens_add(&A, &X[1], P, ca, ca, na, Ra, -1.0, ssum, hds, dab, nb))
+                    rim_add(&A, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+            }
+            /* tilted by more than ~2.9 deg (|na x nb| > 0.05): each rim point
+             * nearest the other plane. Projecting inside the other disk it is
+             * the closest pair already (a fixed point of the projections);
+             * otherwise it is refined as before. */
+            if (1.0 - cab * cab > 0.0025) {
+                ij_vec3 w = v3_perp(nb, na);
+                double wm = v3_norm(w);
+                double ha = v3_dot(dab, nb); /* = -(ca - cb).nb */
+                ij_vec3 pa = v3_axpy(ca, (ha < 0 ? -Ra : Ra) / wm, w), pb;
+                if (!lens_add(&A, &X[0], pa, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb)) {
+                    pb = disk_closest(cb, nb, Rb, pa);
+                    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                    pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                }
+                ij_vec3 w2 = v3_perp(na, nb);
+                double hb = v3_dot(dab, na);
+                pb = v3_axpy(cb, (hb > 0 ? -Rb : Rb) / wm, w2);
+                if (!lens_add(&A, &X[1], pb, ca, ca, na, Ra, -1.0, ssum, hds, dab, nb)) {
+                    pa = disk_closest(ca, na, Ra, pb);
+                    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+                    pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                }
+            }
+            /* the lens vertices (projected circles intersect), on a's rim */
+            double dd = sqrt(dd2);
+            if (dd > fabs(Ra - Rb) + 1e-6 * Ra) {
+                ij_vec3 uu = v3_scale(d2, 1.0 / dd), vv = v3_cross(m, uu);
+                double aa = (dd2 + Ra * Ra - Rb * Rb) / (2 * dd);
+                double q = Ra * Ra - aa * aa;
+                double hh = sqrt(q > 0 ? q : 0.0);
+                /* lens vertex ca + aa uu +- hh vv, moved along m into a's plane */
+                double imna = 1.0 / v3_dot(m, na), una = v3_dot(uu, na), vna = v3_dot(vv, na);
+                for (int sgn = -1; sgn <= 1; sgn += 2) {
+                    double t = -(aa * una + sgn * hh * vna) * imna;
+                    ij_vec3 Xv = v3_axpy(v3_axpy(v3_axpy(ca, aa, uu), sgn * hh, vv), t, m);
+                    P = disk_closest(ca, na, Ra, Xv);
+                    if (!lens_add(&A, &X[0], P, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb))
+                        rim_add(&A, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                }
+            } else {
+                /* one projected disk inside the other: two rim points of the
+                 * smaller one across the line of centres */
+                ij_vec3 vv = v3_unit_or(dd > 1e-9 ? v3_cross(m, d2) : v3_perp(d->ex[i], m), 1e-12, d->ey[i]);
+                for (int sgn = -1; sgn <= 1; sgn += 2) {
+                    if (Ra <= Rb) {
+                        P = disk_closest(ca, na, Ra, v3_axpy(ca, sgn * Ra, vv));
+                        if (!lens_add(&A, &X[0], P, ca, cb, nb, Rb, 1.0, ssum, hds, dab, nb))
+                            rim_add(&A, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                    } else {
+                        P = disk_closest(cb, nb, Rb, v3_axpy(cb, sgn * Rb, vv));
+                        if (!lens_add(&A, &X[1], P, ca, ca, na, Ra, -1.0, ssum, hds, dab, nb))
+                            rim_add(&A, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+                    }
+                }
+            }
+            acc_finish_axes(d, &A, &X[0], &X[1], ca, cb, d->P.mu_ice,
+                            v3_scale(nb, v3_dot(dab, nb) > 0 ? -1.0 : 1.0), hist, o);
+            return o->touching;
+        }
     }
     {
         /* The closest pair of the two core disks, by alternating projections
@@ -54,54 +361,27 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
          * contact energy (envelope theorem), so the contact is conservative;
          * a rim point only "towards the other centre" is not, once floes tilt
          * or raft (this was the dominant energy-balance error). */
-        /* Near-parallel floes whose projections overlap (stacked): the face
-         * contact has no unique closest pair and the projections would only
-         * creep along the faces; there the lens points and the rim points
-         * nearest the other plane carry the contact, and pair 0 gets one
-         * iteration. */
-        double cab = v3_dot(na, nb);
-        int lens = 0;
-        ij_vec3 lm = na, ld2 = dab; /* mean normal and dab across it (reused for the lens points) */
-        if (fabs(cab) > 0.9) {
-            lm = v3_unit_or(v3_axpy(na, cab > 0 ? 1.0 : -1.0, nb), 1e-12, na);
-            ld2 = v3_perp(dab, lm);
-            lens = v3_norm2(ld2) < (Ra + Rb) * (Ra + Rb);
-        }
-        const int iters0 = lens ? 1 : DEM_PROJ_ITERS;
+        ij_vec3 pa[DEM_MAXS], pb[DEM_MAXS];
         ij_vec3 u = v3_perp(dab, na);
         double um = v3_norm(u);
         pa[0] = um > 1e-9 * Ra ? v3_axpy(ca, Ra / um, u) : ca;
         pb[0] = disk_closest(cb, nb, Rb, pa[0]);
-        int converged = 0;
-        for (int it = 0; it < iters0; it++) {
-            ij_vec3 qa = disk_closest(ca, na, Ra, pb[0]);
-            double mv = v3_norm2(v3_sub(qa, pa[0]));
-            pa[0] = qa;
-            if (mv < 1e-12) { /* moved < 1 um: at the closest pair (pb within 1 um too) */
-                converged = 1;
-                break;
-            }
-            pb[0] = disk_closest(cb, nb, Rb, pa[0]);
-        }
+        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa[0], &pb[0]);
         ns = 1;
-        double gap0 = v3_norm(v3_sub(pa[0], pb[0])) - (sa + sb);
+        double gap0 = v3_norm(v3_sub(pa[0], pb[0])) - ssum;
         /* Apart: the refined pair bounds the distance from above and is the
-         * minimum once converged. Unconverged stacked floes are checked with
-         * the other samples. */
-        /* converged: pair 0 is the minimum distance, no other sample can touch */
-        if (gap0 > 0 && (!lens || converged)) {
+         * minimum once converged (or after DEM_PROJ_ITERS, as before) */
+        if (gap0 > 0) {
             *hist = v3(0, 0, 0); /* apart: no further samples needed */
             return 0;
         }
-        /* Touching (or parallel): more starts, each refined the same way. For
-         * non-parallel disks they land on the same closest pair (duplicates do
-         * not change the overlap-weighted force); for stacked or tilted floes
-         * they give the other points of the manifold. */
+        /* Touching: more starts, each refined the same way. For non-parallel
+         * disks they land on the same closest pair (duplicates do not change
+         * the overlap-weighted force); for tilted floes they give the other
+         * points of the manifold. */
         u = v3_perp(v3_neg(dab), nb);
         um = v3_norm(u);
-        int has_s2 = 0;
-        if (um > 1e-9 * Rb && (lens || fabs(cab) < 0.999)) { /* else it lands on pair 0 */
-            has_s2 = 1;
+        if (um > 1e-9 * Rb && fabs(cab) < 0.999) { /* else it lands on pair 0 */
             pb[ns] = v3_axpy(cb, Rb / um, u);
             pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
             ns++;
@@ -120,61 +400,17 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
             pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
             ns++;
         }
-        for (int s = 1; s < ns; s++)
-            for (int it = 0; it < (lens && s == 1 && has_s2 ? 1 : DEM_PROJ_ITERS); it++) {
-                ij_vec3 qa = disk_closest(ca, na, Ra, pb[s]);
-                double mv = v3_norm2(v3_sub(qa, pa[s]));
-                pa[s] = qa;
-                if (mv < 1e-12) break;
-                pb[s] = disk_closest(cb, nb, Rb, pa[s]);
-            }
-        /* flat on flat: the lens where the two projected disks overlap */
-        if (fabs(cab) > 0.9) {
-            const ij_vec3 m = lm, d2 = ld2;
-            double dd = v3_norm(d2);
-            double mna = v3_dot(m, na);
-            if (dd < Ra + Rb) {
-                if (dd > fabs(Ra - Rb) + 1e-6 * Ra) {
-                    ij_vec3 uu = v3_scale(d2, 1.0 / dd), vv = v3_cross(m, uu);
-                    double aa = (dd * dd + Ra * Ra - Rb * Rb) / (2 * dd);
-                    double q = Ra * Ra - aa * aa; /* fmax(q, 0) inline (same value) */
-                    double hh = sqrt(q > 0 ? q : 0.0);
-                    for (int sgn = -1; sgn <= 1; sgn += 2) {
-                        ij_vec3 P = v3_axpy(v3_axpy(ca, aa, uu), sgn * hh, vv);
-                        double t = -v3_dot(v3_sub(P, ca), na) / mna;
-                        pa[ns] = disk_closest(ca, na, Ra, v3_axpy(P, t, m));
-                        pb[ns] = disk_closest(cb, nb, Rb, pa[ns]);
-                        ns++;
-                    }
-                } else {
-                    /* one projected disk inside the other: two rim points of the
-                     * smaller one across the line of centres */
-                    ij_vec3 vv = v3_unit_or(dd > 1e-9 ? v3_cross(m, d2) : v3_perp(d->ex[i], m), 1e-12,
-                                            d->ey[i]);
-                    for (int sgn = -1; sgn <= 1; sgn += 2) {
-                        if (Ra <= Rb) {
-                            pa[ns] = disk_closest(ca, na, Ra, v3_axpy(ca, sgn * Ra, vv));
-                            pb[ns] = disk_closest(cb, nb, Rb, pa[ns]);
-                        } else {
-                            pb[ns] = disk_closest(cb, nb, Rb, v3_axpy(cb, sgn * Rb, vv));
-                            pa[ns] = disk_closest(ca, na, Ra, pb[ns]);
-                        }
-                        ns++;
-                    }
-                }
-            }
+        for (int s = 1; s < ns; s++) refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa[s], &pb[s]);
+        const ij_vec3 nfb = v3_unit_or(v3_neg(dab), 1e-12, nb);
+        for (int s = 0; s < ns; s++) {
+            ij_vec3 r = v3_sub(pa[s], pb[s]);
+            double dist = v3_norm(r);
+            ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : nfb;
+            gp[s] = dist - ssum;
+            nr[s] = n;
+            /* midpoint of the overlap between the two surfaces */
+            pt[s] = v3_axpy(v3_scale(v3_add(pa[s], pb[s]), 0.5), hds, n);
         }
-    }
-    ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
-    double gp[DEM_MAXS];
-    for (int s = 0; s < ns; s++) {
-        ij_vec3 r = v3_sub(pa[s], pb[s]);
-        double dist = v3_norm(r);
-        ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3_unit_or(v3_neg(dab), 1e-12, nb);
-        gp[s] = dist - (sa + sb);
-        nr[s] = n;
-        /* midpoint of the overlap between the two surfaces */
-        pt[s] = v3_scale(v3_add(v3_axpy(pb[s], sb, n), v3_axpy(pa[s], -sa, n)), 0.5);
     }
     /* the force law inlined here (the hottest caller) */
     combine_impl(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
