@@ -1,14 +1,18 @@
 /* Fluid and body forces on one floe (paper section 4, eq 6; docs/model.md (part 3)).
  *
  * Buoyancy: the floe is split into prisms along its own axis over its
- * planform, ray by ray in azimuth (core disk: 2-point Gauss in r between the
- * kinks, exact; rounded rim, parametrised by theta with s = R2 sin(theta) and
- * local half thickness R2 cos(theta): each piece between kinks integrated in
- * closed form). Each prism is a segment along the floe normal; its part below
- * the local water surface is exact, so the submerged volume and its centroid
- * are exact along every ray and only the azimuthal sum (trapezoid over the
- * rays) approximates. */
-#include "dem_internal.h"
+ * planform. In the floe's frame the water plane is lam_s = a0 - g xi (lam_s
+ * along the water-side normal, xi the planform coordinate along the plane's
+ * tilt), so the submerged part is mirror-symmetric about the tilt direction.
+ * Along each azimuth ray the submerged length of the prisms is piecewise
+ * linear in r over the core disk and piecewise trigonometric in theta over
+ * the rounded rim (s = R2 sin(theta), half thickness R2 cos(theta)); every
+ * piece between kinks is integrated in closed form, so the submerged volume
+ * and its centroid are exact along every ray and only the azimuthal sum
+ * (trapezoid over the rays, half of them mirror images of the others)
+ * approximates. When the water plane misses both flat faces the core disk
+ * is integrated in closed form over its whole area. */
+#include "dem_fluid.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -71,20 +75,26 @@ void dem_gauss01(int n, double *x, double *w)
     }
 }
 
-/* Submerged part of the prism at planform point p (half length t along n). */
-static inline void prism(ij_vec3 p, ij_vec3 n, double t, double dA, double H0, double S, double cx,
-                         double *V, ij_vec3 *M)
+
+/* ---- floes on edge (|m.n| < 1e-6): Gauss prisms (the general code before
+ * the closed forms; the closed forms divide by m.n) ---------------------- */
+
+/* Submerged part of the prism at planform point c + r dir (half length t
+ * along n): the water stands C0 - r dz above that point along m =
+ * (-S, 0, 1), and mu = m.n. */
+static inline void prism(ij_vec3 c, ij_vec3 dir, double r, ij_vec3 n, double t, double dA, double C0,
+                         double dz, double mu, double *V, ij_vec3 *M)
 {
-    double Hp = H0 + S * (p.x - cx), nz = n.z, lo, hi;
-    if (fabs(nz) < 1e-12) {
-        if (p.z >= Hp) return;
+    double h = C0 - r * dz, lo, hi;
+    if (fabs(mu) < 1e-12) {
+        if (h <= 0) return;
         lo = -t;
         hi = t;
     } else {
-        double lamH = (Hp - p.z) / nz;
-        if (nz > 0) {
+        double lamH = h / mu;
+        if (mu > 0) {
             lo = -t;
-            hi = lamH < t ? lamH : t; /* fmin without the libm call (no NaN here) */
+            hi = lamH < t ? lamH : t;
         } else {
             lo = lamH > -t ? lamH : -t;
             hi = t;
@@ -93,11 +103,10 @@ static inline void prism(ij_vec3 p, ij_vec3 n, double t, double dA, double H0, d
     }
     double dV = (hi - lo) * dA;
     *V += dV;
-    *M = v3_axpy(*M, dV, v3_axpy(p, 0.5 * (lo + hi), n));
+    *M = v3_axpy(*M, dV, v3_axpy(v3_axpy(c, r, dir), 0.5 * (lo + hi), n));
 }
 
-/* Breaks of [lo, hi]: lo, the kinks inside, hi (sorted). Returns the count.
- * At most 4 kinks: insertion sort (qsort's call overhead dominated here). */
+/* Breaks of [lo, hi]: lo, the kinks inside, hi (sorted). Returns the count. */
 static int breaks(double lo, double hi, const double *k, int nk, double *out)
 {
     int m = 0;
@@ -115,153 +124,314 @@ static int breaks(double lo, double hi, const double *k, int nk, double *out)
     return m;
 }
 
-/* Submerged volume and its centroid below the plane z = H0 + S (x - c.x).
- * Along each azimuth ray the submerged length of the prisms is piecewise
- * smooth, with kinks where the water plane meets the floe's top or bottom
- * face (core, in r) or its rounded rim (in theta: a sin + b cos = c, closed
- * form). The Gauss rules are applied between kinks, so a flat or tilted floe
- * is integrated to near machine precision along the rays. */
-static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
+static double submerged_edge(const dem *d, ij_vec3 c, ij_vec3 n, ij_vec3 e1, ij_vec3 e2, double R1, double R2,
+                             double C0, double S, double mu, ij_vec3 *arm)
 {
-    ij_vec3 c = d->x[i], n = d->ez[i], e1 = d->ex[i], e2 = d->ey[i];
-    double R1 = d->r1[i], R2 = d->r2[i];
-    /* vertical half extent; q > 0 ? q : 0 is fmax(0, q) without the libm
-     * call (same value, NaN included: both give 0) */
-    double q = 1.0 - n.z * n.z;
-    double hz = R1 * sqrt(q > 0 ? q : 0.0) + R2;
-    double slack = fabs(S) * d->rout[i];
-    if (c.z + hz <= H0 - slack) {
-        *cb = c;
-        return d->vol[i];
-    }
-    if (c.z - hz >= H0 + slack) {
-        *cb = c;
-        return 0.0;
-    }
-    /* Nearly flat floes (tilt < 5.7 deg): the faces stay on their side of the
-     * water plane and the submerged length is linear in cos(phi), sin(phi)
-     * around the rim, which 4 rays integrate exactly (righting moment
-     * included); tilted floes use the scene's azimuth count. */
-    static const double c4[4] = {M_SQRT1_2, -M_SQRT1_2, -M_SQRT1_2, M_SQRT1_2};
-    static const double s4[4] = {M_SQRT1_2, M_SQRT1_2, -M_SQRT1_2, -M_SQRT1_2};
-    const int flat = fabs(n.z) > 0.995;
-    const int naz = flat ? 4 : d->P.buoyancy_azimuth, nrim = d->P.buoyancy_rim;
-    const double *tc = flat ? c4 : d->qcos, *ts = flat ? s4 : d->qsin;
-    double V = 0;
+    const int naz = d->P.buoyancy_azimuth, nrim = d->P.buoyancy_rim;
+    double V = 0, dphi = 2 * M_PI / naz;
     ij_vec3 M = v3(0, 0, 0);
-    double dphi = 2 * M_PI / naz, nz = n.z;
     for (int a = 0; a < naz; a++) {
-        ij_vec3 dir = v3_add(v3_scale(e1, tc[a]), v3_scale(e2, ts[a]));
-        /* Height of the water plane above the floe's mid-plane point at
-         * radius r of this ray: C0 - r dz (exact: the slope S enters dz) */
-        double dz = dir.z - S * dir.x, C0 = H0 - c.z;
-        /* core, r in [0, R1]: kinks where the water meets the faces lam = -+R2:
-         * C0 - r dz = -+R2 nz */
-        double kk[4], br[6];
+        ij_vec3 dir = v3_add(v3_scale(e1, d->qcos[a]), v3_scale(e2, d->qsin[a]));
+        double dz = dir.z - S * dir.x, kk[4], br[6];
         int nk = 0;
-        if (fabs(dz) > 1e-12) {
-            kk[nk++] = (C0 + R2 * nz) / dz;
-            kk[nk++] = (C0 - R2 * nz) / dz;
+        if (fabs(dz) > 1e-12) { /* core: the water meets the faces */
+            kk[nk++] = (C0 + R2 * mu) / dz;
+            kk[nk++] = (C0 - R2 * mu) / dz;
         }
         int nb = breaks(0.0, R1, kk, nk, br);
         for (int b = 0; b + 1 < nb; b++) {
-            double r0 = br[b], r1 = br[b + 1], h = r1 - r0;
+            double r0 = br[b], h = br[b + 1] - r0;
             for (int g = 0; g < 2; g++) {
                 double r = r0 + h * d->qcore_x[g];
-                prism(v3_axpy(c, r, dir), n, R2, r * h * d->qcore_w[g] * dphi, H0, S, c.x, &V, &M);
+                prism(c, dir, r, n, R2, r * h * d->qcore_w[g] * dphi, C0, dz, mu, &V, &M);
             }
         }
-        /* rim, th in [0, pi/2]: kinks where the water meets the prism ends,
-         * R2 (dz sin th +- nz cos th) = C0 - R1 dz */
+        /* rim: R2 (dz sin th +- mu cos th) = C0 - R1 dz */
         nk = 0;
-        {   /* rho and Cc do not depend on the sign: one asin, one atan2
-             * (atan2(-B, A) = -atan2(B, A)) for both */
-            double A = R2 * dz, B = R2 * nz, rho = sqrt(A * A + B * B), Cc = C0 - R1 * dz;
-            if (!(rho < 1e-15 || fabs(Cc) > rho)) {
-                double psi = atan2(B, A), as = asin(Cc / rho);
-                for (int sg = -1; sg <= 1; sg += 2) { /* B = sg R2 nz: its angle is sg psi */
-                    kk[nk++] = as - sg * psi;
-                    kk[nk++] = M_PI - as - sg * psi;
-                }
+        double A = R2 * dz, B = R2 * mu, rho = sqrt(A * A + B * B), Cc = C0 - R1 * dz;
+        if (!(rho < 1e-15 || fabs(Cc) > rho)) {
+            double psi = atan2(B, A), as = asin(Cc / rho);
+            for (int sg = -1; sg <= 1; sg += 2) {
+                kk[nk++] = as - sg * psi;
+                kk[nk++] = M_PI - as - sg * psi;
             }
         }
-        for (int k = 0; k < nk; k++) { /* into [0, 2 pi) */
+        for (int k = 0; k < nk; k++) {
             while (kk[k] < 0) kk[k] += 2 * M_PI;
             while (kk[k] >= 2 * M_PI) kk[k] -= 2 * M_PI;
         }
         nb = breaks(0.0, 0.5 * M_PI, kk, nk, br);
-        if (fabs(nz) > 1e-6) {
-            /* Exact integral of each piece between kinks (derived in
-             * docs/model.md (part 3), "Buoyancy"): with u = sin th, v = cos th the
-             * prism at th has half length t = R2 v, radius rho = R1 + R2 u,
-             * planform weight rho R2 v dth dphi, and its end on the water side
-             * is Ls = a + b u along the water-side normal; the submerged
-             * length is 2t (full), 0 (dry) or t + Ls (cut), so every moment
-             * is a polynomial in u, v whose primitives need th, u, v at the
-             * breaks only. */
-            double an = fabs(nz), sig = nz > 0 ? 1.0 : -1.0;
-            double pa = (C0 - R1 * dz) / an, pb = -R2 * dz / an;
-            double t0 = 0, u0 = 0, v0 = 1;
-            for (int b = 0; b + 1 < nb; b++) {
-                double t1 = br[b + 1], u1, v1;
-                if (b + 2 == nb) {
-                    u1 = 1;
-                    v1 = 0;
-                } else {
-                    ij_sincos(t1, &u1, &v1);
-                }
-                /* regime of the piece, read at its mid-angle: the normalised
-                 * chord mid-point (the arc is < pi/2), no sin/cos needed */
-                double su = u0 + u1, sv = v0 + v1, sn = 1.0 / sqrt(su * su + sv * sv);
-                double um = su * sn, vm = sv * sn;
-                double Lm = pa + pb * um, tm = R2 * vm;
-                if (Lm > -tm) { /* not dry */
-                    double dt_ = t1 - t0;
-                    double u02 = u0 * u0, u12 = u1 * u1;
-                    double dP0 = u1 - u0, dP1 = 0.5 * (u12 - u02), dP2 = (u12 * u1 - u02 * u0) / 3.0;
-                    double dP3 = 0.25 * (u12 * u12 - u02 * u02);
-                    double dQ0 = 0.5 * (dt_ + (u1 * v1 - u0 * v0));
-                    double dQ1 = -(v1 * v1 * v1 - v0 * v0 * v0) / 3.0;
-                    double dQ2 = 0.125 * (dt_ - (u1 * v1 * (1 - 2 * u12) - u0 * v0 * (1 - 2 * u02)));
-                    double Vp, Mr, Mn;
-                    if (Lm >= tm) { /* fully submerged prisms */
-                        Vp = 2 * R2 * R2 * (R1 * dQ0 + R2 * dQ1);
-                        Mr = 2 * R2 * R2 * (R1 * R1 * dQ0 + 2 * R1 * R2 * dQ1 + R2 * R2 * dQ2);
-                        Mn = 0;
-                    } else { /* cut by the water plane */
-                        double dR0 = dP0 - dP2, dR1 = dP1 - dP3; /* int u^k v^3 dth */
-                        Vp = R2 * (pa * R1 * dP0 + (pa * R2 + pb * R1) * dP1 + pb * R2 * dP2 + R1 * R2 * dQ0 +
-                                   R2 * R2 * dQ1);
-                        Mr = R2 * (pa * R1 * R1 * dP0 + (2 * pa * R1 * R2 + pb * R1 * R1) * dP1 +
-                                   (pa * R2 * R2 + 2 * pb * R1 * R2) * dP2 + pb * R2 * R2 * dP3 +
-                                   R2 * (R1 * R1 * dQ0 + 2 * R1 * R2 * dQ1 + R2 * R2 * dQ2));
-                        Mn = 0.5 * sig * R2 *
-                             (pa * pa * R1 * dP0 + (pa * pa * R2 + 2 * pa * pb * R1) * dP1 +
-                              (2 * pa * pb * R2 + pb * pb * R1) * dP2 + pb * pb * R2 * dP3 -
-                              R2 * R2 * (R1 * dR0 + R2 * dR1));
-                    }
-                    V += dphi * Vp;
-                    M = v3_add(M, v3_add(v3_scale(c, dphi * Vp), v3_add(v3_scale(dir, dphi * Mr),
-                                                                        v3_scale(n, dphi * Mn))));
-                }
-                t0 = t1;
-                u0 = u1;
-                v0 = v1;
-            }
-        } else { /* floe on edge: Gauss-Legendre between the kinks */
-            for (int b = 0; b + 1 < nb; b++) {
-                double t0 = br[b], h = br[b + 1] - t0;
-                for (int g = 0; g < nrim; g++) {
-                    double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g];
-                    double st, ct;
-                    ij_sincos(th, &st, &ct); /* th in [0, pi/2]: inline series */
-                    double rad = R1 + R2 * st;
-                    prism(v3_axpy(c, rad, dir), n, R2 * ct, rad * R2 * ct * wt * dphi, H0, S, c.x, &V, &M);
-                }
+        for (int b = 0; b + 1 < nb; b++) {
+            double t0 = br[b], h = br[b + 1] - t0;
+            for (int g = 0; g < nrim; g++) {
+                double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g], st, ct;
+                ij_sincos(th, &st, &ct);
+                double rad = R1 + R2 * st;
+                prism(c, dir, rad, n, R2 * ct, rad * R2 * ct * wt * dphi, C0, dz, mu, &V, &M);
             }
         }
     }
-    *cb = V > 0 ? v3_scale(M, 1.0 / V) : c;
+    *arm = V > 0 ? v3_sub(v3_scale(M, 1.0 / V), c) : v3(0, 0, 0);
+    return V;
+}
+
+/* ---- closed forms along one ray ----------------------------------------- */
+
+/* Core disk r <= R1 in closed form. With xi the planform coordinate along
+ * the tilt and s(xi) = sqrt(R1^2 - xi^2) the half chord, the submerged
+ * length is 2 R2 (full) for xi <= xa = (a0 - R2)/g, a0 + R2 - g xi (cut) up
+ * to xb = (a0 + R2)/g, 0 beyond; V, the moment along xi and the moment along
+ * lam_s are integrals of polynomials in xi times 2 s(xi), with primitives
+ * I0 = (xi s + R1^2 asin(xi/R1))/2, I1 = -s^3/3,
+ * I2 = xi (2 xi^2 - R1^2) s/8 + R1^4 asin(xi/R1)/8. */
+static inline void core_prims(double xi, double R1, double *I)
+{
+    double s2 = (R1 - xi) * (R1 + xi), s = sqrt(s2 > 0 ? s2 : 0.0);
+    double as = dem_atan2_pos(fabs(xi), s), R12 = R1 * R1;
+    if (xi < 0) as = -as;
+    I[0] = 0.5 * (xi * s + R12 * as);
+    I[1] = -(s2 * s) * (1.0 / 3.0);
+    I[2] = 0.125 * (xi * (2 * xi * xi - R12) * s + R12 * R12 * as);
+}
+
+static void core_disk(double a0, double g, double R1, double R2, double *V, double *Mu, double *Mn)
+{
+    const double A1 = M_PI * R1 * R1, A4 = 0.25 * A1 * R1 * R1;
+    if (fabs(a0) + g * R1 <= R2) {
+        /* the water plane misses both faces: L = a0 + R2 - g xi on the
+         * whole disk: V = pi R1^2 (a0 + R2), int xi L = -g pi R1^4 / 4,
+         * int lam_c L = pi R1^2 (a0^2 - R2^2) / 2 + g^2 pi R1^4 / 8 */
+        *V = A1 * (a0 + R2);
+        *Mu = -g * A4;
+        *Mn = 0.5 * (A1 * (a0 * a0 - R2 * R2) + g * g * A4);
+        return;
+    }
+    *V = *Mu = *Mn = 0;
+    if (!(g > 0)) { /* level with the water: all full or all dry */
+        if (a0 >= R2) *V = 2 * R2 * A1;
+        return;
+    }
+    double xa = (a0 - R2) / g, xb = (a0 + R2) / g;
+    /* primitives at -R1 (s = 0, asin = -pi/2) and at the breaks inside */
+    double Ilo[3] = {-0.5 * M_PI * R1 * R1 * 0.5, 0.0, -0.125 * R1 * R1 * R1 * R1 * 0.5 * M_PI}, Ia[3], Ib[3];
+    if (xa >= R1) { /* all full */
+        *V = 2 * R2 * A1;
+        return;
+    }
+    if (xa > -R1) {
+        core_prims(xa, R1, Ia);
+        *V += 4 * R2 * (Ia[0] - Ilo[0]);
+        *Mu += 4 * R2 * (Ia[1] - Ilo[1]);
+    } else {
+        xa = -R1;
+        Ia[0] = Ilo[0];
+        Ia[1] = Ilo[1];
+        Ia[2] = Ilo[2];
+    }
+    if (xb <= -R1) return;
+    if (xb < R1) {
+        core_prims(xb, R1, Ib);
+    } else {
+        Ib[0] = -Ilo[0];
+        Ib[1] = 0.0;
+        Ib[2] = -Ilo[2];
+    }
+    double d0 = Ib[0] - Ia[0], d1 = Ib[1] - Ia[1], d2 = Ib[2] - Ia[2], ap = a0 + R2;
+    *V += 2 * (ap * d0 - g * d1);
+    *Mu += 2 * (ap * d1 - g * d2);
+    *Mn += (a0 - R2) * (a0 + R2) * d0 - 2 * a0 * g * d1 + g * g * d2;
+}
+
+/* Primitives in th of u^j v (j = 0..3), v^2, u v^2, u^2 v^2 at th (u = sin,
+ * v = cos): u^(j+1)/(j+1), (th + u v)/2, -v^3/3, (th - u v (1 - 2u^2))/8. */
+static inline void rim_prims(double th, double u, double v, double *p)
+{
+    double u2 = u * u, uv = u * v;
+    p[0] = u;
+    p[1] = 0.5 * u2;
+    p[2] = u2 * u * (1.0 / 3.0);
+    p[3] = 0.25 * u2 * u2;
+    p[4] = 0.5 * (th + uv);
+    p[5] = -(v * v * v) * (1.0 / 3.0);
+    p[6] = 0.125 * (th - uv * (1 - 2 * u2));
+}
+
+/* Rim along a ray (derived in docs/model.md (part 3), "Buoyancy"): the prism
+ * at th has half length t = R2 v, radius R1 + R2 u, planform weight
+ * (R1 + R2 u) R2 v dth, and the water line stands at pa + pb u along lam_s.
+ * Kinks where it meets a prism end, pa + pb u = +-R2 v: on the circle
+ * u^2 + v^2 = 1, a quadratic in u. Each piece between kinks is full, cut or
+ * dry (read at its mid-point) and integrated exactly. */
+static inline void rim_ray(double pa, double pb, double R1, double R2, double *V, double *Mr, double *Mn)
+{
+    double kt[2], ku[2], kv[2];
+    int nk = 0;
+    /* (R2^2 + pb^2) u^2 + 2 pa pb u + pa^2 - R2^2 = 0; discriminant / 4 =
+     * R2^2 (R2^2 + pb^2 - pa^2) */
+    double w = (R2 - pa) * (R2 + pa) + pb * pb;
+    if (w > 0) {
+        double qa = R2 * R2 + pb * pb, qb = pa * pb, sq = R2 * sqrt(w);
+        double qq = -(qb + (qb >= 0 ? sq : -sq)); /* no cancellation; |qq| >= sq > 0 */
+        double ur[2] = {qq / qa, (pa - R2) * (pa + R2) / qq};
+        for (int m = 0; m < 2; m++) {
+            double u = ur[m];
+            if (!(u > 0 && u < 1)) continue;
+            /* v from the line (accurate near the rim's equator, where
+             * sqrt(1 - u^2) is not), then back onto the circle so that
+             * u, v and th agree */
+            double v = fabs(pa + pb * u) / R2, sn = 1.0 / sqrt(u * u + v * v);
+            u *= sn;
+            v *= sn;
+            double th = dem_atan2_pos(u, v);
+            if (nk == 1 && th < kt[0]) {
+                kt[1] = kt[0];
+                ku[1] = ku[0];
+                kv[1] = kv[0];
+                kt[0] = th;
+                ku[0] = u;
+                kv[0] = v;
+            } else {
+                kt[nk] = th;
+                ku[nk] = u;
+                kv[nk] = v;
+            }
+            nk++;
+        }
+    }
+    const double R22 = R2 * R2, R11 = R1 * R1;
+    double p0[7], p1[7];
+    rim_prims(0.0, 0.0, 1.0, p0);
+    double u0 = 0, v0 = 1;
+    for (int b = 0; b <= nk; b++) {
+        double u1, v1;
+        if (b == nk) {
+            u1 = 1;
+            v1 = 0;
+            rim_prims(0.5 * M_PI, 1.0, 0.0, p1);
+        } else {
+            u1 = ku[b];
+            v1 = kv[b];
+            rim_prims(kt[b], u1, v1, p1);
+        }
+        /* regime at the mid-point of the arc: the chord's mid-point
+         * direction (su, sv), scaled by its length nn (no division) */
+        double su = u0 + u1, sv = v0 + v1, nn = sqrt(su * su + sv * sv);
+        double Lm = pa * nn + pb * su, tm = R2 * sv;
+        if (Lm > -tm) { /* not dry */
+            double dP0 = p1[0] - p0[0], dP1 = p1[1] - p0[1], dP2 = p1[2] - p0[2], dP3 = p1[3] - p0[3];
+            double dQ0 = p1[4] - p0[4], dQ1 = p1[5] - p0[5], dQ2 = p1[6] - p0[6];
+            if (Lm >= tm) { /* full */
+                *V += 2 * R22 * (R1 * dQ0 + R2 * dQ1);
+                *Mr += 2 * R22 * (R11 * dQ0 + 2 * R1 * R2 * dQ1 + R22 * dQ2);
+            } else { /* cut: length t + pa + pb u, centre (pa + pb u - t) / 2 */
+                double dR0 = dP0 - dP2, dR1 = dP1 - dP3; /* int u^j v^3 dth */
+                *V += R2 * (pa * R1 * dP0 + (pa * R2 + pb * R1) * dP1 + pb * R2 * dP2 + R1 * R2 * dQ0 +
+                            R22 * dQ1);
+                *Mr += R2 * (pa * R11 * dP0 + (2 * pa * R1 * R2 + pb * R11) * dP1 +
+                             (pa * R22 + 2 * pb * R1 * R2) * dP2 + pb * R22 * dP3 +
+                             R2 * (R11 * dQ0 + 2 * R1 * R2 * dQ1 + R22 * dQ2));
+                *Mn += 0.5 * R2 *
+                       (pa * pa * R1 * dP0 + (pa * pa * R2 + 2 * pa * pb * R1) * dP1 +
+                        (2 * pa * pb * R2 + pb * pb * R1) * dP2 + pb * pb * R2 * dP3 - R22 * (R1 * dR0 + R2 * dR1));
+            }
+        }
+        for (int m = 0; m < 7; m++) p0[m] = p1[m];
+        u0 = u1;
+        v0 = v1;
+    }
+}
+
+/* Submerged volume and the arm to its centroid (see the file comment).
+ * Mirror rays: the trapezoid over N rays at azimuths (j + 1/2) 2 pi / N from
+ * the tilt direction (cos in cs[j]) has ray j and ray N-1-j mirror images
+ * (same integrals, opposite sin), so rays j < N/2 are evaluated with weight
+ * 2 and the ray at pi (odd N) with weight 1; the moment across the tilt
+ * cancels exactly. */
+static double submerged_rays(double a0, double g, double R1, double R2, int N, const double *cs, double *Mu,
+                             double *Mn)
+{
+    double V = 0, mu = 0, mn = 0, w = 2 * M_PI / N;
+    for (int j = 0; 2 * j < N; j++) {
+        double wj = 2 * j + 1 == N ? w : 2 * w, k = g * cs[j];
+        double v = 0, mr = 0, m = 0;
+        rim_ray(a0 - k * R1, -k * R2, R1, R2, &v, &mr, &m);
+        V += wj * v;
+        mu += wj * cs[j] * mr;
+        mn += wj * m;
+    }
+    double Vc, Muc, Mnc;
+    core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);
+    *Mu = mu + Muc;
+    *Mn = mn + Mnc;
+    return V + Vc;
+}
+
+double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 *arm)
+{
+    ij_vec3 c = d->x[i], n = d->ez[i];
+    double R1 = d->r1[i], R2 = d->r2[i], C0 = H0 - c.z;
+    /* vertical half extent (q > 0 ? q : 0 is fmax(0, q) without the libm
+     * call), widened by the slope over the floe's radius */
+    double q = 1.0 - n.z * n.z;
+    double hz = R1 * sqrt(q > 0 ? q : 0.0) + R2 + fabs(S) * d->rout[i];
+    if (C0 >= hz) {
+        *arm = v3(0, 0, 0);
+        return d->vol[i];
+    }
+    if (C0 <= -hz) {
+        *arm = v3(0, 0, 0);
+        return 0.0;
+    }
+    /* the floe's frame: a point c + xi1 e1 + xi2 e2 + lam n is under water
+     * iff lam mu + xi1 A + xi2 B < C0, with m = (-S, 0, 1) (exact on the
+     * sloping plane) */
+    ij_vec3 e1 = d->ex[i], e2 = d->ey[i];
+    double mu = n.z - S * n.x, A = e1.z - S * e1.x, B = e2.z - S * e2.x;
+    if (fabs(mu) < 1e-6) return submerged_edge(d, c, n, e1, e2, R1, R2, C0, S, mu, arm);
+    double ian = 1.0 / fabs(mu), G = sqrt(A * A + B * B);
+    double a0 = C0 * ian, g = G * ian; /* lam_s < a0 - g xi */
+    /* exact bounds: lam_s + g xi over the floe lies within +-(R1 g + R2 sqrt(1 + g^2)) */
+    double ext = R1 * g + R2 * sqrt(1 + g * g);
+    if (a0 >= ext) {
+        *arm = v3(0, 0, 0);
+        return d->vol[i];
+    }
+    if (a0 <= -ext) {
+        *arm = v3(0, 0, 0);
+        return 0.0;
+    }
+    static const double c4[2] = {M_SQRT1_2, -M_SQRT1_2};
+    const double *cs;
+    double *tmp = NULL;
+    if (naz == 0) {
+        /* Floes within 5.7 deg of the water plane (g <= 0.1): 4 rays. The
+         * ray integrals are analytic in k = g cos(phi) while the water line
+         * stays on the rim, so the trapezoid error is of the 4th order in g
+         * in the volume and the 3rd in the moment (docs/model.md (part 3));
+         * others: the scene's count. */
+        if (g <= 0.1 && fabs(a0) + g * R1 <= R2) {
+            naz = 4;
+            cs = c4;
+        } else {
+            naz = d->P.buoyancy_azimuth;
+            cs = d->qcos;
+        }
+    } else {
+        tmp = malloc((size_t)naz * sizeof(double));
+        for (int a = 0; a < naz; a++) tmp[a] = cos((a + 0.5) * 2 * M_PI / naz);
+        cs = tmp;
+    }
+    double Mu, Mn;
+    double V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
+    free(tmp);
+    if (!(V > 0)) {
+        *arm = v3(0, 0, 0);
+        return 0.0;
+    }
+    /* tilt direction in the world: (A e1 + B e2) / G (any in-plane unit
+     * vector when G = 0: then Mu = 0) */
+    double iv = 1.0 / V, su = G > 0 ? Mu * iv / G : 0.0, sn = (mu > 0 ? Mn : -Mn) * iv;
+    *arm = v3_add(v3_add(v3_scale(e1, su * A), v3_scale(e2, su * B)), v3_scale(n, sn));
     return V;
 }
 
@@ -269,15 +439,14 @@ static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
  * water drag (eq 6) on exposed ones. Writes floe i only. */
 void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
 {
-    ij_vec3 c = d->x[i];
-    ij_vec3 cb;
-    double Vs = submerged(d, i, H, S, &cb);
+    ij_vec3 arm;
+    double Vs = dem_submerged(d, i, H, S, 0, &arm);
     d->vsub[i] = Vs;
     ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
     const double rw = d->rho_w, g = d->g;
-    ij_vec3 Fb = v3(0, 0, rw * g * Vs);
-    ij_vec3 Fp = v3(-rw * g * Vs * S, 0, 0);
-    ij_vec3 Fs = v3(fp * Vs, 0, 0);
+    /* buoyancy (0, 0, fb), slope pressure (fpr, 0, 0) and seepage (fs, 0, 0)
+     * act at the centre of buoyancy; drag at the centre */
+    double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
     ij_vec3 Fd = v3(0, 0, 0);
     if (Vs > 0 && d->exposed[i]) {
         ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
@@ -290,13 +459,13 @@ void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
         Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
                     v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
     }
-    fk[DEM_F_BUOYANCY] = Fb;
-    fk[DEM_F_PRESSURE] = Fp;
-    fk[DEM_F_POROUS] = Fs;
+    fk[DEM_F_BUOYANCY] = v3(0, 0, fb);
+    fk[DEM_F_PRESSURE] = v3(fpr, 0, 0);
+    fk[DEM_F_POROUS] = v3(fs, 0, 0);
     fk[DEM_F_DRAG] = Fd;
     fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
-    /* buoyancy, pressure and seepage act at the centre of buoyancy; drag at the centre */
-    ij_vec3 Fc = v3_add(v3_add(Fb, Fp), Fs);
-    d->ff[i] = v3_add(Fc, Fd);
-    d->tf[i] = v3_cross(v3_sub(cb, c), Fc);
+    double fx = fpr + fs;
+    d->ff[i] = v3(fx + Fd.x, Fd.y, fb + Fd.z);
+    /* arm x (fx, 0, fb) */
+    d->tf[i] = v3(arm.y * fb, arm.z * fx - arm.x * fb, -arm.y * fx);
 }

@@ -1,12 +1,15 @@
 /* Numerical shortcuts of the DEM's inner loops against exact answers:
  *  - ij_sincos (inline series used by the buoyancy rim quadrature and the
  *    rotation update) against libm sin/cos on [-pi/2, pi/2];
+ *  - dem_atan2_pos (inline atan2 of the buoyancy kinks) against libm atan2
+ *    over the quarter plane;
  *  - dem_disk_dist2_lower (early rejection of listed pairs that are apart)
  *    must never exceed the true squared distance of two disks, computed
  *    here by alternating projections run to convergence (convex sets: they
  *    converge to the closest pair; 20000 iterations, stopped below 1e-15 m
  *    of movement), for random sizes, tilts and offsets, and it must be
  *    useful: reject most of a set of clearly separated pairs. */
+#include "dem_fluid.h"
 #include "dem_internal.h"
 #include "ij_test.h"
 
@@ -73,6 +76,28 @@ int main(void)
         double s, c;
         ij_sincos(2.5, &s, &c);
         IJ_CHECK(s == sin(2.5) && c == cos(2.5));
+    }
+
+    /* dem_atan2_pos: 4e6 directions evenly in angle (every branch: lo/hi
+     * <= 0.66, the pi/4 fold above it, swapped octant), unit and scaled
+     * lengths, the axes exactly, and random (y, x) pairs; libm's atan2 is
+     * within 1 ulp: 4.5e-16 rad covers both */
+    {
+        double ea = 0;
+        for (int k = 0; k <= 4000000; k++) {
+            double t = k * (M_PI_2 / 4000000), s = k == 4000000 ? 1.0 : sin(t), c = k == 4000000 ? 0.0 : cos(t);
+            double sc = k % 3 ? 1.0 : (k % 2 ? 3e-3 : 7e2);
+            ea = fmax(ea, fabs(dem_atan2_pos(s * sc, c * sc) - atan2(s * sc, c * sc)));
+        }
+        for (int k = 0; k < 1000000; k++) {
+            double y = urand(), x = urand() * (k % 2 ? 1 : 1e-3);
+            ea = fmax(ea, fabs(dem_atan2_pos(y, x) - atan2(y, x)));
+        }
+        printf("dem_atan2_pos: max |error| %.3g rad\n", ea);
+        IJ_CHECK(ea < 4.5e-16);
+        IJ_CHECK(dem_atan2_pos(0.0, 1.0) == 0.0);
+        IJ_CHECK(fabs(dem_atan2_pos(1.0, 0.0) - M_PI_2) <= 2.3e-16);
+        IJ_CHECK(fabs(dem_atan2_pos(1.0, 1.0) - M_PI_4) <= 1.2e-16);
     }
 
     /* disk lower bound: 20000 random pairs (Table-1-like sizes, any tilt,
