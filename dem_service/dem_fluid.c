@@ -242,35 +242,45 @@ static void core_disk(double a0, double g, double R1, double R2, double *V, doub
     *Mn += (a0 - R2) * (a0 + R2) * d0 - 2 * a0 * g * d1 + g * g * d2;
 }
 
-/* Primitives in th of u^j v (j = 0..3), v^2, u v^2, u^2 v^2 at th (u = sin,
- * v = cos): u^(j+1)/(j+1), (th + u v)/2, -v^3/3, (th - u v (1 - 2u^2))/8. */
-static inline void rim_prims(double th, double u, double v, double *p)
+/* Rim along a ray (derived in docs/model.md (part 3), "Buoyancy"): the prism
+ * at th has half length t = R2 v, radius R1 + R2 u (u = sin th, v = cos th),
+ * planform weight (R1 + R2 u) R2 v dth, and the water line stands at
+ * pa + pb u along lam_s. Its submerged length is 2t (full), t + pa + pb u
+ * (cut) or 0 (dry), so the integrals of a piece are differences of
+ * primitives: full 2 Q, cut Q + P, with Q the part of the prism's own half
+ * length (functions of th, u, v, the same for every ray) and P the part of
+ * the water line (polynomials in u, since v dth = du). Kinks where the line
+ * meets a prism end, pa + pb u = +-R2 v: on the circle u^2 + v^2 = 1, a
+ * quadratic in u. The regime of a piece is read at its mid-point. */
+typedef struct {
+    double R1, R2, R11, R22;
+    double qv0, qm0, qv1, qm1; /* Q at th = 0 and at th = pi/2 */
+} rim_consts;
+
+static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
 {
-    double u2 = u * u, uv = u * v;
-    p[0] = u;
-    p[1] = 0.5 * u2;
-    p[2] = u2 * u * (1.0 / 3.0);
-    p[3] = 0.25 * u2 * u2;
-    p[4] = 0.5 * (th + uv);
-    p[5] = -(v * v * v) * (1.0 / 3.0);
-    p[6] = 0.125 * (th - uv * (1 - 2 * u2));
+    rc->R1 = R1;
+    rc->R2 = R2;
+    rc->R11 = R1 * R1;
+    rc->R22 = R2 * R2;
+    /* Q_V = R2^2 (R1 Q0 + R2 Q1), Q_M = R2^2 (R1^2 Q0 + 2 R1 R2 Q1 + R2^2 Q2) with
+     * Q0 = (th + u v)/2, Q1 = -v^3/3, Q2 = (th - u v (1 - 2u^2))/8 */
+    rc->qv0 = -rc->R22 * R2 * (1.0 / 3.0);
+    rc->qm0 = -rc->R22 * 2 * R1 * R2 * (1.0 / 3.0);
+    rc->qv1 = rc->R22 * R1 * (0.25 * M_PI);
+    rc->qm1 = rc->R22 * (rc->R11 * (0.25 * M_PI) + rc->R22 * (0.0625 * M_PI));
 }
 
-/* Rim along a ray (derived in docs/model.md (part 3), "Buoyancy"): the prism
- * at th has half length t = R2 v, radius R1 + R2 u, planform weight
- * (R1 + R2 u) R2 v dth, and the water line stands at pa + pb u along lam_s.
- * Kinks where it meets a prism end, pa + pb u = +-R2 v: on the circle
- * u^2 + v^2 = 1, a quadratic in u. Each piece between kinks is full, cut or
- * dry (read at its mid-point) and integrated exactly. */
-static inline void rim_ray(double pa, double pb, double R1, double R2, double *V, double *Mr, double *Mn)
+static inline void rim_ray(double pa, double pb, const rim_consts *rc, double *V, double *Mr, double *Mn)
 {
+    const double R1 = rc->R1, R2 = rc->R2, R11 = rc->R11, R22 = rc->R22;
     double kt[2], ku[2], kv[2];
     int nk = 0;
     /* (R2^2 + pb^2) u^2 + 2 pa pb u + pa^2 - R2^2 = 0; discriminant / 4 =
      * R2^2 (R2^2 + pb^2 - pa^2) */
     double w = (R2 - pa) * (R2 + pa) + pb * pb;
     if (w > 0) {
-        double qa = R2 * R2 + pb * pb, qb = pa * pb, sq = R2 * sqrt(w);
+        double qa = R22 + pb * pb, qb = pa * pb, sq = R2 * sqrt(w);
         double qq = -(qb + (qb >= 0 ? sq : -sq)); /* no cancellation; |qq| >= sq > 0 */
         double ur[2] = {qq / qa, (pa - R2) * (pa + R2) / qq};
         for (int m = 0; m < 2; m++) {
@@ -283,62 +293,76 @@ static inline void rim_ray(double pa, double pb, double R1, double R2, double *V
             u *= sn;
             v *= sn;
             double th = dem_atan2_pos(u, v);
+            int j = nk;
             if (nk == 1 && th < kt[0]) {
                 kt[1] = kt[0];
                 ku[1] = ku[0];
                 kv[1] = kv[0];
-                kt[0] = th;
-                ku[0] = u;
-                kv[0] = v;
-            } else {
-                kt[nk] = th;
-                ku[nk] = u;
-                kv[nk] = v;
+                j = 0;
             }
+            kt[j] = th;
+            ku[j] = u;
+            kv[j] = v;
             nk++;
         }
     }
-    const double R22 = R2 * R2, R11 = R1 * R1;
-    double p0[7], p1[7];
-    rim_prims(0.0, 0.0, 1.0, p0);
-    double u0 = 0, v0 = 1;
+    /* P_V = R2 (pa + pb u)(R1 + R2 u) du, P_M = R2 (pa + pb u)(R1 + R2 u)^2 du,
+     * P_N = R2/2 ((pa + pb u)^2 - R2^2 v^2)(R1 + R2 u) du, integrated: Horner
+     * coefficients of u^1 .. u^4 */
+    const double third = 1.0 / 3.0;
+    const double v1c = pa * R1, v2c = 0.5 * (pa * R2 + pb * R1), v3c = third * pb * R2;
+    const double m1c = pa * R11, m2c = 0.5 * (2 * pa * R1 * R2 + pb * R11), m3c = third * (pa * R22 + 2 * pb * R1 * R2),
+                 m4c = 0.25 * pb * R22;
+    const double aa = pa * pa - R22, bb = 2 * pa * pb, cc = pb * pb + R22; /* (pa + pb u)^2 - R2^2 (1 - u^2) */
+    const double n1c = 0.5 * aa * R1, n2c = 0.25 * (aa * R2 + bb * R1), n3c = 0.5 * third * (bb * R2 + cc * R1),
+                 n4c = 0.125 * cc * R2;
+    double sqv = rc->qv0, sqm = rc->qm0, spv = 0, spm = 0, spn = 0; /* primitives at the piece start */
+    double u0 = 0, v0 = 1, v = 0, mr = 0, mn = 0;
     for (int b = 0; b <= nk; b++) {
-        double u1, v1;
+        double u1, v1, eqv, eqm;
         if (b == nk) {
             u1 = 1;
             v1 = 0;
-            rim_prims(0.5 * M_PI, 1.0, 0.0, p1);
+            eqv = rc->qv1;
+            eqm = rc->qm1;
         } else {
             u1 = ku[b];
             v1 = kv[b];
-            rim_prims(kt[b], u1, v1, p1);
+            double th = kt[b], u2 = u1 * u1, uv = u1 * v1;
+            double Q0 = 0.5 * (th + uv), Q1 = -(v1 * v1 * v1) * third, Q2 = 0.125 * (th - uv * (1 - 2 * u2));
+            eqv = R22 * (R1 * Q0 + R2 * Q1);
+            eqm = R22 * (R11 * Q0 + 2 * R1 * R2 * Q1 + R22 * Q2);
         }
         /* regime at the mid-point of the arc: the chord's mid-point
          * direction (su, sv), scaled by its length nn (no division) */
         double su = u0 + u1, sv = v0 + v1, nn = sqrt(su * su + sv * sv);
         double Lm = pa * nn + pb * su, tm = R2 * sv;
-        if (Lm > -tm) { /* not dry */
-            double dP0 = p1[0] - p0[0], dP1 = p1[1] - p0[1], dP2 = p1[2] - p0[2], dP3 = p1[3] - p0[3];
-            double dQ0 = p1[4] - p0[4], dQ1 = p1[5] - p0[5], dQ2 = p1[6] - p0[6];
-            if (Lm >= tm) { /* full */
-                *V += 2 * R22 * (R1 * dQ0 + R2 * dQ1);
-                *Mr += 2 * R22 * (R11 * dQ0 + 2 * R1 * R2 * dQ1 + R22 * dQ2);
-            } else { /* cut: length t + pa + pb u, centre (pa + pb u - t) / 2 */
-                double dR0 = dP0 - dP2, dR1 = dP1 - dP3; /* int u^j v^3 dth */
-                *V += R2 * (pa * R1 * dP0 + (pa * R2 + pb * R1) * dP1 + pb * R2 * dP2 + R1 * R2 * dQ0 +
-                            R22 * dQ1);
-                *Mr += R2 * (pa * R11 * dP0 + (2 * pa * R1 * R2 + pb * R11) * dP1 +
-                             (pa * R22 + 2 * pb * R1 * R2) * dP2 + pb * R22 * dP3 +
-                             R2 * (R11 * dQ0 + 2 * R1 * R2 * dQ1 + R22 * dQ2));
-                *Mn += 0.5 * R2 *
-                       (pa * pa * R1 * dP0 + (pa * pa * R2 + 2 * pa * pb * R1) * dP1 +
-                        (2 * pa * pb * R2 + pb * pb * R1) * dP2 + pb * pb * R2 * dP3 - R22 * (R1 * dR0 + R2 * dR1));
-            }
+        double epv = 0, epm = 0, epn = 0;
+        int cut = Lm > -tm && Lm < tm;
+        if (cut || b < nk) {
+            epv = R2 * u1 * (v1c + u1 * (v2c + u1 * v3c));
+            epm = R2 * u1 * (m1c + u1 * (m2c + u1 * (m3c + u1 * m4c)));
+            epn = R2 * u1 * (n1c + u1 * (n2c + u1 * (n3c + u1 * n4c)));
         }
-        for (int m = 0; m < 7; m++) p0[m] = p1[m];
+        if (cut) {
+            v += (epv - spv) + (eqv - sqv);
+            mr += (epm - spm) + (eqm - sqm);
+            mn += epn - spn;
+        } else if (Lm >= tm) { /* full */
+            v += 2 * (eqv - sqv);
+            mr += 2 * (eqm - sqm);
+        }
+        sqv = eqv;
+        sqm = eqm;
+        spv = epv;
+        spm = epm;
+        spn = epn;
         u0 = u1;
         v0 = v1;
     }
+    *V += v;
+    *Mr += mr;
+    *Mn += mn;
 }
 
 /* Submerged volume and the arm to its centroid (see the file comment).
@@ -351,10 +375,12 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
                              double *Mn)
 {
     double V = 0, mu = 0, mn = 0, w = 2 * M_PI / N;
+    rim_consts rc;
+    rim_consts_set(&rc, R1, R2);
     for (int j = 0; 2 * j < N; j++) {
         double wj = 2 * j + 1 == N ? w : 2 * w, k = g * cs[j];
         double v = 0, mr = 0, m = 0;
-        rim_ray(a0 - k * R1, -k * R2, R1, R2, &v, &mr, &m);
+        rim_ray(a0 - k * R1, -k * R2, &rc, &v, &mr, &m);
         V += wj * v;
         mu += wj * cs[j] * mr;
         mn += wj * m;
@@ -366,22 +392,21 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
     return V + Vc;
 }
 
-double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 *arm)
+/* Half extent of floe i along m = (-S, 0, 1) from its centre, a bound
+ * (exact for S = 0): R1 sqrt(1 - n_z^2) + R2 vertically, widened by the
+ * slope over the floe's radius (q > 0 ? q : 0 is fmax(0, q) without the
+ * libm call). */
+static inline double vertical_extent(const dem *d, int i, double S)
+{
+    double nz = d->ez[i].z, q = 1.0 - nz * nz;
+    return d->r1[i] * sqrt(q > 0 ? q : 0.0) + d->r2[i] + fabs(S) * d->rout[i];
+}
+
+/* The floe crosses the water plane (|C0| < its extent): C0 = H0 - z_c. */
+static double submerged_partial(const dem *d, int i, double C0, double S, int naz, ij_vec3 *arm)
 {
     ij_vec3 c = d->x[i], n = d->ez[i];
-    double R1 = d->r1[i], R2 = d->r2[i], C0 = H0 - c.z;
-    /* vertical half extent (q > 0 ? q : 0 is fmax(0, q) without the libm
-     * call), widened by the slope over the floe's radius */
-    double q = 1.0 - n.z * n.z;
-    double hz = R1 * sqrt(q > 0 ? q : 0.0) + R2 + fabs(S) * d->rout[i];
-    if (C0 >= hz) {
-        *arm = v3(0, 0, 0);
-        return d->vol[i];
-    }
-    if (C0 <= -hz) {
-        *arm = v3(0, 0, 0);
-        return 0.0;
-    }
+    double R1 = d->r1[i], R2 = d->r2[i];
     /* the floe's frame: a point c + xi1 e1 + xi2 e2 + lam n is under water
      * iff lam mu + xi1 A + xi2 B < C0, with m = (-S, 0, 1) (exact on the
      * sloping plane) */
@@ -435,17 +460,23 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
     return V;
 }
 
-/* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
- * water drag (eq 6) on exposed ones. Writes floe i only. */
-void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
+double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 *arm)
 {
-    ij_vec3 arm;
-    double Vs = dem_submerged(d, i, H, S, 0, &arm);
+    double C0 = H0 - d->x[i].z, hz = vertical_extent(d, i, S);
+    *arm = v3(0, 0, 0);
+    if (C0 >= hz) return d->vol[i];
+    if (C0 <= -hz) return 0.0;
+    return submerged_partial(d, i, C0, S, naz, arm);
+}
+
+/* Forces of floe i with Vs submerged; returns the x and z of the force
+ * acting at the centre of buoyancy (buoyancy (0, 0, fb), slope pressure
+ * and seepage along x), for the caller's moment. */
+static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, double S, double *fx, double *fz)
+{
     d->vsub[i] = Vs;
     ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
     const double rw = d->rho_w, g = d->g;
-    /* buoyancy (0, 0, fb), slope pressure (fpr, 0, 0) and seepage (fs, 0, 0)
-     * act at the centre of buoyancy; drag at the centre */
     double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
     ij_vec3 Fd = v3(0, 0, 0);
     if (Vs > 0 && d->exposed[i]) {
@@ -464,8 +495,33 @@ void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
     fk[DEM_F_POROUS] = v3(fs, 0, 0);
     fk[DEM_F_DRAG] = Fd;
     fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
-    double fx = fpr + fs;
-    d->ff[i] = v3(fx + Fd.x, Fd.y, fb + Fd.z);
-    /* arm x (fx, 0, fb) */
-    d->tf[i] = v3(arm.y * fb, arm.z * fx - arm.x * fb, -arm.y * fx);
+    double x = fpr + fs;
+    d->ff[i] = v3(x + Fd.x, Fd.y, fb + Fd.z);
+    *fx = x;
+    *fz = fb;
+}
+
+/* Out of line, so that the common path (fully submerged or dry) saves no
+ * registers for it. */
+static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S)
+{
+    ij_vec3 arm;
+    double Vs = submerged_partial(d, i, C0, S, 0, &arm), fx, fz;
+    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
+    d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
+}
+
+/* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
+ * water drag (eq 6) on exposed ones. Writes floe i only. Buoyancy, slope
+ * pressure and seepage act at the centre of buoyancy, drag at the centre. */
+void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
+{
+    double C0 = H - d->x[i].z, hz = vertical_extent(d, i, S), fx, fz;
+    if (!(C0 >= hz) && !(C0 <= -hz)) {
+        fluid_partial(d, i, C0, U, fp, S);
+        return;
+    }
+    /* fully submerged or dry (most of a jam): no quadrature, no moment */
+    fluid_forces(d, i, C0 >= hz ? d->vol[i] : 0.0, U, fp, S, &fx, &fz);
+    d->tf[i] = v3(0, 0, 0);
 }
