@@ -429,12 +429,12 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
     const double *cs;
     double *tmp = NULL;
     if (naz == 0) {
-        /* Floes within 5.7 deg of the water plane (g <= 0.1): 4 rays. The
-         * ray integrals are analytic in k = g cos(phi) while the water line
-         * stays on the rim, so the trapezoid error is of the 4th order in g
-         * in the volume and the 3rd in the moment (docs/model.md (part 3));
-         * others: the scene's count. */
-        if (g <= 0.1 && fabs(a0) + g * R1 <= R2) {
+        /* Floes within 2 deg of the water plane (g <= 0.035) with the
+         * plane off both faces: 4 rays (two evaluations). The ray
+         * integrals are then analytic in k = g cos(phi): the trapezoid
+         * error is of the 4th order in g in the volume, the 3rd in the
+         * moment (docs/model.md (part 3)); others: the scene's count. */
+        if (g <= 0.035 && fabs(a0) + g * R1 <= R2) {
             naz = 4;
             cs = c4;
         } else {

@@ -5,7 +5,7 @@
  *    water plane, midpoint rule in azimuth, radius and rim angle), for
  *    random floes of every tilt, drafts through the whole thickness, water
  *    slopes 0 and 0.002: volume and first moment;
- *  - the model's choice of rays (4 rays within 5.7 deg of the water plane
+ *  - the model's choice of rays (4 rays within 2 deg of the water plane
  *    when it misses the faces, else buoyancy_azimuth = 8) against 2048 rays:
  *    the azimuthal error bounds stated in docs/model.md. */
 #include "dem_fluid.h"
@@ -117,15 +117,17 @@ int main(void)
     IJ_CHECK(em < 2e-5);
 
     /* --- the model's rays vs 2048 rays ------------------------------------
-     * Bounds (docs/model.md (part 3)): within 5.7 deg and the water plane
-     * off the faces (4 rays): 1e-3 m^3, 1e-2 m^4 (100 N m); within 5.7 deg
-     * and crossing a face (8 rays): 3e-3 m^3, 3e-3 m^4; within 1 deg: 1e-4
-     * m^3, 5e-4 m^4; tilted more (8 rays): 0.3 m^3, 0.3 m^4 (floes nearly
-     * on edge; the scene's buoyancy_azimuth sets the accuracy there). */
+     * Bounds (docs/model.md (part 3), offline maxima over 48 000 floes in
+     * brackets): within 2 deg of the water plane and the plane off the
+     * faces (4 rays): 5e-4 m^3, 2e-3 m^4 [1.7e-4, 7.7e-4]; other floes
+     * within 5.7 deg (8 rays): 3e-3 m^3, 3e-3 m^4 [1.2e-3, 6.8e-4]; within
+     * 1 deg: 2e-4 m^3, 5e-4 m^4 [6.5e-5, 1.7e-4]; tilted more (8 rays):
+     * 0.3 m^3, 0.3 m^4 [0.175, 0.116] (floes nearly on edge; the scene's
+     * buoyancy_azimuth sets the accuracy there). */
     double cv[4] = {0}, cm[4] = {0};
     for (int k = 0; k < 1500; k++) {
-        int i, cls = k < 500 ? 0 : (k < 1000 ? 1 : 2);
-        random_floe(d, 0, cls == 0 ? 5.7 : (cls == 1 ? 1 : 90), 10 + 0.3 * k, &i);
+        int i, sample = k < 500 ? 0 : (k < 1000 ? 1 : 2);
+        random_floe(d, 0, sample == 0 ? 5.7 : (sample == 1 ? 1 : 90), 10 + 0.3 * k, &i);
         double S = k % 2 ? 0.002 : 0.0, H0 = random_stage(d, i, S);
         ij_vec3 n = d->ez[i], e1 = d->ex[i], e2 = d->ey[i];
         double mu = n.z - S * n.x, A = e1.z - S * e1.x, B = e2.z - S * e2.x;
@@ -133,15 +135,18 @@ int main(void)
         ij_vec3 arm, armr;
         double V = dem_submerged(d, i, H0, S, 0, &arm), Vr = dem_submerged(d, i, H0, S, 2048, &armr);
         double dv = fabs(V - Vr), dm = v3_norm(v3_sub(v3_scale(arm, V), v3_scale(armr, Vr)));
-        int c = g > 0.1 ? 3 : (cls == 1 ? 2 : (fabs(a0) + g * d->r1[i] <= d->r2[i] ? 0 : 1));
+        int c = g > 0.1 ? 3 : (g <= 0.035 && fabs(a0) + g * d->r1[i] <= d->r2[i] ? 0 : 1);
         cv[c] = fmax(cv[c], dv);
         cm[c] = fmax(cm[c], dm);
+        if (sample == 1) {
+            cv[2] = fmax(cv[2], dv);
+            cm[2] = fmax(cm[2], dm);
+        }
     }
-    const char *name[4] = {"<= 5.7 deg, off the faces", "<= 5.7 deg, crossing a face", "<= 1 deg",
-                           "> 5.7 deg"};
-    const double bv[4] = {1e-3, 3e-3, 1e-4, 0.3}, bm[4] = {1e-2, 3e-3, 5e-4, 0.3};
+    const char *name[4] = {"<= 2 deg, off the faces", "other <= 5.7 deg", "<= 1 deg", "> 5.7 deg"};
+    const double bv[4] = {5e-4, 3e-3, 2e-4, 0.3}, bm[4] = {2e-3, 3e-3, 5e-4, 0.3};
     for (int c = 0; c < 4; c++) {
-        printf("default rays vs 2048, %-28s max |dV| %.3g m^3, |dM| %.3g m^4\n", name[c], cv[c], cm[c]);
+        printf("default rays vs 2048, %-24s max |dV| %.3g m^3, |dM| %.3g m^4\n", name[c], cv[c], cm[c]);
         IJ_CHECK(cv[c] < bv[c]);
         IJ_CHECK(cm[c] < bm[c]);
     }
