@@ -402,8 +402,10 @@ static inline double vertical_extent(const dem *d, int i, double S)
     return d->r1[i] * sqrt(q > 0 ? q : 0.0) + d->r2[i] + fabs(S) * d->rout[i];
 }
 
-/* The floe crosses the water plane (|C0| < its extent): C0 = H0 - z_c. */
-static double submerged_partial(const dem *d, int i, double C0, double S, int naz, ij_vec3 *arm)
+/* The floe crosses the water plane (|C0| < its extent): C0 = H0 - z_c.
+ * naz = 0: the model's rays; else naz rays with cosines cs (tests). */
+static double submerged_partial(const dem *d, int i, double C0, double S, int naz, const double *cs,
+                                ij_vec3 *arm)
 {
     ij_vec3 c = d->x[i], n = d->ez[i];
     double R1 = d->r1[i], R2 = d->r2[i];
@@ -426,8 +428,6 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
         return 0.0;
     }
     static const double c4[2] = {M_SQRT1_2, -M_SQRT1_2};
-    const double *cs;
-    double *tmp = NULL;
     if (naz == 0) {
         /* Floes within 2 deg of the water plane (g <= 0.035) with the
          * plane off both faces: 4 rays (two evaluations). The ray
@@ -441,14 +441,9 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
             naz = d->P.buoyancy_azimuth;
             cs = d->qcos;
         }
-    } else {
-        tmp = malloc((size_t)naz * sizeof(double));
-        for (int a = 0; a < naz; a++) tmp[a] = cos((a + 0.5) * 2 * M_PI / naz);
-        cs = tmp;
     }
     double Mu, Mn;
     double V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
-    free(tmp);
     if (!(V > 0)) {
         *arm = v3(0, 0, 0);
         return 0.0;
@@ -466,7 +461,12 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
     *arm = v3(0, 0, 0);
     if (C0 >= hz) return d->vol[i];
     if (C0 <= -hz) return 0.0;
-    return submerged_partial(d, i, C0, S, naz, arm);
+    if (naz == 0) return submerged_partial(d, i, C0, S, 0, NULL, arm);
+    double *cs = malloc((size_t)naz * sizeof(double));
+    for (int a = 0; a < naz; a++) cs[a] = cos((a + 0.5) * 2 * M_PI / naz);
+    double V = submerged_partial(d, i, C0, S, naz, cs, arm);
+    free(cs);
+    return V;
 }
 
 /* Forces of floe i with Vs submerged; returns the x and z of the force
@@ -506,7 +506,7 @@ static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, d
 static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S)
 {
     ij_vec3 arm;
-    double Vs = submerged_partial(d, i, C0, S, 0, &arm), fx, fz;
+    double Vs = submerged_partial(d, i, C0, S, 0, NULL, &arm), fx, fz;
     fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
     d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
 }
