@@ -392,6 +392,37 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
     return V + Vc;
 }
 
+/* Nearly level floes (submerged_partial says when): the rim's ray
+ * integrals F(k) expanded about k = 0 (one exact flat ray; its kink at
+ * v_k = |a0|/R2, rho_k = R1 + R2 u_k) and integrated over phi exactly:
+ *   int F dphi = 2 pi F(0) + (pi/2) g^2 F2 + O(g^4)   (V, M_lam),
+ *   int cos(phi) M_r dphi = pi g M_r1 + (pi/8) g^3 M_r3 + O(g^5),
+ * F2, M_r1, M_r3 the 2nd, 1st and 3rd derivatives in k at 0. The cut part
+ * is [0, th_k], the kink th_k(k) solves a0 - k rho = s R2 cos(th)
+ * (s = sign a0): dth_k/dk = t1 = rho_k / (s R2 u_k), second derivative
+ * t2 = -v_k (t1^2 - 2 s t1) / u_k; and (derived in docs/model.md (part 3))
+ * V2 = -a0 rho_k^3 / (R2 u_k), M_r1 = -R2 J3,
+ * M_r3 = -R2 (3 R2 rho_k^2 v_k^2 - rho_k^3 u_k) t1^2 - R2 rho_k^3 v_k t2,
+ * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du. */
+static void rim_level(double a0, double g, double R1, double R2, double *V, double *Mu, double *Mn)
+{
+    rim_consts rc;
+    rim_consts_set(&rc, R1, R2);
+    double v0 = 0, mr0 = 0, mn0 = 0;
+    rim_ray(a0, 0.0, &rc, &v0, &mr0, &mn0);
+    double vk = fabs(a0) / R2, w = (R2 - fabs(a0)) * (R2 + fabs(a0)), uk = sqrt(w) / R2;
+    double rk = R1 + R2 * uk, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R1 * R1 * R1 * R1;
+    double J3 = (rk3 * rk - R14) / (4 * R2);
+    double sg = a0 >= 0 ? 1.0 : -1.0, t1 = rk / (sg * R2 * uk), t2 = -vk * (t1 * t1 - 2 * sg * t1) / uk;
+    double V2 = -a0 * rk3 / (R2 * uk);
+    double Mr1 = -R2 * J3, Mr3 = -R2 * (3 * R2 * rk2 * vk * vk - rk3 * uk) * t1 * t1 - R2 * rk3 * vk * t2;
+    double Mn2 = R2 * J3 - a0 * a0 * rk3 / (R2 * uk);
+    double g2 = g * g;
+    *V = 2 * M_PI * v0 + 0.5 * M_PI * g2 * V2;
+    *Mu = M_PI * g * Mr1 + 0.125 * M_PI * g2 * g * Mr3;
+    *Mn = 2 * M_PI * mn0 + 0.5 * M_PI * g2 * Mn2;
+}
+
 /* Half extent of floe i along m = (-S, 0, 1) from its centre, a bound
  * (exact for S = 0): R1 sqrt(1 - n_z^2) + R2 vertically, widened by the
  * slope over the floe's radius (q > 0 ? q : 0 is fmax(0, q) without the
@@ -442,8 +473,20 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
             cs = d->qcos;
         }
     }
-    double Mu, Mn;
-    double V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
+    double Mu, Mn, V;
+    /* nearly level: the tilt moves the water line over the floe by less
+     * than 0.3 of its distance to the faces, g (R1 + R2) <= 0.3 (R2 - |a0|):
+     * the series in the tilt instead of the 4 rays (one flat ray) */
+    if (naz == 4 && cs == c4 && g * (R1 + R2) <= 0.3 * (R2 - fabs(a0))) {
+        double Vc, Muc, Mnc;
+        rim_level(a0, g, R1, R2, &V, &Mu, &Mn);
+        core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);
+        V += Vc;
+        Mu += Muc;
+        Mn += Mnc;
+    } else {
+        V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
+    }
     if (!(V > 0)) {
         *arm = v3(0, 0, 0);
         return 0.0;

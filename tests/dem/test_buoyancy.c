@@ -5,9 +5,10 @@
  *    water plane, midpoint rule in azimuth, radius and rim angle), for
  *    random floes of every tilt, drafts through the whole thickness, water
  *    slopes 0 and 0.002: volume and first moment;
- *  - the model's choice of rays (4 rays within 2 deg of the water plane
- *    when it misses the faces, else buoyancy_azimuth = 8) against 2048 rays:
- *    the azimuthal error bounds stated in docs/model.md. */
+ *  - the model's choice (nearly level floes: the series in the tilt; 4 rays
+ *    within 2 deg of the water plane when it misses the faces, else
+ *    buoyancy_azimuth = 8) against 2048 rays: the error bounds stated in
+ *    docs/model.md. */
 #include "dem_fluid.h"
 #include "dem_test_util.h"
 #include "ij_test.h"
@@ -118,13 +119,15 @@ int main(void)
 
     /* --- the model's rays vs 2048 rays ------------------------------------
      * Bounds (docs/model.md (part 3), offline maxima over 48 000 floes in
-     * brackets): within 2 deg of the water plane and the plane off the
-     * faces (4 rays): 5e-4 m^3, 2e-3 m^4 [1.7e-4, 7.7e-4]; other floes
+     * brackets): nearly level, g (R1 + R2) <= 0.3 (R2 - |a0|) (the series):
+     * 2e-5 m^3, 1e-4 m^4 [4.8e-6, 1.7e-5]; other floes within 2 deg of
+     * the water plane and the plane off the faces (4 rays): 5e-4 m^3,
+     * 2e-3 m^4 [1.7e-4, 7.7e-4]; other floes
      * within 5.7 deg (8 rays): 3e-3 m^3, 3e-3 m^4 [1.2e-3, 6.8e-4]; within
      * 1 deg: 2e-4 m^3, 5e-4 m^4 [6.5e-5, 1.7e-4]; tilted more (8 rays):
      * 0.3 m^3, 0.3 m^4 [0.175, 0.116] (floes nearly on edge; the scene's
      * buoyancy_azimuth sets the accuracy there). */
-    double cv[4] = {0}, cm[4] = {0};
+    double cv[5] = {0}, cm[5] = {0};
     for (int k = 0; k < 1500; k++) {
         int i, sample = k < 500 ? 0 : (k < 1000 ? 1 : 2);
         random_floe(d, 0, sample == 0 ? 5.7 : (sample == 1 ? 1 : 90), 10 + 0.3 * k, &i);
@@ -135,7 +138,9 @@ int main(void)
         ij_vec3 arm, armr;
         double V = dem_submerged(d, i, H0, S, 0, &arm), Vr = dem_submerged(d, i, H0, S, 2048, &armr);
         double dv = fabs(V - Vr), dm = v3_norm(v3_sub(v3_scale(arm, V), v3_scale(armr, Vr)));
-        int c = g > 0.1 ? 3 : (g <= 0.035 && fabs(a0) + g * d->r1[i] <= d->r2[i] ? 0 : 1);
+        double R1 = d->r1[i], R2 = d->r2[i];
+        int c = g > 0.1 ? 3 : (g <= 0.035 && fabs(a0) + g * R1 <= R2 ? 0 : 1);
+        if (c == 0 && g * (R1 + R2) <= 0.3 * (R2 - fabs(a0))) c = 4;
         cv[c] = fmax(cv[c], dv);
         cm[c] = fmax(cm[c], dm);
         if (sample == 1) {
@@ -143,9 +148,10 @@ int main(void)
             cm[2] = fmax(cm[2], dm);
         }
     }
-    const char *name[4] = {"<= 2 deg, off the faces", "other <= 5.7 deg", "<= 1 deg", "> 5.7 deg"};
-    const double bv[4] = {5e-4, 3e-3, 2e-4, 0.3}, bm[4] = {2e-3, 3e-3, 5e-4, 0.3};
-    for (int c = 0; c < 4; c++) {
+    const char *name[5] = {"<= 2 deg, off the faces", "other <= 5.7 deg", "<= 1 deg", "> 5.7 deg",
+                           "nearly level (series)"};
+    const double bv[5] = {5e-4, 3e-3, 2e-4, 0.3, 2e-5}, bm[5] = {2e-3, 3e-3, 5e-4, 0.3, 1e-4};
+    for (int c = 0; c < 5; c++) {
         printf("default rays vs 2048, %-24s max |dV| %.3g m^3, |dM| %.3g m^4\n", name[c], cv[c], cm[c]);
         IJ_CHECK(cv[c] < bv[c]);
         IJ_CHECK(cm[c] < bm[c]);
