@@ -10,8 +10,10 @@
  * piece between kinks is integrated in closed form, so the submerged volume
  * and its centroid are exact along every ray and only the azimuthal sum
  * (trapezoid over the rays, half of them mirror images of the others)
- * approximates. When the water plane misses both flat faces the core disk
- * is integrated in closed form over its whole area. */
+ * approximates. The core disk is integrated in closed form over its whole
+ * area (no rays), and for nearly level floes the rim's ray integrals are
+ * replaced by their series in the tilt, integrated over the azimuth
+ * exactly (one flat ray). */
 #include "dem_fluid.h"
 
 #include <math.h>
@@ -475,9 +477,9 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
     }
     double Mu, Mn, V;
     /* nearly level: the tilt moves the water line over the floe by less
-     * than 0.3 of its distance to the faces, g (R1 + R2) <= 0.3 (R2 - |a0|):
+     * than 0.3 of its distance to the faces, g (R1 + R2) < 0.3 (R2 - |a0|):
      * the series in the tilt instead of the 4 rays (one flat ray) */
-    if (naz == 4 && cs == c4 && g * (R1 + R2) <= 0.3 * (R2 - fabs(a0))) {
+    if (naz == 4 && cs == c4 && g * (R1 + R2) < 0.3 * (R2 - fabs(a0))) { /* strict: u_k > 0 */
         double Vc, Muc, Mnc;
         rim_level(a0, g, R1, R2, &V, &Mu, &Mn);
         core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);

@@ -34,10 +34,10 @@ static inline double dem_atan2_pos(double y, double x)
 
 /* Submerged volume of floe i below the plane z = H0 + S (x - x_c) (m^3),
  * and the arm from the floe centre to the centroid of the submerged part
- * (m). naz = 0: the model's choice of rays (4 when the floe is within
- * 2 deg of the water plane and the plane misses both faces, else
- * buoyancy_azimuth); naz > 0: that many rays (tests: convergence of the
- * azimuthal sum). */
+ * (m). naz = 0: the model's choice (nearly level floes: the series in the
+ * tilt; 4 rays when the floe is within 2 deg of the water plane and the
+ * plane misses both faces; else buoyancy_azimuth rays); naz > 0: that many
+ * rays (tests: convergence of the azimuthal sum). */
 double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 *arm);
 
 #endif
