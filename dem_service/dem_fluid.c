@@ -1,14 +1,20 @@
 /* Fluid and body forces on one floe (paper section 4, eq 6; docs/model.md (part 3)).
  *
  * Buoyancy: the floe is split into prisms along its own axis over its
- * planform, ray by ray in azimuth (core disk: 2-point Gauss in r between the
- * kinks, exact; rounded rim, parametrised by theta with s = R2 sin(theta) and
- * local half thickness R2 cos(theta): each piece between kinks integrated in
- * closed form). Each prism is a segment along the floe normal; its part below
- * the local water surface is exact, so the submerged volume and its centroid
- * are exact along every ray and only the azimuthal sum (trapezoid over the
- * rays) approximates. */
-#include "dem_internal.h"
+ * planform. In the floe's frame the water plane is lam_s = a0 - g xi (lam_s
+ * along the water-side normal, xi the planform coordinate along the plane's
+ * tilt), so the submerged part is mirror-symmetric about the tilt direction.
+ * Along each azimuth ray the submerged length of the prisms is piecewise
+ * linear in r over the core disk and piecewise trigonometric in theta over
+ * the rounded rim (s = R2 sin(theta), half thickness R2 cos(theta)); every
+ * piece between kinks is integrated in closed form, so the submerged volume
+ * and its centroid are exact along every ray and only the azimuthal sum
+ * (trapezoid over the rays, half of them mirror images of the others)
+ * approximates. The core disk is integrated in closed form over its whole
+ * area (no rays), and for nearly level floes the rim's ray integrals are
+ * replaced by their series in the tilt, integrated over the azimuth
+ * exactly (one flat ray). */
+#include "dem_fluid.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -71,20 +77,26 @@ void dem_gauss01(int n, double *x, double *w)
     }
 }
 
-/* Submerged part of the prism at planform point p (half length t along n). */
-static inline void prism(ij_vec3 p, ij_vec3 n, double t, double dA, double H0, double S, double cx,
-                         double *V, ij_vec3 *M)
+
+/* ---- floes on edge (|m.n| < 1e-6): Gauss prisms (the general code before
+ * the closed forms; the closed forms divide by m.n) ---------------------- */
+
+/* Submerged part of the prism at planform point c + r dir (half length t
+ * along n): the water stands C0 - r dz above that point along m =
+ * (-S, 0, 1), and mu = m.n. */
+static inline void prism(ij_vec3 c, ij_vec3 dir, double r, ij_vec3 n, double t, double dA, double C0,
+                         double dz, double mu, double *V, ij_vec3 *M)
 {
-    double Hp = H0 + S * (p.x - cx), nz = n.z, lo, hi;
-    if (fabs(nz) < 1e-12) {
-        if (p.z >= Hp) return;
+    double h = C0 - r * dz, lo, hi;
+    if (fabs(mu) < 1e-12) {
+        if (h <= 0) return;
         lo = -t;
         hi = t;
     } else {
-        double lamH = (Hp - p.z) / nz;
-        if (nz > 0) {
+        double lamH = h / mu;
+        if (mu > 0) {
             lo = -t;
-            hi = lamH < t ? lamH : t; /* fmin without the libm call (no NaN here) */
+            hi = lamH < t ? lamH : t;
         } else {
             lo = lamH > -t ? lamH : -t;
             hi = t;
@@ -93,11 +105,10 @@ static inline void prism(ij_vec3 p, ij_vec3 n, double t, double dA, double H0, d
     }
     double dV = (hi - lo) * dA;
     *V += dV;
-    *M = v3_axpy(*M, dV, v3_axpy(p, 0.5 * (lo + hi), n));
+    *M = v3_axpy(*M, dV, v3_axpy(v3_axpy(c, r, dir), 0.5 * (lo + hi), n));
 }
 
-/* Breaks of [lo, hi]: lo, the kinks inside, hi (sorted). Returns the count.
- * At most 4 kinks: insertion sort (qsort's call overhead dominated here). */
+/* Breaks of [lo, hi]: lo, the kinks inside, hi (sorted). Returns the count. */
 static int breaks(double lo, double hi, const double *k, int nk, double *out)
 {
     int m = 0;
@@ -115,169 +126,403 @@ static int breaks(double lo, double hi, const double *k, int nk, double *out)
     return m;
 }
 
-/* Submerged volume and its centroid below the plane z = H0 + S (x - c.x).
- * Along each azimuth ray the submerged length of the prisms is piecewise
- * smooth, with kinks where the water plane meets the floe's top or bottom
- * face (core, in r) or its rounded rim (in theta: a sin + b cos = c, closed
- * form). The Gauss rules are applied between kinks, so a flat or tilted floe
- * is integrated to near machine precision along the rays. */
-static double submerged(const dem *d, int i, double H0, double S, ij_vec3 *cb)
+static double submerged_edge(const dem *d, ij_vec3 c, ij_vec3 n, ij_vec3 e1, ij_vec3 e2, double R1, double R2,
+                             double C0, double S, double mu, ij_vec3 *arm)
 {
-    ij_vec3 c = d->x[i], n = d->ez[i], e1 = d->ex[i], e2 = d->ey[i];
-    double R1 = d->r1[i], R2 = d->r2[i];
-    /* vertical half extent; q > 0 ? q : 0 is fmax(0, q) without the libm
-     * call (same value, NaN included: both give 0) */
-    double q = 1.0 - n.z * n.z;
-    double hz = R1 * sqrt(q > 0 ? q : 0.0) + R2;
-    double slack = fabs(S) * d->rout[i];
-    if (c.z + hz <= H0 - slack) {
-        *cb = c;
-        return d->vol[i];
-    }
-    if (c.z - hz >= H0 + slack) {
-        *cb = c;
-        return 0.0;
-    }
-    /* Nearly flat floes (tilt < 5.7 deg): the faces stay on their side of the
-     * water plane and the submerged length is linear in cos(phi), sin(phi)
-     * around the rim, which 4 rays integrate exactly (righting moment
-     * included); tilted floes use the scene's azimuth count. */
-    static const double c4[4] = {M_SQRT1_2, -M_SQRT1_2, -M_SQRT1_2, M_SQRT1_2};
-    static const double s4[4] = {M_SQRT1_2, M_SQRT1_2, -M_SQRT1_2, -M_SQRT1_2};
-    const int flat = fabs(n.z) > 0.995;
-    const int naz = flat ? 4 : d->P.buoyancy_azimuth, nrim = d->P.buoyancy_rim;
-    const double *tc = flat ? c4 : d->qcos, *ts = flat ? s4 : d->qsin;
-    double V = 0;
+    const int naz = d->P.buoyancy_azimuth, nrim = d->P.buoyancy_rim;
+    double V = 0, dphi = 2 * M_PI / naz;
     ij_vec3 M = v3(0, 0, 0);
-    double dphi = 2 * M_PI / naz, nz = n.z;
     for (int a = 0; a < naz; a++) {
-        ij_vec3 dir = v3_add(v3_scale(e1, tc[a]), v3_scale(e2, ts[a]));
-        /* Height of the water plane above the floe's mid-plane point at
-         * radius r of this ray: C0 - r dz (exact: the slope S enters dz) */
-        double dz = dir.z - S * dir.x, C0 = H0 - c.z;
-        /* core, r in [0, R1]: kinks where the water meets the faces lam = -+R2:
-         * C0 - r dz = -+R2 nz */
-        double kk[4], br[6];
+        ij_vec3 dir = v3_add(v3_scale(e1, d->qcos[a]), v3_scale(e2, d->qsin[a]));
+        double dz = dir.z - S * dir.x, kk[4], br[6];
         int nk = 0;
-        if (fabs(dz) > 1e-12) {
-            kk[nk++] = (C0 + R2 * nz) / dz;
-            kk[nk++] = (C0 - R2 * nz) / dz;
+        if (fabs(dz) > 1e-12) { /* core: the water meets the faces */
+            kk[nk++] = (C0 + R2 * mu) / dz;
+            kk[nk++] = (C0 - R2 * mu) / dz;
         }
         int nb = breaks(0.0, R1, kk, nk, br);
         for (int b = 0; b + 1 < nb; b++) {
-            double r0 = br[b], r1 = br[b + 1], h = r1 - r0;
+            double r0 = br[b], h = br[b + 1] - r0;
             for (int g = 0; g < 2; g++) {
                 double r = r0 + h * d->qcore_x[g];
-                prism(v3_axpy(c, r, dir), n, R2, r * h * d->qcore_w[g] * dphi, H0, S, c.x, &V, &M);
+                prism(c, dir, r, n, R2, r * h * d->qcore_w[g] * dphi, C0, dz, mu, &V, &M);
             }
         }
-        /* rim, th in [0, pi/2]: kinks where the water meets the prism ends,
-         * R2 (dz sin th +- nz cos th) = C0 - R1 dz */
+        /* rim: R2 (dz sin th +- mu cos th) = C0 - R1 dz */
         nk = 0;
-        {   /* rho and Cc do not depend on the sign: one asin, one atan2
-             * (atan2(-B, A) = -atan2(B, A)) for both */
-            double A = R2 * dz, B = R2 * nz, rho = sqrt(A * A + B * B), Cc = C0 - R1 * dz;
-            if (!(rho < 1e-15 || fabs(Cc) > rho)) {
-                double psi = atan2(B, A), as = asin(Cc / rho);
-                for (int sg = -1; sg <= 1; sg += 2) { /* B = sg R2 nz: its angle is sg psi */
-                    kk[nk++] = as - sg * psi;
-                    kk[nk++] = M_PI - as - sg * psi;
-                }
+        double A = R2 * dz, B = R2 * mu, rho = sqrt(A * A + B * B), Cc = C0 - R1 * dz;
+        if (!(rho < 1e-15 || fabs(Cc) > rho)) {
+            double psi = atan2(B, A), as = asin(Cc / rho);
+            for (int sg = -1; sg <= 1; sg += 2) {
+                kk[nk++] = as - sg * psi;
+                kk[nk++] = M_PI - as - sg * psi;
             }
         }
-        for (int k = 0; k < nk; k++) { /* into [0, 2 pi) */
+        for (int k = 0; k < nk; k++) {
             while (kk[k] < 0) kk[k] += 2 * M_PI;
             while (kk[k] >= 2 * M_PI) kk[k] -= 2 * M_PI;
         }
         nb = breaks(0.0, 0.5 * M_PI, kk, nk, br);
-        if (fabs(nz) > 1e-6) {
-            /* Exact integral of each piece between kinks (derived in
-             * docs/model.md (part 3), "Buoyancy"): with u = sin th, v = cos th the
-             * prism at th has half length t = R2 v, radius rho = R1 + R2 u,
-             * planform weight rho R2 v dth dphi, and its end on the water side
-             * is Ls = a + b u along the water-side normal; the submerged
-             * length is 2t (full), 0 (dry) or t + Ls (cut), so every moment
-             * is a polynomial in u, v whose primitives need th, u, v at the
-             * breaks only. */
-            double an = fabs(nz), sig = nz > 0 ? 1.0 : -1.0;
-            double pa = (C0 - R1 * dz) / an, pb = -R2 * dz / an;
-            double t0 = 0, u0 = 0, v0 = 1;
-            for (int b = 0; b + 1 < nb; b++) {
-                double t1 = br[b + 1], u1, v1;
-                if (b + 2 == nb) {
-                    u1 = 1;
-                    v1 = 0;
-                } else {
-                    ij_sincos(t1, &u1, &v1);
-                }
-                /* regime of the piece, read at its mid-angle: the normalised
-                 * chord mid-point (the arc is < pi/2), no sin/cos needed */
-                double su = u0 + u1, sv = v0 + v1, sn = 1.0 / sqrt(su * su + sv * sv);
-                double um = su * sn, vm = sv * sn;
-                double Lm = pa + pb * um, tm = R2 * vm;
-                if (Lm > -tm) { /* not dry */
-                    double dt_ = t1 - t0;
-                    double u02 = u0 * u0, u12 = u1 * u1;
-                    double dP0 = u1 - u0, dP1 = 0.5 * (u12 - u02), dP2 = (u12 * u1 - u02 * u0) / 3.0;
-                    double dP3 = 0.25 * (u12 * u12 - u02 * u02);
-                    double dQ0 = 0.5 * (dt_ + (u1 * v1 - u0 * v0));
-                    double dQ1 = -(v1 * v1 * v1 - v0 * v0 * v0) / 3.0;
-                    double dQ2 = 0.125 * (dt_ - (u1 * v1 * (1 - 2 * u12) - u0 * v0 * (1 - 2 * u02)));
-                    double Vp, Mr, Mn;
-                    if (Lm >= tm) { /* fully submerged prisms */
-                        Vp = 2 * R2 * R2 * (R1 * dQ0 + R2 * dQ1);
-                        Mr = 2 * R2 * R2 * (R1 * R1 * dQ0 + 2 * R1 * R2 * dQ1 + R2 * R2 * dQ2);
-                        Mn = 0;
-                    } else { /* cut by the water plane */
-                        double dR0 = dP0 - dP2, dR1 = dP1 - dP3; /* int u^k v^3 dth */
-                        Vp = R2 * (pa * R1 * dP0 + (pa * R2 + pb * R1) * dP1 + pb * R2 * dP2 + R1 * R2 * dQ0 +
-                                   R2 * R2 * dQ1);
-                        Mr = R2 * (pa * R1 * R1 * dP0 + (2 * pa * R1 * R2 + pb * R1 * R1) * dP1 +
-                                   (pa * R2 * R2 + 2 * pb * R1 * R2) * dP2 + pb * R2 * R2 * dP3 +
-                                   R2 * (R1 * R1 * dQ0 + 2 * R1 * R2 * dQ1 + R2 * R2 * dQ2));
-                        Mn = 0.5 * sig * R2 *
-                             (pa * pa * R1 * dP0 + (pa * pa * R2 + 2 * pa * pb * R1) * dP1 +
-                              (2 * pa * pb * R2 + pb * pb * R1) * dP2 + pb * pb * R2 * dP3 -
-                              R2 * R2 * (R1 * dR0 + R2 * dR1));
-                    }
-                    V += dphi * Vp;
-                    M = v3_add(M, v3_add(v3_scale(c, dphi * Vp), v3_add(v3_scale(dir, dphi * Mr),
-                                                                        v3_scale(n, dphi * Mn))));
-                }
-                t0 = t1;
-                u0 = u1;
-                v0 = v1;
-            }
-        } else { /* floe on edge: Gauss-Legendre between the kinks */
-            for (int b = 0; b + 1 < nb; b++) {
-                double t0 = br[b], h = br[b + 1] - t0;
-                for (int g = 0; g < nrim; g++) {
-                    double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g];
-                    double st, ct;
-                    ij_sincos(th, &st, &ct); /* th in [0, pi/2]: inline series */
-                    double rad = R1 + R2 * st;
-                    prism(v3_axpy(c, rad, dir), n, R2 * ct, rad * R2 * ct * wt * dphi, H0, S, c.x, &V, &M);
-                }
+        for (int b = 0; b + 1 < nb; b++) {
+            double t0 = br[b], h = br[b + 1] - t0;
+            for (int g = 0; g < nrim; g++) {
+                double th = t0 + h * d->qrim_x[g], wt = h * d->qrim_w[g], st, ct;
+                ij_sincos(th, &st, &ct);
+                double rad = R1 + R2 * st;
+                prism(c, dir, rad, n, R2 * ct, rad * R2 * ct * wt * dphi, C0, dz, mu, &V, &M);
             }
         }
     }
-    *cb = V > 0 ? v3_scale(M, 1.0 / V) : c;
+    *arm = V > 0 ? v3_sub(v3_scale(M, 1.0 / V), c) : v3(0, 0, 0);
     return V;
 }
 
-/* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
- * water drag (eq 6) on exposed ones. Writes floe i only. */
-void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
+/* ---- closed forms along one ray ----------------------------------------- */
+
+/* Core disk r <= R1 in closed form. With xi the planform coordinate along
+ * the tilt and s(xi) = sqrt(R1^2 - xi^2) the half chord, the submerged
+ * length is 2 R2 (full) for xi <= xa = (a0 - R2)/g, a0 + R2 - g xi (cut) up
+ * to xb = (a0 + R2)/g, 0 beyond; V, the moment along xi and the moment along
+ * lam_s are integrals of polynomials in xi times 2 s(xi), with primitives
+ * I0 = (xi s + R1^2 asin(xi/R1))/2, I1 = -s^3/3,
+ * I2 = xi (2 xi^2 - R1^2) s/8 + R1^4 asin(xi/R1)/8. */
+static inline void core_prims(double xi, double R1, double *I)
 {
-    ij_vec3 c = d->x[i];
-    ij_vec3 cb;
-    double Vs = submerged(d, i, H, S, &cb);
+    double s2 = (R1 - xi) * (R1 + xi), s = sqrt(s2 > 0 ? s2 : 0.0);
+    double as = dem_atan2_pos(fabs(xi), s), R12 = R1 * R1;
+    if (xi < 0) as = -as;
+    I[0] = 0.5 * (xi * s + R12 * as);
+    I[1] = -(s2 * s) * (1.0 / 3.0);
+    I[2] = 0.125 * (xi * (2 * xi * xi - R12) * s + R12 * R12 * as);
+}
+
+static void core_disk(double a0, double g, double R1, double R2, double *V, double *Mu, double *Mn)
+{
+    const double A1 = M_PI * R1 * R1, A4 = 0.25 * A1 * R1 * R1;
+    if (fabs(a0) + g * R1 <= R2) {
+        /* the water plane misses both faces: L = a0 + R2 - g xi on the
+         * whole disk: V = pi R1^2 (a0 + R2), int xi L = -g pi R1^4 / 4,
+         * int lam_c L = pi R1^2 (a0^2 - R2^2) / 2 + g^2 pi R1^4 / 8 */
+        *V = A1 * (a0 + R2);
+        *Mu = -g * A4;
+        *Mn = 0.5 * (A1 * (a0 * a0 - R2 * R2) + g * g * A4);
+        return;
+    }
+    *V = *Mu = *Mn = 0;
+    if (!(g > 0)) { /* level with the water: all full or all dry */
+        if (a0 >= R2) *V = 2 * R2 * A1;
+        return;
+    }
+    double xa = (a0 - R2) / g, xb = (a0 + R2) / g;
+    /* primitives at -R1 (s = 0, asin = -pi/2) and at the breaks inside */
+    double Ilo[3] = {-0.5 * M_PI * R1 * R1 * 0.5, 0.0, -0.125 * R1 * R1 * R1 * R1 * 0.5 * M_PI}, Ia[3], Ib[3];
+    if (xa >= R1) { /* all full */
+        *V = 2 * R2 * A1;
+        return;
+    }
+    if (xa > -R1) {
+        core_prims(xa, R1, Ia);
+        *V += 4 * R2 * (Ia[0] - Ilo[0]);
+        *Mu += 4 * R2 * (Ia[1] - Ilo[1]);
+    } else {
+        xa = -R1;
+        Ia[0] = Ilo[0];
+        Ia[1] = Ilo[1];
+        Ia[2] = Ilo[2];
+    }
+    if (xb <= -R1) return;
+    if (xb < R1) {
+        core_prims(xb, R1, Ib);
+    } else {
+        Ib[0] = -Ilo[0];
+        Ib[1] = 0.0;
+        Ib[2] = -Ilo[2];
+    }
+    double d0 = Ib[0] - Ia[0], d1 = Ib[1] - Ia[1], d2 = Ib[2] - Ia[2], ap = a0 + R2;
+    *V += 2 * (ap * d0 - g * d1);
+    *Mu += 2 * (ap * d1 - g * d2);
+    *Mn += (a0 - R2) * (a0 + R2) * d0 - 2 * a0 * g * d1 + g * g * d2;
+}
+
+/* Rim along a ray (derived in docs/model.md (part 3), "Buoyancy"): the prism
+ * at th has half length t = R2 v, radius R1 + R2 u (u = sin th, v = cos th),
+ * planform weight (R1 + R2 u) R2 v dth, and the water line stands at
+ * pa + pb u along lam_s. Its submerged length is 2t (full), t + pa + pb u
+ * (cut) or 0 (dry), so the integrals of a piece are differences of
+ * primitives: full 2 Q, cut Q + P, with Q the part of the prism's own half
+ * length (functions of th, u, v, the same for every ray) and P the part of
+ * the water line (polynomials in u, since v dth = du). Kinks where the line
+ * meets a prism end, pa + pb u = +-R2 v: on the circle u^2 + v^2 = 1, a
+ * quadratic in u. The regime of a piece is read at its mid-point. */
+typedef struct {
+    double R1, R2, R11, R22;
+    double qv0, qm0, qv1, qm1; /* Q at th = 0 and at th = pi/2 */
+} rim_consts;
+
+static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
+{
+    rc->R1 = R1;
+    rc->R2 = R2;
+    rc->R11 = R1 * R1;
+    rc->R22 = R2 * R2;
+    /* Q_V = R2^2 (R1 Q0 + R2 Q1), Q_M = R2^2 (R1^2 Q0 + 2 R1 R2 Q1 + R2^2 Q2) with
+     * Q0 = (th + u v)/2, Q1 = -v^3/3, Q2 = (th - u v (1 - 2u^2))/8 */
+    rc->qv0 = -rc->R22 * R2 * (1.0 / 3.0);
+    rc->qm0 = -rc->R22 * 2 * R1 * R2 * (1.0 / 3.0);
+    rc->qv1 = rc->R22 * R1 * (0.25 * M_PI);
+    rc->qm1 = rc->R22 * (rc->R11 * (0.25 * M_PI) + rc->R22 * (0.0625 * M_PI));
+}
+
+static inline void rim_ray(double pa, double pb, const rim_consts *rc, double *V, double *Mr, double *Mn)
+{
+    const double R1 = rc->R1, R2 = rc->R2, R11 = rc->R11, R22 = rc->R22;
+    double kt[2], ku[2], kv[2];
+    int nk = 0;
+    /* (R2^2 + pb^2) u^2 + 2 pa pb u + pa^2 - R2^2 = 0; discriminant / 4 =
+     * R2^2 (R2^2 + pb^2 - pa^2) */
+    double w = (R2 - pa) * (R2 + pa) + pb * pb;
+    if (w > 0) {
+        double qa = R22 + pb * pb, qb = pa * pb, sq = R2 * sqrt(w);
+        double qq = -(qb + (qb >= 0 ? sq : -sq)); /* no cancellation; |qq| >= sq > 0 */
+        double ur[2] = {qq / qa, (pa - R2) * (pa + R2) / qq};
+        for (int m = 0; m < 2; m++) {
+            double u = ur[m];
+            if (!(u > 0 && u < 1)) continue;
+            /* v from the line (accurate near the rim's equator, where
+             * sqrt(1 - u^2) is not), then back onto the circle so that
+             * u, v and th agree */
+            double v = fabs(pa + pb * u) / R2, sn = 1.0 / sqrt(u * u + v * v);
+            u *= sn;
+            v *= sn;
+            double th = dem_atan2_pos(u, v);
+            int j = nk;
+            if (nk == 1 && th < kt[0]) {
+                kt[1] = kt[0];
+                ku[1] = ku[0];
+                kv[1] = kv[0];
+                j = 0;
+            }
+            kt[j] = th;
+            ku[j] = u;
+            kv[j] = v;
+            nk++;
+        }
+    }
+    /* P_V = R2 (pa + pb u)(R1 + R2 u) du, P_M = R2 (pa + pb u)(R1 + R2 u)^2 du,
+     * P_N = R2/2 ((pa + pb u)^2 - R2^2 v^2)(R1 + R2 u) du, integrated: Horner
+     * coefficients of u^1 .. u^4 */
+    const double third = 1.0 / 3.0;
+    const double v1c = pa * R1, v2c = 0.5 * (pa * R2 + pb * R1), v3c = third * pb * R2;
+    const double m1c = pa * R11, m2c = 0.5 * (2 * pa * R1 * R2 + pb * R11), m3c = third * (pa * R22 + 2 * pb * R1 * R2),
+                 m4c = 0.25 * pb * R22;
+    const double aa = pa * pa - R22, bb = 2 * pa * pb, cc = pb * pb + R22; /* (pa + pb u)^2 - R2^2 (1 - u^2) */
+    const double n1c = 0.5 * aa * R1, n2c = 0.25 * (aa * R2 + bb * R1), n3c = 0.5 * third * (bb * R2 + cc * R1),
+                 n4c = 0.125 * cc * R2;
+    double sqv = rc->qv0, sqm = rc->qm0, spv = 0, spm = 0, spn = 0; /* primitives at the piece start */
+    double u0 = 0, v0 = 1, v = 0, mr = 0, mn = 0;
+    for (int b = 0; b <= nk; b++) {
+        double u1, v1, eqv, eqm;
+        if (b == nk) {
+            u1 = 1;
+            v1 = 0;
+            eqv = rc->qv1;
+            eqm = rc->qm1;
+        } else {
+            u1 = ku[b];
+            v1 = kv[b];
+            double th = kt[b], u2 = u1 * u1, uv = u1 * v1;
+            double Q0 = 0.5 * (th + uv), Q1 = -(v1 * v1 * v1) * third, Q2 = 0.125 * (th - uv * (1 - 2 * u2));
+            eqv = R22 * (R1 * Q0 + R2 * Q1);
+            eqm = R22 * (R11 * Q0 + 2 * R1 * R2 * Q1 + R22 * Q2);
+        }
+        /* regime at the mid-point of the arc: the chord's mid-point
+         * direction (su, sv), scaled by its length nn (no division) */
+        double su = u0 + u1, sv = v0 + v1, nn = sqrt(su * su + sv * sv);
+        double Lm = pa * nn + pb * su, tm = R2 * sv;
+        double epv = 0, epm = 0, epn = 0;
+        int cut = Lm > -tm && Lm < tm;
+        if (cut || b < nk) {
+            epv = R2 * u1 * (v1c + u1 * (v2c + u1 * v3c));
+            epm = R2 * u1 * (m1c + u1 * (m2c + u1 * (m3c + u1 * m4c)));
+            epn = R2 * u1 * (n1c + u1 * (n2c + u1 * (n3c + u1 * n4c)));
+        }
+        if (cut) {
+            v += (epv - spv) + (eqv - sqv);
+            mr += (epm - spm) + (eqm - sqm);
+            mn += epn - spn;
+        } else if (Lm >= tm) { /* full */
+            v += 2 * (eqv - sqv);
+            mr += 2 * (eqm - sqm);
+        }
+        sqv = eqv;
+        sqm = eqm;
+        spv = epv;
+        spm = epm;
+        spn = epn;
+        u0 = u1;
+        v0 = v1;
+    }
+    *V += v;
+    *Mr += mr;
+    *Mn += mn;
+}
+
+/* Submerged volume and the arm to its centroid (see the file comment).
+ * Mirror rays: the trapezoid over N rays at azimuths (j + 1/2) 2 pi / N from
+ * the tilt direction (cos in cs[j]) has ray j and ray N-1-j mirror images
+ * (same integrals, opposite sin), so rays j < N/2 are evaluated with weight
+ * 2 and the ray at pi (odd N) with weight 1; the moment across the tilt
+ * cancels exactly. */
+static double submerged_rays(double a0, double g, double R1, double R2, int N, const double *cs, double *Mu,
+                             double *Mn)
+{
+    double V = 0, mu = 0, mn = 0, w = 2 * M_PI / N;
+    rim_consts rc;
+    rim_consts_set(&rc, R1, R2);
+    for (int j = 0; 2 * j < N; j++) {
+        double wj = 2 * j + 1 == N ? w : 2 * w, k = g * cs[j];
+        double v = 0, mr = 0, m = 0;
+        rim_ray(a0 - k * R1, -k * R2, &rc, &v, &mr, &m);
+        V += wj * v;
+        mu += wj * cs[j] * mr;
+        mn += wj * m;
+    }
+    double Vc, Muc, Mnc;
+    core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);
+    *Mu = mu + Muc;
+    *Mn = mn + Mnc;
+    return V + Vc;
+}
+
+/* Nearly level floes (submerged_partial says when): the rim's ray
+ * integrals F(k) expanded about k = 0 (one exact flat ray; its kink at
+ * v_k = |a0|/R2, rho_k = R1 + R2 u_k) and integrated over phi exactly:
+ *   int F dphi = 2 pi F(0) + (pi/2) g^2 F2 + O(g^4)   (V, M_lam),
+ *   int cos(phi) M_r dphi = pi g M_r1 + (pi/8) g^3 M_r3 + O(g^5),
+ * F2, M_r1, M_r3 the 2nd, 1st and 3rd derivatives in k at 0. The cut part
+ * is [0, th_k], the kink th_k(k) solves a0 - k rho = s R2 cos(th)
+ * (s = sign a0): dth_k/dk = t1 = rho_k / (s R2 u_k), second derivative
+ * t2 = -v_k (t1^2 - 2 s t1) / u_k; and (derived in docs/model.md (part 3))
+ * V2 = -a0 rho_k^3 / (R2 u_k), M_r1 = -R2 J3,
+ * M_r3 = -R2 (3 R2 rho_k^2 v_k^2 - rho_k^3 u_k) t1^2 - R2 rho_k^3 v_k t2,
+ * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du. */
+static void rim_level(double a0, double g, double R1, double R2, double *V, double *Mu, double *Mn)
+{
+    rim_consts rc;
+    rim_consts_set(&rc, R1, R2);
+    double v0 = 0, mr0 = 0, mn0 = 0;
+    rim_ray(a0, 0.0, &rc, &v0, &mr0, &mn0);
+    double vk = fabs(a0) / R2, w = (R2 - fabs(a0)) * (R2 + fabs(a0)), uk = sqrt(w) / R2;
+    double rk = R1 + R2 * uk, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R1 * R1 * R1 * R1;
+    double J3 = (rk3 * rk - R14) / (4 * R2);
+    double sg = a0 >= 0 ? 1.0 : -1.0, t1 = rk / (sg * R2 * uk), t2 = -vk * (t1 * t1 - 2 * sg * t1) / uk;
+    double V2 = -a0 * rk3 / (R2 * uk);
+    double Mr1 = -R2 * J3, Mr3 = -R2 * (3 * R2 * rk2 * vk * vk - rk3 * uk) * t1 * t1 - R2 * rk3 * vk * t2;
+    double Mn2 = R2 * J3 - a0 * a0 * rk3 / (R2 * uk);
+    double g2 = g * g;
+    *V = 2 * M_PI * v0 + 0.5 * M_PI * g2 * V2;
+    *Mu = M_PI * g * Mr1 + 0.125 * M_PI * g2 * g * Mr3;
+    *Mn = 2 * M_PI * mn0 + 0.5 * M_PI * g2 * Mn2;
+}
+
+/* Half extent of floe i along m = (-S, 0, 1) from its centre, a bound
+ * (exact for S = 0): R1 sqrt(1 - n_z^2) + R2 vertically, widened by the
+ * slope over the floe's radius (q > 0 ? q : 0 is fmax(0, q) without the
+ * libm call). */
+static inline double vertical_extent(const dem *d, int i, double S)
+{
+    double nz = d->ez[i].z, q = 1.0 - nz * nz;
+    return d->r1[i] * sqrt(q > 0 ? q : 0.0) + d->r2[i] + fabs(S) * d->rout[i];
+}
+
+/* The floe crosses the water plane (|C0| < its extent): C0 = H0 - z_c.
+ * naz = 0: the model's rays; else naz rays with cosines cs (tests). */
+static double submerged_partial(const dem *d, int i, double C0, double S, int naz, const double *cs,
+                                ij_vec3 *arm)
+{
+    ij_vec3 c = d->x[i], n = d->ez[i];
+    double R1 = d->r1[i], R2 = d->r2[i];
+    /* the floe's frame: a point c + xi1 e1 + xi2 e2 + lam n is under water
+     * iff lam mu + xi1 A + xi2 B < C0, with m = (-S, 0, 1) (exact on the
+     * sloping plane) */
+    ij_vec3 e1 = d->ex[i], e2 = d->ey[i];
+    double mu = n.z - S * n.x, A = e1.z - S * e1.x, B = e2.z - S * e2.x;
+    if (fabs(mu) < 1e-6) return submerged_edge(d, c, n, e1, e2, R1, R2, C0, S, mu, arm);
+    double ian = 1.0 / fabs(mu), G = sqrt(A * A + B * B);
+    double a0 = C0 * ian, g = G * ian; /* lam_s < a0 - g xi */
+    /* exact bounds: lam_s + g xi over the floe lies within +-(R1 g + R2 sqrt(1 + g^2)) */
+    double ext = R1 * g + R2 * sqrt(1 + g * g);
+    if (a0 >= ext) {
+        *arm = v3(0, 0, 0);
+        return d->vol[i];
+    }
+    if (a0 <= -ext) {
+        *arm = v3(0, 0, 0);
+        return 0.0;
+    }
+    static const double c4[2] = {M_SQRT1_2, -M_SQRT1_2};
+    if (naz == 0) {
+        /* Floes within 2 deg of the water plane (g <= 0.035) with the
+         * plane off both faces: 4 rays (two evaluations). The ray
+         * integrals are then analytic in k = g cos(phi): the trapezoid
+         * error is of the 4th order in g in the volume, the 3rd in the
+         * moment (docs/model.md (part 3)); others: the scene's count. */
+        if (g <= 0.035 && fabs(a0) + g * R1 <= R2) {
+            naz = 4;
+            cs = c4;
+        } else {
+            naz = d->P.buoyancy_azimuth;
+            cs = d->qcos;
+        }
+    }
+    double Mu, Mn, V;
+    /* nearly level: the tilt moves the water line over the floe by less
+     * than 0.3 of its distance to the faces, g (R1 + R2) < 0.3 (R2 - |a0|):
+     * the series in the tilt instead of the 4 rays (one flat ray) */
+    if (naz == 4 && cs == c4 && g * (R1 + R2) < 0.3 * (R2 - fabs(a0))) { /* strict: u_k > 0 */
+        double Vc, Muc, Mnc;
+        rim_level(a0, g, R1, R2, &V, &Mu, &Mn);
+        core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);
+        V += Vc;
+        Mu += Muc;
+        Mn += Mnc;
+    } else {
+        V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
+    }
+    if (!(V > 0)) {
+        *arm = v3(0, 0, 0);
+        return 0.0;
+    }
+    /* tilt direction in the world: (A e1 + B e2) / G (any in-plane unit
+     * vector when G = 0: then Mu = 0) */
+    double iv = 1.0 / V, su = G > 0 ? Mu * iv / G : 0.0, sn = (mu > 0 ? Mn : -Mn) * iv;
+    *arm = v3_add(v3_add(v3_scale(e1, su * A), v3_scale(e2, su * B)), v3_scale(n, sn));
+    return V;
+}
+
+double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 *arm)
+{
+    double C0 = H0 - d->x[i].z, hz = vertical_extent(d, i, S);
+    *arm = v3(0, 0, 0);
+    if (C0 >= hz) return d->vol[i];
+    if (C0 <= -hz) return 0.0;
+    if (naz == 0) return submerged_partial(d, i, C0, S, 0, NULL, arm);
+    double *cs = malloc((size_t)naz * sizeof(double));
+    for (int a = 0; a < naz; a++) cs[a] = cos((a + 0.5) * 2 * M_PI / naz);
+    double V = submerged_partial(d, i, C0, S, naz, cs, arm);
+    free(cs);
+    return V;
+}
+
+/* Forces of floe i with Vs submerged; returns the x and z of the force
+ * acting at the centre of buoyancy (buoyancy (0, 0, fb), slope pressure
+ * and seepage along x), for the caller's moment. */
+static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, double S, double *fx, double *fz)
+{
     d->vsub[i] = Vs;
     ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
     const double rw = d->rho_w, g = d->g;
-    ij_vec3 Fb = v3(0, 0, rw * g * Vs);
-    ij_vec3 Fp = v3(-rw * g * Vs * S, 0, 0);
-    ij_vec3 Fs = v3(fp * Vs, 0, 0);
+    double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
     ij_vec3 Fd = v3(0, 0, 0);
     if (Vs > 0 && d->exposed[i]) {
         ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
@@ -290,13 +535,38 @@ void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
         Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
                     v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
     }
-    fk[DEM_F_BUOYANCY] = Fb;
-    fk[DEM_F_PRESSURE] = Fp;
-    fk[DEM_F_POROUS] = Fs;
+    fk[DEM_F_BUOYANCY] = v3(0, 0, fb);
+    fk[DEM_F_PRESSURE] = v3(fpr, 0, 0);
+    fk[DEM_F_POROUS] = v3(fs, 0, 0);
     fk[DEM_F_DRAG] = Fd;
     fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
-    /* buoyancy, pressure and seepage act at the centre of buoyancy; drag at the centre */
-    ij_vec3 Fc = v3_add(v3_add(Fb, Fp), Fs);
-    d->ff[i] = v3_add(Fc, Fd);
-    d->tf[i] = v3_cross(v3_sub(cb, c), Fc);
+    double x = fpr + fs;
+    d->ff[i] = v3(x + Fd.x, Fd.y, fb + Fd.z);
+    *fx = x;
+    *fz = fb;
+}
+
+/* Out of line, so that the common path (fully submerged or dry) saves no
+ * registers for it. */
+static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S)
+{
+    ij_vec3 arm;
+    double Vs = submerged_partial(d, i, C0, S, 0, NULL, &arm), fx, fz;
+    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
+    d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
+}
+
+/* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
+ * water drag (eq 6) on exposed ones. Writes floe i only. Buoyancy, slope
+ * pressure and seepage act at the centre of buoyancy, drag at the centre. */
+void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
+{
+    double C0 = H - d->x[i].z, hz = vertical_extent(d, i, S), fx, fz;
+    if (!(C0 >= hz) && !(C0 <= -hz)) {
+        fluid_partial(d, i, C0, U, fp, S);
+        return;
+    }
+    /* fully submerged or dry (most of a jam): no quadrature, no moment */
+    fluid_forces(d, i, C0 >= hz ? d->vol[i] : 0.0, U, fp, S, &fx, &fz);
+    d->tf[i] = v3(0, 0, 0);
 }
