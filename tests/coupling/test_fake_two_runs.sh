@@ -12,10 +12,14 @@ common="--steps 300 --sections 80 --resend 0.05"
 nice -n 5 $P --service dem --run-id 1 $common > "$T/ref.dem" & d=$!
 nice -n 5 $P --service flow --run-id 1 $common > "$T/ref.flow" || fail "reference run failed"
 wait $d || fail "reference dem failed"
-# run 1 and run 2 (other scene hash too) together
+# run 1 and run 2 (other scene hash too) together. Run 2 starts first and
+# lasts much longer (1200 steps of >= 1 ms work), so run 1 (0.2 s
+# alone) runs inside it even on a loaded machine: with equal runs, run 1
+# could finish before run 2 sent anything, and the overlap check failed.
+long="--steps 1200 --work-ms 1 --sections 80 --resend 0.05"
+nice -n 5 $P --service dem --run-id 2 --hash 0xbeef $long > "$T/b.dem" & b1=$!
+nice -n 5 $P --service flow --run-id 2 --hash 0xbeef $long > "$T/b.flow" & b2=$!
 nice -n 5 $P --service dem --run-id 1 $common > "$T/a.dem" & a1=$!
-nice -n 5 $P --service dem --run-id 2 --hash 0xbeef $common > "$T/b.dem" & b1=$!
-nice -n 5 $P --service flow --run-id 2 --hash 0xbeef $common > "$T/b.flow" & b2=$!
 nice -n 5 $P --service flow --run-id 1 $common > "$T/a.flow" || fail "run 1 flow failed"
 wait $a1 || fail "run 1 dem failed"
 wait $b1 || fail "run 2 dem failed"
