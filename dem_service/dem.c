@@ -595,7 +595,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj,
-                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->tri, d->gstart, d->gitem, d->gzmax,
+                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
                     d->P.piers, d->size_r1, d->size_r2};

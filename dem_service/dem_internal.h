@@ -38,6 +38,14 @@ typedef struct {
     double d00, d01, d11, inv;
 } dem_tri;
 
+/* A planar stretch of bed: the plane through o with unit normal n (n.z > 0);
+ * the projection of a point at |height| <= hlim lands where the bed is this
+ * plane (dem_bed_build checks it). */
+typedef struct {
+    ij_vec3 n, o;
+    double hlim;
+} dem_bed_plane;
+
 struct dem {
     /* parameters */
     ij_ice_scene P;
@@ -100,6 +108,11 @@ struct dem {
     int gnx, gny;
     int *gstart, *gitem;           /* CSR triangle lists per cell */
     double *gzmax;                 /* highest bed point within reach of the cell */
+    int *gplane;                   /* per cell: index into bpl of the plane under every floe
+                                      centred in the cell (docs/model.md part 3), or -1 */
+    dem_bed_plane *bpl;            /* planes of the planar cells */
+    int nbpl;
+    double bed_rmax;               /* m, largest core radius the planes were checked for */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;

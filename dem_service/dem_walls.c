@@ -31,6 +31,234 @@ static ij_vec3 tri_closest(const dem_tri *t, ij_vec3 p)
     return v3_add(a, v3_add(v3_scale(ab, v), v3_scale(ac, w)));
 }
 
+/* ---- planar cells (docs/model.md part 3, "Planar bed") ---------------------------- */
+
+/* Convex polygon in the xy plane (a piece of a cell not yet covered). */
+#define PLANE_PV 40
+typedef struct {
+    int nv;
+    double x[PLANE_PV], y[PLANE_PV];
+} poly2;
+
+static double poly_area(const poly2 *P)
+{
+    double a = 0;
+    for (int i = 0, j = P->nv - 1; i < P->nv; j = i++) a += P->x[j] * P->y[i] - P->x[i] * P->y[j];
+    return 0.5 * a;
+}
+
+/* P cut to the closed half-plane a x + b y + c >= 0 (Sutherland-Hodgman).
+ * Returns -1 when the piece would have too many vertices. */
+static int poly_clip(const poly2 *P, double a, double b, double c, poly2 *out)
+{
+    out->nv = 0;
+    for (int i = 0; i < P->nv; i++) {
+        int j = i + 1 < P->nv ? i + 1 : 0;
+        double vi = a * P->x[i] + b * P->y[i] + c, vj = a * P->x[j] + b * P->y[j] + c;
+        if (out->nv + 2 > PLANE_PV) return -1;
+        if (vi >= 0) {
+            out->x[out->nv] = P->x[i];
+            out->y[out->nv++] = P->y[i];
+        }
+        if ((vi >= 0) != (vj >= 0)) {
+            double t = vi / (vi - vj);
+            out->x[out->nv] = P->x[i] + t * (P->x[j] - P->x[i]);
+            out->y[out->nv++] = P->y[i] + t * (P->y[j] - P->y[i]);
+        }
+    }
+    return 0;
+}
+
+/* Room for twice as many pieces in both lists (at most 8192). */
+static int pieces_grow(poly2 **pc, poly2 **pn, int *cap)
+{
+    if (*cap >= 8192) return -1;
+    int c2 = 2 * *cap;
+    poly2 *g = realloc(*pc, (size_t)c2 * sizeof *g);
+    if (!g) return -1;
+    *pc = g;
+    g = realloc(*pn, (size_t)c2 * sizeof *g);
+    if (!g) return -1;
+    *pn = g;
+    *cap = c2;
+    return 0;
+}
+
+/* Is the rectangle [x0, x1] x [y0, y1] covered by the xy projections of the
+ * triangles tri[items[0..nit-1]] (coordinates relative to (ox, oy))? The
+ * rectangle is cut into convex pieces not inside any triangle so far (each
+ * triangle splits a piece into at most 3 pieces outside its 3 edges); it is
+ * covered when the pieces left (and those dropped as empty) have a total
+ * area <= atol. An edge shared by two triangles gets the same line
+ * coefficients with opposite signs in both (computed from its
+ * lexicographically lower end), so a shared edge leaves no sliver.
+ * Returns 1 covered, 0 not (or too many pieces: not known, treated as not). */
+static int rect_covered(const dem *d, const int *items, int nit, double ox, double oy, double x0, double y0,
+                        double x1, double y1, double atol)
+{
+    int cap = 64, np = 1, ok = 0;
+    poly2 *pc = malloc((size_t)cap * sizeof *pc), *pn = malloc((size_t)cap * sizeof *pn);
+    if (!pc || !pn) goto out;
+    pc[0].nv = 4;
+    pc[0].x[0] = x0, pc[0].y[0] = y0, pc[0].x[1] = x1, pc[0].y[1] = y0;
+    pc[0].x[2] = x1, pc[0].y[2] = y1, pc[0].x[3] = x0, pc[0].y[3] = y1;
+    double lost = 0;
+    for (int k = 0; k < nit && np > 0; k++) {
+        const dem_tri *T = &d->tri[items[k]];
+        double vx[3] = {T->a.x - ox, T->b.x - ox, T->c.x - ox}, vy[3] = {T->a.y - oy, T->b.y - oy, T->c.y - oy};
+        double cr = (vx[1] - vx[0]) * (vy[2] - vy[0]) - (vy[1] - vy[0]) * (vx[2] - vx[0]);
+        if (!(cr != 0)) continue; /* no area: covers nothing */
+        if (cr < 0) { /* counter-clockwise */
+            double t = vx[1];
+            vx[1] = vx[2], vx[2] = t;
+            t = vy[1];
+            vy[1] = vy[2], vy[2] = t;
+        }
+        double la[3], lb[3], lc[3]; /* inside (left of the edge): la x + lb y + lc >= 0 */
+        for (int e = 0; e < 3; e++) {
+            int p = e, q = e + 1 < 3 ? e + 1 : 0;
+            int fwd = vx[p] < vx[q] || (vx[p] == vx[q] && vy[p] < vy[q]);
+            int lo = fwd ? p : q, hi = fwd ? q : p;
+            double a = -(vy[hi] - vy[lo]), b = vx[hi] - vx[lo];
+            double c = -(a * vx[lo] + b * vy[lo]);
+            double sg = fwd ? 1.0 : -1.0;
+            la[e] = sg * a, lb[e] = sg * b, lc[e] = sg * c;
+        }
+        double tx0 = fmin(vx[0], fmin(vx[1], vx[2])), tx1 = fmax(vx[0], fmax(vx[1], vx[2]));
+        double ty0 = fmin(vy[0], fmin(vy[1], vy[2])), ty1 = fmax(vy[0], fmax(vy[1], vy[2]));
+        int nn = 0;
+        for (int m = 0; m < np; m++) {
+            poly2 rest = pc[m], tmp;
+            double px0 = INFINITY, px1 = -INFINITY, py0 = INFINITY, py1 = -INFINITY;
+            for (int v = 0; v < rest.nv; v++) {
+                px0 = fmin(px0, rest.x[v]), px1 = fmax(px1, rest.x[v]);
+                py0 = fmin(py0, rest.y[v]), py1 = fmax(py1, rest.y[v]);
+            }
+            if (px0 >= tx1 || px1 <= tx0 || py0 >= ty1 || py1 <= ty0) { /* apart: kept whole */
+                if (nn + 1 > cap && pieces_grow(&pc, &pn, &cap) != 0) goto out;
+                pn[nn++] = rest;
+                continue;
+            }
+            for (int e = 0; e < 3 && rest.nv > 0; e++) {
+                if (nn + 1 > cap && pieces_grow(&pc, &pn, &cap) != 0) goto out;
+                if (poly_clip(&rest, -la[e], -lb[e], -lc[e], &pn[nn]) != 0) goto out;
+                double ar = pn[nn].nv >= 3 ? poly_area(&pn[nn]) : 0;
+                if (ar > 1e-3 * atol) nn++;
+                else lost += fabs(ar);
+                if (poly_clip(&rest, la[e], lb[e], lc[e], &tmp) != 0) goto out;
+                rest = tmp;
+            }
+        }
+        poly2 *sw = pc;
+        pc = pn;
+        pn = sw;
+        np = nn;
+    }
+    for (int m = 0; m < np; m++) lost += poly_area(&pc[m]);
+    ok = lost <= atol;
+out:
+    free(pc);
+    free(pn);
+    return ok;
+}
+
+/* Planes of the planar cells. A cell is planar when every triangle listed in
+ * it lies within tol of the plane of its largest listed triangle (n.z >=
+ * 0.1) and the triangles cover the cell grown by m (the listing reach of a
+ * sample). A cell gets a plane for floes (gplane >= 0) when every cell a
+ * floe centred in it can put a sample in (the cell grown by rmax) is planar,
+ * in the grid, and lists only triangles within tol of that plane. */
+static int bed_planes_build(dem *d, double m, double rmax)
+{
+    size_t nc = (size_t)d->gnx * d->gny;
+    d->bed_rmax = rmax;
+    d->gplane = malloc(nc * sizeof(int));
+    int *cpl = malloc(nc * sizeof(int)); /* planar cell: its largest triangle, else -1 */
+    d->bpl = malloc(nc * sizeof *d->bpl);
+    if (!d->gplane || !cpl || !d->bpl) {
+        free(cpl);
+        return -1;
+    }
+    double L = 1.0;
+    for (int t = 0; t < d->ntri; t++) {
+        const dem_tri *T = &d->tri[t];
+        ij_vec3 v[3] = {T->a, T->b, T->c};
+        for (int k = 0; k < 3; k++) L = fmax(L, fmax(fabs(v[k].x), fmax(fabs(v[k].y), fabs(v[k].z))));
+    }
+    const double tol = 1e-12 * L;
+    const double atol = 1e-13 * (d->gcs + 2 * m) * (d->gcs + 2 * m);
+    for (int ix = 0; ix < d->gnx; ix++)
+        for (int iy = 0; iy < d->gny; iy++) {
+            size_t c = (size_t)ix * d->gny + iy;
+            d->gplane[c] = -1;
+            cpl[c] = -1;
+            int k0 = d->gstart[c], k1 = d->gstart[c + 1], best = -1;
+            double abest = 0;
+            for (int k = k0; k < k1; k++) {
+                const dem_tri *T = &d->tri[d->gitem[k]];
+                double a2 = v3_norm2(v3_cross(T->e0, T->e1));
+                if (a2 > abest) abest = a2, best = d->gitem[k];
+            }
+            if (best < 0 || d->tri[best].n.z < 0.1) continue;
+            const dem_tri *B = &d->tri[best];
+            int flat = 1;
+            for (int k = k0; k < k1 && flat; k++) {
+                const dem_tri *T = &d->tri[d->gitem[k]];
+                if (fabs(v3_dot(v3_sub(T->a, B->a), B->n)) > tol || fabs(v3_dot(v3_sub(T->b, B->a), B->n)) > tol ||
+                    fabs(v3_dot(v3_sub(T->c, B->a), B->n)) > tol)
+                    flat = 0;
+            }
+            if (!flat) continue;
+            double ox = d->gx0 + ix * d->gcs, oy = d->gy0 + iy * d->gcs;
+            if (rect_covered(d, d->gitem + k0, k1 - k0, ox, oy, -m, -m, d->gcs + m, d->gcs + m, atol))
+                cpl[c] = best;
+        }
+    d->nbpl = 0;
+    for (int ix = 0; ix < d->gnx; ix++)
+        for (int iy = 0; iy < d->gny; iy++) {
+            size_t c = (size_t)ix * d->gny + iy;
+            if (cpl[c] < 0) continue;
+            const dem_tri *B = &d->tri[cpl[c]];
+            double cx0 = d->gx0 + ix * d->gcs, cy0 = d->gy0 + iy * d->gcs, rr = rmax * (1 + 1e-9) + 1e-9;
+            int jx0 = (int)floor((cx0 - rr - d->gx0) / d->gcs), jx1 = (int)floor((cx0 + d->gcs + rr - d->gx0) / d->gcs);
+            int jy0 = (int)floor((cy0 - rr - d->gy0) / d->gcs), jy1 = (int)floor((cy0 + d->gcs + rr - d->gy0) / d->gcs);
+            if (jx0 < 0 || jy0 < 0 || jx1 >= d->gnx || jy1 >= d->gny) continue;
+            int ok = 1;
+            for (int jx = jx0; jx <= jx1 && ok; jx++)
+                for (int jy = jy0; jy <= jy1 && ok; jy++) {
+                    size_t e = (size_t)jx * d->gny + jy;
+                    if (cpl[e] < 0) {
+                        ok = 0;
+                        break;
+                    }
+                    for (int k = d->gstart[e]; k < d->gstart[e + 1] && ok; k++) {
+                        const dem_tri *T = &d->tri[d->gitem[k]];
+                        if (fabs(v3_dot(v3_sub(T->a, B->a), B->n)) > tol ||
+                            fabs(v3_dot(v3_sub(T->b, B->a), B->n)) > tol ||
+                            fabs(v3_dot(v3_sub(T->c, B->a), B->n)) > tol)
+                            ok = 0;
+                    }
+                }
+            if (!ok) continue;
+            dem_bed_plane *P = &d->bpl[d->nbpl];
+            P->n = B->n;
+            P->o = B->a;
+            double nxy = sqrt(B->n.x * B->n.x + B->n.y * B->n.y);
+            P->hlim = nxy > 0 ? 0.5 * m / nxy : INFINITY;
+            if (d->nbpl > 0) { /* neighbours on one plane share an entry */
+                const dem_bed_plane *Q = &d->bpl[d->nbpl - 1];
+                if (Q->n.x == P->n.x && Q->n.y == P->n.y && Q->n.z == P->n.z && Q->o.x == P->o.x &&
+                    Q->o.y == P->o.y && Q->o.z == P->o.z) {
+                    d->gplane[c] = d->nbpl - 1;
+                    continue;
+                }
+            }
+            d->gplane[c] = d->nbpl++;
+        }
+    free(cpl);
+    return 0;
+}
+
 int dem_bed_build(dem *d, const double *tri, int ntri)
 {
     d->ntri = ntri;
@@ -113,7 +341,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         }
         free(fill);
     }
-    return 0;
+    return bed_planes_build(d, reach_s, rmax);
 }
 
 static inline long bed_cell(const dem *d, double x, double y)
@@ -178,16 +406,7 @@ static int bed_nearest_in(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *
     return best < INFINITY;
 }
 
-/* bed_nearest_in for the cell of p (callers that have the cell call the
- * former directly: one cell computation less per sample) */
-static int bed_nearest(const dem *d, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
-{
-    long c = bed_cell(d, p.x, p.y);
-    if (c < 0) return 0;
-    return bed_nearest_in(d, c, p, q, ntri);
-}
-
-/* Plane wall, within reach (plane_contact below decides that): o on the
+/* Plane wall, within reach (wall_contact below decides that): o on the
  * plane, nw its unit normal pointing into the ice side. */
 static void plane_contact_near(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_vec3 *hist,
                                dem_contact_out *out)
@@ -218,26 +437,7 @@ static void plane_contact_near(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, 
     combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], o, mu, hist, out);
 }
 
-/* Plane wall: the reach test inlined in the caller (4 walls per floe per
- * step, nearly all out of reach: the call with two vectors by value cost
- * more than the test), the samples out of line. Same test as before, same
- * results. */
-static inline void plane_contact(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, ij_vec3 *hist,
-                                 dem_contact_out *out)
-{
-    if (!(v3_dot(v3_sub(d->x[i], o), nw) < d->rout[i])) {
-        /* out of reach (nearly every floe, every wall): what dem_combine
-         * does with no sample, without the call */
-        *hist = v3(0, 0, 0);
-        out->touching = 0;
-        out->overlap = 0;
-        out->e_el = out->e_t = 0;
-        return;
-    }
-    plane_contact_near(d, i, o, nw, mu, hist, out);
-}
-
-static void add_out(dem *d, int i, const dem_contact_out *o, int kind)
+static inline void add_out(dem *d, int i, const dem_contact_out *o, int kind)
 {
     if (!o->touching) return;
     d->fe[i] = v3_add(d->fe[i], o->f_el);
@@ -254,6 +454,202 @@ static void add_out(dem *d, int i, const dem_contact_out *o, int kind)
     if (o->overlap > d->ovl[i]) d->ovl[i] = o->overlap;
 }
 
+/* Floe i against the bed, each sample against its nearest triangle (any
+ * bed); cell: the cell of its centre. */
+__attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cell, dem_contact_out *o)
+{
+    ij_vec3 c = d->x[i], n = d->ez[i];
+    double R = d->r1[i], s = d->r2[i];
+    ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
+    double gp[DEM_MAXS];
+    ij_vec3 cand[DEM_MAXS];
+    int nc = 0;
+    cand[nc++] = c;
+    for (int k = 0; k < 6; k++)
+        cand[nc++] = v3_axpy(v3_axpy(c, R * d->rim6_cos[k], d->ex[i]), R * d->rim6_sin[k], d->ey[i]);
+    ij_vec3 q0, n0;
+    /* the centre is also sample 0 below: its nearest bed point is
+     * found once and reused there (same call, same result) */
+    const int have0 = bed_nearest_in(d, cell, c, &q0, &n0);
+    if (have0) {
+        ij_vec3 u = v3_perp(v3_neg(n0), n);
+        double um = v3_norm(u);
+        if (um > 1e-3) cand[nc++] = v3_axpy(c, R / um, u);
+    }
+    int ns = 0;
+    for (int k = 0; k < nc; k++) {
+        ij_vec3 q, nt;
+        /* a sample higher than R2 above every bed point within reach of its
+         * cell cannot touch (gzmax covers the cell grown by a floe radius) */
+        long ck = k == 0 ? cell : bed_cell(d, cand[k].x, cand[k].y);
+        if (ck < 0 || cand[k].z - s > d->gzmax[ck]) continue;
+        if (k == 0) {
+            if (!have0) continue;
+            q = q0;
+            nt = n0;
+        } else if (!bed_nearest_in(d, ck, cand[k], &q, &nt)) {
+            continue;
+        }
+        ij_vec3 r = v3_sub(cand[k], q);
+        double dist = v3_norm(r);
+        ij_vec3 nn;
+        if (v3_dot(r, nt) < 0) { /* below the bed surface */
+            dist = -dist;
+            nn = nt;
+        } else {
+            nn = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : nt;
+        }
+        gp[ns] = dist - s;
+        nr[ns] = nn;
+        pt[ns] = v3_scale(v3_add(q, v3_axpy(cand[k], -s, nn)), 0.5);
+        ns++;
+    }
+    combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, d->P.mu_bed, &d->hbed[i], o);
+}
+
+/* Floe i over a planar stretch of bed P (its centre's cell has a plane for
+ * floes and R1 <= bed_rmax): the samples of bed_search_contact, each one's
+ * nearest bed point its projection on the plane, and the force law of
+ * combine_impl (dem_force.h) for samples that share one normal, both
+ * written in the floe's frame (docs/model.md part 3, "Planar bed").
+ * A sample is x = c + R (a ex + b ey) (centre a = b = 0, the 6 rim points
+ * at 60 deg, the rim point lowest along N); its height above the plane is
+ * h = hc + R (a ex.N + b ey.N), its overlap R2 - h, its normal N, its point
+ * x - (R2 + h)/2 N (the middle of the overlap). With one normal: forces
+ * F N, torques R (A ex + B ey) x N with A = sum f a, B = sum f b (the N
+ * part of the lever arm gives no torque), normal velocities
+ * v.N + R (a ex + b ey).(N x w), force-weighted normal N. Same forces,
+ * torques and energies as combine_static on the same samples up to
+ * round-off, without the per-sample vectors. Fills what add_out reads and
+ * the point (not b's torques: b is fixed). Returns 0, having changed
+ * nothing, when a sample could project beyond the checked stretch (|h| >
+ * hlim): the caller searches instead. */
+static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
+{
+    const ij_vec3 c = d->x[i], n = d->ez[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
+    const double R = d->r1[i], s = d->r2[i];
+    const double hc = v3_dot(v3_sub(c, P->o), N);
+    if (!(fabs(hc) + R <= P->hlim)) return 0; /* every sample is within R of the centre */
+    const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N);
+    double sa[DEM_MAXS], sb[DEM_MAXS], del[DEM_MAXS];
+    int ns = 0;
+    double S = 0, dmax = 0;
+    /* centre, 6 rim points, the rim point lowest along N (edge contact):
+     * only the touching ones are kept (the others add nothing) */
+    sa[0] = 0, sb[0] = 0, del[0] = s - hc;
+    ns += del[0] > 0;
+    for (int k = 0; k < 6; k++) {
+        sa[ns] = d->rim6_cos[k], sb[ns] = d->rim6_sin[k];
+        del[ns] = s - (hc + sa[ns] * ax + sb[ns] * ay);
+        ns += del[ns] > 0;
+    }
+    ij_vec3 u = v3_perp(v3_neg(N), n);
+    double um = v3_norm(u);
+    if (um > 1e-3) {
+        sa[ns] = v3_dot(u, ex) / um, sb[ns] = v3_dot(u, ey) / um;
+        del[ns] = s - (hc + sa[ns] * ax + sb[ns] * ay);
+        ns += del[ns] > 0;
+    }
+    for (int k = 0; k < ns; k++) {
+        S += del[k];
+        if (del[k] > dmax) dmax = del[k];
+    }
+    const ij_vec3 zero = v3(0, 0, 0);
+    ij_vec3 *hist = &d->hbed[i];
+    if (!(S > 0)) {
+        *hist = zero;
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return 1;
+    }
+    const ij_vec3 va = d->v[i], wa = d->ww[i];
+    const double kn = d->P.kn, kt = d->P.kn * d->P.kt_ratio, dt = d->dt, mu = d->P.mu_bed;
+    const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
+    const double ct = cn * d->sqrt_kt_ratio;
+    const double vn = v3_dot(va, N);
+    const ij_vec3 nw = v3_cross(N, wa);
+    const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
+    double Fe = 0, Fd = 0, Ae = 0, Be = 0, Ad = 0, Bd = 0, e2 = 0, Nsum = 0, wtot = 0, Xa = 0, Xb = 0, Xn = 0;
+    const double iS = 1.0 / S;
+    for (int k = 0; k < ns; k++) {
+        double dl = del[k], w = dl * iS;
+        double vapp = -(vn + sa[k] * pa + sb[k] * pb);
+        double fe = w * kn * dl, fdmp = w * cn * vapp;
+        if (fe + fdmp < 0) fdmp = -fe; /* no tension */
+        Fe += fe;
+        Fd += fdmp;
+        Ae += fe * sa[k];
+        Be += fe * sb[k];
+        Ad += fdmp * sa[k];
+        Bd += fdmp * sb[k];
+        e2 += fe * dl;
+        double F = fe + fdmp;
+        double wt = F > 0 ? F : 1e-30 * w;
+        Nsum += F;
+        wtot += wt;
+        Xa += wt * sa[k];
+        Xb += wt * sb[k];
+        Xn += wt * (s - dl); /* wt h */
+    }
+    o->touching = 1;
+    o->overlap = dmax;
+    o->f_el = v3_scale(N, Fe);
+    o->f_damp = v3_scale(N, Fd);
+    o->t_el = v3_cross(v3_add(v3_scale(ex, R * Ae), v3_scale(ey, R * Be)), N);
+    o->t_damp = v3_cross(v3_add(v3_scale(ex, R * Ad), v3_scale(ey, R * Bd)), N);
+    o->e_el = 0.5 * e2;
+    o->e_t = 0;
+    /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted */
+    const double iw = 1.0 / wtot;
+    ij_vec3 r = v3_axpy(v3_add(v3_scale(ex, R * Xa * iw), v3_scale(ey, R * Xb * iw)), -0.5 * (s + Xn * iw), N);
+    o->point = v3_add(c, r);
+
+    /* tangential spring at the point, normal N: as combine_impl */
+    ij_vec3 vrel = v3_add(va, v3_cross(wa, r));
+    ij_vec3 vt = v3_perp(vrel, N);
+    ij_vec3 h = *hist;
+    double hm2 = v3_norm2(h);
+    ij_vec3 hp = v3_perp(h, N);
+    double hpm2 = v3_norm2(hp);
+    h = hpm2 > 1e-300 ? v3_scale(hp, sqrt(hm2 / hpm2)) : zero;
+    h = v3_axpy(h, -kt * dt, vt);
+    double cap = mu * Nsum;
+    ij_vec3 F;
+    double h2 = v3_norm2(h);
+    if (h2 > cap * cap) { /* sliding: Coulomb */
+        h = v3_scale(h, cap / sqrt(h2));
+        F = h;
+    } else {
+        F = v3_axpy(h, -ct, vt);
+        double F2 = v3_norm2(F);
+        if (F2 > cap * cap && F2 > 0) F = v3_scale(F, cap / sqrt(F2));
+    }
+    *hist = h;
+    if (kt > 0) o->e_t = 0.5 * v3_norm2(h) / kt;
+    o->f_t = F;
+    o->t_t = v3_cross(r, F);
+    return 1;
+}
+
+/* Plane wall (side wall, upstream end, barrier) at distance dist (along
+ * its normal nw, from o on the plane to the floe centre): out of reach of
+ * the floe's outer radius it touches nothing (nearly every floe, every
+ * wall: the test is inlined, the sampling is not). Same test and samples
+ * as before: dist is the value the dot product with the axis-aligned
+ * normal gave. */
+static inline void wall_contact(dem *d, int i, double dist, double rout, ij_vec3 o, ij_vec3 nw, double mu,
+                                ij_vec3 *hist, int kind)
+{
+    if (!(dist < rout)) {
+        *hist = v3(0, 0, 0);
+        return;
+    }
+    dem_contact_out out;
+    plane_contact_near(d, i, o, nw, mu, hist, &out);
+    add_out(d, i, &out, kind);
+}
+
 /* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
 void dem_floe_walls(dem *d, int i)
 {
@@ -267,52 +663,9 @@ void dem_floe_walls(dem *d, int i)
         double q1 = 1.0 - n.z * n.z; /* q1 > 0 ? q1 : 0: fmax(0, q1) without the libm call */
         double zlow = c.z - (R * sqrt(q1 > 0 ? q1 : 0.0) + s);
         if (cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin) {
-            ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
-            double gp[DEM_MAXS];
-            ij_vec3 cand[DEM_MAXS];
-            int nc = 0;
-            cand[nc++] = c;
-            for (int k = 0; k < 6; k++)
-                cand[nc++] = v3_axpy(v3_axpy(c, R * d->rim6_cos[k], d->ex[i]), R * d->rim6_sin[k], d->ey[i]);
-            ij_vec3 q0, n0;
-            /* the centre is also sample 0 below: its nearest bed point is
-             * found once and reused there (same call, same result) */
-            const int have0 = bed_nearest(d, c, &q0, &n0);
-            if (have0) {
-                ij_vec3 u = v3_perp(v3_neg(n0), n);
-                double um = v3_norm(u);
-                if (um > 1e-3) cand[nc++] = v3_axpy(c, R / um, u);
-            }
-            int ns = 0;
-            for (int k = 0; k < nc; k++) {
-                ij_vec3 q, nt;
-                /* a sample higher than R2 above every bed point within reach of its
-                 * cell cannot touch (gzmax covers the cell grown by a floe radius) */
-                long ck = bed_cell(d, cand[k].x, cand[k].y);
-                if (ck < 0 || cand[k].z - s > d->gzmax[ck]) continue;
-                if (k == 0) {
-                    if (!have0) continue;
-                    q = q0;
-                    nt = n0;
-                } else if (!bed_nearest_in(d, ck, cand[k], &q, &nt)) {
-                    continue;
-                }
-                ij_vec3 r = v3_sub(cand[k], q);
-                double dist = v3_norm(r);
-                ij_vec3 nn;
-                if (v3_dot(r, nt) < 0) { /* below the bed surface */
-                    dist = -dist;
-                    nn = nt;
-                } else {
-                    nn = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : nt;
-                }
-                gp[ns] = dist - s;
-                nr[ns] = nn;
-                pt[ns] = v3_scale(v3_add(q, v3_axpy(cand[k], -s, nn)), 0.5);
-                ns++;
-            }
-            combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, d->P.mu_bed,
-                           &d->hbed[i], &o);
+            int pl = d->gplane[cell];
+            if (!(pl >= 0 && R <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
+                bed_search_contact(d, i, cell, &o);
             add_out(d, i, &o, DEM_F_BED);
         } else {
             d->hbed[i] = v3(0, 0, 0);
@@ -320,6 +673,7 @@ void dem_floe_walls(dem *d, int i)
     }
 
     /* side walls: vertical "glass walls" at the bank tops */
+    const double rout = d->rout[i];
     double yr, yl;
     int walls = 0;
     if (d->ch) {
@@ -336,28 +690,27 @@ void dem_floe_walls(dem *d, int i)
         walls = 1;
     }
     if (walls) {
-        plane_contact(d, i, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], &o);
-        add_out(d, i, &o, DEM_F_BED);
-        plane_contact(d, i, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], &o);
-        add_out(d, i, &o, DEM_F_BED);
+        wall_contact(d, i, c.y - yr, rout, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], DEM_F_BED);
+        wall_contact(d, i, yl - c.y, rout, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], DEM_F_BED);
     }
 
     /* upstream end of the reach: a wall at the first section */
-    if (d->nsec > 1) {
-        plane_contact(d, i, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i], &o);
-        add_out(d, i, &o, DEM_F_BED);
-    }
+    if (d->nsec > 1)
+        wall_contact(d, i, c.x - d->sx[0], rout, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i],
+                     DEM_F_BED);
 
     /* barrier */
     if (d->barrier_on) {
-        plane_contact(d, i, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0), d->P.mu_barrier,
-                      &d->hbar[i], &o);
-        add_out(d, i, &o, DEM_F_BARRIER);
+        wall_contact(d, i, d->P.barrier_chainage - c.x, rout, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0),
+                     d->P.mu_barrier, &d->hbar[i], DEM_F_BARRIER);
     } else {
         d->hbar[i] = v3(0, 0, 0);
     }
 
-    /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius) */
+    /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius).
+     * pslot_f is read only for slots in use (pslot_k >= 0), and with no
+     * piers no slot is ever in use */
+    if (d->P.npiers == 0) return;
     for (int s2 = 0; s2 < DEM_NPSLOT; s2++) d->pslot_f[(size_t)i * DEM_NPSLOT + s2] = v3(0, 0, 0);
     for (int k = 0; k < d->P.npiers; k++) {
         const ij_pier *P = &d->P.piers[k];
