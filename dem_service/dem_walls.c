@@ -5,6 +5,9 @@
 
 #include <math.h>
 #include <stdlib.h>
+#ifdef DEM_BED_CHECK
+#include <stdio.h>
+#endif
 
 static ij_vec3 tri_closest(const dem_tri *t, ij_vec3 p)
 {
@@ -255,6 +258,17 @@ static int bed_planes_build(dem *d, double m, double rmax)
             }
             d->gplane[c] = d->nbpl++;
         }
+    if (d->nbpl > 0) { /* keep only what is used (shrinking: cannot fail in practice; kept if it does) */
+        dem_bed_plane *g = realloc(d->bpl, (size_t)d->nbpl * sizeof *g);
+        if (g) d->bpl = g;
+    }
+#ifdef DEM_BED_CHECK
+    {
+        long ncp = 0, nfp = 0;
+        for (size_t c = 0; c < nc; c++) ncp += cpl[c] >= 0, nfp += d->gplane[c] >= 0;
+        fprintf(stderr, "bedplanes: %zu cells, %ld planar, %ld for floes, %d planes\n", nc, ncp, nfp, d->nbpl);
+    }
+#endif
     free(cpl);
     return 0;
 }
@@ -529,8 +543,9 @@ static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_
     const ij_vec3 c = d->x[i], n = d->ez[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i];
     const double hc = v3_dot(v3_sub(c, P->o), N);
-    if (!(fabs(hc) + R <= P->hlim)) return 0; /* every sample is within R of the centre */
     const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N);
+    /* every sample is at |h| <= |hc| + R |(a ex + b ey).N| <= |hc| + sqrt(ax^2 + ay^2) (<= |hc| + R) */
+    if (!(fabs(hc) + R <= P->hlim) && !(fabs(hc) + sqrt(ax * ax + ay * ay) <= P->hlim)) return 0;
     double sa[DEM_MAXS], sb[DEM_MAXS], del[DEM_MAXS];
     int ns = 0;
     double S = 0, dmax = 0;
@@ -650,6 +665,35 @@ static inline void wall_contact(dem *d, int i, double dist, double rout, ij_vec3
     add_out(d, i, &out, kind);
 }
 
+#ifdef DEM_BED_CHECK
+/* Validation build (-DDEM_BED_CHECK): every planar bed contact is also
+ * evaluated by the triangle search; they must agree to round-off: overlap
+ * within 1e-10 m, forces within 1e-7 |F| + k_n 1e-12 m, torques within that
+ * times 2 R_out, energies within 1e-7 E + k_n (1e-12 m)^2 (F, E: the
+ * contact's). Aborts on a mismatch. */
+static void bed_check(const dem *d, int i, const dem_contact_out *a, const dem_contact_out *b, ij_vec3 ha, ij_vec3 hb)
+{
+    if (a->touching != b->touching) {
+        fprintf(stderr, "bed check: floe %d touching %d (plane) vs %d (search)\n", i, a->touching, b->touching);
+        abort();
+    }
+    if (!a->touching) return;
+    double F = 1e-7 * (v3_norm(a->f_el) + v3_norm(a->f_damp) + v3_norm(a->f_t)) + d->P.kn * 1e-12;
+    double E = 1e-7 * (a->e_el + a->e_t) + d->P.kn * 1e-24;
+    double df = fmax(v3_norm(v3_sub(a->f_el, b->f_el)),
+                     fmax(v3_norm(v3_sub(a->f_damp, b->f_damp)), v3_norm(v3_sub(a->f_t, b->f_t))));
+    double dm = fmax(v3_norm(v3_sub(a->t_el, b->t_el)),
+                     fmax(v3_norm(v3_sub(a->t_damp, b->t_damp)), v3_norm(v3_sub(a->t_t, b->t_t))));
+    double de = fmax(fabs(a->e_el - b->e_el), fabs(a->e_t - b->e_t));
+    if (!(fabs(a->overlap - b->overlap) <= 1e-10 && df <= F && dm <= 2 * d->rout[i] * F && de <= E &&
+          v3_norm(v3_sub(ha, hb)) <= F)) {
+        fprintf(stderr, "bed check: floe %d: overlap %.17g vs %.17g, |dF| %g, |dT| %g, |dE| %g (tolerances %g, %g)\n", i,
+                a->overlap, b->overlap, df, dm, de, F, E);
+        abort();
+    }
+}
+#endif
+
 /* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
 void dem_floe_walls(dem *d, int i)
 {
@@ -664,8 +708,18 @@ void dem_floe_walls(dem *d, int i)
         double zlow = c.z - (R * sqrt(q1 > 0 ? q1 : 0.0) + s);
         if (cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin) {
             int pl = d->gplane[cell];
+#ifdef DEM_BED_CHECK
+            ij_vec3 h0 = d->hbed[i];
+            dem_contact_out o2;
+            bed_search_contact(d, i, cell, &o2);
+            ij_vec3 h2 = d->hbed[i];
+            d->hbed[i] = h0;
+#endif
             if (!(pl >= 0 && R <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
                 bed_search_contact(d, i, cell, &o);
+#ifdef DEM_BED_CHECK
+            if (pl >= 0) bed_check(d, i, &o, &o2, d->hbed[i], h2);
+#endif
             add_out(d, i, &o, DEM_F_BED);
         } else {
             d->hbed[i] = v3(0, 0, 0);
