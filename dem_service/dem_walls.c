@@ -168,7 +168,8 @@ out:
 /* Planes of the planar cells. A cell is planar when every triangle listed in
  * it lies within tol of the plane of its largest listed triangle (n.z >=
  * 0.1) and the triangles cover the cell grown by m (the listing reach of a
- * sample). A cell gets a plane for floes (gplane >= 0) when every cell a
+ * sample): gplane = -2 - (index of its plane in bpl). It gets a plane for
+ * floes (gplane = that index >= 0) when every cell a
  * floe centred in it can put a sample in (the cell grown by rmax) is planar,
  * in the grid, and lists only triangles within tol of that plane. */
 static int bed_planes_build(dem *d, double m, double rmax)
@@ -225,8 +226,7 @@ static int bed_planes_build(dem *d, double m, double rmax)
             double cx0 = d->gx0 + ix * d->gcs, cy0 = d->gy0 + iy * d->gcs, rr = rmax * (1 + 1e-9) + 1e-9;
             int jx0 = (int)floor((cx0 - rr - d->gx0) / d->gcs), jx1 = (int)floor((cx0 + d->gcs + rr - d->gx0) / d->gcs);
             int jy0 = (int)floor((cy0 - rr - d->gy0) / d->gcs), jy1 = (int)floor((cy0 + d->gcs + rr - d->gy0) / d->gcs);
-            if (jx0 < 0 || jy0 < 0 || jx1 >= d->gnx || jy1 >= d->gny) continue;
-            int ok = 1;
+            int ok = !(jx0 < 0 || jy0 < 0 || jx1 >= d->gnx || jy1 >= d->gny);
             for (int jx = jx0; jx <= jx1 && ok; jx++)
                 for (int jy = jy0; jy <= jy1 && ok; jy++) {
                     size_t e = (size_t)jx * d->gny + jy;
@@ -242,7 +242,6 @@ static int bed_planes_build(dem *d, double m, double rmax)
                             ok = 0;
                     }
                 }
-            if (!ok) continue;
             dem_bed_plane *P = &d->bpl[d->nbpl];
             P->n = B->n;
             P->o = B->a;
@@ -252,11 +251,12 @@ static int bed_planes_build(dem *d, double m, double rmax)
                 const dem_bed_plane *Q = &d->bpl[d->nbpl - 1];
                 if (Q->n.x == P->n.x && Q->n.y == P->n.y && Q->n.z == P->n.z && Q->o.x == P->o.x &&
                     Q->o.y == P->o.y && Q->o.z == P->o.z) {
-                    d->gplane[c] = d->nbpl - 1;
+                    d->gplane[c] = ok ? d->nbpl - 1 : -2 - (d->nbpl - 1);
                     continue;
                 }
             }
-            d->gplane[c] = d->nbpl++;
+            d->gplane[c] = ok ? d->nbpl : -2 - d->nbpl;
+            d->nbpl++;
         }
     if (d->nbpl > 0) { /* keep only what is used (shrinking: cannot fail in practice; kept if it does) */
         dem_bed_plane *g = realloc(d->bpl, (size_t)d->nbpl * sizeof *g);
@@ -265,7 +265,7 @@ static int bed_planes_build(dem *d, double m, double rmax)
 #ifdef DEM_BED_CHECK
     {
         long ncp = 0, nfp = 0;
-        for (size_t c = 0; c < nc; c++) ncp += cpl[c] >= 0, nfp += d->gplane[c] >= 0;
+        for (size_t c = 0; c < nc; c++) ncp += d->gplane[c] != -1, nfp += d->gplane[c] >= 0;
         fprintf(stderr, "bedplanes: %zu cells, %ld planar, %ld for floes, %d planes\n", nc, ncp, nfp, d->nbpl);
     }
 #endif
@@ -468,9 +468,29 @@ static inline void add_out(dem *d, int i, const dem_contact_out *o, int kind)
     if (o->overlap > d->ovl[i]) d->ovl[i] = o->overlap;
 }
 
-/* Floe i against the bed, each sample against its nearest triangle (any
- * bed); cell: the cell of its centre. */
-__attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cell, dem_contact_out *o)
+/* Nearest bed point q (normal nt) of a sample p in cell c: the projection
+ * on the cell's plane when the cell is planar and |h| <= hlim (gplane != -1,
+ * see bed_planes_build: the projection then lies on the covered part of the
+ * cell's triangles, all in the plane), else the triangle search. */
+static inline int bed_nearest_at(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *nt, int planes)
+{
+    int g = d->gplane[c];
+    if (planes && g != -1) {
+        const dem_bed_plane *P = &d->bpl[g >= 0 ? g : -2 - g];
+        double h = v3_dot(v3_sub(p, P->o), P->n);
+        if (fabs(h) <= P->hlim) {
+            *q = v3_axpy(p, -h, P->n);
+            *nt = P->n;
+            return 1;
+        }
+    }
+    return bed_nearest_in(d, c, p, q, nt);
+}
+
+/* Floe i against the bed, each sample against its nearest bed point (any
+ * bed: bed_nearest_at; planes = 0: every sample by the triangle search,
+ * for the validation build); cell: the cell of its centre. */
+__attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cell, dem_contact_out *o, int planes)
 {
     ij_vec3 c = d->x[i], n = d->ez[i];
     double R = d->r1[i], s = d->r2[i];
@@ -484,7 +504,7 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
     ij_vec3 q0, n0;
     /* the centre is also sample 0 below: its nearest bed point is
      * found once and reused there (same call, same result) */
-    const int have0 = bed_nearest_in(d, cell, c, &q0, &n0);
+    const int have0 = bed_nearest_at(d, cell, c, &q0, &n0, planes);
     if (have0) {
         ij_vec3 u = v3_perp(v3_neg(n0), n);
         double um = v3_norm(u);
@@ -501,7 +521,7 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
             if (!have0) continue;
             q = q0;
             nt = n0;
-        } else if (!bed_nearest_in(d, ck, cand[k], &q, &nt)) {
+        } else if (!bed_nearest_at(d, ck, cand[k], &q, &nt, planes)) {
             continue;
         }
         ij_vec3 r = v3_sub(cand[k], q);
@@ -546,38 +566,45 @@ static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_
     const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N);
     /* every sample is at |h| <= |hc| + R |(a ex + b ey).N| <= |hc| + sqrt(ax^2 + ay^2) (<= |hc| + R) */
     if (!(fabs(hc) + R <= P->hlim) && !(fabs(hc) + sqrt(ax * ax + ay * ay) <= P->hlim)) return 0;
+    /* the samples (a, b) and their overlaps R2 - h; only the touching ones
+     * are kept (the others add nothing): the centre, the 6 rim points at
+     * 60 deg (cos, sin = +-1, 0 and +-1/2, +-sqrt(3)/2: heights hc +- ax,
+     * hc +- ax/2 +- sqrt(3)/2 ay), the rim point lowest along N */
     double sa[DEM_MAXS], sb[DEM_MAXS], del[DEM_MAXS];
     int ns = 0;
-    double S = 0, dmax = 0;
-    /* centre, 6 rim points, the rim point lowest along N (edge contact):
-     * only the touching ones are kept (the others add nothing) */
-    sa[0] = 0, sb[0] = 0, del[0] = s - hc;
-    ns += del[0] > 0;
-    for (int k = 0; k < 6; k++) {
-        sa[ns] = d->rim6_cos[k], sb[ns] = d->rim6_sin[k];
-        del[ns] = s - (hc + sa[ns] * ax + sb[ns] * ay);
-        ns += del[ns] > 0;
-    }
+#define BED_SAMPLE(A, B, DEL)                                                                                 \
+    do {                                                                                                      \
+        sa[ns] = (A), sb[ns] = (B), del[ns] = (DEL);                                                          \
+        ns += del[ns] > 0;                                                                                    \
+    } while (0)
+    const double s3 = 0.86602540378443865, hx = 0.5 * ax, hy = s3 * ay, sc = s - hc;
+    BED_SAMPLE(0.0, 0.0, sc);
+    BED_SAMPLE(1.0, 0.0, sc - ax);
+    BED_SAMPLE(0.5, s3, sc - (hx + hy));
+    BED_SAMPLE(-0.5, s3, sc - (hy - hx));
+    BED_SAMPLE(-1.0, 0.0, sc + ax);
+    BED_SAMPLE(-0.5, -s3, sc + (hx + hy));
+    BED_SAMPLE(0.5, -s3, sc + (hy - hx));
     ij_vec3 u = v3_perp(v3_neg(N), n);
     double um = v3_norm(u);
     if (um > 1e-3) {
-        sa[ns] = v3_dot(u, ex) / um, sb[ns] = v3_dot(u, ey) / um;
-        del[ns] = s - (hc + sa[ns] * ax + sb[ns] * ay);
-        ns += del[ns] > 0;
+        double ua = v3_dot(u, ex) / um, ub = v3_dot(u, ey) / um;
+        BED_SAMPLE(ua, ub, sc - (ua * ax + ub * ay));
     }
-    for (int k = 0; k < ns; k++) {
-        S += del[k];
-        if (del[k] > dmax) dmax = del[k];
-    }
+#undef BED_SAMPLE
     const ij_vec3 zero = v3(0, 0, 0);
     ij_vec3 *hist = &d->hbed[i];
-    if (!(S > 0)) {
+    if (ns == 0) {
         *hist = zero;
         o->touching = 0;
         o->overlap = 0;
         o->e_el = o->e_t = 0;
         return 1;
     }
+    /* force law: with S = sum del, sample s's spring is w k_n del = k_n
+     * del^2 / S and its total normal force w (k_n del + c_n vapp) = del q / S
+     * (q = k_n del + c_n vapp), or 0 when q < 0 (no tension): the sums below
+     * are over del^2 and del max(q, 0) and are divided by S once */
     const ij_vec3 va = d->v[i], wa = d->ww[i];
     const double kn = d->P.kn, kt = d->P.kn * d->P.kt_ratio, dt = d->dt, mu = d->P.mu_bed;
     const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
@@ -585,28 +612,37 @@ static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_
     const double vn = v3_dot(va, N);
     const ij_vec3 nw = v3_cross(N, wa);
     const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
-    double Fe = 0, Fd = 0, Ae = 0, Be = 0, Ad = 0, Bd = 0, e2 = 0, Nsum = 0, wtot = 0, Xa = 0, Xb = 0, Xn = 0;
-    const double iS = 1.0 / S;
+    double S = 0, dmax = 0, D2 = 0, D2a = 0, D2b = 0, D3 = 0, Q = 0, Qa = 0, Qb = 0, Qh = 0;
+    double Z = 0, Za = 0, Zb = 0, Zh = 0; /* weights of the samples at zero force */
     for (int k = 0; k < ns; k++) {
-        double dl = del[k], w = dl * iS;
-        double vapp = -(vn + sa[k] * pa + sb[k] * pb);
-        double fe = w * kn * dl, fdmp = w * cn * vapp;
-        if (fe + fdmp < 0) fdmp = -fe; /* no tension */
-        Fe += fe;
-        Fd += fdmp;
-        Ae += fe * sa[k];
-        Be += fe * sb[k];
-        Ad += fdmp * sa[k];
-        Bd += fdmp * sb[k];
-        e2 += fe * dl;
-        double F = fe + fdmp;
-        double wt = F > 0 ? F : 1e-30 * w;
-        Nsum += F;
-        wtot += wt;
-        Xa += wt * sa[k];
-        Xb += wt * sb[k];
-        Xn += wt * (s - dl); /* wt h */
+        double dl = del[k], a = sa[k], b = sb[k], d2 = dl * dl;
+        S += dl;
+        if (dl > dmax) dmax = dl;
+        D2 += d2;
+        D2a += d2 * a;
+        D2b += d2 * b;
+        D3 += d2 * dl;
+        double q = kn * dl - cn * (vn + a * pa + b * pb);
+        if (q > 0) {
+            double f = dl * q;
+            Q += f;
+            Qa += f * a;
+            Qb += f * b;
+            Qh += f * (s - dl);
+        } else { /* unloading at F = 0: its overlap share, tiny, as the tangential weight */
+            Z += dl;
+            Za += dl * a;
+            Zb += dl * b;
+            Zh += dl * (s - dl);
+        }
     }
+    const double iS = 1.0 / S;
+    const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
+    const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
+    const double e2 = kn * D3 * iS;
+    /* tangential point weights: F_s, or 1e-30 del_s / S at F_s = 0 (the
+     * common 1 / S cancels in the weighted mean) */
+    const double wtot = Q + 1e-30 * Z, Xa = Qa + 1e-30 * Za, Xb = Qb + 1e-30 * Zb, Xn = Qh + 1e-30 * Zh;
     o->touching = 1;
     o->overlap = dmax;
     o->f_el = v3_scale(N, Fe);
@@ -666,8 +702,8 @@ static inline void wall_contact(dem *d, int i, double dist, double rout, ij_vec3
 }
 
 #ifdef DEM_BED_CHECK
-/* Validation build (-DDEM_BED_CHECK): every planar bed contact is also
- * evaluated by the triangle search; they must agree to round-off: overlap
+/* Validation build (-DDEM_BED_CHECK): every bed contact is also evaluated
+ * with every sample by the triangle search; they must agree to round-off: overlap
  * within 1e-10 m, forces within 1e-7 |F| + k_n 1e-12 m, torques within that
  * times 2 R_out, energies within 1e-7 E + k_n (1e-12 m)^2 (F, E: the
  * contact's). Aborts on a mismatch. */
@@ -711,14 +747,14 @@ void dem_floe_walls(dem *d, int i)
 #ifdef DEM_BED_CHECK
             ij_vec3 h0 = d->hbed[i];
             dem_contact_out o2;
-            bed_search_contact(d, i, cell, &o2);
+            bed_search_contact(d, i, cell, &o2, 0);
             ij_vec3 h2 = d->hbed[i];
             d->hbed[i] = h0;
 #endif
             if (!(pl >= 0 && R <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
-                bed_search_contact(d, i, cell, &o);
+                bed_search_contact(d, i, cell, &o, 1);
 #ifdef DEM_BED_CHECK
-            if (pl >= 0) bed_check(d, i, &o, &o2, d->hbed[i], h2);
+            bed_check(d, i, &o, &o2, d->hbed[i], h2);
 #endif
             add_out(d, i, &o, DEM_F_BED);
         } else {
