@@ -558,7 +558,10 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
  * the point (not b's torques: b is fixed). Returns 0, having changed
  * nothing, when a sample could project beyond the checked stretch (|h| >
  * hlim): the caller searches instead. */
-static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
+/* (out of line: inlined, its register needs cost every floe of
+ * dem_floe_walls a larger prologue and spills, 37 instructions per
+ * floe-step more in the benchmark; likewise the search below) */
+__attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
 {
     const ij_vec3 c = d->x[i], n = d->ez[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i];
@@ -762,10 +765,13 @@ void dem_floe_walls(dem *d, int i)
         }
     }
 
-    /* side walls: vertical "glass walls" at the bank tops */
+    /* side walls: vertical "glass walls" at the bank tops; the upstream end
+     * of the reach: a wall at the first section; the barrier. Distances of
+     * the centre to each plane (absent: infinite; their springs are zero
+     * and stay zero); nearly every floe is out of reach of all four, and
+     * then only their springs are reset */
     const double rout = d->rout[i];
-    double yr, yl;
-    int walls = 0;
+    double yr = 0, yl = 0, dwr = INFINITY, dwl = INFINITY, dup = INFINITY, dbar = INFINITY;
     if (d->ch) {
         int k;
         double w;
@@ -773,28 +779,24 @@ void dem_floe_walls(dem *d, int i)
         const int np = d->ch->np;
         yr = (1 - w) * d->ch->py[(size_t)k * np] + w * d->ch->py[(size_t)(k + 1) * np];
         yl = (1 - w) * d->ch->py[(size_t)k * np + np - 1] + w * d->ch->py[(size_t)(k + 1) * np + np - 1];
-        walls = 1;
+        dwr = c.y - yr;
+        dwl = yl - c.y;
     } else if (d->wall_ymax > d->wall_ymin) {
         yr = d->wall_ymin;
         yl = d->wall_ymax;
-        walls = 1;
+        dwr = c.y - yr;
+        dwl = yl - c.y;
     }
-    if (walls) {
-        wall_contact(d, i, c.y - yr, rout, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], DEM_F_BED);
-        wall_contact(d, i, yl - c.y, rout, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], DEM_F_BED);
-    }
-
-    /* upstream end of the reach: a wall at the first section */
-    if (d->nsec > 1)
-        wall_contact(d, i, c.x - d->sx[0], rout, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i],
-                     DEM_F_BED);
-
-    /* barrier */
-    if (d->barrier_on) {
-        wall_contact(d, i, d->P.barrier_chainage - c.x, rout, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0),
-                     d->P.mu_barrier, &d->hbar[i], DEM_F_BARRIER);
+    if (d->nsec > 1) dup = c.x - d->sx[0];
+    if (d->barrier_on) dbar = d->P.barrier_chainage - c.x;
+    if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
+        d->hwr[i] = d->hwl[i] = d->hup[i] = d->hbar[i] = v3(0, 0, 0);
     } else {
-        d->hbar[i] = v3(0, 0, 0);
+        wall_contact(d, i, dwr, rout, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], DEM_F_BED);
+        wall_contact(d, i, dwl, rout, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], DEM_F_BED);
+        wall_contact(d, i, dup, rout, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i], DEM_F_BED);
+        wall_contact(d, i, dbar, rout, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0), d->P.mu_barrier,
+                     &d->hbar[i], DEM_F_BARRIER);
     }
 
     /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius).
