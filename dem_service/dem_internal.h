@@ -113,6 +113,7 @@ struct dem {
     dem_bed_plane *bpl;            /* planes of the planar cells */
     int nbpl;
     double bed_rmax;               /* m, largest core radius the planes were checked for */
+    double pier_box[4];            /* m, x0 x1 y0 y1 of the pier axes grown by the largest pier radius */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;

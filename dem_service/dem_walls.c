@@ -275,6 +275,18 @@ static int bed_planes_build(dem *d, double m, double rmax)
 
 int dem_bed_build(dem *d, const double *tri, int ntri)
 {
+    /* box of the pier axes grown by the largest pier radius (the quick
+     * reject of the pier loop in dem_floe_walls) */
+    d->pier_box[0] = d->pier_box[2] = INFINITY;
+    d->pier_box[1] = d->pier_box[3] = -INFINITY;
+    for (int k = 0; k < d->P.npiers; k++) {
+        const ij_pier *P = &d->P.piers[k];
+        double rp = 0.5 * P->diameter;
+        d->pier_box[0] = fmin(d->pier_box[0], P->chainage - rp);
+        d->pier_box[1] = fmax(d->pier_box[1], P->chainage + rp);
+        d->pier_box[2] = fmin(d->pier_box[2], P->y - rp);
+        d->pier_box[3] = fmax(d->pier_box[3], P->y + rp);
+    }
     d->ntri = ntri;
     if (ntri <= 0) return 0;
     d->tri = malloc((size_t)ntri * sizeof *d->tri);
@@ -804,6 +816,23 @@ void dem_floe_walls(dem *d, int i)
      * piers no slot is ever in use */
     if (d->P.npiers == 0) return;
     for (int s2 = 0; s2 < DEM_NPSLOT; s2++) d->pslot_f[(size_t)i * DEM_NPSLOT + s2] = v3(0, 0, 0);
+    {
+        /* out of reach of the box of all piers (grown by the largest pier
+         * radius): out of reach of every pier (each pier's test below
+         * fails: |dx| or |dy| > rout + rp + skin), its slots are released */
+        double g = rout + d->P.skin;
+        if (c.x < d->pier_box[0] - g || c.x > d->pier_box[1] + g || c.y < d->pier_box[2] - g ||
+            c.y > d->pier_box[3] + g) {
+            for (int s2 = 0; s2 < DEM_NPSLOT; s2++) {
+                size_t si = (size_t)i * DEM_NPSLOT + s2;
+                if (d->pslot_k[si] >= 0) {
+                    d->pslot_k[si] = -1;
+                    d->pslot_h[si] = v3(0, 0, 0);
+                }
+            }
+            return;
+        }
+    }
     for (int k = 0; k < d->P.npiers; k++) {
         const ij_pier *P = &d->P.piers[k];
         double rp = 0.5 * P->diameter;
