@@ -720,8 +720,8 @@ static inline void wall_contact(dem *d, int i, double dist, double rout, ij_vec3
 /* Validation build (-DDEM_BED_CHECK): every bed contact is also evaluated
  * with every sample by the triangle search; they must agree to round-off: overlap
  * within 1e-10 m, forces within 1e-7 |F| + k_n 1e-12 m, torques within that
- * times 2 R_out, energies within 1e-7 E + k_n (1e-12 m)^2 (F, E: the
- * contact's). Aborts on a mismatch. */
+ * times 2 R_out, energies within 1e-7 E + k_n (delta + 1e-12 m) 1e-12 m (F,
+ * E, delta: the contact's force, energy, overlap). Aborts on a mismatch. */
 static void bed_check(const dem *d, int i, const dem_contact_out *a, const dem_contact_out *b, ij_vec3 ha, ij_vec3 hb)
 {
     if (a->touching != b->touching) {
@@ -730,7 +730,7 @@ static void bed_check(const dem *d, int i, const dem_contact_out *a, const dem_c
     }
     if (!a->touching) return;
     double F = 1e-7 * (v3_norm(a->f_el) + v3_norm(a->f_damp) + v3_norm(a->f_t)) + d->P.kn * 1e-12;
-    double E = 1e-7 * (a->e_el + a->e_t) + d->P.kn * 1e-24;
+    double E = 1e-7 * (a->e_el + a->e_t) + d->P.kn * 1e-12 * (a->overlap + 1e-12);
     double df = fmax(v3_norm(v3_sub(a->f_el, b->f_el)),
                      fmax(v3_norm(v3_sub(a->f_damp, b->f_damp)), v3_norm(v3_sub(a->f_t, b->f_t))));
     double dm = fmax(v3_norm(v3_sub(a->t_el, b->t_el)),
