@@ -745,76 +745,28 @@ static void bed_check(const dem *d, int i, const dem_contact_out *a, const dem_c
 }
 #endif
 
-/* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
-void dem_floe_walls(dem *d, int i)
+/* The four planes acting on floe i when it is within reach of one (out of
+ * line, as the piers): distances of its centre to them, y of the side walls */
+__attribute__((noinline)) static void floe_walls_near(dem *d, int i, double dwr, double dwl, double dup,
+                                                      double dbar, double yr, double yl)
+{
+    const ij_vec3 c = d->x[i];
+    const double rout = d->rout[i];
+    wall_contact(d, i, dwr, rout, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], DEM_F_BED);
+    wall_contact(d, i, dwl, rout, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], DEM_F_BED);
+    wall_contact(d, i, dup, rout, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i], DEM_F_BED);
+    wall_contact(d, i, dbar, rout, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0), d->P.mu_barrier,
+                 &d->hbar[i], DEM_F_BARRIER);
+}
+
+/* Piers acting on floe i (dem_floe_walls; out of line: the pier loop's
+ * registers and arrays would otherwise cost every floe a larger prologue) */
+__attribute__((noinline)) static void floe_piers(dem *d, int i)
 {
     ij_vec3 c = d->x[i], n = d->ez[i];
     double R = d->r1[i], s = d->r2[i];
-    dem_contact_out o;
-
-    /* bed */
-    if (d->ntri > 0) {
-        long cell = bed_cell(d, c.x, c.y);
-        double q1 = 1.0 - n.z * n.z; /* q1 > 0 ? q1 : 0: fmax(0, q1) without the libm call */
-        double zlow = c.z - (R * sqrt(q1 > 0 ? q1 : 0.0) + s);
-        if (cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin) {
-            int pl = d->gplane[cell];
-#ifdef DEM_BED_CHECK
-            ij_vec3 h0 = d->hbed[i];
-            dem_contact_out o2;
-            bed_search_contact(d, i, cell, &o2, 0);
-            ij_vec3 h2 = d->hbed[i];
-            d->hbed[i] = h0;
-#endif
-            if (!(pl >= 0 && R <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
-                bed_search_contact(d, i, cell, &o, 1);
-#ifdef DEM_BED_CHECK
-            bed_check(d, i, &o, &o2, d->hbed[i], h2);
-#endif
-            add_out(d, i, &o, DEM_F_BED);
-        } else {
-            d->hbed[i] = v3(0, 0, 0);
-        }
-    }
-
-    /* side walls: vertical "glass walls" at the bank tops; the upstream end
-     * of the reach: a wall at the first section; the barrier. Distances of
-     * the centre to each plane (absent: infinite; their springs are zero
-     * and stay zero); nearly every floe is out of reach of all four, and
-     * then only their springs are reset */
     const double rout = d->rout[i];
-    double yr = 0, yl = 0, dwr = INFINITY, dwl = INFINITY, dup = INFINITY, dbar = INFINITY;
-    if (d->ch) {
-        int k;
-        double w;
-        ij_channel_locate(d->ch, c.x, &k, &w);
-        const int np = d->ch->np;
-        yr = (1 - w) * d->ch->py[(size_t)k * np] + w * d->ch->py[(size_t)(k + 1) * np];
-        yl = (1 - w) * d->ch->py[(size_t)k * np + np - 1] + w * d->ch->py[(size_t)(k + 1) * np + np - 1];
-        dwr = c.y - yr;
-        dwl = yl - c.y;
-    } else if (d->wall_ymax > d->wall_ymin) {
-        yr = d->wall_ymin;
-        yl = d->wall_ymax;
-        dwr = c.y - yr;
-        dwl = yl - c.y;
-    }
-    if (d->nsec > 1) dup = c.x - d->sx[0];
-    if (d->barrier_on) dbar = d->P.barrier_chainage - c.x;
-    if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
-        d->hwr[i] = d->hwl[i] = d->hup[i] = d->hbar[i] = v3(0, 0, 0);
-    } else {
-        wall_contact(d, i, dwr, rout, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], DEM_F_BED);
-        wall_contact(d, i, dwl, rout, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], DEM_F_BED);
-        wall_contact(d, i, dup, rout, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i], DEM_F_BED);
-        wall_contact(d, i, dbar, rout, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0), d->P.mu_barrier,
-                     &d->hbar[i], DEM_F_BARRIER);
-    }
-
-    /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius).
-     * pslot_f is read only for slots in use (pslot_k >= 0), and with no
-     * piers no slot is ever in use */
-    if (d->P.npiers == 0) return;
+    dem_contact_out o;
     for (int s2 = 0; s2 < DEM_NPSLOT; s2++) d->pslot_f[(size_t)i * DEM_NPSLOT + s2] = v3(0, 0, 0);
     {
         /* out of reach of the box of all piers (grown by the largest pier
@@ -887,6 +839,74 @@ void dem_floe_walls(dem *d, int i)
             d->pslot_h[si] = v3(0, 0, 0);
         }
     }
+}
+
+/* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
+void dem_floe_walls(dem *d, int i)
+{
+    ij_vec3 c = d->x[i], n = d->ez[i];
+    double R = d->r1[i], s = d->r2[i];
+    dem_contact_out o;
+
+    /* bed */
+    if (d->ntri > 0) {
+        long cell = bed_cell(d, c.x, c.y);
+        double q1 = 1.0 - n.z * n.z; /* q1 > 0 ? q1 : 0: fmax(0, q1) without the libm call */
+        double zlow = c.z - (R * sqrt(q1 > 0 ? q1 : 0.0) + s);
+        if (cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin) {
+            int pl = d->gplane[cell];
+#ifdef DEM_BED_CHECK
+            ij_vec3 h0 = d->hbed[i];
+            dem_contact_out o2;
+            bed_search_contact(d, i, cell, &o2, 0);
+            ij_vec3 h2 = d->hbed[i];
+            d->hbed[i] = h0;
+#endif
+            if (!(pl >= 0 && R <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
+                bed_search_contact(d, i, cell, &o, 1);
+#ifdef DEM_BED_CHECK
+            bed_check(d, i, &o, &o2, d->hbed[i], h2);
+#endif
+            add_out(d, i, &o, DEM_F_BED);
+        } else {
+            d->hbed[i] = v3(0, 0, 0);
+        }
+    }
+
+    /* side walls: vertical "glass walls" at the bank tops; the upstream end
+     * of the reach: a wall at the first section; the barrier. Distances of
+     * the centre to each plane (absent: infinite; their springs are zero
+     * and stay zero); nearly every floe is out of reach of all four, and
+     * then only their springs are reset */
+    const double rout = d->rout[i];
+    double yr = 0, yl = 0, dwr = INFINITY, dwl = INFINITY, dup = INFINITY, dbar = INFINITY;
+    if (d->ch) {
+        int k;
+        double w;
+        ij_channel_locate(d->ch, c.x, &k, &w);
+        const int np = d->ch->np;
+        yr = (1 - w) * d->ch->py[(size_t)k * np] + w * d->ch->py[(size_t)(k + 1) * np];
+        yl = (1 - w) * d->ch->py[(size_t)k * np + np - 1] + w * d->ch->py[(size_t)(k + 1) * np + np - 1];
+        dwr = c.y - yr;
+        dwl = yl - c.y;
+    } else if (d->wall_ymax > d->wall_ymin) {
+        yr = d->wall_ymin;
+        yl = d->wall_ymax;
+        dwr = c.y - yr;
+        dwl = yl - c.y;
+    }
+    if (d->nsec > 1) dup = c.x - d->sx[0];
+    if (d->barrier_on) dbar = d->P.barrier_chainage - c.x;
+    if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
+        d->hwr[i] = d->hwl[i] = d->hup[i] = d->hbar[i] = v3(0, 0, 0);
+    } else {
+        floe_walls_near(d, i, dwr, dwl, dup, dbar, yr, yl);
+    }
+
+    /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius).
+     * pslot_f is read only for slots in use (pslot_k >= 0), and with no
+     * piers no slot is ever in use */
+    if (d->P.npiers > 0) floe_piers(d, i);
 }
 
 /* Bed elevation under (x, y) from the binned triangles (pier bases). 0 if none. */
