@@ -109,9 +109,10 @@ struct dem {
     int *gstart, *gitem;           /* CSR triangle lists per cell */
     double *gzmax;                 /* highest bed point within reach of the cell */
     int *gplane;                   /* per cell: index into bpl of the plane under every floe
-                                      centred in the cell (docs/model.md part 3), or -1 */
+                                      centred in the cell (docs/model.md part 3, "Planar bed");
+                                      -2 - index: the cell alone is planar; -1: not planar */
     dem_bed_plane *bpl;            /* planes of the planar cells */
-    int nbpl;
+    int nbpl;                      /* entries of bpl */
     double bed_rmax;               /* m, largest core radius the planes were checked for */
     double pier_box[4];            /* m, x0 x1 y0 y1 of the pier axes grown by the largest pier radius */
 
