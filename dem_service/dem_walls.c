@@ -261,6 +261,9 @@ static int bed_planes_build(dem *d, double m, double rmax)
     if (d->nbpl > 0) { /* keep only what is used (shrinking: cannot fail in practice; kept if it does) */
         dem_bed_plane *g = realloc(d->bpl, (size_t)d->nbpl * sizeof *g);
         if (g) d->bpl = g;
+    } else { /* no planar cell (a surveyed bed): nothing reads bpl */
+        free(d->bpl);
+        d->bpl = NULL;
     }
 #ifdef DEM_BED_CHECK
     {
