@@ -572,10 +572,9 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
  * round-off, without the per-sample vectors. Fills what add_out reads and
  * the point (not b's torques: b is fixed). Returns 0, having changed
  * nothing, when a sample could project beyond the checked stretch (|h| >
- * hlim): the caller searches instead. */
-/* (out of line: inlined, its register needs cost every floe of
- * dem_floe_walls a larger prologue and spills, 37 instructions per
- * floe-step more in the benchmark; likewise the search below) */
+ * hlim): the caller searches instead. Out of line (as the search above):
+ * inlined, its register needs cost every floe of dem_floe_walls a larger
+ * prologue and spills, 37 instructions per floe-step in the benchmark. */
 __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
 {
     const ij_vec3 c = d->x[i], n = d->ez[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
