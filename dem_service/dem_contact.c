@@ -16,7 +16,7 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
                  ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
                  double mb, double mu, ij_vec3 *hist, dem_contact_out *o)
 {
-    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, vb, wb, mb, mu, hist, o, 0);
+    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, vb, wb, mb, mu, hist, o, 0, DEM_REC_POINT | DEM_REC_TB);
 }
 
 /* One sample of a stacked (lens) contact: the point P of one disk against
@@ -264,7 +264,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     nw = v3_add(nw, A.nw);
                 }
                 acc_finish(d, &A, fe, fd, te, td, xw, nw, A.wtot + FA.w + FB.w, ca, cb, d->P.mu_ice,
-                           v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
+                           v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o, DEM_REC_TB);
                 return o->touching;
             }
             /* rare cases (one projection inside the other, centres on one
@@ -414,7 +414,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
     }
     /* the force law inlined here (the hottest caller) */
     combine_impl(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
-                 gj->mass, d->P.mu_ice, hist, o, 0);
+                 gj->mass, d->P.mu_ice, hist, o, 0, DEM_REC_TB);
     return o->touching;
 }
 

@@ -218,10 +218,14 @@ static inline __attribute__((always_inline)) void face_fold(const dem_face *F, i
 /* Totals of the samples -> the contact record, with the tangential spring
  * at the force-weighted point. fe ... nw, wtot: the sums (of A's samples
  * and any face or axis groups); nfb: normal when the weighted normals
- * cancel. */
+ * cancel. rec: which of the record's optional fields to write
+ * (DEM_REC_POINT: the contact point, for fixed bodies; DEM_REC_TB: the
+ * torques on b, for floe-floe pairs). */
+enum { DEM_REC_POINT = 1, DEM_REC_TB = 2 };
 static inline __attribute__((always_inline)) void
 acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, ij_vec3 td, ij_vec3 xw, ij_vec3 nw,
-           double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o)
+           double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o,
+           const int rec)
 {
     if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
         *hist = v3(0, 0, 0);
@@ -243,18 +247,18 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
     o->e_t = 0;
     /* torques on b about cb from -F at the same points:
      * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
-    ij_vec3 dcab = v3_sub(ca, cb);
-    o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
-    o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
+    const ij_vec3 dcab = v3_sub(ca, cb);
+    if (rec & DEM_REC_TB) {
+        o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
+        o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
+    }
     ij_vec3 n = v3_unit_or(nw, 1e-300, nfb);
     ij_vec3 ra = v3_scale(xw, 1.0 / wtot);
-    ij_vec3 x = v3_add(ca, ra);
-    o->point = x;
+    if (rec & DEM_REC_POINT) o->point = v3_add(ca, ra);
 
     /* tangential spring at x, normal n */
     const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
     const double ct = A->cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
-    ij_vec3 rb = v3_sub(x, cb);
     ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, ra));
     ij_vec3 vt = v3_perp(vrel, n);
     ij_vec3 h = *hist;
@@ -279,7 +283,7 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
     if (kt > 0) o->e_t = 0.5 * v3_norm2(h) / kt;
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
-    o->tb_t = v3_neg(v3_cross(rb, F));
+    if (rec & DEM_REC_TB) o->tb_t = v3_neg(v3_add(o->t_t, v3_cross(dcab, F)));
 }
 
 /* the sums of A plus two axis groups, into acc_finish */
@@ -294,7 +298,7 @@ static inline __attribute__((always_inline)) void acc_finish_axes(const dem *d, 
     te = v3_add(v3_add(te, v3_cross(X0->te, X0->e)), v3_cross(X1->te, X1->e));
     td = v3_add(v3_add(td, v3_cross(X0->td, X0->e)), v3_cross(X1->td, X1->e));
     nw = v3_axpy(v3_axpy(nw, X0->nw, X0->e), X1->nw, X1->e);
-    acc_finish(d, A, fe, fd, te, td, A->xw, nw, A->wtot, ca, cb, mu, nfb, hist, o);
+    acc_finish(d, A, fe, fd, te, td, A->xw, nw, A->wtot, ca, cb, mu, nfb, hist, o, DEM_REC_TB);
 }
 
 /* The body, inlined into dem_combine (any b) and combine_static (b fixed:
@@ -302,7 +306,7 @@ static inline __attribute__((always_inline)) void acc_finish_axes(const dem *d, 
 static inline __attribute__((always_inline)) void
 combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap, ij_vec3 ca,
              ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb, double mu,
-             ij_vec3 *hist, dem_contact_out *o, const int bstatic)
+             ij_vec3 *hist, dem_contact_out *o, const int bstatic, const int rec)
 {
     int any = 0;
     for (int s = 0; s < ns; s++) any |= gap[s] < 0;
@@ -318,7 +322,7 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
     for (int s = 0; s < ns; s++)
         if (gap[s] < 0) acc_add(&A, -gap[s], v3_sub(pt[s], ca), nrm[s]);
     acc_finish(d, &A, A.fe, A.fd, A.te, A.td, A.xw, A.nw, A.wtot, ca, cb, mu, ns > 0 ? nrm[0] : v3(0, 0, 1), hist,
-               o);
+               o, rec);
 }
 
 /* dem_combine against a fixed body b (zero velocity, infinite mass) */
@@ -327,7 +331,7 @@ static inline void combine_static(const dem *d, int ns, const ij_vec3 *pt, const
                                   ij_vec3 cb, double mu, ij_vec3 *hist, dem_contact_out *o)
 {
     const ij_vec3 z = v3(0, 0, 0);
-    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, z, z, INFINITY, mu, hist, o, 1);
+    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, z, z, INFINITY, mu, hist, o, 1, DEM_REC_POINT);
 }
 
 #endif

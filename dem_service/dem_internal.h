@@ -14,8 +14,9 @@
 typedef struct {
     ij_vec3 f_el, f_damp, f_t;    /* N: normal spring, normal damping, tangential (all) */
     ij_vec3 t_el, t_damp, t_t;    /* N m torques on a about its centre, same split */
-    ij_vec3 tb_el, tb_damp, tb_t; /* torques on b about its centre (force -f) */
-    ij_vec3 point;                /* force-weighted contact point */
+    ij_vec3 tb_el, tb_damp, tb_t; /* torques on b about its centre (force -f; pairs only) */
+    ij_vec3 point;                /* force-weighted contact point (fixed bodies only:
+                                   * walls, barrier, piers, bed; not written for pairs) */
     double e_el;                  /* J, stored energy of the normal springs */
     double e_t;                   /* J, stored energy of the tangential spring */
     double overlap;               /* m, largest sample overlap (0 when apart) */
