@@ -253,8 +253,9 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                         rim_add(&A, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 }
                 ij_vec3 fe, fd, te, td, xw, nw;
-                face_fold(&FA, nb, LA.p1, LA.p2, dab, 0, 1, &fe, &fd, &te, &td, &xw, &nw);
-                face_fold(&FB, na, LB.p1, LB.p2, dab, 1, 0, &fe, &fd, &te, &td, &xw, &nw);
+                double wtot = A.wtot;
+                face_fold(&A, &FA, nb, LA.p1, LA.p2, dab, 0, 1, &fe, &fd, &te, &td, &xw, &nw, &wtot);
+                face_fold(&A, &FB, na, LB.p1, LB.p2, dab, 1, 0, &fe, &fd, &te, &td, &xw, &nw, &wtot);
                 if (A.ngen) { /* samples with general normals (rare) */
                     fe = v3_add(fe, A.fe);
                     fd = v3_add(fd, A.fd);
@@ -263,7 +264,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     xw = v3_add(xw, A.xw);
                     nw = v3_add(nw, A.nw);
                 }
-                acc_finish(d, &A, fe, fd, te, td, xw, nw, A.wtot + FA.w + FB.w, ca, cb, d->P.mu_ice,
+                acc_finish(d, &A, fe, fd, te, td, xw, nw, wtot, ca, cb, d->P.mu_ice,
                            v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o, DEM_REC_TB);
                 return o->touching;
             }

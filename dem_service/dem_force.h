@@ -133,22 +133,26 @@ static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis 
  * part not in p1, p2 (0 for samples on a, cb - ca for samples on b) and the
  * component along e do not enter the torque about e except through o;
  * the approach speed is -sig (k0 + g1 c + g2 s) (k0, g1, g2 from v(x) and
- * the frame). Sums of sig fe', sig fd', sig wt' and their c, s moments. */
+ * the frame). Sums of sig fe', sig fd', sig wt' and their c, s moments, and
+ * of the sample's delta, kn delta^3 and F' (added to the dem_acc totals by
+ * face_fold), kept as 4-lane vectors: a face sample is 4 vector additions
+ * instead of 14 scalar ones, and the 16 sums of the two faces fit in
+ * registers (each lane is the same IEEE operation as the scalar sum). */
+typedef double dem_v4 __attribute__((vector_size(32)));
 typedef struct {
-    double k0, g1, g2;                 /* approach speed coefficients */
-    double fe, fd, nw, w;              /* sums of sig fe', sig fd', sig wt', wt' */
-    double tec, tes, tdc, tds;         /* sums of sig fe' (c, s), sig fd' (c, s) */
-    double xc, xs, xn;                 /* sums of wt' (c, s, offset along e) */
+    double k0, g1, g2;   /* approach speed coefficients */
+    dem_v4 s0;           /* sums of sig fe', sig fd', wt', sig wt' */
+    dem_v4 sc, ss;       /* the same times c, times s (lane 3 unused) */
+    dem_v4 a;            /* sums of delta, kn delta^3, F', wt' ce (ce: offset along e) */
 } dem_face;
 
 static inline __attribute__((always_inline)) void face_init(dem_face *F, double k0, double g1, double g2)
 {
+    const dem_v4 z = {0, 0, 0, 0};
     F->k0 = k0;
     F->g1 = g1;
     F->g2 = g2;
-    F->fe = F->fd = F->nw = F->w = 0;
-    F->tec = F->tes = F->tdc = F->tds = 0;
-    F->xc = F->xs = F->xn = 0;
+    F->s0 = F->sc = F->ss = F->a = z;
 }
 
 /* one touching face sample: overlap del > 0, normal sig e, coordinates
@@ -161,48 +165,44 @@ static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face 
     if (fe + fd < 0) fd = -fe; /* no tension */
     double Ft = fe + fd;
     double wt = Ft > 0 ? Ft : 1e-30 * del;
-    double sfe = sig * fe, sfd = sig * fd;
-    F->fe += sfe;
-    F->fd += sfd;
-    F->nw += sig * wt;
-    F->w += wt;
-    F->tec += sfe * c;
-    F->tes += sfe * s;
-    F->tdc += sfd * c;
-    F->tds += sfd * s;
-    F->xc += wt * c;
-    F->xs += wt * s;
-    F->xn += wt * ce;
-    A->e3 += fe * del;
-    A->S += del;
+    const dem_v4 u = {sig * fe, sig * fd, wt, sig * wt};
+    const dem_v4 vc = {c, c, c, c}, vs = {s, s, s, s};
+    F->s0 += u;
+    F->sc += u * vc;
+    F->ss += u * vs;
+    F->a += (dem_v4){del, fe * del, Ft, wt * ce};
     if (del > A->dmax) A->dmax = del;
-    A->N += Ft;
 }
 
 /* the face sums into 3-D totals (added to *fe ... *nw, or written when
  * first): forces along e, torques (sum sig f (o + c p1 + s p2)) x e,
- * weighted point */
-static inline __attribute__((always_inline)) void face_fold(const dem_face *F, ij_vec3 e, ij_vec3 p1, ij_vec3 p2,
-                                                            ij_vec3 off, const int has_off, const int first,
-                                                            ij_vec3 *fe, ij_vec3 *fd, ij_vec3 *te, ij_vec3 *td,
-                                                            ij_vec3 *xw, ij_vec3 *nw)
+ * weighted point; the scalar totals into A */
+static inline __attribute__((always_inline)) void face_fold(dem_acc *A, const dem_face *F, ij_vec3 e, ij_vec3 p1,
+                                                            ij_vec3 p2, ij_vec3 off, const int has_off,
+                                                            const int first, ij_vec3 *fe, ij_vec3 *fd, ij_vec3 *te,
+                                                            ij_vec3 *td, ij_vec3 *xw, ij_vec3 *nw, double *wtot)
 {
+    const double Ffe = F->s0[0], Ffd = F->s0[1], Fw = F->s0[2], Fnw = F->s0[3];
+    A->S += F->a[0];
+    A->e3 += F->a[1];
+    A->N += F->a[2];
+    *wtot += Fw;
     if (first) {
-        *fe = v3_scale(e, F->fe);
-        *fd = v3_scale(e, F->fd);
-        *nw = v3_scale(e, F->nw);
+        *fe = v3_scale(e, Ffe);
+        *fd = v3_scale(e, Ffd);
+        *nw = v3_scale(e, Fnw);
     } else {
-        *fe = v3_axpy(*fe, F->fe, e);
-        *fd = v3_axpy(*fd, F->fd, e);
-        *nw = v3_axpy(*nw, F->nw, e);
+        *fe = v3_axpy(*fe, Ffe, e);
+        *fd = v3_axpy(*fd, Ffd, e);
+        *nw = v3_axpy(*nw, Fnw, e);
     }
-    ij_vec3 re = v3_axpy(v3_scale(p1, F->tec), F->tes, p2);
-    ij_vec3 rd = v3_axpy(v3_scale(p1, F->tdc), F->tds, p2);
-    ij_vec3 rx = v3_axpy(v3_axpy(v3_scale(p1, F->xc), F->xs, p2), F->xn, e);
+    ij_vec3 re = v3_axpy(v3_scale(p1, F->sc[0]), F->ss[0], p2);
+    ij_vec3 rd = v3_axpy(v3_scale(p1, F->sc[1]), F->ss[1], p2);
+    ij_vec3 rx = v3_axpy(v3_axpy(v3_scale(p1, F->sc[2]), F->ss[2], p2), F->a[3], e);
     if (has_off) {
-        re = v3_axpy(re, F->fe, off);
-        rd = v3_axpy(rd, F->fd, off);
-        rx = v3_axpy(rx, F->w, off);
+        re = v3_axpy(re, Ffe, off);
+        rd = v3_axpy(rd, Ffd, off);
+        rx = v3_axpy(rx, Fw, off);
     }
     if (first) {
         *te = v3_cross(re, e);
