@@ -46,15 +46,53 @@ static inline __attribute__((always_inline)) int lens_add(dem_acc *A, dem_axis *
     return 1;
 }
 
-/* Sample of a refined pair (pa on a, pb on b), general normal */
-static inline __attribute__((always_inline)) void pair_add(dem_acc *A, ij_vec3 pa, ij_vec3 pb, ij_vec3 ca, double ssum, double hds,
-                            ij_vec3 dab, ij_vec3 nb)
+/* Samples with general normals of the stacked fast path (rare: rim points
+ * projecting outside the other disk), kept aside and added to the sums at
+ * the end, so that the fast path carries no general sums */
+typedef struct {
+    int n;
+    double del[6];
+    ij_vec3 r[6], nrm[6];
+} gen_buf;
+
+/* Sample of a refined pair (pa on a, pb on b), general normal: into A, or
+ * (A == NULL) into G */
+static inline __attribute__((always_inline)) void pair_add_to(dem_acc *A, gen_buf *G, ij_vec3 pa, ij_vec3 pb,
+                                                              ij_vec3 ca, double ssum, double hds, ij_vec3 dab,
+                                                              ij_vec3 nb)
 {
     ij_vec3 r = v3_sub(pa, pb);
     double dist = v3_norm(r);
     if (!(dist < ssum)) return;
     ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3_unit_or(v3_neg(dab), 1e-12, nb);
-    acc_add(A, ssum - dist, v3_axpy(v3_sub(v3_scale(v3_add(pa, pb), 0.5), ca), hds, n), n);
+    ij_vec3 x = v3_axpy(v3_sub(v3_scale(v3_add(pa, pb), 0.5), ca), hds, n);
+    if (A) {
+        acc_add(A, ssum - dist, x, n);
+    } else {
+        G->del[G->n] = ssum - dist;
+        G->r[G->n] = x;
+        G->nrm[G->n] = n;
+        G->n++;
+    }
+}
+
+static inline __attribute__((always_inline)) void pair_add(dem_acc *A, ij_vec3 pa, ij_vec3 pb, ij_vec3 ca, double ssum, double hds,
+                            ij_vec3 dab, ij_vec3 nb)
+{
+    pair_add_to(A, NULL, pa, pb, ca, ssum, hds, dab, nb);
+}
+
+/* P on a (sgn > 0) or b, projecting outside the other disk Y: against Y's
+ * nearest rim point, into G */
+static inline __attribute__((always_inline)) void rim_buf(gen_buf *G, ij_vec3 P, ij_vec3 cy, ij_vec3 ny, double Ry,
+                                                          double sgn, ij_vec3 ca, double ssum, double hds, ij_vec3 dab,
+                                                          ij_vec3 nb)
+{
+    ij_vec3 Q = disk_closest(cy, ny, Ry, P);
+    if (sgn > 0)
+        pair_add_to(NULL, G, P, Q, ca, ssum, hds, dab, nb);
+    else
+        pair_add_to(NULL, G, Q, P, ca, ssum, hds, dab, nb);
 }
 
 /* P on a (sgn > 0) or b, projecting outside the other disk Y: against Y's
@@ -190,6 +228,8 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                 LB.sgn = -1.0;
                 dem_acc A;
                 acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);
+                gen_buf G;
+                G.n = 0;
                 dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
                 {
                     ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
@@ -198,9 +238,9 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                 }
                 /* each rim point towards the other centre */
                 if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds))
-                    rim_add(&A, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                    rim_buf(&G, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds))
-                    rim_add(&A, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+                    rim_buf(&G, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
                 /* tilted by more than ~2.9 deg: each rim point nearest the
                  * other plane, direction -+(h1, h2); projecting inside the
                  * other disk it is the closest pair (a fixed point of the
@@ -211,7 +251,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds)) {
                         ij_vec3 pa = side_point(&LA, c, sn), pb = disk_closest(cb, nb, Rb, pa);
                         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                        pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
                     }
                     ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
                     c = LB.h1 * ih;
@@ -219,7 +259,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds)) {
                         ij_vec3 pb = side_point(&LB, c, sn), pa = disk_closest(ca, na, Ra, pb);
                         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                        pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
                     }
                 }
                 /* the two corners of the face region: where a's rim crosses
@@ -250,13 +290,15 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                         c += res / (LA.T + 2.0 * h * dh);
                     }
                     if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds))
-                        rim_add(&A, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                        rim_buf(&G, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 }
                 ij_vec3 fe, fd, te, td, xw, nw;
                 double wtot = A.wtot;
                 face_fold(&A, &FA, nb, LA.p1, LA.p2, dab, 0, 1, &fe, &fd, &te, &td, &xw, &nw, &wtot);
                 face_fold(&A, &FB, na, LB.p1, LB.p2, dab, 1, 0, &fe, &fd, &te, &td, &xw, &nw, &wtot);
-                if (A.ngen) { /* samples with general normals (rare) */
+                if (G.n) { /* samples with general normals (rare) */
+                    for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
+                    wtot += A.wtot;
                     fe = v3_add(fe, A.fe);
                     fd = v3_add(fd, A.fd);
                     te = v3_add(te, A.te);
