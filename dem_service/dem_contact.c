@@ -294,8 +294,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                 }
                 ij_vec3 fe, fd, te, td, xw, nw;
                 double wtot = A.wtot;
-                face_fold(&A, &FA, nb, LA.p1, LA.p2, dab, 0, 1, &fe, &fd, &te, &td, &xw, &nw, &wtot);
-                face_fold(&A, &FB, na, LB.p1, LB.p2, dab, 1, 0, &fe, &fd, &te, &td, &xw, &nw, &wtot);
+                faces_fold(&A, &FA, nb, LA.p1, LA.p2, &FB, na, LB.p1, LB.p2, dab, &fe, &fd, &te, &td, &xw, &nw, &wtot);
                 if (G.n) { /* samples with general normals (rare) */
                     for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
                     wtot += A.wtot;

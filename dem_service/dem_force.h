@@ -174,45 +174,48 @@ static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face 
     if (del > A->dmax) A->dmax = del;
 }
 
-/* the face sums into 3-D totals (added to *fe ... *nw, or written when
- * first): forces along e, torques (sum sig f (o + c p1 + s p2)) x e,
- * weighted point; the scalar totals into A */
-static inline __attribute__((always_inline)) void face_fold(dem_acc *A, const dem_face *F, ij_vec3 e, ij_vec3 p1,
-                                                            ij_vec3 p2, ij_vec3 off, const int has_off,
-                                                            const int first, ij_vec3 *fe, ij_vec3 *fd, ij_vec3 *te,
-                                                            ij_vec3 *td, ij_vec3 *xw, ij_vec3 *nw, double *wtot)
+/* The sums of the two faces (FA: samples on a, normal +-ea, frame p1a, p2a;
+ * FB: samples on b, normal +-eb, frame p1b, p2b, lever-arm offset off =
+ * cb - ca) into 3-D totals: forces along e, torques
+ * (sum sig f (o + c p1 + s p2)) x e, weighted point, normals; the scalar
+ * totals into A. Per component k the lanes (fe, fd, wt, nw) of the forces
+ * are s0 e_k, those of the lever arms (re, rd, rx) sc p1_k + ss p2_k
+ * (+ s0 off_k): one vector operation for the three families. */
+static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const dem_face *FA, ij_vec3 ea, ij_vec3 p1a,
+                                                             ij_vec3 p2a, const dem_face *FB, ij_vec3 eb,
+                                                             ij_vec3 p1b, ij_vec3 p2b, ij_vec3 off, ij_vec3 *fe,
+                                                             ij_vec3 *fd, ij_vec3 *te, ij_vec3 *td, ij_vec3 *xw,
+                                                             ij_vec3 *nw, double *wtot)
 {
-    const double Ffe = F->s0[0], Ffd = F->s0[1], Fw = F->s0[2], Fnw = F->s0[3];
-    A->S += F->a[0];
-    A->e3 += F->a[1];
-    A->N += F->a[2];
-    *wtot += Fw;
-    if (first) {
-        *fe = v3_scale(e, Ffe);
-        *fd = v3_scale(e, Ffd);
-        *nw = v3_scale(e, Fnw);
-    } else {
-        *fe = v3_axpy(*fe, Ffe, e);
-        *fd = v3_axpy(*fd, Ffd, e);
-        *nw = v3_axpy(*nw, Fnw, e);
+#define DEM_B4(x) ((dem_v4){(x), (x), (x), (x)})
+    const dem_v4 sa = FA->a + FB->a; /* delta, kn delta^3, F' */
+    A->S += sa[0];
+    A->e3 += sa[1];
+    A->N += sa[2];
+    *wtot += FA->s0[2] + FB->s0[2];
+    const double e1[3] = {ea.x, ea.y, ea.z}, e2[3] = {eb.x, eb.y, eb.z};
+    const double q1[3] = {p1a.x, p1a.y, p1a.z}, q2[3] = {p2a.x, p2a.y, p2a.z};
+    const double r1[3] = {p1b.x, p1b.y, p1b.z}, r2[3] = {p2b.x, p2b.y, p2b.z};
+    const double of[3] = {off.x, off.y, off.z};
+    dem_v4 F[3], RA[3], RB[3];
+    for (int k = 0; k < 3; k++) {
+        F[k] = FA->s0 * DEM_B4(e1[k]) + FB->s0 * DEM_B4(e2[k]);
+        RA[k] = FA->sc * DEM_B4(q1[k]) + FA->ss * DEM_B4(q2[k]);
+        RB[k] = FB->sc * DEM_B4(r1[k]) + FB->ss * DEM_B4(r2[k]) + FB->s0 * DEM_B4(of[k]);
     }
-    ij_vec3 re = v3_axpy(v3_scale(p1, F->sc[0]), F->ss[0], p2);
-    ij_vec3 rd = v3_axpy(v3_scale(p1, F->sc[1]), F->ss[1], p2);
-    ij_vec3 rx = v3_axpy(v3_axpy(v3_scale(p1, F->sc[2]), F->ss[2], p2), F->a[3], e);
-    if (has_off) {
-        re = v3_axpy(re, Ffe, off);
-        rd = v3_axpy(rd, Ffd, off);
-        rx = v3_axpy(rx, Fw, off);
-    }
-    if (first) {
-        *te = v3_cross(re, e);
-        *td = v3_cross(rd, e);
-        *xw = rx;
-    } else {
-        *te = v3_add(*te, v3_cross(re, e));
-        *td = v3_add(*td, v3_cross(rd, e));
-        *xw = v3_add(*xw, rx);
-    }
+    /* torques R x e, lanes (te, td) */
+    const dem_v4 Tx = RA[1] * DEM_B4(ea.z) - RA[2] * DEM_B4(ea.y) + (RB[1] * DEM_B4(eb.z) - RB[2] * DEM_B4(eb.y));
+    const dem_v4 Ty = RA[2] * DEM_B4(ea.x) - RA[0] * DEM_B4(ea.z) + (RB[2] * DEM_B4(eb.x) - RB[0] * DEM_B4(eb.z));
+    const dem_v4 Tz = RA[0] * DEM_B4(ea.y) - RA[1] * DEM_B4(ea.x) + (RB[0] * DEM_B4(eb.y) - RB[1] * DEM_B4(eb.x));
+#undef DEM_B4
+    *fe = v3(F[0][0], F[1][0], F[2][0]);
+    *fd = v3(F[0][1], F[1][1], F[2][1]);
+    *nw = v3(F[0][3], F[1][3], F[2][3]);
+    *te = v3(Tx[0], Ty[0], Tz[0]);
+    *td = v3(Tx[1], Ty[1], Tz[1]);
+    const double xa = FA->a[3], xb = FB->a[3];
+    *xw = v3(RA[0][2] + xa * ea.x + (RB[0][2] + xb * eb.x), RA[1][2] + xa * ea.y + (RB[1][2] + xb * eb.y),
+             RA[2][2] + xa * ea.z + (RB[2][2] + xb * eb.z));
 }
 
 /* Totals of the samples -> the contact record, with the tangential spring
