@@ -122,14 +122,16 @@ typedef struct {
  * other disk (Q - T c - h^2 <= Ro^2 + tol) or is
  * apart by its height; returns 0 (nothing added) otherwise */
 static inline __attribute__((always_inline)) int side_add(dem_acc *A, dem_face *F, const lens_side *L, double c,
-                                                          double s, double tol, double ssum, double hds)
+                                                          double s, double tol, double ssum, double hds,
+                                                          const int rim0)
 {
-    double h = L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
+    /* rim0: the point (1, 0), whose terms in s are +-0 */
+    double h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
     if (ah >= ssum) return 1; /* apart: the distance is at least |h| */
-    if (L->Q - L->T * c - h * h > L->Ro2 + tol || !(ah > 1e-12)) return 0;
+    if (L->Q - L->T * c - h * h > (rim0 ? L->Ro2 : L->Ro2 + tol) || !(ah > 1e-12)) return 0;
     double sig = h * L->sgn > 0 ? 1.0 : -1.0;
     /* overlap midpoint (P + Q)/2 + (R2b - R2a)/2 n: offset along the axis */
-    face_add(A, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h);
+    face_add(A, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h, rim0);
     return 1;
 }
 
@@ -237,9 +239,9 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(LB.p1, ga), v3_dot(LB.p2, ga));
                 }
                 /* each rim point towards the other centre */
-                if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds))
+                if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds, 1))
                     rim_buf(&G, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
-                if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds))
+                if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds, 1))
                     rim_buf(&G, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
                 /* tilted by more than ~2.9 deg: each rim point nearest the
                  * other plane, direction -+(h1, h2); projecting inside the
@@ -248,7 +250,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                 if (1.0 - cab * cab > 0.0025) {
                     double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
                     double c = LA.h1 * ih, sn = LA.h2 * ih;
-                    if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds)) {
+                    if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
                         ij_vec3 pa = side_point(&LA, c, sn), pb = disk_closest(cb, nb, Rb, pa);
                         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
                         pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
@@ -256,7 +258,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
                     c = LB.h1 * ih;
                     sn = LB.h2 * ih;
-                    if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds)) {
+                    if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
                         ij_vec3 pb = side_point(&LB, c, sn), pa = disk_closest(ca, na, Ra, pb);
                         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
                         pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
@@ -289,7 +291,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                         double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
                         c += res / (LA.T + 2.0 * h * dh);
                     }
-                    if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds))
+                    if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds, 0))
                         rim_buf(&G, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 }
                 ij_vec3 fe, fd, te, td, xw, nw;

@@ -158,9 +158,10 @@ static inline __attribute__((always_inline)) void face_init(dem_face *F, double 
 /* one touching face sample: overlap del > 0, normal sig e, coordinates
  * (c, s), overlap midpoint offset ce along e */
 static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face *F, double del, double sig,
-                                                           double c, double s, double ce)
+                                                           double c, double s, double ce, const int rim0)
 {
-    double vapp = -sig * (F->k0 + F->g1 * c + F->g2 * s);
+    /* rim0: the point (1, 0) (c = 1, s = 0: the terms in s are +-0) */
+    double vapp = rim0 ? -sig * (F->k0 + F->g1) : -sig * (F->k0 + F->g1 * c + F->g2 * s);
     double fe = A->kn * del * del, fd = A->cn * del * vapp;
     if (fe + fd < 0) fd = -fe; /* no tension */
     double Ft = fe + fd;
@@ -168,8 +169,12 @@ static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face 
     const dem_v4 u = {sig * fe, sig * fd, wt, sig * wt};
     const dem_v4 vc = {c, c, c, c}, vs = {s, s, s, s};
     F->s0 += u;
-    F->sc += u * vc;
-    F->ss += u * vs;
+    if (rim0) {
+        F->sc += u;
+    } else {
+        F->sc += u * vc;
+        F->ss += u * vs;
+    }
     F->a += (dem_v4){del, fe * del, Ft, wt * ce};
     if (del > A->dmax) A->dmax = del;
 }
