@@ -294,21 +294,23 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds, 0))
                         rim_buf(&G, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 }
-                ij_vec3 fe, fd, te, td, xw, nw;
+                dem_v4 F[3], T[3];
+                ij_vec3 xw;
                 double wtot = A.wtot;
-                faces_fold(&A, &FA, nb, LA.p1, LA.p2, &FB, na, LB.p1, LB.p2, dab, &fe, &fd, &te, &td, &xw, &nw, &wtot);
+                faces_fold(&A, &FA, nb, LA.p1, LA.p2, &FB, na, LB.p1, LB.p2, dab, F, T, &xw, &wtot);
                 if (G.n) { /* samples with general normals (rare) */
                     for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
                     wtot += A.wtot;
-                    fe = v3_add(fe, A.fe);
-                    fd = v3_add(fd, A.fd);
-                    te = v3_add(te, A.te);
-                    td = v3_add(td, A.td);
                     xw = v3_add(xw, A.xw);
-                    nw = v3_add(nw, A.nw);
+                    F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
+                    F[1] += (dem_v4){A.fe.y, A.fd.y, 0, A.nw.y};
+                    F[2] += (dem_v4){A.fe.z, A.fd.z, 0, A.nw.z};
+                    T[0] += (dem_v4){A.te.x, A.td.x, 0, 0};
+                    T[1] += (dem_v4){A.te.y, A.td.y, 0, 0};
+                    T[2] += (dem_v4){A.te.z, A.td.z, 0, 0};
                 }
-                acc_finish(d, &A, fe, fd, te, td, xw, nw, wtot, ca, cb, d->P.mu_ice,
-                           v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o, DEM_REC_TB);
+                acc_finish_faces(d, &A, F, T, xw, wtot, ca, cb, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist,
+                                 o);
                 return o->touching;
             }
             /* rare cases (one projection inside the other, centres on one

@@ -188,9 +188,8 @@ static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face 
  * (+ s0 off_k): one vector operation for the three families. */
 static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const dem_face *FA, ij_vec3 ea, ij_vec3 p1a,
                                                              ij_vec3 p2a, const dem_face *FB, ij_vec3 eb,
-                                                             ij_vec3 p1b, ij_vec3 p2b, ij_vec3 off, ij_vec3 *fe,
-                                                             ij_vec3 *fd, ij_vec3 *te, ij_vec3 *td, ij_vec3 *xw,
-                                                             ij_vec3 *nw, double *wtot)
+                                                             ij_vec3 p1b, ij_vec3 p2b, ij_vec3 off, dem_v4 F[3],
+                                                             dem_v4 T[3], ij_vec3 *xw, double *wtot)
 {
 #define DEM_B4(x) ((dem_v4){(x), (x), (x), (x)})
     const dem_v4 sa = FA->a + FB->a; /* delta, kn delta^3, F' */
@@ -202,22 +201,16 @@ static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const d
     const double q1[3] = {p1a.x, p1a.y, p1a.z}, q2[3] = {p2a.x, p2a.y, p2a.z};
     const double r1[3] = {p1b.x, p1b.y, p1b.z}, r2[3] = {p2b.x, p2b.y, p2b.z};
     const double of[3] = {off.x, off.y, off.z};
-    dem_v4 F[3], RA[3], RB[3];
+    dem_v4 RA[3], RB[3];
     for (int k = 0; k < 3; k++) {
         F[k] = FA->s0 * DEM_B4(e1[k]) + FB->s0 * DEM_B4(e2[k]);
         RA[k] = FA->sc * DEM_B4(q1[k]) + FA->ss * DEM_B4(q2[k]);
         RB[k] = FB->sc * DEM_B4(r1[k]) + FB->ss * DEM_B4(r2[k]) + FB->s0 * DEM_B4(of[k]);
     }
     /* torques R x e, lanes (te, td) */
-    const dem_v4 Tx = RA[1] * DEM_B4(ea.z) - RA[2] * DEM_B4(ea.y) + (RB[1] * DEM_B4(eb.z) - RB[2] * DEM_B4(eb.y));
-    const dem_v4 Ty = RA[2] * DEM_B4(ea.x) - RA[0] * DEM_B4(ea.z) + (RB[2] * DEM_B4(eb.x) - RB[0] * DEM_B4(eb.z));
-    const dem_v4 Tz = RA[0] * DEM_B4(ea.y) - RA[1] * DEM_B4(ea.x) + (RB[0] * DEM_B4(eb.y) - RB[1] * DEM_B4(eb.x));
-#undef DEM_B4
-    *fe = v3(F[0][0], F[1][0], F[2][0]);
-    *fd = v3(F[0][1], F[1][1], F[2][1]);
-    *nw = v3(F[0][3], F[1][3], F[2][3]);
-    *te = v3(Tx[0], Ty[0], Tz[0]);
-    *td = v3(Tx[1], Ty[1], Tz[1]);
+    T[0] = RA[1] * DEM_B4(ea.z) - RA[2] * DEM_B4(ea.y) + (RB[1] * DEM_B4(eb.z) - RB[2] * DEM_B4(eb.y));
+    T[1] = RA[2] * DEM_B4(ea.x) - RA[0] * DEM_B4(ea.z) + (RB[2] * DEM_B4(eb.x) - RB[0] * DEM_B4(eb.z));
+    T[2] = RA[0] * DEM_B4(ea.y) - RA[1] * DEM_B4(ea.x) + (RB[0] * DEM_B4(eb.y) - RB[1] * DEM_B4(eb.x));
     const double xa = FA->a[3], xb = FB->a[3];
     *xw = v3(RA[0][2] + xa * ea.x + (RB[0][2] + xb * eb.x), RA[1][2] + xa * ea.y + (RB[1][2] + xb * eb.y),
              RA[2][2] + xa * ea.z + (RB[2][2] + xb * eb.z));
@@ -230,36 +223,12 @@ static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const d
  * (DEM_REC_POINT: the contact point, for fixed bodies; DEM_REC_TB: the
  * torques on b, for floe-floe pairs). */
 enum { DEM_REC_POINT = 1, DEM_REC_TB = 2 };
-static inline __attribute__((always_inline)) void
-acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, ij_vec3 td, ij_vec3 xw, ij_vec3 nw,
-           double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o,
-           const int rec)
+/* the tangential spring of acc_finish (and the record's point, tb_t) */
+static inline __attribute__((always_inline)) void acc_finish_t(const dem *d, const dem_acc *A, double iS, ij_vec3 xw,
+                                                               ij_vec3 nw, double wtot, ij_vec3 ca, ij_vec3 dcab,
+                                                               double mu, ij_vec3 nfb, ij_vec3 *hist,
+                                                               dem_contact_out *o, const int rec)
 {
-    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
-        *hist = v3(0, 0, 0);
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
-        return;
-    }
-    const double iS = 1.0 / A->S;
-    const ij_vec3 f_el = v3_scale(fe, iS), f_damp = v3_scale(fd, iS);
-    const ij_vec3 t_el = v3_scale(te, iS), t_damp = v3_scale(td, iS);
-    o->touching = 1;
-    o->overlap = A->dmax;
-    o->f_el = f_el;
-    o->f_damp = f_damp;
-    o->t_el = t_el;
-    o->t_damp = t_damp;
-    o->e_el = 0.5 * A->e3 * iS;
-    o->e_t = 0;
-    /* torques on b about cb from -F at the same points:
-     * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
-    const ij_vec3 dcab = v3_sub(ca, cb);
-    if (rec & DEM_REC_TB) {
-        o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
-        o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
-    }
     ij_vec3 n = v3_unit_or(nw, 1e-300, nfb);
     ij_vec3 ra = v3_scale(xw, 1.0 / wtot);
     if (rec & DEM_REC_POINT) o->point = v3_add(ca, ra);
@@ -288,10 +257,77 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
         if (F2 > cap * cap && F2 > 0) F = v3_scale(F, cap / sqrt(F2));
     }
     *hist = h;
-    if (kt > 0) o->e_t = 0.5 * v3_norm2(h) / kt;
+    o->e_t = kt > 0 ? 0.5 * v3_norm2(h) / kt : 0.0;
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
     if (rec & DEM_REC_TB) o->tb_t = v3_neg(v3_add(o->t_t, v3_cross(dcab, F)));
+}
+
+static inline __attribute__((always_inline)) void
+acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, ij_vec3 td, ij_vec3 xw, ij_vec3 nw,
+           double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o,
+           const int rec)
+{
+    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
+        *hist = v3(0, 0, 0);
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
+    const double iS = 1.0 / A->S;
+    const ij_vec3 f_el = v3_scale(fe, iS), f_damp = v3_scale(fd, iS);
+    const ij_vec3 t_el = v3_scale(te, iS), t_damp = v3_scale(td, iS);
+    o->touching = 1;
+    o->overlap = A->dmax;
+    o->f_el = f_el;
+    o->f_damp = f_damp;
+    o->t_el = t_el;
+    o->t_damp = t_damp;
+    o->e_el = 0.5 * A->e3 * iS;
+    /* torques on b about cb from -F at the same points:
+     * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
+    const ij_vec3 dcab = v3_sub(ca, cb);
+    if (rec & DEM_REC_TB) {
+        o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
+        o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
+    }
+    acc_finish_t(d, A, iS, xw, nw, wtot, ca, dcab, mu, nfb, hist, o, rec);
+}
+
+/* acc_finish for the face sums of faces_fold (F, T: per component k,
+ * lanes el, damp), the families as vector lanes; floe-floe record */
+static inline __attribute__((always_inline)) void acc_finish_faces(const dem *d, const dem_acc *A, const dem_v4 F[3],
+                                                                   const dem_v4 T[3], ij_vec3 xw, double wtot,
+                                                                   ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb,
+                                                                   ij_vec3 *hist, dem_contact_out *o)
+{
+    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
+        *hist = v3(0, 0, 0);
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
+    const double iS = 1.0 / A->S;
+    const dem_v4 vS = {iS, iS, iS, iS};
+    const dem_v4 Fx = F[0] * vS, Fy = F[1] * vS, Fz = F[2] * vS;
+    const dem_v4 Tx = T[0] * vS, Ty = T[1] * vS, Tz = T[2] * vS;
+    o->touching = 1;
+    o->overlap = A->dmax;
+    o->f_el = v3(Fx[0], Fy[0], Fz[0]);
+    o->f_damp = v3(Fx[1], Fy[1], Fz[1]);
+    o->t_el = v3(Tx[0], Ty[0], Tz[0]);
+    o->t_damp = v3(Tx[1], Ty[1], Tz[1]);
+    o->e_el = 0.5 * A->e3 * iS;
+    /* torques on b: -(t + (ca - cb) x f), both families at once */
+    const ij_vec3 dcab = v3_sub(ca, cb);
+    const dem_v4 dx = {dcab.x, dcab.x, dcab.x, dcab.x}, dy = {dcab.y, dcab.y, dcab.y, dcab.y},
+                 dz = {dcab.z, dcab.z, dcab.z, dcab.z};
+    const dem_v4 Bx = -(Tx + (dy * Fz - dz * Fy)), By = -(Ty + (dz * Fx - dx * Fz)), Bz = -(Tz + (dx * Fy - dy * Fx));
+    o->tb_el = v3(Bx[0], By[0], Bz[0]);
+    o->tb_damp = v3(Bx[1], By[1], Bz[1]);
+    acc_finish_t(d, A, iS, xw, v3(F[0][3], F[1][3], F[2][3]), wtot, ca, dcab, mu, nfb, hist, o, DEM_REC_TB);
 }
 
 /* the sums of A plus two axis groups, into acc_finish */
