@@ -13,6 +13,7 @@
 #include "dem_internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -862,10 +863,32 @@ static void floe_water(dem *d, int i)
     g->c2r2 = relm2 > 1e-18 ? d->shadow_cos * d->shadow_cos * relm2 : INFINITY; /* |rel| > 1e-9 m/s */
 }
 
+/* The pair records' forces (f_el, f_damp, f_t) and torques (t_el, t_damp,
+ * t_t; tb_el, tb_damp, tb_t) are each 9 consecutive doubles: the gather
+ * sums them as two 4-lane vectors and a scalar (the same additions, in the
+ * same order, as per vec3). */
+typedef double gather_v4 __attribute__((vector_size(32)));
+_Static_assert(offsetof(dem_contact_out, f_damp) == offsetof(dem_contact_out, f_el) + 3 * sizeof(double) &&
+                   offsetof(dem_contact_out, f_t) == offsetof(dem_contact_out, f_el) + 6 * sizeof(double) &&
+                   offsetof(dem_contact_out, t_damp) == offsetof(dem_contact_out, t_el) + 3 * sizeof(double) &&
+                   offsetof(dem_contact_out, t_t) == offsetof(dem_contact_out, t_el) + 6 * sizeof(double) &&
+                   offsetof(dem_contact_out, tb_damp) == offsetof(dem_contact_out, tb_el) + 3 * sizeof(double) &&
+                   offsetof(dem_contact_out, tb_t) == offsetof(dem_contact_out, tb_el) + 6 * sizeof(double),
+               "dem_contact_out: force and torque triples must be consecutive");
+
+static inline gather_v4 load4(const double *p)
+{
+    gather_v4 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
 static void gather_floe(dem *d, int i)
 {
     const ij_vec3 z = v3(0, 0, 0);
-    ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
+    const gather_v4 z4 = {0, 0, 0, 0};
+    gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
+    double f8 = 0, t8 = 0;                         /* ft.z, tt.z */
     double eel = 0, eelt = 0, ovl = 0;
     const dem_water w = d->wat[i];
     /* exposure: shadowed when a listed neighbour lies in the upstream cone
@@ -879,25 +902,30 @@ static void gather_floe(dem *d, int i)
         shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
         if (!(fl & DEM_PAIR_TOUCH)) continue;
         const dem_contact_out *o = &d->pout[p];
+        const double *pf = &o->f_el.x;
         if (mine) {
-            fe = v3_add(fe, o->f_el);
-            fd = v3_add(fd, o->f_damp);
-            ft = v3_add(ft, o->f_t);
-            te = v3_add(te, o->t_el);
-            td = v3_add(td, o->t_damp);
-            tt = v3_add(tt, o->t_t);
+            const double *pt = &o->t_el.x;
+            f0 += load4(pf);
+            f1 += load4(pf + 4);
+            f8 += pf[8];
+            t0 += load4(pt);
+            t1 += load4(pt + 4);
+            t8 += pt[8];
         } else {
-            fe = v3_sub(fe, o->f_el);
-            fd = v3_sub(fd, o->f_damp);
-            ft = v3_sub(ft, o->f_t);
-            te = v3_add(te, o->tb_el);
-            td = v3_add(td, o->tb_damp);
-            tt = v3_add(tt, o->tb_t);
+            const double *pt = &o->tb_el.x;
+            f0 -= load4(pf);
+            f1 -= load4(pf + 4);
+            f8 -= pf[8];
+            t0 += load4(pt);
+            t1 += load4(pt + 4);
+            t8 += pt[8];
         }
         eel += 0.5 * o->e_el;
         eelt += 0.5 * o->e_t;
         if (o->overlap > ovl) ovl = o->overlap;
     }
+    const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
+    const ij_vec3 te = v3(t0[0], t0[1], t0[2]), td = v3(t0[3], t1[0], t1[1]), tt = v3(t1[2], t1[3], t8);
     const int shadowed = shade != 0;
     d->exposed[i] = !shadowed;
     d->fe[i] = fe;
