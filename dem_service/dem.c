@@ -865,9 +865,8 @@ static void floe_water(dem *d, int i)
 
 /* The pair records' forces (f_el, f_damp, f_t) and torques (t_el, t_damp,
  * t_t; tb_el, tb_damp, tb_t) are each 9 consecutive doubles: the gather
- * sums them as two 4-lane vectors and a scalar (the same additions, in the
- * same order, as per vec3). */
-typedef double gather_v4 __attribute__((vector_size(32)));
+ * sums them as two 4-lane vectors and a scalar with AVX (the same additions,
+ * in the same order, as per vec3). */
 _Static_assert(offsetof(dem_contact_out, f_damp) == offsetof(dem_contact_out, f_el) + 3 * sizeof(double) &&
                    offsetof(dem_contact_out, f_t) == offsetof(dem_contact_out, f_el) + 6 * sizeof(double) &&
                    offsetof(dem_contact_out, t_damp) == offsetof(dem_contact_out, t_el) + 3 * sizeof(double) &&
@@ -876,25 +875,29 @@ _Static_assert(offsetof(dem_contact_out, f_damp) == offsetof(dem_contact_out, f_
                    offsetof(dem_contact_out, tb_t) == offsetof(dem_contact_out, tb_el) + 6 * sizeof(double),
                "dem_contact_out: force and torque triples must be consecutive");
 
+#ifdef __AVX__
+typedef double gather_v4 __attribute__((vector_size(32)));
 static inline gather_v4 load4(const double *p)
 {
     gather_v4 v;
     memcpy(&v, p, sizeof v);
     return v;
 }
+#endif
 
 static void gather_floe(dem *d, int i)
 {
     const ij_vec3 z = v3(0, 0, 0);
-    const gather_v4 z4 = {0, 0, 0, 0};
-    gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
-    double f8 = 0, t8 = 0;                         /* ft.z, tt.z */
     double eel = 0, eelt = 0, ovl = 0;
     const dem_water w = d->wat[i];
     /* exposure: shadowed when a listed neighbour lies in the upstream cone
      * (decided per pair in the pair loop: DEM_PAIR_SHADE_I / _J) */
     int shade = 0;
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
+#ifdef __AVX__
+    const gather_v4 z4 = {0, 0, 0, 0};
+    gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
+    double f8 = 0, t8 = 0;                         /* ft.z, tt.z */
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
@@ -926,6 +929,35 @@ static void gather_floe(dem *d, int i)
     }
     const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
     const ij_vec3 te = v3(t0[0], t0[1], t0[2]), td = v3(t0[3], t1[0], t1[1]), tt = v3(t1[2], t1[3], t8);
+#else /* two-lane SSE2 only: per vec3 (the same sums; the 4-lane form costs more there) */
+    ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
+    for (int k = k0; k < k1; k++) {
+        int p = d->adj[k];
+        const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
+        const int mine = d->pi[p] == i;
+        shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
+        if (!(fl & DEM_PAIR_TOUCH)) continue;
+        const dem_contact_out *o = &d->pout[p];
+        if (mine) {
+            fe = v3_add(fe, o->f_el);
+            fd = v3_add(fd, o->f_damp);
+            ft = v3_add(ft, o->f_t);
+            te = v3_add(te, o->t_el);
+            td = v3_add(td, o->t_damp);
+            tt = v3_add(tt, o->t_t);
+        } else {
+            fe = v3_sub(fe, o->f_el);
+            fd = v3_sub(fd, o->f_damp);
+            ft = v3_sub(ft, o->f_t);
+            te = v3_add(te, o->tb_el);
+            td = v3_add(td, o->tb_damp);
+            tt = v3_add(tt, o->tb_t);
+        }
+        eel += 0.5 * o->e_el;
+        eelt += 0.5 * o->e_t;
+        if (o->overlap > ovl) ovl = o->overlap;
+    }
+#endif
     const int shadowed = shade != 0;
     d->exposed[i] = !shadowed;
     d->fe[i] = fe;
