@@ -13,6 +13,7 @@
 #include "dem_internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -862,16 +863,74 @@ static void floe_water(dem *d, int i)
     g->c2r2 = relm2 > 1e-18 ? d->shadow_cos * d->shadow_cos * relm2 : INFINITY; /* |rel| > 1e-9 m/s */
 }
 
+/* The pair records' forces (f_el, f_damp, f_t) and torques (t_el, t_damp,
+ * t_t; tb_el, tb_damp, tb_t) are each 9 consecutive doubles: the gather
+ * sums them as two 4-lane vectors and a scalar with AVX (the same additions,
+ * in the same order, as per vec3). */
+_Static_assert(offsetof(dem_contact_out, f_damp) == offsetof(dem_contact_out, f_el) + 3 * sizeof(double) &&
+                   offsetof(dem_contact_out, f_t) == offsetof(dem_contact_out, f_el) + 6 * sizeof(double) &&
+                   offsetof(dem_contact_out, t_damp) == offsetof(dem_contact_out, t_el) + 3 * sizeof(double) &&
+                   offsetof(dem_contact_out, t_t) == offsetof(dem_contact_out, t_el) + 6 * sizeof(double) &&
+                   offsetof(dem_contact_out, tb_damp) == offsetof(dem_contact_out, tb_el) + 3 * sizeof(double) &&
+                   offsetof(dem_contact_out, tb_t) == offsetof(dem_contact_out, tb_el) + 6 * sizeof(double),
+               "dem_contact_out: force and torque triples must be consecutive");
+
+#ifdef __AVX__
+typedef double gather_v4 __attribute__((vector_size(32)));
+static inline gather_v4 load4(const double *p)
+{
+    gather_v4 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+#endif
+
 static void gather_floe(dem *d, int i)
 {
     const ij_vec3 z = v3(0, 0, 0);
-    ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
     double eel = 0, eelt = 0, ovl = 0;
     const dem_water w = d->wat[i];
     /* exposure: shadowed when a listed neighbour lies in the upstream cone
      * (decided per pair in the pair loop: DEM_PAIR_SHADE_I / _J) */
     int shade = 0;
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
+#ifdef __AVX__
+    const gather_v4 z4 = {0, 0, 0, 0};
+    gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
+    double f8 = 0, t8 = 0;                         /* ft.z, tt.z */
+    for (int k = k0; k < k1; k++) {
+        int p = d->adj[k];
+        const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
+        const int mine = d->pi[p] == i;
+        shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
+        if (!(fl & DEM_PAIR_TOUCH)) continue;
+        const dem_contact_out *o = &d->pout[p];
+        const double *pf = &o->f_el.x;
+        if (mine) {
+            const double *pt = &o->t_el.x;
+            f0 += load4(pf);
+            f1 += load4(pf + 4);
+            f8 += pf[8];
+            t0 += load4(pt);
+            t1 += load4(pt + 4);
+            t8 += pt[8];
+        } else {
+            const double *pt = &o->tb_el.x;
+            f0 -= load4(pf);
+            f1 -= load4(pf + 4);
+            f8 -= pf[8];
+            t0 += load4(pt);
+            t1 += load4(pt + 4);
+            t8 += pt[8];
+        }
+        eel += 0.5 * o->e_el;
+        eelt += 0.5 * o->e_t;
+        if (o->overlap > ovl) ovl = o->overlap;
+    }
+    const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
+    const ij_vec3 te = v3(t0[0], t0[1], t0[2]), td = v3(t0[3], t1[0], t1[1]), tt = v3(t1[2], t1[3], t8);
+#else /* two-lane SSE2 only: per vec3 (the same sums; the 4-lane form costs more there) */
+    ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
@@ -898,6 +957,7 @@ static void gather_floe(dem *d, int i)
         eelt += 0.5 * o->e_t;
         if (o->overlap > ovl) ovl = o->overlap;
     }
+#endif
     const int shadowed = shade != 0;
     d->exposed[i] = !shadowed;
     d->fe[i] = fe;

@@ -16,7 +16,7 @@ void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, co
                  ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
                  double mb, double mu, ij_vec3 *hist, dem_contact_out *o)
 {
-    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, vb, wb, mb, mu, hist, o, 0);
+    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, vb, wb, mb, mu, hist, o, 0, DEM_REC_POINT | DEM_REC_TB);
 }
 
 /* One sample of a stacked (lens) contact: the point P of one disk against
@@ -46,15 +46,53 @@ static inline __attribute__((always_inline)) int lens_add(dem_acc *A, dem_axis *
     return 1;
 }
 
-/* Sample of a refined pair (pa on a, pb on b), general normal */
-static inline __attribute__((always_inline)) void pair_add(dem_acc *A, ij_vec3 pa, ij_vec3 pb, ij_vec3 ca, double ssum, double hds,
-                            ij_vec3 dab, ij_vec3 nb)
+/* Samples with general normals of the stacked fast path (rare: rim points
+ * projecting outside the other disk), kept aside and added to the sums at
+ * the end, so that the fast path carries no general sums */
+typedef struct {
+    int n;
+    double del[6];
+    ij_vec3 r[6], nrm[6];
+} gen_buf;
+
+/* Sample of a refined pair (pa on a, pb on b), general normal: into A, or
+ * (A == NULL) into G */
+static inline __attribute__((always_inline)) void pair_add_to(dem_acc *A, gen_buf *G, ij_vec3 pa, ij_vec3 pb,
+                                                              ij_vec3 ca, double ssum, double hds, ij_vec3 dab,
+                                                              ij_vec3 nb)
 {
     ij_vec3 r = v3_sub(pa, pb);
     double dist = v3_norm(r);
     if (!(dist < ssum)) return;
     ij_vec3 n = dist > 1e-12 ? v3_scale(r, 1.0 / dist) : v3_unit_or(v3_neg(dab), 1e-12, nb);
-    acc_add(A, ssum - dist, v3_axpy(v3_sub(v3_scale(v3_add(pa, pb), 0.5), ca), hds, n), n);
+    ij_vec3 x = v3_axpy(v3_sub(v3_scale(v3_add(pa, pb), 0.5), ca), hds, n);
+    if (A) {
+        acc_add(A, ssum - dist, x, n);
+    } else {
+        G->del[G->n] = ssum - dist;
+        G->r[G->n] = x;
+        G->nrm[G->n] = n;
+        G->n++;
+    }
+}
+
+static inline __attribute__((always_inline)) void pair_add(dem_acc *A, ij_vec3 pa, ij_vec3 pb, ij_vec3 ca, double ssum, double hds,
+                            ij_vec3 dab, ij_vec3 nb)
+{
+    pair_add_to(A, NULL, pa, pb, ca, ssum, hds, dab, nb);
+}
+
+/* P on a (sgn > 0) or b, projecting outside the other disk Y: against Y's
+ * nearest rim point, into G */
+static inline __attribute__((always_inline)) void rim_buf(gen_buf *G, ij_vec3 P, ij_vec3 cy, ij_vec3 ny, double Ry,
+                                                          double sgn, ij_vec3 ca, double ssum, double hds, ij_vec3 dab,
+                                                          ij_vec3 nb)
+{
+    ij_vec3 Q = disk_closest(cy, ny, Ry, P);
+    if (sgn > 0)
+        pair_add_to(NULL, G, P, Q, ca, ssum, hds, dab, nb);
+    else
+        pair_add_to(NULL, G, Q, P, ca, ssum, hds, dab, nb);
 }
 
 /* P on a (sgn > 0) or b, projecting outside the other disk Y: against Y's
@@ -84,14 +122,16 @@ typedef struct {
  * other disk (Q - T c - h^2 <= Ro^2 + tol) or is
  * apart by its height; returns 0 (nothing added) otherwise */
 static inline __attribute__((always_inline)) int side_add(dem_acc *A, dem_face *F, const lens_side *L, double c,
-                                                          double s, double tol, double ssum, double hds)
+                                                          double s, double tol, double ssum, double hds,
+                                                          const int rim0)
 {
-    double h = L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
+    /* rim0: the point (1, 0), whose terms in s are +-0 */
+    double h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
     if (ah >= ssum) return 1; /* apart: the distance is at least |h| */
-    if (L->Q - L->T * c - h * h > L->Ro2 + tol || !(ah > 1e-12)) return 0;
+    if (L->Q - L->T * c - h * h > (rim0 ? L->Ro2 : L->Ro2 + tol) || !(ah > 1e-12)) return 0;
     double sig = h * L->sgn > 0 ? 1.0 : -1.0;
     /* overlap midpoint (P + Q)/2 + (R2b - R2a)/2 n: offset along the axis */
-    face_add(A, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h);
+    face_add(A, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h, rim0);
     return 1;
 }
 
@@ -190,6 +230,8 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                 LB.sgn = -1.0;
                 dem_acc A;
                 acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);
+                gen_buf G;
+                G.n = 0;
                 dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
                 {
                     ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
@@ -197,10 +239,10 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                     face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(LB.p1, ga), v3_dot(LB.p2, ga));
                 }
                 /* each rim point towards the other centre */
-                if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds))
-                    rim_add(&A, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
-                if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds))
-                    rim_add(&A, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+                if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds, 1))
+                    rim_buf(&G, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds, 1))
+                    rim_buf(&G, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
                 /* tilted by more than ~2.9 deg: each rim point nearest the
                  * other plane, direction -+(h1, h2); projecting inside the
                  * other disk it is the closest pair (a fixed point of the
@@ -208,18 +250,18 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                 if (1.0 - cab * cab > 0.0025) {
                     double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
                     double c = LA.h1 * ih, sn = LA.h2 * ih;
-                    if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds)) {
+                    if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
                         ij_vec3 pa = side_point(&LA, c, sn), pb = disk_closest(cb, nb, Rb, pa);
                         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                        pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
                     }
                     ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
                     c = LB.h1 * ih;
                     sn = LB.h2 * ih;
-                    if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds)) {
+                    if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
                         ij_vec3 pb = side_point(&LB, c, sn), pa = disk_closest(ca, na, Ra, pb);
                         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-                        pair_add(&A, pa, pb, ca, ssum, hds, dab, nb);
+                        pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
                     }
                 }
                 /* the two corners of the face region: where a's rim crosses
@@ -249,22 +291,26 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
                         double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
                         c += res / (LA.T + 2.0 * h * dh);
                     }
-                    if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds))
-                        rim_add(&A, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+                    if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds, 0))
+                        rim_buf(&G, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
                 }
-                ij_vec3 fe, fd, te, td, xw, nw;
-                face_fold(&FA, nb, LA.p1, LA.p2, dab, 0, 1, &fe, &fd, &te, &td, &xw, &nw);
-                face_fold(&FB, na, LB.p1, LB.p2, dab, 1, 0, &fe, &fd, &te, &td, &xw, &nw);
-                if (A.ngen) { /* samples with general normals (rare) */
-                    fe = v3_add(fe, A.fe);
-                    fd = v3_add(fd, A.fd);
-                    te = v3_add(te, A.te);
-                    td = v3_add(td, A.td);
+                dem_v4 F[3], T[3];
+                ij_vec3 xw;
+                double wtot = A.wtot;
+                faces_fold(&A, &FA, nb, LA.p1, LA.p2, &FB, na, LB.p1, LB.p2, dab, F, T, &xw, &wtot);
+                if (G.n) { /* samples with general normals (rare) */
+                    for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
+                    wtot += A.wtot;
                     xw = v3_add(xw, A.xw);
-                    nw = v3_add(nw, A.nw);
+                    F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
+                    F[1] += (dem_v4){A.fe.y, A.fd.y, 0, A.nw.y};
+                    F[2] += (dem_v4){A.fe.z, A.fd.z, 0, A.nw.z};
+                    T[0] += (dem_v4){A.te.x, A.td.x, 0, 0};
+                    T[1] += (dem_v4){A.te.y, A.td.y, 0, 0};
+                    T[2] += (dem_v4){A.te.z, A.td.z, 0, 0};
                 }
-                acc_finish(d, &A, fe, fd, te, td, xw, nw, A.wtot + FA.w + FB.w, ca, cb, d->P.mu_ice,
-                           v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
+                acc_finish_faces(d, &A, F, T, xw, wtot, ca, cb, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist,
+                                 o);
                 return o->touching;
             }
             /* rare cases (one projection inside the other, centres on one
@@ -414,7 +460,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
     }
     /* the force law inlined here (the hottest caller) */
     combine_impl(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
-                 gj->mass, d->P.mu_ice, hist, o, 0);
+                 gj->mass, d->P.mu_ice, hist, o, 0, DEM_REC_TB);
     return o->touching;
 }
 

@@ -133,128 +133,109 @@ static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis 
  * part not in p1, p2 (0 for samples on a, cb - ca for samples on b) and the
  * component along e do not enter the torque about e except through o;
  * the approach speed is -sig (k0 + g1 c + g2 s) (k0, g1, g2 from v(x) and
- * the frame). Sums of sig fe', sig fd', sig wt' and their c, s moments. */
+ * the frame). Sums of sig fe', sig fd', sig wt' and their c, s moments, and
+ * of the sample's delta, kn delta^3 and F' (added to the dem_acc totals by
+ * face_fold), kept as 4-lane vectors: a face sample is 4 vector additions
+ * instead of 14 scalar ones, and the 16 sums of the two faces fit in
+ * registers (each lane is the same IEEE operation as the scalar sum). */
+typedef double dem_v4 __attribute__((vector_size(32)));
 typedef struct {
-    double k0, g1, g2;                 /* approach speed coefficients */
-    double fe, fd, nw, w;              /* sums of sig fe', sig fd', sig wt', wt' */
-    double tec, tes, tdc, tds;         /* sums of sig fe' (c, s), sig fd' (c, s) */
-    double xc, xs, xn;                 /* sums of wt' (c, s, offset along e) */
+    double k0, g1, g2;   /* approach speed coefficients */
+    dem_v4 s0;           /* sums of sig fe', sig fd', wt', sig wt' */
+    dem_v4 sc, ss;       /* the same times c, times s (lane 3 unused) */
+    dem_v4 a;            /* sums of delta, kn delta^3, F', wt' ce (ce: offset along e) */
 } dem_face;
 
 static inline __attribute__((always_inline)) void face_init(dem_face *F, double k0, double g1, double g2)
 {
+    const dem_v4 z = {0, 0, 0, 0};
     F->k0 = k0;
     F->g1 = g1;
     F->g2 = g2;
-    F->fe = F->fd = F->nw = F->w = 0;
-    F->tec = F->tes = F->tdc = F->tds = 0;
-    F->xc = F->xs = F->xn = 0;
+    F->s0 = F->sc = F->ss = F->a = z;
 }
 
 /* one touching face sample: overlap del > 0, normal sig e, coordinates
  * (c, s), overlap midpoint offset ce along e */
 static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face *F, double del, double sig,
-                                                           double c, double s, double ce)
+                                                           double c, double s, double ce, const int rim0)
 {
-    double vapp = -sig * (F->k0 + F->g1 * c + F->g2 * s);
+    /* rim0: the point (1, 0) (c = 1, s = 0: the terms in s are +-0) */
+    double vapp = rim0 ? -sig * (F->k0 + F->g1) : -sig * (F->k0 + F->g1 * c + F->g2 * s);
     double fe = A->kn * del * del, fd = A->cn * del * vapp;
     if (fe + fd < 0) fd = -fe; /* no tension */
     double Ft = fe + fd;
     double wt = Ft > 0 ? Ft : 1e-30 * del;
-    double sfe = sig * fe, sfd = sig * fd;
-    F->fe += sfe;
-    F->fd += sfd;
-    F->nw += sig * wt;
-    F->w += wt;
-    F->tec += sfe * c;
-    F->tes += sfe * s;
-    F->tdc += sfd * c;
-    F->tds += sfd * s;
-    F->xc += wt * c;
-    F->xs += wt * s;
-    F->xn += wt * ce;
-    A->e3 += fe * del;
-    A->S += del;
+    const dem_v4 u = {sig * fe, sig * fd, wt, sig * wt};
+    const dem_v4 vc = {c, c, c, c}, vs = {s, s, s, s};
+    F->s0 += u;
+    if (rim0) {
+        F->sc += u;
+    } else {
+        F->sc += u * vc;
+        F->ss += u * vs;
+    }
+    F->a += (dem_v4){del, fe * del, Ft, wt * ce};
     if (del > A->dmax) A->dmax = del;
-    A->N += Ft;
 }
 
-/* the face sums into 3-D totals (added to *fe ... *nw, or written when
- * first): forces along e, torques (sum sig f (o + c p1 + s p2)) x e,
- * weighted point */
-static inline __attribute__((always_inline)) void face_fold(const dem_face *F, ij_vec3 e, ij_vec3 p1, ij_vec3 p2,
-                                                            ij_vec3 off, const int has_off, const int first,
-                                                            ij_vec3 *fe, ij_vec3 *fd, ij_vec3 *te, ij_vec3 *td,
-                                                            ij_vec3 *xw, ij_vec3 *nw)
+/* The sums of the two faces (FA: samples on a, normal +-ea, frame p1a, p2a;
+ * FB: samples on b, normal +-eb, frame p1b, p2b, lever-arm offset off =
+ * cb - ca) into 3-D totals: forces along e, torques
+ * (sum sig f (o + c p1 + s p2)) x e, weighted point, normals; the scalar
+ * totals into A. Per component k the lanes (fe, fd, wt, nw) of the forces
+ * are s0 e_k, those of the lever arms (re, rd, rx) sc p1_k + ss p2_k
+ * (+ s0 off_k): one vector operation for the three families. */
+static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const dem_face *FA, ij_vec3 ea, ij_vec3 p1a,
+                                                             ij_vec3 p2a, const dem_face *FB, ij_vec3 eb,
+                                                             ij_vec3 p1b, ij_vec3 p2b, ij_vec3 off, dem_v4 F[3],
+                                                             dem_v4 T[3], ij_vec3 *xw, double *wtot)
 {
-    if (first) {
-        *fe = v3_scale(e, F->fe);
-        *fd = v3_scale(e, F->fd);
-        *nw = v3_scale(e, F->nw);
-    } else {
-        *fe = v3_axpy(*fe, F->fe, e);
-        *fd = v3_axpy(*fd, F->fd, e);
-        *nw = v3_axpy(*nw, F->nw, e);
+#define DEM_B4(x) ((dem_v4){(x), (x), (x), (x)})
+    const dem_v4 sa = FA->a + FB->a; /* delta, kn delta^3, F' */
+    A->S += sa[0];
+    A->e3 += sa[1];
+    A->N += sa[2];
+    *wtot += FA->s0[2] + FB->s0[2];
+    const double e1[3] = {ea.x, ea.y, ea.z}, e2[3] = {eb.x, eb.y, eb.z};
+    const double q1[3] = {p1a.x, p1a.y, p1a.z}, q2[3] = {p2a.x, p2a.y, p2a.z};
+    const double r1[3] = {p1b.x, p1b.y, p1b.z}, r2[3] = {p2b.x, p2b.y, p2b.z};
+    const double of[3] = {off.x, off.y, off.z};
+    dem_v4 RA[3], RB[3];
+    for (int k = 0; k < 3; k++) {
+        F[k] = FA->s0 * DEM_B4(e1[k]) + FB->s0 * DEM_B4(e2[k]);
+        RA[k] = FA->sc * DEM_B4(q1[k]) + FA->ss * DEM_B4(q2[k]);
+        RB[k] = FB->sc * DEM_B4(r1[k]) + FB->ss * DEM_B4(r2[k]) + FB->s0 * DEM_B4(of[k]);
     }
-    ij_vec3 re = v3_axpy(v3_scale(p1, F->tec), F->tes, p2);
-    ij_vec3 rd = v3_axpy(v3_scale(p1, F->tdc), F->tds, p2);
-    ij_vec3 rx = v3_axpy(v3_axpy(v3_scale(p1, F->xc), F->xs, p2), F->xn, e);
-    if (has_off) {
-        re = v3_axpy(re, F->fe, off);
-        rd = v3_axpy(rd, F->fd, off);
-        rx = v3_axpy(rx, F->w, off);
-    }
-    if (first) {
-        *te = v3_cross(re, e);
-        *td = v3_cross(rd, e);
-        *xw = rx;
-    } else {
-        *te = v3_add(*te, v3_cross(re, e));
-        *td = v3_add(*td, v3_cross(rd, e));
-        *xw = v3_add(*xw, rx);
-    }
+    /* torques R x e, lanes (te, td) */
+    T[0] = RA[1] * DEM_B4(ea.z) - RA[2] * DEM_B4(ea.y) + (RB[1] * DEM_B4(eb.z) - RB[2] * DEM_B4(eb.y));
+    T[1] = RA[2] * DEM_B4(ea.x) - RA[0] * DEM_B4(ea.z) + (RB[2] * DEM_B4(eb.x) - RB[0] * DEM_B4(eb.z));
+    T[2] = RA[0] * DEM_B4(ea.y) - RA[1] * DEM_B4(ea.x) + (RB[0] * DEM_B4(eb.y) - RB[1] * DEM_B4(eb.x));
+    const double xa = FA->a[3], xb = FB->a[3];
+    *xw = v3(RA[0][2] + xa * ea.x + (RB[0][2] + xb * eb.x), RA[1][2] + xa * ea.y + (RB[1][2] + xb * eb.y),
+             RA[2][2] + xa * ea.z + (RB[2][2] + xb * eb.z));
 }
 
 /* Totals of the samples -> the contact record, with the tangential spring
  * at the force-weighted point. fe ... nw, wtot: the sums (of A's samples
  * and any face or axis groups); nfb: normal when the weighted normals
- * cancel. */
-static inline __attribute__((always_inline)) void
-acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, ij_vec3 td, ij_vec3 xw, ij_vec3 nw,
-           double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o)
+ * cancel. rec: which of the record's optional fields to write
+ * (DEM_REC_POINT: the contact point, for fixed bodies; DEM_REC_TB: the
+ * torques on b, for floe-floe pairs). */
+enum { DEM_REC_POINT = 1, DEM_REC_TB = 2 };
+/* the tangential spring of acc_finish (and the record's point, tb_t) */
+static inline __attribute__((always_inline)) void acc_finish_t(const dem *d, const dem_acc *A, double iS, ij_vec3 xw,
+                                                               ij_vec3 nw, double wtot, ij_vec3 ca, ij_vec3 dcab,
+                                                               double mu, ij_vec3 nfb, ij_vec3 *hist,
+                                                               dem_contact_out *o, const int rec)
 {
-    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
-        *hist = v3(0, 0, 0);
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
-        return;
-    }
-    const double iS = 1.0 / A->S;
-    const ij_vec3 f_el = v3_scale(fe, iS), f_damp = v3_scale(fd, iS);
-    const ij_vec3 t_el = v3_scale(te, iS), t_damp = v3_scale(td, iS);
-    o->touching = 1;
-    o->overlap = A->dmax;
-    o->f_el = f_el;
-    o->f_damp = f_damp;
-    o->t_el = t_el;
-    o->t_damp = t_damp;
-    o->e_el = 0.5 * A->e3 * iS;
-    o->e_t = 0;
-    /* torques on b about cb from -F at the same points:
-     * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
-    ij_vec3 dcab = v3_sub(ca, cb);
-    o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
-    o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
     ij_vec3 n = v3_unit_or(nw, 1e-300, nfb);
     ij_vec3 ra = v3_scale(xw, 1.0 / wtot);
-    ij_vec3 x = v3_add(ca, ra);
-    o->point = x;
+    if (rec & DEM_REC_POINT) o->point = v3_add(ca, ra);
 
     /* tangential spring at x, normal n */
     const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
     const double ct = A->cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
-    ij_vec3 rb = v3_sub(x, cb);
     ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, ra));
     ij_vec3 vt = v3_perp(vrel, n);
     ij_vec3 h = *hist;
@@ -276,10 +257,77 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
         if (F2 > cap * cap && F2 > 0) F = v3_scale(F, cap / sqrt(F2));
     }
     *hist = h;
-    if (kt > 0) o->e_t = 0.5 * v3_norm2(h) / kt;
+    o->e_t = kt > 0 ? 0.5 * v3_norm2(h) / kt : 0.0;
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
-    o->tb_t = v3_neg(v3_cross(rb, F));
+    if (rec & DEM_REC_TB) o->tb_t = v3_neg(v3_add(o->t_t, v3_cross(dcab, F)));
+}
+
+static inline __attribute__((always_inline)) void
+acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, ij_vec3 td, ij_vec3 xw, ij_vec3 nw,
+           double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o,
+           const int rec)
+{
+    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
+        *hist = v3(0, 0, 0);
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
+    const double iS = 1.0 / A->S;
+    const ij_vec3 f_el = v3_scale(fe, iS), f_damp = v3_scale(fd, iS);
+    const ij_vec3 t_el = v3_scale(te, iS), t_damp = v3_scale(td, iS);
+    o->touching = 1;
+    o->overlap = A->dmax;
+    o->f_el = f_el;
+    o->f_damp = f_damp;
+    o->t_el = t_el;
+    o->t_damp = t_damp;
+    o->e_el = 0.5 * A->e3 * iS;
+    /* torques on b about cb from -F at the same points:
+     * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
+    const ij_vec3 dcab = v3_sub(ca, cb);
+    if (rec & DEM_REC_TB) {
+        o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
+        o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
+    }
+    acc_finish_t(d, A, iS, xw, nw, wtot, ca, dcab, mu, nfb, hist, o, rec);
+}
+
+/* acc_finish for the face sums of faces_fold (F, T: per component k,
+ * lanes el, damp), the families as vector lanes; floe-floe record */
+static inline __attribute__((always_inline)) void acc_finish_faces(const dem *d, const dem_acc *A, const dem_v4 F[3],
+                                                                   const dem_v4 T[3], ij_vec3 xw, double wtot,
+                                                                   ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb,
+                                                                   ij_vec3 *hist, dem_contact_out *o)
+{
+    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
+        *hist = v3(0, 0, 0);
+        o->touching = 0;
+        o->overlap = 0;
+        o->e_el = o->e_t = 0;
+        return;
+    }
+    const double iS = 1.0 / A->S;
+    const dem_v4 vS = {iS, iS, iS, iS};
+    const dem_v4 Fx = F[0] * vS, Fy = F[1] * vS, Fz = F[2] * vS;
+    const dem_v4 Tx = T[0] * vS, Ty = T[1] * vS, Tz = T[2] * vS;
+    o->touching = 1;
+    o->overlap = A->dmax;
+    o->f_el = v3(Fx[0], Fy[0], Fz[0]);
+    o->f_damp = v3(Fx[1], Fy[1], Fz[1]);
+    o->t_el = v3(Tx[0], Ty[0], Tz[0]);
+    o->t_damp = v3(Tx[1], Ty[1], Tz[1]);
+    o->e_el = 0.5 * A->e3 * iS;
+    /* torques on b: -(t + (ca - cb) x f), both families at once */
+    const ij_vec3 dcab = v3_sub(ca, cb);
+    const dem_v4 dx = {dcab.x, dcab.x, dcab.x, dcab.x}, dy = {dcab.y, dcab.y, dcab.y, dcab.y},
+                 dz = {dcab.z, dcab.z, dcab.z, dcab.z};
+    const dem_v4 Bx = -(Tx + (dy * Fz - dz * Fy)), By = -(Ty + (dz * Fx - dx * Fz)), Bz = -(Tz + (dx * Fy - dy * Fx));
+    o->tb_el = v3(Bx[0], By[0], Bz[0]);
+    o->tb_damp = v3(Bx[1], By[1], Bz[1]);
+    acc_finish_t(d, A, iS, xw, v3(F[0][3], F[1][3], F[2][3]), wtot, ca, dcab, mu, nfb, hist, o, DEM_REC_TB);
 }
 
 /* the sums of A plus two axis groups, into acc_finish */
@@ -294,7 +342,7 @@ static inline __attribute__((always_inline)) void acc_finish_axes(const dem *d, 
     te = v3_add(v3_add(te, v3_cross(X0->te, X0->e)), v3_cross(X1->te, X1->e));
     td = v3_add(v3_add(td, v3_cross(X0->td, X0->e)), v3_cross(X1->td, X1->e));
     nw = v3_axpy(v3_axpy(nw, X0->nw, X0->e), X1->nw, X1->e);
-    acc_finish(d, A, fe, fd, te, td, A->xw, nw, A->wtot, ca, cb, mu, nfb, hist, o);
+    acc_finish(d, A, fe, fd, te, td, A->xw, nw, A->wtot, ca, cb, mu, nfb, hist, o, DEM_REC_TB);
 }
 
 /* The body, inlined into dem_combine (any b) and combine_static (b fixed:
@@ -302,7 +350,7 @@ static inline __attribute__((always_inline)) void acc_finish_axes(const dem *d, 
 static inline __attribute__((always_inline)) void
 combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap, ij_vec3 ca,
              ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb, double mu,
-             ij_vec3 *hist, dem_contact_out *o, const int bstatic)
+             ij_vec3 *hist, dem_contact_out *o, const int bstatic, const int rec)
 {
     int any = 0;
     for (int s = 0; s < ns; s++) any |= gap[s] < 0;
@@ -318,7 +366,7 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
     for (int s = 0; s < ns; s++)
         if (gap[s] < 0) acc_add(&A, -gap[s], v3_sub(pt[s], ca), nrm[s]);
     acc_finish(d, &A, A.fe, A.fd, A.te, A.td, A.xw, A.nw, A.wtot, ca, cb, mu, ns > 0 ? nrm[0] : v3(0, 0, 1), hist,
-               o);
+               o, rec);
 }
 
 /* dem_combine against a fixed body b (zero velocity, infinite mass) */
@@ -327,7 +375,7 @@ static inline void combine_static(const dem *d, int ns, const ij_vec3 *pt, const
                                   ij_vec3 cb, double mu, ij_vec3 *hist, dem_contact_out *o)
 {
     const ij_vec3 z = v3(0, 0, 0);
-    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, z, z, INFINITY, mu, hist, o, 1);
+    combine_impl(d, ns, pt, nrm, gap, ca, va, wa, ma, cb, z, z, INFINITY, mu, hist, o, 1, DEM_REC_POINT);
 }
 
 #endif
