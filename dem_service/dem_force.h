@@ -223,20 +223,18 @@ static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const d
  * (DEM_REC_POINT: the contact point, for fixed bodies; DEM_REC_TB: the
  * torques on b, for floe-floe pairs). */
 enum { DEM_REC_POINT = 1, DEM_REC_TB = 2 };
-/* the tangential spring of acc_finish (and the record's point, tb_t) */
-static inline __attribute__((always_inline)) void acc_finish_t(const dem *d, const dem_acc *A, double iS, ij_vec3 xw,
-                                                               ij_vec3 nw, double wtot, ij_vec3 ca, ij_vec3 dcab,
-                                                               double mu, ij_vec3 nfb, ij_vec3 *hist,
-                                                               dem_contact_out *o, const int rec)
-{
-    ij_vec3 n = v3_unit_or(nw, 1e-300, nfb);
-    ij_vec3 ra = v3_scale(xw, 1.0 / wtot);
-    if (rec & DEM_REC_POINT) o->point = v3_add(ca, ra);
 
-    /* tangential spring at x, normal n */
+/* The tangential spring of one contact (docs/model.md part 3, "Force laws"):
+ * the stored spring *hist is turned into the tangent plane of n keeping its
+ * length, loaded by -k_t dt v_t, capped at cap = mu N (sliding: Coulomb);
+ * the force is the spring plus the dashpot -c_t v_t, capped the same way.
+ * Returns the force on a; *e_t gets the stored energy |h|^2 / (2 k_t). Used by
+ * the floe-floe pairs (acc_finish_t) and the planar bed (dem_walls.c). */
+static inline __attribute__((always_inline)) ij_vec3 dem_tangential(const dem *d, ij_vec3 vrel, ij_vec3 n,
+                                                                    double cap, double ct, ij_vec3 *hist,
+                                                                    double *e_t)
+{
     const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
-    const double ct = A->cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
-    ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, ra));
     ij_vec3 vt = v3_perp(vrel, n);
     ij_vec3 h = *hist;
     double hm2 = v3_norm2(h);
@@ -245,7 +243,6 @@ static inline __attribute__((always_inline)) void acc_finish_t(const dem *d, con
     /* rotate the stored spring into the current tangent plane, keeping its length */
     h = hpm2 > 1e-300 ? v3_scale(hp, sqrt(hm2 / hpm2)) : v3(0, 0, 0);
     h = v3_axpy(h, -kt * dt, vt);
-    double cap = mu * A->N * iS;
     ij_vec3 F;
     double h2 = v3_norm2(h);
     if (h2 > cap * cap) { /* sliding: Coulomb */
@@ -257,7 +254,23 @@ static inline __attribute__((always_inline)) void acc_finish_t(const dem *d, con
         if (F2 > cap * cap && F2 > 0) F = v3_scale(F, cap / sqrt(F2));
     }
     *hist = h;
-    o->e_t = kt > 0 ? 0.5 * v3_norm2(h) / kt : 0.0;
+    *e_t = kt > 0 ? 0.5 * v3_norm2(h) / kt : 0.0;
+    return F;
+}
+/* the tangential spring of acc_finish (and the record's point, tb_t) */
+static inline __attribute__((always_inline)) void acc_finish_t(const dem *d, const dem_acc *A, double iS, ij_vec3 xw,
+                                                               ij_vec3 nw, double wtot, ij_vec3 ca, ij_vec3 dcab,
+                                                               double mu, ij_vec3 nfb, ij_vec3 *hist,
+                                                               dem_contact_out *o, const int rec)
+{
+    ij_vec3 n = v3_unit_or(nw, 1e-300, nfb);
+    ij_vec3 ra = v3_scale(xw, 1.0 / wtot);
+    if (rec & DEM_REC_POINT) o->point = v3_add(ca, ra);
+
+    /* tangential spring at x, normal n */
+    const double ct = A->cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
+    ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, ra));
+    ij_vec3 F = dem_tangential(d, vrel, n, mu * A->N * iS, ct, hist, &o->e_t);
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
     if (rec & DEM_REC_TB) o->tb_t = v3_neg(v3_add(o->t_t, v3_cross(dcab, F)));

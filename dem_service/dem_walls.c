@@ -623,7 +623,7 @@ __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_
      * (q = k_n del + c_n vapp), or 0 when q < 0 (no tension): the sums below
      * are over del^2 and del max(q, 0) and are divided by S once */
     const ij_vec3 va = d->v[i], wa = d->ww[i];
-    const double kn = d->P.kn, kt = d->P.kn * d->P.kt_ratio, dt = d->dt, mu = d->P.mu_bed;
+    const double kn = d->P.kn, mu = d->P.mu_bed;
     const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
     const double ct = cn * d->sqrt_kt_ratio;
     const double vn = v3_dot(va, N);
@@ -673,28 +673,9 @@ __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_
     ij_vec3 r = v3_axpy(v3_add(v3_scale(ex, R * Xa * iw), v3_scale(ey, R * Xb * iw)), -0.5 * (s + Xn * iw), N);
     o->point = v3_add(c, r);
 
-    /* tangential spring at the point, normal N: as combine_impl */
+    /* tangential spring at the point, normal N (the law of the pairs) */
     ij_vec3 vrel = v3_add(va, v3_cross(wa, r));
-    ij_vec3 vt = v3_perp(vrel, N);
-    ij_vec3 h = *hist;
-    double hm2 = v3_norm2(h);
-    ij_vec3 hp = v3_perp(h, N);
-    double hpm2 = v3_norm2(hp);
-    h = hpm2 > 1e-300 ? v3_scale(hp, sqrt(hm2 / hpm2)) : zero;
-    h = v3_axpy(h, -kt * dt, vt);
-    double cap = mu * Nsum;
-    ij_vec3 F;
-    double h2 = v3_norm2(h);
-    if (h2 > cap * cap) { /* sliding: Coulomb */
-        h = v3_scale(h, cap / sqrt(h2));
-        F = h;
-    } else {
-        F = v3_axpy(h, -ct, vt);
-        double F2 = v3_norm2(F);
-        if (F2 > cap * cap && F2 > 0) F = v3_scale(F, cap / sqrt(F2));
-    }
-    *hist = h;
-    if (kt > 0) o->e_t = 0.5 * v3_norm2(h) / kt;
+    ij_vec3 F = dem_tangential(d, vrel, N, mu * Nsum, ct, hist, &o->e_t);
     o->f_t = F;
     o->t_t = v3_cross(r, F);
     return 1;
