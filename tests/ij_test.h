@@ -7,6 +7,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+/* Reproducible uniform numbers in [0, 1) for the tests' random cases (a
+ * 64-bit LCG, Knuth's MMIX constants; the top 53 bits). Each test seeds it. */
+static unsigned long long ij_test_rng = 12345;
+static inline void ij_test_seed(unsigned long long s) { ij_test_rng = s; }
+static inline double urand(void)
+{
+    ij_test_rng = ij_test_rng * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (ij_test_rng >> 11) * (1.0 / 9007199254740992.0);
+}
+
 static int ij_test_failures = 0;
 static int ij_test_checks = 0;
 

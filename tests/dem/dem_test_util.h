@@ -9,6 +9,18 @@
 
 #include "dem.h"
 #include "ij_log.h"
+#include "ij_test.h"
+
+/* A random unit vector, uniform on the sphere (rejection from the cube,
+ * urand of ij_test.h). */
+static inline ij_vec3 runit(void)
+{
+    for (;;) {
+        ij_vec3 v = v3(2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1);
+        double n = v3_norm(v);
+        if (n > 0.1 && n <= 1) return v3_scale(v, 1.0 / n);
+    }
+}
 
 typedef struct {
     ij_scene s;

@@ -13,13 +13,6 @@
 #include "dem_test_util.h"
 #include "ij_test.h"
 
-static unsigned long long rs = 2024;
-static double urand(void)
-{
-    rs = rs * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (rs >> 11) * (1.0 / 9007199254740992.0);
-}
-
 #define SCENE                                                                                          \
     "name: buoyancy\nseed: 3\n"                                                                        \
     "time: {duration: 10, dt_couple: 0.1}\n"                                                           \
@@ -92,6 +85,7 @@ static double random_stage(const dem *d, int i, double S)
 
 int main(void)
 {
+    ij_test_seed(2024);
     ij_log_set_level(IJ_LOG_WARN);
     dem_fixture f;
     if (fixture_open(&f, SCENE) != 0) return 1;

@@ -11,23 +11,9 @@
  *    useful: reject most of a set of clearly separated pairs. */
 #include "dem_fluid.h"
 #include "dem_internal.h"
+#include "dem_test_util.h"
 #include "ij_test.h"
 
-static unsigned long long rs = 12345;
-static double urand(void)
-{
-    rs = rs * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (rs >> 11) * (1.0 / 9007199254740992.0);
-}
-
-static ij_vec3 runit(void)
-{
-    for (;;) {
-        ij_vec3 v = v3(2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1);
-        double n = v3_norm(v);
-        if (n > 0.1 && n <= 1) return v3_scale(v, 1.0 / n);
-    }
-}
 
 static ij_vec3 proj(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
 {
@@ -60,6 +46,7 @@ static double disk_dist2(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 
 
 int main(void)
 {
+    ij_test_seed(12345);
     /* ij_sincos: 2e6 points; libm is correctly rounded to < 1 ulp, the series
      * adds a few roundings: 4e-16 absolute (values <= 1) */
     double es = 0, ec = 0;

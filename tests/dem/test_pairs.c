@@ -31,21 +31,6 @@ static const char *yaml =
     "  numerics: {dt: 4.0e-3}\n"
     "prescribed_flow: {stage: 90}\n";
 
-static unsigned long long rs = 777;
-static double urand(void)
-{
-    rs = rs * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (rs >> 11) * (1.0 / 9007199254740992.0);
-}
-
-static ij_vec3 runit(void)
-{
-    for (;;) {
-        ij_vec3 v = v3(2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1);
-        double n = v3_norm(v);
-        if (n > 0.1 && n <= 1) return v3_scale(v, 1.0 / n);
-    }
-}
 
 static ij_vec3 tilted(double maxdeg)
 {
@@ -78,6 +63,7 @@ static void sample(ij_vec3 P, int ona, ij_vec3 cy, ij_vec3 ny, double Ry, double
 
 int main(void)
 {
+    ij_test_seed(777);
     dem_fixture f;
     if (fixture_open(&f, yaml) != 0) return 1;
     dem *d = f.d;
