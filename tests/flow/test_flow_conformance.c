@@ -24,6 +24,16 @@ static char *scene(char *buf, size_t n, const char *shape, double W, double z, d
                   dur, dtc, shape, L, dx, S, nb, W, zs, flow);
 }
 
+/* ft_open for one case: a failure to open counts as a failed check and
+ * leaves nothing open. */
+static int open_case(ft_run *r, const char *text, const char *model)
+{
+    int rc = ft_open(r, text, model);
+    IJ_CHECK(rc == 0);
+    if (rc) ft_close(r);
+    return rc;
+}
+
 /* Uniform flow: every section at normal depth, before and after 20 steps.
  * c < 1: a cover on the fraction c of the width (the equivalent layer of
  * ft_uniform_q_cov); c = 1: a full cover, eq 3 written out (ft_uniform_q). */
@@ -45,12 +55,8 @@ static void case_uniform(const char *model, const char *shape, double W, double 
         ft_fmt(flow, sizeof flow, "  upstream: {discharge: %g}\n", Q);
     scene(text, sizeof text, shape, W, z, 600, 10, S, nb, 100, 5, flow);
     ft_run r;
-    int rc = ft_open(&r, text, model);
-    IJ_CHECK(rc == 0);
-    if (rc) {
-        ft_close(&r);
-        return;
-    }
+    int rc = open_case(&r, text, model);
+    if (rc) return;
     const double hn = c < 1 ? ft_normal_depth_cov(Q, W, z, nb, ni, S, T, c, rho, lam)
                             : ft_normal_depth(Q, W, z, nb, ni, S, T, rho, lam);
     /* The discrete steady equations hold uniform flow exactly (the friction
@@ -106,12 +112,8 @@ static void case_m1(const char *model)
            Q, Hd);
     scene(text, sizeof text, "trapezoidal", W, z, L, 10, S, nb, 10, 1, flow);
     ft_run r;
-    int rc = ft_open(&r, text, model);
-    IJ_CHECK(rc == 0);
-    if (rc) {
-        ft_close(&r);
-        return;
-    }
+    int rc = open_case(&r, text, model);
+    if (rc) return;
     gvf p = {W, z, nb, S, Q, 9.81, strcmp(model, "diffusive") != 0};
     double worst = 0;
     for (int i = 0; i < r.ch.n; i++) {
@@ -136,12 +138,8 @@ static void case_hydrograph(const char *model)
            "  theta: 0.6\n  upstream: {hydrograph: [[0, 20], [100, 20], [300, 60], [600, 20]]}\n");
     scene(text, sizeof text, "trapezoidal", 20, 2, 1000, 10, 0.001, 0.03, 900, 2, flow);
     ft_run r;
-    int rc = ft_open(&r, text, model);
-    IJ_CHECK(rc == 0);
-    if (rc) {
-        ft_close(&r);
-        return;
-    }
+    int rc = open_case(&r, text, model);
+    if (rc) return;
     flow_totals t0, t1;
     r.ops->totals(r.m, &t0);
     double qout_max = 0, tpeak = 0;
@@ -176,12 +174,8 @@ static void case_ice_mass(const char *model)
            "  ice: {type: cover, thickness: 0.5, porosity: 0.3, from: -300, to: -100, velocity: 1.5}\n");
     scene(text, sizeof text, "rectangular", 20, 0, 600, 5, 0.001, 0.03, 700, 1, flow);
     ft_run r;
-    int rc = ft_open(&r, text, model);
-    IJ_CHECK(rc == 0);
-    if (rc) {
-        ft_close(&r);
-        return;
-    }
+    int rc = open_case(&r, text, model);
+    if (rc) return;
     flow_totals t0, t1;
     r.ops->totals(r.m, &t0);
     double vice_max = 0, worst = 0;
