@@ -224,6 +224,16 @@ static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const d
  * torques on b, for floe-floe pairs). */
 enum { DEM_REC_POINT = 1, DEM_REC_TB = 2 };
 
+/* A contact found apart: its spring history is reset, and its record says
+ * only that (readers look at `touching` first; the rest is left as is). */
+static inline void dem_contact_apart(ij_vec3 *hist, dem_contact_out *o)
+{
+    *hist = v3(0, 0, 0);
+    o->touching = 0;
+    o->overlap = 0;
+    o->e_el = o->e_t = 0;
+}
+
 /* The tangential spring of one contact (docs/model.md part 3, "Force laws"):
  * the stored spring *hist is turned into the tangent plane of n keeping its
  * length, loaded by -k_t dt v_t, capped at cap = mu N (sliding: Coulomb);
@@ -281,11 +291,8 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
            double wtot, ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb, ij_vec3 *hist, dem_contact_out *o,
            const int rec)
 {
-    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
-        *hist = v3(0, 0, 0);
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
+    if (!(A->S > 0)) { /* apart */
+        dem_contact_apart(hist, o);
         return;
     }
     const double iS = 1.0 / A->S;
@@ -315,11 +322,8 @@ static inline __attribute__((always_inline)) void acc_finish_faces(const dem *d,
                                                                    ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb,
                                                                    ij_vec3 *hist, dem_contact_out *o)
 {
-    if (!(A->S > 0)) { /* apart: readers look at `touching` first, the rest is left as is */
-        *hist = v3(0, 0, 0);
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
+    if (!(A->S > 0)) { /* apart */
+        dem_contact_apart(hist, o);
         return;
     }
     const double iS = 1.0 / A->S;
@@ -367,11 +371,8 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
 {
     int any = 0;
     for (int s = 0; s < ns; s++) any |= gap[s] < 0;
-    if (!any) { /* apart: readers look at `touching` first, the rest is left as is */
-        *hist = v3(0, 0, 0);
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
+    if (!any) { /* apart */
+        dem_contact_apart(hist, o);
         return;
     }
     dem_acc A;

@@ -609,13 +609,9 @@ __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_
         BED_SAMPLE(ua, ub, sc - (ua * ax + ub * ay));
     }
 #undef BED_SAMPLE
-    const ij_vec3 zero = v3(0, 0, 0);
     ij_vec3 *hist = &d->hbed[i];
     if (ns == 0) {
-        *hist = zero;
-        o->touching = 0;
-        o->overlap = 0;
-        o->e_el = o->e_t = 0;
+        dem_contact_apart(hist, o);
         return 1;
     }
     /* force law: with S = sum del, sample s's spring is w k_n del = k_n
