@@ -18,6 +18,7 @@ HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 ROOT=$(cd "$HERE/.." && pwd)
 B=${1:-$ROOT/build}
 SCENE=${2:-$ROOT/launch/scenes/coupled_short.yaml}
+source "$HERE/logger.sh"
 if [ "${IJ_BENCH_NETNS:-0}" != 1 ]; then
     if [ "$(id -u)" = 0 ] && unshare -n true 2>/dev/null; then
         IJ_BENCH_NETNS=1 exec unshare -n -- bash "$0" "$B" "$SCENE"
@@ -52,7 +53,7 @@ echo "2. real run: $SCENE (logger recording)"
 for scheme in gauss-seidel jacobi; do
     S=$T/scene_$scheme.yaml
     sed "s/scheme: gauss-seidel/scheme: $scheme/; s/scheme: jacobi/scheme: $scheme/" "$SCENE" > "$S"
-    lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$T/$scheme.lcm" & L=$!
+    $(ij_logger_prio) lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$T/$scheme.lcm" & L=$!
     sleep 0.3
     export IJ_RUN_ID=$((1000 + RANDOM))
     "$B/dem_service/icejam-dem" --scene "$S" 2> "$T/dem.log" & d=$!

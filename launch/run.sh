@@ -23,6 +23,8 @@ set -uo pipefail
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 # shellcheck source=launch/lib.sh
 source "$HERE/lib.sh"
+# shellcheck source=launch/logger.sh
+source "$HERE/logger.sh"
 
 usage() {
     sed -n '2,20p' "$HERE/run.sh" | sed 's/^# \{0,1\}//'
@@ -145,7 +147,8 @@ trap on_interrupt INT TERM
 trap '[ -n "$LOGGER" ] && kill -INT "$LOGGER" 2>/dev/null; [ -n "$MONITOR" ] && kill -TERM "$MONITOR" 2>/dev/null' EXIT
 
 echo "icejam: scene $SCENE -> $OUT (services: $EXPECT; run $IJ_RUN_ID; $IJ_LCM_URL$([ "${IJ_NETNS:-0}" = 1 ] && echo ', private network namespace'))" >&2
-lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$OUT/run.lcm" &
+# ahead of every other process when we may (launch/logger.sh says why)
+$(ij_logger_prio) lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$OUT/run.lcm" &
 LOGGER=$!
 for _ in $(seq 1 50); do [ -e "$OUT/run.lcm" ] && break; sleep 0.05; done
 sleep 0.2
