@@ -46,6 +46,11 @@ static inline __attribute__((always_inline)) int lens_add(dem_acc *A, dem_axis *
     return 1;
 }
 
+/* 4-lane masks and shuffle indices (with dem_v4 of dem_force.h) */
+typedef long long dem_m4 __attribute__((vector_size(32)));
+typedef long long dem_i4 __attribute__((vector_size(32)));
+#define DEM_M4B(x) ((dem_m4){(x), (x), (x), (x)})
+
 /* Samples with general normals of the stacked fast path (rare: rim points
  * projecting outside the other disk), kept aside and added to the sums at
  * the end, so that the fast path carries no general sums */
@@ -114,7 +119,6 @@ static inline __attribute__((always_inline)) void rim_add(dem_acc *A, ij_vec3 P,
  * the other disk (radius Ro) iff Q - T c - h^2 <= Ro^2 (the squared in-plane
  * distance of the projection from the other centre, for rim points). */
 typedef struct {
-    ij_vec3 c0, p1, p2;
     double h0, h1, h2, Q, T, Ro2, sgn; /* sgn: +1 disk a, -1 disk b */
 } lens_side;
 
@@ -131,13 +135,8 @@ static inline __attribute__((always_inline)) int side_add(dem_acc *A, dem_face *
     if (L->Q - L->T * c - h * h > (rim0 ? L->Ro2 : L->Ro2 + tol) || !(ah > 1e-12)) return 0;
     double sig = h * L->sgn > 0 ? 1.0 : -1.0;
     /* overlap midpoint (P + Q)/2 + (R2b - R2a)/2 n: offset along the axis */
-    face_add(A, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h, rim0);
+    face_add(A->kn, A->cn, &A->dmax, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h, rim0);
     return 1;
-}
-
-static inline __attribute__((always_inline)) ij_vec3 side_point(const lens_side *L, double c, double s)
-{
-    return v3_axpy(v3_axpy(L->c0, c, L->p1), s, L->p2);
 }
 
 /* Alternating projections from (pa, pb), at most DEM_PROJ_ITERS, stopped
@@ -155,164 +154,246 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
     return 0;
 }
 
-/* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top).
- * Returns o->touching; pairs found apart before the force law leave *o as it
- * was (only the flag returned and *hist = 0 are written: most listed pairs
- * are apart, and their 270-byte records then stay out of the cache). */
-int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o)
+static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+
+/* The stacked fast path (the common pair in a jam: near-parallel floes whose
+ * projections overlap, |na.nb| > 0.9), each disk in its own 2-D frame: p1
+ * towards the other centre, p2 = n x p1 (docs/model.md (part 3) "Stacked
+ * floes"). A function of its own (not inlined into dem_pair_contact), so
+ * that the entry, which rejects half the pairs it sees, keeps few values
+ * live; the other stacked cases go on to pair_general. dab = cb - ca,
+ * D2 = |dab|^2, hn = dab.na, cab = na.nb (from the entry). */
+static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
+                                                  double D2, double hn, double cab, ij_vec3 *hist,
+                                                  dem_contact_out *o)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 dab = v3(dx, dy, dz), na = gi->n, nb = gj->n;
+    const double Ra = gi->r1, Rb = gj->r1;
+    /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
+    const double hnb = v3_dot(dab, nb);
+    const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
+    const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
+    const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
+    /* the projections overlap (in a's plane), neither inside the other, the
+     * centres not on one axis: else pair_general (the same tests) */
+    if (!(um2 < (Ra + Rb) * (Ra + Rb) && um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb))
+        return pair_general(d, i, j, hist, o);
+    const double sa = gi->r2, sb = gj->r2, ssum = sa + sb, hds = 0.5 * (sb - sa);
+    const double um = sqrt(um2), umb = sqrt(umb2);
+    const ij_vec3 p1a = v3_scale(uA, Ra / um), p2a = v3_cross(na, p1a);
+    const ij_vec3 p1b = v3_scale(uB, -Rb / umb), p2b = v3_cross(nb, p1b);
+    lens_side LA, LB;
+    LA.h0 = -hnb;
+    LA.h1 = v3_dot(p1a, nb);
+    LA.h2 = v3_dot(p2a, nb);
+    LA.Q = D2 + Ra * Ra;
+    LA.T = 2 * Ra * um;
+    LA.Ro2 = Rb * Rb;
+    LA.sgn = 1.0;
+    LB.h0 = hn;
+    LB.h1 = v3_dot(p1b, na);
+    LB.h2 = v3_dot(p2b, na);
+    LB.Q = D2 + Rb * Rb;
+    LB.T = 2 * Rb * umb;
+    LB.Ro2 = Ra * Ra;
+    LB.sgn = -1.0;
+    /* the sums of the force law: only the scalars and the relative velocity
+     * v0 + om x (x - ca), v0 = va - vb + wb x dab, om = wa - wb; the vector
+     * sums of general samples are set up only when there are some */
+    dem_acc A;
+    {
+        const double ma = gi->mass, mb = gj->mass;
+        const ij_vec3 wb = d->ww[j];
+        A.kn = d->P.kn;
+        A.cn = 2.0 * d->zeta * sqrt(ma * mb / (ma + mb) * A.kn);
+        A.v0 = v3_add(v3_sub(d->v[i], d->v[j]), v3_cross(wb, dab));
+        A.om = v3_sub(d->ww[i], wb);
+        A.S = A.dmax = A.e3 = A.N = A.wtot = 0;
+    }
+    gen_buf G;
+    G.n = 0;
+    dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
+    {
+        ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
+        face_init(&FA, v3_dot(A.v0, nb), v3_dot(p1a, gb), v3_dot(p2a, gb));
+        face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(p1b, ga), v3_dot(p2b, ga));
+    }
+    /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
+     * direction -+(h1, h2); projecting inside the other disk it is the
+     * closest pair (a fixed point of the projections), else refined */
+    if (1.0 - cab * cab > 0.0025) {
+        const ij_vec3 ca = gi->x, cb = gj->x;
+        double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
+        double c = LA.h1 * ih, sn = LA.h2 * ih;
+        if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
+            ij_vec3 pa = v3_axpy(v3_axpy(ca, c, p1a), sn, p2a), pb = disk_closest(cb, nb, Rb, pa);
+            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
+        }
+        ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
+        c = LB.h1 * ih;
+        sn = LB.h2 * ih;
+        if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
+            ij_vec3 pb = v3_axpy(v3_axpy(cb, c, p1b), sn, p2b), pa = disk_closest(ca, na, Ra, pb);
+            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
+        }
+    }
+    /* the two corners of the face region: where a's rim crosses the
+     * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
+     * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
+     * from cb, minus Rb^2), by Newton's method in c from the crossing at the
+     * centre height h0 (one start for both corners: the same c, s of either
+     * sign). Converged (|res| < 1e-9 m^2) the projection is off b's rim by at
+     * most 5e-10 / Rb m and the point is taken as on it: the distance |h| is
+     * then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not converged in 8
+     * steps (no crossing: c stays clamped at +-1): that rim point, tested
+     * exactly */
+    double cc[2], cs[2], ctol[2];
+    {
+        const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
+        double c00 = (QR - LA.h0 * LA.h0) * iT;
+        c00 = c00 > 1.0 ? 1.0 : (c00 < -1.0 ? -1.0 : c00); /* on a's rim */
+        const double s00 = sqrt(1.0 - c00 * c00);
+        for (int q = 0; q < 2; q++) {
+            const double sgs = q ? 1.0 : -1.0;
+            double c = c00, sn = sgs * s00, tol = 0.0;
+            for (int it = 0;; it++) {
+                if (it) {
+                    c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); /* on a's rim */
+                    sn = sgs * sqrt(1.0 - c * c);
+                }
+                if (it == 8) break;
+                double h = LA.h0 + LA.h1 * c + LA.h2 * sn;
+                double res = QR - LA.T * c - h * h;
+                if (fabs(res) < 1e-9) {
+                    tol = 1e-9;
+                    break;
+                }
+                /* dh/dc = h1 - h2 c / s (s != 0) */
+                double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
+                c += res / (LA.T + 2.0 * h * dh);
+            }
+            cc[q] = c;
+            cs[q] = sn;
+            ctol[q] = tol;
+        }
+    }
+    /* The four samples every stacked pair has, in the lanes of one vector
+     * (each lane the same IEEE operations as side_add and face_add on one
+     * sample): a's rim point towards b (c, s) = (1, 0), the two corners (on
+     * a), b's rim point towards a (1, 0) in b's frame. A lane is a face
+     * sample when its point projects inside the other disk (or on its rim,
+     * for a converged corner) and is not apart by its height; a lane that
+     * projects outside and might touch goes to its nearest rim point of the
+     * other disk (rare, below). */
+    {
+        const dem_v4 C = {1.0, cc[0], cc[1], 1.0}, S = {0.0, cs[0], cs[1], 0.0};
+        const dem_v4 h = (dem_v4){LA.h0, LA.h0, LA.h0, LB.h0} + (dem_v4){LA.h1, LA.h1, LA.h1, LB.h1} * C +
+                         (dem_v4){LA.h2, LA.h2, LA.h2, LB.h2} * S;
+        const dem_v4 ah = (dem_v4)((dem_m4)h & DEM_M4B(0x7fffffffffffffffLL));
+        const dem_v4 res = (dem_v4){LA.Q, LA.Q, LA.Q, LB.Q} - (dem_v4){LA.T, LA.T, LA.T, LB.T} * C - h * h;
+        const dem_m4 apart = ah >= DEM_B4(ssum);
+        const dem_m4 inside = ~(res > (dem_v4){LA.Ro2, LA.Ro2 + ctol[0], LA.Ro2 + ctol[1], LB.Ro2}) &
+                              (ah > DEM_B4(1e-12));
+        const dem_m4 on = ~apart & inside, off = ~apart & ~inside;
+        /* sig: the sign of h (of -h on b), +-1 */
+        const dem_v4 sig = (dem_v4)(((dem_m4)(h * (dem_v4){1.0, 1.0, 1.0, -1.0}) & DEM_M4B((long long)0x8000000000000000ULL)) |
+                                    (dem_m4)DEM_B4(1.0));
+        const dem_v4 del = (dem_v4)((dem_m4)(DEM_B4(ssum) - ah) & on); /* 0 in lanes not touching */
+        const dem_v4 ce = DEM_B4(hds) * sig - DEM_B4(0.5) * h;
+        const dem_v4 vapp = -sig * ((dem_v4){FA.k0, FA.k0, FA.k0, FB.k0} + (dem_v4){FA.g1, FA.g1, FA.g1, FB.g1} * C +
+                                    (dem_v4){FA.g2, FA.g2, FA.g2, FB.g2} * S);
+        const dem_v4 fe = DEM_B4(A.kn) * del * del;
+        dem_v4 fd = DEM_B4(A.cn) * del * vapp;
+        const dem_m4 tens = fe + fd < DEM_B4(0.0); /* no tension */
+        fd = (dem_v4)(((dem_m4)(-fe) & tens) | ((dem_m4)fd & ~tens));
+        const dem_v4 Ft = fe + fd;
+        const dem_m4 pos = Ft > DEM_B4(0.0);
+        const dem_v4 wt = (dem_v4)(((dem_m4)Ft & pos) | ((dem_m4)(DEM_B4(1e-30) * del) & ~pos));
+        /* per-sample rows (sig fe, sig fd, wt, sig wt) and (del, fe del, Ft,
+         * wt ce) by a 4 x 4 transposition; a's samples are lanes 0-2 */
+        const dem_v4 sfe = sig * fe, sfd = sig * fd, swt = sig * wt, fed = fe * del, wce = wt * ce;
+        const dem_i4 lo = {0, 4, 2, 6}, hi = {1, 5, 3, 7}, l2 = {0, 1, 4, 5}, h2 = {2, 3, 6, 7};
+        dem_v4 t0 = __builtin_shuffle(sfe, sfd, lo), t1 = __builtin_shuffle(sfe, sfd, hi);
+        dem_v4 t2 = __builtin_shuffle(wt, swt, lo), t3 = __builtin_shuffle(wt, swt, hi);
+        const dem_v4 u0 = __builtin_shuffle(t0, t2, l2), u1 = __builtin_shuffle(t1, t3, l2);
+        const dem_v4 u2 = __builtin_shuffle(t0, t2, h2), u3 = __builtin_shuffle(t1, t3, h2);
+        FA.s0 += u0 + u1 + u2;
+        FA.sc += u0 + u1 * DEM_B4(cc[0]) + u2 * DEM_B4(cc[1]);
+        FA.ss += u1 * DEM_B4(cs[0]) + u2 * DEM_B4(cs[1]);
+        FB.s0 += u3;
+        FB.sc += u3;
+        t0 = __builtin_shuffle(del, fed, lo);
+        t1 = __builtin_shuffle(del, fed, hi);
+        t2 = __builtin_shuffle(Ft, wce, lo);
+        t3 = __builtin_shuffle(Ft, wce, hi);
+        const dem_v4 a012 = __builtin_shuffle(t0, t2, l2) + __builtin_shuffle(t1, t3, l2) + __builtin_shuffle(t0, t2, h2);
+        const dem_v4 a3 = __builtin_shuffle(t1, t3, h2);
+        FA.a += a012; /* lane 3: a's wt ce (lanes 0-2 of the faces are summed) */
+        FB.a += a3;
+        const dem_v4 m = __builtin_shuffle(del, (dem_i4){2, 3, 0, 1});
+        const dem_m4 gt = m > del;
+        const dem_v4 mx = (dem_v4)(((dem_m4)m & gt) | ((dem_m4)del & ~gt));
+        const double dm = mx[0] > mx[1] ? mx[0] : mx[1];
+        if (dm > A.dmax) A.dmax = dm;
+        /* lanes projecting outside the other disk (rare) */
+        dem_m4 any = off | __builtin_shuffle(off, (dem_i4){2, 3, 0, 1});
+        if (any[0] | any[1]) {
+            const ij_vec3 ca = gi->x, cb = gj->x;
+            if (off[0]) rim_buf(&G, v3_add(ca, p1a), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+            for (int q = 0; q < 2; q++)
+                if (off[1 + q])
+                    rim_buf(&G, v3_axpy(v3_axpy(ca, cc[q], p1a), cs[q], p2a), cb, nb, Rb, 1.0, ca, ssum, hds, dab,
+                            nb);
+            if (off[3]) rim_buf(&G, v3_add(cb, p1b), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+        }
+    }
+    dem_v4 F[3], T[3];
+    ij_vec3 xw;
+    double wtot = 0;
+    faces_fold(&A, &FA, nb, p1a, p2a, &FB, na, p1b, p2b, dab, F, T, &xw, &wtot);
+    if (G.n) { /* samples with general normals (rare) */
+        const ij_vec3 zero = v3(0, 0, 0);
+        A.wtot = 0;
+        A.fe = A.fd = A.te = A.td = A.xw = A.nw = zero;
+        for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
+        wtot += A.wtot;
+        xw = v3_add(xw, A.xw);
+        F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
+        F[1] += (dem_v4){A.fe.y, A.fd.y, 0, A.nw.y};
+        F[2] += (dem_v4){A.fe.z, A.fd.z, 0, A.nw.z};
+        T[0] += (dem_v4){A.te.x, A.td.x, 0, 0};
+        T[1] += (dem_v4){A.te.y, A.td.y, 0, 0};
+        T[2] += (dem_v4){A.te.z, A.td.z, 0, 0};
+    }
+    acc_finish_faces(d, &A, F, T, xw, wtot, dab, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
+    return o->touching;
+}
+
+/* Every pair that is not a stacked fast-path pair: the rare stacked cases
+ * (one projection inside the other, centres on one axis) and the closest
+ * pair of the general path. Not inlined (see stacked_fast). */
+static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o)
 {
     const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
     ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n;
     double Ra = gi->r1, Rb = gj->r1, sa = gi->r2, sb = gj->r2;
     ij_vec3 dab = v3_sub(cb, ca);
-    double reach = gi->rout + gj->rout;
     const double ssum = sa + sb, hds = 0.5 * (sb - sa);
     ij_vec3 pt[DEM_MAXS], nr[DEM_MAXS];
     double gp[DEM_MAXS];
     int ns = 0;
-    const double D2 = v3_norm2(dab);
-    if (D2 >= reach * reach) { /* bounding spheres apart */
-        *hist = v3(0, 0, 0);
-        return 0; /* apart: the record is not touched (readers check the flag) */
-    }
-    /* Pairs that pass the sphere test but are apart by an exact lower bound
-     * of the core-disk distance (dem_disk_dist2_lower): the projections
-     * below would reach the same verdict, at several times the cost. In the
-     * jam this rejects half the pairs that pass the sphere test (floes a
-     * layer apart, in-layer neighbours just out of reach). The 1e-9 margin
-     * (far above round-off) leaves borderline pairs to the full test. */
-    if (dem_disk_dist2_lower(dab, na, nb, Ra, Rb) > ssum * ssum * (1.0 + 1e-9)) {
-        *hist = v3(0, 0, 0);
-        return 0; /* apart: the record is not touched (readers check the flag) */
-    }
-    /* the same dot products as in the bound (the compiler shares them) */
     const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
-    /* Near-parallel floes whose projections overlap (stacked, the common
-     * case in a jam): a face contact with no unique closest pair. Its
-     * samples are each rim point towards the other centre, the two corners
-     * of the face region (where a's rim crosses the cylinder over b's rim)
-     * and, when tilted, each rim point nearest the other plane; every sample
-     * is a point P of one disk against its closest point of the other, which
-     * is P's projection (distance one dot product) whenever that lies inside
-     * the other disk: closed form, no alternating projections
-     * (docs/model.md (part 3) "Stacked floes"). */
+    /* stacked (|na.nb| > 0.9) with overlapping projections: the cases that
+     * stacked_fast leaves (one projection inside the other, centres on one
+     * axis; the same tests), the samples in 3-D */
     if (fabs(cab) > 0.9) {
-        /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
-        const double hnb = v3_dot(dab, nb);
-        const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
-        const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
+        /* centre offset in a's plane: dab = hn na + uA */
+        const ij_vec3 uA = v3_axpy(dab, -hn, na);
+        const double um2 = v3_norm2(uA);
         if (um2 < (Ra + Rb) * (Ra + Rb)) { /* the projections overlap (in a's plane) */
-            const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
-            if (um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb) {
-                /* Fast path (the common stacked pair), each disk in its 2-D
-                 * frame: p1 towards the other centre, p2 = n x p1. */
-                const double um = sqrt(um2), umb = sqrt(umb2);
-                lens_side LA, LB;
-                LA.c0 = ca;
-                LA.p1 = v3_scale(uA, Ra / um);
-                LA.p2 = v3_cross(na, LA.p1);
-                LA.h0 = -hnb;
-                LA.h1 = v3_dot(LA.p1, nb);
-                LA.h2 = v3_dot(LA.p2, nb);
-                LA.Q = D2 + Ra * Ra;
-                LA.T = 2 * Ra * um;
-                LA.Ro2 = Rb * Rb;
-                LA.sgn = 1.0;
-                LB.c0 = cb;
-                LB.p1 = v3_scale(uB, -Rb / umb);
-                LB.p2 = v3_cross(nb, LB.p1);
-                LB.h0 = hn;
-                LB.h1 = v3_dot(LB.p1, na);
-                LB.h2 = v3_dot(LB.p2, na);
-                LB.Q = D2 + Rb * Rb;
-                LB.T = 2 * Rb * umb;
-                LB.Ro2 = Ra * Ra;
-                LB.sgn = -1.0;
-                dem_acc A;
-                acc_init(&A, d, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, 0);
-                gen_buf G;
-                G.n = 0;
-                dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
-                {
-                    ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
-                    face_init(&FA, v3_dot(A.v0, nb), v3_dot(LA.p1, gb), v3_dot(LA.p2, gb));
-                    face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(LB.p1, ga), v3_dot(LB.p2, ga));
-                }
-                /* each rim point towards the other centre */
-                if (!side_add(&A, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds, 1))
-                    rim_buf(&G, side_point(&LA, 1.0, 0.0), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
-                if (!side_add(&A, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds, 1))
-                    rim_buf(&G, side_point(&LB, 1.0, 0.0), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
-                /* tilted by more than ~2.9 deg: each rim point nearest the
-                 * other plane, direction -+(h1, h2); projecting inside the
-                 * other disk it is the closest pair (a fixed point of the
-                 * projections), else refined as before */
-                if (1.0 - cab * cab > 0.0025) {
-                    double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
-                    double c = LA.h1 * ih, sn = LA.h2 * ih;
-                    if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
-                        ij_vec3 pa = side_point(&LA, c, sn), pb = disk_closest(cb, nb, Rb, pa);
-                        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-                        pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
-                    }
-                    ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
-                    c = LB.h1 * ih;
-                    sn = LB.h2 * ih;
-                    if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
-                        ij_vec3 pb = side_point(&LB, c, sn), pa = disk_closest(ca, na, Ra, pb);
-                        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-                        pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
-                    }
-                }
-                /* the two corners of the face region: where a's rim crosses
-                 * the cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0
-                 * with s = +-sqrt(1 - c^2) (res: squared in-plane distance of
-                 * the projection from cb, minus Rb^2), by Newton's method in c
-                 * from the crossing at the centre height h0. Converged
-                 * (|res| < 1e-9 m^2) the projection is off b's rim by at most
-                 * 5e-10 / Rb m and the point is taken as on it: the distance
-                 * |h| is then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m);
-                 * not converged in 8 steps (no crossing: c stays clamped at
-                 * +-1): that rim point, tested exactly */
-                const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
-                for (int sgs = -1; sgs <= 1; sgs += 2) {
-                    double c = (QR - LA.h0 * LA.h0) * iT, sn = 0.0, tol = 0.0;
-                    for (int it = 0;; it++) {
-                        c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); /* on a's rim */
-                        sn = sgs * sqrt(1.0 - c * c);
-                        if (it == 8) break;
-                        double h = LA.h0 + LA.h1 * c + LA.h2 * sn;
-                        double res = QR - LA.T * c - h * h;
-                        if (fabs(res) < 1e-9) {
-                            tol = 1e-9;
-                            break;
-                        }
-                        /* dh/dc = h1 - h2 c / s (s != 0) */
-                        double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
-                        c += res / (LA.T + 2.0 * h * dh);
-                    }
-                    if (!side_add(&A, &FA, &LA, c, sn, tol, ssum, hds, 0))
-                        rim_buf(&G, side_point(&LA, c, sn), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
-                }
-                dem_v4 F[3], T[3];
-                ij_vec3 xw;
-                double wtot = A.wtot;
-                faces_fold(&A, &FA, nb, LA.p1, LA.p2, &FB, na, LB.p1, LB.p2, dab, F, T, &xw, &wtot);
-                if (G.n) { /* samples with general normals (rare) */
-                    for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
-                    wtot += A.wtot;
-                    xw = v3_add(xw, A.xw);
-                    F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
-                    F[1] += (dem_v4){A.fe.y, A.fd.y, 0, A.nw.y};
-                    F[2] += (dem_v4){A.fe.z, A.fd.z, 0, A.nw.z};
-                    T[0] += (dem_v4){A.te.x, A.td.x, 0, 0};
-                    T[1] += (dem_v4){A.te.y, A.td.y, 0, 0};
-                    T[2] += (dem_v4){A.te.z, A.td.z, 0, 0};
-                }
-                acc_finish_faces(d, &A, F, T, xw, wtot, ca, cb, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist,
-                                 o);
-                return o->touching;
-            }
             /* rare cases (one projection inside the other, centres on one
              * axis): the samples in 3-D, the lens from the projection along
              * the mean normal m */
@@ -462,6 +543,36 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
     combine_impl(d, ns, pt, nr, gp, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
                  gj->mass, d->P.mu_ice, hist, o, 0, DEM_REC_TB);
     return o->touching;
+}
+
+/* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top).
+ * Returns o->touching; pairs found apart before the force law leave *o as it
+ * was (only the flag returned and *hist = 0 are written: most listed pairs
+ * are apart, and their 270-byte records then stay out of the cache). */
+int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 na = gi->n, nb = gj->n, dab = v3_sub(gj->x, gi->x);
+    const double reach = gi->rout + gj->rout, D2 = v3_norm2(dab);
+    if (D2 >= reach * reach) { /* bounding spheres apart */
+        *hist = v3(0, 0, 0);
+        return 0; /* apart: the record is not touched (readers check the flag) */
+    }
+    /* Pairs that pass the sphere test but are apart by an exact lower bound
+     * of the core-disk distance (dem_disk_dist2_lower): the projections
+     * below would reach the same verdict, at several times the cost. In the
+     * jam this rejects half the pairs that pass the sphere test (floes a
+     * layer apart, in-layer neighbours just out of reach). The 1e-9 margin
+     * (far above round-off) leaves borderline pairs to the full test. */
+    const double ssum = gi->r2 + gj->r2;
+    if (dem_disk_dist2_lower(dab, na, nb, gi->r1, gj->r1) > ssum * ssum * (1.0 + 1e-9)) {
+        *hist = v3(0, 0, 0);
+        return 0; /* apart: the record is not touched (readers check the flag) */
+    }
+    /* the same dot products as in the bound (the compiler shares them) */
+    const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
+    if (fabs(cab) > 0.9) return stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, hist, o);
+    return pair_general(d, i, j, hist, o);
 }
 
 /* ---- bed: triangles binned once in a static grid ---------------------------- */

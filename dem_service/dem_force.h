@@ -157,12 +157,13 @@ static inline __attribute__((always_inline)) void face_init(dem_face *F, double 
 
 /* one touching face sample: overlap del > 0, normal sig e, coordinates
  * (c, s), overlap midpoint offset ce along e */
-static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face *F, double del, double sig,
-                                                           double c, double s, double ce, const int rim0)
+static inline __attribute__((always_inline)) void face_add(double kn, double cn, double *dmax, dem_face *F,
+                                                           double del, double sig, double c, double s, double ce,
+                                                           const int rim0)
 {
     /* rim0: the point (1, 0) (c = 1, s = 0: the terms in s are +-0) */
     double vapp = rim0 ? -sig * (F->k0 + F->g1) : -sig * (F->k0 + F->g1 * c + F->g2 * s);
-    double fe = A->kn * del * del, fd = A->cn * del * vapp;
+    double fe = kn * del * del, fd = cn * del * vapp;
     if (fe + fd < 0) fd = -fe; /* no tension */
     double Ft = fe + fd;
     double wt = Ft > 0 ? Ft : 1e-30 * del;
@@ -176,7 +177,7 @@ static inline __attribute__((always_inline)) void face_add(dem_acc *A, dem_face 
         F->ss += u * vs;
     }
     F->a += (dem_v4){del, fe * del, Ft, wt * ce};
-    if (del > A->dmax) A->dmax = del;
+    if (del > *dmax) *dmax = del;
 }
 
 /* The sums of the two faces (FA: samples on a, normal +-ea, frame p1a, p2a;
@@ -319,7 +320,7 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
  * lanes el, damp), the families as vector lanes; floe-floe record */
 static inline __attribute__((always_inline)) void acc_finish_faces(const dem *d, const dem_acc *A, const dem_v4 F[3],
                                                                    const dem_v4 T[3], ij_vec3 xw, double wtot,
-                                                                   ij_vec3 ca, ij_vec3 cb, double mu, ij_vec3 nfb,
+                                                                   ij_vec3 dab, double mu, ij_vec3 nfb,
                                                                    ij_vec3 *hist, dem_contact_out *o)
 {
     if (!(A->S > 0)) { /* apart */
@@ -337,14 +338,15 @@ static inline __attribute__((always_inline)) void acc_finish_faces(const dem *d,
     o->t_el = v3(Tx[0], Ty[0], Tz[0]);
     o->t_damp = v3(Tx[1], Ty[1], Tz[1]);
     o->e_el = 0.5 * A->e3 * iS;
-    /* torques on b: -(t + (ca - cb) x f), both families at once */
-    const ij_vec3 dcab = v3_sub(ca, cb);
+    /* torques on b: -(t + (ca - cb) x f), both families at once (dab = cb - ca) */
+    const ij_vec3 dcab = v3_neg(dab);
     const dem_v4 dx = {dcab.x, dcab.x, dcab.x, dcab.x}, dy = {dcab.y, dcab.y, dcab.y, dcab.y},
                  dz = {dcab.z, dcab.z, dcab.z, dcab.z};
     const dem_v4 Bx = -(Tx + (dy * Fz - dz * Fy)), By = -(Ty + (dz * Fx - dx * Fz)), Bz = -(Tz + (dx * Fy - dy * Fx));
     o->tb_el = v3(Bx[0], By[0], Bz[0]);
     o->tb_damp = v3(Bx[1], By[1], Bz[1]);
-    acc_finish_t(d, A, iS, xw, v3(F[0][3], F[1][3], F[2][3]), wtot, ca, dcab, mu, nfb, hist, o, DEM_REC_TB);
+    acc_finish_t(d, A, iS, xw, v3(F[0][3], F[1][3], F[2][3]), wtot, v3(0, 0, 0), dcab, mu, nfb, hist, o,
+                 DEM_REC_TB);
 }
 
 /* the sums of A plus two axis groups, into acc_finish */
