@@ -125,7 +125,8 @@ typedef struct {
 /* rim point (c, s) of side L: a face sample when it projects inside the
  * other disk (Q - T c - h^2 <= Ro^2 + tol) or is
  * apart by its height; returns 0 (nothing added) otherwise */
-static inline __attribute__((always_inline)) int side_add(dem_acc *A, dem_face *F, const lens_side *L, double c,
+static inline __attribute__((always_inline)) int side_add(double kn, double cn, double *dmax, dem_face *F,
+                                                          const lens_side *L, double c,
                                                           double s, double tol, double ssum, double hds,
                                                           const int rim0)
 {
@@ -135,7 +136,7 @@ static inline __attribute__((always_inline)) int side_add(dem_acc *A, dem_face *
     if (L->Q - L->T * c - h * h > (rim0 ? L->Ro2 : L->Ro2 + tol) || !(ah > 1e-12)) return 0;
     double sig = h * L->sgn > 0 ? 1.0 : -1.0;
     /* overlap midpoint (P + Q)/2 + (R2b - R2a)/2 n: offset along the axis */
-    face_add(A->kn, A->cn, &A->dmax, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h, rim0);
+    face_add(kn, cn, dmax, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h, rim0);
     return 1;
 }
 
@@ -154,6 +155,65 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
     return 0;
 }
 
+/* 3-D vectors in lanes 0-2 of a dem_v4 (one register with AVX), for the
+ * stacked fast path: each operation the same IEEE operations, in the same
+ * order, as its ij_vec3 counterpart. Lane 3 holds a copy of z (no zero to
+ * insert) and never enters lanes 0-2: the products, sums and cross products
+ * are lane-wise or permute lanes 0-2 only, the dot products and stores read
+ * lanes 0-2. */
+static inline __attribute__((always_inline)) dem_v4 v4_of(const ij_vec3 *p)
+{
+    return (dem_v4){p->x, p->y, p->z, p->z};
+}
+static inline __attribute__((always_inline)) ij_vec3 v3_of4(dem_v4 a) { return v3(a[0], a[1], a[2]); }
+static inline __attribute__((always_inline)) dem_v4 v4_bc(double x) { return (dem_v4){x, x, x, x}; }
+static inline __attribute__((always_inline)) double v4_dot(dem_v4 a, dem_v4 b)
+{
+    const dem_v4 m = a * b;
+    return (m[0] + m[1]) + m[2];
+}
+static inline __attribute__((always_inline)) dem_v4 v4_cross(dem_v4 a, dem_v4 b)
+{
+    const dem_i4 yzx = {1, 2, 0, 3}, zxy = {2, 0, 1, 3};
+    return __builtin_shuffle(a, yzx) * __builtin_shuffle(b, zxy) - __builtin_shuffle(a, zxy) * __builtin_shuffle(b, yzx);
+}
+static inline __attribute__((always_inline)) void v4_store3(ij_vec3 *p, dem_v4 a)
+{
+    p->x = a[0];
+    p->y = a[1];
+    p->z = a[2];
+}
+/* lane k of v in every lane */
+#define V4_LANE(v, k) __builtin_shuffle((v), (dem_i4){(k), (k), (k), (k)})
+
+/* dem_tangential (dem_force.h) on lane vectors, the same operations */
+static inline __attribute__((always_inline)) dem_v4 pair_tangential(const dem *d, dem_v4 vrel, dem_v4 n, double cap,
+                                                                    double ct, ij_vec3 *hist, double *e_t)
+{
+    const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
+    const dem_v4 vt = vrel - v4_bc(v4_dot(vrel, n)) * n;
+    dem_v4 h = v4_of(hist);
+    const double hm2 = v4_dot(h, h);
+    const dem_v4 hp = h - v4_bc(v4_dot(h, n)) * n;
+    const double hpm2 = v4_dot(hp, hp);
+    /* rotate the stored spring into the current tangent plane, keeping its length */
+    h = hpm2 > 1e-300 ? hp * v4_bc(sqrt(hm2 / hpm2)) : v4_bc(0.0);
+    h = h + v4_bc(-kt * dt) * vt;
+    dem_v4 F;
+    const double h2 = v4_dot(h, h);
+    if (h2 > cap * cap) { /* sliding: Coulomb */
+        h = h * v4_bc(cap / sqrt(h2));
+        F = h;
+    } else {
+        F = h + v4_bc(-ct) * vt;
+        const double F2 = v4_dot(F, F);
+        if (F2 > cap * cap && F2 > 0) F = F * v4_bc(cap / sqrt(F2));
+    }
+    v4_store3(hist, h);
+    *e_t = kt > 0 ? 0.5 * v4_dot(h, h) / kt : 0.0;
+    return F;
+}
+
 static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
 
 /* The stacked fast path (the common pair in a jam: near-parallel floes whose
@@ -162,18 +222,20 @@ static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_o
  * floes"). A function of its own (not inlined into dem_pair_contact), so
  * that the entry, which rejects half the pairs it sees, keeps few values
  * live; the other stacked cases go on to pair_general. dab = cb - ca,
- * D2 = |dab|^2, hn = dab.na, cab = na.nb (from the entry). */
+ * D2 = |dab|^2, hn = dab.na, cab = na.nb (from the entry). The 3-D vectors
+ * are lane vectors (x, y, z, 0), the sums of the force law the face sums of
+ * dem_force.h folded straight into the record. */
 static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
                                                   double D2, double hn, double cab, ij_vec3 *hist,
                                                   dem_contact_out *o)
 {
     const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 dab = v3(dx, dy, dz), na = gi->n, nb = gj->n;
+    const dem_v4 dab = {dx, dy, dz, dz}, na = v4_of(&gi->n), nb = v4_of(&gj->n);
     const double Ra = gi->r1, Rb = gj->r1;
     /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
-    const double hnb = v3_dot(dab, nb);
-    const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
-    const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
+    const double hnb = v4_dot(dab, nb);
+    const dem_v4 uA = dab - v4_bc(hn) * na, uB = dab - v4_bc(hnb) * nb;
+    const double um2 = v4_dot(uA, uA), umb2 = v4_dot(uB, uB);
     const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
     /* the projections overlap (in a's plane), neither inside the other, the
      * centres not on one axis: else pair_general (the same tests) */
@@ -181,63 +243,56 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         return pair_general(d, i, j, hist, o);
     const double sa = gi->r2, sb = gj->r2, ssum = sa + sb, hds = 0.5 * (sb - sa);
     const double um = sqrt(um2), umb = sqrt(umb2);
-    const ij_vec3 p1a = v3_scale(uA, Ra / um), p2a = v3_cross(na, p1a);
-    const ij_vec3 p1b = v3_scale(uB, -Rb / umb), p2b = v3_cross(nb, p1b);
+    const dem_v4 p1a = uA * v4_bc(Ra / um), p2a = v4_cross(na, p1a);
+    const dem_v4 p1b = uB * v4_bc(-Rb / umb), p2b = v4_cross(nb, p1b);
     lens_side LA, LB;
     LA.h0 = -hnb;
-    LA.h1 = v3_dot(p1a, nb);
-    LA.h2 = v3_dot(p2a, nb);
+    LA.h1 = v4_dot(p1a, nb);
+    LA.h2 = v4_dot(p2a, nb);
     LA.Q = D2 + Ra * Ra;
     LA.T = 2 * Ra * um;
     LA.Ro2 = Rb * Rb;
     LA.sgn = 1.0;
     LB.h0 = hn;
-    LB.h1 = v3_dot(p1b, na);
-    LB.h2 = v3_dot(p2b, na);
+    LB.h1 = v4_dot(p1b, na);
+    LB.h2 = v4_dot(p2b, na);
     LB.Q = D2 + Rb * Rb;
     LB.T = 2 * Rb * umb;
     LB.Ro2 = Ra * Ra;
     LB.sgn = -1.0;
-    /* the sums of the force law: only the scalars and the relative velocity
-     * v0 + om x (x - ca), v0 = va - vb + wb x dab, om = wa - wb; the vector
-     * sums of general samples are set up only when there are some */
-    dem_acc A;
-    {
-        const double ma = gi->mass, mb = gj->mass;
-        const ij_vec3 wb = d->ww[j];
-        A.kn = d->P.kn;
-        A.cn = 2.0 * d->zeta * sqrt(ma * mb / (ma + mb) * A.kn);
-        A.v0 = v3_add(v3_sub(d->v[i], d->v[j]), v3_cross(wb, dab));
-        A.om = v3_sub(d->ww[i], wb);
-        A.S = A.dmax = A.e3 = A.N = A.wtot = 0;
-    }
+    /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
+     * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
+    const double kn = d->P.kn, cn = 2.0 * d->zeta * sqrt(gi->mass * gj->mass / (gi->mass + gj->mass) * kn);
+    const dem_v4 wb = v4_of(&d->ww[j]), om = v4_of(&d->ww[i]) - wb;
+    const dem_v4 v0 = (v4_of(&d->v[i]) - v4_of(&d->v[j])) + v4_cross(wb, dab);
+    double dmax = 0;
     gen_buf G;
     G.n = 0;
     dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
     {
-        ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
-        face_init(&FA, v3_dot(A.v0, nb), v3_dot(p1a, gb), v3_dot(p2a, gb));
-        face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(p1b, ga), v3_dot(p2b, ga));
+        const dem_v4 gb = v4_cross(nb, om), ga = v4_cross(na, om);
+        face_init(&FA, v4_dot(v0, nb), v4_dot(p1a, gb), v4_dot(p2a, gb));
+        face_init(&FB, v4_dot(v0, na) + v4_dot(dab, ga), v4_dot(p1b, ga), v4_dot(p2b, ga));
     }
     /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
      * direction -+(h1, h2); projecting inside the other disk it is the
      * closest pair (a fixed point of the projections), else refined */
     if (1.0 - cab * cab > 0.0025) {
-        const ij_vec3 ca = gi->x, cb = gj->x;
+        const ij_vec3 ca = gi->x, cb = gj->x, na3 = gi->n, nb3 = gj->n;
         double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
         double c = LA.h1 * ih, sn = LA.h2 * ih;
-        if (!side_add(&A, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
-            ij_vec3 pa = v3_axpy(v3_axpy(ca, c, p1a), sn, p2a), pb = disk_closest(cb, nb, Rb, pa);
-            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
+        if (!side_add(kn, cn, &dmax, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
+            ij_vec3 pa = v3_axpy(v3_axpy(ca, c, v3_of4(p1a)), sn, v3_of4(p2a)), pb = disk_closest(cb, nb3, Rb, pa);
+            refine_pair(ca, na3, Ra, cb, nb3, Rb, DEM_PROJ_ITERS, &pa, &pb);
+            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, v3_of4(dab), nb3);
         }
         ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
         c = LB.h1 * ih;
         sn = LB.h2 * ih;
-        if (!side_add(&A, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
-            ij_vec3 pb = v3_axpy(v3_axpy(cb, c, p1b), sn, p2b), pa = disk_closest(ca, na, Ra, pb);
-            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
+        if (!side_add(kn, cn, &dmax, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
+            ij_vec3 pb = v3_axpy(v3_axpy(cb, c, v3_of4(p1b)), sn, v3_of4(p2b)), pa = disk_closest(ca, na3, Ra, pb);
+            refine_pair(ca, na3, Ra, cb, nb3, Rb, DEM_PROJ_ITERS, &pa, &pb);
+            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, v3_of4(dab), nb3);
         }
     }
     /* the two corners of the face region: where a's rim crosses the
@@ -305,8 +360,8 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         const dem_v4 ce = DEM_B4(hds) * sig - DEM_B4(0.5) * h;
         const dem_v4 vapp = -sig * ((dem_v4){FA.k0, FA.k0, FA.k0, FB.k0} + (dem_v4){FA.g1, FA.g1, FA.g1, FB.g1} * C +
                                     (dem_v4){FA.g2, FA.g2, FA.g2, FB.g2} * S);
-        const dem_v4 fe = DEM_B4(A.kn) * del * del;
-        dem_v4 fd = DEM_B4(A.cn) * del * vapp;
+        const dem_v4 fe = DEM_B4(kn) * del * del;
+        dem_v4 fd = DEM_B4(cn) * del * vapp;
         const dem_m4 tens = fe + fd < DEM_B4(0.0); /* no tension */
         fd = (dem_v4)(((dem_m4)(-fe) & tens) | ((dem_m4)fd & ~tens));
         const dem_v4 Ft = fe + fd;
@@ -337,39 +392,83 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         const dem_m4 gt = m > del;
         const dem_v4 mx = (dem_v4)(((dem_m4)m & gt) | ((dem_m4)del & ~gt));
         const double dm = mx[0] > mx[1] ? mx[0] : mx[1];
-        if (dm > A.dmax) A.dmax = dm;
+        if (dm > dmax) dmax = dm;
         /* lanes projecting outside the other disk (rare) */
         dem_m4 any = off | __builtin_shuffle(off, (dem_i4){2, 3, 0, 1});
         if (any[0] | any[1]) {
-            const ij_vec3 ca = gi->x, cb = gj->x;
-            if (off[0]) rim_buf(&G, v3_add(ca, p1a), cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+            const ij_vec3 ca = gi->x, cb = gj->x, na3 = gi->n, nb3 = gj->n, d3 = v3_of4(dab);
+            if (off[0]) rim_buf(&G, v3_add(ca, v3_of4(p1a)), cb, nb3, Rb, 1.0, ca, ssum, hds, d3, nb3);
             for (int q = 0; q < 2; q++)
                 if (off[1 + q])
-                    rim_buf(&G, v3_axpy(v3_axpy(ca, cc[q], p1a), cs[q], p2a), cb, nb, Rb, 1.0, ca, ssum, hds, dab,
-                            nb);
-            if (off[3]) rim_buf(&G, v3_add(cb, p1b), ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+                    rim_buf(&G, v3_axpy(v3_axpy(ca, cc[q], v3_of4(p1a)), cs[q], v3_of4(p2a)), cb, nb3, Rb, 1.0, ca,
+                            ssum, hds, d3, nb3);
+            if (off[3]) rim_buf(&G, v3_add(cb, v3_of4(p1b)), ca, na3, Ra, -1.0, ca, ssum, hds, d3, nb3);
         }
     }
-    dem_v4 F[3], T[3];
-    ij_vec3 xw;
-    double wtot = 0;
-    faces_fold(&A, &FA, nb, p1a, p2a, &FB, na, p1b, p2b, dab, F, T, &xw, &wtot);
+    /* The face sums into the record (the sums of faces_fold, in lane
+     * vectors per family): forces along the axes, torques
+     * sum sig f (x - ca) x e = sc (p1 x e) + ss (p2 x e) (+ s0 (dab x na) on
+     * b), the force-weighted point and normal */
+    double S = FA.a[0] + FB.a[0], e3 = FA.a[1] + FB.a[1], N = FA.a[2] + FB.a[2], wtot = FA.s0[2] + FB.s0[2];
+    const dem_v4 XA1 = v4_cross(p1a, nb), XA2 = v4_cross(p2a, nb);
+    const dem_v4 XB1 = v4_cross(p1b, na), XB2 = v4_cross(p2b, na), XD = v4_cross(dab, na);
+    dem_v4 Fel = V4_LANE(FA.s0, 0) * nb + V4_LANE(FB.s0, 0) * na;
+    dem_v4 Fd = V4_LANE(FA.s0, 1) * nb + V4_LANE(FB.s0, 1) * na;
+    dem_v4 nw = V4_LANE(FA.s0, 3) * nb + V4_LANE(FB.s0, 3) * na;
+    dem_v4 Tel = V4_LANE(FA.sc, 0) * XA1 + V4_LANE(FA.ss, 0) * XA2 +
+                 (V4_LANE(FB.sc, 0) * XB1 + V4_LANE(FB.ss, 0) * XB2 + V4_LANE(FB.s0, 0) * XD);
+    dem_v4 Td = V4_LANE(FA.sc, 1) * XA1 + V4_LANE(FA.ss, 1) * XA2 +
+                (V4_LANE(FB.sc, 1) * XB1 + V4_LANE(FB.ss, 1) * XB2 + V4_LANE(FB.s0, 1) * XD);
+    dem_v4 xw = V4_LANE(FA.sc, 2) * p1a + V4_LANE(FA.ss, 2) * p2a + v4_bc(FA.a[3]) * nb +
+                (V4_LANE(FB.sc, 2) * p1b + V4_LANE(FB.ss, 2) * p2b + V4_LANE(FB.s0, 2) * dab + v4_bc(FB.a[3]) * na);
     if (G.n) { /* samples with general normals (rare) */
-        const ij_vec3 zero = v3(0, 0, 0);
-        A.wtot = 0;
-        A.fe = A.fd = A.te = A.td = A.xw = A.nw = zero;
+        dem_acc A;
+        acc_init(&A, d, gi->x, d->v[i], d->ww[i], gi->mass, gj->x, d->v[j], d->ww[j], gj->mass, 0);
         for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
+        S += A.S;
+        e3 += A.e3;
+        N += A.N;
         wtot += A.wtot;
-        xw = v3_add(xw, A.xw);
-        F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
-        F[1] += (dem_v4){A.fe.y, A.fd.y, 0, A.nw.y};
-        F[2] += (dem_v4){A.fe.z, A.fd.z, 0, A.nw.z};
-        T[0] += (dem_v4){A.te.x, A.td.x, 0, 0};
-        T[1] += (dem_v4){A.te.y, A.td.y, 0, 0};
-        T[2] += (dem_v4){A.te.z, A.td.z, 0, 0};
+        if (A.dmax > dmax) dmax = A.dmax;
+        Fel += v4_of(&A.fe);
+        Fd += v4_of(&A.fd);
+        nw += v4_of(&A.nw);
+        Tel += v4_of(&A.te);
+        Td += v4_of(&A.td);
+        xw += v4_of(&A.xw);
     }
-    acc_finish_faces(d, &A, F, T, xw, wtot, dab, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
-    return o->touching;
+    if (!(S > 0)) { /* apart */
+        dem_contact_apart(hist, o);
+        return 0;
+    }
+    const double iS = 1.0 / S;
+    Fel *= v4_bc(iS);
+    Fd *= v4_bc(iS);
+    Tel *= v4_bc(iS);
+    Td *= v4_bc(iS);
+    /* tangential spring at the force-weighted point, normal nw / |nw| (the
+     * normal of b's face when the weighted normals cancel) */
+    const double nwm = sqrt(v4_dot(nw, nw));
+    const dem_v4 n = nwm > 1e-300 ? nw * v4_bc(1.0 / nwm) : nb * v4_bc(hnb > 0 ? -1.0 : 1.0);
+    const dem_v4 ra = xw * v4_bc(1.0 / wtot);
+    const dem_v4 vrel = v0 + v4_cross(om, ra);
+    const dem_v4 Ft = pair_tangential(d, vrel, n, d->P.mu_ice * N * iS, cn * d->sqrt_kt_ratio, hist, &o->e_t);
+    const dem_v4 Tt = v4_cross(ra, Ft);
+    /* the record: forces on a, torques on a about ca and on b about cb,
+     * t_b = -(t + (ca - cb) x f) = dab x f - t for each family */
+    v4_store3(&o->f_el, Fel);
+    v4_store3(&o->f_damp, Fd);
+    v4_store3(&o->f_t, Ft);
+    v4_store3(&o->t_el, Tel);
+    v4_store3(&o->t_damp, Td);
+    v4_store3(&o->t_t, Tt);
+    v4_store3(&o->tb_el, v4_cross(dab, Fel) - Tel);
+    v4_store3(&o->tb_damp, v4_cross(dab, Fd) - Td);
+    v4_store3(&o->tb_t, v4_cross(dab, Ft) - Tt);
+    o->e_el = 0.5 * e3 * iS;
+    o->overlap = dmax;
+    o->touching = 1;
+    return 1;
 }
 
 /* Every pair that is not a stacked fast-path pair: the rare stacked cases
