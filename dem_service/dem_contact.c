@@ -11,6 +11,9 @@
 
 #include <math.h>
 #include <stdlib.h>
+#ifdef __AVX__
+#include <immintrin.h>
+#endif
 
 void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
                  ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
@@ -183,6 +186,15 @@ static inline __attribute__((always_inline)) void v4_store3(ij_vec3 *p, dem_v4 a
     p->y = a[1];
     p->z = a[2];
 }
+/* lane-wise square root (the same correctly rounded IEEE sqrt per lane) */
+static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
+{
+#ifdef __AVX__
+    return (dem_v4)_mm256_sqrt_pd((__m256d)a);
+#else
+    return (dem_v4){sqrt(a[0]), sqrt(a[1]), sqrt(a[2]), sqrt(a[3])};
+#endif
+}
 /* lane k of v in every lane */
 #define V4_LANE(v, k) __builtin_shuffle((v), (dem_i4){(k), (k), (k), (k)})
 
@@ -212,6 +224,56 @@ static inline __attribute__((always_inline)) dem_v4 pair_tangential(const dem *d
     v4_store3(hist, h);
     *e_t = kt > 0 ? 0.5 * v4_dot(h, h) / kt : 0.0;
     return F;
+}
+
+/* A sample of the stacked fast path whose point P = c0 + c p1 + s p2 (on
+ * a when ona, else on b; c0 its centre) projects outside the other disk
+ * (rare): against its nearest rim point of the other disk, or (refine: the
+ * rim points nearest the other plane) the closest pair by projections from
+ * there, into G. Not inlined, so that the fast path keeps its registers. */
+static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, gen_buf *G, int ona, int refine,
+                                                   const dem_v4 *p1, const dem_v4 *p2, double c, double s)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca);
+    const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
+    const ij_vec3 P = v3_axpy(v3_axpy(ona ? ca : cb, c, v3_of4(*p1)), s, v3_of4(*p2));
+    if (!refine) {
+        if (ona)
+            rim_buf(G, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+        else
+            rim_buf(G, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+        return;
+    }
+    ij_vec3 pa = P, pb = P;
+    if (ona)
+        pb = disk_closest(cb, nb, Rb, pa);
+    else
+        pa = disk_closest(ca, na, Ra, pb);
+    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    pair_add_to(NULL, G, pa, pb, ca, ssum, hds, dab, nb);
+}
+
+/* The sums of the general samples in G (rare) for the fast path: v = fe,
+ * fd, nw, te, td, xw; sc = S, e3, N, wtot, dmax (dem_acc). Not inlined. */
+static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int j, const gen_buf *G, dem_v4 v[6],
+                                                       double sc[5])
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    dem_acc A;
+    acc_init(&A, d, gi->x, d->v[i], d->ww[i], gi->mass, gj->x, d->v[j], d->ww[j], gj->mass, 0);
+    for (int k = 0; k < G->n; k++) acc_add(&A, G->del[k], G->r[k], G->nrm[k]);
+    v[0] = v4_of(&A.fe);
+    v[1] = v4_of(&A.fd);
+    v[2] = v4_of(&A.nw);
+    v[3] = v4_of(&A.te);
+    v[4] = v4_of(&A.td);
+    v[5] = v4_of(&A.xw);
+    sc[0] = A.S;
+    sc[1] = A.e3;
+    sc[2] = A.N;
+    sc[3] = A.wtot;
+    sc[4] = A.dmax;
 }
 
 static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
@@ -278,22 +340,15 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
      * direction -+(h1, h2); projecting inside the other disk it is the
      * closest pair (a fixed point of the projections), else refined */
     if (1.0 - cab * cab > 0.0025) {
-        const ij_vec3 ca = gi->x, cb = gj->x, na3 = gi->n, nb3 = gj->n;
         double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
         double c = LA.h1 * ih, sn = LA.h2 * ih;
-        if (!side_add(kn, cn, &dmax, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
-            ij_vec3 pa = v3_axpy(v3_axpy(ca, c, v3_of4(p1a)), sn, v3_of4(p2a)), pb = disk_closest(cb, nb3, Rb, pa);
-            refine_pair(ca, na3, Ra, cb, nb3, Rb, DEM_PROJ_ITERS, &pa, &pb);
-            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, v3_of4(dab), nb3);
-        }
+        if (!side_add(kn, cn, &dmax, &FA, &LA, c, sn, 0.0, ssum, hds, 0))
+            stacked_rare(d, i, j, &G, 1, 1, &p1a, &p2a, c, sn);
         ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
         c = LB.h1 * ih;
         sn = LB.h2 * ih;
-        if (!side_add(kn, cn, &dmax, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
-            ij_vec3 pb = v3_axpy(v3_axpy(cb, c, v3_of4(p1b)), sn, v3_of4(p2b)), pa = disk_closest(ca, na3, Ra, pb);
-            refine_pair(ca, na3, Ra, cb, nb3, Rb, DEM_PROJ_ITERS, &pa, &pb);
-            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, v3_of4(dab), nb3);
-        }
+        if (!side_add(kn, cn, &dmax, &FB, &LB, c, sn, 0.0, ssum, hds, 0))
+            stacked_rare(d, i, j, &G, 0, 1, &p1b, &p2b, c, sn);
     }
     /* the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
@@ -305,34 +360,41 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
      * then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not converged in 8
      * steps (no crossing: c stays clamped at +-1): that rim point, tested
      * exactly */
-    double cc[2], cs[2], ctol[2];
+    /* Both corners at once, in lanes 1 and 2 of the sample vectors below
+     * (lanes 0 and 3: the rim points (1, 0), fixed): each lane the same
+     * IEEE operations as the scalar iteration, a converged lane frozen */
+    dem_v4 C, Sv, TOL = DEM_B4(0.0);
     {
         const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
         double c00 = (QR - LA.h0 * LA.h0) * iT;
         c00 = c00 > 1.0 ? 1.0 : (c00 < -1.0 ? -1.0 : c00); /* on a's rim */
         const double s00 = sqrt(1.0 - c00 * c00);
-        for (int q = 0; q < 2; q++) {
-            const double sgs = q ? 1.0 : -1.0;
-            double c = c00, sn = sgs * s00, tol = 0.0;
-            for (int it = 0;; it++) {
-                if (it) {
-                    c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); /* on a's rim */
-                    sn = sgs * sqrt(1.0 - c * c);
-                }
-                if (it == 8) break;
-                double h = LA.h0 + LA.h1 * c + LA.h2 * sn;
-                double res = QR - LA.T * c - h * h;
-                if (fabs(res) < 1e-9) {
-                    tol = 1e-9;
-                    break;
-                }
-                /* dh/dc = h1 - h2 c / s (s != 0) */
-                double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
-                c += res / (LA.T + 2.0 * h * dh);
+        const dem_v4 sgs = {0.0, -1.0, 1.0, 0.0}, h0 = DEM_B4(LA.h0), h1 = DEM_B4(LA.h1), h2 = DEM_B4(LA.h2);
+        const dem_v4 qr = DEM_B4(QR), tt = DEM_B4(LA.T), one = DEM_B4(1.0);
+        const dem_m4 absm = DEM_M4B(0x7fffffffffffffffLL);
+        C = (dem_v4){1.0, c00, c00, 1.0};
+        Sv = (dem_v4){0.0, -s00, s00, 0.0};
+        dem_m4 act = {0, -1, -1, 0}; /* lanes still iterating */
+        for (int it = 0;; it++) {
+            if (it) {
+                const dem_m4 hi = C > one, lo = C < -one;
+                const dem_v4 cl = (dem_v4)(((dem_m4)one & hi) | ((dem_m4)(-one) & lo) | ((dem_m4)C & ~(hi | lo)));
+                const dem_v4 sl = sgs * v4_sqrt(one - cl * cl);
+                C = (dem_v4)(((dem_m4)cl & act) | ((dem_m4)C & ~act)); /* on a's rim */
+                Sv = (dem_v4)(((dem_m4)sl & act) | ((dem_m4)Sv & ~act));
             }
-            cc[q] = c;
-            cs[q] = sn;
-            ctol[q] = tol;
+            if (it == 8) break;
+            const dem_v4 h = h0 + h1 * C + h2 * Sv;
+            const dem_v4 res = qr - tt * C - h * h;
+            const dem_m4 conv = act & ((dem_v4)((dem_m4)res & absm) < DEM_B4(1e-9));
+            TOL = (dem_v4)((dem_m4)TOL | (conv & (dem_m4)DEM_B4(1e-9)));
+            act &= ~conv;
+            if (!(act[1] | act[2])) break;
+            /* dh/dc = h1 - h2 c / s (s != 0) */
+            const dem_m4 sok = (dem_v4)((dem_m4)Sv & absm) > DEM_B4(1e-9);
+            const dem_v4 dh = (dem_v4)(((dem_m4)(h1 - h2 * C / Sv) & sok) | ((dem_m4)h1 & ~sok));
+            const dem_v4 cn1 = C + res / (tt + DEM_B4(2.0) * h * dh);
+            C = (dem_v4)(((dem_m4)cn1 & act) | ((dem_m4)C & ~act));
         }
     }
     /* The four samples every stacked pair has, in the lanes of one vector
@@ -344,13 +406,12 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
      * projects outside and might touch goes to its nearest rim point of the
      * other disk (rare, below). */
     {
-        const dem_v4 C = {1.0, cc[0], cc[1], 1.0}, S = {0.0, cs[0], cs[1], 0.0};
         const dem_v4 h = (dem_v4){LA.h0, LA.h0, LA.h0, LB.h0} + (dem_v4){LA.h1, LA.h1, LA.h1, LB.h1} * C +
-                         (dem_v4){LA.h2, LA.h2, LA.h2, LB.h2} * S;
+                         (dem_v4){LA.h2, LA.h2, LA.h2, LB.h2} * Sv;
         const dem_v4 ah = (dem_v4)((dem_m4)h & DEM_M4B(0x7fffffffffffffffLL));
         const dem_v4 res = (dem_v4){LA.Q, LA.Q, LA.Q, LB.Q} - (dem_v4){LA.T, LA.T, LA.T, LB.T} * C - h * h;
         const dem_m4 apart = ah >= DEM_B4(ssum);
-        const dem_m4 inside = ~(res > (dem_v4){LA.Ro2, LA.Ro2 + ctol[0], LA.Ro2 + ctol[1], LB.Ro2}) &
+        const dem_m4 inside = ~(res > (dem_v4){LA.Ro2, LA.Ro2, LA.Ro2, LB.Ro2} + TOL) &
                               (ah > DEM_B4(1e-12));
         const dem_m4 on = ~apart & inside, off = ~apart & ~inside;
         /* sig: the sign of h (of -h on b), +-1 */
@@ -359,7 +420,7 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         const dem_v4 del = (dem_v4)((dem_m4)(DEM_B4(ssum) - ah) & on); /* 0 in lanes not touching */
         const dem_v4 ce = DEM_B4(hds) * sig - DEM_B4(0.5) * h;
         const dem_v4 vapp = -sig * ((dem_v4){FA.k0, FA.k0, FA.k0, FB.k0} + (dem_v4){FA.g1, FA.g1, FA.g1, FB.g1} * C +
-                                    (dem_v4){FA.g2, FA.g2, FA.g2, FB.g2} * S);
+                                    (dem_v4){FA.g2, FA.g2, FA.g2, FB.g2} * Sv);
         const dem_v4 fe = DEM_B4(kn) * del * del;
         dem_v4 fd = DEM_B4(cn) * del * vapp;
         const dem_m4 tens = fe + fd < DEM_B4(0.0); /* no tension */
@@ -376,8 +437,8 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         const dem_v4 u0 = __builtin_shuffle(t0, t2, l2), u1 = __builtin_shuffle(t1, t3, l2);
         const dem_v4 u2 = __builtin_shuffle(t0, t2, h2), u3 = __builtin_shuffle(t1, t3, h2);
         FA.s0 += u0 + u1 + u2;
-        FA.sc += u0 + u1 * DEM_B4(cc[0]) + u2 * DEM_B4(cc[1]);
-        FA.ss += u1 * DEM_B4(cs[0]) + u2 * DEM_B4(cs[1]);
+        FA.sc += u0 + u1 * V4_LANE(C, 1) + u2 * V4_LANE(C, 2);
+        FA.ss += u1 * V4_LANE(Sv, 1) + u2 * V4_LANE(Sv, 2);
         FB.s0 += u3;
         FB.sc += u3;
         t0 = __builtin_shuffle(del, fed, lo);
@@ -396,13 +457,9 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         /* lanes projecting outside the other disk (rare) */
         dem_m4 any = off | __builtin_shuffle(off, (dem_i4){2, 3, 0, 1});
         if (any[0] | any[1]) {
-            const ij_vec3 ca = gi->x, cb = gj->x, na3 = gi->n, nb3 = gj->n, d3 = v3_of4(dab);
-            if (off[0]) rim_buf(&G, v3_add(ca, v3_of4(p1a)), cb, nb3, Rb, 1.0, ca, ssum, hds, d3, nb3);
-            for (int q = 0; q < 2; q++)
-                if (off[1 + q])
-                    rim_buf(&G, v3_axpy(v3_axpy(ca, cc[q], v3_of4(p1a)), cs[q], v3_of4(p2a)), cb, nb3, Rb, 1.0, ca,
-                            ssum, hds, d3, nb3);
-            if (off[3]) rim_buf(&G, v3_add(cb, v3_of4(p1b)), ca, na3, Ra, -1.0, ca, ssum, hds, d3, nb3);
+            for (int q = 0; q < 3; q++)
+                if (off[q]) stacked_rare(d, i, j, &G, 1, 0, &p1a, &p2a, C[q], Sv[q]);
+            if (off[3]) stacked_rare(d, i, j, &G, 0, 0, &p1b, &p2b, 1.0, 0.0);
         }
     }
     /* The face sums into the record (the sums of faces_fold, in lane
@@ -422,20 +479,20 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     dem_v4 xw = V4_LANE(FA.sc, 2) * p1a + V4_LANE(FA.ss, 2) * p2a + v4_bc(FA.a[3]) * nb +
                 (V4_LANE(FB.sc, 2) * p1b + V4_LANE(FB.ss, 2) * p2b + V4_LANE(FB.s0, 2) * dab + v4_bc(FB.a[3]) * na);
     if (G.n) { /* samples with general normals (rare) */
-        dem_acc A;
-        acc_init(&A, d, gi->x, d->v[i], d->ww[i], gi->mass, gj->x, d->v[j], d->ww[j], gj->mass, 0);
-        for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
-        S += A.S;
-        e3 += A.e3;
-        N += A.N;
-        wtot += A.wtot;
-        if (A.dmax > dmax) dmax = A.dmax;
-        Fel += v4_of(&A.fe);
-        Fd += v4_of(&A.fd);
-        nw += v4_of(&A.nw);
-        Tel += v4_of(&A.te);
-        Td += v4_of(&A.td);
-        xw += v4_of(&A.xw);
+        dem_v4 gv[6];
+        double gs[5];
+        stacked_gen_sums(d, i, j, &G, gv, gs);
+        S += gs[0];
+        e3 += gs[1];
+        N += gs[2];
+        wtot += gs[3];
+        if (gs[4] > dmax) dmax = gs[4];
+        Fel += gv[0];
+        Fd += gv[1];
+        nw += gv[2];
+        Tel += gv[3];
+        Td += gv[4];
+        xw += gv[5];
     }
     if (!(S > 0)) { /* apart */
         dem_contact_apart(hist, o);
