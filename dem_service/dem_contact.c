@@ -53,6 +53,14 @@ static inline __attribute__((always_inline)) int lens_add(dem_acc *A, dem_axis *
 typedef long long dem_m4 __attribute__((vector_size(32)));
 typedef long long dem_i4 __attribute__((vector_size(32)));
 #define DEM_M4B(x) ((dem_m4){(x), (x), (x), (x)})
+/* lane permutations: lanes i0..i3 of a (0-3) and b (4-7) */
+#ifdef __clang__
+#define DEM_SHUF1(a, i0, i1, i2, i3) __builtin_shufflevector((a), (a), i0, i1, i2, i3)
+#define DEM_SHUF2(a, b, i0, i1, i2, i3) __builtin_shufflevector((a), (b), i0, i1, i2, i3)
+#else
+#define DEM_SHUF1(a, i0, i1, i2, i3) __builtin_shuffle((a), (dem_i4){i0, i1, i2, i3})
+#define DEM_SHUF2(a, b, i0, i1, i2, i3) __builtin_shuffle((a), (b), (dem_i4){i0, i1, i2, i3})
+#endif
 
 /* Samples with general normals of the stacked fast path (rare: rim points
  * projecting outside the other disk), kept aside and added to the sums at
@@ -158,6 +166,14 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
     return 0;
 }
 
+/* The lane-vector helpers below pass dem_v4 by value; they are static and
+ * always inlined into stacked_fast, so the ABI note of -Wpsabi (a 32-byte
+ * vector without AVX: the baseline build) does not apply to them (gcc
+ * reports it at the end of the file, hence for the rest of the file). */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+
 /* 3-D vectors in lanes 0-2 of a dem_v4 (one register with AVX), for the
  * stacked fast path: each operation the same IEEE operations, in the same
  * order, as its ij_vec3 counterpart. Lane 3 holds a copy of z (no zero to
@@ -177,8 +193,7 @@ static inline __attribute__((always_inline)) double v4_dot(dem_v4 a, dem_v4 b)
 }
 static inline __attribute__((always_inline)) dem_v4 v4_cross(dem_v4 a, dem_v4 b)
 {
-    const dem_i4 yzx = {1, 2, 0, 3}, zxy = {2, 0, 1, 3};
-    return __builtin_shuffle(a, yzx) * __builtin_shuffle(b, zxy) - __builtin_shuffle(a, zxy) * __builtin_shuffle(b, yzx);
+    return DEM_SHUF1(a, 1, 2, 0, 3) * DEM_SHUF1(b, 2, 0, 1, 3) - DEM_SHUF1(a, 2, 0, 1, 3) * DEM_SHUF1(b, 1, 2, 0, 3);
 }
 static inline __attribute__((always_inline)) void v4_store3(ij_vec3 *p, dem_v4 a)
 {
@@ -196,7 +211,7 @@ static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
 #endif
 }
 /* lane k of v in every lane */
-#define V4_LANE(v, k) __builtin_shuffle((v), (dem_i4){(k), (k), (k), (k)})
+#define V4_LANE(v, k) DEM_SHUF1((v), k, k, k, k)
 
 /* dem_tangential (dem_force.h) on lane vectors, the same operations */
 static inline __attribute__((always_inline)) dem_v4 pair_tangential(const dem *d, dem_v4 vrel, dem_v4 n, double cap,
@@ -431,31 +446,30 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         /* per-sample rows (sig fe, sig fd, wt, sig wt) and (del, fe del, Ft,
          * wt ce) by a 4 x 4 transposition; a's samples are lanes 0-2 */
         const dem_v4 sfe = sig * fe, sfd = sig * fd, swt = sig * wt, fed = fe * del, wce = wt * ce;
-        const dem_i4 lo = {0, 4, 2, 6}, hi = {1, 5, 3, 7}, l2 = {0, 1, 4, 5}, h2 = {2, 3, 6, 7};
-        dem_v4 t0 = __builtin_shuffle(sfe, sfd, lo), t1 = __builtin_shuffle(sfe, sfd, hi);
-        dem_v4 t2 = __builtin_shuffle(wt, swt, lo), t3 = __builtin_shuffle(wt, swt, hi);
-        const dem_v4 u0 = __builtin_shuffle(t0, t2, l2), u1 = __builtin_shuffle(t1, t3, l2);
-        const dem_v4 u2 = __builtin_shuffle(t0, t2, h2), u3 = __builtin_shuffle(t1, t3, h2);
+        dem_v4 t0 = DEM_SHUF2(sfe, sfd, 0, 4, 2, 6), t1 = DEM_SHUF2(sfe, sfd, 1, 5, 3, 7);
+        dem_v4 t2 = DEM_SHUF2(wt, swt, 0, 4, 2, 6), t3 = DEM_SHUF2(wt, swt, 1, 5, 3, 7);
+        const dem_v4 u0 = DEM_SHUF2(t0, t2, 0, 1, 4, 5), u1 = DEM_SHUF2(t1, t3, 0, 1, 4, 5);
+        const dem_v4 u2 = DEM_SHUF2(t0, t2, 2, 3, 6, 7), u3 = DEM_SHUF2(t1, t3, 2, 3, 6, 7);
         FA.s0 += u0 + u1 + u2;
         FA.sc += u0 + u1 * V4_LANE(C, 1) + u2 * V4_LANE(C, 2);
         FA.ss += u1 * V4_LANE(Sv, 1) + u2 * V4_LANE(Sv, 2);
         FB.s0 += u3;
         FB.sc += u3;
-        t0 = __builtin_shuffle(del, fed, lo);
-        t1 = __builtin_shuffle(del, fed, hi);
-        t2 = __builtin_shuffle(Ft, wce, lo);
-        t3 = __builtin_shuffle(Ft, wce, hi);
-        const dem_v4 a012 = __builtin_shuffle(t0, t2, l2) + __builtin_shuffle(t1, t3, l2) + __builtin_shuffle(t0, t2, h2);
-        const dem_v4 a3 = __builtin_shuffle(t1, t3, h2);
+        t0 = DEM_SHUF2(del, fed, 0, 4, 2, 6);
+        t1 = DEM_SHUF2(del, fed, 1, 5, 3, 7);
+        t2 = DEM_SHUF2(Ft, wce, 0, 4, 2, 6);
+        t3 = DEM_SHUF2(Ft, wce, 1, 5, 3, 7);
+        const dem_v4 a012 = DEM_SHUF2(t0, t2, 0, 1, 4, 5) + DEM_SHUF2(t1, t3, 0, 1, 4, 5) + DEM_SHUF2(t0, t2, 2, 3, 6, 7);
+        const dem_v4 a3 = DEM_SHUF2(t1, t3, 2, 3, 6, 7);
         FA.a += a012; /* lane 3: a's wt ce (lanes 0-2 of the faces are summed) */
         FB.a += a3;
-        const dem_v4 m = __builtin_shuffle(del, (dem_i4){2, 3, 0, 1});
+        const dem_v4 m = DEM_SHUF1(del, 2, 3, 0, 1);
         const dem_m4 gt = m > del;
         const dem_v4 mx = (dem_v4)(((dem_m4)m & gt) | ((dem_m4)del & ~gt));
         const double dm = mx[0] > mx[1] ? mx[0] : mx[1];
         if (dm > dmax) dmax = dm;
         /* lanes projecting outside the other disk (rare) */
-        dem_m4 any = off | __builtin_shuffle(off, (dem_i4){2, 3, 0, 1});
+        dem_m4 any = off | DEM_SHUF1(off, 2, 3, 0, 1);
         if (any[0] | any[1]) {
             for (int q = 0; q < 3; q++)
                 if (off[q]) stacked_rare(d, i, j, &G, 1, 0, &p1a, &p2a, C[q], Sv[q]);
