@@ -166,13 +166,13 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
     return 0;
 }
 
-/* The lane-vector helpers below pass dem_v4 by value; they are static and
- * always inlined into stacked_fast, so the ABI note of -Wpsabi (a 32-byte
- * vector without AVX: the baseline build) does not apply to them (gcc
- * reports it at the end of the file, hence for the rest of the file). */
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"
-#endif
+static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+
+#ifdef __AVX__
+/* The stacked fast path on lane vectors (AVX: a dem_v4 is one register).
+ * Without AVX (the baseline build) a dem_v4 is two SSE2 registers and the
+ * lane permutations are several instructions each: the scalar fast path
+ * further below (the same samples and force law) is faster there. */
 
 /* 3-D vectors in lanes 0-2 of a dem_v4 (one register with AVX), for the
  * stacked fast path: each operation the same IEEE operations, in the same
@@ -204,11 +204,7 @@ static inline __attribute__((always_inline)) void v4_store3(ij_vec3 *p, dem_v4 a
 /* lane-wise square root (the same correctly rounded IEEE sqrt per lane) */
 static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
 {
-#ifdef __AVX__
     return (dem_v4)_mm256_sqrt_pd((__m256d)a);
-#else
-    return (dem_v4){sqrt(a[0]), sqrt(a[1]), sqrt(a[2]), sqrt(a[3])};
-#endif
 }
 /* lane k of v in every lane */
 #define V4_LANE(v, k) DEM_SHUF1((v), k, k, k, k)
@@ -291,7 +287,6 @@ static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int 
     sc[4] = A.dmax;
 }
 
-static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
 
 /* The stacked fast path (the common pair in a jam: near-parallel floes whose
  * projections overlap, |na.nb| > 0.9), each disk in its own 2-D frame: p1
@@ -541,6 +536,154 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     o->touching = 1;
     return 1;
 }
+
+#else /* !__AVX__ */
+
+/* The stacked fast path without AVX: the same samples and sums as the
+ * lane version above, one sample at a time (side_add, face_add), the faces
+ * folded by faces_fold and written by acc_finish_faces (dem_force.h). */
+static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
+                                                  double D2, double hn, double cab, ij_vec3 *hist,
+                                                  dem_contact_out *o)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 dab = v3(dx, dy, dz), na = gi->n, nb = gj->n;
+    const double Ra = gi->r1, Rb = gj->r1;
+    /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
+    const double hnb = v3_dot(dab, nb);
+    const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
+    const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
+    const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
+    /* the projections overlap (in a's plane), neither inside the other, the
+     * centres not on one axis: else pair_general (the same tests) */
+    if (!(um2 < (Ra + Rb) * (Ra + Rb) && um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb))
+        return pair_general(d, i, j, hist, o);
+    const double sa = gi->r2, sb = gj->r2, ssum = sa + sb, hds = 0.5 * (sb - sa);
+    const double um = sqrt(um2), umb = sqrt(umb2);
+    const ij_vec3 p1a = v3_scale(uA, Ra / um), p2a = v3_cross(na, p1a);
+    const ij_vec3 p1b = v3_scale(uB, -Rb / umb), p2b = v3_cross(nb, p1b);
+    lens_side LA, LB;
+    LA.h0 = -hnb;
+    LA.h1 = v3_dot(p1a, nb);
+    LA.h2 = v3_dot(p2a, nb);
+    LA.Q = D2 + Ra * Ra;
+    LA.T = 2 * Ra * um;
+    LA.Ro2 = Rb * Rb;
+    LA.sgn = 1.0;
+    LB.h0 = hn;
+    LB.h1 = v3_dot(p1b, na);
+    LB.h2 = v3_dot(p2b, na);
+    LB.Q = D2 + Rb * Rb;
+    LB.T = 2 * Rb * umb;
+    LB.Ro2 = Ra * Ra;
+    LB.sgn = -1.0;
+    /* the sums of the force law: only the scalars and the relative velocity
+     * v0 + om x (x - ca), v0 = va - vb + wb x dab, om = wa - wb; the vector
+     * sums of general samples are set up only when there are some */
+    dem_acc A;
+    {
+        const double ma = gi->mass, mb = gj->mass;
+        const ij_vec3 wb = d->ww[j];
+        A.kn = d->P.kn;
+        A.cn = 2.0 * d->zeta * sqrt(ma * mb / (ma + mb) * A.kn);
+        A.v0 = v3_add(v3_sub(d->v[i], d->v[j]), v3_cross(wb, dab));
+        A.om = v3_sub(d->ww[i], wb);
+        A.S = A.dmax = A.e3 = A.N = A.wtot = 0;
+    }
+    gen_buf G;
+    G.n = 0;
+    dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
+    {
+        ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
+        face_init(&FA, v3_dot(A.v0, nb), v3_dot(p1a, gb), v3_dot(p2a, gb));
+        face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(p1b, ga), v3_dot(p2b, ga));
+    }
+    /* each rim point towards the other centre */
+    if (!side_add(A.kn, A.cn, &A.dmax, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds, 1))
+        rim_buf(&G, v3_add(gi->x, p1a), gj->x, nb, Rb, 1.0, gi->x, ssum, hds, dab, nb);
+    if (!side_add(A.kn, A.cn, &A.dmax, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds, 1))
+        rim_buf(&G, v3_add(gj->x, p1b), gi->x, na, Ra, -1.0, gi->x, ssum, hds, dab, nb);
+    /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
+     * direction -+(h1, h2); projecting inside the other disk it is the
+     * closest pair (a fixed point of the projections), else refined */
+    if (1.0 - cab * cab > 0.0025) {
+        const ij_vec3 ca = gi->x, cb = gj->x;
+        double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
+        double c = LA.h1 * ih, sn = LA.h2 * ih;
+        if (!side_add(A.kn, A.cn, &A.dmax, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
+            ij_vec3 pa = v3_axpy(v3_axpy(ca, c, p1a), sn, p2a), pb = disk_closest(cb, nb, Rb, pa);
+            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
+        }
+        ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
+        c = LB.h1 * ih;
+        sn = LB.h2 * ih;
+        if (!side_add(A.kn, A.cn, &A.dmax, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
+            ij_vec3 pb = v3_axpy(v3_axpy(cb, c, p1b), sn, p2b), pa = disk_closest(ca, na, Ra, pb);
+            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
+        }
+    }
+    /* the two corners of the face region: where a's rim crosses the
+     * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
+     * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
+     * from cb, minus Rb^2), by Newton's method in c from the crossing at the
+     * centre height h0 (one start for both corners: the same c, s of either
+     * sign). Converged (|res| < 1e-9 m^2) the projection is off b's rim by at
+     * most 5e-10 / Rb m and the point is taken as on it: the distance |h| is
+     * then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not converged in 8
+     * steps (no crossing: c stays clamped at +-1): that rim point, tested
+     * exactly */
+    {
+        const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
+        double c00 = (QR - LA.h0 * LA.h0) * iT;
+        c00 = c00 > 1.0 ? 1.0 : (c00 < -1.0 ? -1.0 : c00); /* on a's rim */
+        const double s00 = sqrt(1.0 - c00 * c00);
+        for (int sgs = -1; sgs <= 1; sgs += 2) {
+            double c = c00, sn = sgs * s00, tol = 0.0;
+            for (int it = 0;; it++) {
+                if (it) {
+                    c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); /* on a's rim */
+                    sn = sgs * sqrt(1.0 - c * c);
+                }
+                if (it == 8) break;
+                double h = LA.h0 + LA.h1 * c + LA.h2 * sn;
+                double res = QR - LA.T * c - h * h;
+                if (fabs(res) < 1e-9) {
+                    tol = 1e-9;
+                    break;
+                }
+                /* dh/dc = h1 - h2 c / s (s != 0) */
+                double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
+                c += res / (LA.T + 2.0 * h * dh);
+            }
+            if (!side_add(A.kn, A.cn, &A.dmax, &FA, &LA, c, sn, tol, ssum, hds, 0))
+                rim_buf(&G, v3_axpy(v3_axpy(gi->x, c, p1a), sn, p2a), gj->x, nb, Rb, 1.0, gi->x, ssum, hds, dab,
+                        nb);
+        }
+    }
+    dem_v4 F[3], T[3];
+    ij_vec3 xw;
+    double wtot = 0;
+    faces_fold(&A, &FA, nb, p1a, p2a, &FB, na, p1b, p2b, dab, F, T, &xw, &wtot);
+    if (G.n) { /* samples with general normals (rare) */
+        const ij_vec3 zero = v3(0, 0, 0);
+        A.wtot = 0;
+        A.fe = A.fd = A.te = A.td = A.xw = A.nw = zero;
+        for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
+        wtot += A.wtot;
+        xw = v3_add(xw, A.xw);
+        F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
+        F[1] += (dem_v4){A.fe.y, A.fd.y, 0, A.nw.y};
+        F[2] += (dem_v4){A.fe.z, A.fd.z, 0, A.nw.z};
+        T[0] += (dem_v4){A.te.x, A.td.x, 0, 0};
+        T[1] += (dem_v4){A.te.y, A.td.y, 0, 0};
+        T[2] += (dem_v4){A.te.z, A.td.z, 0, 0};
+    }
+    acc_finish_faces(d, &A, F, T, xw, wtot, dab, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
+    return o->touching;
+}
+#endif /* __AVX__ */
 
 /* Every pair that is not a stacked fast-path pair: the rare stacked cases
  * (one projection inside the other, centres on one axis) and the closest
