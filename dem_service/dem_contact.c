@@ -295,7 +295,7 @@ static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int 
  * that the entry, which rejects half the pairs it sees, keeps few values
  * live; the other stacked cases go on to pair_general. dab = cb - ca,
  * D2 = |dab|^2, hn = dab.na, cab = na.nb (from the entry). The 3-D vectors
- * are lane vectors (x, y, z, 0), the sums of the force law the face sums of
+ * are lane vectors (x, y, z, z), the sums of the force law the face sums of
  * dem_force.h folded straight into the record. */
 static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
                                                   double D2, double hn, double cab, ij_vec3 *hist,
