@@ -287,7 +287,6 @@ static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int 
     sc[4] = A.dmax;
 }
 
-
 /* The stacked fast path (the common pair in a jam: near-parallel floes whose
  * projections overlap, |na.nb| > 0.9), each disk in its own 2-D frame: p1
  * towards the other centre, p2 = n x p1 (docs/model.md (part 3) "Stacked
