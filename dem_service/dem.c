@@ -226,12 +226,27 @@ static void remove_floes(dem *d, const unsigned char *gone)
 
 /* ---- Verlet list ------------------------------------------------------------- */
 
-static int cmp_int(const void *a, const void *b)
+/* Candidates of one floe, sorted ascending (a handful: insertion sort). */
+static void sort_small(int *a, int m)
 {
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
+    for (int k = 1; k < m; k++) {
+        int v = a[k], l = k - 1;
+        while (l >= 0 && a[l] > v) {
+            a[l + 1] = a[l];
+            l--;
+        }
+        a[l + 1] = v;
+    }
 }
 
+/* Two lists from one cell-grid search (docs/model.md part 3, "Neighbour
+ * search"), both valid while no centre has moved more than skin/2 since the
+ * build (so that no centre distance has shrunk by more than skin):
+ *   contact pairs: |x_i - x_j| < R_out,i + R_out,j + skin (every pair whose
+ *     bounding spheres can meet), sorted by (i, j), springs carried over;
+ *   shadow neighbours: |x_i - x_j| < L_ij + skin, L_ij = shadow_distance
+ *     (R_out,i + R_out,j), per floe in both directions (every floe that can
+ *     lie within L_ij before the next build). */
 static int build_list(dem *d)
 {
     double t0 = ij_wtime();
@@ -241,10 +256,16 @@ static int build_list(dem *d)
     int onp = d->np;
     d->pi = d->pj = NULL;
     d->ph = NULL;
-    int cap = d->pcap > 16 ? d->pcap : 16, np = 0;
+    const double skin = d->P.skin, sdist = d->P.shadow_distance;
+    const double sfac = sdist > 1.0 ? sdist : 1.0; /* the longer of the two reaches */
+    int cap = d->pcap > 8 * n ? d->pcap : 8 * n + 16, np = 0; /* ~6 a floe in a jam */
     int *ni = malloc((size_t)cap * sizeof(int)), *nj = malloc((size_t)cap * sizeof(int));
     ij_vec3 *nh = malloc((size_t)cap * sizeof(ij_vec3));
-    if (n > 0) {
+    int scap = 2 * cap, ns = 0; /* shadow pairs (i < j) */
+    int *si = malloc((size_t)scap * sizeof(int)), *sj = malloc((size_t)scap * sizeof(int));
+    double *sl = malloc((size_t)scap * sizeof(double));
+    int ok = ni && nj && nh && si && sj && sl;
+    if (n > 0 && ok) {
         double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, rmax = 0;
         for (int i = 0; i < n; i++) {
             x0 = fmin(x0, d->x[i].x);
@@ -253,7 +274,7 @@ static int build_list(dem *d)
             y1 = fmax(y1, d->x[i].y);
             rmax = fmax(rmax, d->rout[i]);
         }
-        double cs = 2 * rmax + d->P.skin;
+        double cs = 2 * sfac * rmax + skin;
         int gx = (int)((x1 - x0) / cs) + 1, gy = (int)((y1 - y0) / cs) + 1;
         if ((double)gx * gy > 4.0 * n + 1024) { /* sparse: cap the grid, cells get longer */
             double sc = sqrt((double)gx * gy / (4.0 * n + 1024));
@@ -264,42 +285,64 @@ static int build_list(dem *d)
         size_t nc = (size_t)gx * gy;
         int *cstart = calloc(nc + 1, sizeof(int)), *cell = malloc((size_t)n * sizeof(int));
         int *items = malloc((size_t)n * sizeof(int)), *fill = calloc(nc, sizeof(int));
-        for (int i = 0; i < n; i++) {
-            int cx = (int)((d->x[i].x - x0) / cs), cy = (int)((d->x[i].y - y0) / cs);
-            cell[i] = cx * gy + cy;
-            cstart[cell[i] + 1]++;
-        }
-        for (size_t c = 0; c < nc; c++) cstart[c + 1] += cstart[c];
-        for (int i = 0; i < n; i++) items[cstart[cell[i]] + fill[cell[i]]++] = i;
         int *cand = malloc((size_t)n * sizeof(int));
-        int op = 0;
-        for (int i = 0; i < n; i++) {
-            int cx = cell[i] / gy, cy = cell[i] % gy, nc2 = 0;
-            for (int ax = cx - 1; ax <= cx + 1; ax++)
-                for (int ay = cy - 1; ay <= cy + 1; ay++) {
-                    if (ax < 0 || ay < 0 || ax >= gx || ay >= gy) continue;
-                    size_t c = (size_t)ax * gy + ay;
-                    for (int k = cstart[c]; k < cstart[c + 1]; k++) {
-                        int j = items[k];
-                        if (j <= i) continue;
-                        double r = d->rout[i] + d->rout[j] + d->P.skin;
-                        if (v3_norm2(v3_sub(d->x[i], d->x[j])) < r * r) cand[nc2++] = j;
+        ok = cstart && cell && items && fill && cand;
+        if (ok) {
+            for (int i = 0; i < n; i++) {
+                int cx = (int)((d->x[i].x - x0) / cs), cy = (int)((d->x[i].y - y0) / cs);
+                cell[i] = cx * gy + cy;
+                cstart[cell[i] + 1]++;
+            }
+            for (size_t c = 0; c < nc; c++) cstart[c + 1] += cstart[c];
+            for (int i = 0; i < n; i++) items[cstart[cell[i]] + fill[cell[i]]++] = i;
+            int op = 0;
+            for (int i = 0; i < n && ok; i++) {
+                int cx = cell[i] / gy, cy = cell[i] % gy, nc2 = 0;
+                const ij_vec3 xi = d->x[i];
+                const double ri = d->rout[i];
+                for (int ax = cx - 1; ax <= cx + 1; ax++)
+                    for (int ay = cy - 1; ay <= cy + 1; ay++) {
+                        if (ax < 0 || ay < 0 || ax >= gx || ay >= gy) continue;
+                        size_t c = (size_t)ax * gy + ay;
+                        for (int k = cstart[c]; k < cstart[c + 1]; k++) {
+                            int j = items[k];
+                            if (j <= i) continue;
+                            double r = sfac * (ri + d->rout[j]) + skin;
+                            if (v3_norm2(v3_sub(xi, d->x[j])) < r * r) cand[nc2++] = j;
+                        }
                     }
+                sort_small(cand, nc2);
+                for (int k = 0; k < nc2; k++) {
+                    int j = cand[k];
+                    const double reach = ri + d->rout[j], D2 = v3_norm2(v3_sub(xi, d->x[j]));
+                    const double L = sdist * reach, rs = L + skin, rc = reach + skin;
+                    if (D2 < rs * rs) {
+                        if (ns == scap) {
+                            scap *= 2;
+                            ok &= GROW(si, scap) != NULL;
+                            ok &= GROW(sj, scap) != NULL;
+                            ok &= GROW(sl, scap) != NULL;
+                            if (!ok) break;
+                        }
+                        si[ns] = i;
+                        sj[ns] = j;
+                        sl[ns] = L * L; /* the same bits as the test's L^2 */
+                        ns++;
+                    }
+                    if (!(D2 < rc * rc)) continue;
+                    if (np == cap) {
+                        cap *= 2;
+                        ok &= GROW(ni, cap) != NULL;
+                        ok &= GROW(nj, cap) != NULL;
+                        ok &= GROW(nh, cap) != NULL;
+                        if (!ok) break;
+                    }
+                    while (op < onp && (oi[op] < i || (oi[op] == i && oj[op] < j))) op++;
+                    nh[np] = (op < onp && oi[op] == i && oj[op] == j) ? oh[op] : v3(0, 0, 0);
+                    ni[np] = i;
+                    nj[np] = j;
+                    np++;
                 }
-            qsort(cand, (size_t)nc2, sizeof(int), cmp_int);
-            for (int k = 0; k < nc2; k++) {
-                int j = cand[k];
-                if (np == cap) {
-                    cap *= 2;
-                    GROW(ni, cap);
-                    GROW(nj, cap);
-                    GROW(nh, cap);
-                }
-                while (op < onp && (oi[op] < i || (oi[op] == i && oj[op] < j))) op++;
-                nh[np] = (op < onp && oi[op] == i && oj[op] == j) ? oh[op] : v3(0, 0, 0);
-                ni[np] = i;
-                nj[np] = j;
-                np++;
             }
         }
         free(cand);
@@ -319,27 +362,61 @@ static int build_list(dem *d)
     free(d->pout);
     d->pout = malloc((size_t)(cap ? cap : 1) * sizeof *d->pout);
     free(d->ptouch);
-    d->ptouch = calloc((size_t)(cap ? cap : 1), 1);
+    d->ptouch = malloc((size_t)(cap ? cap : 1));
     free(d->adj_start);
     free(d->adj);
+    free(d->pown);
+    free(d->nbr_start);
+    free(d->nbr);
+    free(d->nbr_hint);
     d->adj_start = calloc((size_t)n + 1, sizeof(int));
     d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
-    if (!d->pout || !d->ptouch || !d->adj_start || !d->adj || !ni || !nj || !nh) {
-        ij_error("dem: out of memory for the pair list (%d pairs)", np);
+    d->pown = calloc((size_t)n + 1, sizeof(int));
+    d->nbr_start = calloc((size_t)n + 1, sizeof(int));
+    d->nbr = malloc((size_t)(2 * ns + 1) * sizeof(dem_nbr));
+    d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
+    int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
+    if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pown || !d->nbr_start || !d->nbr ||
+        !d->nbr_hint || !pos) {
+        ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
+        free(si), free(sj), free(sl), free(pos);
+        d->np = 0;
         return -1;
     }
+    /* a carried spring is non-zero only if its pair touched: the flag says so
+     * until the pair loop evaluates the pair again (an apart pair is reset
+     * only when its flag is set) */
+    for (int p = 0; p < np; p++)
+        d->ptouch[p] = (nh[p].x != 0 || nh[p].y != 0 || nh[p].z != 0) ? DEM_PAIR_TOUCH : 0;
     for (int p = 0; p < np; p++) {
         d->adj_start[ni[p] + 1]++;
         d->adj_start[nj[p] + 1]++;
+        d->pown[ni[p] + 1]++;
     }
-    for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
-    int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
+    for (int i = 0; i < n; i++) {
+        d->adj_start[i + 1] += d->adj_start[i];
+        d->pown[i + 1] += d->pown[i];
+    }
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
     for (int p = 0; p < np; p++) {
         d->adj[pos[ni[p]]++] = p;
         d->adj[pos[nj[p]]++] = p;
     }
+    /* shadow lists: each floe's neighbours in ascending order */
+    for (int s = 0; s < ns; s++) {
+        d->nbr_start[si[s] + 1]++;
+        d->nbr_start[sj[s] + 1]++;
+    }
+    for (int i = 0; i < n; i++) d->nbr_start[i + 1] += d->nbr_start[i];
+    memcpy(pos, d->nbr_start, (size_t)n * sizeof(int));
+    for (int s = 0; s < ns; s++) {
+        dem_nbr *a = &d->nbr[pos[si[s]]++], *b = &d->nbr[pos[sj[s]]++];
+        a->j = sj[s];
+        b->j = si[s];
+        a->lim2 = b->lim2 = sl[s];
+    }
     free(pos);
+    free(si), free(sj), free(sl);
     for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
     d->need_rebuild = 0;
     d->tph[0] += ij_wtime() - t0;
@@ -362,12 +439,26 @@ static int cmp_pair(const void *a, const void *b)
     return (x->j > y->j) - (x->j < y->j);
 }
 
-static void permute(void *base, size_t elem, const int *perm, int n, void *tmp)
+/* The floe array base (cap elements of elem bytes) in the order perm:
+ * b[k] <- base[perm[k]], into a new buffer that replaces the old one (no copy
+ * back); the element sizes of the floe arrays get a copy loop of their own
+ * (a fixed-size memcpy is a few moves, not a call). NULL when out of memory
+ * (base is then unchanged). */
+#define PERMUTE_SIZE(S)                                                                            \
+    if (elem == (S)) {                                                                             \
+        for (int k = 0; k < n; k++) memcpy(b + (size_t)k * (S), a + (size_t)perm[k] * (S), (S));  \
+    } else
+static void *permuted(void *base, size_t elem, const int *perm, int n, int cap)
 {
-    char *b = base, *t = tmp;
-    for (int k = 0; k < n; k++) memcpy(t + (size_t)k * elem, b + (size_t)perm[k] * elem, elem);
-    memcpy(b, t, (size_t)n * elem);
+    char *a = base, *b = malloc((size_t)cap * elem);
+    if (!b) return NULL;
+    PERMUTE_SIZE(1) PERMUTE_SIZE(4) PERMUTE_SIZE(8) PERMUTE_SIZE(16) PERMUTE_SIZE(24) PERMUTE_SIZE(32)
+    PERMUTE_SIZE(48) PERMUTE_SIZE(sizeof(dem_geo)) PERMUTE_SIZE(DEM_F_NKIND * sizeof(ij_vec3))
+    for (int k = 0; k < n; k++) memcpy(b + (size_t)k * elem, a + (size_t)perm[k] * elem, elem);
+    free(base);
+    return b;
 }
+#undef PERMUTE_SIZE
 
 static int sort_floes(dem *d)
 {
@@ -384,9 +475,8 @@ static int sort_floes(dem *d)
     long gy = (long)((y1 - y0) / cs) + 1;
     long *key = malloc((size_t)n * sizeof(long));
     int *perm = malloc((size_t)n * sizeof(int)), *inv = malloc((size_t)n * sizeof(int));
-    void *tmp = malloc((size_t)n * sizeof(ij_vec3) * DEM_F_NKIND);
-    if (!key || !perm || !inv || !tmp) {
-        free(key), free(perm), free(inv), free(tmp);
+    if (!key || !perm || !inv) {
+        free(key), free(perm), free(inv);
         return -1;
     }
     int sorted = 1;
@@ -412,16 +502,32 @@ static int sort_floes(dem *d)
         }
         if (a != perm) memcpy(perm, a, (size_t)n * sizeof(int));
         for (int k = 0; k < n; k++) inv[perm[k]] = k;
-#define PM(p) permute(d->p, sizeof *d->p, perm, n, tmp)
-#define PMK(p, k) permute(d->p, (k) * sizeof *d->p, perm, n, tmp)
+        int okp = 1;
+#define PM(p)                                                                                      \
+    do {                                                                                           \
+        void *np_ = permuted(d->p, sizeof *d->p, perm, n, d->cap);                                 \
+        if (np_) d->p = np_;                                                                       \
+        else okp = 0;                                                                              \
+    } while (0)
+#define PMK(p, k)                                                                                  \
+    do {                                                                                           \
+        void *np_ = permuted(d->p, (k) * sizeof *d->p, perm, n, d->cap);                           \
+        if (np_) d->p = np_;                                                                       \
+        else okp = 0;                                                                              \
+    } while (0)
         DEM_FLOE_ARRAYS(PM, PMK)
 #undef PM
 #undef PMK
+        if (!okp) { /* some arrays moved, others not: the state is lost */
+            ij_error("dem: out of memory renumbering %d floes", n);
+            free(key), free(perm), free(inv);
+            return -1;
+        }
         /* the pair list keeps its springs: renumber, orient i < j (the spring
          * is the force on i: flip it with the pair), sort by (i, j) */
         pair_rec *pr = malloc((size_t)(d->np ? d->np : 1) * sizeof *pr);
         if (!pr) {
-            free(key), free(perm), free(inv), free(tmp);
+            free(key), free(perm), free(inv);
             return -1;
         }
         for (int p = 0; p < d->np; p++) {
@@ -444,7 +550,7 @@ static int sort_floes(dem *d)
         }
         free(pr);
     }
-    free(key), free(perm), free(inv), free(tmp);
+    free(key), free(perm), free(inv);
     return 0;
 }
 
@@ -605,7 +711,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj,
-                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
+                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pown, d->nbr_start, d->nbr, d->nbr_hint, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
                     d->P.piers, d->size_r1, d->size_r2};
@@ -890,9 +996,7 @@ static void gather_floe(dem *d, int i)
     const ij_vec3 z = v3(0, 0, 0);
     double eel = 0, eelt = 0, ovl = 0;
     const dem_water w = d->wat[i];
-    /* exposure: shadowed when a listed neighbour lies in the upstream cone
-     * (decided per pair in the pair loop: DEM_PAIR_SHADE_I / _J) */
-    int shade = 0;
+    /* (the exposure flag d->exposed[i] is set in the pair loop of dem_step) */
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
 #ifdef __AVX__
     const gather_v4 z4 = {0, 0, 0, 0};
@@ -901,9 +1005,8 @@ static void gather_floe(dem *d, int i)
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
-        const int mine = d->pi[p] == i;
-        shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
         if (!(fl & DEM_PAIR_TOUCH)) continue;
+        const int mine = d->pi[p] == i;
         const dem_contact_out *o = &d->pout[p];
         const double *pf = &o->f_el.x;
         if (mine) {
@@ -934,9 +1037,8 @@ static void gather_floe(dem *d, int i)
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
-        const int mine = d->pi[p] == i;
-        shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
         if (!(fl & DEM_PAIR_TOUCH)) continue;
+        const int mine = d->pi[p] == i;
         const dem_contact_out *o = &d->pout[p];
         if (mine) {
             fe = v3_add(fe, o->f_el);
@@ -958,8 +1060,6 @@ static void gather_floe(dem *d, int i)
         if (o->overlap > ovl) ovl = o->overlap;
     }
 #endif
-    const int shadowed = shade != 0;
-    d->exposed[i] = !shadowed;
     d->fe[i] = fe;
     d->fd[i] = fd;
     d->ft[i] = ft;
@@ -1070,6 +1170,43 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
+/* Exposure rule (docs/model.md part 3): floe i is shadowed when another floe
+ * j lies within L_ij = shadow_distance (R_out,i + R_out,j) of it and in the
+ * cone of half angle shadow_angle around rel_i (the direction the water comes
+ * from): with dab = x_j - x_i and dr = dab.rel_i, dr > 0, |dab|^2 < L_ij^2
+ * and dr^2 > cos^2 |dab|^2 |rel_i|^2 (c2r2; no square root). Every such j is
+ * in i's shadow list (build_list), so the answer does not depend on the skin
+ * or on the age of the list. The last shadower is tried first (a floe's
+ * neighbours and flow direction change slowly); the answer is the same
+ * whatever the order. */
+static inline int shadow_test(const dem *d, ij_vec3 xi, ij_vec3 rel, double c2r2, const dem_nbr *e)
+{
+    const ij_vec3 dab = v3_sub(d->geo[e->j].x, xi);
+    const double dr = v3_dot(dab, rel);
+    if (!(dr > 0)) return 0;
+    const double dm2 = v3_norm2(dab);
+    return dm2 < e->lim2 && dr * dr > c2r2 * dm2;
+}
+
+static int floe_shadowed(dem *d, int i)
+{
+    const dem_geo *gi = &d->geo[i];
+    const double c2r2 = gi->c2r2;
+    const int k0 = d->nbr_start[i], k1 = d->nbr_start[i + 1];
+    if (!(c2r2 < INFINITY) || k0 == k1) return 0; /* |rel| <= 1e-9 m/s: never shadowed */
+    const ij_vec3 xi = gi->x, rel = gi->rel;
+    const dem_nbr *e = d->nbr;
+    int h = k0 + d->nbr_hint[i];
+    if (h >= k1) h = k0;
+    if (shadow_test(d, xi, rel, c2r2, &e[h])) return 1;
+    for (int k = k0; k < k1; k++)
+        if (k != h && shadow_test(d, xi, rel, c2r2, &e[k])) {
+            d->nbr_hint[i] = k - k0;
+            return 1;
+        }
+    return 0;
+}
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
@@ -1085,33 +1222,31 @@ int dem_step(dem *d)
         for (int i = 0; i < n; i++) floe_water(d, i);
         d->water_stale = 0;
     }
-    const double sdist = d->P.shadow_distance;
+    /* per floe (parallel): its exposure, then the contacts of its own pairs
+     * (pi == i); each iteration writes floe i's flag and its pairs' records */
 #pragma omp parallel for schedule(static) if (n > 512)
-    for (int p = 0; p < np; p++) {
-        const int i = d->pi[p], j = d->pj[p];
-        const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-        const ij_vec3 dab = v3_sub(gj->x, gi->x);
-        const double dm2 = v3_norm2(dab), reach = gi->rout + gj->rout;
-        /* exposure (the squared cone test, no square root): j shadows i when
-         * dr = dab.rel_i > 0, |dab| < L and dr^2 > cos^2 |dab|^2 |rel_i|^2,
-         * L = shadow_distance (R_out,i + R_out,j); i shadows j the same way
-         * with -dab */
-        int fl = 0;
-        const double lim = sdist * reach;
-        if (dm2 < lim * lim) {
-            double dri = v3_dot(dab, gi->rel), drj = -v3_dot(dab, gj->rel);
-            if (dri > 0 && dri * dri > gi->c2r2 * dm2) fl |= DEM_PAIR_SHADE_I;
-            if (drj > 0 && drj * drj > gj->c2r2 * dm2) fl |= DEM_PAIR_SHADE_J;
+    for (int i = 0; i < n; i++) {
+        d->exposed[i] = !floe_shadowed(d, i);
+        const dem_geo *gi = &d->geo[i];
+        const ij_vec3 xi = gi->x;
+        const double ri = gi->rout;
+        for (int p = d->pown[i], p1 = d->pown[i + 1]; p < p1; p++) {
+            const int j = d->pj[p];
+            const dem_geo *gj = &d->geo[j];
+            const ij_vec3 dab = v3_sub(gj->x, xi);
+            const double reach = ri + gj->rout;
+            /* bounding spheres apart (half the listed pairs in a jam): decided
+             * here, without the call (dem_pair_contact starts with the same
+             * test); the spring and flag need a reset only if it touched */
+            if (v3_norm2(dab) >= reach * reach) {
+                if (d->ptouch[p]) {
+                    d->ph[p] = v3(0, 0, 0);
+                    d->ptouch[p] = 0;
+                }
+                continue;
+            }
+            d->ptouch[p] = dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
         }
-        /* bounding spheres apart (half the listed pairs in a jam): decided
-         * here, without the call (dem_pair_contact starts with the same test) */
-        if (dm2 >= reach * reach) {
-            d->ph[p] = v3(0, 0, 0);
-            d->ptouch[p] = (unsigned char)fl;
-            continue;
-        }
-        fl |= dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
-        d->ptouch[p] = (unsigned char)fl;
     }
     double t1 = ij_wtime();
     if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */

@@ -42,9 +42,17 @@ typedef struct {
     double H, U, fp, S;
 } dem_water;
 
-/* pair flags (ptouch[p]): the pair touches; j lies in i's shadow cone (j
- * shadows i); i shadows j */
-enum { DEM_PAIR_TOUCH = 1, DEM_PAIR_SHADE_I = 2, DEM_PAIR_SHADE_J = 4 };
+/* pair flag (ptouch[p]): the pair touched at its last evaluation (its record
+ * is valid, its spring may be non-zero) */
+enum { DEM_PAIR_TOUCH = 1 };
+
+/* One entry of a floe's shadow-neighbour list (docs/model.md part 3,
+ * "Exposure rule"): the neighbour and the square of its shadow distance
+ * L = shadow_distance (R_out,i + R_out,j), fixed while the list lives. */
+typedef struct {
+    double lim2;
+    int j;
+} dem_nbr;
 
 /* Bed triangle with its plane, and what the barycentric test of a point's
  * projection needs: edges e0 = b - a, e1 = c - a, their Gram matrix
@@ -109,7 +117,7 @@ struct dem {
     int e0_set;
     int next_id, entered, left;
 
-    /* pair list (Verlet list with skin), sorted by (i, j) */
+    /* pair list (Verlet list with skin: the contact candidates), sorted by (i, j) */
     int np, pcap;
     int *pi, *pj;
     ij_vec3 *ph;                   /* tangential spring (force on i), persistent */
@@ -119,6 +127,12 @@ struct dem {
     int need_rebuild;
     int ntouch;
     int water_stale;               /* wat and geo[].rel must be recomputed before the step */
+    int *pown;                     /* [n + 1]: floe i's own pairs (pi == i) are pown[i] .. pown[i+1]-1 */
+    /* shadow neighbours (exposure rule): CSR per floe, both directions,
+     * every floe within shadow_distance (R_out,i + R_out,j) + skin at the build */
+    int *nbr_start;                /* [n + 1] */
+    dem_nbr *nbr;
+    int *nbr_hint;                 /* [n]: offset in i's list of its last shadower (a first guess) */
 
     /* bed */
     int ntri;
