@@ -14,8 +14,12 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __AVX2__
+#include <immintrin.h>
+#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -362,22 +366,27 @@ static int build_list(dem *d)
     free(d->pout);
     d->pout = malloc((size_t)(cap ? cap : 1) * sizeof *d->pout);
     free(d->ptouch);
-    d->ptouch = malloc((size_t)(cap ? cap : 1));
+    d->ptouch = calloc((size_t)cap + 4, 1); /* + a whole block of 4 past the end */
     free(d->adj_start);
     free(d->adj);
-    free(d->pown);
+    free(d->pgi);
+    free(d->pgj);
     free(d->nbr_start);
-    free(d->nbr);
+    free(d->nbr_g);
+    free(d->nbr_lim2);
     free(d->nbr_hint);
+    const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 3 * (size_t)n + 1; /* padded */
     d->adj_start = calloc((size_t)n + 1, sizeof(int));
     d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
-    d->pown = calloc((size_t)n + 1, sizeof(int));
+    d->pgi = calloc(np4 + 4, sizeof(int));
+    d->pgj = calloc(np4 + 4, sizeof(int));
     d->nbr_start = calloc((size_t)n + 1, sizeof(int));
-    d->nbr = malloc((size_t)(2 * ns + 1) * sizeof(dem_nbr));
+    d->nbr_g = malloc(nmax * sizeof(int));
+    d->nbr_lim2 = malloc(nmax * sizeof(double));
     d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
-    if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pown || !d->nbr_start || !d->nbr ||
-        !d->nbr_hint || !pos) {
+    if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !pos) {
         ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
         free(si), free(sj), free(sl), free(pos);
         d->np = 0;
@@ -391,12 +400,10 @@ static int build_list(dem *d)
     for (int p = 0; p < np; p++) {
         d->adj_start[ni[p] + 1]++;
         d->adj_start[nj[p] + 1]++;
-        d->pown[ni[p] + 1]++;
+        d->pgi[p] = DEM_GEO_STRIDE * ni[p];
+        d->pgj[p] = DEM_GEO_STRIDE * nj[p];
     }
-    for (int i = 0; i < n; i++) {
-        d->adj_start[i + 1] += d->adj_start[i];
-        d->pown[i + 1] += d->pown[i];
-    }
+    for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
     for (int p = 0; p < np; p++) {
         d->adj[pos[ni[p]]++] = p;
@@ -407,14 +414,19 @@ static int build_list(dem *d)
         d->nbr_start[si[s] + 1]++;
         d->nbr_start[sj[s] + 1]++;
     }
-    for (int i = 0; i < n; i++) d->nbr_start[i + 1] += d->nbr_start[i];
+    for (int i = 0; i < n; i++) d->nbr_start[i + 1] = d->nbr_start[i] + (d->nbr_start[i + 1] + 3) / 4 * 4;
     memcpy(pos, d->nbr_start, (size_t)n * sizeof(int));
     for (int s = 0; s < ns; s++) {
-        dem_nbr *a = &d->nbr[pos[si[s]]++], *b = &d->nbr[pos[sj[s]]++];
-        a->j = sj[s];
-        b->j = si[s];
-        a->lim2 = b->lim2 = sl[s];
+        int a = pos[si[s]]++, b = pos[sj[s]]++;
+        d->nbr_g[a] = DEM_GEO_STRIDE * sj[s];
+        d->nbr_g[b] = DEM_GEO_STRIDE * si[s];
+        d->nbr_lim2[a] = d->nbr_lim2[b] = sl[s];
     }
+    for (int i = 0; i < n; i++) /* padding: the floe itself */
+        for (int k = pos[i]; k < d->nbr_start[i + 1]; k++) {
+            d->nbr_g[k] = DEM_GEO_STRIDE * i;
+            d->nbr_lim2[k] = 0;
+        }
     free(pos);
     free(si), free(sj), free(sl);
     for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
@@ -711,7 +723,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj,
-                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pown, d->nbr_start, d->nbr, d->nbr_hint, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
+                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
                     d->P.piers, d->size_r1, d->size_r2};
@@ -1179,14 +1191,46 @@ void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
  * or on the age of the list. The last shadower is tried first (a floe's
  * neighbours and flow direction change slowly); the answer is the same
  * whatever the order. */
-static inline int shadow_test(const dem *d, ij_vec3 xi, ij_vec3 rel, double c2r2, const dem_nbr *e)
+/* Does a neighbour in the block k .. k+3 of i's list shadow it? */
+#ifdef __AVX2__
+typedef struct {
+    __m256d xx, xy, xz, rx, ry, rz, cc;
+} shadow_ctx;
+static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
 {
-    const ij_vec3 dab = v3_sub(d->geo[e->j].x, xi);
-    const double dr = v3_dot(dab, rel);
-    if (!(dr > 0)) return 0;
-    const double dm2 = v3_norm2(dab);
-    return dm2 < e->lim2 && dr * dr > c2r2 * dm2;
+    /* 4 neighbours at a time: the same operations, in the same order, as
+     * the scalar test below (so the same answer bit for bit) */
+    const double *G = (const double *)d->geo;
+    const __m128i vj = _mm_loadu_si128((const __m128i *)&d->nbr_g[k]);
+    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), c->xx);
+    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), c->xy);
+    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), c->xz);
+    const __m256d dr = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, c->rx), _mm256_mul_pd(dy, c->ry)),
+                                     _mm256_mul_pd(dz, c->rz));
+    const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                      _mm256_mul_pd(dz, dz));
+    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(dr, _mm256_setzero_pd(), _CMP_GT_OQ),
+                                     _mm256_cmp_pd(dm2, _mm256_loadu_pd(&d->nbr_lim2[k]), _CMP_LT_OQ));
+    return _mm256_movemask_pd(
+        _mm256_and_pd(in, _mm256_cmp_pd(_mm256_mul_pd(dr, dr), _mm256_mul_pd(c->cc, dm2), _CMP_GT_OQ)));
 }
+#else
+typedef struct {
+    ij_vec3 x, rel;
+    double c2r2;
+} shadow_ctx;
+static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
+{
+    const double *G = (const double *)d->geo;
+    for (int l = k; l < k + 4; l++) {
+        const double *gj = G + d->nbr_g[l];
+        const ij_vec3 dab = v3(gj[0] - c->x.x, gj[1] - c->x.y, gj[2] - c->x.z);
+        const double dr = v3_dot(dab, c->rel), dm2 = v3_norm2(dab);
+        if (dr > 0 && dm2 < d->nbr_lim2[l] && dr * dr > c->c2r2 * dm2) return 1;
+    }
+    return 0;
+}
+#endif
 
 static int floe_shadowed(dem *d, int i)
 {
@@ -1194,17 +1238,78 @@ static int floe_shadowed(dem *d, int i)
     const double c2r2 = gi->c2r2;
     const int k0 = d->nbr_start[i], k1 = d->nbr_start[i + 1];
     if (!(c2r2 < INFINITY) || k0 == k1) return 0; /* |rel| <= 1e-9 m/s: never shadowed */
-    const ij_vec3 xi = gi->x, rel = gi->rel;
-    const dem_nbr *e = d->nbr;
-    int h = k0 + d->nbr_hint[i];
+#ifdef __AVX2__
+    shadow_ctx c;
+    c.xx = _mm256_set1_pd(gi->x.x), c.xy = _mm256_set1_pd(gi->x.y), c.xz = _mm256_set1_pd(gi->x.z);
+    c.rx = _mm256_set1_pd(gi->rel.x), c.ry = _mm256_set1_pd(gi->rel.y), c.rz = _mm256_set1_pd(gi->rel.z);
+    c.cc = _mm256_set1_pd(c2r2);
+#else
+    const shadow_ctx c = {gi->x, gi->rel, c2r2};
+#endif
+    int h = k0 + d->nbr_hint[i]; /* the block of the last shadower first */
     if (h >= k1) h = k0;
-    if (shadow_test(d, xi, rel, c2r2, &e[h])) return 1;
-    for (int k = k0; k < k1; k++)
-        if (k != h && shadow_test(d, xi, rel, c2r2, &e[k])) {
+    if (shadow_block(d, &c, h)) return 1;
+    for (int k = k0; k < k1; k += 4)
+        if (k != h && shadow_block(d, &c, k)) {
             d->nbr_hint[i] = k - k0;
             return 1;
         }
     return 0;
+}
+
+/* The contacts of pairs p0 .. p0+3 (lanes past np excluded by live):
+ * the bounding-sphere test decides most of them without the call
+ * (dem_pair_contact starts with the same test); an apart pair needs its
+ * spring and flag reset only if it touched. */
+static inline void pair_block(dem *d, int p0, unsigned inside, unsigned live)
+{
+    /* byte l of lane_bytes[m] is 0xff when bit l of m is set */
+    static const uint32_t lane_bytes[16] = {
+        0x00000000u, 0x000000ffu, 0x0000ff00u, 0x0000ffffu, 0x00ff0000u, 0x00ff00ffu, 0x00ffff00u, 0x00ffffffu,
+        0xff000000u, 0xff0000ffu, 0xff00ff00u, 0xff00ffffu, 0xffff0000u, 0xffff00ffu, 0xffffff00u, 0xffffffffu};
+    unsigned char *pt = &d->ptouch[p0];
+    uint32_t t4;
+    memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
+    if (t4 & lane_bytes[~inside & live]) /* apart now, touching before: reset */
+        for (unsigned m = ~inside & live; m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
+            if (pt[l]) {
+                d->ph[p0 + l] = v3(0, 0, 0);
+                pt[l] = 0;
+            }
+        }
+    for (unsigned m = inside & live; m; m &= m - 1) {
+        const int p = p0 + __builtin_ctz(m);
+        d->ptouch[p] = dem_pair_contact(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
+    }
+}
+
+static void pair_blocks(dem *d, int c)
+{
+    const int p0 = 4 * c, np = d->np;
+    const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
+    const double *G = (const double *)d->geo;
+    const int R = (int)(offsetof(dem_geo, rout) / sizeof(double));
+#ifdef __AVX2__
+    const __m128i vi = _mm_loadu_si128((const __m128i *)&d->pgi[p0]), vj = _mm_loadu_si128((const __m128i *)&d->pgj[p0]);
+    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), _mm256_i32gather_pd(G, vi, 8));
+    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), _mm256_i32gather_pd(G + 1, vi, 8));
+    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), _mm256_i32gather_pd(G + 2, vi, 8));
+    const __m256d reach = _mm256_add_pd(_mm256_i32gather_pd(G + R, vi, 8), _mm256_i32gather_pd(G + R, vj, 8));
+    const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                      _mm256_mul_pd(dz, dz));
+    /* not (dm2 >= reach^2): a NaN goes to the call, as in the scalar test */
+    const unsigned inside = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(dm2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ));
+#else
+    unsigned inside = 0;
+    for (int l = 0; l < 4; l++) {
+        const double *gi = G + d->pgi[p0 + l], *gj = G + d->pgj[p0 + l];
+        const ij_vec3 dab = v3(gj[0] - gi[0], gj[1] - gi[1], gj[2] - gi[2]);
+        const double reach = gi[R] + gj[R];
+        if (!(v3_norm2(dab) >= reach * reach)) inside |= 1u << l;
+    }
+#endif
+    pair_block(d, p0, inside, live);
 }
 
 int dem_step(dem *d)
@@ -1222,31 +1327,15 @@ int dem_step(dem *d)
         for (int i = 0; i < n; i++) floe_water(d, i);
         d->water_stale = 0;
     }
-    /* per floe (parallel): its exposure, then the contacts of its own pairs
-     * (pi == i); each iteration writes floe i's flag and its pairs' records */
-#pragma omp parallel for schedule(static) if (n > 512)
-    for (int i = 0; i < n; i++) {
-        d->exposed[i] = !floe_shadowed(d, i);
-        const dem_geo *gi = &d->geo[i];
-        const ij_vec3 xi = gi->x;
-        const double ri = gi->rout;
-        for (int p = d->pown[i], p1 = d->pown[i + 1]; p < p1; p++) {
-            const int j = d->pj[p];
-            const dem_geo *gj = &d->geo[j];
-            const ij_vec3 dab = v3_sub(gj->x, xi);
-            const double reach = ri + gj->rout;
-            /* bounding spheres apart (half the listed pairs in a jam): decided
-             * here, without the call (dem_pair_contact starts with the same
-             * test); the spring and flag need a reset only if it touched */
-            if (v3_norm2(dab) >= reach * reach) {
-                if (d->ptouch[p]) {
-                    d->ph[p] = v3(0, 0, 0);
-                    d->ptouch[p] = 0;
-                }
-                continue;
-            }
-            d->ptouch[p] = dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
-        }
+    /* exposure of every floe, then the contacts of the pairs in blocks of 4
+     * (parallel; each iteration writes its floe's flag or its pairs' records) */
+    const int nblk = (np + 3) / 4;
+#pragma omp parallel if (n > 512)
+    {
+#pragma omp for schedule(static) nowait
+        for (int i = 0; i < n; i++) d->exposed[i] = !floe_shadowed(d, i);
+#pragma omp for schedule(static)
+        for (int c = 0; c < nblk; c++) pair_blocks(d, c);
     }
     double t1 = ij_wtime();
     if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */

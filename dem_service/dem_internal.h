@@ -46,13 +46,10 @@ typedef struct {
  * is valid, its spring may be non-zero) */
 enum { DEM_PAIR_TOUCH = 1 };
 
-/* One entry of a floe's shadow-neighbour list (docs/model.md part 3,
- * "Exposure rule"): the neighbour and the square of its shadow distance
- * L = shadow_distance (R_out,i + R_out,j), fixed while the list lives. */
-typedef struct {
-    double lim2;
-    int j;
-} dem_nbr;
+/* Offsets into a dem_geo record, in doubles (the pair loop gathers the
+ * records' fields with one index per floe: DEM_GEO_STRIDE * i) */
+#define DEM_GEO_STRIDE ((int)(sizeof(dem_geo) / sizeof(double)))
+_Static_assert(sizeof(dem_geo) % sizeof(double) == 0, "dem_geo: a whole number of doubles");
 
 /* Bed triangle with its plane, and what the barycentric test of a point's
  * projection needs: edges e0 = b - a, e1 = c - a, their Gram matrix
@@ -127,12 +124,15 @@ struct dem {
     int need_rebuild;
     int ntouch;
     int water_stale;               /* wat and geo[].rel must be recomputed before the step */
-    int *pown;                     /* [n + 1]: floe i's own pairs (pi == i) are pown[i] .. pown[i+1]-1 */
+    int *pgi, *pgj;                /* [np rounded up to 4]: DEM_GEO_STRIDE * pi, * pj (0 past np) */
     /* shadow neighbours (exposure rule): CSR per floe, both directions,
-     * every floe within shadow_distance (R_out,i + R_out,j) + skin at the build */
+     * every floe within shadow_distance (R_out,i + R_out,j) + skin at the
+     * build; each floe's list padded to a multiple of 4 with itself (which
+     * never shadows: dab = 0) */
     int *nbr_start;                /* [n + 1] */
-    dem_nbr *nbr;
-    int *nbr_hint;                 /* [n]: offset in i's list of its last shadower (a first guess) */
+    int *nbr_g;                    /* DEM_GEO_STRIDE * j */
+    double *nbr_lim2;              /* L_ij^2, L_ij = shadow_distance (R_out,i + R_out,j) */
+    int *nbr_hint;                 /* [n]: offset in i's list of the block of 4 holding its last shadower */
 
     /* bed */
     int ntri;
