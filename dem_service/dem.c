@@ -1182,15 +1182,6 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
-/* Exposure rule (docs/model.md part 3): floe i is shadowed when another floe
- * j lies within L_ij = shadow_distance (R_out,i + R_out,j) of it and in the
- * cone of half angle shadow_angle around rel_i (the direction the water comes
- * from): with dab = x_j - x_i and dr = dab.rel_i, dr > 0, |dab|^2 < L_ij^2
- * and dr^2 > cos^2 |dab|^2 |rel_i|^2 (c2r2; no square root). Every such j is
- * in i's shadow list (build_list), so the answer does not depend on the skin
- * or on the age of the list. The last shadower is tried first (a floe's
- * neighbours and flow direction change slowly); the answer is the same
- * whatever the order. */
 /* Does a neighbour in the block k .. k+3 of i's list shadow it? */
 #ifdef __AVX2__
 typedef struct {
@@ -1200,7 +1191,7 @@ static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
 {
     /* 4 neighbours at a time: the same operations, in the same order, as
      * the scalar test below (so the same answer bit for bit) */
-    const double *G = (const double *)d->geo;
+    const double *G = (const double *)d->geo + DEM_GEO_X;
     const __m128i vj = _mm_loadu_si128((const __m128i *)&d->nbr_g[k]);
     const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), c->xx);
     const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), c->xy);
@@ -1221,7 +1212,7 @@ typedef struct {
 } shadow_ctx;
 static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
 {
-    const double *G = (const double *)d->geo;
+    const double *G = (const double *)d->geo + DEM_GEO_X;
     for (int l = k; l < k + 4; l++) {
         const double *gj = G + d->nbr_g[l];
         const ij_vec3 dab = v3(gj[0] - c->x.x, gj[1] - c->x.y, gj[2] - c->x.z);
@@ -1232,6 +1223,15 @@ static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
 }
 #endif
 
+/* Exposure rule (docs/model.md part 3): floe i is shadowed when another floe
+ * j lies within L_ij = shadow_distance (R_out,i + R_out,j) of it and in the
+ * cone of half angle shadow_angle around rel_i (the direction the water comes
+ * from): with dab = x_j - x_i and dr = dab.rel_i, dr > 0, |dab|^2 < L_ij^2
+ * and dr^2 > cos^2 |dab|^2 |rel_i|^2 (c2r2; no square root). Every such j is
+ * in i's shadow list (build_list), so the answer does not depend on the skin
+ * or on the age of the list. The last shadower is tried first (a floe's
+ * neighbours and flow direction change slowly); the answer is the same
+ * whatever the order. */
 static int floe_shadowed(dem *d, int i)
 {
     const dem_geo *gi = &d->geo[i];
@@ -1288,8 +1288,8 @@ static void pair_blocks(dem *d, int c)
 {
     const int p0 = 4 * c, np = d->np;
     const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
-    const double *G = (const double *)d->geo;
-    const int R = (int)(offsetof(dem_geo, rout) / sizeof(double));
+    const double *G = (const double *)d->geo + DEM_GEO_X; /* x.x of floe 0 */
+    const int R = DEM_GEO_ROUT - DEM_GEO_X;
 #ifdef __AVX2__
     const __m128i vi = _mm_loadu_si128((const __m128i *)&d->pgi[p0]), vj = _mm_loadu_si128((const __m128i *)&d->pgj[p0]);
     const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), _mm256_i32gather_pd(G, vi, 8));

@@ -2,6 +2,8 @@
 #ifndef DEM_INTERNAL_H
 #define DEM_INTERNAL_H
 
+#include <stddef.h>
+
 #include "dem.h"
 
 #define DEM_MAXS 8     /* contact samples per contact (manifold points) */
@@ -49,7 +51,11 @@ enum { DEM_PAIR_TOUCH = 1 };
 /* Offsets into a dem_geo record, in doubles (the pair loop gathers the
  * records' fields with one index per floe: DEM_GEO_STRIDE * i) */
 #define DEM_GEO_STRIDE ((int)(sizeof(dem_geo) / sizeof(double)))
-_Static_assert(sizeof(dem_geo) % sizeof(double) == 0, "dem_geo: a whole number of doubles");
+#define DEM_GEO_X ((int)(offsetof(dem_geo, x) / sizeof(double)))       /* x.x, x.y, x.z */
+#define DEM_GEO_ROUT ((int)(offsetof(dem_geo, rout) / sizeof(double)))
+_Static_assert(sizeof(dem_geo) % sizeof(double) == 0 && offsetof(dem_geo, x) % sizeof(double) == 0 &&
+                   offsetof(dem_geo, rout) % sizeof(double) == 0 && sizeof(ij_vec3) == 3 * sizeof(double),
+               "dem_geo: doubles only, x as three consecutive doubles");
 
 /* Bed triangle with its plane, and what the barycentric test of a point's
  * projection needs: edges e0 = b - a, e1 = c - a, their Gram matrix
