@@ -17,7 +17,10 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef __AVX2__
+/* the list tests 4 at a time with AVX2 gathers (DEM_LIST_SCALAR: the scalar
+ * code, which gives the same bits) */
+#if defined(__AVX2__) && !defined(DEM_LIST_SCALAR)
+#define DEM_LIST_AVX2 1
 #include <immintrin.h>
 #endif
 #ifdef _OPENMP
@@ -1183,7 +1186,7 @@ static double sum_energy(const dem *d, dem_energy *e)
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
 /* Does a neighbour in the block k .. k+3 of i's list shadow it? */
-#ifdef __AVX2__
+#ifdef DEM_LIST_AVX2
 typedef struct {
     __m256d xx, xy, xz, rx, ry, rz, cc;
 } shadow_ctx;
@@ -1238,7 +1241,7 @@ static int floe_shadowed(dem *d, int i)
     const double c2r2 = gi->c2r2;
     const int k0 = d->nbr_start[i], k1 = d->nbr_start[i + 1];
     if (!(c2r2 < INFINITY) || k0 == k1) return 0; /* |rel| <= 1e-9 m/s: never shadowed */
-#ifdef __AVX2__
+#ifdef DEM_LIST_AVX2
     shadow_ctx c;
     c.xx = _mm256_set1_pd(gi->x.x), c.xy = _mm256_set1_pd(gi->x.y), c.xz = _mm256_set1_pd(gi->x.z);
     c.rx = _mm256_set1_pd(gi->rel.x), c.ry = _mm256_set1_pd(gi->rel.y), c.rz = _mm256_set1_pd(gi->rel.z);
@@ -1290,7 +1293,7 @@ static void pair_blocks(dem *d, int c)
     const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
     const double *G = (const double *)d->geo + DEM_GEO_X; /* x.x of floe 0 */
     const int R = DEM_GEO_ROUT - DEM_GEO_X;
-#ifdef __AVX2__
+#ifdef DEM_LIST_AVX2
     const __m128i vi = _mm_loadu_si128((const __m128i *)&d->pgi[p0]), vj = _mm_loadu_si128((const __m128i *)&d->pgj[p0]);
     const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), _mm256_i32gather_pd(G, vi, 8));
     const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), _mm256_i32gather_pd(G + 1, vi, 8));
