@@ -14,8 +14,15 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+/* the list tests 4 at a time with AVX2 gathers (DEM_LIST_SCALAR: the scalar
+ * code, which gives the same bits) */
+#if defined(__AVX2__) && !defined(DEM_LIST_SCALAR)
+#define DEM_LIST_AVX2 1
+#include <immintrin.h>
+#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -226,12 +233,27 @@ static void remove_floes(dem *d, const unsigned char *gone)
 
 /* ---- Verlet list ------------------------------------------------------------- */
 
-static int cmp_int(const void *a, const void *b)
+/* Candidates of one floe, sorted ascending (a handful: insertion sort). */
+static void sort_small(int *a, int m)
 {
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
+    for (int k = 1; k < m; k++) {
+        int v = a[k], l = k - 1;
+        while (l >= 0 && a[l] > v) {
+            a[l + 1] = a[l];
+            l--;
+        }
+        a[l + 1] = v;
+    }
 }
 
+/* Two lists from one cell-grid search (docs/model.md part 3, "Neighbour
+ * search"), both valid while no centre has moved more than skin/2 since the
+ * build (so that no centre distance has shrunk by more than skin):
+ *   contact pairs: |x_i - x_j| < R_out,i + R_out,j + skin (every pair whose
+ *     bounding spheres can meet), sorted by (i, j), springs carried over;
+ *   shadow neighbours: |x_i - x_j| < L_ij + skin, L_ij = shadow_distance
+ *     (R_out,i + R_out,j), per floe in both directions (every floe that can
+ *     lie within L_ij before the next build). */
 static int build_list(dem *d)
 {
     double t0 = ij_wtime();
@@ -241,10 +263,16 @@ static int build_list(dem *d)
     int onp = d->np;
     d->pi = d->pj = NULL;
     d->ph = NULL;
-    int cap = d->pcap > 16 ? d->pcap : 16, np = 0;
+    const double skin = d->P.skin, sdist = d->P.shadow_distance;
+    const double sfac = sdist > 1.0 ? sdist : 1.0; /* the longer of the two reaches */
+    int cap = d->pcap > 8 * n ? d->pcap : 8 * n + 16, np = 0; /* ~6 a floe in a jam */
     int *ni = malloc((size_t)cap * sizeof(int)), *nj = malloc((size_t)cap * sizeof(int));
     ij_vec3 *nh = malloc((size_t)cap * sizeof(ij_vec3));
-    if (n > 0) {
+    int scap = 2 * cap, ns = 0; /* shadow pairs (i < j) */
+    int *si = malloc((size_t)scap * sizeof(int)), *sj = malloc((size_t)scap * sizeof(int));
+    double *sl = malloc((size_t)scap * sizeof(double));
+    int ok = ni && nj && nh && si && sj && sl;
+    if (n > 0 && ok) {
         double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, rmax = 0;
         for (int i = 0; i < n; i++) {
             x0 = fmin(x0, d->x[i].x);
@@ -253,7 +281,7 @@ static int build_list(dem *d)
             y1 = fmax(y1, d->x[i].y);
             rmax = fmax(rmax, d->rout[i]);
         }
-        double cs = 2 * rmax + d->P.skin;
+        double cs = 2 * sfac * rmax + skin;
         int gx = (int)((x1 - x0) / cs) + 1, gy = (int)((y1 - y0) / cs) + 1;
         if ((double)gx * gy > 4.0 * n + 1024) { /* sparse: cap the grid, cells get longer */
             double sc = sqrt((double)gx * gy / (4.0 * n + 1024));
@@ -264,42 +292,64 @@ static int build_list(dem *d)
         size_t nc = (size_t)gx * gy;
         int *cstart = calloc(nc + 1, sizeof(int)), *cell = malloc((size_t)n * sizeof(int));
         int *items = malloc((size_t)n * sizeof(int)), *fill = calloc(nc, sizeof(int));
-        for (int i = 0; i < n; i++) {
-            int cx = (int)((d->x[i].x - x0) / cs), cy = (int)((d->x[i].y - y0) / cs);
-            cell[i] = cx * gy + cy;
-            cstart[cell[i] + 1]++;
-        }
-        for (size_t c = 0; c < nc; c++) cstart[c + 1] += cstart[c];
-        for (int i = 0; i < n; i++) items[cstart[cell[i]] + fill[cell[i]]++] = i;
         int *cand = malloc((size_t)n * sizeof(int));
-        int op = 0;
-        for (int i = 0; i < n; i++) {
-            int cx = cell[i] / gy, cy = cell[i] % gy, nc2 = 0;
-            for (int ax = cx - 1; ax <= cx + 1; ax++)
-                for (int ay = cy - 1; ay <= cy + 1; ay++) {
-                    if (ax < 0 || ay < 0 || ax >= gx || ay >= gy) continue;
-                    size_t c = (size_t)ax * gy + ay;
-                    for (int k = cstart[c]; k < cstart[c + 1]; k++) {
-                        int j = items[k];
-                        if (j <= i) continue;
-                        double r = d->rout[i] + d->rout[j] + d->P.skin;
-                        if (v3_norm2(v3_sub(d->x[i], d->x[j])) < r * r) cand[nc2++] = j;
+        ok = cstart && cell && items && fill && cand;
+        if (ok) {
+            for (int i = 0; i < n; i++) {
+                int cx = (int)((d->x[i].x - x0) / cs), cy = (int)((d->x[i].y - y0) / cs);
+                cell[i] = cx * gy + cy;
+                cstart[cell[i] + 1]++;
+            }
+            for (size_t c = 0; c < nc; c++) cstart[c + 1] += cstart[c];
+            for (int i = 0; i < n; i++) items[cstart[cell[i]] + fill[cell[i]]++] = i;
+            int op = 0;
+            for (int i = 0; i < n && ok; i++) {
+                int cx = cell[i] / gy, cy = cell[i] % gy, nc2 = 0;
+                const ij_vec3 xi = d->x[i];
+                const double ri = d->rout[i];
+                for (int ax = cx - 1; ax <= cx + 1; ax++)
+                    for (int ay = cy - 1; ay <= cy + 1; ay++) {
+                        if (ax < 0 || ay < 0 || ax >= gx || ay >= gy) continue;
+                        size_t c = (size_t)ax * gy + ay;
+                        for (int k = cstart[c]; k < cstart[c + 1]; k++) {
+                            int j = items[k];
+                            if (j <= i) continue;
+                            double r = sfac * (ri + d->rout[j]) + skin;
+                            if (v3_norm2(v3_sub(xi, d->x[j])) < r * r) cand[nc2++] = j;
+                        }
                     }
+                sort_small(cand, nc2);
+                for (int k = 0; k < nc2; k++) {
+                    int j = cand[k];
+                    const double reach = ri + d->rout[j], D2 = v3_norm2(v3_sub(xi, d->x[j]));
+                    const double L = sdist * reach, rs = L + skin, rc = reach + skin;
+                    if (D2 < rs * rs) {
+                        if (ns == scap) {
+                            scap *= 2;
+                            ok &= GROW(si, scap) != NULL;
+                            ok &= GROW(sj, scap) != NULL;
+                            ok &= GROW(sl, scap) != NULL;
+                            if (!ok) break;
+                        }
+                        si[ns] = i;
+                        sj[ns] = j;
+                        sl[ns] = L * L; /* the same bits as the test's L^2 */
+                        ns++;
+                    }
+                    if (!(D2 < rc * rc)) continue;
+                    if (np == cap) {
+                        cap *= 2;
+                        ok &= GROW(ni, cap) != NULL;
+                        ok &= GROW(nj, cap) != NULL;
+                        ok &= GROW(nh, cap) != NULL;
+                        if (!ok) break;
+                    }
+                    while (op < onp && (oi[op] < i || (oi[op] == i && oj[op] < j))) op++;
+                    nh[np] = (op < onp && oi[op] == i && oj[op] == j) ? oh[op] : v3(0, 0, 0);
+                    ni[np] = i;
+                    nj[np] = j;
+                    np++;
                 }
-            qsort(cand, (size_t)nc2, sizeof(int), cmp_int);
-            for (int k = 0; k < nc2; k++) {
-                int j = cand[k];
-                if (np == cap) {
-                    cap *= 2;
-                    GROW(ni, cap);
-                    GROW(nj, cap);
-                    GROW(nh, cap);
-                }
-                while (op < onp && (oi[op] < i || (oi[op] == i && oj[op] < j))) op++;
-                nh[np] = (op < onp && oi[op] == i && oj[op] == j) ? oh[op] : v3(0, 0, 0);
-                ni[np] = i;
-                nj[np] = j;
-                np++;
             }
         }
         free(cand);
@@ -319,27 +369,69 @@ static int build_list(dem *d)
     free(d->pout);
     d->pout = malloc((size_t)(cap ? cap : 1) * sizeof *d->pout);
     free(d->ptouch);
-    d->ptouch = calloc((size_t)(cap ? cap : 1), 1);
+    d->ptouch = calloc((size_t)cap + 4, 1); /* + a whole block of 4 past the end */
     free(d->adj_start);
     free(d->adj);
+    free(d->pgi);
+    free(d->pgj);
+    free(d->nbr_start);
+    free(d->nbr_g);
+    free(d->nbr_lim2);
+    free(d->nbr_hint);
+    const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 3 * (size_t)n + 1; /* padded */
     d->adj_start = calloc((size_t)n + 1, sizeof(int));
     d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
-    if (!d->pout || !d->ptouch || !d->adj_start || !d->adj || !ni || !nj || !nh) {
-        ij_error("dem: out of memory for the pair list (%d pairs)", np);
+    d->pgi = calloc(np4 + 4, sizeof(int));
+    d->pgj = calloc(np4 + 4, sizeof(int));
+    d->nbr_start = calloc((size_t)n + 1, sizeof(int));
+    d->nbr_g = malloc(nmax * sizeof(int));
+    d->nbr_lim2 = malloc(nmax * sizeof(double));
+    d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
+    int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
+    if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !pos) {
+        ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
+        free(si), free(sj), free(sl), free(pos);
+        d->np = 0;
         return -1;
     }
+    /* a carried spring is non-zero only if its pair touched: the flag says so
+     * until the pair loop evaluates the pair again (an apart pair is reset
+     * only when its flag is set) */
+    for (int p = 0; p < np; p++)
+        d->ptouch[p] = (nh[p].x != 0 || nh[p].y != 0 || nh[p].z != 0) ? DEM_PAIR_TOUCH : 0;
     for (int p = 0; p < np; p++) {
         d->adj_start[ni[p] + 1]++;
         d->adj_start[nj[p] + 1]++;
+        d->pgi[p] = DEM_GEO_STRIDE * ni[p];
+        d->pgj[p] = DEM_GEO_STRIDE * nj[p];
     }
     for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
-    int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
     for (int p = 0; p < np; p++) {
         d->adj[pos[ni[p]]++] = p;
         d->adj[pos[nj[p]]++] = p;
     }
+    /* shadow lists: each floe's neighbours in ascending order */
+    for (int s = 0; s < ns; s++) {
+        d->nbr_start[si[s] + 1]++;
+        d->nbr_start[sj[s] + 1]++;
+    }
+    for (int i = 0; i < n; i++) d->nbr_start[i + 1] = d->nbr_start[i] + (d->nbr_start[i + 1] + 3) / 4 * 4;
+    memcpy(pos, d->nbr_start, (size_t)n * sizeof(int));
+    for (int s = 0; s < ns; s++) {
+        int a = pos[si[s]]++, b = pos[sj[s]]++;
+        d->nbr_g[a] = DEM_GEO_STRIDE * sj[s];
+        d->nbr_g[b] = DEM_GEO_STRIDE * si[s];
+        d->nbr_lim2[a] = d->nbr_lim2[b] = sl[s];
+    }
+    for (int i = 0; i < n; i++) /* padding: the floe itself */
+        for (int k = pos[i]; k < d->nbr_start[i + 1]; k++) {
+            d->nbr_g[k] = DEM_GEO_STRIDE * i;
+            d->nbr_lim2[k] = 0;
+        }
     free(pos);
+    free(si), free(sj), free(sl);
     for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
     d->need_rebuild = 0;
     d->tph[0] += ij_wtime() - t0;
@@ -362,12 +454,26 @@ static int cmp_pair(const void *a, const void *b)
     return (x->j > y->j) - (x->j < y->j);
 }
 
-static void permute(void *base, size_t elem, const int *perm, int n, void *tmp)
+/* The floe array base (cap elements of elem bytes) in the order perm:
+ * b[k] <- base[perm[k]], into a new buffer that replaces the old one (no copy
+ * back); the element sizes of the floe arrays get a copy loop of their own
+ * (a fixed-size memcpy is a few moves, not a call). NULL when out of memory
+ * (base is then unchanged). */
+#define PERMUTE_SIZE(S)                                                                            \
+    if (elem == (S)) {                                                                             \
+        for (int k = 0; k < n; k++) memcpy(b + (size_t)k * (S), a + (size_t)perm[k] * (S), (S));  \
+    } else
+static void *permuted(void *base, size_t elem, const int *perm, int n, int cap)
 {
-    char *b = base, *t = tmp;
-    for (int k = 0; k < n; k++) memcpy(t + (size_t)k * elem, b + (size_t)perm[k] * elem, elem);
-    memcpy(b, t, (size_t)n * elem);
+    char *a = base, *b = malloc((size_t)cap * elem);
+    if (!b) return NULL;
+    PERMUTE_SIZE(1) PERMUTE_SIZE(4) PERMUTE_SIZE(8) PERMUTE_SIZE(16) PERMUTE_SIZE(24) PERMUTE_SIZE(32)
+    PERMUTE_SIZE(48) PERMUTE_SIZE(sizeof(dem_geo)) PERMUTE_SIZE(DEM_F_NKIND * sizeof(ij_vec3))
+    for (int k = 0; k < n; k++) memcpy(b + (size_t)k * elem, a + (size_t)perm[k] * elem, elem);
+    free(base);
+    return b;
 }
+#undef PERMUTE_SIZE
 
 static int sort_floes(dem *d)
 {
@@ -384,9 +490,8 @@ static int sort_floes(dem *d)
     long gy = (long)((y1 - y0) / cs) + 1;
     long *key = malloc((size_t)n * sizeof(long));
     int *perm = malloc((size_t)n * sizeof(int)), *inv = malloc((size_t)n * sizeof(int));
-    void *tmp = malloc((size_t)n * sizeof(ij_vec3) * DEM_F_NKIND);
-    if (!key || !perm || !inv || !tmp) {
-        free(key), free(perm), free(inv), free(tmp);
+    if (!key || !perm || !inv) {
+        free(key), free(perm), free(inv);
         return -1;
     }
     int sorted = 1;
@@ -412,16 +517,32 @@ static int sort_floes(dem *d)
         }
         if (a != perm) memcpy(perm, a, (size_t)n * sizeof(int));
         for (int k = 0; k < n; k++) inv[perm[k]] = k;
-#define PM(p) permute(d->p, sizeof *d->p, perm, n, tmp)
-#define PMK(p, k) permute(d->p, (k) * sizeof *d->p, perm, n, tmp)
+        int okp = 1;
+#define PM(p)                                                                                      \
+    do {                                                                                           \
+        void *np_ = permuted(d->p, sizeof *d->p, perm, n, d->cap);                                 \
+        if (np_) d->p = np_;                                                                       \
+        else okp = 0;                                                                              \
+    } while (0)
+#define PMK(p, k)                                                                                  \
+    do {                                                                                           \
+        void *np_ = permuted(d->p, (k) * sizeof *d->p, perm, n, d->cap);                           \
+        if (np_) d->p = np_;                                                                       \
+        else okp = 0;                                                                              \
+    } while (0)
         DEM_FLOE_ARRAYS(PM, PMK)
 #undef PM
 #undef PMK
+        if (!okp) { /* some arrays moved, others not: the state is lost */
+            ij_error("dem: out of memory renumbering %d floes", n);
+            free(key), free(perm), free(inv);
+            return -1;
+        }
         /* the pair list keeps its springs: renumber, orient i < j (the spring
          * is the force on i: flip it with the pair), sort by (i, j) */
         pair_rec *pr = malloc((size_t)(d->np ? d->np : 1) * sizeof *pr);
         if (!pr) {
-            free(key), free(perm), free(inv), free(tmp);
+            free(key), free(perm), free(inv);
             return -1;
         }
         for (int p = 0; p < d->np; p++) {
@@ -444,7 +565,7 @@ static int sort_floes(dem *d)
         }
         free(pr);
     }
-    free(key), free(perm), free(inv), free(tmp);
+    free(key), free(perm), free(inv);
     return 0;
 }
 
@@ -605,7 +726,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj,
-                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
+                    d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
                     d->P.piers, d->size_r1, d->size_r2};
@@ -890,9 +1011,7 @@ static void gather_floe(dem *d, int i)
     const ij_vec3 z = v3(0, 0, 0);
     double eel = 0, eelt = 0, ovl = 0;
     const dem_water w = d->wat[i];
-    /* exposure: shadowed when a listed neighbour lies in the upstream cone
-     * (decided per pair in the pair loop: DEM_PAIR_SHADE_I / _J) */
-    int shade = 0;
+    /* (the exposure flag d->exposed[i] is set in the pair loop of dem_step) */
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
 #ifdef __AVX__
     const gather_v4 z4 = {0, 0, 0, 0};
@@ -901,9 +1020,8 @@ static void gather_floe(dem *d, int i)
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
-        const int mine = d->pi[p] == i;
-        shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
         if (!(fl & DEM_PAIR_TOUCH)) continue;
+        const int mine = d->pi[p] == i;
         const dem_contact_out *o = &d->pout[p];
         const double *pf = &o->f_el.x;
         if (mine) {
@@ -934,9 +1052,8 @@ static void gather_floe(dem *d, int i)
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
-        const int mine = d->pi[p] == i;
-        shade |= fl & (mine ? DEM_PAIR_SHADE_I : DEM_PAIR_SHADE_J);
         if (!(fl & DEM_PAIR_TOUCH)) continue;
+        const int mine = d->pi[p] == i;
         const dem_contact_out *o = &d->pout[p];
         if (mine) {
             fe = v3_add(fe, o->f_el);
@@ -958,8 +1075,6 @@ static void gather_floe(dem *d, int i)
         if (o->overlap > ovl) ovl = o->overlap;
     }
 #endif
-    const int shadowed = shade != 0;
-    d->exposed[i] = !shadowed;
     d->fe[i] = fe;
     d->fd[i] = fd;
     d->ft[i] = ft;
@@ -1070,6 +1185,136 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
+/* Does a neighbour in the block k .. k+3 of i's list shadow it? */
+#ifdef DEM_LIST_AVX2
+typedef struct {
+    __m256d xx, xy, xz, rx, ry, rz, cc;
+} shadow_ctx;
+static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
+{
+    /* 4 neighbours at a time: the same operations, in the same order, as
+     * the scalar test below (so the same answer bit for bit) */
+    const double *G = (const double *)d->geo + DEM_GEO_X;
+    const __m128i vj = _mm_loadu_si128((const __m128i *)&d->nbr_g[k]);
+    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), c->xx);
+    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), c->xy);
+    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), c->xz);
+    const __m256d dr = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, c->rx), _mm256_mul_pd(dy, c->ry)),
+                                     _mm256_mul_pd(dz, c->rz));
+    const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                      _mm256_mul_pd(dz, dz));
+    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(dr, _mm256_setzero_pd(), _CMP_GT_OQ),
+                                     _mm256_cmp_pd(dm2, _mm256_loadu_pd(&d->nbr_lim2[k]), _CMP_LT_OQ));
+    return _mm256_movemask_pd(
+        _mm256_and_pd(in, _mm256_cmp_pd(_mm256_mul_pd(dr, dr), _mm256_mul_pd(c->cc, dm2), _CMP_GT_OQ)));
+}
+#else
+typedef struct {
+    ij_vec3 x, rel;
+    double c2r2;
+} shadow_ctx;
+static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
+{
+    const double *G = (const double *)d->geo + DEM_GEO_X;
+    for (int l = k; l < k + 4; l++) {
+        const double *gj = G + d->nbr_g[l];
+        const ij_vec3 dab = v3(gj[0] - c->x.x, gj[1] - c->x.y, gj[2] - c->x.z);
+        const double dr = v3_dot(dab, c->rel), dm2 = v3_norm2(dab);
+        if (dr > 0 && dm2 < d->nbr_lim2[l] && dr * dr > c->c2r2 * dm2) return 1;
+    }
+    return 0;
+}
+#endif
+
+/* Exposure rule (docs/model.md part 3): floe i is shadowed when another floe
+ * j lies within L_ij = shadow_distance (R_out,i + R_out,j) of it and in the
+ * cone of half angle shadow_angle around rel_i (the direction the water comes
+ * from): with dab = x_j - x_i and dr = dab.rel_i, dr > 0, |dab|^2 < L_ij^2
+ * and dr^2 > cos^2 |dab|^2 |rel_i|^2 (c2r2; no square root). Every such j is
+ * in i's shadow list (build_list), so the answer does not depend on the skin
+ * or on the age of the list. The last shadower is tried first (a floe's
+ * neighbours and flow direction change slowly); the answer is the same
+ * whatever the order. */
+static int floe_shadowed(dem *d, int i)
+{
+    const dem_geo *gi = &d->geo[i];
+    const double c2r2 = gi->c2r2;
+    const int k0 = d->nbr_start[i], k1 = d->nbr_start[i + 1];
+    if (!(c2r2 < INFINITY) || k0 == k1) return 0; /* |rel| <= 1e-9 m/s: never shadowed */
+#ifdef DEM_LIST_AVX2
+    shadow_ctx c;
+    c.xx = _mm256_set1_pd(gi->x.x), c.xy = _mm256_set1_pd(gi->x.y), c.xz = _mm256_set1_pd(gi->x.z);
+    c.rx = _mm256_set1_pd(gi->rel.x), c.ry = _mm256_set1_pd(gi->rel.y), c.rz = _mm256_set1_pd(gi->rel.z);
+    c.cc = _mm256_set1_pd(c2r2);
+#else
+    const shadow_ctx c = {gi->x, gi->rel, c2r2};
+#endif
+    int h = k0 + d->nbr_hint[i]; /* the block of the last shadower first */
+    if (h >= k1) h = k0;
+    if (shadow_block(d, &c, h)) return 1;
+    for (int k = k0; k < k1; k += 4)
+        if (k != h && shadow_block(d, &c, k)) {
+            d->nbr_hint[i] = k - k0;
+            return 1;
+        }
+    return 0;
+}
+
+/* The contacts of pairs p0 .. p0+3 (lanes past np excluded by live):
+ * the bounding-sphere test decides most of them without the call
+ * (dem_pair_contact starts with the same test); an apart pair needs its
+ * spring and flag reset only if it touched. */
+static inline void pair_block(dem *d, int p0, unsigned inside, unsigned live)
+{
+    /* byte l of lane_bytes[m] is 0xff when bit l of m is set */
+    static const uint32_t lane_bytes[16] = {
+        0x00000000u, 0x000000ffu, 0x0000ff00u, 0x0000ffffu, 0x00ff0000u, 0x00ff00ffu, 0x00ffff00u, 0x00ffffffu,
+        0xff000000u, 0xff0000ffu, 0xff00ff00u, 0xff00ffffu, 0xffff0000u, 0xffff00ffu, 0xffffff00u, 0xffffffffu};
+    unsigned char *pt = &d->ptouch[p0];
+    uint32_t t4;
+    memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
+    if (t4 & lane_bytes[~inside & live]) /* apart now, touching before: reset */
+        for (unsigned m = ~inside & live; m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
+            if (pt[l]) {
+                d->ph[p0 + l] = v3(0, 0, 0);
+                pt[l] = 0;
+            }
+        }
+    for (unsigned m = inside & live; m; m &= m - 1) {
+        const int p = p0 + __builtin_ctz(m);
+        d->ptouch[p] = dem_pair_contact(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
+    }
+}
+
+static void pair_blocks(dem *d, int c)
+{
+    const int p0 = 4 * c, np = d->np;
+    const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
+    const double *G = (const double *)d->geo + DEM_GEO_X; /* x.x of floe 0 */
+    const int R = DEM_GEO_ROUT - DEM_GEO_X;
+#ifdef DEM_LIST_AVX2
+    const __m128i vi = _mm_loadu_si128((const __m128i *)&d->pgi[p0]), vj = _mm_loadu_si128((const __m128i *)&d->pgj[p0]);
+    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), _mm256_i32gather_pd(G, vi, 8));
+    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), _mm256_i32gather_pd(G + 1, vi, 8));
+    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), _mm256_i32gather_pd(G + 2, vi, 8));
+    const __m256d reach = _mm256_add_pd(_mm256_i32gather_pd(G + R, vi, 8), _mm256_i32gather_pd(G + R, vj, 8));
+    const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                      _mm256_mul_pd(dz, dz));
+    /* not (dm2 >= reach^2): a NaN goes to the call, as in the scalar test */
+    const unsigned inside = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(dm2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ));
+#else
+    unsigned inside = 0;
+    for (int l = 0; l < 4; l++) {
+        const double *gi = G + d->pgi[p0 + l], *gj = G + d->pgj[p0 + l];
+        const ij_vec3 dab = v3(gj[0] - gi[0], gj[1] - gi[1], gj[2] - gi[2]);
+        const double reach = gi[R] + gj[R];
+        if (!(v3_norm2(dab) >= reach * reach)) inside |= 1u << l;
+    }
+#endif
+    pair_block(d, p0, inside, live);
+}
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
@@ -1085,33 +1330,15 @@ int dem_step(dem *d)
         for (int i = 0; i < n; i++) floe_water(d, i);
         d->water_stale = 0;
     }
-    const double sdist = d->P.shadow_distance;
-#pragma omp parallel for schedule(static) if (n > 512)
-    for (int p = 0; p < np; p++) {
-        const int i = d->pi[p], j = d->pj[p];
-        const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-        const ij_vec3 dab = v3_sub(gj->x, gi->x);
-        const double dm2 = v3_norm2(dab), reach = gi->rout + gj->rout;
-        /* exposure (the squared cone test, no square root): j shadows i when
-         * dr = dab.rel_i > 0, |dab| < L and dr^2 > cos^2 |dab|^2 |rel_i|^2,
-         * L = shadow_distance (R_out,i + R_out,j); i shadows j the same way
-         * with -dab */
-        int fl = 0;
-        const double lim = sdist * reach;
-        if (dm2 < lim * lim) {
-            double dri = v3_dot(dab, gi->rel), drj = -v3_dot(dab, gj->rel);
-            if (dri > 0 && dri * dri > gi->c2r2 * dm2) fl |= DEM_PAIR_SHADE_I;
-            if (drj > 0 && drj * drj > gj->c2r2 * dm2) fl |= DEM_PAIR_SHADE_J;
-        }
-        /* bounding spheres apart (half the listed pairs in a jam): decided
-         * here, without the call (dem_pair_contact starts with the same test) */
-        if (dm2 >= reach * reach) {
-            d->ph[p] = v3(0, 0, 0);
-            d->ptouch[p] = (unsigned char)fl;
-            continue;
-        }
-        fl |= dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
-        d->ptouch[p] = (unsigned char)fl;
+    /* exposure of every floe, then the contacts of the pairs in blocks of 4
+     * (parallel; each iteration writes its floe's flag or its pairs' records) */
+    const int nblk = (np + 3) / 4;
+#pragma omp parallel if (n > 512)
+    {
+#pragma omp for schedule(static) nowait
+        for (int i = 0; i < n; i++) d->exposed[i] = !floe_shadowed(d, i);
+#pragma omp for schedule(static)
+        for (int c = 0; c < nblk; c++) pair_blocks(d, c);
     }
     double t1 = ij_wtime();
     if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */

@@ -2,6 +2,8 @@
 #ifndef DEM_INTERNAL_H
 #define DEM_INTERNAL_H
 
+#include <stddef.h>
+
 #include "dem.h"
 
 #define DEM_MAXS 8     /* contact samples per contact (manifold points) */
@@ -42,9 +44,18 @@ typedef struct {
     double H, U, fp, S;
 } dem_water;
 
-/* pair flags (ptouch[p]): the pair touches; j lies in i's shadow cone (j
- * shadows i); i shadows j */
-enum { DEM_PAIR_TOUCH = 1, DEM_PAIR_SHADE_I = 2, DEM_PAIR_SHADE_J = 4 };
+/* pair flag (ptouch[p]): the pair touched at its last evaluation (its record
+ * is valid, its spring may be non-zero) */
+enum { DEM_PAIR_TOUCH = 1 };
+
+/* Offsets into a dem_geo record, in doubles (the pair loop gathers the
+ * records' fields with one index per floe: DEM_GEO_STRIDE * i) */
+#define DEM_GEO_STRIDE ((int)(sizeof(dem_geo) / sizeof(double)))
+#define DEM_GEO_X ((int)(offsetof(dem_geo, x) / sizeof(double)))       /* x.x, x.y, x.z */
+#define DEM_GEO_ROUT ((int)(offsetof(dem_geo, rout) / sizeof(double)))
+_Static_assert(sizeof(dem_geo) % sizeof(double) == 0 && offsetof(dem_geo, x) % sizeof(double) == 0 &&
+                   offsetof(dem_geo, rout) % sizeof(double) == 0 && sizeof(ij_vec3) == 3 * sizeof(double),
+               "dem_geo: doubles only, x as three consecutive doubles");
 
 /* Bed triangle with its plane, and what the barycentric test of a point's
  * projection needs: edges e0 = b - a, e1 = c - a, their Gram matrix
@@ -109,7 +120,7 @@ struct dem {
     int e0_set;
     int next_id, entered, left;
 
-    /* pair list (Verlet list with skin), sorted by (i, j) */
+    /* pair list (Verlet list with skin: the contact candidates), sorted by (i, j) */
     int np, pcap;
     int *pi, *pj;
     ij_vec3 *ph;                   /* tangential spring (force on i), persistent */
@@ -119,6 +130,15 @@ struct dem {
     int need_rebuild;
     int ntouch;
     int water_stale;               /* wat and geo[].rel must be recomputed before the step */
+    int *pgi, *pgj;                /* [np rounded up to 4]: DEM_GEO_STRIDE * pi, * pj (0 past np) */
+    /* shadow neighbours (exposure rule): CSR per floe, both directions,
+     * every floe within shadow_distance (R_out,i + R_out,j) + skin at the
+     * build; each floe's list padded to a multiple of 4 with itself (which
+     * never shadows: dab = 0) */
+    int *nbr_start;                /* [n + 1] */
+    int *nbr_g;                    /* DEM_GEO_STRIDE * j */
+    double *nbr_lim2;              /* L_ij^2, L_ij = shadow_distance (R_out,i + R_out,j) */
+    int *nbr_hint;                 /* [n]: offset in i's list of the block of 4 holding its last shadower */
 
     /* bed */
     int ntri;
