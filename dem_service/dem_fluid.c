@@ -406,23 +406,39 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
  * V2 = -a0 rho_k^3 / (R2 u_k), M_r1 = -R2 J3,
  * M_r3 = -R2 (3 R2 rho_k^2 v_k^2 - rho_k^3 u_k) t1^2 - R2 rho_k^3 v_k t2,
  * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du. */
-static void rim_level(double a0, double g, double R1, double R2, double *V, double *Mu, double *Mn)
+static void rim_level(double a0, double g, double R1, double R2, double *V, double *Mug, double *Mn)
 {
-    rim_consts rc;
-    rim_consts_set(&rc, R1, R2);
-    double v0 = 0, mr0 = 0, mn0 = 0;
-    rim_ray(a0, 0.0, &rc, &v0, &mr0, &mn0);
-    double vk = fabs(a0) / R2, w = (R2 - fabs(a0)) * (R2 + fabs(a0)), uk = sqrt(w) / R2;
-    double rk = R1 + R2 * uk, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R1 * R1 * R1 * R1;
-    double J3 = (rk3 * rk - R14) / (4 * R2);
-    double sg = a0 >= 0 ? 1.0 : -1.0, t1 = rk / (sg * R2 * uk), t2 = -vk * (t1 * t1 - 2 * sg * t1) / uk;
-    double V2 = -a0 * rk3 / (R2 * uk);
+    /* the flat ray (k = 0) in closed form: the water line lam_s = a0 meets
+     * the rim once, at (u_k, v_k) (|a0| < R2 here, so u_k > 0); cut on
+     * [0, th_k], full beyond when a0 > 0, dry when a0 < 0 (the pieces of
+     * rim_ray with pb = 0: the same primitives, without the quadratic) */
+    const double R11 = R1 * R1, R22 = R2 * R2, third = 1.0 / 3.0;
+    const double aa0 = fabs(a0), w = (R2 - aa0) * (R2 + aa0), iR2 = 1.0 / R2;
+    const double vk = aa0 * iR2, uk = sqrt(w) * iR2, thk = dem_atan2_pos(uk, vk);
+    /* Q_V at th_k and at 0 (Q_M is not needed: the flat ray's moment along
+     * the ray integrates to 0 against cos(phi)) */
+    const double Q0 = 0.5 * (thk + uk * vk), Q1 = -(vk * vk * vk) * third;
+    const double qv = R22 * (R1 * Q0 + R2 * Q1), qv0 = -R22 * R2 * third;
+    /* P_V and P_N of rim_ray at u_k with pa = a0, pb = 0
+     * ((pa + pb u)^2 - R2^2 (1 - u^2) = R2^2 u^2 - w) */
+    const double pv = R2 * a0 * uk * (R1 + 0.5 * R2 * uk);
+    const double pn = R2 * uk * (-0.5 * w * R1 + uk * (-0.25 * w * R2 + uk * ((1.0 / 6.0) * R22 * R1 + uk * (0.125 * R22 * R2))));
+    double v0 = pv + (qv - qv0);
+    if (a0 > 0) v0 += 2 * (R22 * R1 * (0.25 * M_PI) - qv); /* the full piece [th_k, pi/2] */
+    /* the series terms */
+    double rk = R1 + R2 * uk, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R11 * R11;
+    double J3 = (rk3 * rk - R14) * (0.25 * iR2);
+    double iRu = iR2 / uk, sg = a0 >= 0 ? 1.0 : -1.0, t1 = sg * rk * iRu, t2 = -vk * (t1 * t1 - 2 * sg * t1) / uk;
+    double V2 = -a0 * rk3 * iRu;
     double Mr1 = -R2 * J3, Mr3 = -R2 * (3 * R2 * rk2 * vk * vk - rk3 * uk) * t1 * t1 - R2 * rk3 * vk * t2;
-    double Mn2 = R2 * J3 - a0 * a0 * rk3 / (R2 * uk);
+    double Mn2 = R2 * J3 + a0 * V2;
     double g2 = g * g;
-    *V = 2 * M_PI * v0 + 0.5 * M_PI * g2 * V2;
-    *Mu = M_PI * g * Mr1 + 0.125 * M_PI * g2 * g * Mr3;
-    *Mn = 2 * M_PI * mn0 + 0.5 * M_PI * g2 * Mn2;
+    /* the core disk: the plane misses both faces here (g R1 < R2 - |a0|),
+     * core_disk's first case */
+    const double A1 = M_PI * R11, A4 = 0.25 * A1 * R11;
+    *V = (2 * M_PI * v0 + 0.5 * M_PI * g2 * V2) + A1 * (a0 + R2);
+    *Mug = (M_PI * Mr1 + 0.125 * M_PI * g2 * Mr3) - A4;
+    *Mn = (2 * M_PI * pn + 0.5 * M_PI * g2 * Mn2) + 0.5 * (A1 * (a0 * a0 - R22) + g2 * A4);
 }
 
 /* Half extent of floe i along m = (-S, 0, 1) from its centre, a bound
@@ -450,6 +466,25 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
     if (fabs(mu) < 1e-6) return submerged_edge(d, c, n, e1, e2, R1, R2, C0, S, mu, arm);
     double ian = 1.0 / fabs(mu), G = sqrt(A * A + B * B);
     double a0 = C0 * ian, g = G * ian; /* lam_s < a0 - g xi */
+    double Mu, Mn, V;
+    /* nearly level: within 2 deg of the water plane (g <= 0.035), and the
+     * tilt moves the water line over the floe by less than 0.3 of its
+     * distance to the faces, g (R1 + R2) < 0.3 (R2 - |a0|) (strict: u_k >
+     * 0; then |a0| < R2, inside the bounds below): the series in the tilt
+     * instead of 4 rays (one flat ray). Its moment along the tilt is g Mug,
+     * so the arm's part along the tilt direction, g Mug / (V G) =
+     * Mug / (V |mu|), needs no division by G. */
+    if (naz == 0 && g <= 0.035 && g * (R1 + R2) < 0.3 * (R2 - fabs(a0))) {
+        double Mug;
+        rim_level(a0, g, R1, R2, &V, &Mug, &Mn);
+        if (!(V > 0)) {
+            *arm = v3(0, 0, 0);
+            return 0.0;
+        }
+        double iv = 1.0 / V, su = Mug * ian * iv, sn = (mu > 0 ? Mn : -Mn) * iv;
+        *arm = v3_add(v3_add(v3_scale(e1, su * A), v3_scale(e2, su * B)), v3_scale(n, sn));
+        return V;
+    }
     /* exact bounds: lam_s + g xi over the floe lies within +-(R1 g + R2 sqrt(1 + g^2)) */
     double ext = R1 * g + R2 * sqrt(1 + g * g);
     if (a0 >= ext) {
@@ -475,20 +510,7 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
             cs = d->qcos;
         }
     }
-    double Mu, Mn, V;
-    /* nearly level: the tilt moves the water line over the floe by less
-     * than 0.3 of its distance to the faces, g (R1 + R2) < 0.3 (R2 - |a0|):
-     * the series in the tilt instead of the 4 rays (one flat ray) */
-    if (naz == 4 && cs == c4 && g * (R1 + R2) < 0.3 * (R2 - fabs(a0))) { /* strict: u_k > 0 */
-        double Vc, Muc, Mnc;
-        rim_level(a0, g, R1, R2, &V, &Mu, &Mn);
-        core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);
-        V += Vc;
-        Mu += Muc;
-        Mn += Mnc;
-    } else {
-        V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
-    }
+    V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
     if (!(V > 0)) {
         *arm = v3(0, 0, 0);
         return 0.0;
