@@ -19,40 +19,36 @@
 #include <math.h>
 #include <stdlib.h>
 
+/* The water at chainage x: linear between the two sections around x,
+ * a + w (b - a) (exact at the sections and where a = b: a uniform flow is
+ * returned bit for bit), the end values outside. One path for every case
+ * (one section: k = k1 = 0, w = 0), so no values are loaded before the
+ * index is known. */
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S)
 {
+    const int n = d->nsec;
+    const double *sx = d->sx;
+    int k = 0, k1 = 0;
+    double w = 0;
+    if (n > 1) {
+        if (x >= sx[n - 1]) {
+            k = k1 = n - 1;
+        } else if (x > sx[0]) {
+            /* first guess by a multiplication (no division, >= 0 here);
+             * the two loops make k exact whatever the guess */
+            k = (int)((x - sx[0]) * d->sx_inv_dx);
+            if (k > n - 2) k = n - 2;
+            while (k > 0 && sx[k] > x) k--;
+            while (k < n - 2 && sx[k + 1] <= x) k++;
+            k1 = k + 1;
+            w = (x - sx[k]) / (sx[k1] - sx[k]);
+        }
+    }
     const ij_flow_sections *f = &d->flow;
-    int n = d->nsec;
-    if (n == 1) {
-        *H = f->stage[0];
-        *U = f->velocity[0];
-        *fp = f->porous_force[0];
-        *S = f->slope[0];
-        return;
-    }
-    int k;
-    double w;
-    if (x <= d->sx[0]) {
-        k = 0;
-        w = 0;
-    } else if (x >= d->sx[n - 1]) {
-        k = n - 2;
-        w = 1;
-    } else {
-        /* first guess by a multiplication (no division); the two loops
-         * below make k exact whatever the guess, so k is the same as
-         * with the division */
-        k = (int)((x - d->sx[0]) * d->sx_inv_dx);
-        if (k < 0) k = 0;
-        if (k > n - 2) k = n - 2;
-        while (k > 0 && d->sx[k] > x) k--;
-        while (k < n - 2 && d->sx[k + 1] <= x) k++;
-        w = (x - d->sx[k]) / (d->sx[k + 1] - d->sx[k]);
-    }
-    *H = (1 - w) * f->stage[k] + w * f->stage[k + 1];
-    *U = (1 - w) * f->velocity[k] + w * f->velocity[k + 1];
-    *fp = (1 - w) * f->porous_force[k] + w * f->porous_force[k + 1];
-    *S = (1 - w) * f->slope[k] + w * f->slope[k + 1];
+    *H = f->stage[k] + w * (f->stage[k1] - f->stage[k]);
+    *U = f->velocity[k] + w * (f->velocity[k1] - f->velocity[k]);
+    *fp = f->porous_force[k] + w * (f->porous_force[k1] - f->porous_force[k]);
+    *S = f->slope[k] + w * (f->slope[k1] - f->slope[k]);
 }
 
 /* Gauss-Legendre nodes on [0, 1] (Newton on P_n). */

@@ -134,6 +134,8 @@ struct dem {
     int nbpl;                      /* entries of bpl */
     double bed_rmax;               /* m, largest core radius the planes were checked for */
     double pier_box[4];            /* m, x0 x1 y0 y1 of the pier axes grown by the largest pier radius */
+    double bed_zmax;               /* m, max of gzmax (-inf without a bed): the floes' first bed test */
+    double wall_yr, wall_yl, wall_xup; /* m, side walls (no channel) and upstream end; +-inf: absent */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;

@@ -290,7 +290,16 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         d->pier_box[2] = fmin(d->pier_box[2], P->y - rp);
         d->pier_box[3] = fmax(d->pier_box[3], P->y + rp);
     }
+    /* the plane walls' positions for dem_floe_walls (infinite: absent):
+     * side walls at y_min, y_max without a channel (with one: from the
+     * channel at the floe's chainage), the upstream end at the first
+     * section when there are several */
+    const int flat_walls = !d->ch && d->wall_ymax > d->wall_ymin;
+    d->wall_yr = flat_walls ? d->wall_ymin : -INFINITY;
+    d->wall_yl = flat_walls ? d->wall_ymax : INFINITY;
+    d->wall_xup = d->nsec > 1 ? d->sx[0] : -INFINITY;
     d->ntri = ntri;
+    d->bed_zmax = -INFINITY;
     if (ntri <= 0) return 0;
     d->tri = malloc((size_t)ntri * sizeof *d->tri);
     if (!d->tri) return -1;
@@ -370,6 +379,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         }
         free(fill);
     }
+    for (size_t c = 0; c < nc; c++) d->bed_zmax = fmax(d->bed_zmax, d->gzmax[c]);
     return bed_planes_build(d, reach_s, rmax);
 }
 
@@ -556,6 +566,29 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
     combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, d->P.mu_bed, &d->hbed[i], o);
 }
 
+/* 4-lane vectors for the samples of bed_plane_contact (one lane a sample;
+ * each lane is the same IEEE operation as the scalar code, so the results
+ * are the same with SSE2 as with AVX) */
+typedef double bed_v4 __attribute__((vector_size(32)));
+typedef long long bed_m4 __attribute__((vector_size(32)));
+#define BED_B4(x) ((bed_v4){(x), (x), (x), (x)})
+static inline bed_v4 bed_pos(bed_v4 x) /* max(x, 0) per lane (0 for NaN) */
+{
+    const bed_v4 z = {0, 0, 0, 0};
+    return (bed_v4)((bed_m4)x & (x > z));
+}
+static inline bed_v4 bed_max(bed_v4 x, bed_v4 y)
+{
+    const bed_m4 m = x > y;
+    return (bed_v4)(((bed_m4)x & m) | ((bed_m4)y & ~m));
+}
+static inline double bed_hsum(bed_v4 x) { return (x[0] + x[2]) + (x[1] + x[3]); }
+static inline double bed_hmax(bed_v4 x)
+{
+    double a = x[0] > x[2] ? x[0] : x[2], b = x[1] > x[3] ? x[1] : x[3];
+    return a > b ? a : b;
+}
+
 /* Floe i over a planar stretch of bed P (its centre's cell has a plane for
  * floes and R1 <= bed_rmax): the samples of bed_search_contact, each one's
  * nearest bed point its projection on the plane, and the force law of
@@ -577,40 +610,32 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
  * prologue and spills, 37 instructions per floe-step in the benchmark. */
 __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
 {
-    const ij_vec3 c = d->x[i], n = d->ez[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
+    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i];
     const double hc = v3_dot(v3_sub(c, P->o), N);
     const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N);
     /* every sample is at |h| <= |hc| + R |(a ex + b ey).N| <= |hc| + sqrt(ax^2 + ay^2) (<= |hc| + R) */
-    if (!(fabs(hc) + R <= P->hlim) && !(fabs(hc) + sqrt(ax * ax + ay * ay) <= P->hlim)) return 0;
-    /* the samples (a, b) and their overlaps R2 - h; only the touching ones
-     * are kept (the others add nothing): the centre, the 6 rim points at
-     * 60 deg (cos, sin = +-1, 0 and +-1/2, +-sqrt(3)/2: heights hc +- ax,
-     * hc +- ax/2 +- sqrt(3)/2 ay), the rim point lowest along N */
-    double sa[DEM_MAXS], sb[DEM_MAXS], del[DEM_MAXS];
-    int ns = 0;
-#define BED_SAMPLE(A, B, DEL)                                                                                 \
-    do {                                                                                                      \
-        sa[ns] = (A), sb[ns] = (B), del[ns] = (DEL);                                                          \
-        ns += del[ns] > 0;                                                                                    \
-    } while (0)
-    const double s3 = 0.86602540378443865, hx = 0.5 * ax, hy = s3 * ay, sc = s - hc;
-    BED_SAMPLE(0.0, 0.0, sc);
-    BED_SAMPLE(1.0, 0.0, sc - ax);
-    BED_SAMPLE(0.5, s3, sc - (hx + hy));
-    BED_SAMPLE(-0.5, s3, sc - (hy - hx));
-    BED_SAMPLE(-1.0, 0.0, sc + ax);
-    BED_SAMPLE(-0.5, -s3, sc + (hx + hy));
-    BED_SAMPLE(0.5, -s3, sc + (hy - hx));
-    ij_vec3 u = v3_perp(v3_neg(N), n);
-    double um = v3_norm(u);
-    if (um > 1e-3) {
-        double ua = v3_dot(u, ex) / um, ub = v3_dot(u, ey) / um;
-        BED_SAMPLE(ua, ub, sc - (ua * ax + ub * ay));
-    }
-#undef BED_SAMPLE
+    const double rho = sqrt(ax * ax + ay * ay);
+    if (!(fabs(hc) + R <= P->hlim) && !(fabs(hc) + rho <= P->hlim)) return 0;
+    /* the samples (a, b) and their overlaps R2 - h, h = hc + a ax + b ay,
+     * in two 4-lane vectors: the centre and the 6 rim points at 60 deg
+     * (cos, sin = +-1, 0 and +-1/2, +-sqrt(3)/2), and the rim point lowest
+     * along N, (a, b) = -(ax, ay)/rho (the in-plane direction of -N: its
+     * height hc - rho), when the floe is tilted against the plane by more
+     * than 1e-3 (rho > 1e-3 R); else that lane stays apart. A sample apart
+     * (overlap <= 0) gets dl = 0 and adds exact zeros to every sum below. */
+    const double s3 = 0.86602540378443865, sc = s - hc;
+    const int low = rho > 1e-3 * R;
+    const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
+    const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
+    const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
+    bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
+    bed_v4 del1 = BED_B4(sc) - (A1 * BED_B4(ax) + B1 * BED_B4(ay));
+    del1[3] = low ? sc + rho : -1.0;
+    const bed_v4 dl0 = bed_pos(del0), dl1 = bed_pos(del1);
+    const double dmax = bed_hmax(bed_max(dl0, dl1));
     ij_vec3 *hist = &d->hbed[i];
-    if (ns == 0) {
+    if (!(dmax > 0)) {
         dem_contact_apart(hist, o);
         return 1;
     }
@@ -625,37 +650,29 @@ __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_
     const double vn = v3_dot(va, N);
     const ij_vec3 nw = v3_cross(N, wa);
     const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
-    double S = 0, dmax = 0, D2 = 0, D2a = 0, D2b = 0, D3 = 0, Q = 0, Qa = 0, Qb = 0, Qh = 0;
-    double Z = 0, Za = 0, Zb = 0, Zh = 0; /* weights of the samples at zero force */
-    for (int k = 0; k < ns; k++) {
-        double dl = del[k], a = sa[k], b = sb[k], d2 = dl * dl;
-        S += dl;
-        if (dl > dmax) dmax = dl;
-        D2 += d2;
-        D2a += d2 * a;
-        D2b += d2 * b;
-        D3 += d2 * dl;
-        double q = kn * dl - cn * (vn + a * pa + b * pb);
-        if (q > 0) {
-            double f = dl * q;
-            Q += f;
-            Qa += f * a;
-            Qb += f * b;
-            Qh += f * (s - dl);
-        } else { /* unloading at F = 0: its overlap share, tiny, as the tangential weight */
-            Z += dl;
-            Za += dl * a;
-            Zb += dl * b;
-            Zh += dl * (s - dl);
-        }
+    /* approach speeds vn + a pa + b pb, times c_n; q = k_n dl - c_n vapp */
+    const bed_v4 q0 = BED_B4(kn) * dl0 - BED_B4(cn) * (BED_B4(vn) + (A0 * BED_B4(pa) + B0 * BED_B4(pb)));
+    const bed_v4 q1 = BED_B4(kn) * dl1 - BED_B4(cn) * (BED_B4(vn) + (A1 * BED_B4(pa) + B1 * BED_B4(pb)));
+    const bed_v4 d20 = dl0 * dl0, d21 = dl1 * dl1;
+    const bed_v4 f0 = dl0 * bed_pos(q0), f1 = dl1 * bed_pos(q1); /* del max(q, 0) */
+    const double S = bed_hsum(dl0 + dl1), D2 = bed_hsum(d20 + d21), D3 = bed_hsum(d20 * dl0 + d21 * dl1);
+    const double D2a = bed_hsum(d20 * A0 + d21 * A1), D2b = bed_hsum(d20 * B0 + d21 * B1);
+    const double Q = bed_hsum(f0 + f1), Qa = bed_hsum(f0 * A0 + f1 * A1), Qb = bed_hsum(f0 * B0 + f1 * B1);
+    const double Qh = bed_hsum(f0 * (BED_B4(s) - dl0) + f1 * (BED_B4(s) - dl1));
+    /* tangential point weights: F_s; when every touching sample is at
+     * F_s = 0 (Q = 0), the overlaps del_s instead (the touching samples'
+     * overlap-weighted mean point) */
+    double wtot = Q, Xa = Qa, Xb = Qb, Xn = Qh;
+    if (!(Q > 0)) {
+        wtot = S;
+        Xa = bed_hsum(dl0 * A0 + dl1 * A1);
+        Xb = bed_hsum(dl0 * B0 + dl1 * B1);
+        Xn = bed_hsum(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
     }
     const double iS = 1.0 / S;
     const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
     const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
     const double e2 = kn * D3 * iS;
-    /* tangential point weights: F_s, or 1e-30 del_s / S at F_s = 0 (the
-     * common 1 / S cancels in the weighted mean) */
-    const double wtot = Q + 1e-30 * Z, Xa = Qa + 1e-30 * Za, Xb = Qb + 1e-30 * Zb, Xn = Qh + 1e-30 * Zh;
     o->touching = 1;
     o->overlap = dmax;
     o->f_el = v3_scale(N, Fe);
@@ -820,45 +837,57 @@ __attribute__((noinline)) static void floe_piers(dem *d, int i)
     }
 }
 
+/* The bed acting on floe i, its lowest point at zlow within reach of
+ * bed_zmax (out of line: the contact record and the calls stay out of the
+ * common path of dem_floe_walls) */
+__attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow)
+{
+    const ij_vec3 c = d->x[i];
+    long cell = bed_cell(d, c.x, c.y);
+    if (!(cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin)) {
+        d->hbed[i] = v3(0, 0, 0);
+        return;
+    }
+    dem_contact_out o;
+    int pl = d->gplane[cell];
+#ifdef DEM_BED_CHECK
+    ij_vec3 h0 = d->hbed[i];
+    dem_contact_out o2;
+    bed_search_contact(d, i, cell, &o2, 0);
+    ij_vec3 h2 = d->hbed[i];
+    d->hbed[i] = h0;
+#endif
+    if (!(pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
+        bed_search_contact(d, i, cell, &o, 1);
+#ifdef DEM_BED_CHECK
+    bed_check(d, i, &o, &o2, d->hbed[i], h2);
+#endif
+    add_out(d, i, &o, DEM_F_BED);
+}
+
 /* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
 void dem_floe_walls(dem *d, int i)
 {
-    ij_vec3 c = d->x[i], n = d->ez[i];
-    double R = d->r1[i], s = d->r2[i];
-    dem_contact_out o;
+    const ij_vec3 c = d->x[i];
 
-    /* bed */
-    if (d->ntri > 0) {
-        long cell = bed_cell(d, c.x, c.y);
-        double q1 = 1.0 - n.z * n.z; /* q1 > 0 ? q1 : 0: fmax(0, q1) without the libm call */
-        double zlow = c.z - (R * sqrt(q1 > 0 ? q1 : 0.0) + s);
-        if (cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin) {
-            int pl = d->gplane[cell];
-#ifdef DEM_BED_CHECK
-            ij_vec3 h0 = d->hbed[i];
-            dem_contact_out o2;
-            bed_search_contact(d, i, cell, &o2, 0);
-            ij_vec3 h2 = d->hbed[i];
-            d->hbed[i] = h0;
-#endif
-            if (!(pl >= 0 && R <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
-                bed_search_contact(d, i, cell, &o, 1);
-#ifdef DEM_BED_CHECK
-            bed_check(d, i, &o, &o2, d->hbed[i], h2);
-#endif
-            add_out(d, i, &o, DEM_F_BED);
-        } else {
-            d->hbed[i] = v3(0, 0, 0);
-        }
+    /* bed: out of reach of the highest bed point within reach of any cell
+     * (bed_zmax, -inf without a bed), out of reach of its own cell's
+     * (gzmax[cell] <= bed_zmax): most floes stop at this first test */
+    {
+        const double nz = d->ez[i].z, q1 = 1.0 - nz * nz; /* q1 > 0 ? q1 : 0: fmax(0, q1) without libm */
+        const double zlow = c.z - (d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i]);
+        if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow);
+        else d->hbed[i] = v3(0, 0, 0);
     }
 
     /* side walls: vertical "glass walls" at the bank tops; the upstream end
      * of the reach: a wall at the first section; the barrier. Distances of
-     * the centre to each plane (absent: infinite; their springs are zero
-     * and stay zero); nearly every floe is out of reach of all four, and
-     * then only their springs are reset */
+     * the centre to each plane (absent: infinite, from the infinite bounds
+     * set by dem_bed_build; their springs are zero and stay zero); nearly
+     * every floe is out of reach of all four, and then only their springs
+     * are reset */
     const double rout = d->rout[i];
-    double yr = 0, yl = 0, dwr = INFINITY, dwl = INFINITY, dup = INFINITY, dbar = INFINITY;
+    double yr = d->wall_yr, yl = d->wall_yl;
     if (d->ch) {
         int k;
         double w;
@@ -866,18 +895,15 @@ void dem_floe_walls(dem *d, int i)
         const int np = d->ch->np;
         yr = (1 - w) * d->ch->py[(size_t)k * np] + w * d->ch->py[(size_t)(k + 1) * np];
         yl = (1 - w) * d->ch->py[(size_t)k * np + np - 1] + w * d->ch->py[(size_t)(k + 1) * np + np - 1];
-        dwr = c.y - yr;
-        dwl = yl - c.y;
-    } else if (d->wall_ymax > d->wall_ymin) {
-        yr = d->wall_ymin;
-        yl = d->wall_ymax;
-        dwr = c.y - yr;
-        dwl = yl - c.y;
     }
-    if (d->nsec > 1) dup = c.x - d->sx[0];
-    if (d->barrier_on) dbar = d->P.barrier_chainage - c.x;
+    const double dwr = c.y - yr, dwl = yl - c.y, dup = c.x - d->wall_xup;
+    const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
     if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
-        d->hwr[i] = d->hwl[i] = d->hup[i] = d->hbar[i] = v3(0, 0, 0);
+        const ij_vec3 z = v3(0, 0, 0); /* four stores each (not a chain: no reloads) */
+        d->hwr[i] = z;
+        d->hwl[i] = z;
+        d->hup[i] = z;
+        d->hbar[i] = z;
     } else {
         floe_walls_near(d, i, dwr, dwl, dup, dbar, yr, yl);
     }
