@@ -122,8 +122,9 @@ static int breaks(double lo, double hi, const double *k, int nk, double *out)
     return m;
 }
 
-static double submerged_edge(const dem *d, ij_vec3 c, ij_vec3 n, ij_vec3 e1, ij_vec3 e2, double R1, double R2,
-                             double C0, double S, double mu, ij_vec3 *arm)
+static __attribute__((noinline)) double submerged_edge(const dem *d, ij_vec3 c, ij_vec3 n, ij_vec3 e1, ij_vec3 e2,
+                                                       double R1, double R2, double C0, double S, double mu,
+                                                       ij_vec3 *arm)
 {
     const int naz = d->P.buoyancy_azimuth, nrim = d->P.buoyancy_rim;
     double V = 0, dphi = 2 * M_PI / naz;
@@ -402,7 +403,8 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
  * V2 = -a0 rho_k^3 / (R2 u_k), M_r1 = -R2 J3,
  * M_r3 = -R2 (3 R2 rho_k^2 v_k^2 - rho_k^3 u_k) t1^2 - R2 rho_k^3 v_k t2,
  * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du. */
-static void rim_level(double a0, double g, double R1, double R2, double *V, double *Mug, double *Mn)
+static inline __attribute__((always_inline)) void rim_level(double a0, double g, double R1, double R2, double *V,
+                                                            double *Mug, double *Mn)
 {
     /* the flat ray (k = 0) in closed form: the water line lam_s = a0 meets
      * the rim once, at (u_k, v_k) (|a0| < R2 here, so u_k > 0); cut on
@@ -447,40 +449,68 @@ static inline double vertical_extent(const dem *d, int i, double S)
     return d->r1[i] * sqrt(q > 0 ? q : 0.0) + d->r2[i] + fabs(S) * d->rout[i];
 }
 
-/* The floe crosses the water plane (|C0| < its extent): C0 = H0 - z_c.
- * naz = 0: the model's rays; else naz rays with cosines cs (tests). */
-static double submerged_partial(const dem *d, int i, double C0, double S, int naz, const double *cs,
-                                ij_vec3 *arm)
+/* The floe's frame of the water plane: a point c + xi1 e1 + xi2 e2 + lam n
+ * is under water iff lam mu + xi1 A + xi2 B < C0, with m = (-S, 0, 1)
+ * (exact on the sloping plane); lam_s < a0 - g xi with a0 = C0 / |mu|,
+ * g = G / |mu|, G = |(A, B)|. */
+typedef struct {
+    double mu, A, B, ian, G, a0, g;
+} water_frame;
+
+static inline __attribute__((always_inline)) void frame_set(const dem *d, int i, double C0, double S,
+                                                             water_frame *w)
 {
-    ij_vec3 c = d->x[i], n = d->ez[i];
-    double R1 = d->r1[i], R2 = d->r2[i];
-    /* the floe's frame: a point c + xi1 e1 + xi2 e2 + lam n is under water
-     * iff lam mu + xi1 A + xi2 B < C0, with m = (-S, 0, 1) (exact on the
-     * sloping plane) */
-    ij_vec3 e1 = d->ex[i], e2 = d->ey[i];
-    double mu = n.z - S * n.x, A = e1.z - S * e1.x, B = e2.z - S * e2.x;
-    if (fabs(mu) < 1e-6) return submerged_edge(d, c, n, e1, e2, R1, R2, C0, S, mu, arm);
-    double ian = 1.0 / fabs(mu), G = sqrt(A * A + B * B);
-    double a0 = C0 * ian, g = G * ian; /* lam_s < a0 - g xi */
-    double Mu, Mn, V;
-    /* nearly level: within 2 deg of the water plane (g <= 0.035), and the
-     * tilt moves the water line over the floe by less than 0.3 of its
-     * distance to the faces, g (R1 + R2) < 0.3 (R2 - |a0|) (strict: u_k >
-     * 0; then |a0| < R2, inside the bounds below): the series in the tilt
-     * instead of 4 rays (one flat ray). Its moment along the tilt is g Mug,
-     * so the arm's part along the tilt direction, g Mug / (V G) =
-     * Mug / (V |mu|), needs no division by G. */
-    if (naz == 0 && g <= 0.035 && g * (R1 + R2) < 0.3 * (R2 - fabs(a0))) {
-        double Mug;
-        rim_level(a0, g, R1, R2, &V, &Mug, &Mn);
-        if (!(V > 0)) {
-            *arm = v3(0, 0, 0);
-            return 0.0;
-        }
-        double iv = 1.0 / V, su = Mug * ian * iv, sn = (mu > 0 ? Mn : -Mn) * iv;
-        *arm = v3_add(v3_add(v3_scale(e1, su * A), v3_scale(e2, su * B)), v3_scale(n, sn));
-        return V;
+    const ij_vec3 n = d->ez[i], e1 = d->ex[i], e2 = d->ey[i];
+    w->mu = n.z - S * n.x;
+    w->A = e1.z - S * e1.x;
+    w->B = e2.z - S * e2.x;
+    w->ian = 1.0 / fabs(w->mu);
+    w->G = sqrt(w->A * w->A + w->B * w->B);
+    w->a0 = C0 * w->ian;
+    w->g = w->G * w->ian;
+}
+
+/* Nearly level floes: within 2 deg of the water plane (g <= 0.035), and the
+ * tilt moves the water line over the floe by less than 0.3 of its distance
+ * to the faces, g (R1 + R2) < 0.3 (R2 - |a0|) (strict: u_k > 0; then
+ * |a0| < R2, inside the exact bounds of submerged_general): the series in
+ * the tilt instead of 4 rays (one flat ray, rim_level). Returns 0 (nothing
+ * written) for the other floes and for floes on edge (|mu| < 1e-6: the frame
+ * divides by mu). Its moment along the tilt is g Mug, so the arm's part
+ * along the tilt direction, g Mug / (V G) = Mug / (V |mu|), needs no
+ * division by G. Inline, without calls: the common partly submerged floe. */
+static inline __attribute__((always_inline)) int submerged_level(const dem *d, int i, double C0, double S,
+                                                                  double *Vs, ij_vec3 *arm)
+{
+    water_frame w;
+    frame_set(d, i, C0, S, &w);
+    const double R1 = d->r1[i], R2 = d->r2[i];
+    if (!(fabs(w.mu) >= 1e-6 && w.g <= 0.035 && w.g * (R1 + R2) < 0.3 * (R2 - fabs(w.a0)))) return 0;
+    double V, Mug, Mn;
+    rim_level(w.a0, w.g, R1, R2, &V, &Mug, &Mn);
+    if (!(V > 0)) {
+        *arm = v3(0, 0, 0);
+        *Vs = 0.0;
+        return 1;
     }
+    double iv = 1.0 / V, su = Mug * w.ian * iv, sn = (w.mu > 0 ? Mn : -Mn) * iv;
+    *arm = v3_add(v3_add(v3_scale(d->ex[i], su * w.A), v3_scale(d->ey[i], su * w.B)), v3_scale(d->ez[i], sn));
+    *Vs = V;
+    return 1;
+}
+
+/* The floe crosses the water plane (|C0| < its extent) and is not nearly
+ * level (or naz > 0): on edge the Gauss prisms, else the exact bounds,
+ * then the rays. naz = 0: the model's rays; else naz rays with cosines cs
+ * (tests). */
+static __attribute__((noinline)) double submerged_general(const dem *d, int i, double C0, double S, int naz,
+                                                          const double *cs, ij_vec3 *arm)
+{
+    water_frame w;
+    frame_set(d, i, C0, S, &w);
+    const double R1 = d->r1[i], R2 = d->r2[i], a0 = w.a0, g = w.g;
+    if (fabs(w.mu) < 1e-6)
+        return submerged_edge(d, d->x[i], d->ez[i], d->ex[i], d->ey[i], R1, R2, C0, S, w.mu, arm);
     /* exact bounds: lam_s + g xi over the floe lies within +-(R1 g + R2 sqrt(1 + g^2)) */
     double ext = R1 * g + R2 * sqrt(1 + g * g);
     if (a0 >= ext) {
@@ -506,16 +536,25 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
             cs = d->qcos;
         }
     }
-    V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
+    double Mu, Mn, V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
     if (!(V > 0)) {
         *arm = v3(0, 0, 0);
         return 0.0;
     }
     /* tilt direction in the world: (A e1 + B e2) / G (any in-plane unit
      * vector when G = 0: then Mu = 0) */
-    double iv = 1.0 / V, su = G > 0 ? Mu * iv / G : 0.0, sn = (mu > 0 ? Mn : -Mn) * iv;
-    *arm = v3_add(v3_add(v3_scale(e1, su * A), v3_scale(e2, su * B)), v3_scale(n, sn));
+    double iv = 1.0 / V, su = w.G > 0 ? Mu * iv / w.G : 0.0, sn = (w.mu > 0 ? Mn : -Mn) * iv;
+    *arm = v3_add(v3_add(v3_scale(d->ex[i], su * w.A), v3_scale(d->ey[i], su * w.B)), v3_scale(d->ez[i], sn));
     return V;
+}
+
+/* The floe crosses the water plane: submerged volume and arm (the model's
+ * rule for naz = 0, see the file comment and dem_fluid.h). */
+static double submerged_partial(const dem *d, int i, double C0, double S, int naz, const double *cs, ij_vec3 *arm)
+{
+    double V;
+    if (naz == 0 && submerged_level(d, i, C0, S, &V, arm)) return V;
+    return submerged_general(d, i, C0, S, naz, cs, arm);
 }
 
 double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 *arm)
@@ -564,14 +603,35 @@ static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, d
     *fz = fb;
 }
 
+/* Forces and moment of a partly submerged floe (Vs at the arm) */
+static inline __attribute__((always_inline)) void fluid_forces_arm(dem *d, int i, double Vs, ij_vec3 arm, double U,
+                                                                   double fp, double S)
+{
+    double fx, fz;
+    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
+    d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
+}
+
+/* The partly submerged floes that are not nearly level (out of line) */
+static __attribute__((noinline)) void fluid_general(dem *d, int i, double C0, double U, double fp, double S)
+{
+    ij_vec3 arm;
+    double Vs = submerged_general(d, i, C0, S, 0, NULL, &arm);
+    fluid_forces_arm(d, i, Vs, arm, U, fp, S);
+}
+
 /* Out of line, so that the common path (fully submerged or dry) saves no
- * registers for it. */
+ * registers for it; the nearly level floes (most of the partly submerged
+ * ones) without calls, the others by a tail call. */
 static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S)
 {
     ij_vec3 arm;
-    double Vs = submerged_partial(d, i, C0, S, 0, NULL, &arm), fx, fz;
-    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
-    d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
+    double Vs;
+    if (submerged_level(d, i, C0, S, &Vs, &arm)) {
+        fluid_forces_arm(d, i, Vs, arm, U, fp, S);
+        return;
+    }
+    fluid_general(d, i, C0, U, fp, S);
 }
 
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
