@@ -589,49 +589,18 @@ static inline double bed_hmax(bed_v4 x)
     return a > b ? a : b;
 }
 
-/* Floe i over a planar stretch of bed P (its centre's cell has a plane for
- * floes and R1 <= bed_rmax): the samples of bed_search_contact, each one's
- * nearest bed point its projection on the plane, and the force law of
- * combine_impl (dem_force.h) for samples that share one normal, both
- * written in the floe's frame (docs/model.md part 3, "Planar bed").
- * A sample is x = c + R (a ex + b ey) (centre a = b = 0, the 6 rim points
- * at 60 deg, the rim point lowest along N); its height above the plane is
- * h = hc + R (a ex.N + b ey.N), its overlap R2 - h, its normal N, its point
- * x - (R2 + h)/2 N (the middle of the overlap). With one normal: forces
- * F N, torques R (A ex + B ey) x N with A = sum f a, B = sum f b (the N
- * part of the lever arm gives no torque), normal velocities
- * v.N + R (a ex + b ey).(N x w), force-weighted normal N. Same forces,
- * torques and energies as combine_static on the same samples up to
- * round-off, without the per-sample vectors. Fills what add_out reads and
- * the point (not b's torques: b is fixed). Returns 0, having changed
- * nothing, when a sample could project beyond the checked stretch (|h| >
- * hlim): the caller searches instead. Out of line (as the search above):
- * inlined, its register needs cost every floe of dem_floe_walls a larger
- * prologue and spills, 37 instructions per floe-step in the benchmark. */
-__attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
+/* The force law of bed_plane_contact on samples that share the normal N:
+ * overlaps del0 (the centre and the rim points at 0, 60, 120 deg), del1
+ * (180, 240, 300 deg and the lowest rim point (ua, ub), lane 3); a lane
+ * with overlap <= 0 adds exact zeros. Fills the record as
+ * bed_plane_contact says; returns 1. */
+static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec3 N, bed_v4 del0, bed_v4 del1,
+                                                           double ua, double ub, dem_contact_out *o)
 {
-    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
-    const double R = d->r1[i], s = d->r2[i];
-    const double hc = v3_dot(v3_sub(c, P->o), N);
-    const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N);
-    /* every sample is at |h| <= |hc| + R |(a ex + b ey).N| <= |hc| + sqrt(ax^2 + ay^2) (<= |hc| + R) */
-    const double rho = sqrt(ax * ax + ay * ay);
-    if (!(fabs(hc) + R <= P->hlim) && !(fabs(hc) + rho <= P->hlim)) return 0;
-    /* the samples (a, b) and their overlaps R2 - h, h = hc + a ax + b ay,
-     * in two 4-lane vectors: the centre and the 6 rim points at 60 deg
-     * (cos, sin = +-1, 0 and +-1/2, +-sqrt(3)/2), and the rim point lowest
-     * along N, (a, b) = -(ax, ay)/rho (the in-plane direction of -N: its
-     * height hc - rho), when the floe is tilted against the plane by more
-     * than 1e-3 (rho > 1e-3 R); else that lane stays apart. A sample apart
-     * (overlap <= 0) gets dl = 0 and adds exact zeros to every sum below. */
-    const double s3 = 0.86602540378443865, sc = s - hc;
-    const int low = rho > 1e-3 * R;
-    const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
+    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i];
+    const double R = d->r1[i], s = d->r2[i], s3 = 0.86602540378443865;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
-    bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
-    bed_v4 del1 = BED_B4(sc) - (A1 * BED_B4(ax) + B1 * BED_B4(ay));
-    del1[3] = low ? sc + rho : -1.0;
     const bed_v4 dl0 = bed_pos(del0), dl1 = bed_pos(del1);
     const double dmax = bed_hmax(bed_max(dl0, dl1));
     ij_vec3 *hist = &d->hbed[i];
@@ -692,6 +661,98 @@ __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_
     o->f_t = F;
     o->t_t = v3_cross(r, F);
     return 1;
+}
+
+
+/* Floe i over a planar stretch of bed P (its centre's cell has a plane for
+ * floes and R1 <= bed_rmax): the samples of bed_search_contact, each one's
+ * nearest bed point its projection on the plane, and the force law of
+ * combine_impl (dem_force.h) for samples that share one normal, both
+ * written in the floe's frame (docs/model.md part 3, "Planar bed").
+ * A sample is x = c + R (a ex + b ey) (centre a = b = 0, the 6 rim points
+ * at 60 deg, the rim point lowest along N); its height above the plane is
+ * h = hc + R (a ex.N + b ey.N), its overlap R2 - h, its normal N, its point
+ * x - (R2 + h)/2 N (the middle of the overlap). With one normal: forces
+ * F N, torques R (A ex + B ey) x N with A = sum f a, B = sum f b (the N
+ * part of the lever arm gives no torque), normal velocities
+ * v.N + R (a ex + b ey).(N x w), force-weighted normal N. Same forces,
+ * torques and energies as combine_static on the same samples up to
+ * round-off, without the per-sample vectors. Fills what add_out reads and
+ * the point (not b's torques: b is fixed). Returns 0, having changed
+ * nothing, when a sample could project beyond the checked stretch (|h| >
+ * hlim): the caller searches instead. Out of line (as the search above):
+ * inlined, its register needs cost every floe of dem_floe_walls a larger
+ * prologue and spills, 37 instructions per floe-step in the benchmark. */
+__attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
+{
+    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
+    const double R = d->r1[i], s = d->r2[i];
+    const double hc = v3_dot(v3_sub(c, P->o), N);
+    const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N);
+    /* every sample is at |h| <= |hc| + R |(a ex + b ey).N| <= |hc| + sqrt(ax^2 + ay^2) (<= |hc| + R) */
+    const double rho = sqrt(ax * ax + ay * ay);
+    if (!(fabs(hc) + R <= P->hlim) && !(fabs(hc) + rho <= P->hlim)) return 0;
+    /* the samples (a, b) and their overlaps R2 - h, h = hc + a ax + b ay,
+     * in two 4-lane vectors: the centre and the 6 rim points at 60 deg
+     * (cos, sin = +-1, 0 and +-1/2, +-sqrt(3)/2), and the rim point lowest
+     * along N, (a, b) = -(ax, ay)/rho (the in-plane direction of -N: its
+     * height hc - rho), when the floe is tilted against the plane by more
+     * than 1e-3 (rho > 1e-3 R); else that lane stays apart. A sample apart
+     * (overlap <= 0) gets dl = 0 and adds exact zeros to every sum below. */
+    const double s3 = 0.86602540378443865, sc = s - hc;
+    const int low = rho > 1e-3 * R;
+    const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
+    const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
+    const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
+    bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
+    bed_v4 del1 = BED_B4(sc) - (A1 * BED_B4(ax) + B1 * BED_B4(ay));
+    del1[3] = low ? sc + rho : -1.0;
+    return plane_law(d, i, N, del0, del1, ua, ub, o);
+}
+
+/* Floe i centred in a planar cell (plane P) whose floe neighbourhood is not
+ * all one plane (near the bed's edge, at banks, or R1 > bed_rmax): each
+ * sample of bed_search_contact is checked in its own cell. When every
+ * sample lies in the grid, in a planar cell whose plane has P's normal N
+ * (bit for bit) and within that plane's hlim, each sample's nearest bed
+ * point is its projection on its cell's plane (as bed_nearest_at finds it),
+ * all touching samples share the normal N, and the planar force law
+ * applies (the search gives the same to round-off; a sample the search
+ * skips as out of reach, z - R2 > gzmax, is above its plane by more than
+ * R2, so it adds nothing here either). A sample in a cell that is not
+ * planar is accepted only when the search skips it that way (it is then
+ * apart here too). Returns 0, having changed nothing,
+ * when a sample fails a test: the caller searches. Heights per sample
+ * h = (c - o_k).N + a ax + b ay, o_k the point of the sample's plane (the
+ * planes of one normal through coplanar triangles differ by round-off). */
+__attribute__((noinline)) static int bed_cells_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
+{
+    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
+    const double R = d->r1[i], s = d->r2[i], s3 = 0.86602540378443865;
+    const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N), rho = sqrt(ax * ax + ay * ay);
+    const int low = rho > 1e-3 * R;
+    const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
+    const double sa[8] = {0.0, 1.0, 0.5, -0.5, -1.0, -0.5, 0.5, ua}, sb[8] = {0.0, 0.0, s3, s3, 0.0, -s3, -s3, ub};
+    double del[8];
+    del[7] = -1.0; /* no lowest point: apart */
+    for (int k = 0; k < 7 + low; k++) {
+        const double px = c.x + R * (sa[k] * ex.x + sb[k] * ey.x), py = c.y + R * (sa[k] * ex.y + sb[k] * ey.y);
+        const long ck = bed_cell(d, px, py);
+        if (ck < 0) return 0;
+        const int g = d->gplane[ck];
+        if (g == -1) { /* not planar: only when the search skips it as out of reach */
+            if (!(c.z + R * (sa[k] * ex.z + sb[k] * ey.z) - s > d->gzmax[ck])) return 0;
+            del[k] = -1.0;
+            continue;
+        }
+        const dem_bed_plane *Q = &d->bpl[g >= 0 ? g : -2 - g];
+        if (!(Q->n.x == N.x && Q->n.y == N.y && Q->n.z == N.z)) return 0;
+        const double h = v3_dot(v3_sub(c, Q->o), N) + (sa[k] * ax + sb[k] * ay);
+        if (!(fabs(h) <= Q->hlim)) return 0;
+        del[k] = s - h;
+    }
+    const bed_v4 del0 = {del[0], del[1], del[2], del[3]}, del1 = {del[4], del[5], del[6], del[7]};
+    return plane_law(d, i, N, del0, del1, ua, ub, o);
 }
 
 /* Plane wall (side wall, upstream end, barrier) at distance dist (along
@@ -857,7 +918,11 @@ __attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow)
     ij_vec3 h2 = d->hbed[i];
     d->hbed[i] = h0;
 #endif
-    if (!(pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)))
+    /* a plane for floes: bed_plane_contact; a planar cell: its samples'
+     * cells checked (bed_cells_contact); else, or when these decline, the
+     * search */
+    if (!(pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)) &&
+        !(pl != -1 && bed_cells_contact(d, i, &d->bpl[pl >= 0 ? pl : -2 - pl], &o)))
         bed_search_contact(d, i, cell, &o, 1);
 #ifdef DEM_BED_CHECK
     bed_check(d, i, &o, &o2, d->hbed[i], h2);
