@@ -680,10 +680,11 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
  * round-off, without the per-sample vectors. Fills what add_out reads and
  * the point (not b's torques: b is fixed). Returns 0, having changed
  * nothing, when a sample could project beyond the checked stretch (|h| >
- * hlim): the caller searches instead. Out of line (as the search above):
- * inlined, its register needs cost every floe of dem_floe_walls a larger
- * prologue and spills, 37 instructions per floe-step in the benchmark. */
-__attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
+ * hlim): the caller searches instead. Inline into floe_bed (itself out of
+ * line, so dem_floe_walls keeps its small prologue), where its record can
+ * stay in registers up to add_out. */
+static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i, const dem_bed_plane *P,
+                                                                   dem_contact_out *o)
 {
     const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i];
@@ -918,10 +919,23 @@ __attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow)
     ij_vec3 h2 = d->hbed[i];
     d->hbed[i] = h0;
 #endif
-    /* a plane for floes: bed_plane_contact; a planar cell: its samples'
-     * cells checked (bed_cells_contact); else, or when these decline, the
-     * search */
-    if (!(pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)) &&
+    /* a plane for floes: bed_plane_contact (inline; in the normal build its
+     * record stays in registers: its address is not passed on); a planar
+     * cell: its samples' cells checked (bed_cells_contact); else, or when
+     * these decline, the search */
+#ifdef DEM_BED_CHECK
+    const int plane_in_chain = 1; /* one record for all paths, for bed_check */
+#else
+    const int plane_in_chain = 0;
+    if (pl >= 0 && d->r1[i] <= d->bed_rmax) {
+        dem_contact_out op;
+        if (bed_plane_contact(d, i, &d->bpl[pl], &op)) {
+            add_out(d, i, &op, DEM_F_BED);
+            return;
+        }
+    }
+#endif
+    if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)) &&
         !(pl != -1 && bed_cells_contact(d, i, &d->bpl[pl >= 0 ? pl : -2 - pl], &o)))
         bed_search_contact(d, i, cell, &o, 1);
 #ifdef DEM_BED_CHECK
