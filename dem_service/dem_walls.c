@@ -568,41 +568,49 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
 
 /* 4-lane vectors for the samples of bed_plane_contact (one lane a sample;
  * each lane is the same IEEE operation as the scalar code, so the results
- * are the same with SSE2 as with AVX) */
+ * are the same with SSE2 as with AVX). The helpers are macros (GCC
+ * statement expressions), and vectors are passed by pointer: no function
+ * takes or returns a 32-byte vector, whose ABI differs without AVX. */
 typedef double bed_v4 __attribute__((vector_size(32)));
 typedef long long bed_m4 __attribute__((vector_size(32)));
 #define BED_B4(x) ((bed_v4){(x), (x), (x), (x)})
-static inline bed_v4 bed_pos(bed_v4 x) /* max(x, 0) per lane (0 for NaN) */
-{
-    const bed_v4 z = {0, 0, 0, 0};
-    return (bed_v4)((bed_m4)x & (x > z));
-}
-static inline bed_v4 bed_max(bed_v4 x, bed_v4 y)
-{
-    const bed_m4 m = x > y;
-    return (bed_v4)(((bed_m4)x & m) | ((bed_m4)y & ~m));
-}
-static inline double bed_hsum(bed_v4 x) { return (x[0] + x[2]) + (x[1] + x[3]); }
-static inline double bed_hmax(bed_v4 x)
-{
-    double a = x[0] > x[2] ? x[0] : x[2], b = x[1] > x[3] ? x[1] : x[3];
-    return a > b ? a : b;
-}
+/* max(x, 0) per lane (0 for NaN) */
+#define BED_POS(x)                                                                                        \
+    __extension__({                                                                                       \
+        const bed_v4 t_ = (x);                                                                            \
+        (bed_v4)((bed_m4)t_ & (t_ > BED_B4(0.0)));                                                        \
+    })
+/* sum of the lanes */
+#define BED_HSUM(x)                                                                                       \
+    __extension__({                                                                                       \
+        const bed_v4 t_ = (x);                                                                            \
+        (t_[0] + t_[2]) + (t_[1] + t_[3]);                                                                \
+    })
+/* largest lane of x and y */
+#define BED_HMAX2(x, y)                                                                                   \
+    __extension__({                                                                                       \
+        const bed_v4 x_ = (x), y_ = (y);                                                                  \
+        const bed_m4 m_ = x_ > y_;                                                                        \
+        const bed_v4 t_ = (bed_v4)(((bed_m4)x_ & m_) | ((bed_m4)y_ & ~m_));                               \
+        const double a_ = t_[0] > t_[2] ? t_[0] : t_[2], b_ = t_[1] > t_[3] ? t_[1] : t_[3];              \
+        a_ > b_ ? a_ : b_;                                                                                \
+    })
 
 /* The force law of bed_plane_contact on samples that share the normal N:
  * overlaps del0 (the centre and the rim points at 0, 60, 120 deg), del1
  * (180, 240, 300 deg and the lowest rim point (ua, ub), lane 3); a lane
  * with overlap <= 0 adds exact zeros. Fills the record as
  * bed_plane_contact says; returns 1. */
-static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec3 N, bed_v4 del0, bed_v4 del1,
-                                                           double ua, double ub, dem_contact_out *o)
+static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec3 N, const bed_v4 *del0,
+                                                           const bed_v4 *del1, double ua, double ub,
+                                                           dem_contact_out *o)
 {
     const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i];
     const double R = d->r1[i], s = d->r2[i], s3 = 0.86602540378443865;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
-    const bed_v4 dl0 = bed_pos(del0), dl1 = bed_pos(del1);
-    const double dmax = bed_hmax(bed_max(dl0, dl1));
+    const bed_v4 dl0 = BED_POS(*del0), dl1 = BED_POS(*del1);
+    const double dmax = BED_HMAX2(dl0, dl1);
     ij_vec3 *hist = &d->hbed[i];
     if (!(dmax > 0)) {
         dem_contact_apart(hist, o);
@@ -623,20 +631,20 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
     const bed_v4 q0 = BED_B4(kn) * dl0 - BED_B4(cn) * (BED_B4(vn) + (A0 * BED_B4(pa) + B0 * BED_B4(pb)));
     const bed_v4 q1 = BED_B4(kn) * dl1 - BED_B4(cn) * (BED_B4(vn) + (A1 * BED_B4(pa) + B1 * BED_B4(pb)));
     const bed_v4 d20 = dl0 * dl0, d21 = dl1 * dl1;
-    const bed_v4 f0 = dl0 * bed_pos(q0), f1 = dl1 * bed_pos(q1); /* del max(q, 0) */
-    const double S = bed_hsum(dl0 + dl1), D2 = bed_hsum(d20 + d21), D3 = bed_hsum(d20 * dl0 + d21 * dl1);
-    const double D2a = bed_hsum(d20 * A0 + d21 * A1), D2b = bed_hsum(d20 * B0 + d21 * B1);
-    const double Q = bed_hsum(f0 + f1), Qa = bed_hsum(f0 * A0 + f1 * A1), Qb = bed_hsum(f0 * B0 + f1 * B1);
-    const double Qh = bed_hsum(f0 * (BED_B4(s) - dl0) + f1 * (BED_B4(s) - dl1));
+    const bed_v4 f0 = dl0 * BED_POS(q0), f1 = dl1 * BED_POS(q1); /* del max(q, 0) */
+    const double S = BED_HSUM(dl0 + dl1), D2 = BED_HSUM(d20 + d21), D3 = BED_HSUM(d20 * dl0 + d21 * dl1);
+    const double D2a = BED_HSUM(d20 * A0 + d21 * A1), D2b = BED_HSUM(d20 * B0 + d21 * B1);
+    const double Q = BED_HSUM(f0 + f1), Qa = BED_HSUM(f0 * A0 + f1 * A1), Qb = BED_HSUM(f0 * B0 + f1 * B1);
+    const double Qh = BED_HSUM(f0 * (BED_B4(s) - dl0) + f1 * (BED_B4(s) - dl1));
     /* tangential point weights: F_s; when every touching sample is at
      * F_s = 0 (Q = 0), the overlaps del_s instead (the touching samples'
      * overlap-weighted mean point) */
     double wtot = Q, Xa = Qa, Xb = Qb, Xn = Qh;
     if (!(Q > 0)) {
         wtot = S;
-        Xa = bed_hsum(dl0 * A0 + dl1 * A1);
-        Xb = bed_hsum(dl0 * B0 + dl1 * B1);
-        Xn = bed_hsum(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
+        Xa = BED_HSUM(dl0 * A0 + dl1 * A1);
+        Xb = BED_HSUM(dl0 * B0 + dl1 * B1);
+        Xn = BED_HSUM(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
     }
     const double iS = 1.0 / S;
     const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
@@ -708,7 +716,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
     bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
     bed_v4 del1 = BED_B4(sc) - (A1 * BED_B4(ax) + B1 * BED_B4(ay));
     del1[3] = low ? sc + rho : -1.0;
-    return plane_law(d, i, N, del0, del1, ua, ub, o);
+    return plane_law(d, i, N, &del0, &del1, ua, ub, o);
 }
 
 /* Floe i centred in a planar cell (plane P) whose floe neighbourhood is not
@@ -753,7 +761,7 @@ __attribute__((noinline)) static int bed_cells_contact(dem *d, int i, const dem_
         del[k] = s - h;
     }
     const bed_v4 del0 = {del[0], del[1], del[2], del[3]}, del1 = {del[4], del[5], del[6], del[7]};
-    return plane_law(d, i, N, del0, del1, ua, ub, o);
+    return plane_law(d, i, N, &del0, &del1, ua, ub, o);
 }
 
 /* Plane wall (side wall, upstream end, barrier) at distance dist (along
