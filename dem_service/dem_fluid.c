@@ -391,7 +391,7 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
     return V + Vc;
 }
 
-/* Nearly level floes (submerged_partial says when): the rim's ray
+/* Nearly level floes (submerged_level says when): the rim's ray
  * integrals F(k) expanded about k = 0 (one exact flat ray; its kink at
  * v_k = |a0|/R2, rho_k = R1 + R2 u_k) and integrated over phi exactly:
  *   int F dphi = 2 pi F(0) + (pi/2) g^2 F2 + O(g^4)   (V, M_lam),
@@ -402,7 +402,9 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
  * t2 = -v_k (t1^2 - 2 s t1) / u_k; and (derived in docs/model.md (part 3))
  * V2 = -a0 rho_k^3 / (R2 u_k), M_r1 = -R2 J3,
  * M_r3 = -R2 (3 R2 rho_k^2 v_k^2 - rho_k^3 u_k) t1^2 - R2 rho_k^3 v_k t2,
- * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du. */
+ * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du.
+ * With the core disk (the plane off both faces): *V the volume, *Mn the
+ * moment along lam_s, *Mug the moment along the tilt divided by g. */
 static inline __attribute__((always_inline)) void rim_level(double a0, double g, double R1, double R2, double *V,
                                                             double *Mug, double *Mn)
 {
@@ -420,7 +422,8 @@ static inline __attribute__((always_inline)) void rim_level(double a0, double g,
     /* P_V and P_N of rim_ray at u_k with pa = a0, pb = 0
      * ((pa + pb u)^2 - R2^2 (1 - u^2) = R2^2 u^2 - w) */
     const double pv = R2 * a0 * uk * (R1 + 0.5 * R2 * uk);
-    const double pn = R2 * uk * (-0.5 * w * R1 + uk * (-0.25 * w * R2 + uk * ((1.0 / 6.0) * R22 * R1 + uk * (0.125 * R22 * R2))));
+    const double pn =
+        R2 * uk * (-0.5 * w * R1 + uk * (-0.25 * w * R2 + uk * ((1.0 / 6.0) * R22 * R1 + uk * (0.125 * R22 * R2))));
     double v0 = pv + (qv - qv0);
     if (a0 > 0) v0 += 2 * (R22 * R1 * (0.25 * M_PI) - qv); /* the full piece [th_k, pi/2] */
     /* the series terms */
