@@ -574,34 +574,42 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
     return V;
 }
 
-/* Forces of floe i with Vs submerged; returns the x and z of the force
- * acting at the centre of buoyancy (buoyancy (0, 0, fb), slope pressure
- * and seepage along x), for the caller's moment. */
-static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, double S, double *fx, double *fz)
+/* Water drag (eq 6) on floe i, exposed, with Vs > 0 submerged: written
+ * into fk[DEM_F_DRAG] and added to ff (out of line, and called last by
+ * its callers, so that the common path keeps nothing across it) */
+static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, double U)
+{
+    ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
+    ij_vec3 n = d->ez[i];
+    double vn = v3_dot(V, n);
+    ij_vec3 Vt = v3_axpy(V, -vn, n);
+    double R = d->r1[i] + d->r2[i];
+    double A = M_PI * R * R, frac = Vs / d->vol[i];
+    double kq = -0.5 * d->rho_w * A * frac;
+    ij_vec3 Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
+                        v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
+    d->fk[(size_t)i * DEM_F_NKIND + DEM_F_DRAG] = Fd;
+    d->ff[i] = v3_add(d->ff[i], Fd);
+}
+
+/* Forces of floe i with Vs submerged but the drag (water_drag adds it);
+ * returns the x and z of the force acting at the centre of buoyancy
+ * (buoyancy (0, 0, fb), slope pressure and seepage along x), for the
+ * caller's moment. The outputs of dem_fluid: these, tf (the callers) and
+ * water_drag. */
+static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, double *fx, double *fz)
 {
     d->vsub[i] = Vs;
     ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
     const double rw = d->rho_w, g = d->g;
     double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
-    ij_vec3 Fd = v3(0, 0, 0);
-    if (Vs > 0 && d->exposed[i]) {
-        ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
-        ij_vec3 n = d->ez[i];
-        double vn = v3_dot(V, n);
-        ij_vec3 Vt = v3_axpy(V, -vn, n);
-        double R = d->r1[i] + d->r2[i];
-        double A = M_PI * R * R, frac = Vs / d->vol[i];
-        double kq = -0.5 * rw * A * frac;
-        Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
-                    v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
-    }
     fk[DEM_F_BUOYANCY] = v3(0, 0, fb);
     fk[DEM_F_PRESSURE] = v3(fpr, 0, 0);
     fk[DEM_F_POROUS] = v3(fs, 0, 0);
-    fk[DEM_F_DRAG] = Fd;
+    fk[DEM_F_DRAG] = v3(0, 0, 0);
     fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
     double x = fpr + fs;
-    d->ff[i] = v3(x + Fd.x, Fd.y, fb + Fd.z);
+    d->ff[i] = v3(x, 0, fb);
     *fx = x;
     *fz = fb;
 }
@@ -611,8 +619,9 @@ static inline __attribute__((always_inline)) void fluid_forces_arm(dem *d, int i
                                                                    double fp, double S)
 {
     double fx, fz;
-    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
+    fluid_forces(d, i, Vs, fp, S, &fx, &fz);
     d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U);
 }
 
 /* The partly submerged floes that are not nearly level (out of line) */
@@ -648,6 +657,8 @@ void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
         return;
     }
     /* fully submerged or dry (most of a jam): no quadrature, no moment */
-    fluid_forces(d, i, C0 >= hz ? d->vol[i] : 0.0, U, fp, S, &fx, &fz);
+    const double Vs = C0 >= hz ? d->vol[i] : 0.0;
+    fluid_forces(d, i, Vs, fp, S, &fx, &fz);
     d->tf[i] = v3(0, 0, 0);
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U);
 }
