@@ -19,6 +19,16 @@
 #include <math.h>
 #include <stdlib.h>
 
+/* The section interval [sx[k], sx[k+1]) holding x (sx[0] < x < sx[n-1]),
+ * from the guess k (out of line: the guess is right but for uneven
+ * spacing) */
+static __attribute__((noinline)) int section_search(const double *sx, int n, double x, int k)
+{
+    while (k > 0 && sx[k] > x) k--;
+    while (k < n - 2 && sx[k + 1] <= x) k++;
+    return k;
+}
+
 /* The water at chainage x: linear between the two sections around x,
  * a + w (b - a) (exact at the sections and where a = b: a uniform flow is
  * returned bit for bit), the end values outside. One path for every case
@@ -35,11 +45,10 @@ void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, doub
             k = k1 = n - 1;
         } else if (x > sx[0]) {
             /* first guess by a multiplication (no division, >= 0 here);
-             * the two loops make k exact whatever the guess */
+             * the search makes k exact whatever the guess */
             k = (int)((x - sx[0]) * d->sx_inv_dx);
             if (k > n - 2) k = n - 2;
-            while (k > 0 && sx[k] > x) k--;
-            while (k < n - 2 && sx[k + 1] <= x) k++;
+            if (!(sx[k] <= x && x < sx[k + 1])) k = section_search(sx, n, x, k);
             k1 = k + 1;
             w = (x - sx[k]) / (sx[k1] - sx[k]);
         }
