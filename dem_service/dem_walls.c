@@ -952,8 +952,9 @@ __attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow)
     add_out(d, i, &o, DEM_F_BED);
 }
 
-/* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
-void dem_floe_walls(dem *d, int i)
+/* Bed, side walls, barrier and piers acting on floe i, every case
+ * (dem_floe_walls below takes the common one itself) */
+__attribute__((noinline)) static void floe_walls_all(dem *d, int i)
 {
     const ij_vec3 c = d->x[i];
 
@@ -999,6 +1000,37 @@ void dem_floe_walls(dem *d, int i)
      * pslot_f is read only for slots in use (pslot_k >= 0), and with no
      * piers no slot is ever in use */
     if (d->P.npiers > 0) floe_piers(d, i);
+}
+
+/* Bed, side walls, barrier and piers acting on floe i (writes only floe i).
+ * The common case, no channel, no piers and out of reach of the four plane
+ * walls, without calls but the bed's (last: a tail call), so it needs no
+ * frame; the rest by floe_walls_all, the same sequence (results the same
+ * bits either way: the walls out of reach only reset their springs). */
+void dem_floe_walls(dem *d, int i)
+{
+    if (d->ch || d->P.npiers > 0) {
+        floe_walls_all(d, i);
+        return;
+    }
+    const ij_vec3 c = d->x[i];
+    const double rout = d->rout[i];
+    const double dwr = c.y - d->wall_yr, dwl = d->wall_yl - c.y, dup = c.x - d->wall_xup;
+    const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
+    if (!(!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout))) {
+        floe_walls_all(d, i);
+        return;
+    }
+    const ij_vec3 z = v3(0, 0, 0);
+    d->hwr[i] = z;
+    d->hwl[i] = z;
+    d->hup[i] = z;
+    d->hbar[i] = z;
+    /* bed: as in floe_walls_all */
+    const double nz = d->ez[i].z, q1 = 1.0 - nz * nz;
+    const double zlow = c.z - (d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i]);
+    if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow);
+    else d->hbed[i] = z;
 }
 
 /* Bed elevation under (x, y) from the binned triangles (pier bases). 0 if none. */
