@@ -19,40 +19,45 @@
 #include <math.h>
 #include <stdlib.h>
 
+/* The section interval [sx[k], sx[k+1]) holding x (sx[0] < x < sx[n-1]),
+ * from the guess k (out of line: the guess is right but for uneven
+ * spacing) */
+static __attribute__((noinline)) int section_search(const double *sx, int n, double x, int k)
+{
+    while (k > 0 && sx[k] > x) k--;
+    while (k < n - 2 && sx[k + 1] <= x) k++;
+    return k;
+}
+
+/* The water at chainage x: linear between the two sections around x,
+ * a + w (b - a) (exact at the sections and where a = b: a uniform flow is
+ * returned bit for bit), the end values outside. One path for every case
+ * (one section: k = k1 = 0, w = 0), so no values are loaded before the
+ * index is known. */
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S)
 {
+    const int n = d->nsec;
+    const double *sx = d->sx;
+    int k = 0, k1 = 0;
+    double w = 0;
+    if (n > 1) {
+        if (x >= sx[n - 1]) {
+            k = k1 = n - 1;
+        } else if (x > sx[0]) {
+            /* first guess by a multiplication (no division, >= 0 here);
+             * the search makes k exact whatever the guess */
+            k = (int)((x - sx[0]) * d->sx_inv_dx);
+            if (k > n - 2) k = n - 2;
+            if (!(sx[k] <= x && x < sx[k + 1])) k = section_search(sx, n, x, k);
+            k1 = k + 1;
+            w = (x - sx[k]) / (sx[k1] - sx[k]);
+        }
+    }
     const ij_flow_sections *f = &d->flow;
-    int n = d->nsec;
-    if (n == 1) {
-        *H = f->stage[0];
-        *U = f->velocity[0];
-        *fp = f->porous_force[0];
-        *S = f->slope[0];
-        return;
-    }
-    int k;
-    double w;
-    if (x <= d->sx[0]) {
-        k = 0;
-        w = 0;
-    } else if (x >= d->sx[n - 1]) {
-        k = n - 2;
-        w = 1;
-    } else {
-        /* first guess by a multiplication (no division); the two loops
-         * below make k exact whatever the guess, so k is the same as
-         * with the division */
-        k = (int)((x - d->sx[0]) * d->sx_inv_dx);
-        if (k < 0) k = 0;
-        if (k > n - 2) k = n - 2;
-        while (k > 0 && d->sx[k] > x) k--;
-        while (k < n - 2 && d->sx[k + 1] <= x) k++;
-        w = (x - d->sx[k]) / (d->sx[k + 1] - d->sx[k]);
-    }
-    *H = (1 - w) * f->stage[k] + w * f->stage[k + 1];
-    *U = (1 - w) * f->velocity[k] + w * f->velocity[k + 1];
-    *fp = (1 - w) * f->porous_force[k] + w * f->porous_force[k + 1];
-    *S = (1 - w) * f->slope[k] + w * f->slope[k + 1];
+    *H = f->stage[k] + w * (f->stage[k1] - f->stage[k]);
+    *U = f->velocity[k] + w * (f->velocity[k1] - f->velocity[k]);
+    *fp = f->porous_force[k] + w * (f->porous_force[k1] - f->porous_force[k]);
+    *S = f->slope[k] + w * (f->slope[k1] - f->slope[k]);
 }
 
 /* Gauss-Legendre nodes on [0, 1] (Newton on P_n). */
@@ -126,8 +131,9 @@ static int breaks(double lo, double hi, const double *k, int nk, double *out)
     return m;
 }
 
-static double submerged_edge(const dem *d, ij_vec3 c, ij_vec3 n, ij_vec3 e1, ij_vec3 e2, double R1, double R2,
-                             double C0, double S, double mu, ij_vec3 *arm)
+static __attribute__((noinline)) double submerged_edge(const dem *d, ij_vec3 c, ij_vec3 n, ij_vec3 e1, ij_vec3 e2,
+                                                       double R1, double R2, double C0, double S, double mu,
+                                                       ij_vec3 *arm)
 {
     const int naz = d->P.buoyancy_azimuth, nrim = d->P.buoyancy_rim;
     double V = 0, dphi = 2 * M_PI / naz;
@@ -394,7 +400,7 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
     return V + Vc;
 }
 
-/* Nearly level floes (submerged_partial says when): the rim's ray
+/* Nearly level floes (submerged_level says when): the rim's ray
  * integrals F(k) expanded about k = 0 (one exact flat ray; its kink at
  * v_k = |a0|/R2, rho_k = R1 + R2 u_k) and integrated over phi exactly:
  *   int F dphi = 2 pi F(0) + (pi/2) g^2 F2 + O(g^4)   (V, M_lam),
@@ -405,24 +411,44 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
  * t2 = -v_k (t1^2 - 2 s t1) / u_k; and (derived in docs/model.md (part 3))
  * V2 = -a0 rho_k^3 / (R2 u_k), M_r1 = -R2 J3,
  * M_r3 = -R2 (3 R2 rho_k^2 v_k^2 - rho_k^3 u_k) t1^2 - R2 rho_k^3 v_k t2,
- * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du. */
-static void rim_level(double a0, double g, double R1, double R2, double *V, double *Mu, double *Mn)
+ * M_lam2 = R2 J3 - a0^2 rho_k^3 / (R2 u_k), with J3 = int_0^u_k rho^3 du.
+ * With the core disk (the plane off both faces): *V the volume, *Mn the
+ * moment along lam_s, *Mug the moment along the tilt divided by g. */
+static inline __attribute__((always_inline)) void rim_level(double a0, double g, double R1, double R2, double *V,
+                                                            double *Mug, double *Mn)
 {
-    rim_consts rc;
-    rim_consts_set(&rc, R1, R2);
-    double v0 = 0, mr0 = 0, mn0 = 0;
-    rim_ray(a0, 0.0, &rc, &v0, &mr0, &mn0);
-    double vk = fabs(a0) / R2, w = (R2 - fabs(a0)) * (R2 + fabs(a0)), uk = sqrt(w) / R2;
-    double rk = R1 + R2 * uk, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R1 * R1 * R1 * R1;
-    double J3 = (rk3 * rk - R14) / (4 * R2);
-    double sg = a0 >= 0 ? 1.0 : -1.0, t1 = rk / (sg * R2 * uk), t2 = -vk * (t1 * t1 - 2 * sg * t1) / uk;
-    double V2 = -a0 * rk3 / (R2 * uk);
+    /* the flat ray (k = 0) in closed form: the water line lam_s = a0 meets
+     * the rim once, at (u_k, v_k) (|a0| < R2 here, so u_k > 0); cut on
+     * [0, th_k], full beyond when a0 > 0, dry when a0 < 0 (the pieces of
+     * rim_ray with pb = 0: the same primitives, without the quadratic) */
+    const double R11 = R1 * R1, R22 = R2 * R2, third = 1.0 / 3.0;
+    const double aa0 = fabs(a0), w = (R2 - aa0) * (R2 + aa0), iR2 = 1.0 / R2;
+    const double vk = aa0 * iR2, uk = sqrt(w) * iR2, thk = dem_atan2_pos(uk, vk);
+    /* Q_V at th_k and at 0 (Q_M is not needed: the flat ray's moment along
+     * the ray integrates to 0 against cos(phi)) */
+    const double Q0 = 0.5 * (thk + uk * vk), Q1 = -(vk * vk * vk) * third;
+    const double qv = R22 * (R1 * Q0 + R2 * Q1), qv0 = -R22 * R2 * third;
+    /* P_V and P_N of rim_ray at u_k with pa = a0, pb = 0
+     * ((pa + pb u)^2 - R2^2 (1 - u^2) = R2^2 u^2 - w) */
+    const double pv = R2 * a0 * uk * (R1 + 0.5 * R2 * uk);
+    const double pn =
+        R2 * uk * (-0.5 * w * R1 + uk * (-0.25 * w * R2 + uk * ((1.0 / 6.0) * R22 * R1 + uk * (0.125 * R22 * R2))));
+    double v0 = pv + (qv - qv0);
+    if (a0 > 0) v0 += 2 * (R22 * R1 * (0.25 * M_PI) - qv); /* the full piece [th_k, pi/2] */
+    /* the series terms */
+    double rk = R1 + R2 * uk, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R11 * R11;
+    double J3 = (rk3 * rk - R14) * (0.25 * iR2);
+    double iRu = iR2 / uk, sg = a0 >= 0 ? 1.0 : -1.0, t1 = sg * rk * iRu, t2 = -vk * (t1 * t1 - 2 * sg * t1) / uk;
+    double V2 = -a0 * rk3 * iRu;
     double Mr1 = -R2 * J3, Mr3 = -R2 * (3 * R2 * rk2 * vk * vk - rk3 * uk) * t1 * t1 - R2 * rk3 * vk * t2;
-    double Mn2 = R2 * J3 - a0 * a0 * rk3 / (R2 * uk);
+    double Mn2 = R2 * J3 + a0 * V2;
     double g2 = g * g;
-    *V = 2 * M_PI * v0 + 0.5 * M_PI * g2 * V2;
-    *Mu = M_PI * g * Mr1 + 0.125 * M_PI * g2 * g * Mr3;
-    *Mn = 2 * M_PI * mn0 + 0.5 * M_PI * g2 * Mn2;
+    /* the core disk: the plane misses both faces here (g R1 < R2 - |a0|),
+     * core_disk's first case */
+    const double A1 = M_PI * R11, A4 = 0.25 * A1 * R11;
+    *V = (2 * M_PI * v0 + 0.5 * M_PI * g2 * V2) + A1 * (a0 + R2);
+    *Mug = (M_PI * Mr1 + 0.125 * M_PI * g2 * Mr3) - A4;
+    *Mn = (2 * M_PI * pn + 0.5 * M_PI * g2 * Mn2) + 0.5 * (A1 * (a0 * a0 - R22) + g2 * A4);
 }
 
 /* Half extent of floe i along m = (-S, 0, 1) from its centre, a bound
@@ -435,21 +461,68 @@ static inline double vertical_extent(const dem *d, int i, double S)
     return d->r1[i] * sqrt(q > 0 ? q : 0.0) + d->r2[i] + fabs(S) * d->rout[i];
 }
 
-/* The floe crosses the water plane (|C0| < its extent): C0 = H0 - z_c.
- * naz = 0: the model's rays; else naz rays with cosines cs (tests). */
-static double submerged_partial(const dem *d, int i, double C0, double S, int naz, const double *cs,
-                                ij_vec3 *arm)
+/* The floe's frame of the water plane: a point c + xi1 e1 + xi2 e2 + lam n
+ * is under water iff lam mu + xi1 A + xi2 B < C0, with m = (-S, 0, 1)
+ * (exact on the sloping plane); lam_s < a0 - g xi with a0 = C0 / |mu|,
+ * g = G / |mu|, G = |(A, B)|. */
+typedef struct {
+    double mu, A, B, ian, G, a0, g;
+} water_frame;
+
+static inline __attribute__((always_inline)) void frame_set(const dem *d, int i, double C0, double S,
+                                                             water_frame *w)
 {
-    ij_vec3 c = d->x[i], n = d->ez[i];
-    double R1 = d->r1[i], R2 = d->r2[i];
-    /* the floe's frame: a point c + xi1 e1 + xi2 e2 + lam n is under water
-     * iff lam mu + xi1 A + xi2 B < C0, with m = (-S, 0, 1) (exact on the
-     * sloping plane) */
-    ij_vec3 e1 = d->ex[i], e2 = d->ey[i];
-    double mu = n.z - S * n.x, A = e1.z - S * e1.x, B = e2.z - S * e2.x;
-    if (fabs(mu) < 1e-6) return submerged_edge(d, c, n, e1, e2, R1, R2, C0, S, mu, arm);
-    double ian = 1.0 / fabs(mu), G = sqrt(A * A + B * B);
-    double a0 = C0 * ian, g = G * ian; /* lam_s < a0 - g xi */
+    const ij_vec3 n = d->ez[i], e1 = d->ex[i], e2 = d->ey[i];
+    w->mu = n.z - S * n.x;
+    w->A = e1.z - S * e1.x;
+    w->B = e2.z - S * e2.x;
+    w->ian = 1.0 / fabs(w->mu);
+    w->G = sqrt(w->A * w->A + w->B * w->B);
+    w->a0 = C0 * w->ian;
+    w->g = w->G * w->ian;
+}
+
+/* Nearly level floes: within 2 deg of the water plane (g <= 0.035), and the
+ * tilt moves the water line over the floe by less than 0.3 of its distance
+ * to the faces, g (R1 + R2) < 0.3 (R2 - |a0|) (strict: u_k > 0; then
+ * |a0| < R2, inside the exact bounds of submerged_general): the series in
+ * the tilt instead of 4 rays (one flat ray, rim_level). Returns 0 (nothing
+ * written) for the other floes and for floes on edge (|mu| < 1e-6: the frame
+ * divides by mu). Its moment along the tilt is g Mug, so the arm's part
+ * along the tilt direction, g Mug / (V G) = Mug / (V |mu|), needs no
+ * division by G. Inline, without calls: the common partly submerged floe. */
+static inline __attribute__((always_inline)) int submerged_level(const dem *d, int i, double C0, double S,
+                                                                  double *Vs, ij_vec3 *arm)
+{
+    water_frame w;
+    frame_set(d, i, C0, S, &w);
+    const double R1 = d->r1[i], R2 = d->r2[i];
+    if (!(fabs(w.mu) >= 1e-6 && w.g <= 0.035 && w.g * (R1 + R2) < 0.3 * (R2 - fabs(w.a0)))) return 0;
+    double V, Mug, Mn;
+    rim_level(w.a0, w.g, R1, R2, &V, &Mug, &Mn);
+    if (!(V > 0)) {
+        *arm = v3(0, 0, 0);
+        *Vs = 0.0;
+        return 1;
+    }
+    double iv = 1.0 / V, su = Mug * w.ian * iv, sn = (w.mu > 0 ? Mn : -Mn) * iv;
+    *arm = v3_add(v3_add(v3_scale(d->ex[i], su * w.A), v3_scale(d->ey[i], su * w.B)), v3_scale(d->ez[i], sn));
+    *Vs = V;
+    return 1;
+}
+
+/* The floe crosses the water plane (|C0| < its extent) and is not nearly
+ * level (or naz > 0): on edge the Gauss prisms, else the exact bounds,
+ * then the rays. naz = 0: the model's rays; else naz rays with cosines cs
+ * (tests). */
+static __attribute__((noinline)) double submerged_general(const dem *d, int i, double C0, double S, int naz,
+                                                          const double *cs, ij_vec3 *arm)
+{
+    water_frame w;
+    frame_set(d, i, C0, S, &w);
+    const double R1 = d->r1[i], R2 = d->r2[i], a0 = w.a0, g = w.g;
+    if (fabs(w.mu) < 1e-6)
+        return submerged_edge(d, d->x[i], d->ez[i], d->ex[i], d->ey[i], R1, R2, C0, S, w.mu, arm);
     /* exact bounds: lam_s + g xi over the floe lies within +-(R1 g + R2 sqrt(1 + g^2)) */
     double ext = R1 * g + R2 * sqrt(1 + g * g);
     if (a0 >= ext) {
@@ -475,29 +548,25 @@ static double submerged_partial(const dem *d, int i, double C0, double S, int na
             cs = d->qcos;
         }
     }
-    double Mu, Mn, V;
-    /* nearly level: the tilt moves the water line over the floe by less
-     * than 0.3 of its distance to the faces, g (R1 + R2) < 0.3 (R2 - |a0|):
-     * the series in the tilt instead of the 4 rays (one flat ray) */
-    if (naz == 4 && cs == c4 && g * (R1 + R2) < 0.3 * (R2 - fabs(a0))) { /* strict: u_k > 0 */
-        double Vc, Muc, Mnc;
-        rim_level(a0, g, R1, R2, &V, &Mu, &Mn);
-        core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);
-        V += Vc;
-        Mu += Muc;
-        Mn += Mnc;
-    } else {
-        V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
-    }
+    double Mu, Mn, V = submerged_rays(a0, g, R1, R2, naz, cs, &Mu, &Mn);
     if (!(V > 0)) {
         *arm = v3(0, 0, 0);
         return 0.0;
     }
     /* tilt direction in the world: (A e1 + B e2) / G (any in-plane unit
      * vector when G = 0: then Mu = 0) */
-    double iv = 1.0 / V, su = G > 0 ? Mu * iv / G : 0.0, sn = (mu > 0 ? Mn : -Mn) * iv;
-    *arm = v3_add(v3_add(v3_scale(e1, su * A), v3_scale(e2, su * B)), v3_scale(n, sn));
+    double iv = 1.0 / V, su = w.G > 0 ? Mu * iv / w.G : 0.0, sn = (w.mu > 0 ? Mn : -Mn) * iv;
+    *arm = v3_add(v3_add(v3_scale(d->ex[i], su * w.A), v3_scale(d->ey[i], su * w.B)), v3_scale(d->ez[i], sn));
     return V;
+}
+
+/* The floe crosses the water plane: submerged volume and arm (the model's
+ * rule for naz = 0, see the file comment and dem_fluid.h). */
+static double submerged_partial(const dem *d, int i, double C0, double S, int naz, const double *cs, ij_vec3 *arm)
+{
+    double V;
+    if (naz == 0 && submerged_level(d, i, C0, S, &V, arm)) return V;
+    return submerged_general(d, i, C0, S, naz, cs, arm);
 }
 
 double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 *arm)
@@ -514,46 +583,76 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
     return V;
 }
 
-/* Forces of floe i with Vs submerged; returns the x and z of the force
- * acting at the centre of buoyancy (buoyancy (0, 0, fb), slope pressure
- * and seepage along x), for the caller's moment. */
-static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, double S, double *fx, double *fz)
+/* Water drag (eq 6) on floe i, exposed, with Vs > 0 submerged: written
+ * into fk[DEM_F_DRAG] and added to ff (out of line, and called last by
+ * its callers, so that the common path keeps nothing across it) */
+static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, double U)
+{
+    ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
+    ij_vec3 n = d->ez[i];
+    double vn = v3_dot(V, n);
+    ij_vec3 Vt = v3_axpy(V, -vn, n);
+    double R = d->r1[i] + d->r2[i];
+    double A = M_PI * R * R, frac = Vs / d->vol[i];
+    double kq = -0.5 * d->rho_w * A * frac;
+    ij_vec3 Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
+                        v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
+    d->fk[(size_t)i * DEM_F_NKIND + DEM_F_DRAG] = Fd;
+    d->ff[i] = v3_add(d->ff[i], Fd);
+}
+
+/* Forces of floe i with Vs submerged but the drag (water_drag adds it);
+ * returns the x and z of the force acting at the centre of buoyancy
+ * (buoyancy (0, 0, fb), slope pressure and seepage along x), for the
+ * caller's moment. The outputs of dem_fluid: these, tf (the callers) and
+ * water_drag. */
+static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, double *fx, double *fz)
 {
     d->vsub[i] = Vs;
     ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
     const double rw = d->rho_w, g = d->g;
     double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
-    ij_vec3 Fd = v3(0, 0, 0);
-    if (Vs > 0 && d->exposed[i]) {
-        ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
-        ij_vec3 n = d->ez[i];
-        double vn = v3_dot(V, n);
-        ij_vec3 Vt = v3_axpy(V, -vn, n);
-        double R = d->r1[i] + d->r2[i];
-        double A = M_PI * R * R, frac = Vs / d->vol[i];
-        double kq = -0.5 * rw * A * frac;
-        Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
-                    v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
-    }
     fk[DEM_F_BUOYANCY] = v3(0, 0, fb);
     fk[DEM_F_PRESSURE] = v3(fpr, 0, 0);
     fk[DEM_F_POROUS] = v3(fs, 0, 0);
-    fk[DEM_F_DRAG] = Fd;
+    fk[DEM_F_DRAG] = v3(0, 0, 0);
     fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
     double x = fpr + fs;
-    d->ff[i] = v3(x + Fd.x, Fd.y, fb + Fd.z);
+    d->ff[i] = v3(x, 0, fb);
     *fx = x;
     *fz = fb;
 }
 
+/* Forces and moment of a partly submerged floe (Vs at the arm) */
+static inline __attribute__((always_inline)) void fluid_forces_arm(dem *d, int i, double Vs, ij_vec3 arm, double U,
+                                                                   double fp, double S)
+{
+    double fx, fz;
+    fluid_forces(d, i, Vs, fp, S, &fx, &fz);
+    d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U);
+}
+
+/* The partly submerged floes that are not nearly level (out of line) */
+static __attribute__((noinline)) void fluid_general(dem *d, int i, double C0, double U, double fp, double S)
+{
+    ij_vec3 arm;
+    double Vs = submerged_general(d, i, C0, S, 0, NULL, &arm);
+    fluid_forces_arm(d, i, Vs, arm, U, fp, S);
+}
+
 /* Out of line, so that the common path (fully submerged or dry) saves no
- * registers for it. */
+ * registers for it; the nearly level floes (most of the partly submerged
+ * ones) without calls, the others by a tail call. */
 static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S)
 {
     ij_vec3 arm;
-    double Vs = submerged_partial(d, i, C0, S, 0, NULL, &arm), fx, fz;
-    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
-    d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
+    double Vs;
+    if (submerged_level(d, i, C0, S, &Vs, &arm)) {
+        fluid_forces_arm(d, i, Vs, arm, U, fp, S);
+        return;
+    }
+    fluid_general(d, i, C0, U, fp, S);
 }
 
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
@@ -567,6 +666,8 @@ void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
         return;
     }
     /* fully submerged or dry (most of a jam): no quadrature, no moment */
-    fluid_forces(d, i, C0 >= hz ? d->vol[i] : 0.0, U, fp, S, &fx, &fz);
+    const double Vs = C0 >= hz ? d->vol[i] : 0.0;
+    fluid_forces(d, i, Vs, fp, S, &fx, &fz);
     d->tf[i] = v3(0, 0, 0);
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U);
 }
