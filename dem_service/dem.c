@@ -145,10 +145,8 @@ static int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_q
     g->mass = d->mass[i];
     refresh_axes(d, i);
     const ij_vec3 z = v3(0, 0, 0);
-    d->f[i] = d->tq[i] = d->fe[i] = d->te[i] = d->fd[i] = d->td[i] = d->ft[i] = d->tt[i] = z;
-    d->ff[i] = d->tf[i] = z;
-    for (int k = 0; k < DEM_F_NKIND; k++) d->fk[(size_t)i * DEM_F_NKIND + k] = d->imp[(size_t)i * DEM_F_NKIND + k] = z;
-    d->vsub[i] = d->ovl[i] = d->eel[i] = d->eelt[i] = d->pot[i] = 0;
+    d->tf[i] = z;
+    for (int k = 0; k < DEM_F_NKIND; k++) d->fk[(size_t)i * DEM_F_NKIND + k] = z;
     d->hbed[i] = d->hbar[i] = d->hwl[i] = d->hwr[i] = d->hup[i] = z;
     for (int s = 0; s < DEM_NPSLOT; s++) {
         d->pslot_k[(size_t)i * DEM_NPSLOT + s] = -1;
@@ -158,7 +156,6 @@ static int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_q
     d->xbuild[i] = x;
     d->held[i] = 0;
     d->exposed[i] = 1;
-    d->w_damp[i] = d->w_tan[i] = d->w_fluid[i] = 0;
     d->entered++;
     d->need_rebuild = 1;
     if (d->e0_set) {
@@ -179,7 +176,8 @@ int dem_add_floe(dem *d, double diameter, double thickness, ij_vec3 x, ij_vec3 v
     return add_floe_raw(d, R1, R2, x, v, q, w_body);
 }
 
-/* Floe leaves: its energy and momentum are booked, arrays compacted (order kept). */
+/* Floe leaves: its energy and momentum are booked, arrays compacted (order
+ * kept). Its share of the works and impulses is in the running sums already. */
 static void remove_floes(dem *d, const unsigned char *gone)
 {
     int *map = malloc((size_t)(d->n ? d->n : 1) * sizeof(int));
@@ -188,12 +186,7 @@ static void remove_floes(dem *d, const unsigned char *gone)
         if (gone[i]) {
             map[i] = -1;
             d->e_out += floe_energy(d, i);
-            d->gone_w_damp += d->w_damp[i];
-            d->gone_w_tan += d->w_tan[i];
-            d->gone_w_fluid += d->w_fluid[i];
             d->win_pflux = v3_axpy(d->win_pflux, d->mass[i], d->v[i]);
-            for (int k = 0; k < DEM_F_NKIND; k++)
-                d->gone_imp[k] = v3_add(d->gone_imp[k], d->imp[(size_t)i * DEM_F_NKIND + k]);
             d->left++;
             continue;
         }
@@ -608,7 +601,7 @@ void dem_free(dem *d)
                     d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
-                    d->P.piers, d->size_r1, d->size_r2};
+                    d->P.piers, d->size_r1, d->size_r2, d->blk, d->drag_sec, d->drag_x};
     for (size_t k = 0; k < sizeof ptrs / sizeof ptrs[0]; k++) free(ptrs[k]);
     ij_flow_sections_free(&d->flow);
     ij_ice_sections_free(&d->ice_out);
@@ -885,10 +878,14 @@ static inline gather_v4 load4(const double *p)
 }
 #endif
 
-static void gather_floe(dem *d, int i)
+/* The forces on floe i into a: its pair records (in the order of its
+ * CSR list), bed, walls, piers, water. Returns the number of touching
+ * pairs with i as first floe (each touching pair is counted by one floe). */
+static int gather_floe(dem *d, int i, dem_floe_acc *a)
 {
     const ij_vec3 z = v3(0, 0, 0);
     double eel = 0, eelt = 0, ovl = 0;
+    int touch = 0;
     const dem_water w = d->wat[i];
     /* exposure: shadowed when a listed neighbour lies in the upstream cone
      * (decided per pair in the pair loop: DEM_PAIR_SHADE_I / _J) */
@@ -908,6 +905,7 @@ static void gather_floe(dem *d, int i)
         const double *pf = &o->f_el.x;
         if (mine) {
             const double *pt = &o->t_el.x;
+            touch++;
             f0 += load4(pf);
             f1 += load4(pf + 4);
             f8 += pf[8];
@@ -939,6 +937,7 @@ static void gather_floe(dem *d, int i)
         if (!(fl & DEM_PAIR_TOUCH)) continue;
         const dem_contact_out *o = &d->pout[p];
         if (mine) {
+            touch++;
             fe = v3_add(fe, o->f_el);
             fd = v3_add(fd, o->f_damp);
             ft = v3_add(ft, o->f_t);
@@ -960,67 +959,72 @@ static void gather_floe(dem *d, int i)
 #endif
     const int shadowed = shade != 0;
     d->exposed[i] = !shadowed;
-    d->fe[i] = fe;
-    d->fd[i] = fd;
-    d->ft[i] = ft;
-    d->te[i] = te;
-    d->td[i] = td;
-    d->tt[i] = tt;
-    d->eel[i] = eel;
-    d->eelt[i] = eelt;
-    d->ovl[i] = ovl;
-    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
+    a->fe = fe;
+    a->fd = fd;
+    a->ft = ft;
+    a->te = te;
+    a->td = td;
+    a->tt = tt;
+    a->eel = eel;
+    a->eelt = eelt;
+    a->ovl = ovl;
+    ij_vec3 *fk = a->fk = &d->fk[(size_t)i * DEM_F_NKIND];
     for (int k = 0; k < DEM_F_NKIND; k++) fk[k] = z;
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
-    dem_floe_walls(d, i);
-    dem_fluid(d, i, w.H, w.U, w.fp, w.S);
-    d->pot[i] = d->mass[i] * d->g * d->x[i].z;
-    d->f[i] = v3_add(v3_add(v3_add(d->fe[i], d->fd[i]), v3_add(d->ft[i], d->ff[i])),
-                     fk[DEM_F_GRAVITY]);
-    d->tq[i] = v3_add(v3_add(d->te[i], d->td[i]), v3_add(d->tt[i], d->tf[i]));
+    dem_floe_walls(d, i, a);
+    dem_fluid(d, i, w.H, w.U, w.fp, w.S, a);
+    return touch;
 }
 
-static void integrate_floe(dem *d, int i)
+/* Floe i's step from its forces a; its works, impulses and energies go to
+ * the block sums b. */
+static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
 {
     const double dt = d->dt;
-    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND], *imp = &d->imp[(size_t)i * DEM_F_NKIND];
-    for (int k = 0; k < DEM_F_NKIND; k++) imp[k] = v3_axpy(imp[k], dt, fk[k]);
+    /* the sums of the forces of each kind */
+    const double *fa = &a->fk[0].x;
+    for (int k = 0; k < 3 * DEM_F_NKIND; k++) b->imp[k] += fa[k];
+    b->e_el += a->eel;
+    b->e_t += a->eelt;
+    if (a->ovl > b->ovl) b->ovl = a->ovl;
     if (d->held[i]) {
         d->v[i] = d->wb[i] = d->ww[i] = v3(0, 0, 0);
         return;
     }
+    const ij_vec3 tf = d->tf[i];
+    const ij_vec3 f = v3_add(v3_add(v3_add(a->fe, a->fd), v3_add(a->ft, a->ff)), a->fk[DEM_F_GRAVITY]);
+    const ij_vec3 tq = v3_add(v3_add(a->te, a->td), v3_add(a->tt, tf));
     ij_vec3 v0 = d->v[i];
-    ij_vec3 v1 = v3_axpy(v0, dt * d->inv_m[i], d->f[i]);
+    ij_vec3 v1 = v3_axpy(v0, dt * d->inv_m[i], f);
     ij_vec3 vm = v3_scale(v3_add(v0, v1), 0.5);
     /* Euler's equations in the body frame, implicit midpoint (it keeps the
      * kinetic energy and |L| of a torque-free body exactly):
-     *   w1 = w0 + dt I^-1 (tau_b - wm x I wm),  wm = (w0 + w1)/2 */
+     *   w1 = w0 + dt I^-1 (tau_b - wm x I wm),  wm = (w0 + w1)/2.
+     * The floe is axisymmetric (I = diag(I1, I1, I3)): the z row has no
+     * gyroscopic term, so w1z comes first, and with wmz known the x, y rows
+     * are linear in wm; solved exactly (docs/model.md part 3, "Rotation"):
+     *   h = dt (I3 - I1) wmz / (2 I1),  p = w0_xy + dt tau_xy / (2 I1),
+     *   wm_xy = p + e,  e = h / (1 + h^2) (-(py + h px), px - h py),
+     * and w1 = 2 wm - w0 = w0 + dt tau / I + 2 e written as w0 plus its
+     * (small) change, so that the rounding is that of the change */
     ij_quat q = d->q[i];
     /* world -> body with the cached axes (the rotation matrix of q) */
     const ij_vec3 ax = d->ex[i], ay = d->ey[i], az = d->ez[i];
-    ij_vec3 tb = v3(v3_dot(ax, d->tq[i]), v3_dot(ay, d->tq[i]), v3_dot(az, d->tq[i]));
-    double I1 = d->i1[i], I3 = d->i3[i];
-    ij_vec3 w0 = d->wb[i], w1 = w0;
-    const double dtI1 = dt / I1, dtI3 = dt / I3; /* 2 divisions instead of 12 */
-    /* fixed-point iterations (a contraction by ~dt |w| (I3 - I1) / I1 per
-     * pass), at most 4, ended once an iterate repeats itself exactly: a
-     * floe turning slowly gets there in 2-3, and then more passes would
-     * give the same bits */
-    for (int it = 0; it < 4; it++) {
-        ij_vec3 wm = v3_scale(v3_add(w0, w1), 0.5);
-        ij_vec3 L = v3(I1 * wm.x, I1 * wm.y, I3 * wm.z);
-        ij_vec3 g = v3_sub(tb, v3_cross(wm, L));
-        ij_vec3 wn = v3(w0.x + dtI1 * g.x, w0.y + dtI1 * g.y, w0.z + dtI3 * g.z);
-        int same = wn.x == w1.x && wn.y == w1.y && wn.z == w1.z;
-        w1 = wn;
-        if (same) break;
-    }
-    ij_vec3 wmb = v3_scale(v3_add(w0, w1), 0.5);
+    const ij_vec3 tb = v3(v3_dot(ax, tq), v3_dot(ay, tq), v3_dot(az, tq));
+    const double I1 = d->i1[i], I3 = d->i3[i];
+    const ij_vec3 w0 = d->wb[i];
+    const double dtI1 = dt / I1, hdtI1 = 0.5 * dtI1;
+    const double w1z = w0.z + dt / I3 * tb.z, wmz = 0.5 * (w0.z + w1z);
+    const double h = hdtI1 * (I3 - I1) * wmz, hc = h / (1.0 + h * h);
+    const double px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
+    const double e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
+    const ij_vec3 w1 = v3(w0.x + (dtI1 * tb.x + 2 * e_x), w0.y + (dtI1 * tb.y + 2 * e_y), w1z);
+    const ij_vec3 wmb = v3(px + e_x, py + e_y, wmz);
     ij_vec3 wmw = v3_axpy(v3_axpy(v3_scale(ax, wmb.x), wmb.y, ay), wmb.z, az);
     /* work of each force family with the mid-step velocities (docs: energy) */
-    d->w_damp[i] += dt * (v3_dot(d->fd[i], vm) + v3_dot(d->td[i], wmw));
-    d->w_tan[i] += dt * (v3_dot(d->ft[i], vm) + v3_dot(d->tt[i], wmw));
-    d->w_fluid[i] += dt * (v3_dot(d->ff[i], vm) + v3_dot(d->tf[i], wmw));
+    b->w_damp += dt * (v3_dot(a->fd, vm) + v3_dot(a->td, wmw));
+    b->w_tan += dt * (v3_dot(a->ft, vm) + v3_dot(a->tt, wmw));
+    b->w_fluid += dt * (v3_dot(a->ff, vm) + v3_dot(tf, wmw));
     d->v[i] = v1;
     d->x[i] = v3_axpy(d->x[i], dt, v1);
     d->wb[i] = w1;
@@ -1029,29 +1033,59 @@ static void integrate_floe(dem *d, int i)
     refresh_axes(d, i);
 }
 
-/* Forces on floe i, then its integration: the pair records were all made
- * from the state before the step, and the rest reads floe i only, so floes
- * can be advanced one by one, in any order (docs/model.md part 3, section 8). */
-static void step_floe(dem *d, int i)
+/* Forces on the floes of block b, then their integration (pre: their
+ * forces, evaluated already, or NULL), and what used to be the serial
+ * pass over the floes (checks, list age; piers and the sections' drag
+ * are only noted here, and summed in order by dem_step): the pair records
+ * were all made from the state before the step, and the rest reads floe i
+ * only, so floes can be advanced one by one, in any order (docs/model.md
+ * part 3, section 8). */
+static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
 {
-    gather_floe(d, i);
-    integrate_floe(d, i);
-    floe_water(d, i);
+    dem_block *b = &d->blk[bi];
+    memset(b, 0, sizeof *b);
+    b->fail = -1;
+    const int i0 = bi * DEM_BLOCK, i1 = i0 + DEM_BLOCK < d->n ? i0 + DEM_BLOCK : d->n;
+    const double lim = d->P.max_overlap * d->P.thickness, skin2 = 0.25 * d->P.skin * d->P.skin;
+    const int nsec = d->nsec;
+    const double sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0;
+    int *dsec = &d->drag_sec[i0];
+    double *dx = &d->drag_x[i0];
+    for (int i = i0; i < i1; i++) {
+        dem_floe_acc acc;
+        const dem_floe_acc *a = &acc;
+        if (pre) a = &pre[i];
+        else b->touch += gather_floe(d, i, &acc);
+        integrate_floe(d, i, a, b);
+        floe_water(d, i);
+        const ij_vec3 x = d->x[i];
+        if (b->fail < 0 && (a->ovl > lim || !isfinite(x.x) || !isfinite(x.y) || !isfinite(x.z))) {
+            b->fail = i;
+            b->fail_ovl = a->ovl;
+        }
+        if (d->P.npiers > 0)
+            for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+        /* the sections' drag: the floes with one, in order (the others add zero) */
+        const double fx = a->fk[DEM_F_DRAG].x;
+        if (fx != 0) {
+            int sec = nsec > 1 ? (int)floor((x.x - d->sx[0]) / sdx + 0.5) : 0;
+            if (sec < 0) sec = 0;
+            if (sec >= nsec) sec = nsec - 1;
+            dsec[b->ndrag] = sec;
+            dx[b->ndrag++] = fx;
+        }
+        b->rebuild |= v3_norm2(v3_sub(x, d->xbuild[i])) > skin2;
+    }
 }
 
 static double sum_energy(const dem *d, dem_energy *e)
 {
-    double K = 0, U = 0, E = 0, Et = 0, wd = d->gone_w_damp, wt = d->gone_w_tan, wf = d->gone_w_fluid;
+    double K = 0, U = 0, E = d->e_el, Et = d->e_t, wd = d->w_damp, wt = d->w_tan, wf = d->w_fluid;
     for (int i = 0; i < d->n; i++) {
         ij_vec3 w = d->wb[i];
         K += 0.5 * d->mass[i] * v3_norm2(d->v[i]) +
              0.5 * (d->i1[i] * (w.x * w.x + w.y * w.y) + d->i3[i] * w.z * w.z);
         U += d->mass[i] * d->g * d->x[i].z;
-        E += d->eel[i];
-        Et += d->eelt[i];
-        wd += d->w_damp[i];
-        wt += d->w_tan[i];
-        wf += d->w_fluid[i];
     }
     e->kinetic = K;
     e->potential = U;
@@ -1070,11 +1104,33 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
+/* Room for the block sums and the drag notes of n floes. */
+static int blocks_reserve(dem *d, int n)
+{
+    int nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;
+    if (nb <= d->blk_cap) return 0;
+    int nc = d->blk_cap ? d->blk_cap : 16;
+    while (nc < nb) nc *= 2;
+    dem_block *b = realloc(d->blk, (size_t)nc * sizeof *b);
+    if (b) d->blk = b;
+    int *s = realloc(d->drag_sec, (size_t)nc * DEM_BLOCK * sizeof *s);
+    if (s) d->drag_sec = s;
+    double *x = realloc(d->drag_x, (size_t)nc * DEM_BLOCK * sizeof *x);
+    if (x) d->drag_x = x;
+    if (!b || !s || !x) {
+        ij_error("dem: out of memory for %d floes", n);
+        return -1;
+    }
+    d->blk_cap = nc;
+    return 0;
+}
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
     if (world_changes(d) != 0) return -1;
     if (d->need_rebuild && (sort_floes(d) != 0 || build_list(d) != 0)) return -1;
+    if (blocks_reserve(d, d->n) != 0) return -1;
 #ifdef _OPENMP
     if (d->nthreads > 0) omp_set_num_threads(d->nthreads);
 #endif
@@ -1114,66 +1170,98 @@ int dem_step(dem *d)
         d->ptouch[p] = (unsigned char)fl;
     }
     double t1 = ij_wtime();
+    const int nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;
     if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */
+        dem_floe_acc *pre = malloc((size_t)(n ? n : 1) * sizeof *pre);
+        if (!pre) {
+            ij_error("dem: out of memory for %d floes", n);
+            return -1;
+        }
 #pragma omp parallel for schedule(static) if (n > 512)
-        for (int i = 0; i < n; i++) gather_floe(d, i);
+        for (int i = 0; i < n; i++) gather_floe(d, i, &pre[i]);
+        /* the stored energies summed as the blocks below sum them */
+        d->e_el = d->e_t = 0;
+        for (int bi = 0; bi < nb; bi++) {
+            double e = 0, et = 0;
+            for (int i = bi * DEM_BLOCK; i < n && i < (bi + 1) * DEM_BLOCK; i++) {
+                e += pre[i].eel;
+                et += pre[i].eelt;
+            }
+            d->e_el += e;
+            d->e_t += et;
+        }
         dem_energy e;
-        d->e_tan0 = 0;
-        for (int i = 0; i < n; i++) d->e_tan0 += d->eelt[i];
+        d->e_tan0 = d->e_t;
         d->e0 = sum_energy(d, &e);
         d->e0_set = 1;
 #pragma omp parallel for schedule(static) if (n > 512)
-        for (int i = 0; i < n; i++) {
-            integrate_floe(d, i);
-            floe_water(d, i);
-        }
+        for (int bi = 0; bi < nb; bi++) pass_block(d, bi, pre);
+        free(pre);
+        for (int p = 0; p < np; p++) d->blk[0].touch += d->ptouch[p] & DEM_PAIR_TOUCH;
     } else {
 #pragma omp parallel for schedule(static) if (n > 512)
-        for (int i = 0; i < n; i++) step_floe(d, i);
+        for (int bi = 0; bi < nb; bi++) pass_block(d, bi, NULL);
     }
     double t2 = ij_wtime(), t3 = t2; /* (no separate integration phase any more) */
 
-    /* serial: checks, piers, sections, list age (index order: deterministic) */
-    double lim = d->P.max_overlap * d->P.thickness, skin2 = 0.25 * d->P.skin * d->P.skin;
+    /* the blocks' sums in block order (deterministic); checks, piers,
+     * sections, list age */
+    double imp[3 * DEM_F_NKIND] = {0};
+    double e_el = 0, e_t = 0;
     int touch = 0;
-    for (int p = 0; p < np; p++) touch += d->ptouch[p] & DEM_PAIR_TOUCH;
-    d->ntouch = touch;
-    double sdx = d->nsec > 1 ? (d->sx[d->nsec - 1] - d->sx[0]) / (d->nsec - 1) : 1.0;
-    for (int i = 0; i < n; i++) {
-        if (d->ovl[i] > d->win_maxovl) d->win_maxovl = d->ovl[i];
-        if (d->ovl[i] > lim || !isfinite(d->x[i].x) || !isfinite(d->x[i].y) || !isfinite(d->x[i].z)) {
+    for (int bi = 0; bi < nb; bi++) {
+        const dem_block *b = &d->blk[bi];
+        if (b->fail >= 0) {
+            int i = b->fail;
+            double lim = d->P.max_overlap * d->P.thickness;
             double mr = d->mass[i] / (1 + d->mass[i] * d->rout[i] * d->rout[i] / d->i1[i]);
+            const double ovl = b->fail_ovl;
             ij_error("dem: floe %d at (%.2f, %.2f, %.2f) m, t = %.4f s: %s (overlap %.3f m, limit %.3f m "
                      "= ice.numerics.max_overlap x thickness). Largest stable step for this floe ~ %.4g s "
                      "(dt now %g s); lower ice.numerics.dt or check the forcing/stiffness",
                      d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t,
-                     isfinite(d->x[i].x) ? "overlap too large" : "position not finite", d->ovl[i], lim,
+                     isfinite(d->x[i].x) ? "overlap too large" : "position not finite", ovl, lim,
                      d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn), d->dt);
             d->failed = 1;
             return -1;
         }
-        for (int s = 0; s < DEM_NPSLOT; s++) {
-            size_t si = (size_t)i * DEM_NPSLOT + s;
-            int k = d->pslot_k[si];
-            if (k < 0) continue;
-            ij_vec3 F = d->pslot_f[si]; /* on the ice; the pier gets -F */
-            d->win_pier_imp[3 * k] -= F.x * d->dt;
-            d->win_pier_imp[3 * k + 1] -= F.y * d->dt;
-            d->win_pier_imp[3 * k + 2] -= F.z * d->dt;
-            d->win_pier_mom[k] += -F.x * (d->pslot_x[si].z - d->pier_zbase[k]) * d->dt;
+        for (int k = 0; k < 3 * DEM_F_NKIND; k++) imp[k] += b->imp[k];
+        e_el += b->e_el;
+        e_t += b->e_t;
+        d->w_damp += b->w_damp;
+        d->w_tan += b->w_tan;
+        d->w_fluid += b->w_fluid;
+        touch += b->touch;
+        if (b->ovl > d->win_maxovl) d->win_maxovl = b->ovl;
+        d->need_rebuild |= b->rebuild;
+        if (b->pier) {
+            const int i1 = (bi + 1) * DEM_BLOCK < n ? (bi + 1) * DEM_BLOCK : n;
+            for (int i = bi * DEM_BLOCK; i < i1; i++)
+                for (int s = 0; s < DEM_NPSLOT; s++) {
+                    size_t si = (size_t)i * DEM_NPSLOT + s;
+                    int k = d->pslot_k[si];
+                    if (k < 0) continue;
+                    ij_vec3 F = d->pslot_f[si]; /* on the ice; the pier gets -F */
+                    d->win_pier_imp[3 * k] -= F.x * d->dt;
+                    d->win_pier_imp[3 * k + 1] -= F.y * d->dt;
+                    d->win_pier_imp[3 * k + 2] -= F.z * d->dt;
+                    d->win_pier_mom[k] += -F.x * (d->pslot_x[si].z - d->pier_zbase[k]) * d->dt;
+                }
         }
-        const ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
-        int sec = d->nsec > 1 ? (int)floor((d->x[i].x - d->sx[0]) / sdx + 0.5) : 0;
-        if (sec < 0) sec = 0;
-        if (sec >= d->nsec) sec = d->nsec - 1;
         /* Only the water drag of eq 6 goes back to the flow as a momentum
          * source: the porous force comes from the flow's own seepage
          * friction (ij_flow_sections.porous_force = rho g Sf e/(1-e)), which
          * the flow's friction term already takes from the water; sending it
          * back as well would count it twice. */
-        d->sec_drag[sec] -= fk[DEM_F_DRAG].x * d->dt;
-        if (v3_norm2(v3_sub(d->x[i], d->xbuild[i])) > skin2) d->need_rebuild = 1;
+        const int *dsec = &d->drag_sec[(size_t)bi * DEM_BLOCK];
+        const double *dx = &d->drag_x[(size_t)bi * DEM_BLOCK];
+        for (int m = 0; m < b->ndrag; m++) d->sec_drag[dsec[m]] -= dx[m] * d->dt;
     }
+    d->e_el = e_el;
+    d->e_t = e_t;
+    d->ntouch = touch;
+    for (int k = 0; k < DEM_F_NKIND; k++)
+        d->win_imp[k] = v3_axpy(d->win_imp[k], d->dt, v3(imp[3 * k], imp[3 * k + 1], imp[3 * k + 2]));
     d->t += d->dt;
     d->step++;
     double t4 = ij_wtime();
@@ -1207,9 +1295,7 @@ int dem_advance(dem *d, double t_end)
     d->win_p0 = momentum(d);
     d->win_pflux = v3(0, 0, 0);
     d->win_maxovl = 0;
-    for (int i = 0; i < d->n; i++)
-        for (int k = 0; k < DEM_F_NKIND; k++) d->imp[(size_t)i * DEM_F_NKIND + k] = v3(0, 0, 0);
-    for (int k = 0; k < DEM_F_NKIND; k++) d->gone_imp[k] = v3(0, 0, 0);
+    for (int k = 0; k < DEM_F_NKIND; k++) d->win_imp[k] = v3(0, 0, 0);
     memset(d->sec_drag, 0, (size_t)d->nsec * sizeof(double));
     memset(d->win_pier_imp, 0, (size_t)(d->P.npiers ? d->P.npiers : 1) * 3 * sizeof(double));
     memset(d->win_pier_mom, 0, (size_t)(d->P.npiers ? d->P.npiers : 1) * sizeof(double));
@@ -1224,8 +1310,7 @@ int dem_advance(dem *d, double t_end)
     g->t1 = t_end;
     double sum[3] = {0, 0, 0};
     for (int k = 0; k < DEM_F_NKIND; k++) {
-        ij_vec3 I = d->gone_imp[k];
-        for (int i = 0; i < d->n; i++) I = v3_add(I, d->imp[(size_t)i * DEM_F_NKIND + k]);
+        ij_vec3 I = d->win_imp[k];
         g->force[k][0] = I.x / T;
         g->force[k][1] = I.y / T;
         g->force[k][2] = I.z / T;

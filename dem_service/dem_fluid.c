@@ -517,10 +517,11 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
 /* Forces of floe i with Vs submerged; returns the x and z of the force
  * acting at the centre of buoyancy (buoyancy (0, 0, fb), slope pressure
  * and seepage along x), for the caller's moment. */
-static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, double S, double *fx, double *fz)
+static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, double S, double *fx, double *fz,
+                                dem_floe_acc *a)
 {
-    d->vsub[i] = Vs;
-    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
+    a->vsub = Vs;
+    ij_vec3 *fk = a->fk;
     const double rw = d->rho_w, g = d->g;
     double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
     ij_vec3 Fd = v3(0, 0, 0);
@@ -541,32 +542,33 @@ static inline void fluid_forces(dem *d, int i, double Vs, double U, double fp, d
     fk[DEM_F_DRAG] = Fd;
     fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
     double x = fpr + fs;
-    d->ff[i] = v3(x + Fd.x, Fd.y, fb + Fd.z);
+    a->ff = v3(x + Fd.x, Fd.y, fb + Fd.z);
     *fx = x;
     *fz = fb;
 }
 
 /* Out of line, so that the common path (fully submerged or dry) saves no
  * registers for it. */
-static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S)
+static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S,
+                                                    dem_floe_acc *a)
 {
     ij_vec3 arm;
     double Vs = submerged_partial(d, i, C0, S, 0, NULL, &arm), fx, fz;
-    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz);
+    fluid_forces(d, i, Vs, U, fp, S, &fx, &fz, a);
     d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
 }
 
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
  * water drag (eq 6) on exposed ones. Writes floe i only. Buoyancy, slope
  * pressure and seepage act at the centre of buoyancy, drag at the centre. */
-void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
+void dem_fluid(dem *d, int i, double H, double U, double fp, double S, dem_floe_acc *a)
 {
     double C0 = H - d->x[i].z, hz = vertical_extent(d, i, S), fx, fz;
     if (!(C0 >= hz) && !(C0 <= -hz)) {
-        fluid_partial(d, i, C0, U, fp, S);
+        fluid_partial(d, i, C0, U, fp, S, a);
         return;
     }
     /* fully submerged or dry (most of a jam): no quadrature, no moment */
-    fluid_forces(d, i, C0 >= hz ? d->vol[i] : 0.0, U, fp, S, &fx, &fz);
+    fluid_forces(d, i, C0 >= hz ? d->vol[i] : 0.0, U, fp, S, &fx, &fz, a);
     d->tf[i] = v3(0, 0, 0);
 }

@@ -42,6 +42,35 @@ typedef struct {
     double H, U, fp, S;
 } dem_water;
 
+/* What one floe's force evaluation sums (gather_floe, dem_floe_walls,
+ * dem_fluid) and its integration reads: on the stack of the floe's pass,
+ * not in per-floe arrays (docs/bench-dem.md, "Fifth round: the per-floe pass"). */
+typedef struct {
+    ij_vec3 *fk;                    /* N, force of each kind: the floe's DEM_F_NKIND entries
+                                     * of struct dem's fk (kept: dem_floe_force) */
+    ij_vec3 fe, fd, ft, te, td, tt; /* contacts (pairs, bed, walls, piers): elastic, damping,
+                                     * tangential forces, and their torques about the centre */
+    ij_vec3 ff;                     /* N, water force (buoyancy, pressure, seepage, drag) */
+    double eel, eelt;               /* J, stored normal / tangential energy (walls + half of pairs) */
+    double ovl;                     /* m, largest overlap */
+    double vsub;                    /* m^3, submerged volume */
+} dem_floe_acc;
+
+/* The floe pass's sums over one block of DEM_BLOCK consecutive floes, in
+ * index order; dem_step adds the blocks in order. */
+#define DEM_BLOCK 64
+typedef struct {
+    double imp[3 * DEM_F_NKIND];    /* N, sum of the floes' fk */
+    double e_el, e_t, w_damp, w_tan, w_fluid; /* J */
+    double ovl;                     /* m, largest overlap */
+    double fail_ovl;                /* m, the failing floe's overlap */
+    int touch;                      /* touching pairs of the block's floes as first floe */
+    int rebuild;                    /* a floe moved more than skin/2 since the list build */
+    int fail;                       /* first floe overlapping too much or not finite, or -1 */
+    int pier;                       /* a floe holds a pier slot */
+    int ndrag;                      /* entries in drag_sec/drag_x from b * DEM_BLOCK */
+} dem_block;
+
 /* pair flags (ptouch[p]): the pair touches; j lies in i's shadow cone (j
  * shadows i); i shadows j */
 enum { DEM_PAIR_TOUCH = 1, DEM_PAIR_SHADE_I = 2, DEM_PAIR_SHADE_J = 4 };
@@ -83,26 +112,27 @@ struct dem {
     ij_quat *q;
     ij_vec3 *ex, *ey, *ez;         /* body axes in world (cached from q) */
     dem_geo *geo;                  /* packed copy for the pair loop */
-    ij_vec3 *f, *tq;               /* total force / world torque of the step */
-    ij_vec3 *fe, *te, *fd, *td, *ft, *tt, *ff, *tf; /* split: elastic, damping, tangential, fluid */
+    /* what a floe's pass sums and integrates with lives in a dem_floe_acc on
+     * the pass's stack; of it only these are kept (dem_floe_force,
+     * dem_floe_fluid_torque: the last step's) */
+    ij_vec3 *tf;                   /* N m, world torque of the water */
     ij_vec3 *fk;                   /* [n*DEM_F_NKIND] force of each kind this step */
-    double *vsub;                  /* m^3 submerged volume this step */
-    double *ovl;                   /* m, largest overlap this step */
-    double *eel, *eelt;            /* J, stored normal / tangential energy (walls + half of pairs) */
-    double *pot;                   /* J, m g z at the force evaluation */
     ij_vec3 *hbed, *hbar, *hwl, *hwr, *hup; /* tangential springs: bed, barrier, side walls, upstream end */
     int *pslot_k;                  /* [n*DEM_NPSLOT] pier index or -1 */
     ij_vec3 *pslot_h, *pslot_f, *pslot_x; /* spring, force on ice, contact point */
     ij_vec3 *xbuild;               /* position at the last list build */
     dem_water *wat;                /* water at the centre (valid unless water_stale) */
     unsigned char *held, *exposed;
-    /* per-floe cumulative energy work (J) */
-    double *w_damp, *w_tan, *w_fluid;
-    /* per-floe window impulses (N s) per kind */
-    ij_vec3 *imp;                  /* [n*DEM_F_NKIND] */
+    /* the floe pass's sums, per block of DEM_BLOCK floes (fixed blocks, summed
+     * in block order: the same bits for any thread count) */
+    dem_block *blk;
+    int blk_cap;                   /* entries of blk */
+    int *drag_sec;                 /* [blk_cap*DEM_BLOCK] section of each floe with x drag, per block */
+    double *drag_x;                /* N, its drag along x (DEM_F_DRAG .x) */
 
-    /* totals from floes that have left */
-    double gone_w_damp, gone_w_tan, gone_w_fluid;
+    /* sums over all floes of the last step (blocks in order) and since the start */
+    double e_el, e_t;              /* J, stored normal / tangential energy at the last force evaluation */
+    double w_damp, w_tan, w_fluid; /* J, work of damping, tangential and water forces since the start */
     double e_in, e_out;            /* energies brought in / carried out */
     double e_tan0;                 /* tangential stored energy at start (0) */
     double e0;                     /* K + U + E_el at the start (set at the first step) */
@@ -164,7 +194,7 @@ struct dem {
     double *win_pier_imp;          /* [npier*3] N s */
     double *win_pier_mom;          /* [npier] N m s */
     double win_maxovl;
-    ij_vec3 gone_imp[DEM_F_NKIND]; /* impulses of floes that left mid-window */
+    ij_vec3 win_imp[DEM_F_NKIND];  /* N s, impulse of each kind on all floes in the window */
     dem_diag diag;
     ij_ice_sections ice_out;       /* last aggregation */
 
@@ -200,7 +230,7 @@ static inline double dem_disk_dist2_lower(ij_vec3 dab, ij_vec3 na, ij_vec3 nb, d
 
 /* dem_contact.c, dem_walls.c */
 int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
-void dem_floe_walls(dem *d, int i);
+void dem_floe_walls(dem *d, int i, dem_floe_acc *a);
 int dem_bed_height(const dem *d, double x, double y, double *z);
 int dem_bed_build(dem *d, const double *tri, int ntri);
 void dem_combine(const dem *d, int na, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
@@ -209,7 +239,7 @@ void dem_combine(const dem *d, int na, const ij_vec3 *pt, const ij_vec3 *nrm, co
 
 /* dem_fluid.c */
 /* Water forces on floe i; H, U, fp, S: dem_water_at at its centre. */
-void dem_fluid(dem *d, int i, double H, double U, double fp, double S);
+void dem_fluid(dem *d, int i, double H, double U, double fp, double S, dem_floe_acc *a);
 void dem_gauss01(int n, double *x, double *w);
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S);
 
@@ -218,12 +248,10 @@ void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, doub
  * k elements per floe. A new per-floe array is added here once. */
 #define DEM_FLOE_ARRAYS(F, FK)                                                                \
     F(id); F(r1); F(r2); F(mass); F(inv_m); F(i1); F(i3); F(vol); F(rout);                   \
-    F(x); F(v); F(wb); F(ww); F(q); F(ex); F(ey); F(ez); F(geo); F(f); F(tq);                 \
-    F(fe); F(te); F(fd); F(td); F(ft); F(tt); F(ff); F(tf);                                   \
-    FK(fk, DEM_F_NKIND); FK(imp, DEM_F_NKIND);                                                \
-    F(vsub); F(ovl); F(eel); F(eelt); F(pot); F(hbed); F(hbar); F(hwl); F(hwr); F(hup);       \
+    F(x); F(v); F(wb); F(ww); F(q); F(ex); F(ey); F(ez); F(geo); F(tf);                       \
+    FK(fk, DEM_F_NKIND); F(hbed); F(hbar); F(hwl); F(hwr); F(hup);                            \
     FK(pslot_k, DEM_NPSLOT); FK(pslot_h, DEM_NPSLOT); FK(pslot_f, DEM_NPSLOT);                \
     FK(pslot_x, DEM_NPSLOT);                                                                  \
-    F(xbuild); F(wat); F(held); F(exposed); F(w_damp); F(w_tan); F(w_fluid);
+    F(xbuild); F(wat); F(held); F(exposed);
 
 #endif

@@ -466,21 +466,21 @@ static void plane_contact_near(dem *d, int i, ij_vec3 o, ij_vec3 nw, double mu, 
     combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], o, mu, hist, out);
 }
 
-static inline void add_out(dem *d, int i, const dem_contact_out *o, int kind)
+static inline void add_out(dem_floe_acc *a, const dem_contact_out *o, int kind)
 {
     if (!o->touching) return;
-    d->fe[i] = v3_add(d->fe[i], o->f_el);
-    d->fd[i] = v3_add(d->fd[i], o->f_damp);
-    d->ft[i] = v3_add(d->ft[i], o->f_t);
-    d->te[i] = v3_add(d->te[i], o->t_el);
-    d->td[i] = v3_add(d->td[i], o->t_damp);
-    d->tt[i] = v3_add(d->tt[i], o->t_t);
+    a->fe = v3_add(a->fe, o->f_el);
+    a->fd = v3_add(a->fd, o->f_damp);
+    a->ft = v3_add(a->ft, o->f_t);
+    a->te = v3_add(a->te, o->t_el);
+    a->td = v3_add(a->td, o->t_damp);
+    a->tt = v3_add(a->tt, o->t_t);
     ij_vec3 F = v3_add(v3_add(o->f_el, o->f_damp), o->f_t);
-    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND + kind];
+    ij_vec3 *fk = &a->fk[kind];
     *fk = v3_add(*fk, F);
-    d->eel[i] += o->e_el;
-    d->eelt[i] += o->e_t;
-    if (o->overlap > d->ovl[i]) d->ovl[i] = o->overlap;
+    a->eel += o->e_el;
+    a->eelt += o->e_t;
+    if (o->overlap > a->ovl) a->ovl = o->overlap;
 }
 
 /* Nearest bed point q (normal nt) of a sample p in cell c: the projection
@@ -684,7 +684,7 @@ __attribute__((noinline)) static int bed_plane_contact(dem *d, int i, const dem_
  * as before: dist is the value the dot product with the axis-aligned
  * normal gave. */
 static inline void wall_contact(dem *d, int i, double dist, double rout, ij_vec3 o, ij_vec3 nw, double mu,
-                                ij_vec3 *hist, int kind)
+                                ij_vec3 *hist, int kind, dem_floe_acc *a)
 {
     if (!(dist < rout)) {
         *hist = v3(0, 0, 0);
@@ -692,7 +692,7 @@ static inline void wall_contact(dem *d, int i, double dist, double rout, ij_vec3
     }
     dem_contact_out out;
     plane_contact_near(d, i, o, nw, mu, hist, &out);
-    add_out(d, i, &out, kind);
+    add_out(a, &out, kind);
 }
 
 #ifdef DEM_BED_CHECK
@@ -727,20 +727,20 @@ static void bed_check(const dem *d, int i, const dem_contact_out *a, const dem_c
 /* The four planes acting on floe i when it is within reach of one (out of
  * line, as the piers): distances of its centre to them, y of the side walls */
 __attribute__((noinline)) static void floe_walls_near(dem *d, int i, double dwr, double dwl, double dup,
-                                                      double dbar, double yr, double yl)
+                                                      double dbar, double yr, double yl, dem_floe_acc *a)
 {
     const ij_vec3 c = d->x[i];
     const double rout = d->rout[i];
-    wall_contact(d, i, dwr, rout, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], DEM_F_BED);
-    wall_contact(d, i, dwl, rout, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], DEM_F_BED);
-    wall_contact(d, i, dup, rout, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i], DEM_F_BED);
+    wall_contact(d, i, dwr, rout, v3(c.x, yr, c.z), v3(0, 1, 0), d->P.mu_bed, &d->hwr[i], DEM_F_BED, a);
+    wall_contact(d, i, dwl, rout, v3(c.x, yl, c.z), v3(0, -1, 0), d->P.mu_bed, &d->hwl[i], DEM_F_BED, a);
+    wall_contact(d, i, dup, rout, v3(d->sx[0], c.y, c.z), v3(1, 0, 0), d->P.mu_bed, &d->hup[i], DEM_F_BED, a);
     wall_contact(d, i, dbar, rout, v3(d->P.barrier_chainage, c.y, c.z), v3(-1, 0, 0), d->P.mu_barrier,
-                 &d->hbar[i], DEM_F_BARRIER);
+                 &d->hbar[i], DEM_F_BARRIER, a);
 }
 
 /* Piers acting on floe i (dem_floe_walls; out of line: the pier loop's
  * registers and arrays would otherwise cost every floe a larger prologue) */
-__attribute__((noinline)) static void floe_piers(dem *d, int i)
+__attribute__((noinline)) static void floe_piers(dem *d, int i, dem_floe_acc *a)
 {
     ij_vec3 c = d->x[i], n = d->ez[i];
     double R = d->r1[i], s = d->r2[i];
@@ -809,7 +809,7 @@ __attribute__((noinline)) static void floe_piers(dem *d, int i)
         }
         combine_static(d, nc, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, d->P.mu_pier,
                        &d->pslot_h[si], &o);
-        add_out(d, i, &o, DEM_F_PIERS);
+        add_out(a, &o, DEM_F_PIERS);
         if (o.touching) {
             d->pslot_f[si] = v3_add(v3_add(o.f_el, o.f_damp), o.f_t);
             d->pslot_x[si] = o.point;
@@ -821,7 +821,7 @@ __attribute__((noinline)) static void floe_piers(dem *d, int i)
 }
 
 /* Bed, side walls, barrier and piers acting on floe i (writes only floe i). */
-void dem_floe_walls(dem *d, int i)
+void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
 {
     ij_vec3 c = d->x[i], n = d->ez[i];
     double R = d->r1[i], s = d->r2[i];
@@ -846,7 +846,7 @@ void dem_floe_walls(dem *d, int i)
 #ifdef DEM_BED_CHECK
             bed_check(d, i, &o, &o2, d->hbed[i], h2);
 #endif
-            add_out(d, i, &o, DEM_F_BED);
+            add_out(a, &o, DEM_F_BED);
         } else {
             d->hbed[i] = v3(0, 0, 0);
         }
@@ -879,13 +879,13 @@ void dem_floe_walls(dem *d, int i)
     if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
         d->hwr[i] = d->hwl[i] = d->hup[i] = d->hbar[i] = v3(0, 0, 0);
     } else {
-        floe_walls_near(d, i, dwr, dwl, dup, dbar, yr, yl);
+        floe_walls_near(d, i, dwr, dwl, dup, dbar, yr, yl, a);
     }
 
     /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius).
      * pslot_f is read only for slots in use (pslot_k >= 0), and with no
      * piers no slot is ever in use */
-    if (d->P.npiers > 0) floe_piers(d, i);
+    if (d->P.npiers > 0) floe_piers(d, i, a);
 }
 
 /* Bed elevation under (x, y) from the binned triangles (pier bases). 0 if none. */
