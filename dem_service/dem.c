@@ -880,8 +880,10 @@ static inline gather_v4 load4(const double *p)
 
 /* The forces on floe i into a: its pair records (in the order of its
  * CSR list), bed, walls, piers, water. Returns the number of touching
- * pairs with i as first floe (each touching pair is counted by one floe). */
-static int gather_floe(dem *d, int i, dem_floe_acc *a)
+ * pairs with i as first floe (each touching pair is counted by one floe).
+ * Inlined into the pass (34 instructions per floe-step of call, stack
+ * realignment and spills less). */
+static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
 {
     const ij_vec3 z = v3(0, 0, 0);
     double eel = 0, eelt = 0, ovl = 0;
