@@ -586,7 +586,7 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
 /* Water drag (eq 6) on floe i, exposed, with Vs > 0 submerged: written
  * into fk[DEM_F_DRAG] and added to ff (out of line, and called last by
  * its callers, so that the common path keeps nothing across it) */
-static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, double U)
+static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, double U, dem_floe_acc *a)
 {
     ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
     ij_vec3 n = d->ez[i];
@@ -597,8 +597,8 @@ static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, doubl
     double kq = -0.5 * d->rho_w * A * frac;
     ij_vec3 Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
                         v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
-    d->fk[(size_t)i * DEM_F_NKIND + DEM_F_DRAG] = Fd;
-    d->ff[i] = v3_add(d->ff[i], Fd);
+    a->fk[DEM_F_DRAG] = Fd;
+    a->ff = v3_add(a->ff, Fd);
 }
 
 /* Forces of floe i with Vs submerged but the drag (water_drag adds it);
@@ -606,10 +606,11 @@ static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, doubl
  * (buoyancy (0, 0, fb), slope pressure and seepage along x), for the
  * caller's moment. The outputs of dem_fluid: these, tf (the callers) and
  * water_drag. */
-static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, double *fx, double *fz)
+static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, double *fx, double *fz,
+                                dem_floe_acc *a)
 {
-    d->vsub[i] = Vs;
-    ij_vec3 *fk = &d->fk[(size_t)i * DEM_F_NKIND];
+    a->vsub = Vs;
+    ij_vec3 *fk = a->fk;
     const double rw = d->rho_w, g = d->g;
     double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
     fk[DEM_F_BUOYANCY] = v3(0, 0, fb);
@@ -618,56 +619,58 @@ static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, d
     fk[DEM_F_DRAG] = v3(0, 0, 0);
     fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
     double x = fpr + fs;
-    d->ff[i] = v3(x, 0, fb);
+    a->ff = v3(x, 0, fb);
     *fx = x;
     *fz = fb;
 }
 
 /* Forces and moment of a partly submerged floe (Vs at the arm) */
 static inline __attribute__((always_inline)) void fluid_forces_arm(dem *d, int i, double Vs, ij_vec3 arm, double U,
-                                                                   double fp, double S)
+                                                                   double fp, double S, dem_floe_acc *a)
 {
     double fx, fz;
-    fluid_forces(d, i, Vs, fp, S, &fx, &fz);
+    fluid_forces(d, i, Vs, fp, S, &fx, &fz, a);
     d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
-    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U);
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U, a);
 }
 
 /* The partly submerged floes that are not nearly level (out of line) */
-static __attribute__((noinline)) void fluid_general(dem *d, int i, double C0, double U, double fp, double S)
+static __attribute__((noinline)) void fluid_general(dem *d, int i, double C0, double U, double fp, double S,
+                                                    dem_floe_acc *a)
 {
     ij_vec3 arm;
     double Vs = submerged_general(d, i, C0, S, 0, NULL, &arm);
-    fluid_forces_arm(d, i, Vs, arm, U, fp, S);
+    fluid_forces_arm(d, i, Vs, arm, U, fp, S, a);
 }
 
 /* Out of line, so that the common path (fully submerged or dry) saves no
  * registers for it; the nearly level floes (most of the partly submerged
  * ones) without calls, the others by a tail call. */
-static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S)
+static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, double U, double fp, double S,
+                                                    dem_floe_acc *a)
 {
     ij_vec3 arm;
     double Vs;
     if (submerged_level(d, i, C0, S, &Vs, &arm)) {
-        fluid_forces_arm(d, i, Vs, arm, U, fp, S);
+        fluid_forces_arm(d, i, Vs, arm, U, fp, S, a);
         return;
     }
-    fluid_general(d, i, C0, U, fp, S);
+    fluid_general(d, i, C0, U, fp, S, a);
 }
 
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
  * water drag (eq 6) on exposed ones. Writes floe i only. Buoyancy, slope
  * pressure and seepage act at the centre of buoyancy, drag at the centre. */
-void dem_fluid(dem *d, int i, double H, double U, double fp, double S)
+void dem_fluid(dem *d, int i, double H, double U, double fp, double S, dem_floe_acc *a)
 {
     double C0 = H - d->x[i].z, hz = vertical_extent(d, i, S), fx, fz;
     if (!(C0 >= hz) && !(C0 <= -hz)) {
-        fluid_partial(d, i, C0, U, fp, S);
+        fluid_partial(d, i, C0, U, fp, S, a);
         return;
     }
     /* fully submerged or dry (most of a jam): no quadrature, no moment */
     const double Vs = C0 >= hz ? d->vol[i] : 0.0;
-    fluid_forces(d, i, Vs, fp, S, &fx, &fz);
+    fluid_forces(d, i, Vs, fp, S, &fx, &fz, a);
     d->tf[i] = v3(0, 0, 0);
-    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U);
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U, a);
 }
