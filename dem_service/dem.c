@@ -1070,6 +1070,8 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
+#define DEM_PAIR_BATCH 128 /* candidate pairs a call of dem_pair_contact_batch */
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
@@ -1086,7 +1088,12 @@ int dem_step(dem *d)
         d->water_stale = 0;
     }
     const double sdist = d->P.shadow_distance;
-#pragma omp parallel for schedule(static) if (n > 512)
+#pragma omp parallel if (n > 512)
+    {
+    /* the pairs past the bounding spheres, DEM_PAIR_BATCH at a time, to
+     * dem_pair_contact_batch (whose results do not depend on the batch) */
+    int cand[DEM_PAIR_BATCH], nc = 0;
+#pragma omp for schedule(static) nowait
     for (int p = 0; p < np; p++) {
         const int i = d->pi[p], j = d->pj[p];
         const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
@@ -1104,14 +1111,20 @@ int dem_step(dem *d)
             if (drj > 0 && drj * drj > gj->c2r2 * dm2) fl |= DEM_PAIR_SHADE_J;
         }
         /* bounding spheres apart (half the listed pairs in a jam): decided
-         * here, without the call (dem_pair_contact starts with the same test) */
+         * here (dem_pair_contact_batch takes the pairs past this test) */
         if (dm2 >= reach * reach) {
             d->ph[p] = v3(0, 0, 0);
             d->ptouch[p] = (unsigned char)fl;
             continue;
         }
-        fl |= dem_pair_contact(d, i, j, &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
         d->ptouch[p] = (unsigned char)fl;
+        cand[nc++] = p;
+        if (nc == DEM_PAIR_BATCH) {
+            dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
+            nc = 0;
+        }
+    }
+    if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
     }
     double t1 = ij_wtime();
     if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */

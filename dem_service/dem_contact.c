@@ -49,19 +49,6 @@ static inline __attribute__((always_inline)) int lens_add(dem_acc *A, dem_axis *
     return 1;
 }
 
-/* 4-lane masks and shuffle indices (with dem_v4 of dem_force.h) */
-typedef long long dem_m4 __attribute__((vector_size(32)));
-typedef long long dem_i4 __attribute__((vector_size(32)));
-#define DEM_M4B(x) ((dem_m4){(x), (x), (x), (x)})
-/* lane permutations: lanes i0..i3 of a (0-3) and b (4-7) */
-#ifdef __clang__
-#define DEM_SHUF1(a, i0, i1, i2, i3) __builtin_shufflevector((a), (a), i0, i1, i2, i3)
-#define DEM_SHUF2(a, b, i0, i1, i2, i3) __builtin_shufflevector((a), (b), i0, i1, i2, i3)
-#else
-#define DEM_SHUF1(a, i0, i1, i2, i3) __builtin_shuffle((a), (dem_i4){i0, i1, i2, i3})
-#define DEM_SHUF2(a, b, i0, i1, i2, i3) __builtin_shuffle((a), (b), (dem_i4){i0, i1, i2, i3})
-#endif
-
 /* Samples with general normals of the stacked fast path (rare: rim points
  * projecting outside the other disk), kept aside and added to the sums at
  * the end, so that the fast path carries no general sums */
@@ -123,6 +110,458 @@ static inline __attribute__((always_inline)) void rim_add(dem_acc *A, ij_vec3 P,
         pair_add(A, Q, P, ca, ssum, hds, dab, nb);
 }
 
+/* Alternating projections from (pa, pb), at most DEM_PROJ_ITERS, stopped
+ * when pa moved less than 1 um; returns 1 when stopped that way. */
+static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb, int iters,
+                              ij_vec3 *pa, ij_vec3 *pb)
+{
+    for (int it = 0; it < iters; it++) {
+        ij_vec3 qa = disk_closest(ca, na, Ra, *pb);
+        double mv = v3_norm2(v3_sub(qa, *pa));
+        *pa = qa;
+        if (mv < 1e-12) return 1;
+        *pb = disk_closest(cb, nb, Rb, *pa);
+    }
+    return 0;
+}
+
+static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+
+/* A queued stacked pair (from the entry): floes, its records, dab = cb - ca,
+ * D2 = |dab|^2, hn = dab.na, cab = na.nb */
+typedef struct {
+    int i, j, p; /* p: its index in the pair arrays */
+    ij_vec3 *hist;
+    dem_contact_out *o;
+    double dx, dy, dz, D2, hn, cab;
+} dem_qpair;
+
+#ifdef __AVX__
+/* ---- the stacked fast path, four pairs in the four lanes ------------------- */
+
+/* Lane vectors across pairs (structure of arrays): lane l of every dem_v4
+ * below belongs to the l-th pair of a block of four. Every operation is
+ * lane-wise (no lane permutations), so a pair's result does not depend on
+ * its lane or on the other pairs of the block; branches of the scalar
+ * formulas are lane selects (both sides computed, the scalar's side kept
+ * bit for bit). With AVX a dem_v4 is one register; the baseline (SSE2)
+ * build compiles the same code on register pairs. */
+typedef long long dem_m4 __attribute__((vector_size(32)));
+#define DEM_M4B(x) ((dem_m4){(x), (x), (x), (x)})
+#define DEM_ABS4(v) ((dem_v4)((dem_m4)(v) & DEM_M4B(0x7fffffffffffffffLL)))
+
+/* m ? a : b, lane-wise (exact) */
+static inline __attribute__((always_inline)) dem_v4 v4_sel(dem_m4 m, dem_v4 a, dem_v4 b)
+{
+    return (dem_v4)(((dem_m4)a & m) | ((dem_m4)b & ~m));
+}
+/* lane-wise square root (the correctly rounded IEEE sqrt of each lane) */
+static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
+{
+#ifdef __AVX__
+    return (dem_v4)_mm256_sqrt_pd((__m256d)a);
+#else
+    return (dem_v4){sqrt(a[0]), sqrt(a[1]), sqrt(a[2]), sqrt(a[3])};
+#endif
+}
+static inline __attribute__((always_inline)) int m4_any(dem_m4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
+
+/* 3-D vectors of four pairs: each component a lane vector; the operations
+ * those of ij_vec.h in the same order (dot: (x x' + y y') + z z') */
+typedef struct {
+    dem_v4 x, y, z;
+} w3;
+static inline __attribute__((always_inline)) w3 w3_add(w3 a, w3 b) { return (w3){a.x + b.x, a.y + b.y, a.z + b.z}; }
+static inline __attribute__((always_inline)) w3 w3_sub(w3 a, w3 b) { return (w3){a.x - b.x, a.y - b.y, a.z - b.z}; }
+static inline __attribute__((always_inline)) w3 w3_scale(w3 a, dem_v4 s) { return (w3){a.x * s, a.y * s, a.z * s}; }
+/* a - s b: the same IEEE result as v3_axpy(a, -s, b) */
+static inline __attribute__((always_inline)) w3 w3_subs(w3 a, dem_v4 s, w3 b)
+{
+    return (w3){a.x - s * b.x, a.y - s * b.y, a.z - s * b.z};
+}
+static inline __attribute__((always_inline)) dem_v4 w3_dot(w3 a, w3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static inline __attribute__((always_inline)) w3 w3_cross(w3 a, w3 b)
+{
+    return (w3){a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+static inline __attribute__((always_inline)) w3 w3_sel(dem_m4 m, w3 a, w3 b)
+{
+    return (w3){v4_sel(m, a.x, b.x), v4_sel(m, a.y, b.y), v4_sel(m, a.z, b.z)};
+}
+static inline __attribute__((always_inline)) ij_vec3 w3_lane(w3 a, int l) { return v3(a.x[l], a.y[l], a.z[l]); }
+
+
+/* One disk of a stacked pair in its own 2-D frame (docs/model.md (part 3)
+ * "Stacked floes"): points P = c0 + c p1 + s p2 (p1, p2 orthogonal, length
+ * R, in the disk's plane; rim points have c^2 + s^2 = 1) lie at the height
+ * h = h0 + h1 c + h2 s above the other disk's plane (along its normal), and
+ * project inside the other disk (radius Ro) iff Q - T c - h^2 <= Ro^2 (the
+ * squared in-plane distance of the projection from the other centre, for
+ * rim points). The face sums of its samples (normal sig e, e the other
+ * disk's axis): s0 = sums of (sig fe', sig fd', wt', sig wt'), sc, ss the
+ * same times c, times s, a = sums of (delta, kn delta^3, F', wt' ce); the
+ * approach speed of a sample is -sig (k0 + g1 c + g2 s). */
+typedef struct {
+    dem_v4 h0, h1, h2, Q, T, Ro2;
+    dem_v4 k0, g1, g2;
+    dem_v4 s0[4], sc[4], ss[4], a[4];
+} side4;
+
+/* One sample (c, s) on side L of each lane in m: a face sample when its
+ * point projects inside the other disk (res = Q - T c - h^2 <= lim) and is
+ * not apart by its height |h| >= ssum; *off gets the lanes of m that project
+ * outside and might touch (or lie on the other face: |h| <= 1e-12), which
+ * the caller sends to their nearest rim points. Each lane the operations of
+ * the scalar sample (face_add, dem_force.h): overlap del = ssum - |h|,
+ * normal sig e (sig the sign of sgn h), offset ce = hds sig - h/2 of the
+ * overlap midpoint along e, fe = kn del^2, fd = cn del vapp (no tension:
+ * fe + fd >= 0), F' = fe + fd, wt' = F' (1e-30 del when F' = 0). A lane not
+ * sampled adds +-0 to each sum, which leaves it unchanged (the sums start at
+ * +0 and a sum that starts at +0 never becomes -0). rim0: the point (1, 0),
+ * whose terms in s are +-0. */
+static inline __attribute__((always_inline)) void side4_add(side4 *L, dem_v4 *dmax, dem_m4 *off, dem_m4 m, dem_v4 c,
+                                                            dem_v4 s, dem_v4 lim, dem_v4 ssum, dem_v4 hds,
+                                                            dem_v4 kn, dem_v4 cn, const double sgn, const int rim0)
+{
+    const dem_v4 h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
+    const dem_v4 res = rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
+    const dem_m4 apart = ah >= ssum;
+    const dem_m4 inside = ~(res > lim) & (ah > DEM_B4(1e-12));
+    const dem_m4 on = m & ~apart & inside;
+    *off = m & ~apart & ~inside;
+    /* sig: the sign of sgn h, +-1 */
+    const dem_v4 sig = (dem_v4)(((dem_m4)(h * DEM_B4(sgn)) & DEM_M4B((long long)0x8000000000000000ULL)) |
+                                (dem_m4)DEM_B4(1.0));
+    const dem_v4 del = (dem_v4)((dem_m4)(ssum - ah) & on); /* 0 in lanes not touching */
+    const dem_v4 ce = hds * sig - DEM_B4(0.5) * h;
+    const dem_v4 vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
+    const dem_v4 fe = kn * del * del;
+    dem_v4 fd = cn * del * vapp;
+    fd = v4_sel(fe + fd < DEM_B4(0.0), -fe, fd); /* no tension */
+    const dem_v4 Ft = fe + fd;
+    const dem_v4 wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
+    const dem_v4 u[4] = {sig * fe, sig * fd, wt, sig * wt};
+    for (int q = 0; q < 4; q++) {
+        L->s0[q] += u[q];
+        if (rim0) {
+            L->sc[q] += u[q];
+        } else {
+            L->sc[q] += u[q] * c;
+            L->ss[q] += u[q] * s;
+        }
+    }
+    L->a[0] += del;
+    L->a[1] += fe * del;
+    L->a[2] += Ft;
+    L->a[3] += wt * ce;
+    *dmax = v4_sel(del > *dmax, del, *dmax);
+}
+
+/* A sample of the stacked fast path whose point P = c0 + c p1 + s p2 (on
+ * a when ona, else on b; c0 its centre) projects outside the other disk
+ * (rare): against its nearest rim point of the other disk, or (refine: the
+ * rim points nearest the other plane) the closest pair by projections from
+ * there, into G. Not inlined, so that the lane code keeps its registers. */
+static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, gen_buf *G, int ona, int refine,
+                                                   ij_vec3 p1, ij_vec3 p2, double c, double s)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca);
+    const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
+    const ij_vec3 P = v3_axpy(v3_axpy(ona ? ca : cb, c, p1), s, p2);
+    if (!refine) {
+        if (ona)
+            rim_buf(G, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+        else
+            rim_buf(G, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+        return;
+    }
+    ij_vec3 pa = P, pb = P;
+    if (ona)
+        pb = disk_closest(cb, nb, Rb, pa);
+    else
+        pa = disk_closest(ca, na, Ra, pb);
+    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    pair_add_to(NULL, G, pa, pb, ca, ssum, hds, dab, nb);
+}
+
+/* the lanes of off (of a block whose frames are p1, p2) to stacked_rare */
+static __attribute__((noinline)) void stacked_rare4(const dem *d, const dem_qpair *const q[4], gen_buf G[4],
+                                                    dem_m4 off, int ona, int refine, w3 p1, w3 p2, dem_v4 c,
+                                                    dem_v4 s)
+{
+    for (int l = 0; l < 4; l++)
+        if (off[l]) stacked_rare(d, q[l]->i, q[l]->j, &G[l], ona, refine, w3_lane(p1, l), w3_lane(p2, l), c[l], s[l]);
+}
+
+/* The sums of the general samples in G (rare) for the fast path: into the
+ * totals of lane l (fe, fd, nw, te, td, xw; S, e3, N, wtot, dmax). Not
+ * inlined. */
+static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int j, const gen_buf *G, int l, w3 *Fel,
+                                                       w3 *Fd, w3 *nw, w3 *Tel, w3 *Td, w3 *xw, dem_v4 *S,
+                                                       dem_v4 *e3, dem_v4 *N, dem_v4 *wtot, dem_v4 *dmax)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    dem_acc A;
+    acc_init(&A, d, gi->x, d->v[i], d->ww[i], gi->mass, gj->x, d->v[j], d->ww[j], gj->mass, 0);
+    for (int k = 0; k < G->n; k++) acc_add(&A, G->del[k], G->r[k], G->nrm[k]);
+#define DEM_LANE_ADD(W, v)                                                                                        \
+    do {                                                                                                         \
+        (W)->x[l] += (v).x;                                                                                      \
+        (W)->y[l] += (v).y;                                                                                      \
+        (W)->z[l] += (v).z;                                                                                      \
+    } while (0)
+    DEM_LANE_ADD(Fel, A.fe);
+    DEM_LANE_ADD(Fd, A.fd);
+    DEM_LANE_ADD(nw, A.nw);
+    DEM_LANE_ADD(Tel, A.te);
+    DEM_LANE_ADD(Td, A.td);
+    DEM_LANE_ADD(xw, A.xw);
+#undef DEM_LANE_ADD
+    (*S)[l] += A.S;
+    (*e3)[l] += A.e3;
+    (*N)[l] += A.N;
+    (*wtot)[l] += A.wtot;
+    if (A.dmax > (*dmax)[l]) (*dmax)[l] = A.dmax;
+}
+
+/* The stacked fast path (the common pair in a jam: near-parallel floes whose
+ * projections overlap, |na.nb| > 0.9) for the four pairs q[0..3], one a
+ * lane; q[nl..3] repeat a real pair (their results are discarded). Each disk
+ * in its own 2-D frame: p1 towards the other centre, p2 = n x p1
+ * (docs/model.md (part 3) "Stacked floes"). The samples: each rim point
+ * towards the other centre, each rim point nearest the other plane (tilted
+ * pairs), the two corners of the face region on a's rim; the sums of the
+ * force law the face sums, folded into the record. Pairs with one projection
+ * inside the other, with centres on one axis or projections apart go to
+ * pair_general (the same tests as there). res[l]: touching. */
+static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+{
+    const dem_geo *a0 = &d->geo[q[0]->i], *a1 = &d->geo[q[1]->i], *a2 = &d->geo[q[2]->i], *a3 = &d->geo[q[3]->i];
+    const dem_geo *b0 = &d->geo[q[0]->j], *b1 = &d->geo[q[1]->j], *b2 = &d->geo[q[2]->j], *b3 = &d->geo[q[3]->j];
+#define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
+#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
+#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
+#define GV(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
+#define GV3(arr, ij) ((w3){GV(arr, ij, x), GV(arr, ij, y), GV(arr, ij, z)})
+    const w3 dab = {GQ(dx), GQ(dy), GQ(dz)};
+    const dem_v4 D2 = GQ(D2), hn = GQ(hn), cab = GQ(cab);
+    const w3 na = {GA(n.x), GA(n.y), GA(n.z)}, nb = {GB(n.x), GB(n.y), GB(n.z)};
+    const dem_v4 Ra = GA(r1), Rb = GB(r1);
+    /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
+    const dem_v4 hnb = w3_dot(dab, nb);
+    const w3 uA = w3_subs(dab, hn, na), uB = w3_subs(dab, hnb, nb);
+    const dem_v4 um2 = w3_dot(uA, uA), umb2 = w3_dot(uB, uB);
+    const dem_v4 dmin = DEM_ABS4(Ra - Rb) + DEM_B4(1e-6) * Ra;
+    /* the projections overlap (in a's plane), neither inside the other, the
+     * centres not on one axis: else pair_general (the same tests) */
+    const dem_m4 ok = (um2 < (Ra + Rb) * (Ra + Rb)) & (um2 > dmin * dmin) & (umb2 > DEM_B4(1e-12) * Rb * Rb);
+    const dem_m4 live = ok & (dem_m4){-1, nl > 1 ? -1 : 0, nl > 2 ? -1 : 0, nl > 3 ? -1 : 0};
+    for (int l = 0; l < nl; l++)
+        if (!ok[l]) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
+    if (!m4_any(live)) return;
+    const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
+    const dem_v4 um = v4_sqrt(um2), umb = v4_sqrt(umb2);
+    const w3 p1a = w3_scale(uA, Ra / um), p2a = w3_cross(na, p1a);
+    const w3 p1b = w3_scale(uB, -Rb / umb), p2b = w3_cross(nb, p1b);
+    side4 LA, LB; /* samples on a (normal +-nb), on b (normal +-na) */
+    LA.h0 = -hnb;
+    LA.h1 = w3_dot(p1a, nb);
+    LA.h2 = w3_dot(p2a, nb);
+    LA.Q = D2 + Ra * Ra;
+    LA.T = DEM_B4(2.0) * Ra * um;
+    LA.Ro2 = Rb * Rb;
+    LB.h0 = hn;
+    LB.h1 = w3_dot(p1b, na);
+    LB.h2 = w3_dot(p2b, na);
+    LB.Q = D2 + Rb * Rb;
+    LB.T = DEM_B4(2.0) * Rb * umb;
+    LB.Ro2 = Ra * Ra;
+    /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
+     * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
+    const dem_v4 kn = DEM_B4(d->P.kn), ma = GA(mass), mb = GB(mass);
+    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
+    const w3 wb = GV3(ww, j), om = w3_sub(GV3(ww, i), wb);
+    const w3 v0 = w3_add(w3_sub(GV3(v, i), GV3(v, j)), w3_cross(wb, dab));
+    {
+        const w3 gb = w3_cross(nb, om), ga = w3_cross(na, om);
+        LA.k0 = w3_dot(v0, nb);
+        LA.g1 = w3_dot(p1a, gb);
+        LA.g2 = w3_dot(p2a, gb);
+        LB.k0 = w3_dot(v0, na) + w3_dot(dab, ga);
+        LB.g1 = w3_dot(p1b, ga);
+        LB.g2 = w3_dot(p2b, ga);
+        for (int k = 0; k < 4; k++) LA.s0[k] = LA.sc[k] = LA.ss[k] = LA.a[k] = LB.s0[k] = LB.sc[k] = LB.ss[k] =
+            LB.a[k] = DEM_B4(0.0);
+    }
+    gen_buf G[4];
+    for (int l = 0; l < 4; l++) G[l].n = 0;
+    dem_v4 dmax = DEM_B4(0.0);
+    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
+    dem_m4 off;
+    /* each rim point towards the other centre, (c, s) = (1, 0) */
+    side4_add(&LA, &dmax, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1);
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
+    side4_add(&LB, &dmax, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1);
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, p2b, one, zero);
+    /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
+     * direction -+(h1, h2); projecting inside the other disk it is the
+     * closest pair (a fixed point of the projections), else refined. The
+     * lanes not tilted sample (1, 0) with nothing added. */
+    const dem_m4 tilt = live & (one - cab * cab > DEM_B4(0.0025));
+    if (m4_any(tilt)) {
+        side4 *L[2] = {&LA, &LB};
+        const w3 *P1[2] = {&p1a, &p1b}, *P2[2] = {&p2a, &p2b};
+        for (int b = 0; b < 2; b++) {
+            const dem_v4 ih = v4_sel(L[b]->h0 > zero, -one, one) / v4_sqrt(L[b]->h1 * L[b]->h1 + L[b]->h2 * L[b]->h2);
+            const dem_v4 c = v4_sel(tilt, L[b]->h1 * ih, one), s = v4_sel(tilt, L[b]->h2 * ih, zero);
+            side4_add(L[b], &dmax, &off, tilt, c, s, L[b]->Ro2 + zero, ssum, hds, kn, cn, b ? -1.0 : 1.0, 0);
+            if (m4_any(off)) stacked_rare4(d, q, G, off, !b, 1, *P1[b], *P2[b], c, s);
+        }
+    }
+    /* the two corners of the face region: where a's rim crosses the
+     * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
+     * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
+     * from cb, minus Rb^2), by Newton's method in c from the crossing at the
+     * centre height h0 (one start for both corners: the same c, s of either
+     * sign). Converged (|res| < 1e-9 m^2) the projection is off b's rim by at
+     * most 5e-10 / Rb m and the point is taken as on it: the distance |h| is
+     * then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not converged in 8
+     * steps (no crossing: c stays clamped at +-1): that rim point, tested
+     * exactly. Each lane and corner the steps of the scalar iteration, a
+     * converged one frozen; the loop runs until all have converged. */
+    dem_v4 C[2], Sn[2], TOL[2];
+    {
+        const dem_v4 iT = one / LA.T, QR = LA.Q - LA.Ro2;
+        dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
+        c00 = v4_sel(c00 > one, one, v4_sel(c00 < -one, -one, c00)); /* on a's rim */
+        const dem_v4 s00 = v4_sqrt(one - c00 * c00);
+        const dem_v4 sgs[2] = {-one, one};
+        dem_m4 act[2] = {live, live}; /* lanes still iterating */
+        for (int k = 0; k < 2; k++) {
+            C[k] = c00;
+            Sn[k] = sgs[k] * s00;
+            TOL[k] = zero;
+        }
+        for (int it = 0;; it++) {
+            if (it) {
+                for (int k = 0; k < 2; k++) {
+                    const dem_v4 cl = v4_sel(C[k] > one, one, v4_sel(C[k] < -one, -one, C[k]));
+                    C[k] = v4_sel(act[k], cl, C[k]); /* on a's rim */
+                    Sn[k] = v4_sel(act[k], sgs[k] * v4_sqrt(one - cl * cl), Sn[k]);
+                }
+            }
+            if (it == 8) break;
+            dem_v4 h[2], r[2];
+            for (int k = 0; k < 2; k++) {
+                h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
+                r[k] = QR - LA.T * C[k] - h[k] * h[k];
+                const dem_m4 conv = act[k] & (DEM_ABS4(r[k]) < DEM_B4(1e-9));
+                TOL[k] = v4_sel(conv, DEM_B4(1e-9), TOL[k]);
+                act[k] &= ~conv;
+            }
+            if (!m4_any(act[0] | act[1])) break;
+            for (int k = 0; k < 2; k++) {
+                /* dh/dc = h1 - h2 c / s (s != 0) */
+                const dem_v4 dh = v4_sel(DEM_ABS4(Sn[k]) > DEM_B4(1e-9), LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
+                C[k] = v4_sel(act[k], C[k] + r[k] / (LA.T + DEM_B4(2.0) * h[k] * dh), C[k]);
+            }
+        }
+    }
+    for (int k = 0; k < 2; k++) {
+        side4_add(&LA, &dmax, &off, live, C[k], Sn[k], LA.Ro2 + TOL[k], ssum, hds, kn, cn, 1.0, 0);
+        if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, C[k], Sn[k]);
+    }
+    /* The face sums into 3-D totals (the sums of faces_fold, dem_force.h):
+     * forces along the axes s0 e, lever arms R = sc p1 + ss p2 (+ s0 dab on
+     * b) and torques R x e, the force-weighted point R + a3 e and normal */
+    dem_v4 S = LA.a[0] + LB.a[0], e3 = LA.a[1] + LB.a[1], N = LA.a[2] + LB.a[2], wtot = LA.s0[2] + LB.s0[2];
+    w3 R[3][2]; /* families fe, fd, wt; sides a, b */
+    for (int f = 0; f < 3; f++) {
+        R[f][0] = w3_add(w3_scale(p1a, LA.sc[f]), w3_scale(p2a, LA.ss[f]));
+        R[f][1] = w3_add(w3_add(w3_scale(p1b, LB.sc[f]), w3_scale(p2b, LB.ss[f])), w3_scale(dab, LB.s0[f]));
+    }
+    w3 Fel = w3_add(w3_scale(nb, LA.s0[0]), w3_scale(na, LB.s0[0]));
+    w3 Fd = w3_add(w3_scale(nb, LA.s0[1]), w3_scale(na, LB.s0[1]));
+    w3 nw = w3_add(w3_scale(nb, LA.s0[3]), w3_scale(na, LB.s0[3]));
+    w3 Tel = w3_add(w3_cross(R[0][0], nb), w3_cross(R[0][1], na));
+    w3 Td = w3_add(w3_cross(R[1][0], nb), w3_cross(R[1][1], na));
+    w3 xw = w3_add(w3_add(R[2][0], w3_scale(nb, LA.a[3])), w3_add(R[2][1], w3_scale(na, LB.a[3])));
+    for (int l = 0; l < 4; l++)
+        if (G[l].n) /* samples with general normals (rare) */
+            stacked_gen_sums(d, q[l]->i, q[l]->j, &G[l], l, &Fel, &Fd, &nw, &Tel, &Td, &xw, &S, &e3, &N, &wtot,
+                             &dmax);
+    const dem_m4 touch = live & (S > zero);
+    const dem_v4 iS = one / S;
+    Fel = w3_scale(Fel, iS);
+    Fd = w3_scale(Fd, iS);
+    Tel = w3_scale(Tel, iS);
+    Td = w3_scale(Td, iS);
+    /* tangential spring at the force-weighted point, normal nw / |nw| (the
+     * normal of b's face when the weighted normals cancel) */
+    const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
+    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, -one, one)));
+    const w3 ra = w3_scale(xw, one / wtot);
+    const w3 vrel = w3_add(v0, w3_cross(om, ra));
+    /* dem_tangential (dem_force.h), each branch a lane select */
+    const double kt = d->P.kn * d->P.kt_ratio;
+    const dem_v4 cap = DEM_B4(d->P.mu_ice) * N * iS, ct = cn * DEM_B4(d->sqrt_kt_ratio);
+    const w3 vt = w3_subs(vrel, w3_dot(vrel, n), n);
+    const w3 h0 = {GQ(hist->x), GQ(hist->y), GQ(hist->z)};
+    const dem_v4 hm2 = w3_dot(h0, h0);
+    const w3 hp = w3_subs(h0, w3_dot(h0, n), n);
+    const dem_v4 hpm2 = w3_dot(hp, hp);
+    /* rotate the stored spring into the current tangent plane, keeping its length */
+    w3 h = w3_sel(hpm2 > DEM_B4(1e-300), w3_scale(hp, v4_sqrt(hm2 / hpm2)), (w3){zero, zero, zero});
+    h = w3_subs(h, DEM_B4(kt * d->dt), vt);
+    const dem_v4 h2 = w3_dot(h, h);
+    const dem_m4 slide = h2 > cap * cap; /* sliding: Coulomb */
+    const w3 hs = w3_scale(h, cap / v4_sqrt(h2));
+    w3 Ft = w3_subs(h, ct, vt);
+    const dem_v4 F2 = w3_dot(Ft, Ft);
+    Ft = w3_sel((F2 > cap * cap) & (F2 > zero), w3_scale(Ft, cap / v4_sqrt(F2)), Ft);
+    h = w3_sel(slide, hs, h);
+    Ft = w3_sel(slide, hs, Ft);
+    const dem_v4 e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
+    const w3 Tt = w3_cross(ra, Ft);
+    /* the record: forces on a, torques on a about ca and on b about cb,
+     * t_b = -(t + (ca - cb) x f) = dab x f - t for each family */
+    const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel), Bd = w3_sub(w3_cross(dab, Fd), Td);
+    const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
+    const dem_v4 e_el = DEM_B4(0.5) * e3 * iS;
+    for (int l = 0; l < nl; l++) {
+        if (!ok[l]) continue;
+        dem_contact_out *o = q[l]->o;
+        if (!touch[l]) { /* apart */
+            dem_contact_apart(q[l]->hist, o);
+            res[l] = 0;
+            continue;
+        }
+        *q[l]->hist = w3_lane(h, l);
+        o->f_el = w3_lane(Fel, l);
+        o->f_damp = w3_lane(Fd, l);
+        o->f_t = w3_lane(Ft, l);
+        o->t_el = w3_lane(Tel, l);
+        o->t_damp = w3_lane(Td, l);
+        o->t_t = w3_lane(Tt, l);
+        o->tb_el = w3_lane(Bel, l);
+        o->tb_damp = w3_lane(Bd, l);
+        o->tb_t = w3_lane(Bt, l);
+        o->e_el = e_el[l];
+        o->e_t = e_t[l];
+        o->overlap = dmax[l];
+        o->touching = 1;
+        res[l] = 1;
+    }
+#undef GQ
+#undef GA
+#undef GB
+#undef GV
+#undef GV3
+}
+
+#else /* !__AVX__ */
+
 /* One disk of a stacked pair in its own 2-D frame (fast path): points
  * P = c0 + c p1 + s p2 (p1, p2 orthogonal, length R, in the disk's plane;
  * rim points have c^2 + s^2 = 1) lie at the height h = h0 + h1 c + h2 s
@@ -151,392 +590,7 @@ static inline __attribute__((always_inline)) int side_add(double kn, double cn, 
     return 1;
 }
 
-/* Alternating projections from (pa, pb), at most DEM_PROJ_ITERS, stopped
- * when pa moved less than 1 um; returns 1 when stopped that way. */
-static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb, int iters,
-                              ij_vec3 *pa, ij_vec3 *pb)
-{
-    for (int it = 0; it < iters; it++) {
-        ij_vec3 qa = disk_closest(ca, na, Ra, *pb);
-        double mv = v3_norm2(v3_sub(qa, *pa));
-        *pa = qa;
-        if (mv < 1e-12) return 1;
-        *pb = disk_closest(cb, nb, Rb, *pa);
-    }
-    return 0;
-}
 
-static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
-
-#ifdef __AVX__
-/* The stacked fast path on lane vectors (AVX: a dem_v4 is one register).
- * Without AVX (the baseline build) a dem_v4 is two SSE2 registers and the
- * lane permutations are several instructions each: the scalar fast path
- * further below (the same samples and force law) is faster there. */
-
-/* 3-D vectors in lanes 0-2 of a dem_v4 (one register with AVX), for the
- * stacked fast path: each operation the same IEEE operations, in the same
- * order, as its ij_vec3 counterpart. Lane 3 holds a copy of z (no zero to
- * insert) and never enters lanes 0-2: the products, sums and cross products
- * are lane-wise or permute lanes 0-2 only, the dot products and stores read
- * lanes 0-2. */
-static inline __attribute__((always_inline)) dem_v4 v4_of(const ij_vec3 *p)
-{
-    return (dem_v4){p->x, p->y, p->z, p->z};
-}
-static inline __attribute__((always_inline)) ij_vec3 v3_of4(dem_v4 a) { return v3(a[0], a[1], a[2]); }
-static inline __attribute__((always_inline)) dem_v4 v4_bc(double x) { return (dem_v4){x, x, x, x}; }
-static inline __attribute__((always_inline)) double v4_dot(dem_v4 a, dem_v4 b)
-{
-    const dem_v4 m = a * b;
-    return (m[0] + m[1]) + m[2];
-}
-static inline __attribute__((always_inline)) dem_v4 v4_cross(dem_v4 a, dem_v4 b)
-{
-    return DEM_SHUF1(a, 1, 2, 0, 3) * DEM_SHUF1(b, 2, 0, 1, 3) - DEM_SHUF1(a, 2, 0, 1, 3) * DEM_SHUF1(b, 1, 2, 0, 3);
-}
-static inline __attribute__((always_inline)) void v4_store3(ij_vec3 *p, dem_v4 a)
-{
-    p->x = a[0];
-    p->y = a[1];
-    p->z = a[2];
-}
-/* lane-wise square root (the same correctly rounded IEEE sqrt per lane) */
-static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
-{
-    return (dem_v4)_mm256_sqrt_pd((__m256d)a);
-}
-/* lane k of v in every lane */
-#define V4_LANE(v, k) DEM_SHUF1((v), k, k, k, k)
-
-/* dem_tangential (dem_force.h) on lane vectors, the same operations */
-static inline __attribute__((always_inline)) dem_v4 pair_tangential(const dem *d, dem_v4 vrel, dem_v4 n, double cap,
-                                                                    double ct, ij_vec3 *hist, double *e_t)
-{
-    const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
-    const dem_v4 vt = vrel - v4_bc(v4_dot(vrel, n)) * n;
-    dem_v4 h = v4_of(hist);
-    const double hm2 = v4_dot(h, h);
-    const dem_v4 hp = h - v4_bc(v4_dot(h, n)) * n;
-    const double hpm2 = v4_dot(hp, hp);
-    /* rotate the stored spring into the current tangent plane, keeping its length */
-    h = hpm2 > 1e-300 ? hp * v4_bc(sqrt(hm2 / hpm2)) : v4_bc(0.0);
-    h = h + v4_bc(-kt * dt) * vt;
-    dem_v4 F;
-    const double h2 = v4_dot(h, h);
-    if (h2 > cap * cap) { /* sliding: Coulomb */
-        h = h * v4_bc(cap / sqrt(h2));
-        F = h;
-    } else {
-        F = h + v4_bc(-ct) * vt;
-        const double F2 = v4_dot(F, F);
-        if (F2 > cap * cap && F2 > 0) F = F * v4_bc(cap / sqrt(F2));
-    }
-    v4_store3(hist, h);
-    *e_t = kt > 0 ? 0.5 * v4_dot(h, h) / kt : 0.0;
-    return F;
-}
-
-/* A sample of the stacked fast path whose point P = c0 + c p1 + s p2 (on
- * a when ona, else on b; c0 its centre) projects outside the other disk
- * (rare): against its nearest rim point of the other disk, or (refine: the
- * rim points nearest the other plane) the closest pair by projections from
- * there, into G. Not inlined, so that the fast path keeps its registers. */
-static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, gen_buf *G, int ona, int refine,
-                                                   const dem_v4 *p1, const dem_v4 *p2, double c, double s)
-{
-    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca);
-    const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
-    const ij_vec3 P = v3_axpy(v3_axpy(ona ? ca : cb, c, v3_of4(*p1)), s, v3_of4(*p2));
-    if (!refine) {
-        if (ona)
-            rim_buf(G, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
-        else
-            rim_buf(G, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
-        return;
-    }
-    ij_vec3 pa = P, pb = P;
-    if (ona)
-        pb = disk_closest(cb, nb, Rb, pa);
-    else
-        pa = disk_closest(ca, na, Ra, pb);
-    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-    pair_add_to(NULL, G, pa, pb, ca, ssum, hds, dab, nb);
-}
-
-/* The sums of the general samples in G (rare) for the fast path: v = fe,
- * fd, nw, te, td, xw; sc = S, e3, N, wtot, dmax (dem_acc). Not inlined. */
-static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int j, const gen_buf *G, dem_v4 v[6],
-                                                       double sc[5])
-{
-    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    dem_acc A;
-    acc_init(&A, d, gi->x, d->v[i], d->ww[i], gi->mass, gj->x, d->v[j], d->ww[j], gj->mass, 0);
-    for (int k = 0; k < G->n; k++) acc_add(&A, G->del[k], G->r[k], G->nrm[k]);
-    v[0] = v4_of(&A.fe);
-    v[1] = v4_of(&A.fd);
-    v[2] = v4_of(&A.nw);
-    v[3] = v4_of(&A.te);
-    v[4] = v4_of(&A.td);
-    v[5] = v4_of(&A.xw);
-    sc[0] = A.S;
-    sc[1] = A.e3;
-    sc[2] = A.N;
-    sc[3] = A.wtot;
-    sc[4] = A.dmax;
-}
-
-/* The stacked fast path (the common pair in a jam: near-parallel floes whose
- * projections overlap, |na.nb| > 0.9), each disk in its own 2-D frame: p1
- * towards the other centre, p2 = n x p1 (docs/model.md (part 3) "Stacked
- * floes"). A function of its own (not inlined into dem_pair_contact), so
- * that the entry, which rejects half the pairs it sees, keeps few values
- * live; the other stacked cases go on to pair_general. dab = cb - ca,
- * D2 = |dab|^2, hn = dab.na, cab = na.nb (from the entry). The 3-D vectors
- * are lane vectors (x, y, z, z), the sums of the force law the face sums of
- * dem_force.h folded straight into the record. */
-static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
-                                                  double D2, double hn, double cab, ij_vec3 *hist,
-                                                  dem_contact_out *o)
-{
-    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const dem_v4 dab = {dx, dy, dz, dz}, na = v4_of(&gi->n), nb = v4_of(&gj->n);
-    const double Ra = gi->r1, Rb = gj->r1;
-    /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
-    const double hnb = v4_dot(dab, nb);
-    const dem_v4 uA = dab - v4_bc(hn) * na, uB = dab - v4_bc(hnb) * nb;
-    const double um2 = v4_dot(uA, uA), umb2 = v4_dot(uB, uB);
-    const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
-    /* the projections overlap (in a's plane), neither inside the other, the
-     * centres not on one axis: else pair_general (the same tests) */
-    if (!(um2 < (Ra + Rb) * (Ra + Rb) && um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb))
-        return pair_general(d, i, j, hist, o);
-    const double sa = gi->r2, sb = gj->r2, ssum = sa + sb, hds = 0.5 * (sb - sa);
-    const double um = sqrt(um2), umb = sqrt(umb2);
-    const dem_v4 p1a = uA * v4_bc(Ra / um), p2a = v4_cross(na, p1a);
-    const dem_v4 p1b = uB * v4_bc(-Rb / umb), p2b = v4_cross(nb, p1b);
-    lens_side LA, LB;
-    LA.h0 = -hnb;
-    LA.h1 = v4_dot(p1a, nb);
-    LA.h2 = v4_dot(p2a, nb);
-    LA.Q = D2 + Ra * Ra;
-    LA.T = 2 * Ra * um;
-    LA.Ro2 = Rb * Rb;
-    LA.sgn = 1.0;
-    LB.h0 = hn;
-    LB.h1 = v4_dot(p1b, na);
-    LB.h2 = v4_dot(p2b, na);
-    LB.Q = D2 + Rb * Rb;
-    LB.T = 2 * Rb * umb;
-    LB.Ro2 = Ra * Ra;
-    LB.sgn = -1.0;
-    /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
-     * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
-    const double kn = d->P.kn, cn = 2.0 * d->zeta * sqrt(gi->mass * gj->mass / (gi->mass + gj->mass) * kn);
-    const dem_v4 wb = v4_of(&d->ww[j]), om = v4_of(&d->ww[i]) - wb;
-    const dem_v4 v0 = (v4_of(&d->v[i]) - v4_of(&d->v[j])) + v4_cross(wb, dab);
-    double dmax = 0;
-    gen_buf G;
-    G.n = 0;
-    dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
-    {
-        const dem_v4 gb = v4_cross(nb, om), ga = v4_cross(na, om);
-        face_init(&FA, v4_dot(v0, nb), v4_dot(p1a, gb), v4_dot(p2a, gb));
-        face_init(&FB, v4_dot(v0, na) + v4_dot(dab, ga), v4_dot(p1b, ga), v4_dot(p2b, ga));
-    }
-    /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
-     * direction -+(h1, h2); projecting inside the other disk it is the
-     * closest pair (a fixed point of the projections), else refined */
-    if (1.0 - cab * cab > 0.0025) {
-        double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
-        double c = LA.h1 * ih, sn = LA.h2 * ih;
-        if (!side_add(kn, cn, &dmax, &FA, &LA, c, sn, 0.0, ssum, hds, 0))
-            stacked_rare(d, i, j, &G, 1, 1, &p1a, &p2a, c, sn);
-        ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
-        c = LB.h1 * ih;
-        sn = LB.h2 * ih;
-        if (!side_add(kn, cn, &dmax, &FB, &LB, c, sn, 0.0, ssum, hds, 0))
-            stacked_rare(d, i, j, &G, 0, 1, &p1b, &p2b, c, sn);
-    }
-    /* the two corners of the face region: where a's rim crosses the
-     * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
-     * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
-     * from cb, minus Rb^2), by Newton's method in c from the crossing at the
-     * centre height h0 (one start for both corners: the same c, s of either
-     * sign). Converged (|res| < 1e-9 m^2) the projection is off b's rim by at
-     * most 5e-10 / Rb m and the point is taken as on it: the distance |h| is
-     * then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not converged in 8
-     * steps (no crossing: c stays clamped at +-1): that rim point, tested
-     * exactly */
-    /* Both corners at once, in lanes 1 and 2 of the sample vectors below
-     * (lanes 0 and 3: the rim points (1, 0), fixed): each lane the same
-     * IEEE operations as the scalar iteration, a converged lane frozen */
-    dem_v4 C, Sv, TOL = DEM_B4(0.0);
-    {
-        const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
-        double c00 = (QR - LA.h0 * LA.h0) * iT;
-        c00 = c00 > 1.0 ? 1.0 : (c00 < -1.0 ? -1.0 : c00); /* on a's rim */
-        const double s00 = sqrt(1.0 - c00 * c00);
-        const dem_v4 sgs = {0.0, -1.0, 1.0, 0.0}, h0 = DEM_B4(LA.h0), h1 = DEM_B4(LA.h1), h2 = DEM_B4(LA.h2);
-        const dem_v4 qr = DEM_B4(QR), tt = DEM_B4(LA.T), one = DEM_B4(1.0);
-        const dem_m4 absm = DEM_M4B(0x7fffffffffffffffLL);
-        C = (dem_v4){1.0, c00, c00, 1.0};
-        Sv = (dem_v4){0.0, -s00, s00, 0.0};
-        dem_m4 act = {0, -1, -1, 0}; /* lanes still iterating */
-        for (int it = 0;; it++) {
-            if (it) {
-                const dem_m4 hi = C > one, lo = C < -one;
-                const dem_v4 cl = (dem_v4)(((dem_m4)one & hi) | ((dem_m4)(-one) & lo) | ((dem_m4)C & ~(hi | lo)));
-                const dem_v4 sl = sgs * v4_sqrt(one - cl * cl);
-                C = (dem_v4)(((dem_m4)cl & act) | ((dem_m4)C & ~act)); /* on a's rim */
-                Sv = (dem_v4)(((dem_m4)sl & act) | ((dem_m4)Sv & ~act));
-            }
-            if (it == 8) break;
-            const dem_v4 h = h0 + h1 * C + h2 * Sv;
-            const dem_v4 res = qr - tt * C - h * h;
-            const dem_m4 conv = act & ((dem_v4)((dem_m4)res & absm) < DEM_B4(1e-9));
-            TOL = (dem_v4)((dem_m4)TOL | (conv & (dem_m4)DEM_B4(1e-9)));
-            act &= ~conv;
-            if (!(act[1] | act[2])) break;
-            /* dh/dc = h1 - h2 c / s (s != 0) */
-            const dem_m4 sok = (dem_v4)((dem_m4)Sv & absm) > DEM_B4(1e-9);
-            const dem_v4 dh = (dem_v4)(((dem_m4)(h1 - h2 * C / Sv) & sok) | ((dem_m4)h1 & ~sok));
-            const dem_v4 cn1 = C + res / (tt + DEM_B4(2.0) * h * dh);
-            C = (dem_v4)(((dem_m4)cn1 & act) | ((dem_m4)C & ~act));
-        }
-    }
-    /* The four samples every stacked pair has, in the lanes of one vector
-     * (each lane the same IEEE operations as side_add and face_add on one
-     * sample): a's rim point towards b (c, s) = (1, 0), the two corners (on
-     * a), b's rim point towards a (1, 0) in b's frame. A lane is a face
-     * sample when its point projects inside the other disk (or on its rim,
-     * for a converged corner) and is not apart by its height; a lane that
-     * projects outside and might touch goes to its nearest rim point of the
-     * other disk (rare, below). */
-    {
-        const dem_v4 h = (dem_v4){LA.h0, LA.h0, LA.h0, LB.h0} + (dem_v4){LA.h1, LA.h1, LA.h1, LB.h1} * C +
-                         (dem_v4){LA.h2, LA.h2, LA.h2, LB.h2} * Sv;
-        const dem_v4 ah = (dem_v4)((dem_m4)h & DEM_M4B(0x7fffffffffffffffLL));
-        const dem_v4 res = (dem_v4){LA.Q, LA.Q, LA.Q, LB.Q} - (dem_v4){LA.T, LA.T, LA.T, LB.T} * C - h * h;
-        const dem_m4 apart = ah >= DEM_B4(ssum);
-        const dem_m4 inside = ~(res > (dem_v4){LA.Ro2, LA.Ro2, LA.Ro2, LB.Ro2} + TOL) &
-                              (ah > DEM_B4(1e-12));
-        const dem_m4 on = ~apart & inside, off = ~apart & ~inside;
-        /* sig: the sign of h (of -h on b), +-1 */
-        const dem_v4 sig = (dem_v4)(((dem_m4)(h * (dem_v4){1.0, 1.0, 1.0, -1.0}) & DEM_M4B((long long)0x8000000000000000ULL)) |
-                                    (dem_m4)DEM_B4(1.0));
-        const dem_v4 del = (dem_v4)((dem_m4)(DEM_B4(ssum) - ah) & on); /* 0 in lanes not touching */
-        const dem_v4 ce = DEM_B4(hds) * sig - DEM_B4(0.5) * h;
-        const dem_v4 vapp = -sig * ((dem_v4){FA.k0, FA.k0, FA.k0, FB.k0} + (dem_v4){FA.g1, FA.g1, FA.g1, FB.g1} * C +
-                                    (dem_v4){FA.g2, FA.g2, FA.g2, FB.g2} * Sv);
-        const dem_v4 fe = DEM_B4(kn) * del * del;
-        dem_v4 fd = DEM_B4(cn) * del * vapp;
-        const dem_m4 tens = fe + fd < DEM_B4(0.0); /* no tension */
-        fd = (dem_v4)(((dem_m4)(-fe) & tens) | ((dem_m4)fd & ~tens));
-        const dem_v4 Ft = fe + fd;
-        const dem_m4 pos = Ft > DEM_B4(0.0);
-        const dem_v4 wt = (dem_v4)(((dem_m4)Ft & pos) | ((dem_m4)(DEM_B4(1e-30) * del) & ~pos));
-        /* per-sample rows (sig fe, sig fd, wt, sig wt) and (del, fe del, Ft,
-         * wt ce) by a 4 x 4 transposition; a's samples are lanes 0-2 */
-        const dem_v4 sfe = sig * fe, sfd = sig * fd, swt = sig * wt, fed = fe * del, wce = wt * ce;
-        dem_v4 t0 = DEM_SHUF2(sfe, sfd, 0, 4, 2, 6), t1 = DEM_SHUF2(sfe, sfd, 1, 5, 3, 7);
-        dem_v4 t2 = DEM_SHUF2(wt, swt, 0, 4, 2, 6), t3 = DEM_SHUF2(wt, swt, 1, 5, 3, 7);
-        const dem_v4 u0 = DEM_SHUF2(t0, t2, 0, 1, 4, 5), u1 = DEM_SHUF2(t1, t3, 0, 1, 4, 5);
-        const dem_v4 u2 = DEM_SHUF2(t0, t2, 2, 3, 6, 7), u3 = DEM_SHUF2(t1, t3, 2, 3, 6, 7);
-        FA.s0 += u0 + u1 + u2;
-        FA.sc += u0 + u1 * V4_LANE(C, 1) + u2 * V4_LANE(C, 2);
-        FA.ss += u1 * V4_LANE(Sv, 1) + u2 * V4_LANE(Sv, 2);
-        FB.s0 += u3;
-        FB.sc += u3;
-        t0 = DEM_SHUF2(del, fed, 0, 4, 2, 6);
-        t1 = DEM_SHUF2(del, fed, 1, 5, 3, 7);
-        t2 = DEM_SHUF2(Ft, wce, 0, 4, 2, 6);
-        t3 = DEM_SHUF2(Ft, wce, 1, 5, 3, 7);
-        const dem_v4 a012 = DEM_SHUF2(t0, t2, 0, 1, 4, 5) + DEM_SHUF2(t1, t3, 0, 1, 4, 5) + DEM_SHUF2(t0, t2, 2, 3, 6, 7);
-        const dem_v4 a3 = DEM_SHUF2(t1, t3, 2, 3, 6, 7);
-        FA.a += a012; /* lane 3: a's wt ce (lanes 0-2 of the faces are summed) */
-        FB.a += a3;
-        const dem_v4 m = DEM_SHUF1(del, 2, 3, 0, 1);
-        const dem_m4 gt = m > del;
-        const dem_v4 mx = (dem_v4)(((dem_m4)m & gt) | ((dem_m4)del & ~gt));
-        const double dm = mx[0] > mx[1] ? mx[0] : mx[1];
-        if (dm > dmax) dmax = dm;
-        /* lanes projecting outside the other disk (rare) */
-        dem_m4 any = off | DEM_SHUF1(off, 2, 3, 0, 1);
-        if (any[0] | any[1]) {
-            for (int q = 0; q < 3; q++)
-                if (off[q]) stacked_rare(d, i, j, &G, 1, 0, &p1a, &p2a, C[q], Sv[q]);
-            if (off[3]) stacked_rare(d, i, j, &G, 0, 0, &p1b, &p2b, 1.0, 0.0);
-        }
-    }
-    /* The face sums into the record (the sums of faces_fold, in lane
-     * vectors per family): forces along the axes, torques
-     * sum sig f (x - ca) x e = sc (p1 x e) + ss (p2 x e) (+ s0 (dab x na) on
-     * b), the force-weighted point and normal */
-    double S = FA.a[0] + FB.a[0], e3 = FA.a[1] + FB.a[1], N = FA.a[2] + FB.a[2], wtot = FA.s0[2] + FB.s0[2];
-    const dem_v4 XA1 = v4_cross(p1a, nb), XA2 = v4_cross(p2a, nb);
-    const dem_v4 XB1 = v4_cross(p1b, na), XB2 = v4_cross(p2b, na), XD = v4_cross(dab, na);
-    dem_v4 Fel = V4_LANE(FA.s0, 0) * nb + V4_LANE(FB.s0, 0) * na;
-    dem_v4 Fd = V4_LANE(FA.s0, 1) * nb + V4_LANE(FB.s0, 1) * na;
-    dem_v4 nw = V4_LANE(FA.s0, 3) * nb + V4_LANE(FB.s0, 3) * na;
-    dem_v4 Tel = V4_LANE(FA.sc, 0) * XA1 + V4_LANE(FA.ss, 0) * XA2 +
-                 (V4_LANE(FB.sc, 0) * XB1 + V4_LANE(FB.ss, 0) * XB2 + V4_LANE(FB.s0, 0) * XD);
-    dem_v4 Td = V4_LANE(FA.sc, 1) * XA1 + V4_LANE(FA.ss, 1) * XA2 +
-                (V4_LANE(FB.sc, 1) * XB1 + V4_LANE(FB.ss, 1) * XB2 + V4_LANE(FB.s0, 1) * XD);
-    dem_v4 xw = V4_LANE(FA.sc, 2) * p1a + V4_LANE(FA.ss, 2) * p2a + v4_bc(FA.a[3]) * nb +
-                (V4_LANE(FB.sc, 2) * p1b + V4_LANE(FB.ss, 2) * p2b + V4_LANE(FB.s0, 2) * dab + v4_bc(FB.a[3]) * na);
-    if (G.n) { /* samples with general normals (rare) */
-        dem_v4 gv[6];
-        double gs[5];
-        stacked_gen_sums(d, i, j, &G, gv, gs);
-        S += gs[0];
-        e3 += gs[1];
-        N += gs[2];
-        wtot += gs[3];
-        if (gs[4] > dmax) dmax = gs[4];
-        Fel += gv[0];
-        Fd += gv[1];
-        nw += gv[2];
-        Tel += gv[3];
-        Td += gv[4];
-        xw += gv[5];
-    }
-    if (!(S > 0)) { /* apart */
-        dem_contact_apart(hist, o);
-        return 0;
-    }
-    const double iS = 1.0 / S;
-    Fel *= v4_bc(iS);
-    Fd *= v4_bc(iS);
-    Tel *= v4_bc(iS);
-    Td *= v4_bc(iS);
-    /* tangential spring at the force-weighted point, normal nw / |nw| (the
-     * normal of b's face when the weighted normals cancel) */
-    const double nwm = sqrt(v4_dot(nw, nw));
-    const dem_v4 n = nwm > 1e-300 ? nw * v4_bc(1.0 / nwm) : nb * v4_bc(hnb > 0 ? -1.0 : 1.0);
-    const dem_v4 ra = xw * v4_bc(1.0 / wtot);
-    const dem_v4 vrel = v0 + v4_cross(om, ra);
-    const dem_v4 Ft = pair_tangential(d, vrel, n, d->P.mu_ice * N * iS, cn * d->sqrt_kt_ratio, hist, &o->e_t);
-    const dem_v4 Tt = v4_cross(ra, Ft);
-    /* the record: forces on a, torques on a about ca and on b about cb,
-     * t_b = -(t + (ca - cb) x f) = dab x f - t for each family */
-    v4_store3(&o->f_el, Fel);
-    v4_store3(&o->f_damp, Fd);
-    v4_store3(&o->f_t, Ft);
-    v4_store3(&o->t_el, Tel);
-    v4_store3(&o->t_damp, Td);
-    v4_store3(&o->t_t, Tt);
-    v4_store3(&o->tb_el, v4_cross(dab, Fel) - Tel);
-    v4_store3(&o->tb_damp, v4_cross(dab, Fd) - Td);
-    v4_store3(&o->tb_t, v4_cross(dab, Ft) - Tt);
-    o->e_el = 0.5 * e3 * iS;
-    o->overlap = dmax;
-    o->touching = 1;
-    return 1;
-}
-
-#else /* !__AVX__ */
 
 /* The stacked fast path without AVX: the same samples and sums as the
  * lane version above, one sample at a time (side_add, face_add), the faces
@@ -667,9 +721,13 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     faces_fold(&A, &FA, nb, p1a, p2a, &FB, na, p1b, p2b, dab, F, T, &xw, &wtot);
     if (G.n) { /* samples with general normals (rare) */
         const ij_vec3 zero = v3(0, 0, 0);
-        A.wtot = 0;
+        const double S0 = A.S, e30 = A.e3, N0 = A.N;
+        A.S = A.e3 = A.N = A.wtot = 0;
         A.fe = A.fd = A.te = A.td = A.xw = A.nw = zero;
         for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
+        A.S = S0 + A.S; /* as stacked_gen_sums of the lane version */
+        A.e3 = e30 + A.e3;
+        A.N = N0 + A.N;
         wtot += A.wtot;
         xw = v3_add(xw, A.xw);
         F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
@@ -683,6 +741,7 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     return o->touching;
 }
 #endif /* __AVX__ */
+
 
 /* Every pair that is not a stacked fast-path pair: the rare stacked cases
  * (one projection inside the other, centres on one axis) and the closest
@@ -857,34 +916,104 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
     return o->touching;
 }
 
-/* Floe-floe: core disk to core disk minus (R2a + R2b), sampled (see top).
- * Returns o->touching; pairs found apart before the force law leave *o as it
- * was (only the flag returned and *hist = 0 are written: most listed pairs
- * are apart, and their 270-byte records then stay out of the cache). */
+/* nq (1-4) queued stacked pairs in the lanes of stacked_fast4 (a partial
+ * block padded with repeats of its first pair, whose results are
+ * discarded). Without AVX (the baseline build) the entry calls the scalar
+ * stacked_fast at once instead (the same operations per pair). */
+static inline __attribute__((always_inline)) void stacked_block(const dem *d, const dem_qpair *qb, int nq,
+                                                                unsigned char *touch)
+{
+#ifdef __AVX__
+    const dem_qpair *q[4] = {&qb[0], &qb[nq > 1 ? 1 : 0], &qb[nq > 2 ? 2 : 0], &qb[nq > 3 ? 3 : 0]};
+    int res[4];
+    stacked_fast4(d, q, nq, res);
+    for (int l = 0; l < nq; l++)
+        if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
+#else /* (not reached: without AVX the entry calls stacked_fast directly) */
+    (void)d;
+    (void)qb;
+    (void)nq;
+    (void)touch;
+#endif
+}
+
+/* Floe-floe pairs, n at a time (see the top and dem_internal.h): pair k is
+ * p = pidx[k] (k itself when pidx is NULL), floes pi[p], pj[p], records
+ * ph[p], pout[p]; touch[p] |= DEM_PAIR_TOUCH when it touches (its other bits
+ * are left). The pairs are those that passed the bounding-sphere test (the
+ * caller's; a pair apart by it is found apart here too, by the bound). The
+ * entry test per pair (the disk lower bound), the stacked fast-path pairs
+ * queued and evaluated four at a time in the lanes of stacked_fast4 (AVX),
+ * the others one at a time. A pair's result does not depend on the batch or
+ * the lane it lands in. Pairs found apart before the force law leave
+ * pout[p] as it was (only ph[p] = 0 is written: most listed pairs are apart,
+ * and their 270-byte records then stay out of the cache). */
+void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
+                            dem_contact_out *pout, unsigned char *touch)
+{
+    dem_qpair qb[4];
+    int nq = 0;
+    for (int k = 0; k < n; k++) {
+        const int p = pidx ? pidx[k] : k, i = pi[p], j = pj[p];
+        const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+        const ij_vec3 na = gi->n, nb = gj->n, dab = v3_sub(gj->x, gi->x);
+        const double D2 = v3_norm2(dab);
+        /* Pairs that pass the sphere test but are apart by an exact lower
+         * bound of the core-disk distance (dem_disk_dist2_lower): the
+         * projections would reach the same verdict, at several times the
+         * cost. In the jam this rejects half the pairs that pass the sphere
+         * test (floes a layer apart, in-layer neighbours just out of reach).
+         * The 1e-9 margin (far above round-off) leaves borderline pairs to
+         * the full test. */
+        const double ssum = gi->r2 + gj->r2;
+        if (dem_disk_dist2_lower(dab, na, nb, gi->r1, gj->r1) > ssum * ssum * (1.0 + 1e-9)) {
+            ph[p] = v3(0, 0, 0);
+            continue;
+        }
+        /* the same dot products as in the bound (the compiler shares them) */
+        const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
+        if (!(fabs(cab) > 0.9)) {
+            if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            continue;
+        }
+#ifndef __AVX__
+        (void)qb;
+        if (stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+        continue;
+#endif
+        dem_qpair *e = &qb[nq++];
+        e->i = i;
+        e->j = j;
+        e->p = p;
+        e->hist = &ph[p];
+        e->o = &pout[p];
+        e->dx = dab.x;
+        e->dy = dab.y;
+        e->dz = dab.z;
+        e->D2 = D2;
+        e->hn = hn;
+        e->cab = cab;
+        if (nq == 4) {
+            stacked_block(d, qb, 4, touch);
+            nq = 0;
+        }
+    }
+    if (nq) stacked_block(d, qb, nq, touch);
+}
+
+/* One pair: the bounding spheres, then the batch of one (the same result
+ * as in any batch) */
 int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o)
 {
     const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 na = gi->n, nb = gj->n, dab = v3_sub(gj->x, gi->x);
-    const double reach = gi->rout + gj->rout, D2 = v3_norm2(dab);
-    if (D2 >= reach * reach) { /* bounding spheres apart */
+    const double reach = gi->rout + gj->rout;
+    if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) { /* bounding spheres apart */
         *hist = v3(0, 0, 0);
         return 0; /* apart: the record is not touched (readers check the flag) */
     }
-    /* Pairs that pass the sphere test but are apart by an exact lower bound
-     * of the core-disk distance (dem_disk_dist2_lower): the projections
-     * below would reach the same verdict, at several times the cost. In the
-     * jam this rejects half the pairs that pass the sphere test (floes a
-     * layer apart, in-layer neighbours just out of reach). The 1e-9 margin
-     * (far above round-off) leaves borderline pairs to the full test. */
-    const double ssum = gi->r2 + gj->r2;
-    if (dem_disk_dist2_lower(dab, na, nb, gi->r1, gj->r1) > ssum * ssum * (1.0 + 1e-9)) {
-        *hist = v3(0, 0, 0);
-        return 0; /* apart: the record is not touched (readers check the flag) */
-    }
-    /* the same dot products as in the bound (the compiler shares them) */
-    const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
-    if (fabs(cab) > 0.9) return stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, hist, o);
-    return pair_general(d, i, j, hist, o);
+    unsigned char t = 0;
+    dem_pair_contact_batch(d, 1, &i, &j, NULL, hist, o, &t);
+    return t != 0;
 }
 
 /* ---- bed: triangles binned once in a static grid ---------------------------- */

@@ -200,6 +200,12 @@ static inline double dem_disk_dist2_lower(ij_vec3 dab, ij_vec3 na, ij_vec3 nb, d
 
 /* dem_contact.c, dem_walls.c */
 int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+/* n candidate pairs at once, those past the bounding-sphere test (the same
+ * result per pair as dem_pair_contact, whatever the batch): pair k is
+ * p = pidx[k] (k when pidx is NULL), floes pi[p], pj[p], records ph[p],
+ * pout[p]; touch[p] |= DEM_PAIR_TOUCH when it touches */
+void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
+                            dem_contact_out *pout, unsigned char *touch);
 void dem_floe_walls(dem *d, int i);
 int dem_bed_height(const dem *d, double x, double y, double *z);
 int dem_bed_build(dem *d, const double *tri, int ntri);
