@@ -164,7 +164,9 @@ static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
     return (dem_v4){sqrt(a[0]), sqrt(a[1]), sqrt(a[2]), sqrt(a[3])};
 #endif
 }
-static inline __attribute__((always_inline)) int m4_any(dem_m4 m) { return (m[0] | m[1] | m[2] | m[3]) != 0; }
+/* the sign bits of the lanes of m as bits 0-3 (lanes all-ones or zero) */
+static inline __attribute__((always_inline)) int m4_bits(dem_m4 m) { return _mm256_movemask_pd((__m256d)m); }
+static inline __attribute__((always_inline)) int m4_any(dem_m4 m) { return m4_bits(m) != 0; }
 
 /* 3-D vectors of four pairs: each component a lane vector; the operations
  * those of ij_vec.h in the same order (dot: (x x' + y y') + z z') */
@@ -204,7 +206,8 @@ static inline __attribute__((always_inline)) ij_vec3 w3_lane(w3 a, int l) { retu
 typedef struct {
     dem_v4 h0, h1, h2, Q, T, Ro2;
     dem_v4 k0, g1, g2;
-    dem_v4 s0[4], sc[4], ss[4], a[4];
+    dem_v4 s0e, s0d, s0w, s0n, sce, scd, scw, sse, ssd, ssw; /* s0, sc, ss per family (fe, fd, wt; n: sig wt) */
+    dem_v4 ad, a3, aF, ax;                                   /* sums of delta, kn delta^3, F', wt' ce */
 } side4;
 
 /* One sample (c, s) on side L of each lane in m: a face sample when its
@@ -240,20 +243,27 @@ static inline __attribute__((always_inline)) void side4_add(side4 *L, dem_v4 *dm
     fd = v4_sel(fe + fd < DEM_B4(0.0), -fe, fd); /* no tension */
     const dem_v4 Ft = fe + fd;
     const dem_v4 wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
-    const dem_v4 u[4] = {sig * fe, sig * fd, wt, sig * wt};
-    for (int q = 0; q < 4; q++) {
-        L->s0[q] += u[q];
-        if (rim0) {
-            L->sc[q] += u[q];
-        } else {
-            L->sc[q] += u[q] * c;
-            L->ss[q] += u[q] * s;
-        }
+    const dem_v4 ue = sig * fe, ud = sig * fd;
+    L->s0e += ue;
+    L->s0d += ud;
+    L->s0w += wt;
+    L->s0n += sig * wt;
+    if (rim0) {
+        L->sce += ue;
+        L->scd += ud;
+        L->scw += wt;
+    } else {
+        L->sce += ue * c;
+        L->scd += ud * c;
+        L->scw += wt * c;
+        L->sse += ue * s;
+        L->ssd += ud * s;
+        L->ssw += wt * s;
     }
-    L->a[0] += del;
-    L->a[1] += fe * del;
-    L->a[2] += Ft;
-    L->a[3] += wt * ce;
+    L->ad += del;
+    L->a3 += fe * del;
+    L->aF += Ft;
+    L->ax += wt * ce;
     *dmax = v4_sel(del > *dmax, del, *dmax);
 }
 
@@ -290,8 +300,9 @@ static __attribute__((noinline)) void stacked_rare4(const dem *d, const dem_qpai
                                                     dem_m4 off, int ona, int refine, w3 p1, w3 p2, dem_v4 c,
                                                     dem_v4 s)
 {
+    const int bits = m4_bits(off);
     for (int l = 0; l < 4; l++)
-        if (off[l]) stacked_rare(d, q[l]->i, q[l]->j, &G[l], ona, refine, w3_lane(p1, l), w3_lane(p2, l), c[l], s[l]);
+        if (bits >> l & 1) stacked_rare(d, q[l]->i, q[l]->j, &G[l], ona, refine, w3_lane(p1, l), w3_lane(p2, l), c[l], s[l]);
 }
 
 /* The sums of the general samples in G (rare) for the fast path: into the
@@ -323,6 +334,22 @@ static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int 
     (*N)[l] += A.N;
     (*wtot)[l] += A.wtot;
     if (A.dmax > (*dmax)[l]) (*dmax)[l] = A.dmax;
+}
+
+/* The rim point of side L (of a when ona, else b) nearest the other plane,
+ * direction -+(h1, h2), in the lanes of tilt (the others sample (1, 0)
+ * with nothing added); projecting outside the other disk: refined, into G */
+static inline __attribute__((always_inline)) void tilt_add(const dem *d, const dem_qpair *const q[4], gen_buf G[4],
+                                                           side4 *L, dem_v4 *dmax, dem_m4 tilt, dem_v4 ssum,
+                                                           dem_v4 hds, dem_v4 kn, dem_v4 cn, const int ona, w3 p1,
+                                                           w3 p2)
+{
+    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
+    const dem_v4 ih = v4_sel(L->h0 > zero, -one, one) / v4_sqrt(L->h1 * L->h1 + L->h2 * L->h2);
+    const dem_v4 c = v4_sel(tilt, L->h1 * ih, one), s = v4_sel(tilt, L->h2 * ih, zero);
+    dem_m4 off;
+    side4_add(L, dmax, &off, tilt, c, s, L->Ro2 + zero, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0);
+    if (m4_any(off)) stacked_rare4(d, q, G, off, ona, 1, p1, p2, c, s);
 }
 
 /* The stacked fast path (the common pair in a jam: near-parallel floes whose
@@ -357,8 +384,9 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
      * centres not on one axis: else pair_general (the same tests) */
     const dem_m4 ok = (um2 < (Ra + Rb) * (Ra + Rb)) & (um2 > dmin * dmin) & (umb2 > DEM_B4(1e-12) * Rb * Rb);
     const dem_m4 live = ok & (dem_m4){-1, nl > 1 ? -1 : 0, nl > 2 ? -1 : 0, nl > 3 ? -1 : 0};
+    const int okb = m4_bits(ok);
     for (int l = 0; l < nl; l++)
-        if (!ok[l]) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
+        if (!(okb >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
     if (!m4_any(live)) return;
     const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
     const dem_v4 um = v4_sqrt(um2), umb = v4_sqrt(umb2);
@@ -391,8 +419,10 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         LB.k0 = w3_dot(v0, na) + w3_dot(dab, ga);
         LB.g1 = w3_dot(p1b, ga);
         LB.g2 = w3_dot(p2b, ga);
-        for (int k = 0; k < 4; k++) LA.s0[k] = LA.sc[k] = LA.ss[k] = LA.a[k] = LB.s0[k] = LB.sc[k] = LB.ss[k] =
-            LB.a[k] = DEM_B4(0.0);
+        LA.s0e = LA.s0d = LA.s0w = LA.s0n = LA.sce = LA.scd = LA.scw = LA.sse = LA.ssd = LA.ssw = DEM_B4(0.0);
+        LA.ad = LA.a3 = LA.aF = LA.ax = DEM_B4(0.0);
+        LB.s0e = LB.s0d = LB.s0w = LB.s0n = LB.sce = LB.scd = LB.scw = LB.sse = LB.ssd = LB.ssw = DEM_B4(0.0);
+        LB.ad = LB.a3 = LB.aF = LB.ax = DEM_B4(0.0);
     }
     gen_buf G[4];
     for (int l = 0; l < 4; l++) G[l].n = 0;
@@ -410,14 +440,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
      * lanes not tilted sample (1, 0) with nothing added. */
     const dem_m4 tilt = live & (one - cab * cab > DEM_B4(0.0025));
     if (m4_any(tilt)) {
-        side4 *L[2] = {&LA, &LB};
-        const w3 *P1[2] = {&p1a, &p1b}, *P2[2] = {&p2a, &p2b};
-        for (int b = 0; b < 2; b++) {
-            const dem_v4 ih = v4_sel(L[b]->h0 > zero, -one, one) / v4_sqrt(L[b]->h1 * L[b]->h1 + L[b]->h2 * L[b]->h2);
-            const dem_v4 c = v4_sel(tilt, L[b]->h1 * ih, one), s = v4_sel(tilt, L[b]->h2 * ih, zero);
-            side4_add(L[b], &dmax, &off, tilt, c, s, L[b]->Ro2 + zero, ssum, hds, kn, cn, b ? -1.0 : 1.0, 0);
-            if (m4_any(off)) stacked_rare4(d, q, G, off, !b, 1, *P1[b], *P2[b], c, s);
-        }
+        tilt_add(d, q, G, &LA, &dmax, tilt, ssum, hds, kn, cn, 1, p1a, p2a);
+        tilt_add(d, q, G, &LB, &dmax, tilt, ssum, hds, kn, cn, 0, p1b, p2b);
     }
     /* the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
@@ -475,18 +499,17 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* The face sums into 3-D totals (the sums of faces_fold, dem_force.h):
      * forces along the axes s0 e, lever arms R = sc p1 + ss p2 (+ s0 dab on
      * b) and torques R x e, the force-weighted point R + a3 e and normal */
-    dem_v4 S = LA.a[0] + LB.a[0], e3 = LA.a[1] + LB.a[1], N = LA.a[2] + LB.a[2], wtot = LA.s0[2] + LB.s0[2];
-    w3 R[3][2]; /* families fe, fd, wt; sides a, b */
-    for (int f = 0; f < 3; f++) {
-        R[f][0] = w3_add(w3_scale(p1a, LA.sc[f]), w3_scale(p2a, LA.ss[f]));
-        R[f][1] = w3_add(w3_add(w3_scale(p1b, LB.sc[f]), w3_scale(p2b, LB.ss[f])), w3_scale(dab, LB.s0[f]));
-    }
-    w3 Fel = w3_add(w3_scale(nb, LA.s0[0]), w3_scale(na, LB.s0[0]));
-    w3 Fd = w3_add(w3_scale(nb, LA.s0[1]), w3_scale(na, LB.s0[1]));
-    w3 nw = w3_add(w3_scale(nb, LA.s0[3]), w3_scale(na, LB.s0[3]));
-    w3 Tel = w3_add(w3_cross(R[0][0], nb), w3_cross(R[0][1], na));
-    w3 Td = w3_add(w3_cross(R[1][0], nb), w3_cross(R[1][1], na));
-    w3 xw = w3_add(w3_add(R[2][0], w3_scale(nb, LA.a[3])), w3_add(R[2][1], w3_scale(na, LB.a[3])));
+    dem_v4 S = LA.ad + LB.ad, e3 = LA.a3 + LB.a3, N = LA.aF + LB.aF, wtot = LA.s0w + LB.s0w;
+#define DEM_RA(f) w3_add(w3_scale(p1a, LA.sc##f), w3_scale(p2a, LA.ss##f))
+#define DEM_RB(f) w3_add(w3_add(w3_scale(p1b, LB.sc##f), w3_scale(p2b, LB.ss##f)), w3_scale(dab, LB.s0##f))
+    w3 Fel = w3_add(w3_scale(nb, LA.s0e), w3_scale(na, LB.s0e));
+    w3 Fd = w3_add(w3_scale(nb, LA.s0d), w3_scale(na, LB.s0d));
+    w3 nw = w3_add(w3_scale(nb, LA.s0n), w3_scale(na, LB.s0n));
+    w3 Tel = w3_add(w3_cross(DEM_RA(e), nb), w3_cross(DEM_RB(e), na));
+    w3 Td = w3_add(w3_cross(DEM_RA(d), nb), w3_cross(DEM_RB(d), na));
+    w3 xw = w3_add(w3_add(DEM_RA(w), w3_scale(nb, LA.ax)), w3_add(DEM_RB(w), w3_scale(na, LB.ax)));
+#undef DEM_RA
+#undef DEM_RB
     for (int l = 0; l < 4; l++)
         if (G[l].n) /* samples with general normals (rare) */
             stacked_gen_sums(d, q[l]->i, q[l]->j, &G[l], l, &Fel, &Fd, &nw, &Tel, &Td, &xw, &S, &e3, &N, &wtot,
@@ -529,10 +552,11 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel), Bd = w3_sub(w3_cross(dab, Fd), Td);
     const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
     const dem_v4 e_el = DEM_B4(0.5) * e3 * iS;
+    const int touchb = m4_bits(touch);
     for (int l = 0; l < nl; l++) {
-        if (!ok[l]) continue;
+        if (!(okb >> l & 1)) continue;
         dem_contact_out *o = q[l]->o;
-        if (!touch[l]) { /* apart */
+        if (!(touchb >> l & 1)) { /* apart */
             dem_contact_apart(q[l]->hist, o);
             res[l] = 0;
             continue;
@@ -972,7 +996,12 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         }
         /* the same dot products as in the bound (the compiler shares them) */
         const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
-        if (!(fabs(cab) > 0.9)) {
+        /* not stacked, or stacked with the projections apart in a's plane
+         * (in-layer neighbours edge to edge; the first of stacked_fast's
+         * tests, the same operations): pair_general, not a lane */
+        const ij_vec3 uA = v3_axpy(dab, -hn, na);
+        const double Rs = gi->r1 + gj->r1;
+        if (!(fabs(cab) > 0.9) || !(v3_norm2(uA) < Rs * Rs)) {
             if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
         }
