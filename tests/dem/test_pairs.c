@@ -61,6 +61,69 @@ static void sample(ij_vec3 P, int ona, ij_vec3 cy, ij_vec3 ny, double Ry, double
     *pt = v3_add(v3_scale(v3_add(P, Q), 0.5), v3_scale(*nr, 0.5 * (sb - sa)));
 }
 
+/* The batch entry (dem_pair_contact_batch) against one pair at a time: a
+ * pair's record, spring and flag must be bit-identical whatever the batch
+ * and the lane it lands in (OpenMP chunks, hence batches, differ between 1
+ * and 2 threads). Sets of NBATCH pairs (copies on floes 2..), each
+ * evaluated in NORDERS orders and splits into batches. */
+#define NBATCH 8
+#define NORDERS 6
+typedef struct {
+    int n, touch[NBATCH];
+    ij_vec3 h[NBATCH];
+    dem_contact_out o[NBATCH];
+} batch_set;
+
+/* pair (0, 1) of d as it is, with its result from dem_pair_contact */
+static void batch_keep(dem *d, batch_set *bs, int t, const ij_vec3 *h, const dem_contact_out *o)
+{
+    const int m = bs->n;
+    const dem_geo *g = d->geo;
+    const double reach = g[0].rout + g[1].rout;
+    if (!(v3_norm2(v3_sub(g[1].x, g[0].x)) < reach * reach)) return; /* the batch takes pairs past the spheres */
+    for (int s = 0; s < 2; s++) {
+        d->geo[2 + 2 * m + s] = d->geo[s];
+        d->v[2 + 2 * m + s] = d->v[s];
+        d->ww[2 + 2 * m + s] = d->ww[s];
+    }
+    bs->touch[m] = t;
+    bs->h[m] = *h;
+    bs->o[m] = *o;
+    bs->n++;
+}
+
+/* returns 1 (a set checked) */
+static int batch_check(dem *d, const batch_set *bs)
+{
+    int pi[NBATCH], pj[NBATCH];
+    for (int m = 0; m < NBATCH; m++) {
+        pi[m] = 2 + 2 * m;
+        pj[m] = 3 + 2 * m;
+    }
+    for (int r = 0; r < NORDERS; r++) {
+        int idx[NBATCH];
+        for (int k = 0; k < NBATCH; k++) /* rotations by r and reversed orders: every pair in every lane */
+            idx[k] = r < 4 ? (k + r) % NBATCH : (NBATCH - 1 - k + 3 * (r - 4)) % NBATCH;
+        ij_vec3 h[NBATCH];
+        dem_contact_out o[NBATCH];
+        unsigned char t[NBATCH];
+        memset(o, 0, sizeof o);
+        memset(t, 0, sizeof t);
+        for (int m = 0; m < NBATCH; m++) h[m] = v3(0, 0, 0);
+        /* split into batches of 1 + r % 3 pairs and the rest */
+        int k0 = 0, first = 1 + r % 3;
+        dem_pair_contact_batch(d, first, pi, pj, idx, h, o, t);
+        k0 = first;
+        dem_pair_contact_batch(d, NBATCH - k0, pi, pj, idx + k0, h, o, t);
+        for (int m = 0; m < NBATCH; m++) {
+            IJ_CHECK(((t[m] & DEM_PAIR_TOUCH) != 0) == (bs->touch[m] != 0));
+            IJ_CHECK(memcmp(&h[m], &bs->h[m], sizeof h[m]) == 0);
+            IJ_CHECK(memcmp(&o[m], &bs->o[m], sizeof o[m]) == 0);
+        }
+    }
+    return 1;
+}
+
 int main(void)
 {
     ij_test_seed(777);
@@ -70,7 +133,13 @@ int main(void)
     dem_set_uniform_water(d, 90, 0, 0, 0);
     dem_add_floe(d, T1_D, T1_H, v3(5, 0, 110), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
     dem_add_floe(d, T1_D, T1_H, v3(15, 0, 110), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
+    /* floes 2.. hold copies of the pairs for the batch check below */
+    for (int m = 0; m < 2 * NBATCH; m++)
+        dem_add_floe(d, T1_D, T1_H, v3(25 + 10 * m, 0, 110), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
     if (dem_prepare(d) != 0) return 1;
+    batch_set bs;
+    bs.n = 0;
+    int nbatch = 0;
     int used = 0, tried = 0, withtilt = 0;
     double worst_f = 0, worst_t = 0, worst_e = 0;
     for (int k = 0; k < 40000 && used < 3000; k++) {
@@ -176,6 +245,22 @@ int main(void)
         int t1 = dem_pair_contact(d, 0, 1, &h1, &o1);
         dem_combine(d, ns, pt, nr, gp, ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass, d->P.mu_ice, &h2, &o2);
         IJ_CHECK(t1 == o2.touching);
+        /* the pair (and, once in a set, one with concentric projections,
+         * which the lanes send to the general path) into the batch set */
+        batch_keep(d, &bs, t1, &h1, &o1);
+        if (bs.n == NBATCH - 1) {
+            g[1].x = v3_add(ca, v3_scale(na, sa + sb - 0.01));
+            ij_vec3 h3 = v3(0, 0, 0);
+            dem_contact_out o3;
+            memset(&o3, 0, sizeof o3);
+            int t3 = dem_pair_contact(d, 0, 1, &h3, &o3);
+            batch_keep(d, &bs, t3, &h3, &o3);
+            g[1].x = cb;
+        }
+        if (bs.n == NBATCH) {
+            nbatch += batch_check(d, &bs);
+            bs.n = 0;
+        }
         if (!o2.touching) continue;
         used++;
         double fs = d->P.kn * 0.05, ts = fs * (Ra + Rb), es = fs * 0.05;
@@ -189,6 +274,9 @@ int main(void)
     printf("stacked pairs: %d compared (%d in the domain, %d tilted > 2.9 deg); worst relative differences: "
            "force %.3g, torque %.3g, energy %.3g\n",
            used, tried, withtilt, worst_f, worst_t, worst_e);
+    printf("batches: %d sets of %d pairs, each evaluated in %d orders and splits, bit-identical to one at a time\n",
+           nbatch, NBATCH, NORDERS);
+    IJ_CHECK(nbatch > 100);
     IJ_CHECK(used > 1000);
     IJ_CHECK(withtilt > 300);
     IJ_CHECK(worst_f < 1e-8);
