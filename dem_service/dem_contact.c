@@ -175,6 +175,7 @@ typedef struct {
 } w3;
 static inline __attribute__((always_inline)) w3 w3_add(w3 a, w3 b) { return (w3){a.x + b.x, a.y + b.y, a.z + b.z}; }
 static inline __attribute__((always_inline)) w3 w3_sub(w3 a, w3 b) { return (w3){a.x - b.x, a.y - b.y, a.z - b.z}; }
+static inline __attribute__((always_inline)) w3 w3_neg(w3 a) { return (w3){-a.x, -a.y, -a.z}; }
 static inline __attribute__((always_inline)) w3 w3_scale(w3 a, dem_v4 s) { return (w3){a.x * s, a.y * s, a.z * s}; }
 /* a - s b: the same IEEE result as v3_axpy(a, -s, b) */
 static inline __attribute__((always_inline)) w3 w3_subs(w3 a, dem_v4 s, w3 b)
@@ -548,9 +549,10 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const dem_v4 e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
     const w3 Tt = w3_cross(ra, Ft);
     /* the record: forces on a, torques on a about ca and on b about cb,
-     * t_b = -(t + (ca - cb) x f) = dab x f - t for each family */
-    const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel), Bd = w3_sub(w3_cross(dab, Fd), Td);
-    const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
+     * t_b = -(t + (ca - cb) x f) for each family (as acc_finish_faces) */
+    const w3 dcab = {-dab.x, -dab.y, -dab.z};
+    const w3 Bel = w3_neg(w3_add(Tel, w3_cross(dcab, Fel))), Bd = w3_neg(w3_add(Td, w3_cross(dcab, Fd)));
+    const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
     const dem_v4 e_el = DEM_B4(0.5) * e3 * iS;
     const int touchb = m4_bits(touch);
     for (int l = 0; l < nl; l++) {

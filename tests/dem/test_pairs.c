@@ -14,6 +14,7 @@
  * plane project inside the other disk); the forces, torques (on both
  * floes) and elastic energy must agree to 1e-8 of their scale (the code's
  * corners: Newton to a residual of 1e-9 m^2). */
+#include <stddef.h>
 #include <string.h>
 
 #include "dem_internal.h"
@@ -59,6 +60,14 @@ static void sample(ij_vec3 P, int ona, ij_vec3 cy, ij_vec3 ny, double Ry, double
     *nr = v3_scale(r, 1.0 / dist);
     *gp = dist - (sa + sb);
     *pt = v3_add(v3_scale(v3_add(P, Q), 0.5), v3_scale(*nr, 0.5 * (sb - sa)));
+}
+
+/* FNV-1a of n bytes (the records, to compare builds) */
+static unsigned long long fnv(unsigned long long h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    for (size_t k = 0; k < n; k++) h = (h ^ b[k]) * 1099511628211ULL;
+    return h;
 }
 
 /* The batch entry (dem_pair_contact_batch) against one pair at a time: a
@@ -140,6 +149,7 @@ int main(void)
     batch_set bs;
     bs.n = 0;
     int nbatch = 0;
+    unsigned long long hash = 14695981039346656037ULL;
     int used = 0, tried = 0, withtilt = 0;
     double worst_f = 0, worst_t = 0, worst_e = 0;
     for (int k = 0; k < 40000 && used < 3000; k++) {
@@ -245,6 +255,9 @@ int main(void)
         int t1 = dem_pair_contact(d, 0, 1, &h1, &o1);
         dem_combine(d, ns, pt, nr, gp, ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass, d->P.mu_ice, &h2, &o2);
         IJ_CHECK(t1 == o2.touching);
+        hash = fnv(hash, &o1, offsetof(dem_contact_out, touching)); /* the fields, not the padding */
+        hash = fnv(hash, &o1.touching, sizeof o1.touching);
+        hash = fnv(hash, &h1, sizeof h1);
         /* the pair (and, once in a set, one with concentric projections,
          * which the lanes send to the general path) into the batch set */
         batch_keep(d, &bs, t1, &h1, &o1);
@@ -276,6 +289,9 @@ int main(void)
            used, tried, withtilt, worst_f, worst_t, worst_e);
     printf("batches: %d sets of %d pairs, each evaluated in %d orders and splits, bit-identical to one at a time\n",
            nbatch, NBATCH, NORDERS);
+    /* the lane code (AVX) and the scalar path (baseline build) do the same
+     * operations per pair: the same hash in both builds */
+    printf("hash of the records: %016llx\n", hash);
     IJ_CHECK(nbatch > 100);
     IJ_CHECK(used > 1000);
     IJ_CHECK(withtilt > 300);
