@@ -10,6 +10,7 @@
 #include "dem_force.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #ifdef __AVX__
 #include <immintrin.h>
@@ -126,6 +127,16 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
 }
 
 static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+
+/* the lane code writes f_el ... tb_damp as 24 consecutive doubles */
+_Static_assert(offsetof(dem_contact_out, f_el) == 0 && offsetof(dem_contact_out, f_damp) == 3 * sizeof(double) &&
+                   offsetof(dem_contact_out, f_t) == 6 * sizeof(double) &&
+                   offsetof(dem_contact_out, t_el) == 9 * sizeof(double) &&
+                   offsetof(dem_contact_out, t_damp) == 12 * sizeof(double) &&
+                   offsetof(dem_contact_out, t_t) == 15 * sizeof(double) &&
+                   offsetof(dem_contact_out, tb_el) == 18 * sizeof(double) &&
+                   offsetof(dem_contact_out, tb_damp) == 21 * sizeof(double) && sizeof(ij_vec3) == 3 * sizeof(double),
+               "dem_contact_out: f_el ... tb_damp as consecutive doubles");
 
 /* A queued stacked pair (from the entry): floes, its records, dab = cb - ca,
  * D2 = |dab|^2, hn = dab.na, cab = na.nb */
@@ -555,6 +566,23 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
     const dem_v4 e_el = DEM_B4(0.5) * e3 * iS;
     const int touchb = m4_bits(touch);
+    /* the first 24 doubles of the record (f_el ... tb_damp) per lane: the
+     * lane vectors of those components in groups of four, transposed */
+    const int wbits = okb & touchb & ((1 << nl) - 1);
+    {
+        const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
+                                 Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
+        for (int g = 0; g < 6; g++) {
+            const __m256d r0 = (__m256d)rows[4 * g], r1 = (__m256d)rows[4 * g + 1];
+            const __m256d r2 = (__m256d)rows[4 * g + 2], r3 = (__m256d)rows[4 * g + 3];
+            const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+            const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+            const __m256d c[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+                                  _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
+            for (int l = 0; l < 4; l++)
+                if (wbits >> l & 1) _mm256_storeu_pd((double *)q[l]->o + 4 * g, c[l]);
+        }
+    }
     for (int l = 0; l < nl; l++) {
         if (!(okb >> l & 1)) continue;
         dem_contact_out *o = q[l]->o;
@@ -564,14 +592,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
             continue;
         }
         *q[l]->hist = w3_lane(h, l);
-        o->f_el = w3_lane(Fel, l);
-        o->f_damp = w3_lane(Fd, l);
-        o->f_t = w3_lane(Ft, l);
-        o->t_el = w3_lane(Tel, l);
-        o->t_damp = w3_lane(Td, l);
-        o->t_t = w3_lane(Tt, l);
-        o->tb_el = w3_lane(Bel, l);
-        o->tb_damp = w3_lane(Bd, l);
         o->tb_t = w3_lane(Bt, l);
         o->e_el = e_el[l];
         o->e_t = e_t[l];
