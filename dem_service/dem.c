@@ -1070,7 +1070,7 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
-#define DEM_PAIR_BATCH 128 /* candidate pairs a call of dem_pair_contact_batch */
+#define DEM_PAIR_BATCH 512 /* candidate pairs a call of dem_pair_contact_batch */
 
 int dem_step(dem *d)
 {
