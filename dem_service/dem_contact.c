@@ -962,6 +962,7 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
     return o->touching;
 }
 
+#ifdef __AVX__
 /* nq (1-4) queued stacked pairs in the lanes of stacked_fast4 (a partial
  * block padded with repeats of its first pair, whose results are
  * discarded). Without AVX (the baseline build) the entry calls the scalar
@@ -969,19 +970,13 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
 static inline __attribute__((always_inline)) void stacked_block(const dem *d, const dem_qpair *qb, int nq,
                                                                 unsigned char *touch)
 {
-#ifdef __AVX__
     const dem_qpair *q[4] = {&qb[0], &qb[nq > 1 ? 1 : 0], &qb[nq > 2 ? 2 : 0], &qb[nq > 3 ? 3 : 0]};
     int res[4];
     stacked_fast4(d, q, nq, res);
     for (int l = 0; l < nq; l++)
         if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
-#else /* (not reached: without AVX the entry calls stacked_fast directly) */
-    (void)d;
-    (void)qb;
-    (void)nq;
-    (void)touch;
-#endif
 }
+#endif
 
 /* Floe-floe pairs, n at a time (see the top and dem_internal.h): pair k is
  * p = pidx[k] (k itself when pidx is NULL), floes pi[p], pj[p], records
@@ -997,8 +992,10 @@ static inline __attribute__((always_inline)) void stacked_block(const dem *d, co
 void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
                             dem_contact_out *pout, unsigned char *touch)
 {
+#ifdef __AVX__
     dem_qpair qb[4];
     int nq = 0;
+#endif
     for (int k = 0; k < n; k++) {
         const int p = pidx ? pidx[k] : k, i = pi[p], j = pj[p];
         const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
@@ -1018,8 +1015,9 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         }
         /* the same dot products as in the bound (the compiler shares them) */
         const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
+#ifdef __AVX__
         /* not stacked, or stacked with the projections apart in a's plane
-         * (in-layer neighbours edge to edge; the first of stacked_fast's
+         * (in-layer neighbours edge to edge; the first of stacked_fast4's
          * tests, the same operations): pair_general, not a lane */
         const ij_vec3 uA = v3_axpy(dab, -hn, na);
         const double Rs = gi->r1 + gj->r1;
@@ -1027,11 +1025,15 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
             if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
         }
-#ifndef __AVX__
-        (void)qb;
+#else
+        if (!(fabs(cab) > 0.9)) {
+            if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            continue;
+        }
+        /* (the scalar fast path makes the projection test itself) */
         if (stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
-        continue;
 #endif
+#ifdef __AVX__
         dem_qpair *e = &qb[nq++];
         e->i = i;
         e->j = j;
@@ -1048,8 +1050,11 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
             stacked_block(d, qb, 4, touch);
             nq = 0;
         }
+#endif
     }
+#ifdef __AVX__
     if (nq) stacked_block(d, qb, nq, touch);
+#endif
 }
 
 /* One pair: the bounding spheres, then the batch of one (the same result
