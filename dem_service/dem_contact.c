@@ -155,8 +155,9 @@ typedef struct {
  * lane-wise (no lane permutations), so a pair's result does not depend on
  * its lane or on the other pairs of the block; branches of the scalar
  * formulas are lane selects (both sides computed, the scalar's side kept
- * bit for bit). With AVX a dem_v4 is one register; the baseline (SSE2)
- * build compiles the same code on register pairs. */
+ * bit for bit). Only with AVX (a dem_v4 is one register there); the
+ * baseline (SSE2) build uses the scalar stacked_fast below, which does the
+ * same operations per pair (on register pairs the lane code was slower). */
 typedef long long dem_m4 __attribute__((vector_size(32)));
 #define DEM_M4B(x) ((dem_m4){(x), (x), (x), (x)})
 #define DEM_ABS4(v) ((dem_v4)((dem_m4)(v) & DEM_M4B(0x7fffffffffffffffLL)))
@@ -636,11 +637,10 @@ static inline __attribute__((always_inline)) int side_add(double kn, double cn, 
     return 1;
 }
 
-
-
-/* The stacked fast path without AVX: the same samples and sums as the
- * lane version above, one sample at a time (side_add, face_add), the faces
- * folded by faces_fold and written by acc_finish_faces (dem_force.h). */
+/* The stacked fast path without AVX, one pair at a time: the same samples
+ * and sums, in the same order, as each lane of stacked_fast4 above, one
+ * sample at a time (side_add, face_add), the faces folded by faces_fold and
+ * written by acc_finish_faces (dem_force.h). */
 static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
                                                   double D2, double hn, double cab, ij_vec3 *hist,
                                                   dem_contact_out *o)
