@@ -1296,11 +1296,11 @@ static int floe_shadowed(dem *d, int i)
     return 0;
 }
 
-/* The contacts of pairs p0 .. p0+3 (lanes past np excluded by live):
- * the bounding-sphere test decides most of them without the call
- * (dem_pair_contact starts with the same test); an apart pair needs its
- * spring and flag reset only if it touched. */
-static inline void pair_block(dem *d, int p0, unsigned inside, unsigned live)
+/* Pairs p0 .. p0+3 (lanes past np excluded by live) after the
+ * bounding-sphere test (inside): an apart pair needs its spring and flag
+ * reset only if it touched; the others are appended to cand (nc of them
+ * already) for dem_pair_contact_batch. Returns the new count. */
+static inline int pair_block(dem *d, int p0, unsigned inside, unsigned live, int *cand, int nc)
 {
     /* byte l of lane_bytes[m] is 0xff when bit l of m is set */
     static const uint32_t lane_bytes[16] = {
@@ -1317,13 +1317,15 @@ static inline void pair_block(dem *d, int p0, unsigned inside, unsigned live)
                 pt[l] = 0;
             }
         }
-    for (unsigned m = inside & live; m; m &= m - 1) {
+    for (unsigned m = inside & live; m; m &= m - 1) { /* to the batch, which sets the flag again */
         const int p = p0 + __builtin_ctz(m);
-        d->ptouch[p] = dem_pair_contact(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p]) ? DEM_PAIR_TOUCH : 0;
+        pt[p - p0] = 0;
+        cand[nc++] = p;
     }
+    return nc;
 }
 
-static void pair_blocks(dem *d, int c)
+static int pair_blocks(dem *d, int c, int *cand, int nc)
 {
     const int p0 = 4 * c, np = d->np;
     const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
@@ -1348,7 +1350,7 @@ static void pair_blocks(dem *d, int c)
         if (!(v3_norm2(dab) >= reach * reach)) inside |= 1u << l;
     }
 #endif
-    pair_block(d, p0, inside, live);
+    return pair_block(d, p0, inside, live, cand, nc);
 }
 
 /* Room for the block sums and the drag notes of n floes. */
@@ -1372,6 +1374,8 @@ static int blocks_reserve(dem *d, int n)
     return 0;
 }
 
+#define DEM_PAIR_BATCH 512 /* candidate pairs a call of dem_pair_contact_batch */
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
@@ -1389,14 +1393,25 @@ int dem_step(dem *d)
         d->water_stale = 0;
     }
     /* exposure of every floe, then the contacts of the pairs in blocks of 4
-     * (parallel; each iteration writes its floe's flag or its pairs' records) */
+     * (parallel; each iteration writes its floe's flag or its pairs' records):
+     * the pairs past the bounding spheres go DEM_PAIR_BATCH at a time to
+     * dem_pair_contact_batch (whose result per pair does not depend on the
+     * batch, so the chunks of the threads do not matter) */
     const int nblk = (np + 3) / 4;
 #pragma omp parallel if (n > 512)
     {
+        int cand[DEM_PAIR_BATCH + 4], nc = 0;
 #pragma omp for schedule(static) nowait
         for (int i = 0; i < n; i++) d->exposed[i] = !floe_shadowed(d, i);
-#pragma omp for schedule(static)
-        for (int c = 0; c < nblk; c++) pair_blocks(d, c);
+#pragma omp for schedule(static) nowait
+        for (int c = 0; c < nblk; c++) {
+            nc = pair_blocks(d, c, cand, nc);
+            if (nc >= DEM_PAIR_BATCH) {
+                dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
+                nc = 0;
+            }
+        }
+        if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
     }
     double t1 = ij_wtime();
     const int nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;
