@@ -76,9 +76,12 @@ int main(void)
     double T = nsteps * dem_dt(f.d);
     printf("energy drift %.2e, |L| drift %.2e, world L change %.2e; precession %.8f rad/s (theory %.8f)\n",
            emax, lmax, ldir, phase / T, Omega);
-    /* implicit midpoint keeps E and |L| to the fixed-point tolerance: 1e-9 */
-    IJ_CHECK(emax < 1e-9);
-    IJ_CHECK(lmax < 1e-9);
+    /* the implicit midpoint rule (solved in closed form, docs/model.md part 3
+     * section 2) keeps E and |L| exactly; what is left is round-off, at most
+     * a few ulp a step piling up linearly: 1e5 steps x ~2e-16 = 2e-11, so the
+     * tolerance 5e-11 (seen: ~3e-15, a random walk) */
+    IJ_CHECK(emax < 5e-11);
+    IJ_CHECK(lmax < 5e-11);
     /* the world vector L drifts with the O(dt^2) splitting of body rotation and
      * orientation update: w dt = 2e-3 over 1e5 steps -> bound 1e-3 */
     IJ_CHECK(ldir < 1e-3);
