@@ -1,16 +1,19 @@
 /* icejam-bench-dem: floe-steps per second of a dense jam against a barrier.
  *
  *   icejam-bench-dem [--floes 8000] [--steps 500] [--settle 1500] [--threads "1 2"] [--skin 0.3]
- *                    [--save FILE | --load FILE]
+ *                    [--save FILE | --load FILE] [--save-end FILE]
  *
  * --save writes the settled floes (x, v, q, w per floe, binary); --load starts
  * from such a file instead of settling (tangential springs restart at zero),
  * e.g. for callgrind runs where settling would take most of the time.
+ * --save-end writes the floes after the last timed run, in the same format:
+ * the check that two builds or thread counts give the same bits (`cmp`).
  *
  * A flat rectangular channel (bed of triangles, side walls), still water
  * 1.5 m deep, a barrier; floes (Table 1 size) packed in layers against it and
- * pushed by a porous force so the jam stays compact. After settling, the same
- * state is timed on each thread count; figures and phase shares are printed
+ * pushed by a porous force so the jam stays compact. After settling, the jam
+ * is timed on each thread count in turn (each run goes on from the state the
+ * one before left: the settled jam changes little); figures and phase shares are printed
  * (docs/bench-dem.md). */
 #include <math.h>
 #include <stdio.h>
@@ -96,12 +99,29 @@ static dem *make_jam(int nfloes, double skin, double *len, int place)
     return d;
 }
 
+/* x, v, q, w_body of every floe, binary (the format --load reads) */
+static int save_floes(dem *d, const char *path)
+{
+    FILE *sf = fopen(path, "wb");
+    int n = dem_nfloes(d), ok = sf && fwrite(&n, sizeof n, 1, sf) == 1;
+    for (int k = 0; ok && k < n; k++) {
+        ij_vec3 x, v, w;
+        ij_quat q;
+        dem_floe_state(d, k, &x, &v, &q, &w);
+        double b[13] = {x.x, x.y, x.z, v.x, v.y, v.z, q.w, q.x, q.y, q.z, w.x, w.y, w.z};
+        ok = fwrite(b, sizeof b, 1, sf) == 1;
+    }
+    if (sf && fclose(sf) != 0) ok = 0;
+    if (!ok) fprintf(stderr, "icejam-bench-dem: cannot write %s\n", path);
+    return ok ? 0 : -1;
+}
+
 int main(int argc, char **argv)
 {
     ij_log_set_program("icejam-bench-dem");
     int nf = 8000, steps = 500, settle = 1500;
     double skin = 0.3;
-    const char *threads = "1 2", *save = NULL, *load = NULL;
+    const char *threads = "1 2", *save = NULL, *load = NULL, *save_end = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--floes") && i + 1 < argc) nf = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--steps") && i + 1 < argc) steps = atoi(argv[++i]);
@@ -110,9 +130,10 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--skin") && i + 1 < argc) skin = atof(argv[++i]);
         else if (!strcmp(argv[i], "--save") && i + 1 < argc) save = argv[++i];
         else if (!strcmp(argv[i], "--load") && i + 1 < argc) load = argv[++i];
+        else if (!strcmp(argv[i], "--save-end") && i + 1 < argc) save_end = argv[++i];
         else {
             fprintf(stderr, "usage: icejam-bench-dem [--floes N] [--steps N] [--settle N] [--threads \"1 2\"] "
-                            "[--skin M] [--save FILE | --load FILE]\n");
+                            "[--skin M] [--save FILE | --load FILE] [--save-end FILE]\n");
             return 2;
         }
     }
@@ -146,22 +167,7 @@ int main(int argc, char **argv)
     dem_set_threads(d, 2);
     for (int s = 0; s < settle; s++)
         if (dem_step(d) != 0) return 1;
-    if (save) {
-        FILE *sf = fopen(save, "wb");
-        int n = dem_nfloes(d);
-        if (!sf || fwrite(&n, sizeof n, 1, sf) != 1) {
-            fprintf(stderr, "icejam-bench-dem: cannot write %s\n", save);
-            return 1;
-        }
-        for (int k = 0; k < n; k++) {
-            ij_vec3 x, v, w;
-            ij_quat q;
-            dem_floe_state(d, k, &x, &v, &q, &w);
-            double b[13] = {x.x, x.y, x.z, v.x, v.y, v.z, q.w, q.x, q.y, q.z, w.x, w.y, w.z};
-            fwrite(b, sizeof b, 1, sf);
-        }
-        fclose(sf);
-    }
+    if (save && save_floes(d, save) != 0) return 1;
     printf("settled: %d floe-floe contacts touching (%.2f per floe), %d pairs in the Verlet list\n",
            dem_ncontacts(d), 2.0 * dem_ncontacts(d) / dem_nfloes(d), dem_npairs(d));
     char buf[256];
@@ -192,6 +198,7 @@ int main(int argc, char **argv)
             if (ph1[k] > ph0[k]) printf("    %-28s %5.1f %%\n", names[k], 100.0 * (ph1[k] - ph0[k]) / el);
         fflush(stdout);
     }
+    if (save_end && save_floes(d, save_end) != 0) return 1;
     dem_free(d);
     return 0;
 }
