@@ -128,6 +128,36 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
 
 static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
 
+/* Start of the closest-pair refinement of pair_general: one Newton step on
+ * F(s, t) = |pa(s) - pb(t)|^2 / 2 over the two rim angles,
+ * pa(s) = ca + Ra (cos s ua + sin s va), va = na x ua, and
+ * pb(t) = cb + Rb (cos t ub + sin t vb), vb = nb x ub, from the rim points
+ * towards the other centre, s = t = 0 (ua given, ub = unit perp(-dab, nb)):
+ * (s, t) = -H^-1 grad F. *pa = pa(s) when H is positive definite and
+ * |s| < 0.25, else unchanged. Only a start: the refinement after it (the
+ * same test, the same cap) decides the pair, also when the closest pair is
+ * not rim against rim (docs/model.md part 3, "Closest points of two disks"). */
+static inline __attribute__((always_inline)) void rim_newton(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb,
+                                                             double Rb, ij_vec3 dab, ij_vec3 ua, ij_vec3 *pa)
+{
+    const ij_vec3 w = v3_perp(v3_neg(dab), nb);
+    const double wm2 = v3_norm2(w);
+    if (!(wm2 > 1e-18 * Rb * Rb)) return;
+    const ij_vec3 ub = v3_scale(w, 1.0 / sqrt(wm2));
+    const ij_vec3 va = v3_cross(na, ua), vb = v3_cross(nb, ub);
+    const ij_vec3 r = v3_sub(v3_axpy(ca, Ra, ua), v3_axpy(cb, Rb, ub));
+    const double g1 = Ra * v3_dot(r, va), g2 = -Rb * v3_dot(r, vb);
+    const double h11 = Ra * (Ra - v3_dot(r, ua)), h22 = Rb * (Rb + v3_dot(r, ub));
+    const double h12 = -Ra * Rb * v3_dot(va, vb);
+    const double det = h11 * h22 - h12 * h12;
+    if (!(h11 > 0) || !(det > 1e-12 * h11 * h22)) return;
+    const double s = (h12 * g2 - h22 * g1) / det;
+    if (!(fabs(s) < 0.25)) return;
+    /* cos, sin to |s|^6 / 720 (< 3.4e-7 at 0.25: a start only) */
+    const double s2 = s * s, cs = 1 - s2 * (0.5 - s2 * (1.0 / 24)), ss = s * (1 - s2 * (1.0 / 6 - s2 * (1.0 / 120)));
+    *pa = v3_axpy(v3_axpy(ca, Ra * cs, ua), Ra * ss, va);
+}
+
 /* the lane code writes f_el ... tb_damp as 24 consecutive doubles */
 _Static_assert(offsetof(dem_contact_out, f_el) == 0 && offsetof(dem_contact_out, f_damp) == 3 * sizeof(double) &&
                    offsetof(dem_contact_out, f_t) == 6 * sizeof(double) &&
@@ -900,7 +930,10 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
     {
         /* The closest pair of the two core disks, by alternating projections
          * (convex sets: converges to the closest points) started from A's rim
-         * point towards B's centre, where edge-to-edge contacts already are.
+         * point of one Newton step on the two rim angles from the rim points
+         * towards the other centre (rim_newton; near-parallel neighbours edge
+         * to edge converge there in one iteration instead of stopping at the
+         * cap millimetres short).
          * At the closest pair the force k delta n is the exact gradient of the
          * contact energy (envelope theorem), so the contact is conservative;
          * a rim point only "towards the other centre" is not, once floes tilt
@@ -909,6 +942,7 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
         ij_vec3 u = v3_perp(dab, na);
         double um = v3_norm(u);
         pa[0] = um > 1e-9 * Ra ? v3_axpy(ca, Ra / um, u) : ca;
+        if (um > 1e-9 * Ra) rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(u, 1.0 / um), &pa[0]);
         pb[0] = disk_closest(cb, nb, Rb, pa[0]);
         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa[0], &pb[0]);
         ns = 1;
