@@ -152,10 +152,17 @@ static inline ij_vec3 q4_rotate_inv(ij_quat q, ij_vec3 v)
 /* Columns of the rotation matrix: body axes in the world frame. */
 static inline void q4_axes(ij_quat q, ij_vec3 *ex, ij_vec3 *ey, ij_vec3 *ez)
 {
-    double w = q.w, x = q.x, y = q.y, z = q.z;
-    *ex = v3(1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y));
-    *ey = v3(2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x));
-    *ez = v3(2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y));
+    /* 1 - 2 (y^2 + z^2), 2 (x y + w z), ... with the doubled components
+     * x2 = 2 x etc.: the same bits (doubling is exact and commutes with the
+     * rounding of products and sums, barring overflow/underflow), 24
+     * operations instead of 30 */
+    const double w = q.w, x = q.x, y = q.y, z = q.z;
+    const double x2 = x + x, y2 = y + y, z2 = z + z;
+    const double xx = x * x2, yy = y * y2, zz = z * z2, xy = x * y2, xz = x * z2, yz = y * z2;
+    const double wx = w * x2, wy = w * y2, wz = w * z2;
+    *ex = v3(1 - (yy + zz), xy + wz, xz - wy);
+    *ey = v3(xy - wz, 1 - (xx + zz), yz + wx);
+    *ez = v3(xz + wy, yz - wx, 1 - (xx + yy));
 }
 
 #endif

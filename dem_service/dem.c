@@ -1016,10 +1016,28 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
     const gather_v4 z4 = {0, 0, 0, 0};
     gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
     double f8 = 0, t8 = 0;                         /* ft.z, tt.z */
+#ifdef DEM_LIST_AVX2
+    /* the touch flags of 8 list entries at a time: one gather of the
+     * compact flags (4 bytes from ptouch + p; ptouch has 4 spare bytes past
+     * the end), bit 0 to the sign, a mask; then the touching records in
+     * list order (the same sums in the same order as one by one) */
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    for (int kb = k0; kb < k1; kb += 8) {
+        const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(k1 - kb), lane);
+        const __m256i vp = _mm256_maskload_epi32(&d->adj[kb], live);
+        const __m256i fl = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)d->ptouch,
+                                                       vp, live, 1);
+        _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
+        for (unsigned m = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_slli_epi32(fl, 31))); m;
+             m &= m - 1) {
+            const int p = d->adj[kb + __builtin_ctz(m)];
+#else
     for (int k = k0; k < k1; k++) {
-        int p = d->adj[k];
-        const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
-        if (!(fl & DEM_PAIR_TOUCH)) continue;
+        {
+            const int p = d->adj[k];
+            const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
+            if (!(fl & DEM_PAIR_TOUCH)) continue;
+#endif
         const int mine = d->pi[p] == i;
         const dem_contact_out *o = &d->pout[p];
         const double *pf = &o->f_el.x;
@@ -1044,6 +1062,7 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
         eel += 0.5 * o->e_el;
         eelt += 0.5 * o->e_t;
         if (o->overlap > ovl) ovl = o->overlap;
+        }
     }
     const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
     const ij_vec3 te = v3(t0[0], t0[1], t0[2]), td = v3(t0[3], t1[0], t1[1]), tt = v3(t1[2], t1[3], t8);
@@ -1098,9 +1117,7 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
 static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
 {
     const double dt = d->dt;
-    /* the sums of the forces of each kind */
-    const double *fa = &a->fk[0].x;
-    for (int k = 0; k < 3 * DEM_F_NKIND; k++) b->imp[k] += fa[k];
+    /* (the sums of the forces of each kind: at the end of pass_block) */
     b->e_el += a->eel;
     b->e_t += a->eelt;
     if (a->ovl > b->ovl) b->ovl = a->ovl;
@@ -1176,7 +1193,12 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
         integrate_floe(d, i, a, b);
         floe_water(d, i);
         const ij_vec3 x = d->x[i];
-        if (b->fail < 0 && (a->ovl > lim || !isfinite(x.x) || !isfinite(x.y) || !isfinite(x.z))) {
+        /* moved since the list build; a non-finite x gives r2 NaN or inf, so
+         * the finiteness test is only needed when r2 <= skin2 fails */
+        const double r2 = v3_norm2(v3_sub(x, d->xbuild[i]));
+        b->rebuild |= r2 > skin2;
+        if (b->fail < 0 &&
+            (a->ovl > lim || (!(r2 <= skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
             b->fail = i;
             b->fail_ovl = a->ovl;
         }
@@ -1191,8 +1213,16 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
             dsec[b->ndrag] = sec;
             dx[b->ndrag++] = fx;
         }
-        b->rebuild |= v3_norm2(v3_sub(x, d->xbuild[i])) > skin2;
     }
+    /* the sums of the forces of each kind over the block, floe by floe in
+     * index order (fk is not changed after the floe's gather): in local
+     * accumulators, which stay in registers */
+    enum { NF = 3 * DEM_F_NKIND };
+    double s[NF] = {0};
+    const double *fa = &d->fk[(size_t)i0 * DEM_F_NKIND].x;
+    for (int i = i0; i < i1; i++, fa += NF)
+        for (int k = 0; k < NF; k++) s[k] += fa[k];
+    memcpy(b->imp, s, sizeof s);
 }
 
 static double sum_energy(const dem *d, dem_energy *e)
