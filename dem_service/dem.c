@@ -1167,6 +1167,216 @@ static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
     refresh_axes(d, i);
 }
 
+#ifdef __AVX__
+/* Four consecutive floes' integrate_floe at once, one floe a lane (GCC
+ * vector extensions): per lane exactly the operations of integrate_floe, in
+ * the same order (-ffp-contract=off: no fusing), so the same bits. The
+ * lanes of a held floe, of a turn of 0.1 rad or more in a step (the series
+ * branch of q4_exp_half) or of a product farther than 1e-8 from unit
+ * length (q4_renormalize's exact branch) are redone by integrate_floe; the
+ * block sums are added floe by floe in index order. */
+#include <immintrin.h>
+typedef double v4d __attribute__((vector_size(32)));
+typedef struct {
+    v4d x, y, z;
+} v4d3;
+static inline v4d bc4(double s) { return (v4d){s, s, s, s}; }
+static inline v4d ld4(const double *p)
+{
+    v4d v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+static inline v4d3 of4(ij_vec3 a, ij_vec3 b, ij_vec3 c, ij_vec3 e)
+{
+    return (v4d3){{a.x, b.x, c.x, e.x}, {a.y, b.y, c.y, e.y}, {a.z, b.z, c.z, e.z}};
+}
+/* 4 consecutive vec3 (12 doubles) to x, y, z lanes and back: 3 loads,
+ * 3 128-bit permutes, 3 shuffles */
+static inline v4d3 ld43(const ij_vec3 *p)
+{
+    const double *q = &p[0].x;
+    const __m256d r0 = _mm256_loadu_pd(q), r1 = _mm256_loadu_pd(q + 4), r2 = _mm256_loadu_pd(q + 8);
+    const __m256d u0 = _mm256_permute2f128_pd(r0, r1, 0x30); /* x0 y0 x2 y2 */
+    const __m256d u1 = _mm256_permute2f128_pd(r0, r2, 0x21); /* z0 x1 z2 x3 */
+    const __m256d u2 = _mm256_permute2f128_pd(r1, r2, 0x30); /* y1 z1 y3 z3 */
+    return (v4d3){(v4d)_mm256_shuffle_pd(u0, u1, 0xA), (v4d)_mm256_shuffle_pd(u0, u2, 0x5),
+                  (v4d)_mm256_shuffle_pd(u1, u2, 0xA)};
+}
+static inline void st43(ij_vec3 *p, v4d3 a)
+{
+    double *q = &p[0].x;
+    const __m256d X = (__m256d)a.x, Y = (__m256d)a.y, Z = (__m256d)a.z;
+    const __m256d u0 = _mm256_shuffle_pd(X, Y, 0x0); /* x0 y0 x2 y2 */
+    const __m256d u1 = _mm256_shuffle_pd(Z, X, 0xA); /* z0 x1 z2 x3 */
+    const __m256d u2 = _mm256_shuffle_pd(Y, Z, 0xF); /* y1 z1 y3 z3 */
+    _mm256_storeu_pd(q, _mm256_permute2f128_pd(u0, u1, 0x20));
+    _mm256_storeu_pd(q + 4, _mm256_permute2f128_pd(u2, u0, 0x30));
+    _mm256_storeu_pd(q + 8, _mm256_permute2f128_pd(u1, u2, 0x31));
+}
+/* 4 x 4 transpose (rows r[l] to lanes o[k]) */
+static inline void tr44(const __m256d r[4], v4d o[4])
+{
+    const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
+    const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
+    o[0] = (v4d)_mm256_permute2f128_pd(t0, t2, 0x20);
+    o[1] = (v4d)_mm256_permute2f128_pd(t1, t3, 0x20);
+    o[2] = (v4d)_mm256_permute2f128_pd(t0, t2, 0x31);
+    o[3] = (v4d)_mm256_permute2f128_pd(t1, t3, 0x31);
+}
+_Static_assert(offsetof(dem_floe_acc, fd) == offsetof(dem_floe_acc, fe) + 3 * sizeof(double) &&
+                   offsetof(dem_floe_acc, ft) == offsetof(dem_floe_acc, fe) + 6 * sizeof(double) &&
+                   offsetof(dem_floe_acc, te) == offsetof(dem_floe_acc, fe) + 9 * sizeof(double) &&
+                   offsetof(dem_floe_acc, td) == offsetof(dem_floe_acc, fe) + 12 * sizeof(double) &&
+                   offsetof(dem_floe_acc, tt) == offsetof(dem_floe_acc, fe) + 15 * sizeof(double) &&
+                   offsetof(dem_floe_acc, ff) == offsetof(dem_floe_acc, fe) + 18 * sizeof(double) &&
+                   sizeof(ij_quat) == 4 * sizeof(double),
+               "dem_floe_acc: fe .. ff as 21 consecutive doubles");
+static inline v4d3 add43(v4d3 a, v4d3 b) { return (v4d3){a.x + b.x, a.y + b.y, a.z + b.z}; }
+static inline v4d3 scale43(v4d3 a, v4d s) { return (v4d3){a.x * s, a.y * s, a.z * s}; }
+static inline v4d3 axpy43(v4d3 a, v4d s, v4d3 b) { return (v4d3){a.x + s * b.x, a.y + s * b.y, a.z + s * b.z}; }
+static inline v4d dot43(v4d3 a, v4d3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static inline ij_vec3 lane3(v4d3 a, int l) { return v3(a.x[l], a.y[l], a.z[l]); }
+#define ACC4(f) of4(a[0].f, a[1].f, a[2].f, a[3].f)
+
+static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b);
+
+static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b)
+{
+    const double dts = d->dt;
+    const v4d dt = bc4(dts), half = bc4(0.5), one = bc4(1.0), two = bc4(2.0);
+    /* the 21 doubles fe .. ff of the 4 accumulators: 5 4 x 4 transposes and ff.z */
+    v4d E[21];
+    for (int k = 0; k < 5; k++) {
+        const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 4 * k), _mm256_loadu_pd(&a[1].fe.x + 4 * k),
+                              _mm256_loadu_pd(&a[2].fe.x + 4 * k), _mm256_loadu_pd(&a[3].fe.x + 4 * k)};
+        tr44(r, &E[4 * k]);
+    }
+    E[20] = (v4d){a[0].ff.z, a[1].ff.z, a[2].ff.z, a[3].ff.z};
+    const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], E[8]};
+    const v4d3 te = {E[9], E[10], E[11]}, td = {E[12], E[13], E[14]}, tt = {E[15], E[16], E[17]};
+    const v4d3 ff = {E[18], E[19], E[20]}, fg = ACC4(fk[DEM_F_GRAVITY]);
+    const v4d3 tf = ld43(&d->tf[i]);
+    const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
+    const v4d3 tq = add43(add43(te, td), add43(tt, tf));
+    const v4d3 v0 = ld43(&d->v[i]);
+    const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
+    const v4d3 vm = scale43(add43(v0, v1), half);
+    const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
+    const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
+    const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
+    const v4d3 w0 = ld43(&d->wb[i]);
+    const v4d dtI1 = dt / I1, hdtI1 = half * dtI1;
+    const v4d w1z = w0.z + dt / I3 * tb.z, wmz = half * (w0.z + w1z);
+    const v4d h = hdtI1 * (I3 - I1) * wmz, hc = h / (one + h * h);
+    const v4d px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
+    const v4d e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
+    const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
+    const v4d3 wmb = {px + e_x, py + e_y, wmz};
+    const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
+    const v4d wd = dt * (dot43(fd, vm) + dot43(td, wmw));
+    const v4d wt = dt * (dot43(ft, vm) + dot43(tt, wmw));
+    const v4d wf = dt * (dot43(ff, vm) + dot43(tf, wmw));
+    const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
+    /* q4_exp_half(w1 dt), its series branch */
+    const v4d3 hv = scale43(w1, dt);
+    const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
+    v4d sn = bc4(1.0 / 362880.0);
+    sn = bc4(-1.0 / 5040.0) + x2 * sn;
+    sn = bc4(1.0 / 120.0) + x2 * sn;
+    sn = bc4(-1.0 / 6.0) + x2 * sn;
+    const v4d sh = half + half * (x2 * sn);
+    v4d cs = bc4(1.0 / 40320.0);
+    cs = bc4(-1.0 / 720.0) + x2 * cs;
+    cs = bc4(1.0 / 24.0) + x2 * cs;
+    cs = bc4(-0.5) + x2 * cs;
+    const v4d bw = one + x2 * cs, bx = hv.x * sh, by = hv.y * sh, bz = hv.z * sh;
+    /* q4_mul(q, exp), then q4_renormalize's short branch */
+    v4d Q[4];
+    {
+        const double *qp = &d->q[i].w;
+        const __m256d r[4] = {_mm256_loadu_pd(qp), _mm256_loadu_pd(qp + 4), _mm256_loadu_pd(qp + 8),
+                              _mm256_loadu_pd(qp + 12)};
+        tr44(r, Q);
+    }
+    const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
+    const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
+    const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
+    const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one, fn = one - half * en;
+    const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
+    /* q4_axes and refresh_axes */
+    const v4d x2q = x + x, y2q = y + y, z2q = z + z;
+    const v4d xx = x * x2q, yy = y * y2q, zz = z * z2q, xy = x * y2q, xz = x * z2q, yz = y * z2q;
+    const v4d wx = w * x2q, wy = w * y2q, wz = w * z2q;
+    const v4d3 ex = {one - (yy + zz), xy + wz, xz - wy};
+    const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
+    const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
+    const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
+    /* the lanes the vector path gives exactly */
+    /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN), none held */
+    const __m256d ok = _mm256_and_pd(_mm256_cmp_pd((__m256d)a2, _mm256_set1_pd(0.01), _CMP_LT_OQ),
+                                     _mm256_cmp_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), (__m256d)en),
+                                                   _mm256_set1_pd(1e-8), _CMP_LT_OQ));
+    uint32_t held4;
+    memcpy(&held4, &d->held[i], sizeof held4);
+    if (_mm256_movemask_pd(ok) == 15 && held4 == 0) { /* (the usual case) */
+        st43(&d->v[i], v1);
+        st43(&d->x[i], x1);
+        st43(&d->wb[i], w1);
+        st43(&d->ex[i], ex);
+        st43(&d->ey[i], ey);
+        st43(&d->ez[i], ez);
+        st43(&d->ww[i], ww);
+        {
+            const __m256d r[4] = {(__m256d)w, (__m256d)x, (__m256d)y, (__m256d)z};
+            v4d o[4];
+            tr44(r, o);
+            double *qp = &d->q[i].w;
+            for (int l = 0; l < 4; l++) memcpy(qp + 4 * l, &o[l], sizeof o[l]);
+        }
+        for (int l = 0; l < 4; l++) {
+            const int k = i + l;
+            b->e_el += a[l].eel;
+            b->e_t += a[l].eelt;
+            if (a[l].ovl > b->ovl) b->ovl = a[l].ovl;
+            b->w_damp += wd[l];
+            b->w_tan += wt[l];
+            b->w_fluid += wf[l];
+            dem_geo *g = &d->geo[k];
+            g->x = d->x[k];
+            g->n = d->ez[k];
+        }
+        return;
+    }
+    for (int l = 0; l < 4; l++) {
+        const int k = i + l;
+        if (d->held[k] || !(a2[l] < 0.01) || !(fabs(en[l]) < 1e-8)) {
+            integrate_floe(d, k, &a[l], b);
+            continue;
+        }
+        b->e_el += a[l].eel;
+        b->e_t += a[l].eelt;
+        if (a[l].ovl > b->ovl) b->ovl = a[l].ovl;
+        b->w_damp += wd[l];
+        b->w_tan += wt[l];
+        b->w_fluid += wf[l];
+        d->v[k] = lane3(v1, l);
+        d->x[k] = lane3(x1, l);
+        d->wb[k] = lane3(w1, l);
+        d->q[k] = q4(w[l], x[l], y[l], z[l]);
+        const ij_vec3 ezl = lane3(ez, l);
+        d->ex[k] = lane3(ex, l);
+        d->ey[k] = lane3(ey, l);
+        d->ez[k] = ezl;
+        d->ww[k] = lane3(ww, l);
+        dem_geo *g = &d->geo[k];
+        g->x = d->x[k];
+        g->n = ezl;
+    }
+}
+#undef ACC4
+#endif
+
 /* Forces on the floes of block b, then their integration (pre: their
  * forces, evaluated already, or NULL), and what used to be the serial
  * pass over the floes (checks, list age; piers and the sections' drag
@@ -1185,13 +1395,26 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
     const double sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0;
     int *dsec = &d->drag_sec[i0];
     double *dx = &d->drag_x[i0];
-    for (int i = i0; i < i1; i++) {
-        dem_floe_acc acc;
-        const dem_floe_acc *a = &acc;
-        if (pre) a = &pre[i];
-        else b->touch += gather_floe(d, i, &acc);
-        integrate_floe(d, i, a, b);
-        floe_water(d, i);
+    for (int i4 = i0; i4 < i1;) {
+        dem_floe_acc acc[4];
+        const dem_floe_acc *a4 = acc;
+#ifdef __AVX__
+        const int nl = i4 + 4 <= i1 ? 4 : 1;
+#else
+        const int nl = 1;
+#endif
+        if (pre) a4 = &pre[i4];
+        else
+            for (int l = 0; l < nl; l++) b->touch += gather_floe(d, i4 + l, &acc[l]);
+#ifdef __AVX__
+        if (nl == 4) integrate4(d, i4, a4, b);
+        else
+#endif
+            integrate_floe(d, i4, a4, b);
+        for (int l = 0; l < nl; l++) floe_water(d, i4 + l);
+        for (int l = 0; l < nl; l++) {
+        const int i = i4 + l;
+        const dem_floe_acc *a = &a4[l];
         const ij_vec3 x = d->x[i];
         /* moved since the list build; a non-finite x gives r2 NaN or inf, so
          * the finiteness test is only needed when r2 <= skin2 fails */
@@ -1213,6 +1436,8 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
             dsec[b->ndrag] = sec;
             dx[b->ndrag++] = fx;
         }
+        }
+        i4 += nl;
     }
     /* the sums of the forces of each kind over the block, floe by floe in
      * index order (fk is not changed after the floe's gather): in local
