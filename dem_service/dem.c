@@ -1038,30 +1038,30 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
             const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
             if (!(fl & DEM_PAIR_TOUCH)) continue;
 #endif
-        const int mine = d->pi[p] == i;
-        const dem_contact_out *o = &d->pout[p];
-        const double *pf = &o->f_el.x;
-        if (mine) {
-            const double *pt = &o->t_el.x;
-            touch++;
-            f0 += load4(pf);
-            f1 += load4(pf + 4);
-            f8 += pf[8];
-            t0 += load4(pt);
-            t1 += load4(pt + 4);
-            t8 += pt[8];
-        } else {
-            const double *pt = &o->tb_el.x;
-            f0 -= load4(pf);
-            f1 -= load4(pf + 4);
-            f8 -= pf[8];
-            t0 += load4(pt);
-            t1 += load4(pt + 4);
-            t8 += pt[8];
-        }
-        eel += 0.5 * o->e_el;
-        eelt += 0.5 * o->e_t;
-        if (o->overlap > ovl) ovl = o->overlap;
+            const int mine = d->pi[p] == i;
+            const dem_contact_out *o = &d->pout[p];
+            const double *pf = &o->f_el.x;
+            if (mine) {
+                const double *pt = &o->t_el.x;
+                touch++;
+                f0 += load4(pf);
+                f1 += load4(pf + 4);
+                f8 += pf[8];
+                t0 += load4(pt);
+                t1 += load4(pt + 4);
+                t8 += pt[8];
+            } else {
+                const double *pt = &o->tb_el.x;
+                f0 -= load4(pf);
+                f1 -= load4(pf + 4);
+                f8 -= pf[8];
+                t0 += load4(pt);
+                t1 += load4(pt + 4);
+                t8 += pt[8];
+            }
+            eel += 0.5 * o->e_el;
+            eelt += 0.5 * o->e_t;
+            if (o->overlap > ovl) ovl = o->overlap;
         }
     }
     const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
@@ -1413,29 +1413,29 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
             integrate_floe(d, i4, a4, b);
         for (int l = 0; l < nl; l++) floe_water(d, i4 + l);
         for (int l = 0; l < nl; l++) {
-        const int i = i4 + l;
-        const dem_floe_acc *a = &a4[l];
-        const ij_vec3 x = d->x[i];
-        /* moved since the list build; a non-finite x gives r2 NaN or inf, so
-         * the finiteness test is only needed when r2 <= skin2 fails */
-        const double r2 = v3_norm2(v3_sub(x, d->xbuild[i]));
-        b->rebuild |= r2 > skin2;
-        if (b->fail < 0 &&
-            (a->ovl > lim || (!(r2 <= skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
-            b->fail = i;
-            b->fail_ovl = a->ovl;
-        }
-        if (d->P.npiers > 0)
-            for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
-        /* the sections' drag: the floes with one, in order (the others add zero) */
-        const double fx = a->fk[DEM_F_DRAG].x;
-        if (fx != 0) {
-            int sec = nsec > 1 ? (int)floor((x.x - d->sx[0]) / sdx + 0.5) : 0;
-            if (sec < 0) sec = 0;
-            if (sec >= nsec) sec = nsec - 1;
-            dsec[b->ndrag] = sec;
-            dx[b->ndrag++] = fx;
-        }
+            const int i = i4 + l;
+            const dem_floe_acc *a = &a4[l];
+            const ij_vec3 x = d->x[i];
+            /* moved since the list build; a non-finite x gives r2 NaN or inf, so
+             * the finiteness test is only needed when r2 <= skin2 fails */
+            const double r2 = v3_norm2(v3_sub(x, d->xbuild[i]));
+            b->rebuild |= r2 > skin2;
+            if (b->fail < 0 &&
+                (a->ovl > lim || (!(r2 <= skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
+                b->fail = i;
+                b->fail_ovl = a->ovl;
+            }
+            if (d->P.npiers > 0)
+                for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+            /* the sections' drag: the floes with one, in order (the others add zero) */
+            const double fx = a->fk[DEM_F_DRAG].x;
+            if (fx != 0) {
+                int sec = nsec > 1 ? (int)floor((x.x - d->sx[0]) / sdx + 0.5) : 0;
+                if (sec < 0) sec = 0;
+                if (sec >= nsec) sec = nsec - 1;
+                dsec[b->ndrag] = sec;
+                dx[b->ndrag++] = fx;
+            }
         }
         i4 += nl;
     }
