@@ -1332,7 +1332,7 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b)
             v4d o[4];
             tr44(r, o);
             double *qp = &d->q[i].w;
-            for (int l = 0; l < 4; l++) memcpy(qp + 4 * l, &o[l], sizeof o[l]);
+            for (int l = 0; l < 4; l++) _mm256_storeu_pd(qp + 4 * l, (__m256d)o[l]);
         }
         for (int l = 0; l < 4; l++) {
             const int k = i + l;
