@@ -1,7 +1,7 @@
 /* icejam-bench-dem: floe-steps per second of a dense jam against a barrier.
  *
  *   icejam-bench-dem [--floes 8000] [--steps 500] [--settle 1500] [--threads "1 2"] [--skin 0.3]
- *                    [--save FILE | --load FILE] [--save-end FILE]
+ *                    [--gap 0] [--push 30] [--save FILE | --load FILE] [--save-end FILE]
  *
  * --save writes the settled floes (x, v, q, w per floe, binary); --load starts
  * from such a file instead of settling (tangential springs restart at zero),
@@ -10,8 +10,12 @@
  * the check that two builds or thread counts give the same bits (`cmp`).
  *
  * A flat rectangular channel (bed of triangles, side walls), still water
- * 1.5 m deep, a barrier; floes (Table 1 size) packed in layers against it and
- * pushed by a porous force so the jam stays compact. After settling, the jam
+ * 1.5 m deep, a barrier; floes (Table 1 size) placed in 3 layers of a
+ * hexagonal lattice (spacing 2.6 m + gap: with gap 0 each floe starts
+ * touching its 6 neighbours in the layer) against it and pushed by a porous
+ * force of `push` N/m^3 so the jam stays compact. The default (gap 0, push
+ * 30) settles to about 6.3 floe-floe contacts a floe, the dense jam of the
+ * issue; `--gap 0.05` gives the lighter jam of the earlier rounds (2.8). After settling, the jam
  * is timed on each thread count in turn (each run goes on from the state the
  * one before left: the settled jam changes little); figures and phase shares are printed
  * (docs/bench-dem.md). */
@@ -46,7 +50,7 @@ static double cpu_seconds(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static dem *make_jam(int nfloes, double skin, double *len, int place)
+static dem *make_jam(int nfloes, double skin, double push, double gap, double *len, int place)
 {
     static ij_ice_scene ice;
     memset(&ice, 0, sizeof ice);
@@ -60,7 +64,7 @@ static dem *make_jam(int nfloes, double skin, double *len, int place)
     ice.outflow_chainage = 1e9;
     ice.has_barrier = 1;
     double W = 46.8;                 /* Table 1 channel: 9 x 5.2 m */
-    double a = 2.6 + 0.05;           /* lattice spacing */
+    double a = 2.6 + gap;            /* lattice spacing */
     int per_row = (int)((W - 1.0) / a);
     int layers = 3;
     int rows = (nfloes + (per_row - 1) * layers - 1) / ((per_row - 1) * layers) + 1;
@@ -83,7 +87,7 @@ static dem *make_jam(int nfloes, double skin, double *len, int place)
     dem *d = dem_create_config(&c);
     free(tri);
     if (!d) return NULL;
-    dem_set_uniform_water(d, 1.5, 0.0, 30.0, 0.0);
+    dem_set_uniform_water(d, 1.5, 0.0, push, 0.0);
     int placed = place ? 0 : nfloes;
     for (int layer = 0; layer < layers && placed < nfloes; layer++)
         for (int r = 0; r < rows && placed < nfloes; r++) {
@@ -120,7 +124,7 @@ int main(int argc, char **argv)
 {
     ij_log_set_program("icejam-bench-dem");
     int nf = 8000, steps = 500, settle = 1500;
-    double skin = 0.3;
+    double skin = 0.3, push = 30.0, gap = 0.0;
     const char *threads = "1 2", *save = NULL, *load = NULL, *save_end = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--floes") && i + 1 < argc) nf = atoi(argv[++i]);
@@ -131,9 +135,11 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--save") && i + 1 < argc) save = argv[++i];
         else if (!strcmp(argv[i], "--load") && i + 1 < argc) load = argv[++i];
         else if (!strcmp(argv[i], "--save-end") && i + 1 < argc) save_end = argv[++i];
+        else if (!strcmp(argv[i], "--push") && i + 1 < argc) push = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--gap") && i + 1 < argc) gap = atof(argv[++i]);
         else {
             fprintf(stderr, "usage: icejam-bench-dem [--floes N] [--steps N] [--settle N] [--threads \"1 2\"] "
-                            "[--skin M] [--save FILE | --load FILE] [--save-end FILE]\n");
+                            "[--skin M] [--gap M] [--push N/m3] [--save FILE | --load FILE] [--save-end FILE]\n");
             return 2;
         }
     }
@@ -147,7 +153,7 @@ int main(int argc, char **argv)
         }
         settle = 0;
     }
-    dem *d = make_jam(nf, skin, &L, !load);
+    dem *d = make_jam(nf, skin, push, gap, &L, !load);
     if (!d) return 1;
     if (lf) { /* x, v, q, w_body per floe, as written by --save */
         for (int k = 0; k < nf; k++) {
@@ -168,7 +174,7 @@ int main(int argc, char **argv)
     for (int s = 0; s < settle; s++)
         if (dem_step(d) != 0) return 1;
     if (save && save_floes(d, save) != 0) return 1;
-    printf("settled: %d floe-floe contacts touching (%.2f per floe), %d pairs in the Verlet list\n",
+    printf("settled: %d floe-floe contacts touching (%.2f contacts a floe, each counted for both of its floes), %d pairs in the Verlet list\n",
            dem_ncontacts(d), 2.0 * dem_ncontacts(d) / dem_nfloes(d), dem_npairs(d));
     char buf[256];
     snprintf(buf, sizeof buf, "%s", threads);
