@@ -946,12 +946,32 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
         pb[0] = disk_closest(cb, nb, Rb, pa[0]);
         refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa[0], &pb[0]);
         ns = 1;
-        double gap0 = v3_norm(v3_sub(pa[0], pb[0])) - ssum;
+        const ij_vec3 r0 = v3_sub(pa[0], pb[0]);
+        const double dist0 = v3_norm(r0), gap0 = dist0 - ssum;
         /* Apart: the refined pair bounds the distance from above and is the
          * minimum once converged (or after DEM_PROJ_ITERS, as before) */
         if (gap0 > 0) {
             *hist = v3(0, 0, 0); /* apart: no further samples needed */
             return 0;
+        }
+        /* Near-coplanar (|na.nb| >= 0.999, so |na x nb| < 0.045 <= 0.05):
+         * no more starts below, the contact is this one sample. Its force
+         * law in closed form (combine_one: the same force as combine_impl
+         * with one sample, to rounding), the sample's distance and normal
+         * from the test above. Nearly all the jam's edge-to-edge pairs. */
+        if (!(fabs(cab) < 0.999)) {
+            ij_vec3 w = v3_perp(nb, na);
+            if (!(v3_norm(w) > 0.05)) {
+                if (!(gap0 < 0)) { /* exactly touching: apart, as combine_impl */
+                    dem_contact_apart(hist, o);
+                    return 0;
+                }
+                const ij_vec3 n = dist0 > 1e-12 ? v3_scale(r0, 1.0 / dist0) : v3_unit_or(v3_neg(dab), 1e-12, nb);
+                const ij_vec3 x = v3_axpy(v3_scale(v3_add(pa[0], pb[0]), 0.5), hds, n);
+                combine_one(d, -gap0, v3_sub(x, ca), n, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j],
+                            gj->mass, d->P.mu_ice, hist, o);
+                return 1;
+            }
         }
         /* Touching: more starts, each refined the same way. For non-parallel
          * disks they land on the same closest pair (duplicates do not change

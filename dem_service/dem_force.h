@@ -385,6 +385,47 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
                o, rec);
 }
 
+/* combine_impl for ONE touching sample of a floe-floe pair (del > 0 at
+ * r = x - ca, unit normal n; floe b, finite masses; record as DEM_REC_TB).
+ * With a single sample the weights are 1 and the law reduces exactly:
+ * S = del, so f_el = kn del n, f_damp = cn v_app n (no tension: clipped to
+ * -f_el, the same test since del > 0), e_el = kn del^2 / 2, the tangential
+ * point is x itself (xw / wtot = r), its normal n (nw / |nw| = n) and its cap
+ * mu (f_el + f_damp).n (mu N / S). The same force as combine_impl to
+ * rounding; no sums, no divisions by S, one relative velocity for both
+ * the dashpot and the tangential spring (docs/model.md part 3, "Force laws"). */
+static inline __attribute__((always_inline)) void
+combine_one(const dem *d, double del, ij_vec3 r, ij_vec3 n, ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma,
+            ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb, double mu, ij_vec3 *hist, dem_contact_out *o)
+{
+    const double kn = d->P.kn;
+    const double meff = ma * mb / (ma + mb);
+    const double cn = 2.0 * d->zeta * sqrt(meff * kn);
+    const ij_vec3 dcab = v3_sub(ca, cb);
+    const ij_vec3 v0 = v3_sub(va, v3_add(vb, v3_cross(wb, dcab)));
+    const ij_vec3 vrel = v3_add(v0, v3_cross(v3_sub(wa, wb), r));
+    const double vapp = -v3_dot(vrel, n);
+    double fe = kn * del, fd = cn * vapp;
+    if (fe + fd < 0) fd = -fe; /* no tension */
+    const ij_vec3 rn = v3_cross(r, n);
+    const ij_vec3 f_el = v3_scale(n, fe), f_damp = v3_scale(n, fd);
+    const ij_vec3 t_el = v3_scale(rn, fe), t_damp = v3_scale(rn, fd);
+    o->touching = 1;
+    o->overlap = del;
+    o->f_el = f_el;
+    o->f_damp = f_damp;
+    o->t_el = t_el;
+    o->t_damp = t_damp;
+    o->e_el = 0.5 * fe * del;
+    o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
+    o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
+    const double ct = cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
+    const ij_vec3 F = dem_tangential(d, vrel, n, mu * (fe + fd), ct, hist, &o->e_t);
+    o->f_t = F;
+    o->t_t = v3_cross(r, F);
+    o->tb_t = v3_neg(v3_add(o->t_t, v3_cross(dcab, F)));
+}
+
 /* dem_combine against a fixed body b (zero velocity, infinite mass) */
 static inline void combine_static(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm,
                                   const double *gap, ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma,
