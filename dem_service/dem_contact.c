@@ -1016,6 +1016,43 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
     return o->touching;
 }
 
+/* Near-coplanar in-layer neighbours edge to edge, straight from the entry:
+ * |na.nb| >= 0.999 and the projections apart in a's plane (|uA| >= Ra + Rb,
+ * uA = dab in a's plane, um2 = |uA|^2). pair_general does the same for
+ * such a pair, operation for operation (the same result, bit for bit): its
+ * closest pair from the Newton start and the refinement, and then no more
+ * starts (|na x nb|^2 = 1 - (na.nb)^2 <= 0.002, below the 0.05^2 of the
+ * tilted starts; the start from b's rim needs |na.nb| < 0.999), so the
+ * contact is that one sample, its force law combine_one. What is saved:
+ * the entry's geometry again, the stacked test, the tilt test. */
+static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, ij_vec3 dab, ij_vec3 uA, double um2,
+                                               ij_vec3 *hist, dem_contact_out *o)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n;
+    const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
+    const double um = sqrt(um2); /* >= Ra + Rb > 0 */
+    ij_vec3 pa = v3_axpy(ca, Ra / um, uA);
+    rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
+    ij_vec3 pb = disk_closest(cb, nb, Rb, pa);
+    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    const ij_vec3 r0 = v3_sub(pa, pb);
+    const double dist0 = v3_norm(r0), gap0 = dist0 - ssum;
+    if (gap0 > 0) {
+        *hist = v3(0, 0, 0); /* apart */
+        return 0;
+    }
+    if (!(gap0 < 0)) { /* exactly touching: apart, as combine_impl */
+        dem_contact_apart(hist, o);
+        return 0;
+    }
+    const ij_vec3 n = dist0 > 1e-12 ? v3_scale(r0, 1.0 / dist0) : v3_unit_or(v3_neg(dab), 1e-12, nb);
+    const ij_vec3 x = v3_axpy(v3_scale(v3_add(pa, pb), 0.5), hds, n);
+    combine_one(d, -gap0, v3_sub(x, ca), n, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass,
+                d->P.mu_ice, hist, o);
+    return 1;
+}
+
 #ifdef __AVX__
 /* nq (1-4) queued stacked pairs in the lanes of stacked_fast4 (a partial
  * block padded with repeats of its first pair, whose results are
@@ -1069,13 +1106,20 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         }
         /* the same dot products as in the bound (the compiler shares them) */
         const double hn = v3_dot(dab, na), cab = v3_dot(na, nb);
+        /* dab in a's plane (the first of stacked_fast4's tests, the same
+         * operations) */
+        const ij_vec3 uA = v3_axpy(dab, -hn, na);
+        const double Rs = gi->r1 + gj->r1, um2 = v3_norm2(uA);
+        /* near-coplanar, the projections apart (in-layer neighbours edge to
+         * edge; most touching pairs of the dense jam): pair_edge */
+        if (fabs(cab) >= 0.999 && um2 >= Rs * Rs) {
+            if (pair_edge(d, i, j, dab, uA, um2, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            continue;
+        }
 #ifdef __AVX__
         /* not stacked, or stacked with the projections apart in a's plane
-         * (in-layer neighbours edge to edge; the first of stacked_fast4's
-         * tests, the same operations): pair_general, not a lane */
-        const ij_vec3 uA = v3_axpy(dab, -hn, na);
-        const double Rs = gi->r1 + gj->r1;
-        if (!(fabs(cab) > 0.9) || !(v3_norm2(uA) < Rs * Rs)) {
+         * (in-layer neighbours edge to edge): pair_general, not a lane */
+        if (!(fabs(cab) > 0.9) || !(um2 < Rs * Rs)) {
             if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
         }
