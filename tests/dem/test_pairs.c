@@ -14,9 +14,11 @@
  * plane project inside the other disk); the forces, torques (on both
  * floes) and elastic energy must agree to 1e-8 of their scale (the code's
  * corners: Newton to a residual of 1e-9 m^2). */
+#include <math.h>
 #include <stddef.h>
 #include <string.h>
 
+#include "dem_force.h"
 #include "dem_internal.h"
 #include "dem_test_util.h"
 #include "ij_test.h"
@@ -131,6 +133,114 @@ static int batch_check(dem *d, const batch_set *bs)
         }
     }
     return 1;
+}
+
+/* Near-coplanar in-layer neighbours edge to edge (|na.nb| >= 0.999, the
+ * projections apart: dem_contact.c's pair_edge, one sample, force law
+ * combine_one) against the general force law (dem_combine) on the
+ * converged closest pair, found here by alternating projections from the
+ * rim points towards the other centre until the point moves less than
+ * 1e-13 m. Tolerance 1e-5 of the force scale kn 5 cm: the code's pair
+ * stops when its point moves less than 1 um (after the Newton start), so it
+ * is a few um off at most (the projections contract by ~0.4-0.6 an
+ * iteration along the rims); the normal is then off by ~1e-5 rad at most
+ * (distances of 0.4 m and more), the gap by far less (it is stationary at
+ * the closest pair). The same sample through dem_combine once and three
+ * times over (three equal samples: the same overlap-weighted force) must
+ * agree with combine_one to rounding (1e-12). Returns the pairs compared. */
+static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e, double *worst_law)
+{
+    int used = 0;
+    for (int k = 0; k < 20000 && used < 2000; k++) {
+        double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
+        double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
+        ij_vec3 na = tilted(1.2), nb = tilted(1.2);
+        if (urand() < 0.5) nb = v3_neg(nb); /* either side up */
+        double ph = 2 * M_PI * urand();
+        /* overlaps up to 5 cm (the jam's are mm to cm), heights up to
+         * +-0.3 sa: core gap g in the plane from the core distance */
+        double hz = 0.3 * sa * (2 * urand() - 1), dc = sa + sb - 0.05 * urand();
+        double off = Ra + Rb + sqrt(fmax(dc * dc - hz * hz, 1e-6));
+        ij_vec3 ca = v3(0, 0, 0), dab = v3(off * cos(ph), off * sin(ph), hz), cb = v3_add(ca, dab);
+        double cab = v3_dot(na, nb), hn = v3_dot(dab, na);
+        ij_vec3 uA = v3_sub(dab, v3_scale(na, hn));
+        if (!(fabs(cab) >= 0.999 && v3_norm2(uA) >= (Ra + Rb) * (Ra + Rb))) continue; /* pair_edge's domain */
+        /* the converged closest pair */
+        int in;
+        ij_vec3 pa = v3_add(ca, v3_scale(uA, Ra / v3_norm(uA))), pb = proj(cb, nb, Rb, pa, &in);
+        for (int it = 0; it < 100000; it++) {
+            ij_vec3 q = proj(ca, na, Ra, pb, &in);
+            double mv = v3_norm(v3_sub(q, pa));
+            pa = q;
+            pb = proj(cb, nb, Rb, pa, &in);
+            if (mv < 1e-13) break;
+        }
+        ij_vec3 pt[3], nr[3];
+        double gp[3];
+        ij_vec3 r = v3_sub(pa, pb);
+        double dist = v3_norm(r);
+        nr[0] = v3_scale(r, 1.0 / dist);
+        gp[0] = dist - (sa + sb);
+        pt[0] = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(nr[0], 0.5 * (sb - sa)));
+        if (!(gp[0] < -1e-4)) continue; /* touching by more than 0.1 mm */
+        ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
+        ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
+        ij_vec3 hs = v3_scale(runit(), d->P.kn * 1e-3 * urand()); /* a loaded tangential spring */
+        dem_geo *g = d->geo;
+        g[0].x = ca;
+        g[0].n = na;
+        g[0].r1 = Ra;
+        g[0].r2 = sa;
+        g[0].rout = Ra + sa;
+        g[1].x = cb;
+        g[1].n = nb;
+        g[1].r1 = Rb;
+        g[1].r2 = sb;
+        g[1].rout = Rb + sb;
+        d->v[0] = va;
+        d->v[1] = vb;
+        d->ww[0] = wa;
+        d->ww[1] = wb;
+        ij_vec3 h1 = hs, h2 = hs, h3 = hs, h4 = hs;
+        dem_contact_out o1, o2, o3, o4;
+        memset(&o1, 0, sizeof o1);
+        memset(&o2, 0, sizeof o2);
+        memset(&o3, 0, sizeof o3);
+        memset(&o4, 0, sizeof o4);
+        int t1 = dem_pair_contact(d, 0, 1, &h1, &o1);
+        dem_combine(d, 1, pt, nr, gp, ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass, d->P.mu_ice, &h2, &o2);
+        IJ_CHECK(t1 == 1 && o2.touching == 1);
+        /* the law alone: combine_one against dem_combine on one sample and
+         * on the same sample three times */
+        combine_one(d, -gp[0], v3_sub(pt[0], ca), nr[0], ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass,
+                    d->P.mu_ice, &h3, &o3);
+        pt[1] = pt[2] = pt[0];
+        nr[1] = nr[2] = nr[0];
+        gp[1] = gp[2] = gp[0];
+        dem_combine(d, 3, pt, nr, gp, ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass, d->P.mu_ice, &h4, &o4);
+        used++;
+        double fs = d->P.kn * 0.05, ts = fs * (Ra + Rb), es = fs * 0.05;
+        const dem_contact_out *A[3] = {&o1, &o3, &o4};
+        for (int c = 0; c < 3; c++) {
+            const dem_contact_out *x = A[c];
+            ij_vec3 df[] = {v3_sub(x->f_el, o2.f_el), v3_sub(x->f_damp, o2.f_damp), v3_sub(x->f_t, o2.f_t)};
+            ij_vec3 dt[] = {v3_sub(x->t_el, o2.t_el),   v3_sub(x->t_damp, o2.t_damp), v3_sub(x->t_t, o2.t_t),
+                            v3_sub(x->tb_el, o2.tb_el), v3_sub(x->tb_damp, o2.tb_damp), v3_sub(x->tb_t, o2.tb_t)};
+            double wf = 0, wt = 0, we = fmax(fabs(x->e_el - o2.e_el), fabs(x->e_t - o2.e_t)) / es;
+            for (int q = 0; q < 3; q++) wf = fmax(wf, v3_norm(df[q]) / fs);
+            for (int q = 0; q < 6; q++) wt = fmax(wt, v3_norm(dt[q]) / ts);
+            ij_vec3 hh = c == 0 ? h1 : c == 1 ? h3 : h4;
+            wf = fmax(wf, v3_norm(v3_sub(hh, h2)) / fs);
+            if (c == 0) {
+                *worst_f = fmax(*worst_f, wf);
+                *worst_t = fmax(*worst_t, wt);
+                *worst_e = fmax(*worst_e, we);
+            } else {
+                *worst_law = fmax(*worst_law, fmax(wf, fmax(wt, we)));
+            }
+        }
+    }
+    return used;
 }
 
 int main(void)
@@ -298,6 +408,16 @@ int main(void)
     IJ_CHECK(worst_f < 1e-8);
     IJ_CHECK(worst_t < 1e-8);
     IJ_CHECK(worst_e < 1e-8);
+    double ef = 0, et = 0, ee = 0, el = 0;
+    int nedge = edge_check(d, &ef, &et, &ee, &el);
+    printf("edge-to-edge pairs: %d compared; worst relative differences against the converged pair: force %.3g, "
+           "torque %.3g, energy %.3g; combine_one against the general law (1 and 3 equal samples): %.3g\n",
+           nedge, ef, et, ee, el);
+    IJ_CHECK(nedge > 1000);
+    IJ_CHECK(ef < 1e-5);
+    IJ_CHECK(et < 1e-5);
+    IJ_CHECK(ee < 1e-5);
+    IJ_CHECK(el < 1e-12);
     fixture_close(&f);
     return ij_test_finish("dem_pairs");
 }
