@@ -1018,18 +1018,19 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
 
 /* Near-coplanar in-layer neighbours edge to edge, straight from the entry:
  * |na.nb| >= 0.999 and the projections apart in a's plane (|uA| >= Ra + Rb,
- * uA = dab in a's plane, um2 = |uA|^2). pair_general does the same for
+ * uA = dab in a's plane (a pointer: by value it was copied on the stack),
+ * um2 = |uA|^2). pair_general does the same for
  * such a pair, operation for operation (the same result, bit for bit): its
  * closest pair from the Newton start and the refinement, and then no more
  * starts (|na x nb|^2 = 1 - (na.nb)^2 <= 0.002, below the 0.05^2 of the
  * tilted starts; the start from b's rim needs |na.nb| < 0.999), so the
  * contact is that one sample, its force law combine_one. What is saved:
  * the entry's geometry again, the stacked test, the tilt test. */
-static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, ij_vec3 dab, ij_vec3 uA, double um2,
+static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const ij_vec3 *uAp, double um2,
                                                ij_vec3 *hist, dem_contact_out *o)
 {
     const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n;
+    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca), uA = *uAp;
     const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
     const double um = sqrt(um2); /* >= Ra + Rb > 0 */
     ij_vec3 pa = v3_axpy(ca, Ra / um, uA);
@@ -1113,7 +1114,7 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         /* near-coplanar, the projections apart (in-layer neighbours edge to
          * edge; most touching pairs of the dense jam): pair_edge */
         if (fabs(cab) >= 0.999 && um2 >= Rs * Rs) {
-            if (pair_edge(d, i, j, dab, uA, um2, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            if (pair_edge(d, i, j, &uA, um2, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
         }
 #ifdef __AVX__
