@@ -65,6 +65,28 @@ static void sample(ij_vec3 P, int ona, ij_vec3 cy, ij_vec3 ny, double Ry, double
 }
 
 /* FNV-1a of n bytes (the records, to compare builds) */
+/* floes 0 and 1 of d as two disks (centre, normal, R1, R2) with their
+ * velocities and spins, for a direct call of the contact code */
+static void set_pair(dem *d, ij_vec3 ca, ij_vec3 na, double Ra, double sa, ij_vec3 va, ij_vec3 wa, ij_vec3 cb,
+                     ij_vec3 nb, double Rb, double sb, ij_vec3 vb, ij_vec3 wb)
+{
+    dem_geo *g = d->geo;
+    g[0].x = ca;
+    g[0].n = na;
+    g[0].r1 = Ra;
+    g[0].r2 = sa;
+    g[0].rout = Ra + sa;
+    g[1].x = cb;
+    g[1].n = nb;
+    g[1].r1 = Rb;
+    g[1].r2 = sb;
+    g[1].rout = Rb + sb;
+    d->v[0] = va;
+    d->v[1] = vb;
+    d->ww[0] = wa;
+    d->ww[1] = wb;
+}
+
 static unsigned long long fnv(unsigned long long h, const void *p, size_t n)
 {
     const unsigned char *b = p;
@@ -186,21 +208,8 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
         ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 hs = v3_scale(runit(), d->P.kn * 1e-3 * urand()); /* a loaded tangential spring */
+        set_pair(d, ca, na, Ra, sa, va, wa, cb, nb, Rb, sb, vb, wb);
         dem_geo *g = d->geo;
-        g[0].x = ca;
-        g[0].n = na;
-        g[0].r1 = Ra;
-        g[0].r2 = sa;
-        g[0].rout = Ra + sa;
-        g[1].x = cb;
-        g[1].n = nb;
-        g[1].r1 = Rb;
-        g[1].r2 = sb;
-        g[1].rout = Rb + sb;
-        d->v[0] = va;
-        d->v[1] = vb;
-        d->ww[0] = wa;
-        d->ww[1] = wb;
         ij_vec3 h1 = hs, h2 = hs, h3 = hs, h4 = hs;
         dem_contact_out o1, o2, o3, o4;
         memset(&o1, 0, sizeof o1);
@@ -343,21 +352,8 @@ int main(void)
         /* the code under test */
         ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
+        set_pair(d, ca, na, Ra, sa, va, wa, cb, nb, Rb, sb, vb, wb);
         dem_geo *g = d->geo;
-        g[0].x = ca;
-        g[0].n = na;
-        g[0].r1 = Ra;
-        g[0].r2 = sa;
-        g[0].rout = Ra + sa;
-        g[1].x = cb;
-        g[1].n = nb;
-        g[1].r1 = Rb;
-        g[1].r2 = sb;
-        g[1].rout = Rb + sb;
-        d->v[0] = va;
-        d->v[1] = vb;
-        d->ww[0] = wa;
-        d->ww[1] = wb;
         ij_vec3 h1 = v3(0, 0, 0), h2 = v3(0, 0, 0);
         dem_contact_out o1, o2;
         memset(&o1, 0, sizeof o1);
