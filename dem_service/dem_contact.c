@@ -1026,17 +1026,13 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
  * tilted starts; the start from b's rim needs |na.nb| < 0.999), so the
  * contact is that one sample, its force law combine_one. What is saved:
  * the entry's geometry again, the stacked test, the tilt test. */
-static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const ij_vec3 *uAp, double um2,
-                                               ij_vec3 *hist, dem_contact_out *o)
+/* pair_edge after the closest pair (pa, pb): the gap, the sample, the law */
+static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, int j, ij_vec3 pa, ij_vec3 pb,
+                                                            ij_vec3 *hist, dem_contact_out *o)
 {
     const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca), uA = *uAp;
-    const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
-    const double um = sqrt(um2); /* >= Ra + Rb > 0 */
-    ij_vec3 pa = v3_axpy(ca, Ra / um, uA);
-    rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
-    ij_vec3 pb = disk_closest(cb, nb, Rb, pa);
-    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    const ij_vec3 ca = gi->x, cb = gj->x, nb = gj->n, dab = v3_sub(cb, ca);
+    const double ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
     const ij_vec3 r0 = v3_sub(pa, pb);
     const double dist0 = v3_norm(r0), gap0 = dist0 - ssum;
     if (gap0 > 0) {
@@ -1054,6 +1050,97 @@ static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const
     return 1;
 }
 
+#ifndef __AVX__
+static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const ij_vec3 *uAp, double um2,
+                                               ij_vec3 *hist, dem_contact_out *o)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca), uA = *uAp;
+    const double Ra = gi->r1, Rb = gj->r1;
+    const double um = sqrt(um2); /* >= Ra + Rb > 0 */
+    ij_vec3 pa = v3_axpy(ca, Ra / um, uA);
+    rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
+    ij_vec3 pb = disk_closest(cb, nb, Rb, pa);
+    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    return edge_tail(d, i, j, pa, pb, hist, o);
+}
+#else
+/* disk_closest in the lanes (the same operations) */
+static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4 R, w3 p)
+{
+    const w3 q = w3_sub(p, c);
+    w3 dd = w3_subs(q, w3_dot(q, n), n);
+    const dem_v4 r2 = w3_dot(dd, dd);
+    const dem_m4 big = r2 > R * R;
+    if (m4_any(big)) dd = w3_sel(big, w3_scale(dd, R / v4_sqrt(r2)), dd);
+    return w3_add(c, dd);
+}
+
+/* pair_edge for four queued pairs in the lanes (a partial block padded with
+ * repeats of its first pair; only the first nl lanes are used): the Newton
+ * start (rim_newton's tests as lane masks) and the refinement (refine_pair:
+ * a lane that stopped on the 1 um test frozen, the loop until all have
+ * stopped or DEM_PROJ_ITERS), every operation that of the scalar pair_edge
+ * lane-wise, so a pair's closest pair does not depend on its lane or block;
+ * then per lane the scalar edge_tail (gap, sample, combine_one). */
+static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+{
+#define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
+#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
+#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
+    const dem_geo *a0 = &d->geo[q[0]->i], *a1 = &d->geo[q[1]->i], *a2 = &d->geo[q[2]->i], *a3 = &d->geo[q[3]->i];
+    const dem_geo *b0 = &d->geo[q[0]->j], *b1 = &d->geo[q[1]->j], *b2 = &d->geo[q[2]->j], *b3 = &d->geo[q[3]->j];
+    const w3 dab = {GQ(dx), GQ(dy), GQ(dz)};
+    const dem_v4 hn = GQ(hn);
+    const w3 ca = {GA(x.x), GA(x.y), GA(x.z)}, cb = {GB(x.x), GB(x.y), GB(x.z)};
+    const w3 na = {GA(n.x), GA(n.y), GA(n.z)}, nb = {GB(n.x), GB(n.y), GB(n.z)};
+    const dem_v4 Ra = GA(r1), Rb = GB(r1);
+    const w3 uA = w3_subs(dab, hn, na);
+    const dem_v4 um = v4_sqrt(w3_dot(uA, uA));
+    w3 pa = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
+    {   /* rim_newton */
+        const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
+        const w3 mdab = w3_neg(dab);
+        const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
+        const dem_v4 wm2 = w3_dot(w, w);
+        const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
+        const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
+        const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
+        const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
+                            (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
+        const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
+        const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
+        const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
+        const dem_v4 det = h11 * h22 - h12 * h12;
+        const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
+        const dem_v4 s = (h12 * g2 - h22 * g1) / det;
+        const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
+        const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
+                     ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
+        const dem_v4 rc = Ra * cs, rs = Ra * ss;
+        const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
+        pa = w3_sel(ok, pn, pa);
+    }
+    w3 pb = disk_closest4(cb, nb, Rb, pa);
+    /* refine_pair: lanes still moving */
+    dem_m4 act = DEM_M4B(-1);
+    for (int it = 0; it < DEM_PROJ_ITERS; it++) {
+        const w3 qa = disk_closest4(ca, na, Ra, pb);
+        const w3 dq = w3_sub(qa, pa);
+        const dem_v4 mv = w3_dot(dq, dq);
+        pa = w3_sel(act, qa, pa);
+        act &= ~(dem_m4)(mv < DEM_B4(1e-12));
+        if (!m4_any(act)) break;
+        pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
+    }
+    for (int l = 0; l < nl; l++)
+        res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
+#undef GQ
+#undef GA
+#undef GB
+}
+#endif
+
 #ifdef __AVX__
 /* nq (1-4) queued stacked pairs in the lanes of stacked_fast4 (a partial
  * block padded with repeats of its first pair, whose results are
@@ -1065,6 +1152,16 @@ static inline __attribute__((always_inline)) void stacked_block(const dem *d, co
     const dem_qpair *q[4] = {&qb[0], &qb[nq > 1 ? 1 : 0], &qb[nq > 2 ? 2 : 0], &qb[nq > 3 ? 3 : 0]};
     int res[4];
     stacked_fast4(d, q, nq, res);
+    for (int l = 0; l < nq; l++)
+        if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
+}
+/* the same for nq queued edge pairs in the lanes of pair_edge4 */
+static inline __attribute__((always_inline)) void edge_block(const dem *d, const dem_qpair *qb, int nq,
+                                                             unsigned char *touch)
+{
+    const dem_qpair *q[4] = {&qb[0], &qb[nq > 1 ? 1 : 0], &qb[nq > 2 ? 2 : 0], &qb[nq > 3 ? 3 : 0]};
+    int res[4];
+    pair_edge4(d, q, nq, res);
     for (int l = 0; l < nq; l++)
         if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
 }
@@ -1085,8 +1182,8 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
                             dem_contact_out *pout, unsigned char *touch)
 {
 #ifdef __AVX__
-    dem_qpair qb[4];
-    int nq = 0;
+    dem_qpair qb[4], eb[4];
+    int nq = 0, ne = 0;
 #endif
     for (int k = 0; k < n; k++) {
         const int p = pidx ? pidx[k] : k, i = pi[p], j = pj[p];
@@ -1114,7 +1211,25 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         /* near-coplanar, the projections apart (in-layer neighbours edge to
          * edge; most touching pairs of the dense jam): pair_edge */
         if (fabs(cab) >= 0.999 && um2 >= Rs * Rs) {
+#ifdef __AVX__
+            /* queued, four at a time in the lanes of pair_edge4 */
+            dem_qpair *e = &eb[ne++];
+            e->i = i;
+            e->j = j;
+            e->p = p;
+            e->hist = &ph[p];
+            e->o = &pout[p];
+            e->dx = dab.x;
+            e->dy = dab.y;
+            e->dz = dab.z;
+            e->hn = hn;
+            if (ne == 4) {
+                edge_block(d, eb, 4, touch);
+                ne = 0;
+            }
+#else
             if (pair_edge(d, i, j, &uA, um2, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+#endif
             continue;
         }
 #ifdef __AVX__
@@ -1153,6 +1268,7 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
     }
 #ifdef __AVX__
     if (nq) stacked_block(d, qb, nq, touch);
+    if (ne) edge_block(d, eb, ne, touch);
 #endif
 }
 

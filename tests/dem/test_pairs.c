@@ -169,8 +169,14 @@ static int batch_check(dem *d, const batch_set *bs)
  * (distances of 0.4 m and more), the gap by far less (it is stationary at
  * the closest pair). The same sample through dem_combine once and three
  * times over (three equal samples: the same overlap-weighted force) must
- * agree with combine_one to rounding (1e-12). Returns the pairs compared. */
-static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e, double *worst_law)
+ * agree with combine_one to rounding (1e-12). The pairs also go (from a
+ * zero spring, with one stacked pair a set: shared batches) into batch sets
+ * as in main (the lanes of pair_edge4 with AVX: a pair's result must not
+ * depend on its lane or block), and their records with the loaded spring
+ * into *hash (the same in the AVX and baseline builds). Returns the pairs
+ * compared. */
+static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e, double *worst_law, batch_set *bs,
+                      int *nbatch, unsigned long long *hash)
 {
     int used = 0;
     for (int k = 0; k < 20000 && used < 2000; k++) {
@@ -219,6 +225,29 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
         int t1 = dem_pair_contact(d, 0, 1, &h1, &o1);
         dem_combine(d, 1, pt, nr, gp, ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass, d->P.mu_ice, &h2, &o2);
         IJ_CHECK(t1 == 1 && o2.touching == 1);
+        *hash = fnv(*hash, &o1, offsetof(dem_contact_out, touching));
+        *hash = fnv(*hash, &h1, sizeof h1);
+        {
+            ij_vec3 hb = v3(0, 0, 0);
+            dem_contact_out ob;
+            memset(&ob, 0, sizeof ob);
+            int tb = dem_pair_contact(d, 0, 1, &hb, &ob);
+            batch_keep(d, bs, tb, &hb, &ob);
+            if (bs->n == NBATCH - 1) { /* a stacked pair (lanes of stacked_fast4) in the set */
+                g[1].x = v3_add(v3_add(ca, v3_scale(na, sa + sb - 0.01)), v3_scale(uA, 0.3 / v3_norm(uA)));
+                g[1].n = na;
+                hb = v3(0, 0, 0);
+                memset(&ob, 0, sizeof ob);
+                tb = dem_pair_contact(d, 0, 1, &hb, &ob);
+                batch_keep(d, bs, tb, &hb, &ob);
+                g[1].x = cb;
+                g[1].n = nb;
+            }
+            if (bs->n == NBATCH) {
+                *nbatch += batch_check(d, bs);
+                bs->n = 0;
+            }
+        }
         /* the law alone: combine_one against dem_combine on one sample and
          * on the same sample three times */
         combine_one(d, -gp[0], v3_sub(pt[0], ca), nr[0], ca, va, wa, g[0].mass, cb, vb, wb, g[1].mass,
@@ -405,10 +434,17 @@ int main(void)
     IJ_CHECK(worst_t < 1e-8);
     IJ_CHECK(worst_e < 1e-8);
     double ef = 0, et = 0, ee = 0, el = 0;
-    int nedge = edge_check(d, &ef, &et, &ee, &el);
+    int nebatch = 0;
+    unsigned long long ehash = 14695981039346656037ULL;
+    bs.n = 0;
+    int nedge = edge_check(d, &ef, &et, &ee, &el, &bs, &nebatch, &ehash);
     printf("edge-to-edge pairs: %d compared; worst relative differences against the converged pair: force %.3g, "
            "torque %.3g, energy %.3g; combine_one against the general law (1 and 3 equal samples): %.3g\n",
            nedge, ef, et, ee, el);
+    printf("edge batches: %d sets of %d pairs (7 edge-to-edge, 1 stacked), each in %d orders and splits, "
+           "bit-identical to one at a time; hash of the edge records: %016llx\n",
+           nebatch, NBATCH, NORDERS, ehash);
+    IJ_CHECK(nebatch > 100);
     IJ_CHECK(nedge > 1000);
     IJ_CHECK(ef < 1e-5);
     IJ_CHECK(et < 1e-5);
