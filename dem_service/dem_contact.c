@@ -1088,6 +1088,8 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
 #define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
 #define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
 #define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
+#define GV(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
+#define GV3(arr, ij) ((w3){GV(arr, ij, x), GV(arr, ij, y), GV(arr, ij, z)})
     const dem_geo *a0 = &d->geo[q[0]->i], *a1 = &d->geo[q[1]->i], *a2 = &d->geo[q[2]->i], *a3 = &d->geo[q[3]->i];
     const dem_geo *b0 = &d->geo[q[0]->j], *b1 = &d->geo[q[1]->j], *b2 = &d->geo[q[2]->j], *b3 = &d->geo[q[3]->j];
     const w3 dab = {GQ(dx), GQ(dy), GQ(dz)};
@@ -1133,11 +1135,102 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
         if (!m4_any(act)) break;
         pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
     }
-    for (int l = 0; l < nl; l++)
-        res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
+    /* edge_tail in the lanes: the gap, the sample, combine_one and
+     * dem_tangential (dem_force.h), each branch a lane select; a touching
+     * lane whose closest points coincide (the fallback normal, rare) goes
+     * through the scalar edge_tail */
+    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
+    const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
+    const w3 r0 = w3_sub(pa, pb);
+    const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
+    const dem_m4 nlm = (dem_m4){-1, nl > 1 ? -1 : 0, nl > 2 ? -1 : 0, nl > 3 ? -1 : 0};
+    const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
+    const int tb = m4_bits(tch & far & nlm), rareb = m4_bits(tch & ~far & nlm);
+    for (int l = 0; l < nl; l++) {
+        if (tb >> l & 1) continue;
+        if (rareb >> l & 1) {
+            res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
+            continue;
+        }
+        res[l] = 0;
+        if (gap0[l] > 0)
+            *q[l]->hist = v3(0, 0, 0); /* apart */
+        else
+            dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
+    }
+    if (!tb) return;
+    const w3 n = w3_scale(r0, one / dist0);
+    const w3 pm = w3_add(pa, pb);
+    const w3 x = {DEM_B4(0.5) * pm.x + hds * n.x, DEM_B4(0.5) * pm.y + hds * n.y, DEM_B4(0.5) * pm.z + hds * n.z};
+    /* combine_one */
+    const dem_v4 del = -gap0;
+    const w3 r = w3_sub(x, ca);
+    const dem_v4 kn = DEM_B4(d->P.kn), ma = GA(mass), mb = GB(mass);
+    const dem_v4 meff = ma * mb / (ma + mb);
+    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(meff * kn);
+    const w3 dcab = w3_sub(ca, cb);
+    const w3 va = GV3(v, i), wa = GV3(ww, i), vb = GV3(v, j), wb = GV3(ww, j);
+    const w3 v0 = w3_sub(va, w3_add(vb, w3_cross(wb, dcab)));
+    const w3 vrel = w3_add(v0, w3_cross(w3_sub(wa, wb), r));
+    const dem_v4 vapp = -w3_dot(vrel, n);
+    const dem_v4 fe = kn * del;
+    dem_v4 fd = cn * vapp;
+    fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
+    const w3 rn = w3_cross(r, n);
+    const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
+    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
+    const w3 Bel = w3_neg(w3_add(Tel, w3_cross(dcab, Fel))), Bd = w3_neg(w3_add(Td, w3_cross(dcab, Fd)));
+    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
+    /* dem_tangential */
+    const double kt = d->P.kn * d->P.kt_ratio;
+    const w3 vt = w3_subs(vrel, w3_dot(vrel, n), n);
+    const w3 h0 = {GQ(hist->x), GQ(hist->y), GQ(hist->z)};
+    const dem_v4 hm2 = w3_dot(h0, h0);
+    const w3 hp = w3_subs(h0, w3_dot(h0, n), n);
+    const dem_v4 hpm2 = w3_dot(hp, hp);
+    w3 h = w3_sel(hpm2 > DEM_B4(1e-300), w3_scale(hp, v4_sqrt(hm2 / hpm2)), (w3){zero, zero, zero});
+    h = w3_subs(h, DEM_B4(kt * d->dt), vt);
+    const dem_v4 h2 = w3_dot(h, h);
+    const dem_m4 slide = h2 > cap * cap; /* sliding: Coulomb */
+    const w3 hs = w3_scale(h, cap / v4_sqrt(h2));
+    w3 Ft = w3_subs(h, ct, vt);
+    const dem_v4 F2 = w3_dot(Ft, Ft);
+    Ft = w3_sel((F2 > cap * cap) & (F2 > zero), w3_scale(Ft, cap / v4_sqrt(F2)), Ft);
+    h = w3_sel(slide, hs, h);
+    Ft = w3_sel(slide, hs, Ft);
+    const dem_v4 e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
+    const w3 Tt = w3_cross(r, Ft);
+    const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
+    {   /* the first 24 doubles of the record, transposed (as stacked_fast4) */
+        const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
+                                 Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
+        for (int g = 0; g < 6; g++) {
+            const __m256d t0 = _mm256_unpacklo_pd((__m256d)rows[4 * g], (__m256d)rows[4 * g + 1]);
+            const __m256d t1 = _mm256_unpackhi_pd((__m256d)rows[4 * g], (__m256d)rows[4 * g + 1]);
+            const __m256d t2 = _mm256_unpacklo_pd((__m256d)rows[4 * g + 2], (__m256d)rows[4 * g + 3]);
+            const __m256d t3 = _mm256_unpackhi_pd((__m256d)rows[4 * g + 2], (__m256d)rows[4 * g + 3]);
+            const __m256d c[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+                                  _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
+            for (int l = 0; l < 4; l++)
+                if (tb >> l & 1) _mm256_storeu_pd((double *)q[l]->o + 4 * g, c[l]);
+        }
+    }
+    for (int l = 0; l < nl; l++) {
+        if (!(tb >> l & 1)) continue;
+        dem_contact_out *o = q[l]->o;
+        *q[l]->hist = w3_lane(h, l);
+        o->touching = 1;
+        o->overlap = del[l];
+        o->e_el = e_el[l];
+        o->e_t = e_t[l];
+        o->tb_t = w3_lane(Bt, l);
+        res[l] = 1;
+    }
 #undef GQ
 #undef GA
 #undef GB
+#undef GV
+#undef GV3
 }
 #endif
 
