@@ -1080,9 +1080,10 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
  * repeats of its first pair; only the first nl lanes are used): the Newton
  * start (rim_newton's tests as lane masks) and the refinement (refine_pair:
  * a lane that stopped on the 1 um test frozen, the loop until all have
- * stopped or DEM_PROJ_ITERS), every operation that of the scalar pair_edge
- * lane-wise, so a pair's closest pair does not depend on its lane or block;
- * then per lane the scalar edge_tail (gap, sample, combine_one). */
+ * stopped or DEM_PROJ_ITERS), then edge_tail (gap, sample, combine_one,
+ * dem_tangential) with branches as lane selects: every operation that of
+ * the scalar pair_edge lane-wise, so a pair's result does not depend on its
+ * lane or block (docs/model.md part 3, "Evaluation of the edge pairs"). */
 static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
 {
 #define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
