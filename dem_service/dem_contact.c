@@ -395,6 +395,39 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
     if (m4_any(off)) stacked_rare4(d, q, G, off, ona, 1, p1, p2, c, s);
 }
 
+/* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
+ * lane l's stored spring q[l]->hist rotated into the plane of n keeping its
+ * length, advanced by the sliding velocity of vrel, capped by Coulomb (cap)
+ * with the damping ct; the new spring, the tangential force and its stored
+ * energy. Shared by stacked_fast4 and pair_edge4. */
+static inline __attribute__((always_inline)) void tangential4(const dem_qpair *const q[4], double kt, double dt, w3 n,
+                                                              w3 vrel, dem_v4 cap, dem_v4 ct, w3 *hout, w3 *Ftout,
+                                                              dem_v4 *e_t)
+{
+    const dem_v4 zero = DEM_B4(0.0);
+#define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
+    const w3 vt = w3_subs(vrel, w3_dot(vrel, n), n);
+    const w3 h0 = {GQ(hist->x), GQ(hist->y), GQ(hist->z)};
+    const dem_v4 hm2 = w3_dot(h0, h0);
+    const w3 hp = w3_subs(h0, w3_dot(h0, n), n);
+    const dem_v4 hpm2 = w3_dot(hp, hp);
+    /* rotate the stored spring into the current tangent plane, keeping its length */
+    w3 h = w3_sel(hpm2 > DEM_B4(1e-300), w3_scale(hp, v4_sqrt(hm2 / hpm2)), (w3){zero, zero, zero});
+    h = w3_subs(h, DEM_B4(kt * dt), vt);
+    const dem_v4 h2 = w3_dot(h, h);
+    const dem_m4 slide = h2 > cap * cap; /* sliding: Coulomb */
+    const w3 hs = w3_scale(h, cap / v4_sqrt(h2));
+    w3 Ft = w3_subs(h, ct, vt);
+    const dem_v4 F2 = w3_dot(Ft, Ft);
+    Ft = w3_sel((F2 > cap * cap) & (F2 > zero), w3_scale(Ft, cap / v4_sqrt(F2)), Ft);
+    h = w3_sel(slide, hs, h);
+    Ft = w3_sel(slide, hs, Ft);
+    *e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
+    *hout = h;
+    *Ftout = Ft;
+#undef GQ
+}
+
 /* The stacked fast path (the common pair in a jam: near-parallel floes whose
  * projections overlap, |na.nb| > 0.9) for the four pairs q[0..3], one a
  * lane; q[nl..3] repeat a real pair (their results are discarded). Each disk
@@ -572,23 +605,9 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* dem_tangential (dem_force.h), each branch a lane select */
     const double kt = d->P.kn * d->P.kt_ratio;
     const dem_v4 cap = DEM_B4(d->P.mu_ice) * N * iS, ct = cn * DEM_B4(d->sqrt_kt_ratio);
-    const w3 vt = w3_subs(vrel, w3_dot(vrel, n), n);
-    const w3 h0 = {GQ(hist->x), GQ(hist->y), GQ(hist->z)};
-    const dem_v4 hm2 = w3_dot(h0, h0);
-    const w3 hp = w3_subs(h0, w3_dot(h0, n), n);
-    const dem_v4 hpm2 = w3_dot(hp, hp);
-    /* rotate the stored spring into the current tangent plane, keeping its length */
-    w3 h = w3_sel(hpm2 > DEM_B4(1e-300), w3_scale(hp, v4_sqrt(hm2 / hpm2)), (w3){zero, zero, zero});
-    h = w3_subs(h, DEM_B4(kt * d->dt), vt);
-    const dem_v4 h2 = w3_dot(h, h);
-    const dem_m4 slide = h2 > cap * cap; /* sliding: Coulomb */
-    const w3 hs = w3_scale(h, cap / v4_sqrt(h2));
-    w3 Ft = w3_subs(h, ct, vt);
-    const dem_v4 F2 = w3_dot(Ft, Ft);
-    Ft = w3_sel((F2 > cap * cap) & (F2 > zero), w3_scale(Ft, cap / v4_sqrt(F2)), Ft);
-    h = w3_sel(slide, hs, h);
-    Ft = w3_sel(slide, hs, Ft);
-    const dem_v4 e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
+    w3 h, Ft;
+    dem_v4 e_t;
+    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
     const w3 Tt = w3_cross(ra, Ft);
     /* the record: forces on a, torques on a about ca and on b about cb,
      * t_b = -(t + (ca - cb) x f) for each family (as acc_finish_faces) */
@@ -1184,22 +1203,9 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
     /* dem_tangential */
     const double kt = d->P.kn * d->P.kt_ratio;
-    const w3 vt = w3_subs(vrel, w3_dot(vrel, n), n);
-    const w3 h0 = {GQ(hist->x), GQ(hist->y), GQ(hist->z)};
-    const dem_v4 hm2 = w3_dot(h0, h0);
-    const w3 hp = w3_subs(h0, w3_dot(h0, n), n);
-    const dem_v4 hpm2 = w3_dot(hp, hp);
-    w3 h = w3_sel(hpm2 > DEM_B4(1e-300), w3_scale(hp, v4_sqrt(hm2 / hpm2)), (w3){zero, zero, zero});
-    h = w3_subs(h, DEM_B4(kt * d->dt), vt);
-    const dem_v4 h2 = w3_dot(h, h);
-    const dem_m4 slide = h2 > cap * cap; /* sliding: Coulomb */
-    const w3 hs = w3_scale(h, cap / v4_sqrt(h2));
-    w3 Ft = w3_subs(h, ct, vt);
-    const dem_v4 F2 = w3_dot(Ft, Ft);
-    Ft = w3_sel((F2 > cap * cap) & (F2 > zero), w3_scale(Ft, cap / v4_sqrt(F2)), Ft);
-    h = w3_sel(slide, hs, h);
-    Ft = w3_sel(slide, hs, Ft);
-    const dem_v4 e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
+    w3 h, Ft;
+    dem_v4 e_t;
+    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
     const w3 Tt = w3_cross(r, Ft);
     const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
     {   /* the first 24 doubles of the record, transposed (as stacked_fast4) */
