@@ -1267,6 +1267,24 @@ static inline __attribute__((always_inline)) void edge_block(const dem *d, const
 }
 #endif
 
+#ifdef __AVX__
+/* a queued pair of the batch (the fields both lane paths read) */
+static inline dem_qpair *qpair_set(dem_qpair *e, int i, int j, int p, ij_vec3 *ph, dem_contact_out *pout, ij_vec3 dab,
+                                   double hn)
+{
+    e->i = i;
+    e->j = j;
+    e->p = p;
+    e->hist = &ph[p];
+    e->o = &pout[p];
+    e->dx = dab.x;
+    e->dy = dab.y;
+    e->dz = dab.z;
+    e->hn = hn;
+    return e;
+}
+#endif
+
 /* Floe-floe pairs, n at a time (see the top and dem_internal.h): pair k is
  * p = pidx[k] (k itself when pidx is NULL), floes pi[p], pj[p], records
  * ph[p], pout[p]; touch[p] |= DEM_PAIR_TOUCH when it touches (its other bits
@@ -1313,16 +1331,7 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         if (fabs(cab) >= 0.999 && um2 >= Rs * Rs) {
 #ifdef __AVX__
             /* queued, four at a time in the lanes of pair_edge4 */
-            dem_qpair *e = &eb[ne++];
-            e->i = i;
-            e->j = j;
-            e->p = p;
-            e->hist = &ph[p];
-            e->o = &pout[p];
-            e->dx = dab.x;
-            e->dy = dab.y;
-            e->dz = dab.z;
-            e->hn = hn;
+            qpair_set(&eb[ne++], i, j, p, ph, pout, dab, hn);
             if (ne == 4) {
                 edge_block(d, eb, 4, touch);
                 ne = 0;
@@ -1348,17 +1357,8 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         if (stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
 #endif
 #ifdef __AVX__
-        dem_qpair *e = &qb[nq++];
-        e->i = i;
-        e->j = j;
-        e->p = p;
-        e->hist = &ph[p];
-        e->o = &pout[p];
-        e->dx = dab.x;
-        e->dy = dab.y;
-        e->dz = dab.z;
+        dem_qpair *e = qpair_set(&qb[nq++], i, j, p, ph, pout, dab, hn);
         e->D2 = D2;
-        e->hn = hn;
         e->cab = cab;
         if (nq == 4) {
             stacked_block(d, qb, 4, touch);
