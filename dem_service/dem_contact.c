@@ -395,6 +395,24 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
     if (m4_any(off)) stacked_rare4(d, q, G, off, ona, 1, p1, p2, c, s);
 }
 
+/* The first 24 doubles of four lanes' records (forces and torques, rows of
+ * lanes) transposed into each lane's record, lane l only when bit l of bits
+ * is set. Shared by stacked_fast4 and pair_edge4. */
+static inline __attribute__((always_inline)) void store_rows4(const dem_qpair *const q[4], const dem_v4 rows[24],
+                                                              unsigned bits)
+{
+    for (int g = 0; g < 6; g++) {
+        const __m256d r0 = (__m256d)rows[4 * g], r1 = (__m256d)rows[4 * g + 1];
+        const __m256d r2 = (__m256d)rows[4 * g + 2], r3 = (__m256d)rows[4 * g + 3];
+        const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+        const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+        const __m256d c[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
+                              _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
+        for (int l = 0; l < 4; l++)
+            if (bits >> l & 1) _mm256_storeu_pd((double *)q[l]->o + 4 * g, c[l]);
+    }
+}
+
 /* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
  * lane l's stored spring q[l]->hist rotated into the plane of n keeping its
  * length, advanced by the sliding velocity of vrel, capped by Coulomb (cap)
@@ -622,16 +640,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     {
         const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
                                  Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
-        for (int g = 0; g < 6; g++) {
-            const __m256d r0 = (__m256d)rows[4 * g], r1 = (__m256d)rows[4 * g + 1];
-            const __m256d r2 = (__m256d)rows[4 * g + 2], r3 = (__m256d)rows[4 * g + 3];
-            const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-            const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-            const __m256d c[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
-                                  _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
-            for (int l = 0; l < 4; l++)
-                if (wbits >> l & 1) _mm256_storeu_pd((double *)q[l]->o + 4 * g, c[l]);
-        }
+        store_rows4(q, rows, wbits);
     }
     for (int l = 0; l < nl; l++) {
         if (!(okb >> l & 1)) continue;
@@ -1211,16 +1220,7 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     {   /* the first 24 doubles of the record, transposed (as stacked_fast4) */
         const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
                                  Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
-        for (int g = 0; g < 6; g++) {
-            const __m256d t0 = _mm256_unpacklo_pd((__m256d)rows[4 * g], (__m256d)rows[4 * g + 1]);
-            const __m256d t1 = _mm256_unpackhi_pd((__m256d)rows[4 * g], (__m256d)rows[4 * g + 1]);
-            const __m256d t2 = _mm256_unpacklo_pd((__m256d)rows[4 * g + 2], (__m256d)rows[4 * g + 3]);
-            const __m256d t3 = _mm256_unpackhi_pd((__m256d)rows[4 * g + 2], (__m256d)rows[4 * g + 3]);
-            const __m256d c[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
-                                  _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
-            for (int l = 0; l < 4; l++)
-                if (tb >> l & 1) _mm256_storeu_pd((double *)q[l]->o + 4 * g, c[l]);
-        }
+        store_rows4(q, rows, tb);
     }
     for (int l = 0; l < nl; l++) {
         if (!(tb >> l & 1)) continue;
