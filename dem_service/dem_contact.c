@@ -1242,26 +1242,17 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
 #endif
 
 #ifdef __AVX__
-/* nq (1-4) queued stacked pairs in the lanes of stacked_fast4 (a partial
- * block padded with repeats of its first pair, whose results are
+/* nq (1-4) queued pairs in the lanes of eval (stacked_fast4 or pair_edge4;
+ * a partial block padded with repeats of its first pair, whose results are
  * discarded). Without AVX (the baseline build) the entry calls the scalar
- * stacked_fast at once instead (the same operations per pair). */
-static inline __attribute__((always_inline)) void stacked_block(const dem *d, const dem_qpair *qb, int nq,
-                                                                unsigned char *touch)
+ * stacked_fast or pair_edge at once instead (the same operations per pair). */
+typedef void lane_eval(const dem *d, const dem_qpair *const q[4], int nl, int res[4]);
+static inline __attribute__((always_inline)) void lane_block(const dem *d, const dem_qpair *qb, int nq,
+                                                             unsigned char *touch, lane_eval *eval)
 {
     const dem_qpair *q[4] = {&qb[0], &qb[nq > 1 ? 1 : 0], &qb[nq > 2 ? 2 : 0], &qb[nq > 3 ? 3 : 0]};
     int res[4];
-    stacked_fast4(d, q, nq, res);
-    for (int l = 0; l < nq; l++)
-        if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
-}
-/* the same for nq queued edge pairs in the lanes of pair_edge4 */
-static inline __attribute__((always_inline)) void edge_block(const dem *d, const dem_qpair *qb, int nq,
-                                                             unsigned char *touch)
-{
-    const dem_qpair *q[4] = {&qb[0], &qb[nq > 1 ? 1 : 0], &qb[nq > 2 ? 2 : 0], &qb[nq > 3 ? 3 : 0]};
-    int res[4];
-    pair_edge4(d, q, nq, res);
+    eval(d, q, nq, res);
     for (int l = 0; l < nq; l++)
         if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
 }
@@ -1333,7 +1324,7 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
             /* queued, four at a time in the lanes of pair_edge4 */
             qpair_set(&eb[ne++], i, j, p, ph, pout, dab, hn);
             if (ne == 4) {
-                edge_block(d, eb, 4, touch);
+                lane_block(d, eb, 4, touch, pair_edge4);
                 ne = 0;
             }
 #else
@@ -1361,14 +1352,14 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         e->D2 = D2;
         e->cab = cab;
         if (nq == 4) {
-            stacked_block(d, qb, 4, touch);
+            lane_block(d, qb, 4, touch, stacked_fast4);
             nq = 0;
         }
 #endif
     }
 #ifdef __AVX__
-    if (nq) stacked_block(d, qb, nq, touch);
-    if (ne) edge_block(d, eb, ne, touch);
+    if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
+    if (ne) lane_block(d, eb, ne, touch, pair_edge4);
 #endif
 }
 
