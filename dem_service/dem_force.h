@@ -77,6 +77,20 @@ static inline __attribute__((always_inline)) void axis_init(dem_axis *X, const d
     X->te = X->td = zero;
 }
 
+/* what every touching sample adds to the pair's sums: stored energy x 3,
+ * overlap, largest overlap, normal force, and the tangential point's weight
+ * wt at r (acc_add, axis_add) */
+static inline __attribute__((always_inline)) void acc_sums(dem_acc *A, double fe, double F, double del, double wt,
+                                                           ij_vec3 r)
+{
+    A->e3 += fe * del;
+    A->S += del;
+    if (del > A->dmax) A->dmax = del;
+    A->N += F;
+    A->wtot += wt;
+    A->xw = v3_axpy(A->xw, wt, r);
+}
+
 /* one touching sample (del > 0) at r = x - ca with normal n (from b towards a) */
 static inline __attribute__((always_inline)) void acc_add(dem_acc *A, double del, ij_vec3 r, ij_vec3 n)
 {
@@ -95,12 +109,7 @@ static inline __attribute__((always_inline)) void acc_add(dem_acc *A, double del
     /* weights of the tangential point: the sample's force share (its
      * overlap share, tiny, when every sample is unloading at F = 0) */
     double wt = F > 0 ? F : 1e-30 * del;
-    A->e3 += fe * del;
-    A->S += del;
-    if (del > A->dmax) A->dmax = del;
-    A->N += F;
-    A->wtot += wt;
-    A->xw = v3_axpy(A->xw, wt, r);
+    acc_sums(A, fe, F, del, wt, r);
     A->nw = v3_axpy(A->nw, wt, n);
 }
 
@@ -119,12 +128,7 @@ static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis 
     X->te = v3_axpy(X->te, sfe, r);
     X->td = v3_axpy(X->td, sfd, r);
     X->nw += sig * wt;
-    A->e3 += fe * del;
-    A->S += del;
-    if (del > A->dmax) A->dmax = del;
-    A->N += F;
-    A->wtot += wt;
-    A->xw = v3_axpy(A->xw, wt, r);
+    acc_sums(A, fe, F, del, wt, r);
 }
 
 /* Face samples of one disk in 2-D: points P = c0 + c p1 + s p2 (p1, p2
