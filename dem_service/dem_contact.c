@@ -413,6 +413,61 @@ static inline __attribute__((always_inline)) void store_rows4(const dem_qpair *c
     }
 }
 
+/* The four rows r0..r3 (lane vectors) as four columns c[l] = (r0[l], r1[l],
+ * r2[l], r3[l]): a 4x4 transpose (exact) */
+static inline __attribute__((always_inline)) void tr4(dem_v4 r0, dem_v4 r1, dem_v4 r2, dem_v4 r3, __m256d c[4])
+{
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r3), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r3);
+    c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+    c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+    c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+    c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* The whole record of the touching lanes (bit l of bits: lane l touches):
+ * its first 32 doubles (f_el ... tb_t, point, e_el, e_t; rows of lanes,
+ * point written as 0 for pairs: no reader) transposed into each lane's
+ * record, overlap, touching = 1 and the spring h. All four lanes touching
+ * (the common block) without a test per lane. */
+static inline __attribute__((always_inline)) void store_rec4(const dem_qpair *const q[4], const dem_v4 rows[32], w3 h,
+                                                             dem_v4 ovl, unsigned bits)
+{
+    _Static_assert(offsetof(dem_contact_out, point) == 27 * sizeof(double) &&
+                       offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
+                       offsetof(dem_contact_out, e_t) == 31 * sizeof(double),
+                   "dem_contact_out: f_el ... tb_t, point, e_el, e_t are the first 32 doubles");
+    double *o[4] = {(double *)q[0]->o, (double *)q[1]->o, (double *)q[2]->o, (double *)q[3]->o};
+    __m256d hc[4];
+    tr4(h.x, h.y, h.z, h.z, hc);
+    const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0); /* the spring: 3 doubles */
+    if (bits == 15) {
+        for (int g = 0; g < 8; g++) {
+            __m256d c[4];
+            tr4(rows[4 * g], rows[4 * g + 1], rows[4 * g + 2], rows[4 * g + 3], c);
+            for (int l = 0; l < 4; l++) _mm256_storeu_pd(o[l] + 4 * g, c[l]);
+        }
+        for (int l = 0; l < 4; l++) {
+            _mm256_maskstore_pd((double *)q[l]->hist, m3, hc[l]);
+            q[l]->o->overlap = ovl[l];
+            q[l]->o->touching = 1;
+        }
+        return;
+    }
+    for (int g = 0; g < 8; g++) {
+        __m256d c[4];
+        tr4(rows[4 * g], rows[4 * g + 1], rows[4 * g + 2], rows[4 * g + 3], c);
+        for (int l = 0; l < 4; l++)
+            if (bits >> l & 1) _mm256_storeu_pd(o[l] + 4 * g, c[l]);
+    }
+    for (int l = 0; l < 4; l++)
+        if (bits >> l & 1) {
+            _mm256_maskstore_pd((double *)q[l]->hist, m3, hc[l]);
+            q[l]->o->overlap = ovl[l];
+            q[l]->o->touching = 1;
+        }
+}
+
 /* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
  * lane l's stored spring q[l]->hist rotated into the plane of n keeping its
  * length, advanced by the sliding velocity of vrel, capped by Coulomb (cap)
@@ -479,8 +534,9 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const dem_m4 ok = (um2 < (Ra + Rb) * (Ra + Rb)) & (um2 > dmin * dmin) & (umb2 > DEM_B4(1e-12) * Rb * Rb);
     const dem_m4 live = ok & (dem_m4){-1, nl > 1 ? -1 : 0, nl > 2 ? -1 : 0, nl > 3 ? -1 : 0};
     const int okb = m4_bits(ok);
-    for (int l = 0; l < nl; l++)
-        if (!(okb >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
+    if ((okb & ((1 << nl) - 1)) != (1 << nl) - 1)
+        for (int l = 0; l < nl; l++)
+            if (!(okb >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
     if (!m4_any(live)) return;
     const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
     const dem_v4 um = v4_sqrt(um2), umb = v4_sqrt(umb2);
@@ -634,29 +690,23 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
     const dem_v4 e_el = DEM_B4(0.5) * e3 * iS;
     const int touchb = m4_bits(touch);
-    /* the first 24 doubles of the record (f_el ... tb_damp) per lane: the
-     * lane vectors of those components in groups of four, transposed */
+    /* the record per lane: the lane vectors of its components in groups of
+     * four, transposed */
     const int wbits = okb & touchb & ((1 << nl) - 1);
     {
-        const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
-                                 Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
-        store_rows4(q, rows, wbits);
+        const dem_v4 rows[32] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y,
+                                 Tel.z, Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,
+                                 Bd.y,  Bd.z,  Bt.x,  Bt.y,  Bt.z,  zero,  zero,  zero,  e_el,  e_t};
+        store_rec4(q, rows, h, dmax, wbits);
     }
-    for (int l = 0; l < nl; l++) {
-        if (!(okb >> l & 1)) continue;
-        dem_contact_out *o = q[l]->o;
-        if (!(touchb >> l & 1)) { /* apart */
-            dem_contact_apart(q[l]->hist, o);
-            res[l] = 0;
-            continue;
+    if (wbits == 15) {
+        res[0] = res[1] = res[2] = res[3] = 1;
+    } else {
+        for (int l = 0; l < nl; l++) {
+            if (!(okb >> l & 1)) continue;
+            res[l] = touchb >> l & 1;
+            if (!res[l]) dem_contact_apart(q[l]->hist, q[l]->o); /* apart */
         }
-        *q[l]->hist = w3_lane(h, l);
-        o->tb_t = w3_lane(Bt, l);
-        o->e_el = e_el[l];
-        o->e_t = e_t[l];
-        o->overlap = dmax[l];
-        o->touching = 1;
-        res[l] = 1;
     }
 #undef GQ
 #undef GA
