@@ -242,32 +242,40 @@ static inline __attribute__((always_inline)) ij_vec3 w3_lane(w3 a, int l) { retu
  * h = h0 + h1 c + h2 s above the other disk's plane (along its normal), and
  * project inside the other disk (radius Ro) iff Q - T c - h^2 <= Ro^2 (the
  * squared in-plane distance of the projection from the other centre, for
- * rim points). The face sums of its samples (normal sig e, e the other
- * disk's axis): s0 = sums of (sig fe', sig fd', wt', sig wt'), sc, ss the
- * same times c, times s, a = sums of (delta, kn delta^3, F', wt' ce); the
- * approach speed of a sample is -sig (k0 + g1 c + g2 s). */
+ * rim points); the approach speed of a sample is -sig (k0 + g1 c + g2 s). */
 typedef struct {
     dem_v4 h0, h1, h2, Q, T, Ro2;
     dem_v4 k0, g1, g2;
-    dem_v4 s0e, s0d, s0w, s0n, sce, scd, scw, sse, ssd, ssw; /* s0, sc, ss per family (fe, fd, wt; n: sig wt) */
-    dem_v4 ad, a3, aF, ax;                                   /* sums of delta, kn delta^3, F', wt' ce */
 } side4;
+
+/* What one face sample gives (normal sig e, e the other disk's axis):
+ * overlap del (0 in lanes not touching), ue = sig fe', ud = sig fd',
+ * weight wt' and sw = sig wt', the offset ce of the overlap midpoint along
+ * e; and the pair's totals it adds to: sums of delta, kn delta^3, F' = fe'
+ * + fd', wt'; the largest delta */
+typedef struct {
+    dem_v4 del, ue, ud, wt, sw, ce;
+} samp4;
+typedef struct {
+    dem_v4 S, e3, N, wtot, dmax;
+} tot4;
 
 /* One sample (c, s) on side L of each lane in m: a face sample when its
  * point projects inside the other disk (res = Q - T c - h^2 <= lim) and is
  * not apart by its height |h| >= ssum; *off gets the lanes of m that project
  * outside and might touch (or lie on the other face: |h| <= 1e-12), which
  * the caller sends to their nearest rim points. Each lane the operations of
- * the scalar sample (face_add, dem_force.h): overlap del = ssum - |h|,
- * normal sig e (sig the sign of sgn h), offset ce = hds sig - h/2 of the
- * overlap midpoint along e, fe = kn del^2, fd = cn del vapp (no tension:
- * fe + fd >= 0), F' = fe + fd, wt' = F' (1e-30 del when F' = 0). A lane not
- * sampled adds +-0 to each sum, which leaves it unchanged (the sums start at
- * +0 and a sum that starts at +0 never becomes -0). rim0: the point (1, 0),
- * whose terms in s are +-0. */
-static inline __attribute__((always_inline)) void side4_add(side4 *L, dem_v4 *dmax, dem_m4 *off, dem_m4 m, dem_v4 c,
-                                                            dem_v4 s, dem_v4 lim, dem_v4 ssum, dem_v4 hds,
-                                                            dem_v4 kn, dem_v4 cn, const double sgn, const int rim0)
+ * the scalar sample (side_sample): overlap del = ssum - |h|, normal sig e
+ * (sig the sign of sgn h), offset ce = hds sig - h/2 of the overlap
+ * midpoint along e, fe = kn del^2, fd = cn del vapp (no tension: fe + fd >=
+ * 0), F' = fe + fd, wt' = F' (1e-30 del when F' = 0); into the totals T
+ * (first: T set, not added to). A lane not sampled has del = +0 and adds +0
+ * to each total, which leaves it unchanged (the totals are >= +0). rim0:
+ * the point (1, 0), whose terms in s are +-0. */
+static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot4 *T, dem_m4 *off, dem_m4 m,
+                                                             dem_v4 c, dem_v4 s, dem_v4 lim, dem_v4 ssum,
+                                                             dem_v4 hds, dem_v4 kn, dem_v4 cn, const double sgn,
+                                                             const int rim0, const int first)
 {
     const dem_v4 h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
     const dem_v4 res = rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
@@ -275,39 +283,61 @@ static inline __attribute__((always_inline)) void side4_add(side4 *L, dem_v4 *dm
     const dem_m4 inside = ~(res > lim) & (ah > DEM_B4(1e-12));
     const dem_m4 on = m & ~apart & inside;
     *off = m & ~apart & ~inside;
+    samp4 r;
     /* sig: the sign of sgn h, +-1 */
     const dem_v4 sig = (dem_v4)(((dem_m4)(h * DEM_B4(sgn)) & DEM_M4B((long long)0x8000000000000000ULL)) |
                                 (dem_m4)DEM_B4(1.0));
-    const dem_v4 del = (dem_v4)((dem_m4)(ssum - ah) & on); /* 0 in lanes not touching */
-    const dem_v4 ce = hds * sig - DEM_B4(0.5) * h;
+    const dem_v4 del = (dem_v4)((dem_m4)(ssum - ah) & on); /* +0 in lanes not touching */
+    r.del = del;
+    r.ce = hds * sig - DEM_B4(0.5) * h;
     const dem_v4 vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
     const dem_v4 fe = kn * del * del;
     dem_v4 fd = cn * del * vapp;
     fd = v4_sel(fe + fd < DEM_B4(0.0), -fe, fd); /* no tension */
     const dem_v4 Ft = fe + fd;
-    const dem_v4 wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
-    const dem_v4 ue = sig * fe, ud = sig * fd;
-    L->s0e += ue;
-    L->s0d += ud;
-    L->s0w += wt;
-    L->s0n += sig * wt;
-    if (rim0) {
-        L->sce += ue;
-        L->scd += ud;
-        L->scw += wt;
+    r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
+    r.ue = sig * fe;
+    r.ud = sig * fd;
+    r.sw = sig * r.wt;
+    if (first) {
+        T->S = del;
+        T->e3 = fe * del;
+        T->N = Ft;
+        T->wtot = r.wt;
+        T->dmax = del;
     } else {
-        L->sce += ue * c;
-        L->scd += ud * c;
-        L->scw += wt * c;
-        L->sse += ue * s;
-        L->ssd += ud * s;
-        L->ssw += wt * s;
+        T->S += del;
+        T->e3 += fe * del;
+        T->N += Ft;
+        T->wtot += r.wt;
+        T->dmax = (dem_v4)_mm256_max_pd((__m256d)del, (__m256d)T->dmax); /* del > dmax ? del : dmax */
     }
-    L->ad += del;
-    L->a3 += fe * del;
-    L->aF += Ft;
-    L->ax += wt * ce;
-    *dmax = v4_sel(del > *dmax, del, *dmax);
+    return r;
+}
+
+/* The face sums of the samples on a (normal sig nb): sums of ue, ud, sw;
+ * their c moments (and of wt'), their s moments; sum of wt' ce */
+typedef struct {
+    dem_v4 s0e, s0d, s0n, sce, scd, scw, sse, ssd, ssw, ax;
+} face4;
+
+/* The 3-D totals of the pair: sums of fe' n, fd' n, wt' n, (x - ca) x fe' n,
+ * (x - ca) x fd' n, wt' (x - ca) */
+typedef struct {
+    w3 Fel, Fd, nw, Tel, Td, xw;
+} sum4;
+
+/* A face sample u at r = x - ca with normal sig e (lever arm r x e given
+ * as rxe) into the 3-D totals, in the lanes of m only (the others exactly
+ * unchanged) */
+static inline __attribute__((always_inline)) void sum4_add(sum4 *Z, dem_m4 m, const samp4 *u, w3 r, w3 rxe, w3 e)
+{
+    Z->Fel = w3_sel(m, w3_add(Z->Fel, w3_scale(e, u->ue)), Z->Fel);
+    Z->Fd = w3_sel(m, w3_add(Z->Fd, w3_scale(e, u->ud)), Z->Fd);
+    Z->nw = w3_sel(m, w3_add(Z->nw, w3_scale(e, u->sw)), Z->nw);
+    Z->Tel = w3_sel(m, w3_add(Z->Tel, w3_scale(rxe, u->ue)), Z->Tel);
+    Z->Td = w3_sel(m, w3_add(Z->Td, w3_scale(rxe, u->ud)), Z->Td);
+    Z->xw = w3_sel(m, w3_add(Z->xw, w3_add(w3_scale(r, u->wt), w3_scale(e, u->wt * u->ce))), Z->xw);
 }
 
 /* A sample of the stacked fast path whose point P = c0 + c p1 + s p2 (on
@@ -349,11 +379,10 @@ static __attribute__((noinline)) void stacked_rare4(const dem *d, const dem_qpai
 }
 
 /* The sums of the general samples in G (rare) for the fast path: into the
- * totals of lane l (fe, fd, nw, te, td, xw; S, e3, N, wtot, dmax). Not
- * inlined. */
-static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int j, const gen_buf *G, int l, w3 *Fel,
-                                                       w3 *Fd, w3 *nw, w3 *Tel, w3 *Td, w3 *xw, dem_v4 *S,
-                                                       dem_v4 *e3, dem_v4 *N, dem_v4 *wtot, dem_v4 *dmax)
+ * totals of lane l (Z: fe, fd, nw, te, td, xw; T: S, e3, N, wtot, dmax).
+ * Not inlined. */
+static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int j, const gen_buf *G, int l, sum4 *Z,
+                                                       tot4 *T)
 {
     const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
     dem_acc A;
@@ -361,37 +390,41 @@ static __attribute__((noinline)) void stacked_gen_sums(const dem *d, int i, int 
     for (int k = 0; k < G->n; k++) acc_add(&A, G->del[k], G->r[k], G->nrm[k]);
 #define DEM_LANE_ADD(W, v)                                                                                        \
     do {                                                                                                         \
-        (W)->x[l] += (v).x;                                                                                      \
-        (W)->y[l] += (v).y;                                                                                      \
-        (W)->z[l] += (v).z;                                                                                      \
+        (W).x[l] += (v).x;                                                                                       \
+        (W).y[l] += (v).y;                                                                                       \
+        (W).z[l] += (v).z;                                                                                       \
     } while (0)
-    DEM_LANE_ADD(Fel, A.fe);
-    DEM_LANE_ADD(Fd, A.fd);
-    DEM_LANE_ADD(nw, A.nw);
-    DEM_LANE_ADD(Tel, A.te);
-    DEM_LANE_ADD(Td, A.td);
-    DEM_LANE_ADD(xw, A.xw);
+    DEM_LANE_ADD(Z->Fel, A.fe);
+    DEM_LANE_ADD(Z->Fd, A.fd);
+    DEM_LANE_ADD(Z->nw, A.nw);
+    DEM_LANE_ADD(Z->Tel, A.te);
+    DEM_LANE_ADD(Z->Td, A.td);
+    DEM_LANE_ADD(Z->xw, A.xw);
 #undef DEM_LANE_ADD
-    (*S)[l] += A.S;
-    (*e3)[l] += A.e3;
-    (*N)[l] += A.N;
-    (*wtot)[l] += A.wtot;
-    if (A.dmax > (*dmax)[l]) (*dmax)[l] = A.dmax;
+    T->S[l] += A.S;
+    T->e3[l] += A.e3;
+    T->N[l] += A.N;
+    T->wtot[l] += A.wtot;
+    if (A.dmax > T->dmax[l]) T->dmax[l] = A.dmax;
 }
 
 /* The rim point of side L (of a when ona, else b) nearest the other plane,
  * direction -+(h1, h2), in the lanes of tilt (the others sample (1, 0)
- * with nothing added); projecting outside the other disk: refined, into G */
+ * with nothing added): a face sample into the totals Z (lanes of tilt);
+ * projecting outside the other disk: refined, into G */
 static inline __attribute__((always_inline)) void tilt_add(const dem *d, const dem_qpair *const q[4], gen_buf G[4],
-                                                           side4 *L, dem_v4 *dmax, dem_m4 tilt, dem_v4 ssum,
-                                                           dem_v4 hds, dem_v4 kn, dem_v4 cn, const int ona, w3 p1,
-                                                           w3 p2)
+                                                           const side4 *L, tot4 *T, sum4 *Z, dem_m4 tilt,
+                                                           dem_v4 ssum, dem_v4 hds, dem_v4 kn, dem_v4 cn,
+                                                           const int ona, w3 p1, w3 p2, w3 e, w3 dab)
 {
     const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
     const dem_v4 ih = v4_sel(L->h0 > zero, -one, one) / v4_sqrt(L->h1 * L->h1 + L->h2 * L->h2);
     const dem_v4 c = v4_sel(tilt, L->h1 * ih, one), s = v4_sel(tilt, L->h2 * ih, zero);
     dem_m4 off;
-    side4_add(L, dmax, &off, tilt, c, s, L->Ro2 + zero, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0);
+    const samp4 u = side4_add(L, T, &off, tilt, c, s, L->Ro2 + zero, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0);
+    w3 r = w3_add(w3_scale(p1, c), w3_scale(p2, s));
+    if (!ona) r = w3_add(dab, r);
+    sum4_add(Z, tilt, &u, r, w3_cross(r, e), e);
     if (m4_any(off)) stacked_rare4(d, q, G, off, ona, 1, p1, p2, c, s);
 }
 
@@ -423,6 +456,27 @@ static inline __attribute__((always_inline)) void tr4(dem_v4 r0, dem_v4 r1, dem_
     c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
     c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
     c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* Lane vectors of three consecutive doubles at p[0..3] (the x, y, z of an
+ * ij_vec3 of each lane): two 2-double loads per pair of lanes, unpacked */
+static inline __attribute__((always_inline)) w3 gather3(const double *p0, const double *p1, const double *p2,
+                                                        const double *p3)
+{
+    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p0)), _mm_loadu_pd(p2), 1);
+    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p1)), _mm_loadu_pd(p3), 1);
+    return (w3){(dem_v4)_mm256_unpacklo_pd(a, b), (dem_v4)_mm256_unpackhi_pd(a, b),
+                (dem_v4){p0[2], p1[2], p2[2], p3[2]}};
+}
+
+/* Lane vectors of four consecutive doubles at p[0..3]: a 4x4 transpose */
+static inline __attribute__((always_inline)) void gather4(const double *p0, const double *p1, const double *p2,
+                                                          const double *p3, dem_v4 v[4])
+{
+    __m256d c[4];
+    tr4((dem_v4)_mm256_loadu_pd(p0), (dem_v4)_mm256_loadu_pd(p1), (dem_v4)_mm256_loadu_pd(p2),
+        (dem_v4)_mm256_loadu_pd(p3), c);
+    for (int k = 0; k < 4; k++) v[k] = (dem_v4)c[k];
 }
 
 /* The whole record of the touching lanes (bit l of bits: lane l touches):
@@ -480,7 +534,7 @@ static inline __attribute__((always_inline)) void tangential4(const dem_qpair *c
     const dem_v4 zero = DEM_B4(0.0);
 #define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
     const w3 vt = w3_subs(vrel, w3_dot(vrel, n), n);
-    const w3 h0 = {GQ(hist->x), GQ(hist->y), GQ(hist->z)};
+    const w3 h0 = gather3(&q[0]->hist->x, &q[1]->hist->x, &q[2]->hist->x, &q[3]->hist->x);
     const dem_v4 hm2 = w3_dot(h0, h0);
     const w3 hp = w3_subs(h0, w3_dot(h0, n), n);
     const dem_v4 hpm2 = w3_dot(hp, hp);
@@ -520,10 +574,37 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
 #define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
 #define GV(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
 #define GV3(arr, ij) ((w3){GV(arr, ij, x), GV(arr, ij, y), GV(arr, ij, z)})
-    const w3 dab = {GQ(dx), GQ(dy), GQ(dz)};
-    const dem_v4 D2 = GQ(D2), hn = GQ(hn), cab = GQ(cab);
-    const w3 na = {GA(n.x), GA(n.y), GA(n.z)}, nb = {GB(n.x), GB(n.y), GB(n.z)};
-    const dem_v4 Ra = GA(r1), Rb = GB(r1);
+    /* the fields by 4x4 transposes of consecutive doubles: (dx, dy, dz, D2)
+     * and (hn, cab) of the queue, (n, r1) and (r2, rout, mass) of the floes */
+    _Static_assert(offsetof(dem_qpair, dy) == offsetof(dem_qpair, dx) + 8 &&
+                       offsetof(dem_qpair, dz) == offsetof(dem_qpair, dx) + 16 &&
+                       offsetof(dem_qpair, D2) == offsetof(dem_qpair, dx) + 24 &&
+                       offsetof(dem_qpair, cab) == offsetof(dem_qpair, hn) + 8,
+                   "dem_qpair: dx, dy, dz, D2 and hn, cab consecutive");
+    _Static_assert(offsetof(dem_geo, r1) == offsetof(dem_geo, n) + 24 &&
+                       offsetof(dem_geo, mass) == offsetof(dem_geo, r2) + 16,
+                   "dem_geo: n, r1 and r2, rout, mass consecutive");
+#define DEM_QF(l, f) ((const double *)(const void *)((const char *)q[l] + offsetof(dem_qpair, f)))
+#define DEM_GF(g, f) ((const double *)(const void *)((const char *)(g) + offsetof(dem_geo, f)))
+    dem_v4 t4[4];
+    gather4(DEM_QF(0, dx), DEM_QF(1, dx), DEM_QF(2, dx), DEM_QF(3, dx), t4);
+    const w3 dab = {t4[0], t4[1], t4[2]};
+    const dem_v4 D2 = t4[3];
+    dem_v4 hn, cab;
+    {
+        const __m256d x = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(DEM_QF(0, hn))),
+                                               _mm_loadu_pd(DEM_QF(2, hn)), 1);
+        const __m256d y = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(DEM_QF(1, hn))),
+                                               _mm_loadu_pd(DEM_QF(3, hn)), 1);
+        hn = (dem_v4)_mm256_unpacklo_pd(x, y);
+        cab = (dem_v4)_mm256_unpackhi_pd(x, y);
+    }
+    gather4(DEM_GF(a0, n), DEM_GF(a1, n), DEM_GF(a2, n), DEM_GF(a3, n), t4);
+    const w3 na = {t4[0], t4[1], t4[2]};
+    const dem_v4 Ra = t4[3];
+    gather4(DEM_GF(b0, n), DEM_GF(b1, n), DEM_GF(b2, n), DEM_GF(b3, n), t4);
+    const w3 nb = {t4[0], t4[1], t4[2]};
+    const dem_v4 Rb = t4[3];
     /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
     const dem_v4 hnb = w3_dot(dab, nb);
     const w3 uA = w3_subs(dab, hn, na), uB = w3_subs(dab, hnb, nb);
@@ -538,7 +619,22 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         for (int l = 0; l < nl; l++)
             if (!(okb >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
     if (!m4_any(live)) return;
-    const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
+    dem_v4 sa, sb, ma, mb; /* (r2, mass) of a and b: half transposes */
+    {
+        const __m256d l0 = _mm256_loadu_pd(DEM_GF(a0, r2)), l1 = _mm256_loadu_pd(DEM_GF(a1, r2));
+        const __m256d l2 = _mm256_loadu_pd(DEM_GF(a2, r2)), l3 = _mm256_loadu_pd(DEM_GF(a3, r2));
+        const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t2 = _mm256_unpacklo_pd(l2, l3);
+        sa = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x20);
+        ma = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x31);
+        const __m256d m0 = _mm256_loadu_pd(DEM_GF(b0, r2)), m1 = _mm256_loadu_pd(DEM_GF(b1, r2));
+        const __m256d m2 = _mm256_loadu_pd(DEM_GF(b2, r2)), m3 = _mm256_loadu_pd(DEM_GF(b3, r2));
+        const __m256d u0 = _mm256_unpacklo_pd(m0, m1), u2 = _mm256_unpacklo_pd(m2, m3);
+        sb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x20);
+        mb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x31);
+    }
+#undef DEM_QF
+#undef DEM_GF
+    const dem_v4 ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
     const dem_v4 um = v4_sqrt(um2), umb = v4_sqrt(umb2);
     const w3 p1a = w3_scale(uA, Ra / um), p2a = w3_cross(na, p1a);
     const w3 p1b = w3_scale(uB, -Rb / umb), p2b = w3_cross(nb, p1b);
@@ -557,10 +653,14 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.Ro2 = Ra * Ra;
     /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
      * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
-    const dem_v4 kn = DEM_B4(d->P.kn), ma = GA(mass), mb = GB(mass);
+    const dem_v4 kn = DEM_B4(d->P.kn);
     const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
-    const w3 wb = GV3(ww, j), om = w3_sub(GV3(ww, i), wb);
-    const w3 v0 = w3_add(w3_sub(GV3(v, i), GV3(v, j)), w3_cross(wb, dab));
+    const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
+    const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
+#define DEM_G3(arr, k0, k1, k2, k3) gather3(&d->arr[k0].x, &d->arr[k1].x, &d->arr[k2].x, &d->arr[k3].x)
+    const w3 wb = DEM_G3(ww, j0, j1, j2, j3), om = w3_sub(DEM_G3(ww, i0, i1, i2, i3), wb);
+    const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
+#undef DEM_G3
     {
         const w3 gb = w3_cross(nb, om), ga = w3_cross(na, om);
         LA.k0 = w3_dot(v0, nb);
@@ -569,30 +669,25 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         LB.k0 = w3_dot(v0, na) + w3_dot(dab, ga);
         LB.g1 = w3_dot(p1b, ga);
         LB.g2 = w3_dot(p2b, ga);
-        LA.s0e = LA.s0d = LA.s0w = LA.s0n = LA.sce = LA.scd = LA.scw = LA.sse = LA.ssd = LA.ssw = DEM_B4(0.0);
-        LA.ad = LA.a3 = LA.aF = LA.ax = DEM_B4(0.0);
-        LB.s0e = LB.s0d = LB.s0w = LB.s0n = LB.sce = LB.scd = LB.scw = LB.sse = LB.ssd = LB.ssw = DEM_B4(0.0);
-        LB.ad = LB.a3 = LB.aF = LB.ax = DEM_B4(0.0);
     }
     gen_buf G[4];
     for (int l = 0; l < 4; l++) G[l].n = 0;
-    dem_v4 dmax = DEM_B4(0.0);
     const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
     dem_m4 off;
+    tot4 T;  /* the totals of all samples */
+    face4 F; /* the face sums of the samples on a */
     /* each rim point towards the other centre, (c, s) = (1, 0) */
-    side4_add(&LA, &dmax, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1);
-    if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
-    side4_add(&LB, &dmax, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1);
-    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, p2b, one, zero);
-    /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
-     * direction -+(h1, h2); projecting inside the other disk it is the
-     * closest pair (a fixed point of the projections), else refined. The
-     * lanes not tilted sample (1, 0) with nothing added. */
-    const dem_m4 tilt = live & (one - cab * cab > DEM_B4(0.0025));
-    if (m4_any(tilt)) {
-        tilt_add(d, q, G, &LA, &dmax, tilt, ssum, hds, kn, cn, 1, p1a, p2a);
-        tilt_add(d, q, G, &LB, &dmax, tilt, ssum, hds, kn, cn, 0, p1b, p2b);
+    {
+        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1);
+        F.s0e = F.sce = u.ue;
+        F.s0d = F.scd = u.ud;
+        F.s0n = u.sw;
+        F.scw = u.wt;
+        F.ax = u.wt * u.ce;
     }
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
+    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0);
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, p2b, one, zero);
     /* the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
      * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
@@ -643,27 +738,57 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         }
     }
     for (int k = 0; k < 2; k++) {
-        side4_add(&LA, &dmax, &off, live, C[k], Sn[k], LA.Ro2 + TOL[k], ssum, hds, kn, cn, 1.0, 0);
+        const samp4 u =
+            side4_add(&LA, &T, &off, live, C[k], Sn[k], LA.Ro2 + TOL[k], ssum, hds, kn, cn, 1.0, 0, 0);
+        F.s0e += u.ue;
+        F.s0d += u.ud;
+        F.s0n += u.sw;
+        F.sce += u.ue * C[k];
+        F.scd += u.ud * C[k];
+        F.scw += u.wt * C[k];
+        if (k == 0) {
+            F.sse = u.ue * Sn[k];
+            F.ssd = u.ud * Sn[k];
+            F.ssw = u.wt * Sn[k];
+        } else {
+            F.sse += u.ue * Sn[k];
+            F.ssd += u.ud * Sn[k];
+            F.ssw += u.wt * Sn[k];
+        }
+        F.ax += u.wt * u.ce;
         if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, C[k], Sn[k]);
     }
-    /* The face sums into 3-D totals (the sums of faces_fold, dem_force.h):
-     * forces along the axes s0 e, lever arms R = sc p1 + ss p2 (+ s0 dab on
-     * b) and torques R x e, the force-weighted point R + a3 e and normal */
-    dem_v4 S = LA.ad + LB.ad, e3 = LA.a3 + LB.a3, N = LA.aF + LB.aF, wtot = LA.s0w + LB.s0w;
-#define DEM_RA(f) w3_add(w3_scale(p1a, LA.sc##f), w3_scale(p2a, LA.ss##f))
-#define DEM_RB(f) w3_add(w3_add(w3_scale(p1b, LB.sc##f), w3_scale(p2b, LB.ss##f)), w3_scale(dab, LB.s0##f))
-    w3 Fel = w3_add(w3_scale(nb, LA.s0e), w3_scale(na, LB.s0e));
-    w3 Fd = w3_add(w3_scale(nb, LA.s0d), w3_scale(na, LB.s0d));
-    w3 nw = w3_add(w3_scale(nb, LA.s0n), w3_scale(na, LB.s0n));
-    w3 Tel = w3_add(w3_cross(DEM_RA(e), nb), w3_cross(DEM_RB(e), na));
-    w3 Td = w3_add(w3_cross(DEM_RA(d), nb), w3_cross(DEM_RB(d), na));
-    w3 xw = w3_add(w3_add(DEM_RA(w), w3_scale(nb, LA.ax)), w3_add(DEM_RB(w), w3_scale(na, LB.ax)));
-#undef DEM_RA
-#undef DEM_RB
+    /* The sums into 3-D totals: a's face (forces along nb: s0 nb, lever
+     * arms R = sc p1a + ss p2a, torques R x nb, weighted point R + ax nb)
+     * and b's rim sample (at rB = dab + p1b, normal sig na) */
+    sum4 Z;
+    {
+        const w3 RAe = w3_add(w3_scale(p1a, F.sce), w3_scale(p2a, F.sse));
+        const w3 RAd = w3_add(w3_scale(p1a, F.scd), w3_scale(p2a, F.ssd));
+        const w3 RAw = w3_add(w3_scale(p1a, F.scw), w3_scale(p2a, F.ssw));
+        const w3 rB = w3_add(dab, p1b), xB = w3_cross(rB, na);
+        Z.Fel = w3_add(w3_scale(nb, F.s0e), w3_scale(na, sB.ue));
+        Z.Fd = w3_add(w3_scale(nb, F.s0d), w3_scale(na, sB.ud));
+        Z.nw = w3_add(w3_scale(nb, F.s0n), w3_scale(na, sB.sw));
+        Z.Tel = w3_add(w3_cross(RAe, nb), w3_scale(xB, sB.ue));
+        Z.Td = w3_add(w3_cross(RAd, nb), w3_scale(xB, sB.ud));
+        Z.xw = w3_add(w3_add(RAw, w3_scale(nb, F.ax)), w3_add(w3_scale(rB, sB.wt), w3_scale(na, sB.wt * sB.ce)));
+    }
+    /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
+     * direction -+(h1, h2); projecting inside the other disk it is the
+     * closest pair (a fixed point of the projections), else refined. Into
+     * the totals of the tilted lanes only. */
+    const dem_m4 tilt = live & (one - cab * cab > DEM_B4(0.0025));
+    if (m4_any(tilt)) {
+        tilt_add(d, q, G, &LA, &T, &Z, tilt, ssum, hds, kn, cn, 1, p1a, p2a, nb, dab);
+        tilt_add(d, q, G, &LB, &T, &Z, tilt, ssum, hds, kn, cn, 0, p1b, p2b, na, dab);
+    }
     for (int l = 0; l < 4; l++)
         if (G[l].n) /* samples with general normals (rare) */
-            stacked_gen_sums(d, q[l]->i, q[l]->j, &G[l], l, &Fel, &Fd, &nw, &Tel, &Td, &xw, &S, &e3, &N, &wtot,
-                             &dmax);
+            stacked_gen_sums(d, q[l]->i, q[l]->j, &G[l], l, &Z, &T);
+    const dem_v4 S = T.S, e3 = T.e3, N = T.N, wtot = T.wtot, dmax = T.dmax;
+    w3 Fel = Z.Fel, Fd = Z.Fd, Tel = Z.Tel, Td = Z.Td;
+    const w3 nw = Z.nw, xw = Z.xw;
     const dem_m4 touch = live & (S > zero);
     const dem_v4 iS = one / S;
     Fel = w3_scale(Fel, iS);
