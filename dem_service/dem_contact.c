@@ -590,6 +590,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     gather4(DEM_QF(0, dx), DEM_QF(1, dx), DEM_QF(2, dx), DEM_QF(3, dx), t4);
     const w3 dab = {t4[0], t4[1], t4[2]};
     const dem_v4 D2 = t4[3];
+    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
     dem_v4 hn, cab;
     {
         const __m256d x = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(DEM_QF(0, hn))),
@@ -637,7 +638,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const dem_v4 ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
     const dem_v4 um = v4_sqrt(um2), umb = v4_sqrt(umb2);
     const w3 p1a = w3_scale(uA, Ra / um), p2a = w3_cross(na, p1a);
-    const w3 p1b = w3_scale(uB, -Rb / umb), p2b = w3_cross(nb, p1b);
+    const w3 p1b = w3_scale(uB, -Rb / umb); /* (p2b = nb x p1b: only for b's tilt sample) */
     side4 LA, LB; /* samples on a (normal +-nb), on b (normal +-na) */
     LA.h0 = -hnb;
     LA.h1 = w3_dot(p1a, nb);
@@ -647,7 +648,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LA.Ro2 = Rb * Rb;
     LB.h0 = hn;
     LB.h1 = w3_dot(p1b, na);
-    LB.h2 = w3_dot(p2b, na);
     LB.Q = D2 + Rb * Rb;
     LB.T = DEM_B4(2.0) * Rb * umb;
     LB.Ro2 = Ra * Ra;
@@ -662,17 +662,18 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
 #undef DEM_G3
     {
-        const w3 gb = w3_cross(nb, om), ga = w3_cross(na, om);
+        const w3 gb = w3_cross(nb, om);
         LA.k0 = w3_dot(v0, nb);
         LA.g1 = w3_dot(p1a, gb);
         LA.g2 = w3_dot(p2a, gb);
-        LB.k0 = w3_dot(v0, na) + w3_dot(dab, ga);
-        LB.g1 = w3_dot(p1b, ga);
-        LB.g2 = w3_dot(p2b, ga);
     }
+    /* b's rim sample at rB = dab + p1b (lever arm about ca; xB = rB x na):
+     * its approach speed -sig (v0 + om x rB).na = -sig (v0.na + om.xB) */
+    const w3 rB = w3_add(dab, p1b), xB = w3_cross(rB, na);
+    LB.k0 = w3_dot(v0, na) + w3_dot(om, xB);
+    LB.g1 = zero; /* (k0 + g1: the rim sample's; b's tilt sample sets its own) */
     gen_buf G[4];
     for (int l = 0; l < 4; l++) G[l].n = 0;
-    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
     dem_m4 off;
     tot4 T;  /* the totals of all samples */
     face4 F; /* the face sums of the samples on a */
@@ -687,7 +688,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     }
     if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
     const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0);
-    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, p2b, one, zero);
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
     /* the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
      * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
@@ -710,7 +711,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         for (int k = 0; k < 2; k++) {
             C[k] = c00;
             Sn[k] = sgs[k] * s00;
-            TOL[k] = zero;
         }
         for (int it = 0;; it++) {
             if (it) {
@@ -725,9 +725,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
             for (int k = 0; k < 2; k++) {
                 h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
                 r[k] = QR - LA.T * C[k] - h[k] * h[k];
-                const dem_m4 conv = act[k] & (DEM_ABS4(r[k]) < DEM_B4(1e-9));
-                TOL[k] = v4_sel(conv, DEM_B4(1e-9), TOL[k]);
-                act[k] &= ~conv;
+                act[k] &= ~(DEM_ABS4(r[k]) < DEM_B4(1e-9)); /* converged */
             }
             if (!m4_any(act[0] | act[1])) break;
             for (int k = 0; k < 2; k++) {
@@ -736,6 +734,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
                 C[k] = v4_sel(act[k], C[k] + r[k] / (LA.T + DEM_B4(2.0) * h[k] * dh), C[k]);
             }
         }
+        /* the lanes that converged: on b's rim to 1e-9 m^2 */
+        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)DEM_B4(1e-9));
     }
     for (int k = 0; k < 2; k++) {
         const samp4 u =
@@ -766,7 +766,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         const w3 RAe = w3_add(w3_scale(p1a, F.sce), w3_scale(p2a, F.sse));
         const w3 RAd = w3_add(w3_scale(p1a, F.scd), w3_scale(p2a, F.ssd));
         const w3 RAw = w3_add(w3_scale(p1a, F.scw), w3_scale(p2a, F.ssw));
-        const w3 rB = w3_add(dab, p1b), xB = w3_cross(rB, na);
         Z.Fel = w3_add(w3_scale(nb, F.s0e), w3_scale(na, sB.ue));
         Z.Fd = w3_add(w3_scale(nb, F.s0d), w3_scale(na, sB.ud));
         Z.nw = w3_add(w3_scale(nb, F.s0n), w3_scale(na, sB.sw));
@@ -781,6 +780,13 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const dem_m4 tilt = live & (one - cab * cab > DEM_B4(0.0025));
     if (m4_any(tilt)) {
         tilt_add(d, q, G, &LA, &T, &Z, tilt, ssum, hds, kn, cn, 1, p1a, p2a, nb, dab);
+        /* b's frame in full: p2b = nb x p1b, h2 and the approach speed
+         * k0 + g1 c + g2 s (g = na x om) */
+        const w3 p2b = w3_cross(nb, p1b), ga = w3_cross(na, om);
+        LB.h2 = w3_dot(p2b, na);
+        LB.k0 = w3_dot(v0, na) + w3_dot(dab, ga);
+        LB.g1 = w3_dot(p1b, ga);
+        LB.g2 = w3_dot(p2b, ga);
         tilt_add(d, q, G, &LB, &T, &Z, tilt, ssum, hds, kn, cn, 0, p1b, p2b, na, dab);
     }
     for (int l = 0; l < 4; l++)
@@ -810,9 +816,9 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const w3 Tt = w3_cross(ra, Ft);
     /* the record: forces on a, torques on a about ca and on b about cb,
      * t_b = -(t + (ca - cb) x f) for each family (as acc_finish_faces) */
-    const w3 dcab = {-dab.x, -dab.y, -dab.z};
-    const w3 Bel = w3_neg(w3_add(Tel, w3_cross(dcab, Fel))), Bd = w3_neg(w3_add(Td, w3_cross(dcab, Fd)));
-    const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
+    /* -(t + (ca - cb) x f) = dab x f - t */
+    const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel), Bd = w3_sub(w3_cross(dab, Fd), Td);
+    const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
     const dem_v4 e_el = DEM_B4(0.5) * e3 * iS;
     const int touchb = m4_bits(touch);
     /* the record per lane: the lane vectors of its components in groups of
