@@ -434,6 +434,9 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
 static inline __attribute__((always_inline)) void store_rows4(const dem_qpair *const q[4], const dem_v4 rows[24],
                                                               unsigned bits)
 {
+    dem_contact_out junk; /* the lanes not written */
+    double *o[4];
+    for (int l = 0; l < 4; l++) o[l] = (double *)(bits >> l & 1 ? q[l]->o : &junk);
     for (int g = 0; g < 6; g++) {
         const __m256d r0 = (__m256d)rows[4 * g], r1 = (__m256d)rows[4 * g + 1];
         const __m256d r2 = (__m256d)rows[4 * g + 2], r3 = (__m256d)rows[4 * g + 3];
@@ -441,8 +444,7 @@ static inline __attribute__((always_inline)) void store_rows4(const dem_qpair *c
         const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
         const __m256d c[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
                               _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
-        for (int l = 0; l < 4; l++)
-            if (bits >> l & 1) _mm256_storeu_pd((double *)q[l]->o + 4 * g, c[l]);
+        for (int l = 0; l < 4; l++) _mm256_storeu_pd(o[l] + 4 * g, c[l]);
     }
 }
 
@@ -479,47 +481,49 @@ static inline __attribute__((always_inline)) void gather4(const double *p0, cons
     for (int k = 0; k < 4; k++) v[k] = (dem_v4)c[k];
 }
 
-/* The whole record of the touching lanes (bit l of bits: lane l touches):
- * its first 32 doubles (f_el ... tb_t, point, e_el, e_t; rows of lanes,
- * point written as 0 for pairs: no reader) transposed into each lane's
- * record, overlap, touching = 1 and the spring h. All four lanes touching
- * (the common block) without a test per lane. */
-static inline __attribute__((always_inline)) void store_rec4(const dem_qpair *const q[4], const dem_v4 rows[32], w3 h,
-                                                             dem_v4 ovl, unsigned bits)
+/* Where the lanes' records go: lane l's own record and spring when bit l
+ * of bits is set, else a scratch record (junk, on the caller's stack):
+ * the stores need no test per lane */
+typedef struct {
+    double *o[4];
+    double *h[4];
+} rec4;
+static inline __attribute__((always_inline)) rec4 rec4_dst(const dem_qpair *const q[4], unsigned bits,
+                                                           dem_contact_out *junk)
+{
+    rec4 R;
+    for (int l = 0; l < 4; l++) {
+        const int w = bits >> l & 1;
+        R.o[l] = (double *)(w ? q[l]->o : junk);
+        R.h[l] = w ? &q[l]->hist->x : &junk->point.x;
+    }
+    return R;
+}
+/* doubles 4 g ... 4 g + 3 of the records: the rows r0 ... r3 (lane
+ * vectors) transposed */
+static inline __attribute__((always_inline)) void rec4_grp(const rec4 *R, int g, dem_v4 r0, dem_v4 r1, dem_v4 r2,
+                                                           dem_v4 r3)
+{
+    __m256d c[4];
+    tr4(r0, r1, r2, r3, c);
+    for (int l = 0; l < 4; l++) _mm256_storeu_pd(R->o[l] + 4 * g, c[l]);
+}
+/* the spring h (three doubles each), overlap, touching = 1 */
+static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h, dem_v4 ovl)
 {
     _Static_assert(offsetof(dem_contact_out, point) == 27 * sizeof(double) &&
                        offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
                        offsetof(dem_contact_out, e_t) == 31 * sizeof(double),
                    "dem_contact_out: f_el ... tb_t, point, e_el, e_t are the first 32 doubles");
-    double *o[4] = {(double *)q[0]->o, (double *)q[1]->o, (double *)q[2]->o, (double *)q[3]->o};
     __m256d hc[4];
     tr4(h.x, h.y, h.z, h.z, hc);
     const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0); /* the spring: 3 doubles */
-    if (bits == 15) {
-        for (int g = 0; g < 8; g++) {
-            __m256d c[4];
-            tr4(rows[4 * g], rows[4 * g + 1], rows[4 * g + 2], rows[4 * g + 3], c);
-            for (int l = 0; l < 4; l++) _mm256_storeu_pd(o[l] + 4 * g, c[l]);
-        }
-        for (int l = 0; l < 4; l++) {
-            _mm256_maskstore_pd((double *)q[l]->hist, m3, hc[l]);
-            q[l]->o->overlap = ovl[l];
-            q[l]->o->touching = 1;
-        }
-        return;
+    for (int l = 0; l < 4; l++) {
+        _mm256_maskstore_pd(R->h[l], m3, hc[l]);
+        dem_contact_out *o = (dem_contact_out *)(void *)R->o[l];
+        o->overlap = ovl[l];
+        o->touching = 1;
     }
-    for (int g = 0; g < 8; g++) {
-        __m256d c[4];
-        tr4(rows[4 * g], rows[4 * g + 1], rows[4 * g + 2], rows[4 * g + 3], c);
-        for (int l = 0; l < 4; l++)
-            if (bits >> l & 1) _mm256_storeu_pd(o[l] + 4 * g, c[l]);
-    }
-    for (int l = 0; l < 4; l++)
-        if (bits >> l & 1) {
-            _mm256_maskstore_pd((double *)q[l]->hist, m3, hc[l]);
-            q[l]->o->overlap = ovl[l];
-            q[l]->o->touching = 1;
-        }
 }
 
 /* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
@@ -801,6 +805,19 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     Fd = w3_scale(Fd, iS);
     Tel = w3_scale(Tel, iS);
     Td = w3_scale(Td, iS);
+    /* the record per lane (the touching lanes; the others into junk): the
+     * lane vectors of its components in groups of four, transposed, each
+     * group as soon as it is known. Torques on b: -(t + (ca - cb) x f) =
+     * dab x f - t for each family */
+    const int touchb = m4_bits(touch), wbits = okb & touchb & ((1 << nl) - 1);
+    dem_contact_out junk;
+    const rec4 R = rec4_dst(q, (unsigned)wbits, &junk);
+    rec4_grp(&R, 0, Fel.x, Fel.y, Fel.z, Fd.x);
+    const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel);
+    {
+        const w3 Bd = w3_sub(w3_cross(dab, Fd), Td);
+        rec4_grp(&R, 5, Bel.z, Bd.x, Bd.y, Bd.z);
+    }
     /* tangential spring at the force-weighted point, normal nw / |nw| (the
      * normal of b's face when the weighted normals cancel) */
     const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
@@ -814,22 +831,14 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     dem_v4 e_t;
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
     const w3 Tt = w3_cross(ra, Ft);
-    /* the record: forces on a, torques on a about ca and on b about cb,
-     * t_b = -(t + (ca - cb) x f) for each family (as acc_finish_faces) */
-    /* -(t + (ca - cb) x f) = dab x f - t */
-    const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel), Bd = w3_sub(w3_cross(dab, Fd), Td);
     const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
-    const dem_v4 e_el = DEM_B4(0.5) * e3 * iS;
-    const int touchb = m4_bits(touch);
-    /* the record per lane: the lane vectors of its components in groups of
-     * four, transposed */
-    const int wbits = okb & touchb & ((1 << nl) - 1);
-    {
-        const dem_v4 rows[32] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y,
-                                 Tel.z, Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,
-                                 Bd.y,  Bd.z,  Bt.x,  Bt.y,  Bt.z,  zero,  zero,  zero,  e_el,  e_t};
-        store_rec4(q, rows, h, dmax, wbits);
-    }
+    rec4_grp(&R, 1, Fd.y, Fd.z, Ft.x, Ft.y);
+    rec4_grp(&R, 2, Ft.z, Tel.x, Tel.y, Tel.z);
+    rec4_grp(&R, 3, Td.x, Td.y, Td.z, Tt.x);
+    rec4_grp(&R, 4, Tt.y, Tt.z, Bel.x, Bel.y);
+    rec4_grp(&R, 6, Bt.x, Bt.y, Bt.z, zero);
+    rec4_grp(&R, 7, zero, zero, DEM_B4(0.5) * e3 * iS, e_t);
+    rec4_tail(&R, h, dmax);
     if (wbits == 15) {
         res[0] = res[1] = res[2] = res[3] = 1;
     } else {
