@@ -206,6 +206,11 @@ static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
     return (dem_v4){sqrt(a[0]), sqrt(a[1]), sqrt(a[2]), sqrt(a[3])};
 #endif
 }
+/* c clamped to [-1, 1]: c > 1 ? 1 : (c < -1 ? -1 : c) (for c not NaN) */
+static inline __attribute__((always_inline)) dem_v4 v4_clamp1(dem_v4 c)
+{
+    return (dem_v4)_mm256_max_pd(_mm256_min_pd((__m256d)c, _mm256_set1_pd(1.0)), _mm256_set1_pd(-1.0));
+}
 /* the sign bits of the lanes of m as bits 0-3 (lanes all-ones or zero) */
 static inline __attribute__((always_inline)) int m4_bits(dem_m4 m) { return _mm256_movemask_pd((__m256d)m); }
 static inline __attribute__((always_inline)) int m4_any(dem_m4 m) { return m4_bits(m) != 0; }
@@ -279,10 +284,12 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
 {
     const dem_v4 h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
     const dem_v4 res = rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
-    const dem_m4 apart = ah >= ssum;
-    const dem_m4 inside = ~(res > lim) & (ah > DEM_B4(1e-12));
-    const dem_m4 on = m & ~apart & inside;
-    *off = m & ~apart & ~inside;
+    /* m and not apart: !(|h| >= ssum); inside: !(res > lim) and |h| > 1e-12 */
+    const dem_m4 near = m & (dem_m4)_mm256_cmp_pd((__m256d)ah, (__m256d)ssum, _CMP_NGE_UQ);
+    const dem_m4 inside =
+        (dem_m4)_mm256_cmp_pd((__m256d)res, (__m256d)lim, _CMP_NGT_UQ) & (ah > DEM_B4(1e-12));
+    const dem_m4 on = near & inside;
+    *off = near & ~inside;
     samp4 r;
     /* sig: the sign of sgn h, +-1 */
     const dem_v4 sig = (dem_v4)(((dem_m4)(h * DEM_B4(sgn)) & DEM_M4B((long long)0x8000000000000000ULL)) |
@@ -293,8 +300,10 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
     const dem_v4 vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
     const dem_v4 fe = kn * del * del;
     dem_v4 fd = cn * del * vapp;
-    fd = v4_sel(fe + fd < DEM_B4(0.0), -fe, fd); /* no tension */
-    const dem_v4 Ft = fe + fd;
+    const dem_v4 F0 = fe + fd;
+    fd = v4_sel(F0 < DEM_B4(0.0), -fe, fd); /* no tension */
+    /* F' = fe + fd: +0 when clipped (fe - fe), else F0 (never -0: fe >= +0) */
+    const dem_v4 Ft = (dem_v4)_mm256_max_pd((__m256d)F0, _mm256_setzero_pd()); /* F0 > 0 ? F0 : +0 */
     r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
     r.ue = sig * fe;
     r.ud = sig * fd;
@@ -708,7 +717,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     {
         const dem_v4 iT = one / LA.T, QR = LA.Q - LA.Ro2;
         dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
-        c00 = v4_sel(c00 > one, one, v4_sel(c00 < -one, -one, c00)); /* on a's rim */
+        c00 = v4_clamp1(c00); /* on a's rim */
         const dem_v4 s00 = v4_sqrt(one - c00 * c00);
         const dem_v4 sgs[2] = {-one, one};
         dem_m4 act[2] = {live, live}; /* lanes still iterating */
@@ -719,7 +728,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         for (int it = 0;; it++) {
             if (it) {
                 for (int k = 0; k < 2; k++) {
-                    const dem_v4 cl = v4_sel(C[k] > one, one, v4_sel(C[k] < -one, -one, C[k]));
+                    const dem_v4 cl = v4_clamp1(C[k]);
                     C[k] = v4_sel(act[k], cl, C[k]); /* on a's rim */
                     Sn[k] = v4_sel(act[k], sgs[k] * v4_sqrt(one - cl * cl), Sn[k]);
                 }
@@ -793,9 +802,14 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         LB.g2 = w3_dot(p2b, ga);
         tilt_add(d, q, G, &LB, &T, &Z, tilt, ssum, hds, kn, cn, 0, p1b, p2b, na, dab);
     }
-    for (int l = 0; l < 4; l++)
-        if (G[l].n) /* samples with general normals (rare) */
-            stacked_gen_sums(d, q[l]->i, q[l]->j, &G[l], l, &Z, &T);
+    if (G[0].n | G[1].n | G[2].n | G[3].n) { /* samples with general normals (rare) */
+        sum4 z = Z; /* (copies: Z and T stay in registers) */
+        tot4 t = T;
+        for (int l = 0; l < 4; l++)
+            if (G[l].n) stacked_gen_sums(d, q[l]->i, q[l]->j, &G[l], l, &z, &t);
+        Z = z;
+        T = t;
+    }
     const dem_v4 S = T.S, e3 = T.e3, N = T.N, wtot = T.wtot, dmax = T.dmax;
     w3 Fel = Z.Fel, Fd = Z.Fd, Tel = Z.Tel, Td = Z.Td;
     const w3 nw = Z.nw, xw = Z.xw;
