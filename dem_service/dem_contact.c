@@ -259,7 +259,7 @@ typedef struct {
  * e; and the pair's totals it adds to: sums of delta, kn delta^3, F' = fe'
  * + fd', wt'; the largest delta */
 typedef struct {
-    dem_v4 del, ue, ud, wt, sw, ce;
+    dem_v4 del, ue, ud, wt, sw, ce, h;
 } samp4;
 typedef struct {
     dem_v4 S, e3, N, wtot, dmax;
@@ -297,6 +297,7 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
     const dem_v4 del = (dem_v4)((dem_m4)(ssum - ah) & on); /* +0 in lanes not touching */
     r.del = del;
     r.ce = hds * sig - DEM_B4(0.5) * h;
+    r.h = h;
     const dem_v4 vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
     const dem_v4 fe = kn * del * del;
     dem_v4 fd = cn * del * vapp;
@@ -325,7 +326,7 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
 }
 
 /* The face sums of the samples on a (normal sig nb): sums of ue, ud, sw;
- * their c moments (and of wt'), their s moments; sum of wt' ce */
+ * their c moments (and of wt'), their s moments; sum of wt' h (ax) */
 typedef struct {
     dem_v4 s0e, s0d, s0n, sce, scd, scw, sse, ssd, ssw, ax;
 } face4;
@@ -501,6 +502,13 @@ static inline __attribute__((always_inline)) rec4 rec4_dst(const dem_qpair *cons
                                                            dem_contact_out *junk)
 {
     rec4 R;
+    if (bits == 15) { /* the common block */
+        for (int l = 0; l < 4; l++) {
+            R.o[l] = (double *)q[l]->o;
+            R.h[l] = &q[l]->hist->x;
+        }
+        return R;
+    }
     for (int l = 0; l < 4; l++) {
         const int w = bits >> l & 1;
         R.o[l] = (double *)(w ? q[l]->o : junk);
@@ -580,13 +588,10 @@ static inline __attribute__((always_inline)) void tangential4(const dem_qpair *c
  * pair_general (the same tests as there). res[l]: touching. */
 static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
 {
-    const dem_geo *a0 = &d->geo[q[0]->i], *a1 = &d->geo[q[1]->i], *a2 = &d->geo[q[2]->i], *a3 = &d->geo[q[3]->i];
-    const dem_geo *b0 = &d->geo[q[0]->j], *b1 = &d->geo[q[1]->j], *b2 = &d->geo[q[2]->j], *b3 = &d->geo[q[3]->j];
-#define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
-#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
-#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
-#define GV(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
-#define GV3(arr, ij) ((w3){GV(arr, ij, x), GV(arr, ij, y), GV(arr, ij, z)})
+    const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
+    const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
+    const dem_geo *a0 = &d->geo[i0], *a1 = &d->geo[i1], *a2 = &d->geo[i2], *a3 = &d->geo[i3];
+    const dem_geo *b0 = &d->geo[j0], *b1 = &d->geo[j1], *b2 = &d->geo[j2], *b3 = &d->geo[j3];
     /* the fields by 4x4 transposes of consecutive doubles: (dx, dy, dz, D2)
      * and (hn, cab) of the queue, (n, r1) and (r2, rout, mass) of the floes */
     _Static_assert(offsetof(dem_qpair, dy) == offsetof(dem_qpair, dx) + 8 &&
@@ -627,7 +632,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* the projections overlap (in a's plane), neither inside the other, the
      * centres not on one axis: else pair_general (the same tests) */
     const dem_m4 ok = (um2 < (Ra + Rb) * (Ra + Rb)) & (um2 > dmin * dmin) & (umb2 > DEM_B4(1e-12) * Rb * Rb);
-    const dem_m4 live = ok & (dem_m4){-1, nl > 1 ? -1 : 0, nl > 2 ? -1 : 0, nl > 3 ? -1 : 0};
+    static const long long lanes_of[5][4] = {{0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}, {-1, -1, -1, -1}};
+    const dem_m4 live = ok & (dem_m4)_mm256_loadu_si256((const __m256i *)(const void *)lanes_of[nl]);
     const int okb = m4_bits(ok);
     if ((okb & ((1 << nl) - 1)) != (1 << nl) - 1)
         for (int l = 0; l < nl; l++)
@@ -668,8 +674,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
      * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
     const dem_v4 kn = DEM_B4(d->P.kn);
     const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
-    const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
-    const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
 #define DEM_G3(arr, k0, k1, k2, k3) gather3(&d->arr[k0].x, &d->arr[k1].x, &d->arr[k2].x, &d->arr[k3].x)
     const w3 wb = DEM_G3(ww, j0, j1, j2, j3), om = w3_sub(DEM_G3(ww, i0, i1, i2, i3), wb);
     const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
@@ -697,7 +701,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         F.s0d = F.scd = u.ud;
         F.s0n = u.sw;
         F.scw = u.wt;
-        F.ax = u.wt * u.ce;
+        F.ax = u.wt * u.h;
     }
     if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
     const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0);
@@ -768,7 +772,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
             F.ssd += u.ud * Sn[k];
             F.ssw += u.wt * Sn[k];
         }
-        F.ax += u.wt * u.ce;
+        F.ax += u.wt * u.h;
         if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, C[k], Sn[k]);
     }
     /* The sums into 3-D totals: a's face (forces along nb: s0 nb, lever
@@ -784,7 +788,9 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         Z.nw = w3_add(w3_scale(nb, F.s0n), w3_scale(na, sB.sw));
         Z.Tel = w3_add(w3_cross(RAe, nb), w3_scale(xB, sB.ue));
         Z.Td = w3_add(w3_cross(RAd, nb), w3_scale(xB, sB.ud));
-        Z.xw = w3_add(w3_add(RAw, w3_scale(nb, F.ax)), w3_add(w3_scale(rB, sB.wt), w3_scale(na, sB.wt * sB.ce)));
+        /* sum wt' ce over a's samples = hds sum sw - sum wt' h / 2 */
+        const dem_v4 axA = hds * F.s0n - DEM_B4(0.5) * F.ax;
+        Z.xw = w3_add(w3_add(RAw, w3_scale(nb, axA)), w3_add(w3_scale(rB, sB.wt), w3_scale(na, sB.wt * sB.ce)));
     }
     /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
      * direction -+(h1, h2); projecting inside the other disk it is the
@@ -862,11 +868,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
             if (!res[l]) dem_contact_apart(q[l]->hist, q[l]->o); /* apart */
         }
     }
-#undef GQ
-#undef GA
-#undef GB
-#undef GV
-#undef GV3
 }
 
 #else /* !__AVX__ */
