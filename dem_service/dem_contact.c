@@ -177,6 +177,34 @@ typedef struct {
     double dx, dy, dz, D2, hn, cab;
 } dem_qpair;
 
+/* A sample of the stacked fast path whose point P = c0 + c p1 + s p2 (on
+ * a when ona, else on b; c0 its centre) projects outside the other disk
+ * (rare): against its nearest rim point of the other disk, or (refine: the
+ * rim points nearest the other plane) the closest pair by projections from
+ * there, into G. Not inlined, so that the lane code keeps its registers. */
+static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, gen_buf *G, int ona, int refine,
+                                                   ij_vec3 p1, ij_vec3 p2, double c, double s)
+{
+    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
+    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca);
+    const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
+    const ij_vec3 P = v3_axpy(v3_axpy(ona ? ca : cb, c, p1), s, p2);
+    if (!refine) {
+        if (ona)
+            rim_buf(G, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
+        else
+            rim_buf(G, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
+        return;
+    }
+    ij_vec3 pa = P, pb = P;
+    if (ona)
+        pb = disk_closest(cb, nb, Rb, pa);
+    else
+        pa = disk_closest(ca, na, Ra, pb);
+    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    pair_add_to(NULL, G, pa, pb, ca, ssum, hds, dab, nb);
+}
+
 #ifdef __AVX__
 /* ---- the stacked fast path, four pairs in the four lanes ------------------- */
 
@@ -348,34 +376,6 @@ static inline __attribute__((always_inline)) void sum4_add(sum4 *Z, dem_m4 m, co
     Z->Tel = w3_sel(m, w3_add(Z->Tel, w3_scale(rxe, u->ue)), Z->Tel);
     Z->Td = w3_sel(m, w3_add(Z->Td, w3_scale(rxe, u->ud)), Z->Td);
     Z->xw = w3_sel(m, w3_add(Z->xw, w3_add(w3_scale(r, u->wt), w3_scale(e, u->wt * u->ce))), Z->xw);
-}
-
-/* A sample of the stacked fast path whose point P = c0 + c p1 + s p2 (on
- * a when ona, else on b; c0 its centre) projects outside the other disk
- * (rare): against its nearest rim point of the other disk, or (refine: the
- * rim points nearest the other plane) the closest pair by projections from
- * there, into G. Not inlined, so that the lane code keeps its registers. */
-static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, gen_buf *G, int ona, int refine,
-                                                   ij_vec3 p1, ij_vec3 p2, double c, double s)
-{
-    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca);
-    const double Ra = gi->r1, Rb = gj->r1, ssum = gi->r2 + gj->r2, hds = 0.5 * (gj->r2 - gi->r2);
-    const ij_vec3 P = v3_axpy(v3_axpy(ona ? ca : cb, c, p1), s, p2);
-    if (!refine) {
-        if (ona)
-            rim_buf(G, P, cb, nb, Rb, 1.0, ca, ssum, hds, dab, nb);
-        else
-            rim_buf(G, P, ca, na, Ra, -1.0, ca, ssum, hds, dab, nb);
-        return;
-    }
-    ij_vec3 pa = P, pb = P;
-    if (ona)
-        pb = disk_closest(cb, nb, Rb, pa);
-    else
-        pa = disk_closest(ca, na, Ra, pb);
-    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-    pair_add_to(NULL, G, pa, pb, ca, ssum, hds, dab, nb);
 }
 
 /* the lanes of off (of a block whose frames are p1, p2) to stacked_rare */
@@ -872,38 +872,95 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
 
 #else /* !__AVX__ */
 
-/* One disk of a stacked pair in its own 2-D frame (fast path): points
- * P = c0 + c p1 + s p2 (p1, p2 orthogonal, length R, in the disk's plane;
- * rim points have c^2 + s^2 = 1) lie at the height h = h0 + h1 c + h2 s
- * above the other disk's plane (along its normal ny), and project inside
- * the other disk (radius Ro) iff Q - T c - h^2 <= Ro^2 (the squared in-plane
- * distance of the projection from the other centre, for rim points). */
+/* The stacked fast path without AVX, one pair at a time: each lane of
+ * stacked_fast4 above as scalars, the same operations in the same order
+ * (a sample not taken adds nothing: +0 to the totals, as in the lanes),
+ * so both builds give the same records. The names are those of the lane
+ * code (side4, samp4, tot4, face4, sum4 of one lane). */
 typedef struct {
-    double h0, h1, h2, Q, T, Ro2, sgn; /* sgn: +1 disk a, -1 disk b */
-} lens_side;
+    double h0, h1, h2, Q, T, Ro2;
+    double k0, g1, g2;
+} side1;
+typedef struct {
+    double del, ue, ud, wt, sw, ce, h;
+} samp1;
+typedef struct {
+    double S, e3, N, wtot, dmax;
+} tot1;
+typedef struct {
+    ij_vec3 Fel, Fd, nw, Tel, Td, xw;
+} sum1;
 
-/* rim point (c, s) of side L: a face sample when it projects inside the
- * other disk (Q - T c - h^2 <= Ro^2 + tol) or is
- * apart by its height; returns 0 (nothing added) otherwise */
-static inline __attribute__((always_inline)) int side_add(double kn, double cn, double *dmax, dem_face *F,
-                                                          const lens_side *L, double c,
-                                                          double s, double tol, double ssum, double hds,
-                                                          const int rim0)
+/* side4_add for one lane (m: the lane is sampled) */
+static inline __attribute__((always_inline)) samp1 side1_add(const side1 *L, tot1 *T, int *off, int m, double c,
+                                                             double s, double lim, double ssum, double hds,
+                                                             double kn, double cn, const double sgn, const int rim0,
+                                                             const int first)
 {
-    /* rim0: the point (1, 0), whose terms in s are +-0 */
-    double h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
-    if (ah >= ssum) return 1; /* apart: the distance is at least |h| */
-    if (L->Q - L->T * c - h * h > (rim0 ? L->Ro2 : L->Ro2 + tol) || !(ah > 1e-12)) return 0;
-    double sig = h * L->sgn > 0 ? 1.0 : -1.0;
-    /* overlap midpoint (P + Q)/2 + (R2b - R2a)/2 n: offset along the axis */
-    face_add(kn, cn, dmax, F, ssum - ah, sig, c, s, hds * sig - 0.5 * h, rim0);
-    return 1;
+    const double h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
+    const double res = rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
+    const int near = m && !(ah >= ssum), inside = !(res > lim) && ah > 1e-12;
+    const int on = near && inside;
+    *off = near && !inside;
+    samp1 r;
+    const double sig = copysign(1.0, h * sgn); /* the sign bit of sgn h */
+    const double del = on ? ssum - ah : 0.0;
+    r.del = del;
+    r.ce = hds * sig - 0.5 * h;
+    r.h = h;
+    const double vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
+    const double fe = kn * del * del;
+    double fd = cn * del * vapp;
+    const double F0 = fe + fd;
+    if (F0 < 0.0) fd = -fe; /* no tension */
+    const double Ft = F0 > 0.0 ? F0 : 0.0;
+    r.wt = Ft > 0.0 ? Ft : 1e-30 * del;
+    r.ue = sig * fe;
+    r.ud = sig * fd;
+    r.sw = sig * r.wt;
+    if (first) {
+        T->S = del;
+        T->e3 = fe * del;
+        T->N = Ft;
+        T->wtot = r.wt;
+        T->dmax = del;
+    } else {
+        T->S += del;
+        T->e3 += fe * del;
+        T->N += Ft;
+        T->wtot += r.wt;
+        T->dmax = del > T->dmax ? del : T->dmax;
+    }
+    return r;
 }
 
-/* The stacked fast path without AVX, one pair at a time: the same samples
- * and sums, in the same order, as each lane of stacked_fast4 above, one
- * sample at a time (side_add, face_add), the faces folded by faces_fold and
- * written by acc_finish_faces (dem_force.h). */
+/* sum4_add for one lane */
+static inline __attribute__((always_inline)) void sum1_add(sum1 *Z, const samp1 *u, ij_vec3 r, ij_vec3 rxe, ij_vec3 e)
+{
+    Z->Fel = v3_add(Z->Fel, v3_scale(e, u->ue));
+    Z->Fd = v3_add(Z->Fd, v3_scale(e, u->ud));
+    Z->nw = v3_add(Z->nw, v3_scale(e, u->sw));
+    Z->Tel = v3_add(Z->Tel, v3_scale(rxe, u->ue));
+    Z->Td = v3_add(Z->Td, v3_scale(rxe, u->ud));
+    Z->xw = v3_add(Z->xw, v3_add(v3_scale(r, u->wt), v3_scale(e, u->wt * u->ce)));
+}
+
+/* tilt_add for one (tilted) pair */
+static inline __attribute__((always_inline)) void tilt1_add(const dem *d, int i, int j, gen_buf *G, const side1 *L,
+                                                            tot1 *T, sum1 *Z, double ssum, double hds, double kn,
+                                                            double cn, const int ona, ij_vec3 p1, ij_vec3 p2,
+                                                            ij_vec3 e, ij_vec3 dab)
+{
+    const double ih = (L->h0 > 0.0 ? -1.0 : 1.0) / sqrt(L->h1 * L->h1 + L->h2 * L->h2);
+    const double c = L->h1 * ih, s = L->h2 * ih;
+    int off;
+    const samp1 u = side1_add(L, T, &off, 1, c, s, L->Ro2 + 0.0, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0);
+    ij_vec3 r = v3_add(v3_scale(p1, c), v3_scale(p2, s));
+    if (!ona) r = v3_add(dab, r);
+    sum1_add(Z, &u, r, v3_cross(r, e), e);
+    if (off) stacked_rare(d, i, j, G, ona, 1, p1, p2, c, s);
+}
+
 static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
                                                   double D2, double hn, double cab, ij_vec3 *hist,
                                                   dem_contact_out *o)
@@ -923,131 +980,172 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     const double sa = gi->r2, sb = gj->r2, ssum = sa + sb, hds = 0.5 * (sb - sa);
     const double um = sqrt(um2), umb = sqrt(umb2);
     const ij_vec3 p1a = v3_scale(uA, Ra / um), p2a = v3_cross(na, p1a);
-    const ij_vec3 p1b = v3_scale(uB, -Rb / umb), p2b = v3_cross(nb, p1b);
-    lens_side LA, LB;
+    const ij_vec3 p1b = v3_scale(uB, -Rb / umb);
+    side1 LA, LB;
     LA.h0 = -hnb;
     LA.h1 = v3_dot(p1a, nb);
     LA.h2 = v3_dot(p2a, nb);
     LA.Q = D2 + Ra * Ra;
-    LA.T = 2 * Ra * um;
+    LA.T = 2.0 * Ra * um;
     LA.Ro2 = Rb * Rb;
-    LA.sgn = 1.0;
     LB.h0 = hn;
     LB.h1 = v3_dot(p1b, na);
-    LB.h2 = v3_dot(p2b, na);
     LB.Q = D2 + Rb * Rb;
-    LB.T = 2 * Rb * umb;
+    LB.T = 2.0 * Rb * umb;
     LB.Ro2 = Ra * Ra;
-    LB.sgn = -1.0;
-    /* the sums of the force law: only the scalars and the relative velocity
-     * v0 + om x (x - ca), v0 = va - vb + wb x dab, om = wa - wb; the vector
-     * sums of general samples are set up only when there are some */
-    dem_acc A;
+    const double kn = d->P.kn, ma = gi->mass, mb = gj->mass;
+    const double cn = (2.0 * d->zeta) * sqrt(ma * mb / (ma + mb) * kn);
+    const ij_vec3 wb = d->ww[j], om = v3_sub(d->ww[i], wb);
+    const ij_vec3 v0 = v3_add(v3_sub(d->v[i], d->v[j]), v3_cross(wb, dab));
     {
-        const double ma = gi->mass, mb = gj->mass;
-        const ij_vec3 wb = d->ww[j];
-        A.kn = d->P.kn;
-        A.cn = 2.0 * d->zeta * sqrt(ma * mb / (ma + mb) * A.kn);
-        A.v0 = v3_add(v3_sub(d->v[i], d->v[j]), v3_cross(wb, dab));
-        A.om = v3_sub(d->ww[i], wb);
-        A.S = A.dmax = A.e3 = A.N = A.wtot = 0;
+        const ij_vec3 gb = v3_cross(nb, om);
+        LA.k0 = v3_dot(v0, nb);
+        LA.g1 = v3_dot(p1a, gb);
+        LA.g2 = v3_dot(p2a, gb);
     }
+    const ij_vec3 rB = v3_add(dab, p1b), xB = v3_cross(rB, na);
+    LB.k0 = v3_dot(v0, na) + v3_dot(om, xB);
+    LB.g1 = 0.0;
     gen_buf G;
     G.n = 0;
-    dem_face FA, FB; /* samples on a (normal +-nb), on b (normal +-na) */
+    int off;
+    tot1 T;
+    double s0e, s0d, s0n, sce, scd, scw, sse = 0, ssd = 0, ssw = 0, ax; /* face4 */
     {
-        ij_vec3 gb = v3_cross(nb, A.om), ga = v3_cross(na, A.om);
-        face_init(&FA, v3_dot(A.v0, nb), v3_dot(p1a, gb), v3_dot(p2a, gb));
-        face_init(&FB, v3_dot(A.v0, na) + v3_dot(dab, ga), v3_dot(p1b, ga), v3_dot(p2b, ga));
+        const samp1 u = side1_add(&LA, &T, &off, 1, 1.0, 0.0, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1);
+        s0e = sce = u.ue;
+        s0d = scd = u.ud;
+        s0n = u.sw;
+        scw = u.wt;
+        ax = u.wt * u.h;
     }
-    /* each rim point towards the other centre */
-    if (!side_add(A.kn, A.cn, &A.dmax, &FA, &LA, 1.0, 0.0, 0.0, ssum, hds, 1))
-        rim_buf(&G, v3_add(gi->x, p1a), gj->x, nb, Rb, 1.0, gi->x, ssum, hds, dab, nb);
-    if (!side_add(A.kn, A.cn, &A.dmax, &FB, &LB, 1.0, 0.0, 0.0, ssum, hds, 1))
-        rim_buf(&G, v3_add(gj->x, p1b), gi->x, na, Ra, -1.0, gi->x, ssum, hds, dab, nb);
-    /* tilted by more than ~2.9 deg: each rim point nearest the other plane,
-     * direction -+(h1, h2); projecting inside the other disk it is the
-     * closest pair (a fixed point of the projections), else refined */
-    if (1.0 - cab * cab > 0.0025) {
-        const ij_vec3 ca = gi->x, cb = gj->x;
-        double ih = (LA.h0 > 0 ? -1.0 : 1.0) / sqrt(LA.h1 * LA.h1 + LA.h2 * LA.h2);
-        double c = LA.h1 * ih, sn = LA.h2 * ih;
-        if (!side_add(A.kn, A.cn, &A.dmax, &FA, &LA, c, sn, 0.0, ssum, hds, 0)) {
-            ij_vec3 pa = v3_axpy(v3_axpy(ca, c, p1a), sn, p2a), pb = disk_closest(cb, nb, Rb, pa);
-            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
-        }
-        ih = (LB.h0 > 0 ? -1.0 : 1.0) / sqrt(LB.h1 * LB.h1 + LB.h2 * LB.h2);
-        c = LB.h1 * ih;
-        sn = LB.h2 * ih;
-        if (!side_add(A.kn, A.cn, &A.dmax, &FB, &LB, c, sn, 0.0, ssum, hds, 0)) {
-            ij_vec3 pb = v3_axpy(v3_axpy(cb, c, p1b), sn, p2b), pa = disk_closest(ca, na, Ra, pb);
-            refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-            pair_add_to(NULL, &G, pa, pb, ca, ssum, hds, dab, nb);
-        }
-    }
-    /* the two corners of the face region: where a's rim crosses the
-     * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
-     * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
-     * from cb, minus Rb^2), by Newton's method in c from the crossing at the
-     * centre height h0 (one start for both corners: the same c, s of either
-     * sign). Converged (|res| < 1e-9 m^2) the projection is off b's rim by at
-     * most 5e-10 / Rb m and the point is taken as on it: the distance |h| is
-     * then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not converged in 8
-     * steps (no crossing: c stays clamped at +-1): that rim point, tested
-     * exactly */
+    if (off) stacked_rare(d, i, j, &G, 1, 0, p1a, p2a, 1.0, 0.0);
+    const samp1 sB = side1_add(&LB, &T, &off, 1, 1.0, 0.0, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0);
+    if (off) stacked_rare(d, i, j, &G, 0, 0, p1b, v3_cross(nb, p1b), 1.0, 0.0);
+    /* the corners (stacked_fast4: the same iteration, a converged corner frozen) */
+    double C[2], Sn[2], TOL[2];
     {
         const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
         double c00 = (QR - LA.h0 * LA.h0) * iT;
-        c00 = c00 > 1.0 ? 1.0 : (c00 < -1.0 ? -1.0 : c00); /* on a's rim */
+        c00 = c00 < 1.0 ? c00 : 1.0; /* (v4_clamp1) */
+        c00 = c00 > -1.0 ? c00 : -1.0;
         const double s00 = sqrt(1.0 - c00 * c00);
-        for (int sgs = -1; sgs <= 1; sgs += 2) {
-            double c = c00, sn = sgs * s00, tol = 0.0;
-            for (int it = 0;; it++) {
-                if (it) {
-                    c = c > 1.0 ? 1.0 : (c < -1.0 ? -1.0 : c); /* on a's rim */
-                    sn = sgs * sqrt(1.0 - c * c);
-                }
-                if (it == 8) break;
-                double h = LA.h0 + LA.h1 * c + LA.h2 * sn;
-                double res = QR - LA.T * c - h * h;
-                if (fabs(res) < 1e-9) {
-                    tol = 1e-9;
-                    break;
-                }
-                /* dh/dc = h1 - h2 c / s (s != 0) */
-                double dh = fabs(sn) > 1e-9 ? LA.h1 - LA.h2 * c / sn : LA.h1;
-                c += res / (LA.T + 2.0 * h * dh);
-            }
-            if (!side_add(A.kn, A.cn, &A.dmax, &FA, &LA, c, sn, tol, ssum, hds, 0))
-                rim_buf(&G, v3_axpy(v3_axpy(gi->x, c, p1a), sn, p2a), gj->x, nb, Rb, 1.0, gi->x, ssum, hds, dab,
-                        nb);
+        const double sgs[2] = {-1.0, 1.0};
+        int act[2] = {1, 1};
+        for (int k = 0; k < 2; k++) {
+            C[k] = c00;
+            Sn[k] = sgs[k] * s00;
         }
+        for (int it = 0;; it++) {
+            if (it) {
+                for (int k = 0; k < 2; k++) {
+                    if (!act[k]) continue;
+                    double cl = C[k] < 1.0 ? C[k] : 1.0;
+                    cl = cl > -1.0 ? cl : -1.0;
+                    C[k] = cl;
+                    Sn[k] = sgs[k] * sqrt(1.0 - cl * cl);
+                }
+            }
+            if (it == 8) break;
+            double h[2], r[2];
+            for (int k = 0; k < 2; k++) {
+                h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
+                r[k] = QR - LA.T * C[k] - h[k] * h[k];
+                if (fabs(r[k]) < 1e-9) act[k] = 0; /* converged */
+            }
+            if (!act[0] && !act[1]) break;
+            for (int k = 0; k < 2; k++) {
+                if (!act[k]) continue;
+                const double dh = fabs(Sn[k]) > 1e-9 ? LA.h1 - LA.h2 * C[k] / Sn[k] : LA.h1;
+                C[k] = C[k] + r[k] / (LA.T + 2.0 * h[k] * dh);
+            }
+        }
+        for (int k = 0; k < 2; k++) TOL[k] = act[k] ? 0.0 : 1e-9;
     }
-    dem_v4 F[3], T[3];
-    ij_vec3 xw;
-    double wtot = 0;
-    faces_fold(&A, &FA, nb, p1a, p2a, &FB, na, p1b, p2b, dab, F, T, &xw, &wtot);
-    if (G.n) { /* samples with general normals (rare) */
-        const ij_vec3 zero = v3(0, 0, 0);
-        const double S0 = A.S, e30 = A.e3, N0 = A.N;
-        A.S = A.e3 = A.N = A.wtot = 0;
-        A.fe = A.fd = A.te = A.td = A.xw = A.nw = zero;
+    for (int k = 0; k < 2; k++) {
+        const samp1 u = side1_add(&LA, &T, &off, 1, C[k], Sn[k], LA.Ro2 + TOL[k], ssum, hds, kn, cn, 1.0, 0, 0);
+        s0e += u.ue;
+        s0d += u.ud;
+        s0n += u.sw;
+        sce += u.ue * C[k];
+        scd += u.ud * C[k];
+        scw += u.wt * C[k];
+        if (k == 0) {
+            sse = u.ue * Sn[k];
+            ssd = u.ud * Sn[k];
+            ssw = u.wt * Sn[k];
+        } else {
+            sse += u.ue * Sn[k];
+            ssd += u.ud * Sn[k];
+            ssw += u.wt * Sn[k];
+        }
+        ax += u.wt * u.h;
+        if (off) stacked_rare(d, i, j, &G, 1, 0, p1a, p2a, C[k], Sn[k]);
+    }
+    sum1 Z;
+    {
+        const ij_vec3 RAe = v3_add(v3_scale(p1a, sce), v3_scale(p2a, sse));
+        const ij_vec3 RAd = v3_add(v3_scale(p1a, scd), v3_scale(p2a, ssd));
+        const ij_vec3 RAw = v3_add(v3_scale(p1a, scw), v3_scale(p2a, ssw));
+        Z.Fel = v3_add(v3_scale(nb, s0e), v3_scale(na, sB.ue));
+        Z.Fd = v3_add(v3_scale(nb, s0d), v3_scale(na, sB.ud));
+        Z.nw = v3_add(v3_scale(nb, s0n), v3_scale(na, sB.sw));
+        Z.Tel = v3_add(v3_cross(RAe, nb), v3_scale(xB, sB.ue));
+        Z.Td = v3_add(v3_cross(RAd, nb), v3_scale(xB, sB.ud));
+        const double axA = hds * s0n - 0.5 * ax;
+        Z.xw = v3_add(v3_add(RAw, v3_scale(nb, axA)), v3_add(v3_scale(rB, sB.wt), v3_scale(na, sB.wt * sB.ce)));
+    }
+    if (1.0 - cab * cab > 0.0025) {
+        tilt1_add(d, i, j, &G, &LA, &T, &Z, ssum, hds, kn, cn, 1, p1a, p2a, nb, dab);
+        const ij_vec3 p2b = v3_cross(nb, p1b), ga = v3_cross(na, om);
+        LB.h2 = v3_dot(p2b, na);
+        LB.k0 = v3_dot(v0, na) + v3_dot(dab, ga);
+        LB.g1 = v3_dot(p1b, ga);
+        LB.g2 = v3_dot(p2b, ga);
+        tilt1_add(d, i, j, &G, &LB, &T, &Z, ssum, hds, kn, cn, 0, p1b, p2b, na, dab);
+    }
+    if (G.n) { /* samples with general normals (rare): stacked_gen_sums */
+        dem_acc A;
+        acc_init(&A, d, gi->x, d->v[i], d->ww[i], gi->mass, gj->x, d->v[j], d->ww[j], gj->mass, 0);
         for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
-        A.S = S0 + A.S; /* as stacked_gen_sums of the lane version */
-        A.e3 = e30 + A.e3;
-        A.N = N0 + A.N;
-        wtot += A.wtot;
-        xw = v3_add(xw, A.xw);
-        F[0] += (dem_v4){A.fe.x, A.fd.x, 0, A.nw.x};
-        F[1] += (dem_v4){A.fe.y, A.fd.y, 0, A.nw.y};
-        F[2] += (dem_v4){A.fe.z, A.fd.z, 0, A.nw.z};
-        T[0] += (dem_v4){A.te.x, A.td.x, 0, 0};
-        T[1] += (dem_v4){A.te.y, A.td.y, 0, 0};
-        T[2] += (dem_v4){A.te.z, A.td.z, 0, 0};
+        Z.Fel = v3_add(Z.Fel, A.fe);
+        Z.Fd = v3_add(Z.Fd, A.fd);
+        Z.nw = v3_add(Z.nw, A.nw);
+        Z.Tel = v3_add(Z.Tel, A.te);
+        Z.Td = v3_add(Z.Td, A.td);
+        Z.xw = v3_add(Z.xw, A.xw);
+        T.S += A.S;
+        T.e3 += A.e3;
+        T.N += A.N;
+        T.wtot += A.wtot;
+        if (A.dmax > T.dmax) T.dmax = A.dmax;
     }
-    acc_finish_faces(d, &A, F, T, xw, wtot, dab, d->P.mu_ice, v3_scale(nb, hnb > 0 ? -1.0 : 1.0), hist, o);
-    return o->touching;
+    if (!(T.S > 0.0)) { /* apart */
+        dem_contact_apart(hist, o);
+        return 0;
+    }
+    /* the record (stacked_fast4's) */
+    const double iS = 1.0 / T.S;
+    o->f_el = v3_scale(Z.Fel, iS);
+    o->f_damp = v3_scale(Z.Fd, iS);
+    o->t_el = v3_scale(Z.Tel, iS);
+    o->t_damp = v3_scale(Z.Td, iS);
+    o->tb_el = v3_sub(v3_cross(dab, o->f_el), o->t_el);
+    o->tb_damp = v3_sub(v3_cross(dab, o->f_damp), o->t_damp);
+    const double nwm = sqrt(v3_dot(Z.nw, Z.nw));
+    const ij_vec3 n = nwm > 1e-300 ? v3_scale(Z.nw, 1.0 / nwm) : v3_scale(nb, hnb > 0.0 ? -1.0 : 1.0);
+    const ij_vec3 ra = v3_scale(Z.xw, 1.0 / T.wtot);
+    const ij_vec3 vrel = v3_add(v0, v3_cross(om, ra));
+    const double cap = d->P.mu_ice * T.N * iS, ct = cn * d->sqrt_kt_ratio;
+    const ij_vec3 Ft = dem_tangential(d, vrel, n, cap, ct, hist, &o->e_t);
+    o->f_t = Ft;
+    o->t_t = v3_cross(ra, Ft);
+    o->tb_t = v3_sub(v3_cross(dab, Ft), o->t_t);
+    o->point = v3(0, 0, 0); /* (written as the lanes write it) */
+    o->e_el = 0.5 * T.e3 * iS;
+    o->overlap = T.dmax;
+    o->touching = 1;
+    return 1;
 }
 #endif /* __AVX__ */
 

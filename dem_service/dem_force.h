@@ -131,95 +131,9 @@ static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis 
     acc_sums(A, fe, F, del, wt, r);
 }
 
-/* Face samples of one disk in 2-D: points P = c0 + c p1 + s p2 (p1, p2
- * orthogonal in-plane vectors of length R, (c, s) the coordinates) whose
- * normal is sig e (e: the other disk's axis). The offset o = P's lever-arm
- * part not in p1, p2 (0 for samples on a, cb - ca for samples on b) and the
- * component along e do not enter the torque about e except through o;
- * the approach speed is -sig (k0 + g1 c + g2 s) (k0, g1, g2 from v(x) and
- * the frame). Sums of sig fe', sig fd', sig wt' and their c, s moments, and
- * of the sample's delta, kn delta^3 and F' (added to the dem_acc totals by
- * face_fold), kept as 4-lane vectors: a face sample is 4 vector additions
- * instead of 14 scalar ones, and the 16 sums of the two faces fit in
- * registers (each lane is the same IEEE operation as the scalar sum). */
+/* 4-lane double vectors (the stacked and edge lanes of dem_contact.c) */
 typedef double dem_v4 __attribute__((vector_size(32)));
-typedef struct {
-    double k0, g1, g2;   /* approach speed coefficients */
-    dem_v4 s0;           /* sums of sig fe', sig fd', wt', sig wt' */
-    dem_v4 sc, ss;       /* the same times c, times s (lane 3 unused) */
-    dem_v4 a;            /* sums of delta, kn delta^3, F', wt' ce (ce: offset along e) */
-} dem_face;
-
-static inline __attribute__((always_inline)) void face_init(dem_face *F, double k0, double g1, double g2)
-{
-    const dem_v4 z = {0, 0, 0, 0};
-    F->k0 = k0;
-    F->g1 = g1;
-    F->g2 = g2;
-    F->s0 = F->sc = F->ss = F->a = z;
-}
-
-/* one touching face sample: overlap del > 0, normal sig e, coordinates
- * (c, s), overlap midpoint offset ce along e */
-static inline __attribute__((always_inline)) void face_add(double kn, double cn, double *dmax, dem_face *F,
-                                                           double del, double sig, double c, double s, double ce,
-                                                           const int rim0)
-{
-    /* rim0: the point (1, 0) (c = 1, s = 0: the terms in s are +-0) */
-    double vapp = rim0 ? -sig * (F->k0 + F->g1) : -sig * (F->k0 + F->g1 * c + F->g2 * s);
-    double fe = kn * del * del, fd = cn * del * vapp;
-    if (fe + fd < 0) fd = -fe; /* no tension */
-    double Ft = fe + fd;
-    double wt = Ft > 0 ? Ft : 1e-30 * del;
-    const dem_v4 u = {sig * fe, sig * fd, wt, sig * wt};
-    const dem_v4 vc = {c, c, c, c}, vs = {s, s, s, s};
-    F->s0 += u;
-    if (rim0) {
-        F->sc += u;
-    } else {
-        F->sc += u * vc;
-        F->ss += u * vs;
-    }
-    F->a += (dem_v4){del, fe * del, Ft, wt * ce};
-    if (del > *dmax) *dmax = del;
-}
-
-/* The sums of the two faces (FA: samples on a, normal +-ea, frame p1a, p2a;
- * FB: samples on b, normal +-eb, frame p1b, p2b, lever-arm offset off =
- * cb - ca) into 3-D totals: forces along e, torques
- * (sum sig f (o + c p1 + s p2)) x e, weighted point, normals; the scalar
- * totals into A. Per component k the lanes (fe, fd, wt, nw) of the forces
- * are s0 e_k, those of the lever arms (re, rd, rx) sc p1_k + ss p2_k
- * (+ s0 off_k): one vector operation for the three families. */
-static inline __attribute__((always_inline)) void faces_fold(dem_acc *A, const dem_face *FA, ij_vec3 ea, ij_vec3 p1a,
-                                                             ij_vec3 p2a, const dem_face *FB, ij_vec3 eb,
-                                                             ij_vec3 p1b, ij_vec3 p2b, ij_vec3 off, dem_v4 F[3],
-                                                             dem_v4 T[3], ij_vec3 *xw, double *wtot)
-{
 #define DEM_B4(x) ((dem_v4){(x), (x), (x), (x)})
-    const dem_v4 sa = FA->a + FB->a; /* delta, kn delta^3, F' */
-    A->S += sa[0];
-    A->e3 += sa[1];
-    A->N += sa[2];
-    *wtot += FA->s0[2] + FB->s0[2];
-    const double e1[3] = {ea.x, ea.y, ea.z}, e2[3] = {eb.x, eb.y, eb.z};
-    const double q1[3] = {p1a.x, p1a.y, p1a.z}, q2[3] = {p2a.x, p2a.y, p2a.z};
-    const double r1[3] = {p1b.x, p1b.y, p1b.z}, r2[3] = {p2b.x, p2b.y, p2b.z};
-    const double of[3] = {off.x, off.y, off.z};
-    dem_v4 RA[3], RB[3];
-    for (int k = 0; k < 3; k++) {
-        F[k] = FA->s0 * DEM_B4(e1[k]) + FB->s0 * DEM_B4(e2[k]);
-        RA[k] = FA->sc * DEM_B4(q1[k]) + FA->ss * DEM_B4(q2[k]);
-        RB[k] = FB->sc * DEM_B4(r1[k]) + FB->ss * DEM_B4(r2[k]) + FB->s0 * DEM_B4(of[k]);
-    }
-    /* torques R x e, lanes (te, td) */
-    T[0] = RA[1] * DEM_B4(ea.z) - RA[2] * DEM_B4(ea.y) + (RB[1] * DEM_B4(eb.z) - RB[2] * DEM_B4(eb.y));
-    T[1] = RA[2] * DEM_B4(ea.x) - RA[0] * DEM_B4(ea.z) + (RB[2] * DEM_B4(eb.x) - RB[0] * DEM_B4(eb.z));
-    T[2] = RA[0] * DEM_B4(ea.y) - RA[1] * DEM_B4(ea.x) + (RB[0] * DEM_B4(eb.y) - RB[1] * DEM_B4(eb.x));
-    const double xa = FA->a[3], xb = FB->a[3];
-    *xw = v3(RA[0][2] + xa * ea.x + (RB[0][2] + xb * eb.x), RA[1][2] + xa * ea.y + (RB[1][2] + xb * eb.y),
-             RA[2][2] + xa * ea.z + (RB[2][2] + xb * eb.z));
-}
 
 /* Totals of the samples -> the contact record, with the tangential spring
  * at the force-weighted point. fe ... nw, wtot: the sums (of A's samples
@@ -318,39 +232,6 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
         o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
     }
     acc_finish_t(d, A, iS, xw, nw, wtot, ca, dcab, mu, nfb, hist, o, rec);
-}
-
-/* acc_finish for the face sums of faces_fold (F, T: per component k,
- * lanes el, damp), the families as vector lanes; floe-floe record */
-static inline __attribute__((always_inline)) void acc_finish_faces(const dem *d, const dem_acc *A, const dem_v4 F[3],
-                                                                   const dem_v4 T[3], ij_vec3 xw, double wtot,
-                                                                   ij_vec3 dab, double mu, ij_vec3 nfb,
-                                                                   ij_vec3 *hist, dem_contact_out *o)
-{
-    if (!(A->S > 0)) { /* apart */
-        dem_contact_apart(hist, o);
-        return;
-    }
-    const double iS = 1.0 / A->S;
-    const dem_v4 vS = {iS, iS, iS, iS};
-    const dem_v4 Fx = F[0] * vS, Fy = F[1] * vS, Fz = F[2] * vS;
-    const dem_v4 Tx = T[0] * vS, Ty = T[1] * vS, Tz = T[2] * vS;
-    o->touching = 1;
-    o->overlap = A->dmax;
-    o->f_el = v3(Fx[0], Fy[0], Fz[0]);
-    o->f_damp = v3(Fx[1], Fy[1], Fz[1]);
-    o->t_el = v3(Tx[0], Ty[0], Tz[0]);
-    o->t_damp = v3(Tx[1], Ty[1], Tz[1]);
-    o->e_el = 0.5 * A->e3 * iS;
-    /* torques on b: -(t + (ca - cb) x f), both families at once (dab = cb - ca) */
-    const ij_vec3 dcab = v3_neg(dab);
-    const dem_v4 dx = {dcab.x, dcab.x, dcab.x, dcab.x}, dy = {dcab.y, dcab.y, dcab.y, dcab.y},
-                 dz = {dcab.z, dcab.z, dcab.z, dcab.z};
-    const dem_v4 Bx = -(Tx + (dy * Fz - dz * Fy)), By = -(Ty + (dz * Fx - dx * Fz)), Bz = -(Tz + (dx * Fy - dy * Fx));
-    o->tb_el = v3(Bx[0], By[0], Bz[0]);
-    o->tb_damp = v3(Bx[1], By[1], Bz[1]);
-    acc_finish_t(d, A, iS, xw, v3(F[0][3], F[1][3], F[2][3]), wtot, v3(0, 0, 0), dcab, mu, nfb, hist, o,
-                 DEM_REC_TB);
 }
 
 /* the sums of A plus two axis groups, into acc_finish */
