@@ -308,10 +308,12 @@ typedef struct {
 static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot4 *T, dem_m4 *off, dem_m4 m,
                                                              dem_v4 c, dem_v4 s, dem_v4 lim, dem_v4 ssum,
                                                              dem_v4 hds, dem_v4 kn, dem_v4 cn, const double sgn,
-                                                             const int rim0, const int first)
+                                                             const int rim0, const int first, const int pre,
+                                                             dem_v4 hpre, dem_v4 rpre)
 {
-    const dem_v4 h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
-    const dem_v4 res = rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
+    /* pre: h and res - Ro2 (for lim - Ro2) given (the corners' last Newton evaluation) */
+    const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
+    const dem_v4 res = pre ? rpre : rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
     /* m and not apart: !(|h| >= ssum); inside: !(res > lim) and |h| > 1e-12 */
     const dem_m4 near = m & (dem_m4)_mm256_cmp_pd((__m256d)ah, (__m256d)ssum, _CMP_NGE_UQ);
     const dem_m4 inside =
@@ -431,7 +433,8 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
     const dem_v4 ih = v4_sel(L->h0 > zero, -one, one) / v4_sqrt(L->h1 * L->h1 + L->h2 * L->h2);
     const dem_v4 c = v4_sel(tilt, L->h1 * ih, one), s = v4_sel(tilt, L->h2 * ih, zero);
     dem_m4 off;
-    const samp4 u = side4_add(L, T, &off, tilt, c, s, L->Ro2 + zero, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0);
+    const samp4 u =
+        side4_add(L, T, &off, tilt, c, s, L->Ro2 + zero, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0, 0, zero, zero);
     w3 r = w3_add(w3_scale(p1, c), w3_scale(p2, s));
     if (!ona) r = w3_add(dab, r);
     sum4_add(Z, tilt, &u, r, w3_cross(r, e), e);
@@ -696,7 +699,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     face4 F; /* the face sums of the samples on a */
     /* each rim point towards the other centre, (c, s) = (1, 0) */
     {
-        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1);
+        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, zero, zero);
         F.s0e = F.sce = u.ue;
         F.s0d = F.scd = u.ud;
         F.s0n = u.sw;
@@ -704,7 +707,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         F.ax = u.wt * u.h;
     }
     if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
-    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0);
+    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
     if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
     /* the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
@@ -717,7 +720,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
      * steps (no crossing: c stays clamped at +-1): that rim point, tested
      * exactly. Each lane and corner the steps of the scalar iteration, a
      * converged one frozen; the loop runs until all have converged. */
-    dem_v4 C[2], Sn[2], TOL[2];
+    dem_v4 C[2], Sn[2], TOL[2], Hc[2], Rc[2];
     {
         const dem_v4 iT = one / LA.T, QR = LA.Q - LA.Ro2;
         dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
@@ -737,14 +740,13 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
                     Sn[k] = v4_sel(act[k], sgs[k] * v4_sqrt(one - cl * cl), Sn[k]);
                 }
             }
-            if (it == 8) break;
-            dem_v4 h[2], r[2];
+            dem_v4 *const h = Hc, *const r = Rc; /* (kept: the corner samples' h and residual) */
             for (int k = 0; k < 2; k++) {
                 h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
                 r[k] = QR - LA.T * C[k] - h[k] * h[k];
                 act[k] &= ~(DEM_ABS4(r[k]) < DEM_B4(1e-9)); /* converged */
             }
-            if (!m4_any(act[0] | act[1])) break;
+            if (it == 8 || !m4_any(act[0] | act[1])) break;
             for (int k = 0; k < 2; k++) {
                 /* dh/dc = h1 - h2 c / s (s != 0) */
                 const dem_v4 dh = v4_sel(DEM_ABS4(Sn[k]) > DEM_B4(1e-9), LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
@@ -756,7 +758,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     }
     for (int k = 0; k < 2; k++) {
         const samp4 u =
-            side4_add(&LA, &T, &off, live, C[k], Sn[k], LA.Ro2 + TOL[k], ssum, hds, kn, cn, 1.0, 0, 0);
+            side4_add(&LA, &T, &off, live, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
         F.s0e += u.ue;
         F.s0d += u.ud;
         F.s0n += u.sw;
@@ -895,10 +897,10 @@ typedef struct {
 static inline __attribute__((always_inline)) samp1 side1_add(const side1 *L, tot1 *T, int *off, int m, double c,
                                                              double s, double lim, double ssum, double hds,
                                                              double kn, double cn, const double sgn, const int rim0,
-                                                             const int first)
+                                                             const int first, const int pre, double hpre, double rpre)
 {
-    const double h = rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
-    const double res = rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
+    const double h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
+    const double res = pre ? rpre : rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
     const int near = m && !(ah >= ssum), inside = !(res > lim) && ah > 1e-12;
     const int on = near && inside;
     *off = near && !inside;
@@ -954,7 +956,7 @@ static inline __attribute__((always_inline)) void tilt1_add(const dem *d, int i,
     const double ih = (L->h0 > 0.0 ? -1.0 : 1.0) / sqrt(L->h1 * L->h1 + L->h2 * L->h2);
     const double c = L->h1 * ih, s = L->h2 * ih;
     int off;
-    const samp1 u = side1_add(L, T, &off, 1, c, s, L->Ro2 + 0.0, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0);
+    const samp1 u = side1_add(L, T, &off, 1, c, s, L->Ro2 + 0.0, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0, 0, 0, 0);
     ij_vec3 r = v3_add(v3_scale(p1, c), v3_scale(p2, s));
     if (!ona) r = v3_add(dab, r);
     sum1_add(Z, &u, r, v3_cross(r, e), e);
@@ -1012,7 +1014,7 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     tot1 T;
     double s0e, s0d, s0n, sce, scd, scw, sse = 0, ssd = 0, ssw = 0, ax; /* face4 */
     {
-        const samp1 u = side1_add(&LA, &T, &off, 1, 1.0, 0.0, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1);
+        const samp1 u = side1_add(&LA, &T, &off, 1, 1.0, 0.0, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, 0, 0);
         s0e = sce = u.ue;
         s0d = scd = u.ud;
         s0n = u.sw;
@@ -1020,10 +1022,10 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         ax = u.wt * u.h;
     }
     if (off) stacked_rare(d, i, j, &G, 1, 0, p1a, p2a, 1.0, 0.0);
-    const samp1 sB = side1_add(&LB, &T, &off, 1, 1.0, 0.0, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0);
+    const samp1 sB = side1_add(&LB, &T, &off, 1, 1.0, 0.0, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, 0, 0);
     if (off) stacked_rare(d, i, j, &G, 0, 0, p1b, v3_cross(nb, p1b), 1.0, 0.0);
     /* the corners (stacked_fast4: the same iteration, a converged corner frozen) */
-    double C[2], Sn[2], TOL[2];
+    double C[2], Sn[2], TOL[2], Hc[2], Rc[2];
     {
         const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
         double c00 = (QR - LA.h0 * LA.h0) * iT;
@@ -1046,14 +1048,13 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
                     Sn[k] = sgs[k] * sqrt(1.0 - cl * cl);
                 }
             }
-            if (it == 8) break;
-            double h[2], r[2];
+            double *const h = Hc, *const r = Rc;
             for (int k = 0; k < 2; k++) {
                 h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
                 r[k] = QR - LA.T * C[k] - h[k] * h[k];
                 if (fabs(r[k]) < 1e-9) act[k] = 0; /* converged */
             }
-            if (!act[0] && !act[1]) break;
+            if (it == 8 || (!act[0] && !act[1])) break;
             for (int k = 0; k < 2; k++) {
                 if (!act[k]) continue;
                 const double dh = fabs(Sn[k]) > 1e-9 ? LA.h1 - LA.h2 * C[k] / Sn[k] : LA.h1;
@@ -1063,7 +1064,7 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         for (int k = 0; k < 2; k++) TOL[k] = act[k] ? 0.0 : 1e-9;
     }
     for (int k = 0; k < 2; k++) {
-        const samp1 u = side1_add(&LA, &T, &off, 1, C[k], Sn[k], LA.Ro2 + TOL[k], ssum, hds, kn, cn, 1.0, 0, 0);
+        const samp1 u = side1_add(&LA, &T, &off, 1, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
         s0e += u.ue;
         s0d += u.ud;
         s0n += u.sw;
