@@ -443,7 +443,8 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
 
 /* The first 24 doubles of four lanes' records (forces and torques, rows of
  * lanes) transposed into each lane's record, lane l only when bit l of bits
- * is set. Shared by stacked_fast4 and pair_edge4. */
+ * is set (the others into a scratch record: no test per store). Used by
+ * pair_edge4 (stacked_fast4: rec4_dst, rec4_grp below). */
 static inline __attribute__((always_inline)) void store_rows4(const dem_qpair *const q[4], const dem_v4 rows[24],
                                                               unsigned bits)
 {
@@ -585,8 +586,11 @@ static inline __attribute__((always_inline)) void tangential4(const dem_qpair *c
  * in its own 2-D frame: p1 towards the other centre, p2 = n x p1
  * (docs/model.md (part 3) "Stacked floes"). The samples: each rim point
  * towards the other centre, each rim point nearest the other plane (tilted
- * pairs), the two corners of the face region on a's rim; the sums of the
- * force law the face sums, folded into the record. Pairs with one projection
+ * pairs), the two corners of the face region on a's rim; a's face summed
+ * in 2-D and folded once, b's rim point (and the tilt points) straight into
+ * the 3-D sums, the record written group by group (docs/model.md (part 3)
+ * "Force laws"). The baseline build's stacked_fast is one lane of this, in
+ * scalars. Pairs with one projection
  * inside the other, with centres on one axis or projections apart go to
  * pair_general (the same tests as there). res[l]: touching. */
 static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
@@ -635,7 +639,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* the projections overlap (in a's plane), neither inside the other, the
      * centres not on one axis: else pair_general (the same tests) */
     const dem_m4 ok = (um2 < (Ra + Rb) * (Ra + Rb)) & (um2 > dmin * dmin) & (umb2 > DEM_B4(1e-12) * Rb * Rb);
-    static const long long lanes_of[5][4] = {{0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}, {-1, -1, -1, -1}};
+    static const long long lanes_of[5][4] = {
+        {0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}, {-1, -1, -1, -1}};
     const dem_m4 live = ok & (dem_m4)_mm256_loadu_si256((const __m256i *)(const void *)lanes_of[nl]);
     const int okb = m4_bits(ok);
     if ((okb & ((1 << nl) - 1)) != (1 << nl) - 1)
