@@ -992,9 +992,16 @@ _Static_assert(offsetof(dem_contact_out, f_damp) == offsetof(dem_contact_out, f_
 
 #ifdef __AVX__
 typedef double gather_v4 __attribute__((vector_size(32)));
+typedef double gather_v2 __attribute__((vector_size(16)));
 static inline gather_v4 load4(const double *p)
 {
     gather_v4 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+static inline gather_v2 load2(const double *p)
+{
+    gather_v2 v;
     memcpy(&v, p, sizeof v);
     return v;
 }
@@ -1004,11 +1011,17 @@ static inline gather_v4 load4(const double *p)
  * CSR list), bed, walls, piers, water. Returns the number of touching
  * pairs with i as first floe (each touching pair is counted by one floe).
  * Inlined into the pass (34 instructions per floe-step of call, stack
- * realignment and spills less). */
+ * realignment and spills less). The records' halves of the stored energies
+ * are summed whole and halved once (the same bits: halving is exact). */
+_Static_assert(sizeof(dem_contact_out) % sizeof(double) == 0 && offsetof(dem_contact_out, e_t) ==
+                   offsetof(dem_contact_out, e_el) + sizeof(double),
+               "dem_contact_out: doubles, e_el and e_t consecutive");
+#define DEM_OUT_DOUBLES ((int)(sizeof(dem_contact_out) / sizeof(double)))
+#define DEM_OUT_AT(f) ((int)(offsetof(dem_contact_out, f) / sizeof(double)))
+/* the gather's 32-bit record offsets DEM_OUT_DOUBLES p (unsigned) */
+#define DEM_GATHER_NPMAX ((int)(0xffffffffu / DEM_OUT_DOUBLES))
 static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
 {
-    const ij_vec3 z = v3(0, 0, 0);
-    double eel = 0, eelt = 0, ovl = 0;
     int touch = 0;
     const dem_water w = d->wat[i];
     /* (the exposure flag d->exposed[i] is set in the pair loop of dem_step) */
@@ -1016,59 +1029,82 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
 #ifdef __AVX__
     const gather_v4 z4 = {0, 0, 0, 0};
     gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
-    double f8 = 0, t8 = 0;                         /* ft.z, tt.z */
+    double f8 = 0, t8 = 0, ovl = 0;                /* ft.z, tt.z */
+    gather_v2 e2 = {0, 0};                         /* e_el, e_t */
+    enum { F = DEM_OUT_AT(f_el), T = DEM_OUT_AT(t_el), TB = DEM_OUT_AT(tb_el), E = DEM_OUT_AT(e_el) };
+    enum { O = DEM_OUT_AT(overlap) };
+    /* one touching record: entry with record r (i second floe: minus the
+     * force, the torque on b; first floe: the force, the torque on a) */
+#define GATHER_REC(r, SGN, TOFF)                                                                   \
+    do {                                                                                           \
+        const double *o_ = (r);                                                                    \
+        f0 SGN## = load4(o_ + F);                                                                  \
+        f1 SGN## = load4(o_ + F + 4);                                                              \
+        f8 SGN## = o_[F + 8];                                                                      \
+        t0 += load4(o_ + (TOFF));                                                                  \
+        t1 += load4(o_ + (TOFF) + 4);                                                              \
+        t8 += o_[(TOFF) + 8];                                                                      \
+        e2 += load2(o_ + E);                                                                       \
+        if (o_[O] > ovl) ovl = o_[O];                                                              \
+    } while (0)
 #ifdef DEM_LIST_AVX2
-    /* the touch flags of 8 list entries at a time: one gather of the
-     * compact flags (4 bytes from ptouch + p; ptouch has 4 spare bytes past
-     * the end), bit 0 to the sign, a mask; then the touching records in
-     * list order (the same sums in the same order as one by one) */
-    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    for (int kb = k0; kb < k1; kb += 8) {
-        const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(k1 - kb), lane);
-        const __m256i vp = _mm256_maskload_epi32(&d->adj[kb], live);
-        const __m256i fl = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)d->ptouch,
-                                                       vp, live, 1);
-        _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
-        for (unsigned m = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_slli_epi32(fl, 31))); m;
-             m &= m - 1) {
-            const int p = d->adj[kb + __builtin_ctz(m)];
-#else
-    for (int k = k0; k < k1; k++) {
-        {
+    if (__builtin_expect(d->np <= DEM_GATHER_NPMAX, 1)) {
+        /* 8 list entries at a time: their touch flags (one gather of the
+         * compact flags, 4 bytes from ptouch + p; ptouch has 4 spare bytes
+         * past the end; bit 0 to the sign) and, of the touching ones, the
+         * first floe (a gather of pi). i's list holds its pairs as second
+         * floe (first floe k < i, so smaller p) before those as first floe,
+         * each in ascending p: in list order the touching entries are the
+         * others' (mask mo), then i's own (mask mm), each in bit order. The
+         * same sums in the same order as one by one, without a branch on
+         * the side. */
+        const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), vi = _mm256_set1_epi32(i);
+        const __m256i rec = _mm256_set1_epi32(DEM_OUT_DOUBLES);
+        const double *P = (const double *)(const void *)d->pout;
+        for (int kb = k0; kb < k1; kb += 8) {
+            const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(k1 - kb), lane);
+            const __m256i vp = _mm256_maskload_epi32(&d->adj[kb], live);
+            const __m256i fl = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(),
+                                                           (const int *)(const void *)d->ptouch, vp, live, 1);
+            _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
+            const __m256i tm = _mm256_slli_epi32(fl, 31);
+            const unsigned mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm));
+            if (!mt) continue;
+            const __m256i own = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp, tm, 4);
+            const unsigned mm = mt & (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own, vi)));
+            unsigned off[8]; /* DEM_OUT_DOUBLES p */
+            _mm256_storeu_si256((__m256i *)(void *)off, _mm256_mullo_epi32(vp, rec));
+            touch += __builtin_popcount(mm);
+            for (unsigned m = mt & ~mm; m; m &= m - 1) GATHER_REC(P + off[__builtin_ctz(m)], -, TB);
+            for (unsigned m = mm; m; m &= m - 1) GATHER_REC(P + off[__builtin_ctz(m)], +, T);
+        }
+    } else
+#endif
+        for (int k = k0; k < k1; k++) {
             const int p = d->adj[k];
             const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
             if (!(fl & DEM_PAIR_TOUCH)) continue;
-#endif
-            const int mine = d->pi[p] == i;
-            const dem_contact_out *o = &d->pout[p];
-            const double *pf = &o->f_el.x;
-            if (mine) {
-                const double *pt = &o->t_el.x;
+            if (d->pi[p] == i) {
                 touch++;
-                f0 += load4(pf);
-                f1 += load4(pf + 4);
-                f8 += pf[8];
-                t0 += load4(pt);
-                t1 += load4(pt + 4);
-                t8 += pt[8];
-            } else {
-                const double *pt = &o->tb_el.x;
-                f0 -= load4(pf);
-                f1 -= load4(pf + 4);
-                f8 -= pf[8];
-                t0 += load4(pt);
-                t1 += load4(pt + 4);
-                t8 += pt[8];
-            }
-            eel += 0.5 * o->e_el;
-            eelt += 0.5 * o->e_t;
-            if (o->overlap > ovl) ovl = o->overlap;
+                GATHER_REC(&d->pout[p].f_el.x - F, +, T);
+            } else
+                GATHER_REC(&d->pout[p].f_el.x - F, -, TB);
         }
-    }
+#undef GATHER_REC
+    /* fe .. ft and te .. tt are 9 consecutive doubles each, as in the record */
+    memcpy(&a->fe.x, &f0, sizeof f0);
+    memcpy(&a->fe.x + 4, &f1, sizeof f1);
+    a->ft.z = f8;
+    memcpy(&a->te.x, &t0, sizeof t0);
+    memcpy(&a->te.x + 4, &t1, sizeof t1);
+    a->tt.z = t8;
     const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
-    const ij_vec3 te = v3(t0[0], t0[1], t0[2]), td = v3(t0[3], t1[0], t1[1]), tt = v3(t1[2], t1[3], t8);
+    a->eel = 0.5 * e2[0];
+    a->eelt = 0.5 * e2[1];
 #else /* two-lane SSE2 only: per vec3 (the same sums; the 4-lane form costs more there) */
+    const ij_vec3 z = v3(0, 0, 0);
     ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
+    double eel = 0, eelt = 0, ovl = 0;
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
@@ -1091,22 +1127,28 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
             td = v3_add(td, o->tb_damp);
             tt = v3_add(tt, o->tb_t);
         }
-        eel += 0.5 * o->e_el;
-        eelt += 0.5 * o->e_t;
+        eel += o->e_el;
+        eelt += o->e_t;
         if (o->overlap > ovl) ovl = o->overlap;
     }
-#endif
     a->fe = fe;
     a->fd = fd;
     a->ft = ft;
     a->te = te;
     a->td = td;
     a->tt = tt;
-    a->eel = eel;
-    a->eelt = eelt;
+    a->eel = 0.5 * eel;
+    a->eelt = 0.5 * eelt;
+#endif
     a->ovl = ovl;
     ij_vec3 *fk = a->fk = &d->fk[(size_t)i * DEM_F_NKIND];
-    for (int k = 0; k < DEM_F_NKIND; k++) fk[k] = z;
+    _Static_assert(DEM_F_CONTACTS == DEM_F_NKIND - 1 && DEM_F_CONTACTS * 3 % 4 == 0,
+                   "the contacts are the last kind, after a whole number of 4 doubles");
+#ifdef __AVX__
+    for (int k = 0; k < DEM_F_CONTACTS * 3; k += 4) memcpy(&fk->x + k, &z4, sizeof z4);
+#else
+    for (int k = 0; k < DEM_F_CONTACTS; k++) fk[k] = z;
+#endif
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
     dem_floe_walls(d, i, a);
     dem_fluid(d, i, w.H, w.U, w.fp, w.S, a);
