@@ -1160,10 +1160,8 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
 static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
 {
     const double dt = d->dt;
-    /* (the sums of the forces of each kind: at the end of pass_block) */
-    b->e_el += a->eel;
-    b->e_t += a->eelt;
-    if (a->ovl > b->ovl) b->ovl = a->ovl;
+    /* (the sums of the forces of each kind, the stored energies and the
+     * largest overlap: in pass_block) */
     if (d->held[i]) {
         d->v[i] = d->wb[i] = d->ww[i] = v3(0, 0, 0);
         return;
@@ -1210,14 +1208,52 @@ static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
     refresh_axes(d, i);
 }
 
+static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b);
+
+/* What the pass's per-floe checks need, once a block */
+typedef struct {
+    double lim, skin2;  /* m: largest overlap allowed; (skin/2)^2, m^2 */
+    double sx0, sdx;    /* m: first section, section spacing (nsec > 1) */
+    int nsec, piers;
+} pass_ctx;
+
+/* After floe i's step (a: its forces), what used to be the serial pass
+ * over the floes (checks, list age, piers; the sections' drag noted) */
+static void floe_post(dem *d, int i, const dem_floe_acc *a, dem_block *b, const pass_ctx *c)
+{
+    const ij_vec3 x = d->x[i];
+    /* moved since the list build; a non-finite x gives r2 NaN or inf, so
+     * the finiteness test is only needed when r2 <= skin2 fails */
+    const double r2 = v3_norm2(v3_sub(x, d->xbuild[i]));
+    b->rebuild |= r2 > c->skin2;
+    if (b->fail < 0 &&
+        (a->ovl > c->lim || (!(r2 <= c->skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
+        b->fail = i;
+        b->fail_ovl = a->ovl;
+    }
+    if (c->piers)
+        for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+    /* the sections' drag: the floes with one, in order (the others add zero) */
+    const double fx = a->fk[DEM_F_DRAG].x;
+    if (fx != 0) {
+        int sec = c->nsec > 1 ? (int)floor((x.x - c->sx0) / c->sdx + 0.5) : 0;
+        if (sec < 0) sec = 0;
+        if (sec >= c->nsec) sec = c->nsec - 1;
+        const int m = b->ndrag++;
+        d->drag_sec[(size_t)(i - i % DEM_BLOCK) + m] = sec;
+        d->drag_x[(size_t)(i - i % DEM_BLOCK) + m] = fx;
+    }
+}
+
 #ifdef __AVX__
 /* Four consecutive floes' integrate_floe at once, one floe a lane (GCC
  * vector extensions): per lane exactly the operations of integrate_floe, in
- * the same order (-ffp-contract=off: no fusing), so the same bits. The
- * lanes of a held floe, of a turn of 0.1 rad or more in a step (the series
- * branch of q4_exp_half) or of a product farther than 1e-8 from unit
- * length (q4_renormalize's exact branch) are redone by integrate_floe; the
- * block sums are added floe by floe in index order. */
+ * the same order (-ffp-contract=off: no fusing), so the same bits; then
+ * floe_water and floe_post, also four at a time. The lanes of a held floe,
+ * of a turn of 0.1 rad or more in a step (the series branch of q4_exp_half)
+ * or of a product farther than 1e-8 from unit length (q4_renormalize's
+ * exact branch) are redone by integrate_floe. The works go to the lanes'
+ * sums W (added to the block's at its end). */
 #include <immintrin.h>
 typedef double v4d __attribute__((vector_size(32)));
 typedef struct {
@@ -1229,10 +1265,6 @@ static inline v4d ld4(const double *p)
     v4d v;
     memcpy(&v, p, sizeof v);
     return v;
-}
-static inline v4d3 of4(ij_vec3 a, ij_vec3 b, ij_vec3 c, ij_vec3 e)
-{
-    return (v4d3){{a.x, b.x, c.x, e.x}, {a.y, b.y, c.y, e.y}, {a.z, b.z, c.z, e.z}};
 }
 /* 4 consecutive vec3 (12 doubles) to x, y, z lanes and back: 3 loads,
  * 3 128-bit permutes, 3 shuffles */
@@ -1267,27 +1299,41 @@ static inline void tr44(const __m256d r[4], v4d o[4])
     o[2] = (v4d)_mm256_permute2f128_pd(t0, t2, 0x31);
     o[3] = (v4d)_mm256_permute2f128_pd(t1, t3, 0x31);
 }
+/* lanes a, b, c, e (4 doubles each) to the 4 consecutive doubles at p + l stride */
+static inline void st44(double *p, size_t stride, v4d a, v4d b, v4d c, v4d e)
+{
+    const __m256d r[4] = {(__m256d)a, (__m256d)b, (__m256d)c, (__m256d)e};
+    v4d o[4];
+    tr44(r, o);
+    for (int l = 0; l < 4; l++) _mm256_storeu_pd(p + l * stride, (__m256d)o[l]);
+}
 _Static_assert(offsetof(dem_floe_acc, fd) == offsetof(dem_floe_acc, fe) + 3 * sizeof(double) &&
                    offsetof(dem_floe_acc, ft) == offsetof(dem_floe_acc, fe) + 6 * sizeof(double) &&
                    offsetof(dem_floe_acc, te) == offsetof(dem_floe_acc, fe) + 9 * sizeof(double) &&
                    offsetof(dem_floe_acc, td) == offsetof(dem_floe_acc, fe) + 12 * sizeof(double) &&
                    offsetof(dem_floe_acc, tt) == offsetof(dem_floe_acc, fe) + 15 * sizeof(double) &&
                    offsetof(dem_floe_acc, ff) == offsetof(dem_floe_acc, fe) + 18 * sizeof(double) &&
-                   sizeof(ij_quat) == 4 * sizeof(double),
-               "dem_floe_acc: fe .. ff as 21 consecutive doubles");
+                   sizeof(ij_quat) == 4 * sizeof(double) && sizeof(dem_water) == 4 * sizeof(double) &&
+                   offsetof(dem_geo, n) == offsetof(dem_geo, x) + 3 * sizeof(double) &&
+                   offsetof(dem_geo, c2r2) == offsetof(dem_geo, rel) + 3 * sizeof(double) &&
+                   sizeof(dem_floe_acc) % sizeof(double) == 0,
+               "dem_floe_acc: fe .. ff as 21 consecutive doubles; dem_geo: x n and rel c2r2 consecutive");
 static inline v4d3 add43(v4d3 a, v4d3 b) { return (v4d3){a.x + b.x, a.y + b.y, a.z + b.z}; }
 static inline v4d3 scale43(v4d3 a, v4d s) { return (v4d3){a.x * s, a.y * s, a.z * s}; }
 static inline v4d3 axpy43(v4d3 a, v4d s, v4d3 b) { return (v4d3){a.x + s * b.x, a.y + s * b.y, a.z + s * b.z}; }
 static inline v4d dot43(v4d3 a, v4d3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 static inline ij_vec3 lane3(v4d3 a, int l) { return v3(a.x[l], a.y[l], a.z[l]); }
-#define ACC4(f) of4(a[0].f, a[1].f, a[2].f, a[3].f)
+/* the doubles at p, p + s, p + 2 s, p + 3 s (s in doubles) */
+static inline v4d gat4(const double *p, int s)
+{
+    return (v4d)_mm256_i32gather_pd(p, _mm_setr_epi32(0, s, 2 * s, 3 * s), 8);
+}
 
-static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b);
-
-static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b)
+static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const pass_ctx *c, v4d W[3])
 {
     const double dts = d->dt;
     const v4d dt = bc4(dts), half = bc4(0.5), one = bc4(1.0), two = bc4(2.0);
+    enum { SA = (int)(sizeof(dem_floe_acc) / sizeof(double)), SK = 3 * DEM_F_NKIND };
     /* the 21 doubles fe .. ff of the 4 accumulators: 5 4 x 4 transposes and ff.z */
     v4d E[21];
     for (int k = 0; k < 5; k++) {
@@ -1295,16 +1341,23 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b)
                               _mm256_loadu_pd(&a[2].fe.x + 4 * k), _mm256_loadu_pd(&a[3].fe.x + 4 * k)};
         tr44(r, &E[4 * k]);
     }
-    E[20] = (v4d){a[0].ff.z, a[1].ff.z, a[2].ff.z, a[3].ff.z};
+    E[20] = gat4(&a[0].ff.z, SA);
     const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], E[8]};
     const v4d3 te = {E[9], E[10], E[11]}, td = {E[12], E[13], E[14]}, tt = {E[15], E[16], E[17]};
-    const v4d3 ff = {E[18], E[19], E[20]}, fg = ACC4(fk[DEM_F_GRAVITY]);
-    const v4d3 tf = ld43(&d->tf[i]);
+    const v4d3 ff = {E[18], E[19], E[20]};
+    /* (a[l].fk is the floe's entry of d->fk) */
+    const double *fk = &d->fk[(size_t)i * DEM_F_NKIND].x;
+    const v4d3 fg = {gat4(fk + 3 * DEM_F_GRAVITY, SK), gat4(fk + 3 * DEM_F_GRAVITY + 1, SK),
+                     gat4(fk + 3 * DEM_F_GRAVITY + 2, SK)};
+    /* translation and its works' dot products first (fewer values live) */
     const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
-    const v4d3 tq = add43(add43(te, td), add43(tt, tf));
     const v4d3 v0 = ld43(&d->v[i]);
     const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
     const v4d3 vm = scale43(add43(v0, v1), half);
+    const v4d pd = dot43(fd, vm), pt = dot43(ft, vm), pf = dot43(ff, vm);
+    const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
+    const v4d3 tf = ld43(&d->tf[i]);
+    const v4d3 tq = add43(add43(te, td), add43(tt, tf));
     const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
     const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
     const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
@@ -1317,10 +1370,9 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b)
     const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
     const v4d3 wmb = {px + e_x, py + e_y, wmz};
     const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
-    const v4d wd = dt * (dot43(fd, vm) + dot43(td, wmw));
-    const v4d wt = dt * (dot43(ft, vm) + dot43(tt, wmw));
-    const v4d wf = dt * (dot43(ff, vm) + dot43(tf, wmw));
-    const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
+    const v4d wd = dt * (pd + dot43(td, wmw));
+    const v4d wt = dt * (pt + dot43(tt, wmw));
+    const v4d wf = dt * (pf + dot43(tf, wmw));
     /* q4_exp_half(w1 dt), its series branch */
     const v4d3 hv = scale43(w1, dt);
     const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
@@ -1355,69 +1407,116 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b)
     const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
     const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
     const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
-    /* the lanes the vector path gives exactly */
     /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN), none held */
     const __m256d ok = _mm256_and_pd(_mm256_cmp_pd((__m256d)a2, _mm256_set1_pd(0.01), _CMP_LT_OQ),
                                      _mm256_cmp_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), (__m256d)en),
                                                    _mm256_set1_pd(1e-8), _CMP_LT_OQ));
     uint32_t held4;
     memcpy(&held4, &d->held[i], sizeof held4);
-    if (_mm256_movemask_pd(ok) == 15 && held4 == 0) { /* (the usual case) */
-        st43(&d->v[i], v1);
-        st43(&d->x[i], x1);
-        st43(&d->wb[i], w1);
-        st43(&d->ex[i], ex);
-        st43(&d->ey[i], ey);
-        st43(&d->ez[i], ez);
-        st43(&d->ww[i], ww);
-        {
-            const __m256d r[4] = {(__m256d)w, (__m256d)x, (__m256d)y, (__m256d)z};
-            v4d o[4];
-            tr44(r, o);
-            double *qp = &d->q[i].w;
-            for (int l = 0; l < 4; l++) _mm256_storeu_pd(qp + 4 * l, (__m256d)o[l]);
-        }
+    if (__builtin_expect(_mm256_movemask_pd(ok) != 15 || held4 != 0, 0)) {
         for (int l = 0; l < 4; l++) {
             const int k = i + l;
-            b->e_el += a[l].eel;
-            b->e_t += a[l].eelt;
-            if (a[l].ovl > b->ovl) b->ovl = a[l].ovl;
-            b->w_damp += wd[l];
-            b->w_tan += wt[l];
-            b->w_fluid += wf[l];
-            dem_geo *g = &d->geo[k];
-            g->x = d->x[k];
-            g->n = d->ez[k];
+            if (d->held[k] || !(a2[l] < 0.01) || !(fabs(en[l]) < 1e-8)) {
+                integrate_floe(d, k, &a[l], b);
+            } else {
+                b->w_damp += wd[l];
+                b->w_tan += wt[l];
+                b->w_fluid += wf[l];
+                d->v[k] = lane3(v1, l);
+                d->x[k] = lane3(x1, l);
+                d->wb[k] = lane3(w1, l);
+                d->q[k] = q4(w[l], x[l], y[l], z[l]);
+                const ij_vec3 ezl = lane3(ez, l);
+                d->ex[k] = lane3(ex, l);
+                d->ey[k] = lane3(ey, l);
+                d->ez[k] = ezl;
+                d->ww[k] = lane3(ww, l);
+                dem_geo *g = &d->geo[k];
+                g->x = d->x[k];
+                g->n = ezl;
+            }
+            floe_water(d, k);
+            floe_post(d, k, &a[l], b, c);
         }
         return;
     }
+    /* the usual case */
+    W[0] += wd;
+    W[1] += wt;
+    W[2] += wf;
+    st43(&d->v[i], v1);
+    st43(&d->x[i], x1);
+    st43(&d->wb[i], w1);
+    st43(&d->ex[i], ex);
+    st43(&d->ey[i], ey);
+    st43(&d->ez[i], ez);
+    st43(&d->ww[i], ww);
+    st44(&d->q[i].w, 4, w, x, y, z);
+    /* the pair loop's records: x, n (6 doubles) */
+    enum { SG = DEM_GEO_STRIDE };
+    double *G = &d->geo[i].x.x;
+    st44(G, SG, x1.x, x1.y, x1.z, ez.x);
+    {
+        const __m256d u = _mm256_unpacklo_pd((__m256d)ez.y, (__m256d)ez.z); /* y0 z0 y2 z2 */
+        const __m256d v = _mm256_unpackhi_pd((__m256d)ez.y, (__m256d)ez.z); /* y1 z1 y3 z3 */
+        _mm_storeu_pd(G + 4, _mm256_castpd256_pd128(u));
+        _mm_storeu_pd(G + SG + 4, _mm256_castpd256_pd128(v));
+        _mm_storeu_pd(G + 2 * SG + 4, _mm256_extractf128_pd(u, 1));
+        _mm_storeu_pd(G + 3 * SG + 4, _mm256_extractf128_pd(v, 1));
+    }
+    /* floe_water: the water at the new centres, rel and c2r2 */
     for (int l = 0; l < 4; l++) {
-        const int k = i + l;
-        if (d->held[k] || !(a2[l] < 0.01) || !(fabs(en[l]) < 1e-8)) {
-            integrate_floe(d, k, &a[l], b);
-            continue;
+        dem_water *wa = &d->wat[i + l];
+        dem_water_at(d, x1.x[l], &wa->H, &wa->U, &wa->fp, &wa->S);
+    }
+    {
+        const v4d U = gat4(&d->wat[i].U, 4), rx = v1.x - U;
+        const v4d relm2 = rx * rx + v1.y * v1.y + v1.z * v1.z;
+        const v4d sc2 = bc4(d->shadow_cos * d->shadow_cos);
+        const v4d c2r2 = (v4d)_mm256_blendv_pd(_mm256_set1_pd(INFINITY), (__m256d)(sc2 * relm2),
+                                               _mm256_cmp_pd((__m256d)relm2, _mm256_set1_pd(1e-18), _CMP_GT_OQ));
+        st44(&d->geo[i].rel.x, SG, rx, v1.y, v1.z, c2r2);
+    }
+    /* floe_post: list age, checks (r2 NaN or inf needs the finiteness
+     * test: x - x is 0 for finite x, NaN else), piers, drag */
+    {
+        const v4d3 xb = ld43(&d->xbuild[i]);
+        const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
+        const v4d r2 = dx * dx + dy * dy + dz * dz;
+        b->rebuild |= _mm256_movemask_pd(_mm256_cmp_pd((__m256d)r2, _mm256_set1_pd(c->skin2), _CMP_GT_OQ)) != 0;
+        const v4d fin = (x1.x - x1.x) + (x1.y - x1.y) + (x1.z - x1.z);
+        const v4d ov = gat4(&a[0].ovl, SA);
+        const int bad = _mm256_movemask_pd(
+            _mm256_or_pd(_mm256_cmp_pd((__m256d)ov, _mm256_set1_pd(c->lim), _CMP_GT_OQ),
+                         _mm256_cmp_pd((__m256d)fin, (__m256d)fin, _CMP_UNORD_Q)));
+        if (__builtin_expect(bad != 0, 0) && b->fail < 0) {
+            const int l = __builtin_ctz((unsigned)bad);
+            b->fail = i + l;
+            b->fail_ovl = ov[l];
         }
-        b->e_el += a[l].eel;
-        b->e_t += a[l].eelt;
-        if (a[l].ovl > b->ovl) b->ovl = a[l].ovl;
-        b->w_damp += wd[l];
-        b->w_tan += wt[l];
-        b->w_fluid += wf[l];
-        d->v[k] = lane3(v1, l);
-        d->x[k] = lane3(x1, l);
-        d->wb[k] = lane3(w1, l);
-        d->q[k] = q4(w[l], x[l], y[l], z[l]);
-        const ij_vec3 ezl = lane3(ez, l);
-        d->ex[k] = lane3(ex, l);
-        d->ey[k] = lane3(ey, l);
-        d->ez[k] = ezl;
-        d->ww[k] = lane3(ww, l);
-        dem_geo *g = &d->geo[k];
-        g->x = d->x[k];
-        g->n = ezl;
+        if (c->piers)
+            for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+        const v4d fx = gat4(fk + 3 * DEM_F_DRAG, SK);
+        const unsigned mdr =
+            (unsigned)_mm256_movemask_pd(_mm256_cmp_pd((__m256d)fx, _mm256_setzero_pd(), _CMP_NEQ_UQ));
+        if (mdr) {
+            int sec[4] = {0, 0, 0, 0};
+            if (c->nsec > 1) {
+                const __m256d s = _mm256_floor_pd((__m256d)((x1.x - bc4(c->sx0)) / bc4(c->sdx) + half));
+                const __m128i si = _mm256_cvttpd_epi32(s); /* as (int): out of range INT_MIN, then 0 */
+                _mm_storeu_si128((__m128i *)(void *)sec,
+                                 _mm_min_epi32(_mm_max_epi32(si, _mm_setzero_si128()), _mm_set1_epi32(c->nsec - 1)));
+            }
+            int *dsec = &d->drag_sec[(size_t)(i - i % DEM_BLOCK)];
+            double *dxs = &d->drag_x[(size_t)(i - i % DEM_BLOCK)];
+            for (unsigned m = mdr; m; m &= m - 1) {
+                const int l = __builtin_ctz(m);
+                dsec[b->ndrag] = sec[l];
+                dxs[b->ndrag++] = fx[l];
+            }
+        }
     }
 }
-#undef ACC4
 #endif
 
 /* Forces on the floes of block b, then their integration (pre: their
@@ -1433,11 +1532,17 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
     memset(b, 0, sizeof *b);
     b->fail = -1;
     const int i0 = bi * DEM_BLOCK, i1 = i0 + DEM_BLOCK < d->n ? i0 + DEM_BLOCK : d->n;
-    const double lim = d->P.max_overlap * d->P.thickness, skin2 = 0.25 * d->P.skin * d->P.skin;
     const int nsec = d->nsec;
-    const double sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0;
-    int *dsec = &d->drag_sec[i0];
-    double *dx = &d->drag_x[i0];
+    const pass_ctx c = {.lim = d->P.max_overlap * d->P.thickness,
+                        .skin2 = 0.25 * d->P.skin * d->P.skin,
+                        .sx0 = d->sx[0],
+                        .sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0,
+                        .nsec = nsec,
+                        .piers = d->P.npiers > 0};
+#ifdef __AVX__
+    v4d W[3] = {bc4(0), bc4(0), bc4(0)}; /* the works of the lanes of integrate4 */
+#endif
+    double e_el = 0, e_t = 0, ovl = 0;
     for (int i4 = i0; i4 < i1;) {
         dem_floe_acc acc[4];
         const dem_floe_acc *a4 = acc;
@@ -1449,39 +1554,30 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
         if (pre) a4 = &pre[i4];
         else
             for (int l = 0; l < nl; l++) b->touch += gather_floe(d, i4 + l, &acc[l]);
+        for (int l = 0; l < nl; l++) { /* (floe by floe, in index order) */
+            e_el += a4[l].eel;
+            e_t += a4[l].eelt;
+            if (a4[l].ovl > ovl) ovl = a4[l].ovl;
+        }
 #ifdef __AVX__
-        if (nl == 4) integrate4(d, i4, a4, b);
+        if (nl == 4) integrate4(d, i4, a4, b, &c, W);
         else
 #endif
+        {
             integrate_floe(d, i4, a4, b);
-        for (int l = 0; l < nl; l++) floe_water(d, i4 + l);
-        for (int l = 0; l < nl; l++) {
-            const int i = i4 + l;
-            const dem_floe_acc *a = &a4[l];
-            const ij_vec3 x = d->x[i];
-            /* moved since the list build; a non-finite x gives r2 NaN or inf, so
-             * the finiteness test is only needed when r2 <= skin2 fails */
-            const double r2 = v3_norm2(v3_sub(x, d->xbuild[i]));
-            b->rebuild |= r2 > skin2;
-            if (b->fail < 0 &&
-                (a->ovl > lim || (!(r2 <= skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
-                b->fail = i;
-                b->fail_ovl = a->ovl;
-            }
-            if (d->P.npiers > 0)
-                for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
-            /* the sections' drag: the floes with one, in order (the others add zero) */
-            const double fx = a->fk[DEM_F_DRAG].x;
-            if (fx != 0) {
-                int sec = nsec > 1 ? (int)floor((x.x - d->sx[0]) / sdx + 0.5) : 0;
-                if (sec < 0) sec = 0;
-                if (sec >= nsec) sec = nsec - 1;
-                dsec[b->ndrag] = sec;
-                dx[b->ndrag++] = fx;
-            }
+            floe_water(d, i4);
+            floe_post(d, i4, a4, b, &c);
         }
         i4 += nl;
     }
+    b->e_el = e_el;
+    b->e_t = e_t;
+    b->ovl = ovl;
+#ifdef __AVX__
+    b->w_damp += (W[0][0] + W[0][1]) + (W[0][2] + W[0][3]);
+    b->w_tan += (W[1][0] + W[1][1]) + (W[1][2] + W[1][3]);
+    b->w_fluid += (W[2][0] + W[2][1]) + (W[2][2] + W[2][3]);
+#endif
     /* the sums of the forces of each kind over the block, floe by floe in
      * index order (fk is not changed after the floe's gather): in local
      * accumulators, which stay in registers */
