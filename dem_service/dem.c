@@ -1018,12 +1018,11 @@ _Static_assert(sizeof(dem_contact_out) % sizeof(double) == 0 && offsetof(dem_con
                "dem_contact_out: doubles, e_el and e_t consecutive");
 #define DEM_OUT_DOUBLES ((int)(sizeof(dem_contact_out) / sizeof(double)))
 #define DEM_OUT_AT(f) ((int)(offsetof(dem_contact_out, f) / sizeof(double)))
-/* the gather's 32-bit record offsets DEM_OUT_DOUBLES p (unsigned) */
-#define DEM_GATHER_NPMAX ((int)(0xffffffffu / DEM_OUT_DOUBLES))
+/* the gather's 32-bit record offsets in bytes, p sizeof(dem_contact_out) (unsigned) */
+#define DEM_GATHER_NPMAX ((int)(0xffffffffu / sizeof(dem_contact_out)))
 static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
 {
     int touch = 0;
-    const dem_water w = d->wat[i];
     /* (the exposure flag d->exposed[i] is set in the pair loop of dem_step) */
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
 #ifdef __AVX__
@@ -1045,38 +1044,49 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
         t1 += load4(o_ + (TOFF) + 4);                                                              \
         t8 += o_[(TOFF) + 8];                                                                      \
         e2 += load2(o_ + E);                                                                       \
-        if (o_[O] > ovl) ovl = o_[O];                                                              \
+        ovl = ovl > o_[O] ? ovl : o_[O]; /* (one instruction; a NaN overlap: NaN until the next) */ \
     } while (0)
 #ifdef DEM_LIST_AVX2
     if (__builtin_expect(d->np <= DEM_GATHER_NPMAX, 1)) {
-        /* 8 list entries at a time: their touch flags (one gather of the
-         * compact flags, 4 bytes from ptouch + p; ptouch has 4 spare bytes
-         * past the end; bit 0 to the sign) and, of the touching ones, the
-         * first floe (a gather of pi). i's list holds its pairs as second
-         * floe (first floe k < i, so smaller p) before those as first floe,
-         * each in ascending p: in list order the touching entries are the
-         * others' (mask mo), then i's own (mask mm), each in bit order. The
-         * same sums in the same order as one by one, without a branch on
-         * the side. */
+        /* 16 list entries at a time (most floes' whole list), as two
+         * vectors of 8: their touch flags (a gather of the compact flags,
+         * 4 bytes from ptouch + p; ptouch has 4 spare bytes past the end;
+         * bit 0 to the sign) and, of the touching ones, the first floe (a
+         * gather of pi). i's list holds its pairs as second floe (first
+         * floe k < i, so smaller p) before those as first floe, each in
+         * ascending p: in list order the touching entries are the others'
+         * (mask mt & ~mm), then i's own (mm), each in bit order. The same
+         * sums in the same order as one by one, without a branch on the
+         * side. */
         const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), vi = _mm256_set1_epi32(i);
-        const __m256i rec = _mm256_set1_epi32(DEM_OUT_DOUBLES);
-        const double *P = (const double *)(const void *)d->pout;
-        for (int kb = k0; kb < k1; kb += 8) {
-            const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(k1 - kb), lane);
-            const __m256i vp = _mm256_maskload_epi32(&d->adj[kb], live);
-            const __m256i fl = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(),
-                                                           (const int *)(const void *)d->ptouch, vp, live, 1);
+        const __m256i rec = _mm256_set1_epi32((int)sizeof(dem_contact_out));
+        const char *P = (const char *)(const void *)d->pout;
+        const int *tf = (const int *)(const void *)d->ptouch;
+        for (int kb = k0; kb < k1; kb += 16) {
+            const __m256i left = _mm256_set1_epi32(k1 - kb);
+            const __m256i live0 = _mm256_cmpgt_epi32(left, lane);
+            const __m256i live1 = _mm256_cmpgt_epi32(left, _mm256_add_epi32(lane, _mm256_set1_epi32(8)));
+            const __m256i vp0 = _mm256_maskload_epi32(&d->adj[kb], live0);
+            const __m256i vp1 = _mm256_maskload_epi32(&d->adj[kb + 8], live1);
             _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
-            const __m256i tm = _mm256_slli_epi32(fl, 31);
-            const unsigned mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm));
+            const __m256i tm0 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp0, live0, 1), 31);
+            const __m256i tm1 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp1, live1, 1), 31);
+            const unsigned mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm0)) |
+                                (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm1)) << 8;
             if (!mt) continue;
-            const __m256i own = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp, tm, 4);
-            const unsigned mm = mt & (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own, vi)));
-            unsigned off[8]; /* DEM_OUT_DOUBLES p */
-            _mm256_storeu_si256((__m256i *)(void *)off, _mm256_mullo_epi32(vp, rec));
+            const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp0, tm0, 4);
+            const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp1, tm1, 4);
+            const unsigned mm = mt & ((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own0, vi))) |
+                                      (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi)))
+                                          << 8);
+            unsigned off[16]; /* byte offsets of the records, p sizeof(dem_contact_out) */
+            _mm256_storeu_si256((__m256i *)(void *)off, _mm256_mullo_epi32(vp0, rec));
+            _mm256_storeu_si256((__m256i *)(void *)(off + 8), _mm256_mullo_epi32(vp1, rec));
             touch += __builtin_popcount(mm);
-            for (unsigned m = mt & ~mm; m; m &= m - 1) GATHER_REC(P + off[__builtin_ctz(m)], -, TB);
-            for (unsigned m = mm; m; m &= m - 1) GATHER_REC(P + off[__builtin_ctz(m)], +, T);
+            for (unsigned m = mt & ~mm; m; m &= m - 1)
+                GATHER_REC((const double *)(const void *)(P + off[__builtin_ctz(m)]), -, TB);
+            for (unsigned m = mm; m; m &= m - 1)
+                GATHER_REC((const double *)(const void *)(P + off[__builtin_ctz(m)]), +, T);
         }
     } else
 #endif
@@ -1098,7 +1108,11 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
     memcpy(&a->te.x, &t0, sizeof t0);
     memcpy(&a->te.x + 4, &t1, sizeof t1);
     a->tt.z = t8;
-    const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
+    /* fe + fd + ft in lanes 0-2: fd = (f0[3], f1[0], f1[1]), ft = (f1[2], f1[3], f8) */
+    const __m256d fm = _mm256_permute2f128_pd((__m256d)f0, (__m256d)f1, 0x21); /* f0[2] f0[3] f1[0] f1[1] */
+    const __m256d fdv = _mm256_shuffle_pd(fm, _mm256_permute2f128_pd(fm, fm, 0x81), 0x5); /* f0[3] f1[0] f1[1] 0 */
+    const __m256d ftv = _mm256_permute2f128_pd((__m256d)f1, _mm256_set_pd(0, 0, 0, f8), 0x21); /* f1[2] f1[3] f8 0 */
+    const __m256d fc = _mm256_add_pd(_mm256_add_pd((__m256d)f0, fdv), ftv);
     a->eel = 0.5 * e2[0];
     a->eelt = 0.5 * e2[1];
 #else /* two-lane SSE2 only: per vec3 (the same sums; the 4-lane form costs more there) */
@@ -1149,29 +1163,27 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
 #else
     for (int k = 0; k < DEM_F_CONTACTS; k++) fk[k] = z;
 #endif
+#ifdef __AVX__
+    _mm_storeu_pd(&fk[DEM_F_CONTACTS].x, _mm256_castpd256_pd128(fc));
+    _mm_store_sd(&fk[DEM_F_CONTACTS].z, _mm256_extractf128_pd(fc, 1));
+#else
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
+#endif
     dem_floe_walls(d, i, a);
-    dem_fluid(d, i, w.H, w.U, w.fp, w.S, a);
+    /* (dem_floe_walls does not change the water at the centre) */
+    const dem_water *w = &d->wat[i];
+    dem_fluid(d, i, w->H, w->U, w->fp, w->S, a);
     return touch;
 }
 
-/* Floe i's step from its forces a; its works, impulses and energies go to
- * the block sums b. */
-static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
+/* Floe i's rotation from its forces a, and the works (vm: its mid-step
+ * velocity, from the translation done already); the works go to the block
+ * sums b. */
+static void rotate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b, ij_vec3 vm)
 {
     const double dt = d->dt;
-    /* (the sums of the forces of each kind, the stored energies and the
-     * largest overlap: in pass_block) */
-    if (d->held[i]) {
-        d->v[i] = d->wb[i] = d->ww[i] = v3(0, 0, 0);
-        return;
-    }
     const ij_vec3 tf = d->tf[i];
-    const ij_vec3 f = v3_add(v3_add(v3_add(a->fe, a->fd), v3_add(a->ft, a->ff)), a->fk[DEM_F_GRAVITY]);
     const ij_vec3 tq = v3_add(v3_add(a->te, a->td), v3_add(a->tt, tf));
-    ij_vec3 v0 = d->v[i];
-    ij_vec3 v1 = v3_axpy(v0, dt * d->inv_m[i], f);
-    ij_vec3 vm = v3_scale(v3_add(v0, v1), 0.5);
     /* Euler's equations in the body frame, implicit midpoint (it keeps the
      * kinetic energy and |L| of a torque-free body exactly):
      *   w1 = w0 + dt I^-1 (tau_b - wm x I wm),  wm = (w0 + w1)/2.
@@ -1200,15 +1212,32 @@ static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
     b->w_damp += dt * (v3_dot(a->fd, vm) + v3_dot(a->td, wmw));
     b->w_tan += dt * (v3_dot(a->ft, vm) + v3_dot(a->tt, wmw));
     b->w_fluid += dt * (v3_dot(a->ff, vm) + v3_dot(tf, wmw));
-    d->v[i] = v1;
-    d->x[i] = v3_axpy(d->x[i], dt, v1);
     d->wb[i] = w1;
     /* q stays unit to round-off: the cheap renormalisation (ij_vec.h) */
     d->q[i] = q4_renormalize(q4_mul(q, q4_exp_half(v3_scale(w1, dt))));
     refresh_axes(d, i);
 }
 
-static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b);
+/* Floe i's step from its forces a: central differences for the centre
+ * (v at half steps), then rotate_floe; its works go to the block sums b. */
+static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
+{
+    const double dt = d->dt;
+    /* (the sums of the forces of each kind, the stored energies and the
+     * largest overlap: in pass_block) */
+    if (d->held[i]) {
+        d->v[i] = d->wb[i] = d->ww[i] = v3(0, 0, 0);
+        return;
+    }
+    const ij_vec3 f = v3_add(v3_add(v3_add(a->fe, a->fd), v3_add(a->ft, a->ff)), a->fk[DEM_F_GRAVITY]);
+    const ij_vec3 v0 = d->v[i];
+    const ij_vec3 v1 = v3_axpy(v0, dt * d->inv_m[i], f);
+    const ij_vec3 vm = v3_scale(v3_add(v0, v1), 0.5);
+    d->v[i] = v1;
+    d->x[i] = v3_axpy(d->x[i], dt, v1);
+    rotate_floe(d, i, a, b, vm);
+}
+
 
 /* What the pass's per-floe checks need, once a block */
 typedef struct {
@@ -1331,155 +1360,49 @@ static inline v4d gat4(const double *p, int s)
 
 static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const pass_ctx *c, v4d W[3])
 {
-    const double dts = d->dt;
-    const v4d dt = bc4(dts), half = bc4(0.5), one = bc4(1.0), two = bc4(2.0);
-    enum { SA = (int)(sizeof(dem_floe_acc) / sizeof(double)), SK = 3 * DEM_F_NKIND };
-    /* the 21 doubles fe .. ff of the 4 accumulators: 5 4 x 4 transposes and ff.z */
-    v4d E[21];
-    for (int k = 0; k < 5; k++) {
-        const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 4 * k), _mm256_loadu_pd(&a[1].fe.x + 4 * k),
-                              _mm256_loadu_pd(&a[2].fe.x + 4 * k), _mm256_loadu_pd(&a[3].fe.x + 4 * k)};
-        tr44(r, &E[4 * k]);
-    }
-    E[20] = gat4(&a[0].ff.z, SA);
-    const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], E[8]};
-    const v4d3 te = {E[9], E[10], E[11]}, td = {E[12], E[13], E[14]}, tt = {E[15], E[16], E[17]};
-    const v4d3 ff = {E[18], E[19], E[20]};
-    /* (a[l].fk is the floe's entry of d->fk) */
-    const double *fk = &d->fk[(size_t)i * DEM_F_NKIND].x;
-    const v4d3 fg = {gat4(fk + 3 * DEM_F_GRAVITY, SK), gat4(fk + 3 * DEM_F_GRAVITY + 1, SK),
-                     gat4(fk + 3 * DEM_F_GRAVITY + 2, SK)};
-    /* translation and its works' dot products first (fewer values live) */
-    const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
-    const v4d3 v0 = ld43(&d->v[i]);
-    const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
-    const v4d3 vm = scale43(add43(v0, v1), half);
-    const v4d pd = dot43(fd, vm), pt = dot43(ft, vm), pf = dot43(ff, vm);
-    const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
-    const v4d3 tf = ld43(&d->tf[i]);
-    const v4d3 tq = add43(add43(te, td), add43(tt, tf));
-    const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
-    const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
-    const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
-    const v4d3 w0 = ld43(&d->wb[i]);
-    const v4d dtI1 = dt / I1, hdtI1 = half * dtI1;
-    const v4d w1z = w0.z + dt / I3 * tb.z, wmz = half * (w0.z + w1z);
-    const v4d h = hdtI1 * (I3 - I1) * wmz, hc = h / (one + h * h);
-    const v4d px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
-    const v4d e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
-    const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
-    const v4d3 wmb = {px + e_x, py + e_y, wmz};
-    const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
-    const v4d wd = dt * (pd + dot43(td, wmw));
-    const v4d wt = dt * (pt + dot43(tt, wmw));
-    const v4d wf = dt * (pf + dot43(tf, wmw));
-    /* q4_exp_half(w1 dt), its series branch */
-    const v4d3 hv = scale43(w1, dt);
-    const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
-    v4d sn = bc4(1.0 / 362880.0);
-    sn = bc4(-1.0 / 5040.0) + x2 * sn;
-    sn = bc4(1.0 / 120.0) + x2 * sn;
-    sn = bc4(-1.0 / 6.0) + x2 * sn;
-    const v4d sh = half + half * (x2 * sn);
-    v4d cs = bc4(1.0 / 40320.0);
-    cs = bc4(-1.0 / 720.0) + x2 * cs;
-    cs = bc4(1.0 / 24.0) + x2 * cs;
-    cs = bc4(-0.5) + x2 * cs;
-    const v4d bw = one + x2 * cs, bx = hv.x * sh, by = hv.y * sh, bz = hv.z * sh;
-    /* q4_mul(q, exp), then q4_renormalize's short branch */
-    v4d Q[4];
-    {
-        const double *qp = &d->q[i].w;
-        const __m256d r[4] = {_mm256_loadu_pd(qp), _mm256_loadu_pd(qp + 4), _mm256_loadu_pd(qp + 8),
-                              _mm256_loadu_pd(qp + 12)};
-        tr44(r, Q);
-    }
-    const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
-    const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
-    const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
-    const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one, fn = one - half * en;
-    const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
-    /* q4_axes and refresh_axes */
-    const v4d x2q = x + x, y2q = y + y, z2q = z + z;
-    const v4d xx = x * x2q, yy = y * y2q, zz = z * z2q, xy = x * y2q, xz = x * z2q, yz = y * z2q;
-    const v4d wx = w * x2q, wy = w * y2q, wz = w * z2q;
-    const v4d3 ex = {one - (yy + zz), xy + wz, xz - wy};
-    const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
-    const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
-    const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
-    /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN), none held */
-    const __m256d ok = _mm256_and_pd(_mm256_cmp_pd((__m256d)a2, _mm256_set1_pd(0.01), _CMP_LT_OQ),
-                                     _mm256_cmp_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), (__m256d)en),
-                                                   _mm256_set1_pd(1e-8), _CMP_LT_OQ));
     uint32_t held4;
     memcpy(&held4, &d->held[i], sizeof held4);
-    if (__builtin_expect(_mm256_movemask_pd(ok) != 15 || held4 != 0, 0)) {
+    if (__builtin_expect(held4 != 0, 0)) {
         for (int l = 0; l < 4; l++) {
-            const int k = i + l;
-            if (d->held[k] || !(a2[l] < 0.01) || !(fabs(en[l]) < 1e-8)) {
-                integrate_floe(d, k, &a[l], b);
-            } else {
-                b->w_damp += wd[l];
-                b->w_tan += wt[l];
-                b->w_fluid += wf[l];
-                d->v[k] = lane3(v1, l);
-                d->x[k] = lane3(x1, l);
-                d->wb[k] = lane3(w1, l);
-                d->q[k] = q4(w[l], x[l], y[l], z[l]);
-                const ij_vec3 ezl = lane3(ez, l);
-                d->ex[k] = lane3(ex, l);
-                d->ey[k] = lane3(ey, l);
-                d->ez[k] = ezl;
-                d->ww[k] = lane3(ww, l);
-                dem_geo *g = &d->geo[k];
-                g->x = d->x[k];
-                g->n = ezl;
-            }
-            floe_water(d, k);
-            floe_post(d, k, &a[l], b, c);
+            integrate_floe(d, i + l, &a[l], b);
+            floe_water(d, i + l);
+            floe_post(d, i + l, &a[l], b, c);
         }
         return;
     }
-    /* the usual case */
-    W[0] += wd;
-    W[1] += wt;
-    W[2] += wf;
-    st43(&d->v[i], v1);
-    st43(&d->x[i], x1);
-    st43(&d->wb[i], w1);
-    st43(&d->ex[i], ex);
-    st43(&d->ey[i], ey);
-    st43(&d->ez[i], ez);
-    st43(&d->ww[i], ww);
-    st44(&d->q[i].w, 4, w, x, y, z);
-    /* the pair loop's records: x, n (6 doubles) */
-    enum { SG = DEM_GEO_STRIDE };
+    const double dts = d->dt;
+    const v4d dt = bc4(dts), half = bc4(0.5);
+    enum { SA = (int)(sizeof(dem_floe_acc) / sizeof(double)), SK = 3 * DEM_F_NKIND, SG = DEM_GEO_STRIDE };
+    const double *fk = &d->fk[(size_t)i * DEM_F_NKIND].x; /* (a[l].fk is the floe's entry of d->fk) */
     double *G = &d->geo[i].x.x;
-    st44(G, SG, x1.x, x1.y, x1.z, ez.x);
+    /* 1. translation (exact in every lane): fe .. ft.y of the 4
+     * accumulators by two 4 x 4 transposes, ft.z and ff by gathers */
+    v4d pd, pt, pf; /* fd.vm, ft.vm, ff.vm */
+    v4d3 vm;
     {
-        const __m256d u = _mm256_unpacklo_pd((__m256d)ez.y, (__m256d)ez.z); /* y0 z0 y2 z2 */
-        const __m256d v = _mm256_unpackhi_pd((__m256d)ez.y, (__m256d)ez.z); /* y1 z1 y3 z3 */
-        _mm_storeu_pd(G + 4, _mm256_castpd256_pd128(u));
-        _mm_storeu_pd(G + SG + 4, _mm256_castpd256_pd128(v));
-        _mm_storeu_pd(G + 2 * SG + 4, _mm256_extractf128_pd(u, 1));
-        _mm_storeu_pd(G + 3 * SG + 4, _mm256_extractf128_pd(v, 1));
-    }
-    /* floe_water: the water at the new centres, rel and c2r2 */
-    for (int l = 0; l < 4; l++) {
-        dem_water *wa = &d->wat[i + l];
-        dem_water_at(d, x1.x[l], &wa->H, &wa->U, &wa->fp, &wa->S);
-    }
-    {
-        const v4d U = gat4(&d->wat[i].U, 4), rx = v1.x - U;
-        const v4d relm2 = rx * rx + v1.y * v1.y + v1.z * v1.z;
-        const v4d sc2 = bc4(d->shadow_cos * d->shadow_cos);
-        const v4d c2r2 = (v4d)_mm256_blendv_pd(_mm256_set1_pd(INFINITY), (__m256d)(sc2 * relm2),
-                                               _mm256_cmp_pd((__m256d)relm2, _mm256_set1_pd(1e-18), _CMP_GT_OQ));
-        st44(&d->geo[i].rel.x, SG, rx, v1.y, v1.z, c2r2);
-    }
-    /* floe_post: list age, checks (r2 NaN or inf needs the finiteness
-     * test: x - x is 0 for finite x, NaN else), piers, drag */
-    {
+        v4d E[8];
+        for (int k = 0; k < 2; k++) {
+            const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 4 * k), _mm256_loadu_pd(&a[1].fe.x + 4 * k),
+                                  _mm256_loadu_pd(&a[2].fe.x + 4 * k), _mm256_loadu_pd(&a[3].fe.x + 4 * k)};
+            tr44(r, &E[4 * k]);
+        }
+        const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], gat4(&a[0].ft.z, SA)};
+        const v4d3 ff = {gat4(&a[0].ff.x, SA), gat4(&a[0].ff.y, SA), gat4(&a[0].ff.z, SA)};
+        const v4d3 fg = {gat4(fk + 3 * DEM_F_GRAVITY, SK), gat4(fk + 3 * DEM_F_GRAVITY + 1, SK),
+                         gat4(fk + 3 * DEM_F_GRAVITY + 2, SK)};
+        const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
+        const v4d3 v0 = ld43(&d->v[i]);
+        const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
+        vm = scale43(add43(v0, v1), half);
+        pd = dot43(fd, vm);
+        pt = dot43(ft, vm);
+        pf = dot43(ff, vm);
+        const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
+        st43(&d->v[i], v1);
+        st43(&d->x[i], x1);
+        /* the pair loop's record: x (its 4th double, n.x, is written below) */
+        st44(G, SG, x1.x, x1.y, x1.z, x1.x);
+        /* list age and checks (x - x is 0 for finite x, NaN else) */
         const v4d3 xb = ld43(&d->xbuild[i]);
         const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
         const v4d r2 = dx * dx + dy * dy + dz * dz;
@@ -1494,8 +1417,7 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const
             b->fail = i + l;
             b->fail_ovl = ov[l];
         }
-        if (c->piers)
-            for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+        /* the sections' drag: the floes with one, in order */
         const v4d fx = gat4(fk + 3 * DEM_F_DRAG, SK);
         const unsigned mdr =
             (unsigned)_mm256_movemask_pd(_mm256_cmp_pd((__m256d)fx, _mm256_setzero_pd(), _CMP_NEQ_UQ));
@@ -1515,6 +1437,121 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const
                 dxs[b->ndrag++] = fx[l];
             }
         }
+        if (c->piers)
+            for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+    }
+    /* 2. rotation: te .. tt by two transposes (te.x from a gather) */
+    {
+        const v4d one = bc4(1.0), two = bc4(2.0);
+        v4d E[8]; /* doubles 12 .. 19: td, tt, (ff.x, ff.y) */
+        {
+            const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 12), _mm256_loadu_pd(&a[1].fe.x + 12),
+                                  _mm256_loadu_pd(&a[2].fe.x + 12), _mm256_loadu_pd(&a[3].fe.x + 12)};
+            tr44(r, &E[0]);
+        }
+        const v4d3 td = {E[0], E[1], E[2]}, tt = {E[3], gat4(&a[0].tt.y, SA), gat4(&a[0].tt.z, SA)};
+        const v4d3 te = {gat4(&a[0].te.x, SA), gat4(&a[0].te.y, SA), gat4(&a[0].te.z, SA)};
+        const v4d3 tf = ld43(&d->tf[i]);
+        const v4d3 tq = add43(add43(te, td), add43(tt, tf));
+        const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
+        const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
+        const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
+        const v4d3 w0 = ld43(&d->wb[i]);
+        const v4d dtI1 = dt / I1, hdtI1 = half * dtI1;
+        const v4d w1z = w0.z + dt / I3 * tb.z, wmz = half * (w0.z + w1z);
+        const v4d h = hdtI1 * (I3 - I1) * wmz, hc = h / (one + h * h);
+        const v4d px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
+        const v4d e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
+        const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
+        const v4d3 wmb = {px + e_x, py + e_y, wmz};
+        const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
+        const v4d wd = dt * (pd + dot43(td, wmw));
+        const v4d wt = dt * (pt + dot43(tt, wmw));
+        const v4d wf = dt * (pf + dot43(tf, wmw));
+        /* q4_exp_half(w1 dt), its series branch */
+        const v4d3 hv = scale43(w1, dt);
+        const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
+        v4d sn = bc4(1.0 / 362880.0);
+        sn = bc4(-1.0 / 5040.0) + x2 * sn;
+        sn = bc4(1.0 / 120.0) + x2 * sn;
+        sn = bc4(-1.0 / 6.0) + x2 * sn;
+        const v4d sh = half + half * (x2 * sn);
+        v4d cs = bc4(1.0 / 40320.0);
+        cs = bc4(-1.0 / 720.0) + x2 * cs;
+        cs = bc4(1.0 / 24.0) + x2 * cs;
+        cs = bc4(-0.5) + x2 * cs;
+        const v4d bw = one + x2 * cs, bx = hv.x * sh, by = hv.y * sh, bz = hv.z * sh;
+        /* q4_mul(q, exp), then q4_renormalize's short branch */
+        v4d Q[4];
+        {
+            const double *qp = &d->q[i].w;
+            const __m256d r[4] = {_mm256_loadu_pd(qp), _mm256_loadu_pd(qp + 4), _mm256_loadu_pd(qp + 8),
+                                  _mm256_loadu_pd(qp + 12)};
+            tr44(r, Q);
+        }
+        const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
+        const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
+        const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
+        const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one;
+        /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN) */
+        const __m256d ok = _mm256_and_pd(_mm256_cmp_pd((__m256d)a2, _mm256_set1_pd(0.01), _CMP_LT_OQ),
+                                         _mm256_cmp_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), (__m256d)en),
+                                                       _mm256_set1_pd(1e-8), _CMP_LT_OQ));
+        const int okm = _mm256_movemask_pd(ok);
+        const v4d fn = one - half * en;
+        const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
+        /* q4_axes and refresh_axes */
+        const v4d x2q = x + x, y2q = y + y, z2q = z + z;
+        const v4d xx = x * x2q, yy = y * y2q, zz = z * z2q, xy = x * y2q, xz = x * z2q, yz = y * z2q;
+        const v4d wx = w * x2q, wy = w * y2q, wz = w * z2q;
+        const v4d3 ex = {one - (yy + zz), xy + wz, xz - wy};
+        const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
+        const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
+        const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
+        if (__builtin_expect(okm == 15, 1)) { /* (the usual case) */
+            W[0] += wd;
+            W[1] += wt;
+            W[2] += wf;
+            st43(&d->wb[i], w1);
+            st43(&d->ex[i], ex);
+            st43(&d->ey[i], ey);
+            st43(&d->ez[i], ez);
+            st43(&d->ww[i], ww);
+            st44(&d->q[i].w, 4, w, x, y, z);
+            /* the pair loop's record: n (and r1 again, its 4th double) */
+            st44(G + 3, SG, ez.x, ez.y, ez.z, gat4(&d->geo[i].r1, SG));
+        } else
+            for (int l = 0; l < 4; l++) {
+                const int k = i + l;
+                if (okm >> l & 1) {
+                    b->w_damp += wd[l];
+                    b->w_tan += wt[l];
+                    b->w_fluid += wf[l];
+                    d->wb[k] = lane3(w1, l);
+                    d->q[k] = q4(w[l], x[l], y[l], z[l]);
+                    const ij_vec3 ezl = lane3(ez, l);
+                    d->ex[k] = lane3(ex, l);
+                    d->ey[k] = lane3(ey, l);
+                    d->ez[k] = ezl;
+                    d->ww[k] = lane3(ww, l);
+                    d->geo[k].n = ezl;
+                } else
+                    rotate_floe(d, k, &a[l], b, lane3(vm, l));
+            }
+    }
+    /* 3. floe_water: the water at the new centres, rel and c2r2 */
+    for (int l = 0; l < 4; l++) {
+        dem_water *wa = &d->wat[i + l];
+        dem_water_at(d, d->x[i + l].x, &wa->H, &wa->U, &wa->fp, &wa->S);
+    }
+    {
+        const v4d3 v1 = ld43(&d->v[i]);
+        const v4d U = gat4(&d->wat[i].U, 4), rx = v1.x - U;
+        const v4d relm2 = rx * rx + v1.y * v1.y + v1.z * v1.z;
+        const v4d sc2 = bc4(d->shadow_cos * d->shadow_cos);
+        const v4d c2r2 = (v4d)_mm256_blendv_pd(_mm256_set1_pd(INFINITY), (__m256d)(sc2 * relm2),
+                                               _mm256_cmp_pd((__m256d)relm2, _mm256_set1_pd(1e-18), _CMP_GT_OQ));
+        st44(&d->geo[i].rel.x, SG, rx, v1.y, v1.z, c2r2);
     }
 }
 #endif
