@@ -1619,11 +1619,27 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
      * index order (fk is not changed after the floe's gather): in local
      * accumulators, which stay in registers */
     enum { NF = 3 * DEM_F_NKIND };
-    double s[NF] = {0};
     const double *fa = &d->fk[(size_t)i0 * DEM_F_NKIND].x;
+#ifdef __AVX__
+    /* (27 doubles a floe: 6 vectors of 4, 2 and 1; the same sums) */
+    _Static_assert(NF == 27, "the kinds' sums as 6 x 4 + 2 + 1 doubles");
+    v4d s4[6] = {bc4(0), bc4(0), bc4(0), bc4(0), bc4(0), bc4(0)};
+    __m128d s2 = _mm_setzero_pd();
+    double s1 = 0;
+    for (int i = i0; i < i1; i++, fa += NF) {
+        for (int k = 0; k < 6; k++) s4[k] += ld4(fa + 4 * k);
+        s2 = _mm_add_pd(s2, _mm_loadu_pd(fa + 24));
+        s1 += fa[26];
+    }
+    memcpy(b->imp, s4, sizeof s4);
+    _mm_storeu_pd(b->imp + 24, s2);
+    b->imp[26] = s1;
+#else
+    double s[NF] = {0};
     for (int i = i0; i < i1; i++, fa += NF)
         for (int k = 0; k < NF; k++) s[k] += fa[k];
     memcpy(b->imp, s, sizeof s);
+#endif
 }
 
 static double sum_energy(const dem *d, dem_energy *e)
