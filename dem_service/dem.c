@@ -1422,7 +1422,8 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const
         const unsigned mdr =
             (unsigned)_mm256_movemask_pd(_mm256_cmp_pd((__m256d)fx, _mm256_setzero_pd(), _CMP_NEQ_UQ));
         if (mdr) {
-            int sec[4] = {0, 0, 0, 0};
+            const int s0 = c->nsec > 0 ? 0 : c->nsec - 1; /* (as floe_post's clamp) */
+            int sec[4] = {s0, s0, s0, s0};
             if (c->nsec > 1) {
                 const __m256d s = _mm256_floor_pd((__m256d)((x1.x - bc4(c->sx0)) / bc4(c->sdx) + half));
                 const __m128i si = _mm256_cvttpd_epi32(s); /* as (int): out of range INT_MIN, then 0 */
