@@ -1278,11 +1278,13 @@ static void floe_post(dem *d, int i, const dem_floe_acc *a, dem_block *b, const 
 /* Four consecutive floes' integrate_floe at once, one floe a lane (GCC
  * vector extensions): per lane exactly the operations of integrate_floe, in
  * the same order (-ffp-contract=off: no fusing), so the same bits; then
- * floe_water and floe_post, also four at a time. The lanes of a held floe,
- * of a turn of 0.1 rad or more in a step (the series branch of q4_exp_half)
- * or of a product farther than 1e-8 from unit length (q4_renormalize's
- * exact branch) are redone by integrate_floe. The works go to the lanes'
- * sums W (added to the block's at its end). */
+ * floe_water and floe_post, also four at a time. A quad with a held floe
+ * goes floe by floe (integrate_floe); the translation has no branch, so it
+ * is exact in every lane, and the lanes of a turn of 0.1 rad or more in a
+ * step (not the series branch of q4_exp_half) or of a product farther than
+ * 1e-8 from unit length (q4_renormalize's exact branch) have their rotation
+ * redone by rotate_floe. The works go to the lanes' sums W (added to the
+ * block's at its end: docs/model.md part 3 section 5). */
 #include <immintrin.h>
 typedef double v4d __attribute__((vector_size(32)));
 typedef struct {
