@@ -21,6 +21,8 @@
  * code, which gives the same bits) */
 #if defined(__AVX2__) && !defined(DEM_LIST_SCALAR)
 #define DEM_LIST_AVX2 1
+#endif
+#ifdef __AVX__
 #include <immintrin.h>
 #endif
 #ifdef _OPENMP
