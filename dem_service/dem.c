@@ -21,6 +21,8 @@
  * code, which gives the same bits) */
 #if defined(__AVX2__) && !defined(DEM_LIST_SCALAR)
 #define DEM_LIST_AVX2 1
+#endif
+#ifdef __AVX__
 #include <immintrin.h>
 #endif
 #ifdef _OPENMP
@@ -992,9 +994,16 @@ _Static_assert(offsetof(dem_contact_out, f_damp) == offsetof(dem_contact_out, f_
 
 #ifdef __AVX__
 typedef double gather_v4 __attribute__((vector_size(32)));
+typedef double gather_v2 __attribute__((vector_size(16)));
 static inline gather_v4 load4(const double *p)
 {
     gather_v4 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+static inline gather_v2 load2(const double *p)
+{
+    gather_v2 v;
     memcpy(&v, p, sizeof v);
     return v;
 }
@@ -1004,71 +1013,114 @@ static inline gather_v4 load4(const double *p)
  * CSR list), bed, walls, piers, water. Returns the number of touching
  * pairs with i as first floe (each touching pair is counted by one floe).
  * Inlined into the pass (34 instructions per floe-step of call, stack
- * realignment and spills less). */
+ * realignment and spills less). The records' halves of the stored energies
+ * are summed whole and halved once (the same bits: halving is exact). */
+_Static_assert(sizeof(dem_contact_out) % sizeof(double) == 0 && offsetof(dem_contact_out, e_t) ==
+                   offsetof(dem_contact_out, e_el) + sizeof(double),
+               "dem_contact_out: doubles, e_el and e_t consecutive");
+#define DEM_OUT_DOUBLES ((int)(sizeof(dem_contact_out) / sizeof(double)))
+#define DEM_OUT_AT(f) ((int)(offsetof(dem_contact_out, f) / sizeof(double)))
+/* the gather's 32-bit record offsets in bytes, p sizeof(dem_contact_out) (unsigned) */
+#define DEM_GATHER_NPMAX ((int)(0xffffffffu / sizeof(dem_contact_out)))
 static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
 {
-    const ij_vec3 z = v3(0, 0, 0);
-    double eel = 0, eelt = 0, ovl = 0;
     int touch = 0;
-    const dem_water w = d->wat[i];
     /* (the exposure flag d->exposed[i] is set in the pair loop of dem_step) */
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
 #ifdef __AVX__
     const gather_v4 z4 = {0, 0, 0, 0};
     gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
-    double f8 = 0, t8 = 0;                         /* ft.z, tt.z */
+    double f8 = 0, t8 = 0, ovl = 0;                /* ft.z, tt.z */
+    gather_v2 e2 = {0, 0};                         /* e_el, e_t */
+    enum { F = DEM_OUT_AT(f_el), T = DEM_OUT_AT(t_el), TB = DEM_OUT_AT(tb_el), E = DEM_OUT_AT(e_el) };
+    enum { O = DEM_OUT_AT(overlap) };
+    /* one touching record: entry with record r (i second floe: minus the
+     * force, the torque on b; first floe: the force, the torque on a) */
+#define GATHER_REC(r, SGN, TOFF)                                                                   \
+    do {                                                                                           \
+        const double *o_ = (r);                                                                    \
+        f0 SGN## = load4(o_ + F);                                                                  \
+        f1 SGN## = load4(o_ + F + 4);                                                              \
+        f8 SGN## = o_[F + 8];                                                                      \
+        t0 += load4(o_ + (TOFF));                                                                  \
+        t1 += load4(o_ + (TOFF) + 4);                                                              \
+        t8 += o_[(TOFF) + 8];                                                                      \
+        e2 += load2(o_ + E);                                                                       \
+        ovl = ovl > o_[O] ? ovl : o_[O]; /* (one instruction; a NaN overlap: NaN until the next) */ \
+    } while (0)
 #ifdef DEM_LIST_AVX2
-    /* the touch flags of 8 list entries at a time: one gather of the
-     * compact flags (4 bytes from ptouch + p; ptouch has 4 spare bytes past
-     * the end), bit 0 to the sign, a mask; then the touching records in
-     * list order (the same sums in the same order as one by one) */
-    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    for (int kb = k0; kb < k1; kb += 8) {
-        const __m256i live = _mm256_cmpgt_epi32(_mm256_set1_epi32(k1 - kb), lane);
-        const __m256i vp = _mm256_maskload_epi32(&d->adj[kb], live);
-        const __m256i fl = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), (const int *)(const void *)d->ptouch,
-                                                       vp, live, 1);
-        _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
-        for (unsigned m = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_slli_epi32(fl, 31))); m;
-             m &= m - 1) {
-            const int p = d->adj[kb + __builtin_ctz(m)];
-#else
-    for (int k = k0; k < k1; k++) {
-        {
+    if (__builtin_expect(d->np <= DEM_GATHER_NPMAX, 1)) {
+        /* 16 list entries at a time (most floes' whole list), as two
+         * vectors of 8: their touch flags (a gather of the compact flags,
+         * 4 bytes from ptouch + p; ptouch has 4 spare bytes past the end;
+         * bit 0 to the sign) and, of the touching ones, the first floe (a
+         * gather of pi). i's list holds its pairs as second floe (first
+         * floe k < i, so smaller p) before those as first floe, each in
+         * ascending p: in list order the touching entries are the others'
+         * (mask mt & ~mm), then i's own (mm), each in bit order. The same
+         * sums in the same order as one by one, without a branch on the
+         * side. */
+        const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), vi = _mm256_set1_epi32(i);
+        const __m256i rec = _mm256_set1_epi32((int)sizeof(dem_contact_out));
+        const char *P = (const char *)(const void *)d->pout;
+        const int *tf = (const int *)(const void *)d->ptouch;
+        for (int kb = k0; kb < k1; kb += 16) {
+            const __m256i left = _mm256_set1_epi32(k1 - kb);
+            const __m256i live0 = _mm256_cmpgt_epi32(left, lane);
+            const __m256i live1 = _mm256_cmpgt_epi32(left, _mm256_add_epi32(lane, _mm256_set1_epi32(8)));
+            const __m256i vp0 = _mm256_maskload_epi32(&d->adj[kb], live0);
+            const __m256i vp1 = _mm256_maskload_epi32(&d->adj[kb + 8], live1);
+            _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
+            const __m256i tm0 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp0, live0, 1), 31);
+            const __m256i tm1 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp1, live1, 1), 31);
+            const unsigned mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm0)) |
+                                (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm1)) << 8;
+            if (!mt) continue;
+            const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp0, tm0, 4);
+            const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp1, tm1, 4);
+            const unsigned mm = mt & ((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own0, vi))) |
+                                      (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi)))
+                                          << 8);
+            unsigned off[16]; /* byte offsets of the records, p sizeof(dem_contact_out) */
+            _mm256_storeu_si256((__m256i *)(void *)off, _mm256_mullo_epi32(vp0, rec));
+            _mm256_storeu_si256((__m256i *)(void *)(off + 8), _mm256_mullo_epi32(vp1, rec));
+            touch += __builtin_popcount(mm);
+            for (unsigned m = mt & ~mm; m; m &= m - 1)
+                GATHER_REC((const double *)(const void *)(P + off[__builtin_ctz(m)]), -, TB);
+            for (unsigned m = mm; m; m &= m - 1)
+                GATHER_REC((const double *)(const void *)(P + off[__builtin_ctz(m)]), +, T);
+        }
+    } else
+#endif
+        for (int k = k0; k < k1; k++) {
             const int p = d->adj[k];
             const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
             if (!(fl & DEM_PAIR_TOUCH)) continue;
-#endif
-            const int mine = d->pi[p] == i;
-            const dem_contact_out *o = &d->pout[p];
-            const double *pf = &o->f_el.x;
-            if (mine) {
-                const double *pt = &o->t_el.x;
+            if (d->pi[p] == i) {
                 touch++;
-                f0 += load4(pf);
-                f1 += load4(pf + 4);
-                f8 += pf[8];
-                t0 += load4(pt);
-                t1 += load4(pt + 4);
-                t8 += pt[8];
-            } else {
-                const double *pt = &o->tb_el.x;
-                f0 -= load4(pf);
-                f1 -= load4(pf + 4);
-                f8 -= pf[8];
-                t0 += load4(pt);
-                t1 += load4(pt + 4);
-                t8 += pt[8];
-            }
-            eel += 0.5 * o->e_el;
-            eelt += 0.5 * o->e_t;
-            if (o->overlap > ovl) ovl = o->overlap;
+                GATHER_REC(&d->pout[p].f_el.x - F, +, T);
+            } else
+                GATHER_REC(&d->pout[p].f_el.x - F, -, TB);
         }
-    }
-    const ij_vec3 fe = v3(f0[0], f0[1], f0[2]), fd = v3(f0[3], f1[0], f1[1]), ft = v3(f1[2], f1[3], f8);
-    const ij_vec3 te = v3(t0[0], t0[1], t0[2]), td = v3(t0[3], t1[0], t1[1]), tt = v3(t1[2], t1[3], t8);
+#undef GATHER_REC
+    /* fe .. ft and te .. tt are 9 consecutive doubles each, as in the record */
+    memcpy(&a->fe.x, &f0, sizeof f0);
+    memcpy(&a->fe.x + 4, &f1, sizeof f1);
+    a->ft.z = f8;
+    memcpy(&a->te.x, &t0, sizeof t0);
+    memcpy(&a->te.x + 4, &t1, sizeof t1);
+    a->tt.z = t8;
+    /* fe + fd + ft in lanes 0-2: fd = (f0[3], f1[0], f1[1]), ft = (f1[2], f1[3], f8) */
+    const __m256d fm = _mm256_permute2f128_pd((__m256d)f0, (__m256d)f1, 0x21); /* f0[2] f0[3] f1[0] f1[1] */
+    const __m256d fdv = _mm256_shuffle_pd(fm, _mm256_permute2f128_pd(fm, fm, 0x81), 0x5); /* f0[3] f1[0] f1[1] 0 */
+    const __m256d ftv = _mm256_permute2f128_pd((__m256d)f1, _mm256_set_pd(0, 0, 0, f8), 0x21); /* f1[2] f1[3] f8 0 */
+    const __m256d fc = _mm256_add_pd(_mm256_add_pd((__m256d)f0, fdv), ftv);
+    a->eel = 0.5 * e2[0];
+    a->eelt = 0.5 * e2[1];
 #else /* two-lane SSE2 only: per vec3 (the same sums; the 4-lane form costs more there) */
+    const ij_vec3 z = v3(0, 0, 0);
     ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
+    double eel = 0, eelt = 0, ovl = 0;
     for (int k = k0; k < k1; k++) {
         int p = d->adj[k];
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
@@ -1091,47 +1143,49 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
             td = v3_add(td, o->tb_damp);
             tt = v3_add(tt, o->tb_t);
         }
-        eel += 0.5 * o->e_el;
-        eelt += 0.5 * o->e_t;
+        eel += o->e_el;
+        eelt += o->e_t;
         if (o->overlap > ovl) ovl = o->overlap;
     }
-#endif
     a->fe = fe;
     a->fd = fd;
     a->ft = ft;
     a->te = te;
     a->td = td;
     a->tt = tt;
-    a->eel = eel;
-    a->eelt = eelt;
+    a->eel = 0.5 * eel;
+    a->eelt = 0.5 * eelt;
+#endif
     a->ovl = ovl;
     ij_vec3 *fk = a->fk = &d->fk[(size_t)i * DEM_F_NKIND];
-    for (int k = 0; k < DEM_F_NKIND; k++) fk[k] = z;
+    _Static_assert(DEM_F_CONTACTS == DEM_F_NKIND - 1 && DEM_F_CONTACTS * 3 % 4 == 0,
+                   "the contacts are the last kind, after a whole number of 4 doubles");
+#ifdef __AVX__
+    for (int k = 0; k < DEM_F_CONTACTS * 3; k += 4) memcpy(&fk->x + k, &z4, sizeof z4);
+#else
+    for (int k = 0; k < DEM_F_CONTACTS; k++) fk[k] = z;
+#endif
+#ifdef __AVX__
+    _mm_storeu_pd(&fk[DEM_F_CONTACTS].x, _mm256_castpd256_pd128(fc));
+    _mm_store_sd(&fk[DEM_F_CONTACTS].z, _mm256_extractf128_pd(fc, 1));
+#else
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
+#endif
     dem_floe_walls(d, i, a);
-    dem_fluid(d, i, w.H, w.U, w.fp, w.S, a);
+    /* (dem_floe_walls does not change the water at the centre) */
+    const dem_water *w = &d->wat[i];
+    dem_fluid(d, i, w->H, w->U, w->fp, w->S, a);
     return touch;
 }
 
-/* Floe i's step from its forces a; its works, impulses and energies go to
- * the block sums b. */
-static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
+/* Floe i's rotation from its forces a, and the works (vm: its mid-step
+ * velocity, from the translation done already); the works go to the block
+ * sums b. */
+static void rotate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b, ij_vec3 vm)
 {
     const double dt = d->dt;
-    /* (the sums of the forces of each kind: at the end of pass_block) */
-    b->e_el += a->eel;
-    b->e_t += a->eelt;
-    if (a->ovl > b->ovl) b->ovl = a->ovl;
-    if (d->held[i]) {
-        d->v[i] = d->wb[i] = d->ww[i] = v3(0, 0, 0);
-        return;
-    }
     const ij_vec3 tf = d->tf[i];
-    const ij_vec3 f = v3_add(v3_add(v3_add(a->fe, a->fd), v3_add(a->ft, a->ff)), a->fk[DEM_F_GRAVITY]);
     const ij_vec3 tq = v3_add(v3_add(a->te, a->td), v3_add(a->tt, tf));
-    ij_vec3 v0 = d->v[i];
-    ij_vec3 v1 = v3_axpy(v0, dt * d->inv_m[i], f);
-    ij_vec3 vm = v3_scale(v3_add(v0, v1), 0.5);
     /* Euler's equations in the body frame, implicit midpoint (it keeps the
      * kinetic energy and |L| of a torque-free body exactly):
      *   w1 = w0 + dt I^-1 (tau_b - wm x I wm),  wm = (w0 + w1)/2.
@@ -1160,22 +1214,79 @@ static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
     b->w_damp += dt * (v3_dot(a->fd, vm) + v3_dot(a->td, wmw));
     b->w_tan += dt * (v3_dot(a->ft, vm) + v3_dot(a->tt, wmw));
     b->w_fluid += dt * (v3_dot(a->ff, vm) + v3_dot(tf, wmw));
-    d->v[i] = v1;
-    d->x[i] = v3_axpy(d->x[i], dt, v1);
     d->wb[i] = w1;
     /* q stays unit to round-off: the cheap renormalisation (ij_vec.h) */
     d->q[i] = q4_renormalize(q4_mul(q, q4_exp_half(v3_scale(w1, dt))));
     refresh_axes(d, i);
 }
 
+/* Floe i's step from its forces a: central differences for the centre
+ * (v at half steps), then rotate_floe; its works go to the block sums b. */
+static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
+{
+    const double dt = d->dt;
+    /* (the sums of the forces of each kind, the stored energies and the
+     * largest overlap: in pass_block) */
+    if (d->held[i]) {
+        d->v[i] = d->wb[i] = d->ww[i] = v3(0, 0, 0);
+        return;
+    }
+    const ij_vec3 f = v3_add(v3_add(v3_add(a->fe, a->fd), v3_add(a->ft, a->ff)), a->fk[DEM_F_GRAVITY]);
+    const ij_vec3 v0 = d->v[i];
+    const ij_vec3 v1 = v3_axpy(v0, dt * d->inv_m[i], f);
+    const ij_vec3 vm = v3_scale(v3_add(v0, v1), 0.5);
+    d->v[i] = v1;
+    d->x[i] = v3_axpy(d->x[i], dt, v1);
+    rotate_floe(d, i, a, b, vm);
+}
+
+
+/* What the pass's per-floe checks need, once a block */
+typedef struct {
+    double lim, skin2;  /* m: largest overlap allowed; (skin/2)^2, m^2 */
+    double sx0, sdx;    /* m: first section, section spacing (nsec > 1) */
+    int nsec, piers;
+} pass_ctx;
+
+/* After floe i's step (a: its forces), what used to be the serial pass
+ * over the floes (checks, list age, piers; the sections' drag noted) */
+static void floe_post(dem *d, int i, const dem_floe_acc *a, dem_block *b, const pass_ctx *c)
+{
+    const ij_vec3 x = d->x[i];
+    /* moved since the list build; a non-finite x gives r2 NaN or inf, so
+     * the finiteness test is only needed when r2 <= skin2 fails */
+    const double r2 = v3_norm2(v3_sub(x, d->xbuild[i]));
+    b->rebuild |= r2 > c->skin2;
+    if (b->fail < 0 &&
+        (a->ovl > c->lim || (!(r2 <= c->skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
+        b->fail = i;
+        b->fail_ovl = a->ovl;
+    }
+    if (c->piers)
+        for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+    /* the sections' drag: the floes with one, in order (the others add zero) */
+    const double fx = a->fk[DEM_F_DRAG].x;
+    if (fx != 0) {
+        int sec = c->nsec > 1 ? (int)floor((x.x - c->sx0) / c->sdx + 0.5) : 0;
+        if (sec < 0) sec = 0;
+        if (sec >= c->nsec) sec = c->nsec - 1;
+        const int m = b->ndrag++;
+        d->drag_sec[(size_t)(i - i % DEM_BLOCK) + m] = sec;
+        d->drag_x[(size_t)(i - i % DEM_BLOCK) + m] = fx;
+    }
+}
+
 #ifdef __AVX__
 /* Four consecutive floes' integrate_floe at once, one floe a lane (GCC
  * vector extensions): per lane exactly the operations of integrate_floe, in
- * the same order (-ffp-contract=off: no fusing), so the same bits. The
- * lanes of a held floe, of a turn of 0.1 rad or more in a step (the series
- * branch of q4_exp_half) or of a product farther than 1e-8 from unit
- * length (q4_renormalize's exact branch) are redone by integrate_floe; the
- * block sums are added floe by floe in index order. */
+ * the same order (-ffp-contract=off: no fusing), so the same bits; then
+ * floe_water and floe_post, also four at a time. A quad with a held floe
+ * goes floe by floe (integrate_floe); the translation has no branch, so it
+ * is exact in every lane, and the lanes of a turn of 0.1 rad or more in a
+ * step (not the series branch of q4_exp_half) or of a product farther than
+ * 1e-8 from unit length (q4_renormalize's exact branch) have their rotation
+ * redone by rotate_floe. The works go to the lanes' sums W (added to the
+ * block's at its end: docs/model.md part 3 section 5). */
 #include <immintrin.h>
 typedef double v4d __attribute__((vector_size(32)));
 typedef struct {
@@ -1187,10 +1298,6 @@ static inline v4d ld4(const double *p)
     v4d v;
     memcpy(&v, p, sizeof v);
     return v;
-}
-static inline v4d3 of4(ij_vec3 a, ij_vec3 b, ij_vec3 c, ij_vec3 e)
-{
-    return (v4d3){{a.x, b.x, c.x, e.x}, {a.y, b.y, c.y, e.y}, {a.z, b.z, c.z, e.z}};
 }
 /* 4 consecutive vec3 (12 doubles) to x, y, z lanes and back: 3 loads,
  * 3 128-bit permutes, 3 shuffles */
@@ -1225,157 +1332,233 @@ static inline void tr44(const __m256d r[4], v4d o[4])
     o[2] = (v4d)_mm256_permute2f128_pd(t0, t2, 0x31);
     o[3] = (v4d)_mm256_permute2f128_pd(t1, t3, 0x31);
 }
+/* lanes a, b, c, e (4 doubles each) to the 4 consecutive doubles at p + l stride */
+static inline void st44(double *p, size_t stride, v4d a, v4d b, v4d c, v4d e)
+{
+    const __m256d r[4] = {(__m256d)a, (__m256d)b, (__m256d)c, (__m256d)e};
+    v4d o[4];
+    tr44(r, o);
+    for (int l = 0; l < 4; l++) _mm256_storeu_pd(p + l * stride, (__m256d)o[l]);
+}
 _Static_assert(offsetof(dem_floe_acc, fd) == offsetof(dem_floe_acc, fe) + 3 * sizeof(double) &&
                    offsetof(dem_floe_acc, ft) == offsetof(dem_floe_acc, fe) + 6 * sizeof(double) &&
                    offsetof(dem_floe_acc, te) == offsetof(dem_floe_acc, fe) + 9 * sizeof(double) &&
                    offsetof(dem_floe_acc, td) == offsetof(dem_floe_acc, fe) + 12 * sizeof(double) &&
                    offsetof(dem_floe_acc, tt) == offsetof(dem_floe_acc, fe) + 15 * sizeof(double) &&
                    offsetof(dem_floe_acc, ff) == offsetof(dem_floe_acc, fe) + 18 * sizeof(double) &&
-                   sizeof(ij_quat) == 4 * sizeof(double),
-               "dem_floe_acc: fe .. ff as 21 consecutive doubles");
+                   sizeof(ij_quat) == 4 * sizeof(double) && sizeof(dem_water) == 4 * sizeof(double) &&
+                   offsetof(dem_geo, n) == offsetof(dem_geo, x) + 3 * sizeof(double) &&
+                   offsetof(dem_geo, c2r2) == offsetof(dem_geo, rel) + 3 * sizeof(double) &&
+                   sizeof(dem_floe_acc) % sizeof(double) == 0,
+               "dem_floe_acc: fe .. ff as 21 consecutive doubles; dem_geo: x n and rel c2r2 consecutive");
 static inline v4d3 add43(v4d3 a, v4d3 b) { return (v4d3){a.x + b.x, a.y + b.y, a.z + b.z}; }
 static inline v4d3 scale43(v4d3 a, v4d s) { return (v4d3){a.x * s, a.y * s, a.z * s}; }
 static inline v4d3 axpy43(v4d3 a, v4d s, v4d3 b) { return (v4d3){a.x + s * b.x, a.y + s * b.y, a.z + s * b.z}; }
 static inline v4d dot43(v4d3 a, v4d3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 static inline ij_vec3 lane3(v4d3 a, int l) { return v3(a.x[l], a.y[l], a.z[l]); }
-#define ACC4(f) of4(a[0].f, a[1].f, a[2].f, a[3].f)
-
-static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b);
-
-static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b)
+/* the doubles at p, p + s, p + 2 s, p + 3 s (s in doubles) */
+static inline v4d gat4(const double *p, int s)
 {
-    const double dts = d->dt;
-    const v4d dt = bc4(dts), half = bc4(0.5), one = bc4(1.0), two = bc4(2.0);
-    /* the 21 doubles fe .. ff of the 4 accumulators: 5 4 x 4 transposes and ff.z */
-    v4d E[21];
-    for (int k = 0; k < 5; k++) {
-        const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 4 * k), _mm256_loadu_pd(&a[1].fe.x + 4 * k),
-                              _mm256_loadu_pd(&a[2].fe.x + 4 * k), _mm256_loadu_pd(&a[3].fe.x + 4 * k)};
-        tr44(r, &E[4 * k]);
-    }
-    E[20] = (v4d){a[0].ff.z, a[1].ff.z, a[2].ff.z, a[3].ff.z};
-    const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], E[8]};
-    const v4d3 te = {E[9], E[10], E[11]}, td = {E[12], E[13], E[14]}, tt = {E[15], E[16], E[17]};
-    const v4d3 ff = {E[18], E[19], E[20]}, fg = ACC4(fk[DEM_F_GRAVITY]);
-    const v4d3 tf = ld43(&d->tf[i]);
-    const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
-    const v4d3 tq = add43(add43(te, td), add43(tt, tf));
-    const v4d3 v0 = ld43(&d->v[i]);
-    const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
-    const v4d3 vm = scale43(add43(v0, v1), half);
-    const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
-    const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
-    const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
-    const v4d3 w0 = ld43(&d->wb[i]);
-    const v4d dtI1 = dt / I1, hdtI1 = half * dtI1;
-    const v4d w1z = w0.z + dt / I3 * tb.z, wmz = half * (w0.z + w1z);
-    const v4d h = hdtI1 * (I3 - I1) * wmz, hc = h / (one + h * h);
-    const v4d px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
-    const v4d e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
-    const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
-    const v4d3 wmb = {px + e_x, py + e_y, wmz};
-    const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
-    const v4d wd = dt * (dot43(fd, vm) + dot43(td, wmw));
-    const v4d wt = dt * (dot43(ft, vm) + dot43(tt, wmw));
-    const v4d wf = dt * (dot43(ff, vm) + dot43(tf, wmw));
-    const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
-    /* q4_exp_half(w1 dt), its series branch */
-    const v4d3 hv = scale43(w1, dt);
-    const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
-    v4d sn = bc4(1.0 / 362880.0);
-    sn = bc4(-1.0 / 5040.0) + x2 * sn;
-    sn = bc4(1.0 / 120.0) + x2 * sn;
-    sn = bc4(-1.0 / 6.0) + x2 * sn;
-    const v4d sh = half + half * (x2 * sn);
-    v4d cs = bc4(1.0 / 40320.0);
-    cs = bc4(-1.0 / 720.0) + x2 * cs;
-    cs = bc4(1.0 / 24.0) + x2 * cs;
-    cs = bc4(-0.5) + x2 * cs;
-    const v4d bw = one + x2 * cs, bx = hv.x * sh, by = hv.y * sh, bz = hv.z * sh;
-    /* q4_mul(q, exp), then q4_renormalize's short branch */
-    v4d Q[4];
-    {
-        const double *qp = &d->q[i].w;
-        const __m256d r[4] = {_mm256_loadu_pd(qp), _mm256_loadu_pd(qp + 4), _mm256_loadu_pd(qp + 8),
-                              _mm256_loadu_pd(qp + 12)};
-        tr44(r, Q);
-    }
-    const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
-    const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
-    const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
-    const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one, fn = one - half * en;
-    const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
-    /* q4_axes and refresh_axes */
-    const v4d x2q = x + x, y2q = y + y, z2q = z + z;
-    const v4d xx = x * x2q, yy = y * y2q, zz = z * z2q, xy = x * y2q, xz = x * z2q, yz = y * z2q;
-    const v4d wx = w * x2q, wy = w * y2q, wz = w * z2q;
-    const v4d3 ex = {one - (yy + zz), xy + wz, xz - wy};
-    const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
-    const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
-    const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
-    /* the lanes the vector path gives exactly */
-    /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN), none held */
-    const __m256d ok = _mm256_and_pd(_mm256_cmp_pd((__m256d)a2, _mm256_set1_pd(0.01), _CMP_LT_OQ),
-                                     _mm256_cmp_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), (__m256d)en),
-                                                   _mm256_set1_pd(1e-8), _CMP_LT_OQ));
+    return (v4d)_mm256_i32gather_pd(p, _mm_setr_epi32(0, s, 2 * s, 3 * s), 8);
+}
+
+static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const pass_ctx *c, v4d W[3])
+{
     uint32_t held4;
     memcpy(&held4, &d->held[i], sizeof held4);
-    if (_mm256_movemask_pd(ok) == 15 && held4 == 0) { /* (the usual case) */
-        st43(&d->v[i], v1);
-        st43(&d->x[i], x1);
-        st43(&d->wb[i], w1);
-        st43(&d->ex[i], ex);
-        st43(&d->ey[i], ey);
-        st43(&d->ez[i], ez);
-        st43(&d->ww[i], ww);
-        {
-            const __m256d r[4] = {(__m256d)w, (__m256d)x, (__m256d)y, (__m256d)z};
-            v4d o[4];
-            tr44(r, o);
-            double *qp = &d->q[i].w;
-            for (int l = 0; l < 4; l++) _mm256_storeu_pd(qp + 4 * l, (__m256d)o[l]);
-        }
+    if (__builtin_expect(held4 != 0, 0)) {
         for (int l = 0; l < 4; l++) {
-            const int k = i + l;
-            b->e_el += a[l].eel;
-            b->e_t += a[l].eelt;
-            if (a[l].ovl > b->ovl) b->ovl = a[l].ovl;
-            b->w_damp += wd[l];
-            b->w_tan += wt[l];
-            b->w_fluid += wf[l];
-            dem_geo *g = &d->geo[k];
-            g->x = d->x[k];
-            g->n = d->ez[k];
+            integrate_floe(d, i + l, &a[l], b);
+            floe_water(d, i + l);
+            floe_post(d, i + l, &a[l], b, c);
         }
         return;
     }
-    for (int l = 0; l < 4; l++) {
-        const int k = i + l;
-        if (d->held[k] || !(a2[l] < 0.01) || !(fabs(en[l]) < 1e-8)) {
-            integrate_floe(d, k, &a[l], b);
-            continue;
+    const double dts = d->dt;
+    const v4d dt = bc4(dts), half = bc4(0.5);
+    enum { SA = (int)(sizeof(dem_floe_acc) / sizeof(double)), SK = 3 * DEM_F_NKIND, SG = DEM_GEO_STRIDE };
+    const double *fk = &d->fk[(size_t)i * DEM_F_NKIND].x; /* (a[l].fk is the floe's entry of d->fk) */
+    double *G = &d->geo[i].x.x;
+    /* 1. translation (exact in every lane): fe .. ft.y of the 4
+     * accumulators by two 4 x 4 transposes, ft.z and ff by gathers */
+    v4d pd, pt, pf; /* fd.vm, ft.vm, ff.vm */
+    v4d3 vm;
+    {
+        v4d E[8];
+        for (int k = 0; k < 2; k++) {
+            const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 4 * k), _mm256_loadu_pd(&a[1].fe.x + 4 * k),
+                                  _mm256_loadu_pd(&a[2].fe.x + 4 * k), _mm256_loadu_pd(&a[3].fe.x + 4 * k)};
+            tr44(r, &E[4 * k]);
         }
-        b->e_el += a[l].eel;
-        b->e_t += a[l].eelt;
-        if (a[l].ovl > b->ovl) b->ovl = a[l].ovl;
-        b->w_damp += wd[l];
-        b->w_tan += wt[l];
-        b->w_fluid += wf[l];
-        d->v[k] = lane3(v1, l);
-        d->x[k] = lane3(x1, l);
-        d->wb[k] = lane3(w1, l);
-        d->q[k] = q4(w[l], x[l], y[l], z[l]);
-        const ij_vec3 ezl = lane3(ez, l);
-        d->ex[k] = lane3(ex, l);
-        d->ey[k] = lane3(ey, l);
-        d->ez[k] = ezl;
-        d->ww[k] = lane3(ww, l);
-        dem_geo *g = &d->geo[k];
-        g->x = d->x[k];
-        g->n = ezl;
+        const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], gat4(&a[0].ft.z, SA)};
+        const v4d3 ff = {gat4(&a[0].ff.x, SA), gat4(&a[0].ff.y, SA), gat4(&a[0].ff.z, SA)};
+        const v4d3 fg = {gat4(fk + 3 * DEM_F_GRAVITY, SK), gat4(fk + 3 * DEM_F_GRAVITY + 1, SK),
+                         gat4(fk + 3 * DEM_F_GRAVITY + 2, SK)};
+        const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
+        const v4d3 v0 = ld43(&d->v[i]);
+        const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
+        vm = scale43(add43(v0, v1), half);
+        pd = dot43(fd, vm);
+        pt = dot43(ft, vm);
+        pf = dot43(ff, vm);
+        const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
+        st43(&d->v[i], v1);
+        st43(&d->x[i], x1);
+        /* the pair loop's record: x (its 4th double, n.x, is written below) */
+        st44(G, SG, x1.x, x1.y, x1.z, x1.x);
+        /* list age and checks (x - x is 0 for finite x, NaN else) */
+        const v4d3 xb = ld43(&d->xbuild[i]);
+        const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
+        const v4d r2 = dx * dx + dy * dy + dz * dz;
+        b->rebuild |= _mm256_movemask_pd(_mm256_cmp_pd((__m256d)r2, _mm256_set1_pd(c->skin2), _CMP_GT_OQ)) != 0;
+        const v4d fin = (x1.x - x1.x) + (x1.y - x1.y) + (x1.z - x1.z);
+        const v4d ov = gat4(&a[0].ovl, SA);
+        const int bad = _mm256_movemask_pd(
+            _mm256_or_pd(_mm256_cmp_pd((__m256d)ov, _mm256_set1_pd(c->lim), _CMP_GT_OQ),
+                         _mm256_cmp_pd((__m256d)fin, (__m256d)fin, _CMP_UNORD_Q)));
+        if (__builtin_expect(bad != 0, 0) && b->fail < 0) {
+            const int l = __builtin_ctz((unsigned)bad);
+            b->fail = i + l;
+            b->fail_ovl = ov[l];
+        }
+        /* the sections' drag: the floes with one, in order */
+        const v4d fx = gat4(fk + 3 * DEM_F_DRAG, SK);
+        const unsigned mdr =
+            (unsigned)_mm256_movemask_pd(_mm256_cmp_pd((__m256d)fx, _mm256_setzero_pd(), _CMP_NEQ_UQ));
+        if (mdr) {
+            const int s0 = c->nsec > 0 ? 0 : c->nsec - 1; /* (as floe_post's clamp) */
+            int sec[4] = {s0, s0, s0, s0};
+            if (c->nsec > 1) {
+                const __m256d s = _mm256_floor_pd((__m256d)((x1.x - bc4(c->sx0)) / bc4(c->sdx) + half));
+                const __m128i si = _mm256_cvttpd_epi32(s); /* as (int): out of range INT_MIN, then 0 */
+                _mm_storeu_si128((__m128i *)(void *)sec,
+                                 _mm_min_epi32(_mm_max_epi32(si, _mm_setzero_si128()), _mm_set1_epi32(c->nsec - 1)));
+            }
+            int *dsec = &d->drag_sec[(size_t)(i - i % DEM_BLOCK)];
+            double *dxs = &d->drag_x[(size_t)(i - i % DEM_BLOCK)];
+            for (unsigned m = mdr; m; m &= m - 1) {
+                const int l = __builtin_ctz(m);
+                dsec[b->ndrag] = sec[l];
+                dxs[b->ndrag++] = fx[l];
+            }
+        }
+        if (c->piers)
+            for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+    }
+    /* 2. rotation: te .. tt by two transposes (te.x from a gather) */
+    {
+        const v4d one = bc4(1.0), two = bc4(2.0);
+        v4d E[8]; /* doubles 12 .. 19: td, tt, (ff.x, ff.y) */
+        {
+            const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 12), _mm256_loadu_pd(&a[1].fe.x + 12),
+                                  _mm256_loadu_pd(&a[2].fe.x + 12), _mm256_loadu_pd(&a[3].fe.x + 12)};
+            tr44(r, &E[0]);
+        }
+        const v4d3 td = {E[0], E[1], E[2]}, tt = {E[3], gat4(&a[0].tt.y, SA), gat4(&a[0].tt.z, SA)};
+        const v4d3 te = {gat4(&a[0].te.x, SA), gat4(&a[0].te.y, SA), gat4(&a[0].te.z, SA)};
+        const v4d3 tf = ld43(&d->tf[i]);
+        const v4d3 tq = add43(add43(te, td), add43(tt, tf));
+        const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
+        const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
+        const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
+        const v4d3 w0 = ld43(&d->wb[i]);
+        const v4d dtI1 = dt / I1, hdtI1 = half * dtI1;
+        const v4d w1z = w0.z + dt / I3 * tb.z, wmz = half * (w0.z + w1z);
+        const v4d h = hdtI1 * (I3 - I1) * wmz, hc = h / (one + h * h);
+        const v4d px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
+        const v4d e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
+        const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
+        const v4d3 wmb = {px + e_x, py + e_y, wmz};
+        const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
+        const v4d wd = dt * (pd + dot43(td, wmw));
+        const v4d wt = dt * (pt + dot43(tt, wmw));
+        const v4d wf = dt * (pf + dot43(tf, wmw));
+        /* q4_exp_half(w1 dt), its series branch */
+        const v4d3 hv = scale43(w1, dt);
+        const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
+        v4d sn = bc4(1.0 / 362880.0);
+        sn = bc4(-1.0 / 5040.0) + x2 * sn;
+        sn = bc4(1.0 / 120.0) + x2 * sn;
+        sn = bc4(-1.0 / 6.0) + x2 * sn;
+        const v4d sh = half + half * (x2 * sn);
+        v4d cs = bc4(1.0 / 40320.0);
+        cs = bc4(-1.0 / 720.0) + x2 * cs;
+        cs = bc4(1.0 / 24.0) + x2 * cs;
+        cs = bc4(-0.5) + x2 * cs;
+        const v4d bw = one + x2 * cs, bx = hv.x * sh, by = hv.y * sh, bz = hv.z * sh;
+        /* q4_mul(q, exp), then q4_renormalize's short branch */
+        v4d Q[4];
+        {
+            const double *qp = &d->q[i].w;
+            const __m256d r[4] = {_mm256_loadu_pd(qp), _mm256_loadu_pd(qp + 4), _mm256_loadu_pd(qp + 8),
+                                  _mm256_loadu_pd(qp + 12)};
+            tr44(r, Q);
+        }
+        const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
+        const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
+        const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
+        const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one;
+        /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN) */
+        const __m256d ok = _mm256_and_pd(_mm256_cmp_pd((__m256d)a2, _mm256_set1_pd(0.01), _CMP_LT_OQ),
+                                         _mm256_cmp_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), (__m256d)en),
+                                                       _mm256_set1_pd(1e-8), _CMP_LT_OQ));
+        const int okm = _mm256_movemask_pd(ok);
+        const v4d fn = one - half * en;
+        const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
+        /* q4_axes and refresh_axes */
+        const v4d x2q = x + x, y2q = y + y, z2q = z + z;
+        const v4d xx = x * x2q, yy = y * y2q, zz = z * z2q, xy = x * y2q, xz = x * z2q, yz = y * z2q;
+        const v4d wx = w * x2q, wy = w * y2q, wz = w * z2q;
+        const v4d3 ex = {one - (yy + zz), xy + wz, xz - wy};
+        const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
+        const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
+        const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
+        if (__builtin_expect(okm == 15, 1)) { /* (the usual case) */
+            W[0] += wd;
+            W[1] += wt;
+            W[2] += wf;
+            st43(&d->wb[i], w1);
+            st43(&d->ex[i], ex);
+            st43(&d->ey[i], ey);
+            st43(&d->ez[i], ez);
+            st43(&d->ww[i], ww);
+            st44(&d->q[i].w, 4, w, x, y, z);
+            /* the pair loop's record: n (and r1 again, its 4th double) */
+            st44(G + 3, SG, ez.x, ez.y, ez.z, gat4(&d->geo[i].r1, SG));
+        } else
+            for (int l = 0; l < 4; l++) {
+                const int k = i + l;
+                if (okm >> l & 1) {
+                    b->w_damp += wd[l];
+                    b->w_tan += wt[l];
+                    b->w_fluid += wf[l];
+                    d->wb[k] = lane3(w1, l);
+                    d->q[k] = q4(w[l], x[l], y[l], z[l]);
+                    const ij_vec3 ezl = lane3(ez, l);
+                    d->ex[k] = lane3(ex, l);
+                    d->ey[k] = lane3(ey, l);
+                    d->ez[k] = ezl;
+                    d->ww[k] = lane3(ww, l);
+                    d->geo[k].n = ezl;
+                } else
+                    rotate_floe(d, k, &a[l], b, lane3(vm, l));
+            }
+    }
+    /* 3. floe_water: the water at the new centres, rel and c2r2 */
+    for (int l = 0; l < 4; l++) {
+        dem_water *wa = &d->wat[i + l];
+        dem_water_at(d, d->x[i + l].x, &wa->H, &wa->U, &wa->fp, &wa->S);
+    }
+    {
+        const v4d3 v1 = ld43(&d->v[i]);
+        const v4d U = gat4(&d->wat[i].U, 4), rx = v1.x - U;
+        const v4d relm2 = rx * rx + v1.y * v1.y + v1.z * v1.z;
+        const v4d sc2 = bc4(d->shadow_cos * d->shadow_cos);
+        const v4d c2r2 = (v4d)_mm256_blendv_pd(_mm256_set1_pd(INFINITY), (__m256d)(sc2 * relm2),
+                                               _mm256_cmp_pd((__m256d)relm2, _mm256_set1_pd(1e-18), _CMP_GT_OQ));
+        st44(&d->geo[i].rel.x, SG, rx, v1.y, v1.z, c2r2);
     }
 }
-#undef ACC4
 #endif
 
 /* Forces on the floes of block b, then their integration (pre: their
@@ -1391,11 +1574,17 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
     memset(b, 0, sizeof *b);
     b->fail = -1;
     const int i0 = bi * DEM_BLOCK, i1 = i0 + DEM_BLOCK < d->n ? i0 + DEM_BLOCK : d->n;
-    const double lim = d->P.max_overlap * d->P.thickness, skin2 = 0.25 * d->P.skin * d->P.skin;
     const int nsec = d->nsec;
-    const double sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0;
-    int *dsec = &d->drag_sec[i0];
-    double *dx = &d->drag_x[i0];
+    const pass_ctx c = {.lim = d->P.max_overlap * d->P.thickness,
+                        .skin2 = 0.25 * d->P.skin * d->P.skin,
+                        .sx0 = d->sx[0],
+                        .sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0,
+                        .nsec = nsec,
+                        .piers = d->P.npiers > 0};
+#ifdef __AVX__
+    v4d W[3] = {bc4(0), bc4(0), bc4(0)}; /* the works of the lanes of integrate4 */
+#endif
+    double e_el = 0, e_t = 0, ovl = 0;
     for (int i4 = i0; i4 < i1;) {
         dem_floe_acc acc[4];
         const dem_floe_acc *a4 = acc;
@@ -1407,48 +1596,55 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
         if (pre) a4 = &pre[i4];
         else
             for (int l = 0; l < nl; l++) b->touch += gather_floe(d, i4 + l, &acc[l]);
+        for (int l = 0; l < nl; l++) { /* (floe by floe, in index order) */
+            e_el += a4[l].eel;
+            e_t += a4[l].eelt;
+            if (a4[l].ovl > ovl) ovl = a4[l].ovl;
+        }
 #ifdef __AVX__
-        if (nl == 4) integrate4(d, i4, a4, b);
+        if (nl == 4) integrate4(d, i4, a4, b, &c, W);
         else
 #endif
+        {
             integrate_floe(d, i4, a4, b);
-        for (int l = 0; l < nl; l++) floe_water(d, i4 + l);
-        for (int l = 0; l < nl; l++) {
-            const int i = i4 + l;
-            const dem_floe_acc *a = &a4[l];
-            const ij_vec3 x = d->x[i];
-            /* moved since the list build; a non-finite x gives r2 NaN or inf, so
-             * the finiteness test is only needed when r2 <= skin2 fails */
-            const double r2 = v3_norm2(v3_sub(x, d->xbuild[i]));
-            b->rebuild |= r2 > skin2;
-            if (b->fail < 0 &&
-                (a->ovl > lim || (!(r2 <= skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
-                b->fail = i;
-                b->fail_ovl = a->ovl;
-            }
-            if (d->P.npiers > 0)
-                for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
-            /* the sections' drag: the floes with one, in order (the others add zero) */
-            const double fx = a->fk[DEM_F_DRAG].x;
-            if (fx != 0) {
-                int sec = nsec > 1 ? (int)floor((x.x - d->sx[0]) / sdx + 0.5) : 0;
-                if (sec < 0) sec = 0;
-                if (sec >= nsec) sec = nsec - 1;
-                dsec[b->ndrag] = sec;
-                dx[b->ndrag++] = fx;
-            }
+            floe_water(d, i4);
+            floe_post(d, i4, a4, b, &c);
         }
         i4 += nl;
     }
+    b->e_el = e_el;
+    b->e_t = e_t;
+    b->ovl = ovl;
+#ifdef __AVX__
+    b->w_damp += (W[0][0] + W[0][1]) + (W[0][2] + W[0][3]);
+    b->w_tan += (W[1][0] + W[1][1]) + (W[1][2] + W[1][3]);
+    b->w_fluid += (W[2][0] + W[2][1]) + (W[2][2] + W[2][3]);
+#endif
     /* the sums of the forces of each kind over the block, floe by floe in
      * index order (fk is not changed after the floe's gather): in local
      * accumulators, which stay in registers */
     enum { NF = 3 * DEM_F_NKIND };
-    double s[NF] = {0};
     const double *fa = &d->fk[(size_t)i0 * DEM_F_NKIND].x;
+#ifdef __AVX__
+    /* (27 doubles a floe: 6 vectors of 4, 2 and 1; the same sums) */
+    _Static_assert(NF == 27, "the kinds' sums as 6 x 4 + 2 + 1 doubles");
+    v4d s4[6] = {bc4(0), bc4(0), bc4(0), bc4(0), bc4(0), bc4(0)};
+    __m128d s2 = _mm_setzero_pd();
+    double s1 = 0;
+    for (int i = i0; i < i1; i++, fa += NF) {
+        for (int k = 0; k < 6; k++) s4[k] += ld4(fa + 4 * k);
+        s2 = _mm_add_pd(s2, _mm_loadu_pd(fa + 24));
+        s1 += fa[26];
+    }
+    memcpy(b->imp, s4, sizeof s4);
+    _mm_storeu_pd(b->imp + 24, s2);
+    b->imp[26] = s1;
+#else
+    double s[NF] = {0};
     for (int i = i0; i < i1; i++, fa += NF)
         for (int k = 0; k < NF; k++) s[k] += fa[k];
     memcpy(b->imp, s, sizeof s);
+#endif
 }
 
 static double sum_energy(const dem *d, dem_energy *e)
