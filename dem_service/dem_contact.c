@@ -1114,18 +1114,36 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
  * lane or block (docs/model.md part 3, "Evaluation of the edge pairs"). */
 static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
 {
-#define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
-#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
-#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
-#define GV(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
-#define GV3(arr, ij) ((w3){GV(arr, ij, x), GV(arr, ij, y), GV(arr, ij, z)})
+#ifdef __AVX2__
+    /* the floes' fields by AVX2 gathers, one instruction a field for the
+     * four lanes (loads: the same bits as the scalar gathers below) */
+    const __m128i ia = _mm_setr_epi32(q[0]->i, q[1]->i, q[2]->i, q[3]->i);
+    const __m128i jb = _mm_setr_epi32(q[0]->j, q[1]->j, q[2]->j, q[3]->j);
+    const __m128i gs = _mm_set1_epi32(DEM_GEO_STRIDE), v3s = _mm_set1_epi32(3);
+    const __m128i gai = _mm_mullo_epi32(ia, gs), gbi = _mm_mullo_epi32(jb, gs);
+    const __m128i vai = _mm_mullo_epi32(ia, v3s), vbi = _mm_mullo_epi32(jb, v3s);
+    const double *G = (const double *)(const void *)d->geo;
+#define GEO_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
+#define GA(f) ((dem_v4)_mm256_i32gather_pd(G + GEO_OFF(f), gai, 8))
+#define GB(f) ((dem_v4)_mm256_i32gather_pd(G + GEO_OFF(f), gbi, 8))
+#define GVA(arr, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), vai, 8))
+#define GVB(arr, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), vbi, 8))
+#define GV3(arr, ij) (ij == 0 ? (w3){GVA(arr, 0), GVA(arr, 1), GVA(arr, 2)} : (w3){GVB(arr, 0), GVB(arr, 1), GVB(arr, 2)})
+#else
     const dem_geo *a0 = &d->geo[q[0]->i], *a1 = &d->geo[q[1]->i], *a2 = &d->geo[q[2]->i], *a3 = &d->geo[q[3]->i];
     const dem_geo *b0 = &d->geo[q[0]->j], *b1 = &d->geo[q[1]->j], *b2 = &d->geo[q[2]->j], *b3 = &d->geo[q[3]->j];
-    const w3 dab = {GQ(dx), GQ(dy), GQ(dz)};
-    const dem_v4 hn = GQ(hn);
+#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
+#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
+#define GVL(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
+#define GV3(arr, ij) (ij == 0 ? (w3){GVL(arr, i, x), GVL(arr, i, y), GVL(arr, i, z)} \
+                              : (w3){GVL(arr, j, x), GVL(arr, j, y), GVL(arr, j, z)})
+#endif
     const w3 ca = {GA(x.x), GA(x.y), GA(x.z)}, cb = {GB(x.x), GB(x.y), GB(x.z)};
     const w3 na = {GA(n.x), GA(n.y), GA(n.z)}, nb = {GB(n.x), GB(n.y), GB(n.z)};
     const dem_v4 Ra = GA(r1), Rb = GB(r1);
+    /* dab and hn as the entry made them (the same operations, the same bits) */
+    const w3 dab = w3_sub(cb, ca);
+    const dem_v4 hn = w3_dot(dab, na);
     const w3 uA = w3_subs(dab, hn, na);
     const dem_v4 um = v4_sqrt(w3_dot(uA, uA));
     w3 pa = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
@@ -1198,7 +1216,7 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     const dem_v4 meff = ma * mb / (ma + mb);
     const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(meff * kn);
     const w3 dcab = w3_sub(ca, cb);
-    const w3 va = GV3(v, i), wa = GV3(ww, i), vb = GV3(v, j), wb = GV3(ww, j);
+    const w3 va = GV3(v, 0), wa = GV3(ww, 0), vb = GV3(v, 1), wb = GV3(ww, 1);
     const w3 v0 = w3_sub(va, w3_add(vb, w3_cross(wb, dcab)));
     const w3 vrel = w3_add(v0, w3_cross(w3_sub(wa, wb), r));
     const dem_v4 vapp = -w3_dot(vrel, n);
@@ -1233,11 +1251,16 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
         o->tb_t = w3_lane(Bt, l);
         res[l] = 1;
     }
-#undef GQ
 #undef GA
 #undef GB
-#undef GV
 #undef GV3
+#ifdef __AVX2__
+#undef GEO_OFF
+#undef GVA
+#undef GVB
+#else
+#undef GVL
+#endif
 }
 #endif
 
