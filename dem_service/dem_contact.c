@@ -1086,10 +1086,17 @@ static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const
     const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca), uA = *uAp;
     const double Ra = gi->r1, Rb = gj->r1;
     const double um = sqrt(um2); /* >= Ra + Rb > 0 */
-    ij_vec3 pa = v3_axpy(ca, Ra / um, uA);
-    rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
-    ij_vec3 pb = disk_closest(cb, nb, Rb, pa);
-    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    /* the round trip from the rim point towards b's centre; when it moved
+     * the point by 1 um or more, rim_newton's start and refine_pair (as
+     * pair_edge4) */
+    const ij_vec3 pa0 = v3_axpy(ca, Ra / um, uA);
+    ij_vec3 pb = disk_closest(cb, nb, Rb, pa0), pa = disk_closest(ca, na, Ra, pb);
+    if (!(v3_norm2(v3_sub(pa, pa0)) < 1e-12)) {
+        pa = pa0;
+        rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
+        pb = disk_closest(cb, nb, Rb, pa);
+        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    }
     return edge_tail(d, i, j, pa, pb, hist, o);
 }
 #else
@@ -1146,41 +1153,56 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     const dem_v4 hn = w3_dot(dab, na);
     const w3 uA = w3_subs(dab, hn, na);
     const dem_v4 um = v4_sqrt(w3_dot(uA, uA));
-    w3 pa = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
-    {   /* rim_newton */
-        const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
-        const w3 mdab = w3_neg(dab);
-        const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
-        const dem_v4 wm2 = w3_dot(w, w);
-        const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
-        const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
-        const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
-        const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
-                            (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
-        const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
-        const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
-        const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
-        const dem_v4 det = h11 * h22 - h12 * h12;
-        const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
-        const dem_v4 s = (h12 * g2 - h22 * g1) / det;
-        const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
-        const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
-                     ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
-        const dem_v4 rc = Ra * cs, rs = Ra * ss;
-        const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
-        pa = w3_sel(ok, pn, pa);
+    /* The rim point towards b's centre, its closest point on b and back:
+     * when that round trip moved the point less than 1 um (nearly every
+     * lane of the jam: there the closest pair is within nm of the line of
+     * centres), the pair is taken, with refine_pair's stopping test
+     * (docs/model.md part 3, "Evaluation of the edge pairs"). The lanes
+     * still moving start again from rim_newton's point and go on with
+     * refine_pair, the frozen lanes kept. */
+    const w3 pa0 = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
+    w3 pb = disk_closest4(cb, nb, Rb, pa0), pa = disk_closest4(ca, na, Ra, pb);
+    dem_m4 act;
+    {
+        const w3 dq = w3_sub(pa, pa0);
+        act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
     }
-    w3 pb = disk_closest4(cb, nb, Rb, pa);
-    /* refine_pair: lanes still moving */
-    dem_m4 act = DEM_M4B(-1);
-    for (int it = 0; it < DEM_PROJ_ITERS; it++) {
-        const w3 qa = disk_closest4(ca, na, Ra, pb);
-        const w3 dq = w3_sub(qa, pa);
-        const dem_v4 mv = w3_dot(dq, dq);
-        pa = w3_sel(act, qa, pa);
-        act &= ~(dem_m4)(mv < DEM_B4(1e-12));
-        if (!m4_any(act)) break;
+    if (m4_any(act)) {
+        pa = w3_sel(act, pa0, pa);
+        {   /* rim_newton */
+            const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
+            const w3 mdab = w3_neg(dab);
+            const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
+            const dem_v4 wm2 = w3_dot(w, w);
+            const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
+            const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
+            const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
+            const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
+                                (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
+            const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
+            const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
+            const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
+            const dem_v4 det = h11 * h22 - h12 * h12;
+            const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
+            const dem_v4 s = (h12 * g2 - h22 * g1) / det;
+            const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
+            const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
+                         ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
+            const dem_v4 rc = Ra * cs, rs = Ra * ss;
+            const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
+            pa = w3_sel(act & ok, pn, pa);
+        }
         pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
+        /* refine_pair: lanes still moving */
+        for (int it = 0; it < DEM_PROJ_ITERS; it++) {
+            const w3 qa = disk_closest4(ca, na, Ra, pb);
+            const w3 dq = w3_sub(qa, pa);
+            const dem_v4 mv = w3_dot(dq, dq);
+            pa = w3_sel(act, qa, pa);
+            act &= ~(dem_m4)(mv < DEM_B4(1e-12));
+            if (!m4_any(act)) break;
+            pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
+        }
     }
     /* edge_tail in the lanes: the gap, the sample, combine_one and
      * dem_tangential (dem_force.h), each branch a lane select; a touching
