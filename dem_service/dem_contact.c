@@ -1054,6 +1054,42 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
  * tilted starts; the start from b's rim needs |na.nb| < 0.999), so the
  * contact is that one sample, its force law combine_one. What is saved:
  * the entry's geometry again, the stacked test, the tilt test. */
+/* The one-sample law of the edge pairs: combine_one's law (dem_force.h,
+ * docs/model.md part 3 "One sample") written with both arms of the sample
+ * x, ra = x - ca and rb = x - cb: the relative velocity
+ * (va - vb) + wa x ra - wb x rb, the torques on a ra x F, on b F x rb
+ * (= -(ra + (ca - cb)) x F, combine_one's form). The same law to rounding,
+ * two cross products fewer; pair_edge4 does these operations lane-wise. */
+static inline __attribute__((always_inline)) void edge_law(const dem *d, double del, ij_vec3 x, ij_vec3 n,
+                                                           ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma,
+                                                           ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb,
+                                                           ij_vec3 *hist, dem_contact_out *o)
+{
+    const double kn = d->P.kn;
+    const double meff = ma * mb / (ma + mb);
+    const double cn = 2.0 * d->zeta * sqrt(meff * kn);
+    const ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
+    const ij_vec3 vrel = v3_sub(v3_add(v3_sub(va, vb), v3_cross(wa, ra)), v3_cross(wb, rb));
+    const double vapp = -v3_dot(vrel, n);
+    double fe = kn * del, fd = cn * vapp;
+    if (fe + fd < 0) fd = -fe; /* no tension */
+    const ij_vec3 rn = v3_cross(ra, n), rbn = v3_cross(rb, n);
+    o->touching = 1;
+    o->overlap = del;
+    o->f_el = v3_scale(n, fe);
+    o->f_damp = v3_scale(n, fd);
+    o->t_el = v3_scale(rn, fe);
+    o->t_damp = v3_scale(rn, fd);
+    o->e_el = 0.5 * fe * del;
+    o->tb_el = v3_scale(rbn, -fe);
+    o->tb_damp = v3_scale(rbn, -fd);
+    const double ct = cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
+    const ij_vec3 F = dem_tangential(d, vrel, n, d->P.mu_ice * (fe + fd), ct, hist, &o->e_t);
+    o->f_t = F;
+    o->t_t = v3_cross(ra, F);
+    o->tb_t = v3_cross(F, rb);
+}
+
 /* pair_edge after the closest pair (pa, pb): the gap, the sample, the law */
 static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, int j, ij_vec3 pa, ij_vec3 pb,
                                                             ij_vec3 *hist, dem_contact_out *o)
@@ -1073,8 +1109,7 @@ static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, 
     }
     const ij_vec3 n = dist0 > 1e-12 ? v3_scale(r0, 1.0 / dist0) : v3_unit_or(v3_neg(dab), 1e-12, nb);
     const ij_vec3 x = v3_axpy(v3_scale(v3_add(pa, pb), 0.5), hds, n);
-    combine_one(d, -gap0, v3_sub(x, ca), n, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass,
-                d->P.mu_ice, hist, o);
+    edge_law(d, -gap0, x, n, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, hist, o);
     return 1;
 }
 
@@ -1107,7 +1142,7 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
     w3 dd = w3_subs(q, w3_dot(q, n), n);
     const dem_v4 r2 = w3_dot(dd, dd);
     const dem_m4 big = r2 > R * R;
-    if (m4_any(big)) dd = w3_sel(big, w3_scale(dd, R / v4_sqrt(r2)), dd);
+    dd = w3_sel(big, w3_scale(dd, R / v4_sqrt(r2)), dd); /* no branch: rim points project outside */
     return w3_add(c, dd);
 }
 
@@ -1212,51 +1247,50 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
     const w3 r0 = w3_sub(pa, pb);
     const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
-    const dem_m4 nlm = (dem_m4){-1, nl > 1 ? -1 : 0, nl > 2 ? -1 : 0, nl > 3 ? -1 : 0};
     const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
-    const int tb = m4_bits(tch & far & nlm), rareb = m4_bits(tch & ~far & nlm);
-    for (int l = 0; l < nl; l++) {
-        if (tb >> l & 1) continue;
-        if (rareb >> l & 1) {
-            res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
-            continue;
+    const int used = (1 << nl) - 1, tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
+    if (tb != used) {
+        for (int l = 0; l < nl; l++) {
+            if (tb >> l & 1) continue;
+            if (rareb >> l & 1) {
+                res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
+                continue;
+            }
+            res[l] = 0;
+            if (gap0[l] > 0)
+                *q[l]->hist = v3(0, 0, 0); /* apart */
+            else
+                dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
         }
-        res[l] = 0;
-        if (gap0[l] > 0)
-            *q[l]->hist = v3(0, 0, 0); /* apart */
-        else
-            dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
+        if (!tb) return;
     }
-    if (!tb) return;
     const w3 n = w3_scale(r0, one / dist0);
     const w3 pm = w3_add(pa, pb);
     const w3 x = {DEM_B4(0.5) * pm.x + hds * n.x, DEM_B4(0.5) * pm.y + hds * n.y, DEM_B4(0.5) * pm.z + hds * n.z};
-    /* combine_one */
+    /* edge_law */
     const dem_v4 del = -gap0;
-    const w3 r = w3_sub(x, ca);
+    const w3 ra = w3_sub(x, ca), rb = w3_sub(x, cb);
     const dem_v4 kn = DEM_B4(d->P.kn), ma = GA(mass), mb = GB(mass);
     const dem_v4 meff = ma * mb / (ma + mb);
     const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(meff * kn);
-    const w3 dcab = w3_sub(ca, cb);
     const w3 va = GV3(v, 0), wa = GV3(ww, 0), vb = GV3(v, 1), wb = GV3(ww, 1);
-    const w3 v0 = w3_sub(va, w3_add(vb, w3_cross(wb, dcab)));
-    const w3 vrel = w3_add(v0, w3_cross(w3_sub(wa, wb), r));
+    const w3 vrel = w3_sub(w3_add(w3_sub(va, vb), w3_cross(wa, ra)), w3_cross(wb, rb));
     const dem_v4 vapp = -w3_dot(vrel, n);
     const dem_v4 fe = kn * del;
     dem_v4 fd = cn * vapp;
     fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
-    const w3 rn = w3_cross(r, n);
+    const w3 rn = w3_cross(ra, n), rbn = w3_cross(rb, n);
     const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
     const dem_v4 e_el = DEM_B4(0.5) * fe * del;
-    const w3 Bel = w3_neg(w3_add(Tel, w3_cross(dcab, Fel))), Bd = w3_neg(w3_add(Td, w3_cross(dcab, Fd)));
+    const w3 Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
     const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
     /* dem_tangential */
     const double kt = d->P.kn * d->P.kt_ratio;
     w3 h, Ft;
     dem_v4 e_t;
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
-    const w3 Tt = w3_cross(r, Ft);
-    const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
+    const w3 Tt = w3_cross(ra, Ft);
+    const w3 Bt = w3_cross(Ft, rb);
     {   /* the first 24 doubles of the record, transposed (as stacked_fast4) */
         const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
                                  Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
