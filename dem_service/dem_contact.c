@@ -1146,6 +1146,39 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
     return w3_add(c, dd);
 }
 
+/* The lane code's records: four rows of lanes (r0 .. r3, lane l the l-th
+ * pair's) transposed into four doubles of each pair, stored at o[l] + off
+ * (edge_rows4), or three (edge_rows3: a masked store, the fourth double
+ * left). pair_edge4's own form of store_rows4: the whole record (tb_t,
+ * e_el, e_t, overlap too) and the spring, each group stored as soon as it is
+ * made (an array of 24 rows was kept in memory) and no branch per lane. */
+static inline __attribute__((always_inline)) void edge_rows4(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
+                                                             dem_v4 r2, dem_v4 r3)
+{
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r3), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r3);
+    _mm256_storeu_pd(o[0] + off, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_storeu_pd(o[1] + off, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_storeu_pd(o[2] + off, _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_storeu_pd(o[3] + off, _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+static inline __attribute__((always_inline)) void edge_rows3(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
+                                                             dem_v4 r2)
+{
+    const __m256i m = _mm256_setr_epi64x(-1, -1, -1, 0);
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r2), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r2);
+    _mm256_maskstore_pd(o[0] + off, m, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_maskstore_pd(o[1] + off, m, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_maskstore_pd(o[2] + off, m, _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_maskstore_pd(o[3] + off, m, _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+_Static_assert(offsetof(dem_contact_out, tb_t) == 24 * sizeof(double) &&
+                   offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
+                   offsetof(dem_contact_out, e_t) == 31 * sizeof(double) &&
+                   offsetof(dem_contact_out, overlap) == 32 * sizeof(double),
+               "dem_contact_out: tb_t at 24, e_el, e_t, overlap at 30 .. 32 doubles");
+
 /* pair_edge for four queued pairs in the lanes (a partial block padded with
  * repeats of its first pair; only the first nl lanes are used): the Newton
  * start (rim_newton's tests as lane masks) and the refinement (refine_pair:
@@ -1291,22 +1324,29 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
     const w3 Tt = w3_cross(ra, Ft);
     const w3 Bt = w3_cross(Ft, rb);
-    {   /* the first 24 doubles of the record, transposed (as stacked_fast4) */
-        const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
-                                 Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
-        store_rows4(q, rows, tb);
+    /* the records: each group of four doubles transposed and stored as soon
+     * as it is made; lanes that do not touch (and the repeats of a partial
+     * block) write into a scratch record instead (no branch per lane) */
+    dem_contact_out scratch;
+    ij_vec3 scratch_h;
+    double *o[4], *hp[4];
+    for (int l = 0; l < 4; l++) {
+        const int t = tb >> l & 1;
+        o[l] = (double *)(void *)(t ? q[l]->o : &scratch);
+        hp[l] = (double *)(void *)(t ? q[l]->hist : &scratch_h);
     }
-    for (int l = 0; l < nl; l++) {
-        if (!(tb >> l & 1)) continue;
-        dem_contact_out *o = q[l]->o;
-        *q[l]->hist = w3_lane(h, l);
-        o->touching = 1;
-        o->overlap = del[l];
-        o->e_el = e_el[l];
-        o->e_t = e_t[l];
-        o->tb_t = w3_lane(Bt, l);
-        res[l] = 1;
-    }
+    edge_rows4(o, 0, Fel.x, Fel.y, Fel.z, Fd.x);
+    edge_rows4(o, 4, Fd.y, Fd.z, Ft.x, Ft.y);
+    edge_rows4(o, 8, Ft.z, Tel.x, Tel.y, Tel.z);
+    edge_rows4(o, 12, Td.x, Td.y, Td.z, Tt.x);
+    edge_rows4(o, 16, Tt.y, Tt.z, Bel.x, Bel.y);
+    edge_rows4(o, 20, Bel.z, Bd.x, Bd.y, Bd.z);
+    edge_rows3(o, 24, Bt.x, Bt.y, Bt.z);
+    edge_rows3(o, 30, e_el, e_t, del);
+    edge_rows3(hp, 0, h.x, h.y, h.z);
+    for (int l = 0; l < 4; l++) ((dem_contact_out *)(void *)o[l])->touching = 1;
+    for (int l = 0; l < nl; l++)
+        if (tb >> l & 1) res[l] = 1;
 #undef GA
 #undef GB
 #undef GV3
