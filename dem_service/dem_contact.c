@@ -1282,6 +1282,7 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
     const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
     const int used = (1 << nl) - 1, tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
+    for (int l = 0; l < 4; l++) res[l] = tb >> l & 1; /* the other lanes' below */
     if (tb != used) {
         for (int l = 0; l < nl; l++) {
             if (tb >> l & 1) continue;
@@ -1289,7 +1290,6 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
                 res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
                 continue;
             }
-            res[l] = 0;
             if (gap0[l] > 0)
                 *q[l]->hist = v3(0, 0, 0); /* apart */
             else
@@ -1345,8 +1345,6 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     edge_rows3(o, 30, e_el, e_t, del);
     edge_rows3(hp, 0, h.x, h.y, h.z);
     for (int l = 0; l < 4; l++) ((dem_contact_out *)(void *)o[l])->touching = 1;
-    for (int l = 0; l < nl; l++)
-        if (tb >> l & 1) res[l] = 1;
 #undef GA
 #undef GB
 #undef GV3
