@@ -163,7 +163,8 @@ static int batch_check(dem *d, const batch_set *bs)
  * converged closest pair, found here by alternating projections from the
  * rim points towards the other centre until the point moves less than
  * 1e-13 m. Tolerance 1e-5 of the force scale kn 5 cm: the code's pair
- * stops when its point moves less than 1 um (after the Newton start), so it
+ * stops when its point moves less than 1 um (on the first round trip from
+ * the rim point towards the other centre, else after the Newton start), so it
  * is a few um off at most (the projections contract by ~0.4-0.6 an
  * iteration along the rims); the normal is then off by ~1e-5 rad at most
  * (distances of 0.4 m and more), the gap by far less (it is stationary at
@@ -175,6 +176,7 @@ static int batch_check(dem *d, const batch_set *bs)
  * depend on its lane or block), and their records with the loaded spring
  * into *hash (the same in the AVX and baseline builds). Returns the pairs
  * compared. */
+static int edge_trips[2]; /* pairs the code's round trip moves 1 um or more, less */
 static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e, double *worst_law, batch_set *bs,
                       int *nbatch, unsigned long long *hash)
 {
@@ -182,7 +184,10 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
     for (int k = 0; k < 20000 && used < 2000; k++) {
         double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
         double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
-        ij_vec3 na = tilted(1.2), nb = tilted(1.2);
+        /* tilts up to 1.2 deg each, every other pair up to 0.05 deg (as most
+         * of the jam's: the code's first round trip stops there) */
+        const double tmax = k & 1 ? 0.05 : 1.2;
+        ij_vec3 na = tilted(tmax), nb = tilted(tmax);
         if (urand() < 0.5) nb = v3_neg(nb); /* either side up */
         double ph = 2 * M_PI * urand();
         /* overlaps up to 5 cm (the jam's are mm to cm), heights up to
@@ -196,6 +201,9 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
         /* the converged closest pair */
         int in;
         ij_vec3 pa = v3_add(ca, v3_scale(uA, Ra / v3_norm(uA))), pb = proj(cb, nb, Rb, pa, &in);
+        /* the code takes the first round trip when it moves the point less
+         * than 1 um, else the Newton start: both kinds are among the pairs */
+        const int trip = v3_norm(v3_sub(proj(ca, na, Ra, pb, &in), pa)) < 1e-6;
         for (int it = 0; it < 100000; it++) {
             ij_vec3 q = proj(ca, na, Ra, pb, &in);
             double mv = v3_norm(v3_sub(q, pa));
@@ -211,6 +219,7 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
         gp[0] = dist - (sa + sb);
         pt[0] = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(nr[0], 0.5 * (sb - sa)));
         if (!(gp[0] < -1e-4)) continue; /* touching by more than 0.1 mm */
+        edge_trips[trip]++;
         ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 hs = v3_scale(runit(), d->P.kn * 1e-3 * urand()); /* a loaded tangential spring */
@@ -441,11 +450,14 @@ int main(void)
     printf("edge-to-edge pairs: %d compared; worst relative differences against the converged pair: force %.3g, "
            "torque %.3g, energy %.3g; combine_one against the general law (1 and 3 equal samples): %.3g\n",
            nedge, ef, et, ee, el);
+    printf("edge-to-edge pairs stopped on the first round trip: %d, with the Newton start: %d\n", edge_trips[1],
+           edge_trips[0]);
     printf("edge batches: %d sets of %d pairs (7 edge-to-edge, 1 stacked), each in %d orders and splits, "
            "bit-identical to one at a time; hash of the edge records: %016llx\n",
            nebatch, NBATCH, NORDERS, ehash);
     IJ_CHECK(nebatch > 100);
     IJ_CHECK(nedge > 1000);
+    IJ_CHECK(edge_trips[0] > 20 && edge_trips[1] > 20);
     IJ_CHECK(ef < 1e-5);
     IJ_CHECK(et < 1e-5);
     IJ_CHECK(ee < 1e-5);
