@@ -127,6 +127,8 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
 }
 
 static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, int j, ij_vec3 pa, ij_vec3 pb,
+                                                            ij_vec3 *hist, dem_contact_out *o);
 
 /* Start of the closest-pair refinement of pair_general: one Newton step on
  * F(s, t) = |pa(s) - pb(t)|^2 / 2 over the two rim angles,
@@ -847,6 +849,55 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
 #endif /* __AVX__ */
 
 
+/* The closest pair of two disks rim against rim by Newton's method on the
+ * two rim angles: rim_newton's step (docs/model.md part 3, "Closest points
+ * of two disks"), iterated, each time from the rim frames turned to the new
+ * angles (ua' = cos s ua + sin s va, va' = cos s va - sin s ua, the same on
+ * b with t; cos, sin to s^8: 4e-10 at 0.25), from the rim points towards
+ * the other centre; at most 4 steps, stopped after a step of less than
+ * 10 um on both rims (Newton converges quadratically: the next step would
+ * be ~(10 um)^2 / R, far below the test). Then refine_pair's test: the round trip pb = P_b(pa),
+ * pa' = P_a(pb) must move pa less than 1 um (a near fixed point of the
+ * alternating projections is a closest pair of the convex disks, however it
+ * was found); returns 1 with (pa', pb) then, 0 when a step fails (H not
+ * positive definite, a step of 0.25 rad or more) or the test does (the
+ * closest pair is not rim against rim, or not reached). */
+static int edge_newton(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb, ij_vec3 dab,
+                       ij_vec3 *pap, ij_vec3 *pbp)
+{
+    const ij_vec3 u = v3_perp(dab, na), w = v3_perp(v3_neg(dab), nb);
+    const double um = v3_norm(u), wm = v3_norm(w);
+    if (!(um > 1e-9 * Ra) || !(wm > 1e-9 * Rb)) return 0;
+    ij_vec3 ua = v3_scale(u, 1.0 / um), ub = v3_scale(w, 1.0 / wm);
+    ij_vec3 va = v3_cross(na, ua), vb = v3_cross(nb, ub);
+    for (int it = 0; it < 4; it++) {
+        const ij_vec3 r = v3_sub(v3_axpy(ca, Ra, ua), v3_axpy(cb, Rb, ub));
+        const double g1 = Ra * v3_dot(r, va), g2 = -Rb * v3_dot(r, vb);
+        const double h11 = Ra * (Ra - v3_dot(r, ua)), h22 = Rb * (Rb + v3_dot(r, ub));
+        const double h12 = -Ra * Rb * v3_dot(va, vb);
+        const double det = h11 * h22 - h12 * h12;
+        if (!(h11 > 0) || !(det > 1e-12 * h11 * h22)) return 0;
+        const double s = (h12 * g2 - h22 * g1) / det, t = (h12 * g1 - h11 * g2) / det;
+        if (!(fabs(s) < 0.25) || !(fabs(t) < 0.25)) return 0;
+        const double s2 = s * s, t2 = t * t;
+        const double cs = 1 - s2 * (0.5 - s2 * (1.0 / 24 - s2 * (1.0 / 720)));
+        const double ss = s * (1 - s2 * (1.0 / 6 - s2 * (1.0 / 120 - s2 * (1.0 / 5040))));
+        const double ct = 1 - t2 * (0.5 - t2 * (1.0 / 24 - t2 * (1.0 / 720)));
+        const double st = t * (1 - t2 * (1.0 / 6 - t2 * (1.0 / 120 - t2 * (1.0 / 5040))));
+        const ij_vec3 ua1 = v3_add(v3_scale(ua, cs), v3_scale(va, ss)), ub1 = v3_add(v3_scale(ub, ct), v3_scale(vb, st));
+        va = v3_sub(v3_scale(va, cs), v3_scale(ua, ss));
+        vb = v3_sub(v3_scale(vb, ct), v3_scale(ub, st));
+        ua = ua1;
+        ub = ub1;
+        if (fabs(s) * Ra < 1e-5 && fabs(t) * Rb < 1e-5) break; /* the next one ~(1e-5)^2 / R */
+    }
+    const ij_vec3 pa = v3_axpy(ca, Ra, ua), pb = disk_closest(cb, nb, Rb, pa), qa = disk_closest(ca, na, Ra, pb);
+    if (!(v3_norm2(v3_sub(qa, pa)) < 1e-12)) return 0;
+    *pap = qa;
+    *pbp = pb;
+    return 1;
+}
+
 /* Every pair that is not a stacked fast-path pair: the rare stacked cases
  * (one projection inside the other, centres on one axis) and the closest
  * pair of the general path. Not inlined (see stacked_fast). */
@@ -966,6 +1017,16 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
          * contact energy (envelope theorem), so the contact is conservative;
          * a rim point only "towards the other centre" is not, once floes tilt
          * or raft (this was the dominant energy-balance error). */
+        /* Stacked with the projections apart (0.9 < |na.nb| < 0.999: the
+         * near-coplanar ones are pair_edge's): tilted neighbours edge to
+         * edge. The cores are disjoint convex disks, their closest pair is
+         * unique: when Newton's method on the rim angles reaches it (the
+         * 1 um test), that pair is the contact's one sample (edge_tail: the
+         * edge pairs' law), else the samples below. */
+        if (fabs(cab) > 0.9) {
+            ij_vec3 qa, qb;
+            if (edge_newton(ca, na, Ra, cb, nb, Rb, dab, &qa, &qb)) return edge_tail(d, i, j, qa, qb, hist, o);
+        }
         ij_vec3 pa[DEM_MAXS], pb[DEM_MAXS];
         ij_vec3 u = v3_perp(dab, na);
         double um = v3_norm(u);

@@ -290,6 +290,74 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
     return used;
 }
 
+/* Tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the projections
+ * apart: pair_general's Newton path, ninth round): the cores are disjoint
+ * convex disks with a unique closest pair, and the contact is one sample
+ * there. Against dem_combine on the closest pair converged by alternating
+ * projections (1e-13 m), for pairs whose closest pair lies within 0.1 rad
+ * of the line of centres on both rims (where Newton's method from the rim
+ * points towards the other centre converges): the same tolerance as the
+ * near-coplanar pairs (the same 1 um test decides). Returns the pairs. */
+static int tilted_edge_check(dem *d, double *worst)
+{
+    int used = 0;
+    for (int k = 0; k < 200000 && used < 1000; k++) {
+        double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
+        double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
+        ij_vec3 na = tilted(12), nb = tilted(12);
+        if (urand() < 0.5) nb = v3_neg(nb);
+        double ph = 2 * M_PI * urand();
+        double hz = 0.3 * sa * (2 * urand() - 1), dc = sa + sb - 0.05 * urand();
+        double off = Ra + Rb + sqrt(fmax(dc * dc - hz * hz, 1e-6));
+        ij_vec3 ca = v3(0, 0, 0), dab = v3(off * cos(ph), off * sin(ph), hz), cb = v3_add(ca, dab);
+        double cab = v3_dot(na, nb), hn = v3_dot(dab, na);
+        ij_vec3 uA = v3_sub(dab, v3_scale(na, hn));
+        if (!(fabs(cab) > 0.9 && fabs(cab) < 0.999 && v3_norm2(uA) >= (Ra + Rb) * (Ra + Rb))) continue;
+        int in;
+        ij_vec3 pa = v3_add(ca, v3_scale(uA, Ra / v3_norm(uA))), pb = proj(cb, nb, Rb, pa, &in);
+        for (int it = 0; it < 1000000; it++) {
+            ij_vec3 q = proj(ca, na, Ra, pb, &in);
+            double mv = v3_norm(v3_sub(q, pa));
+            pa = q;
+            pb = proj(cb, nb, Rb, pa, &in);
+            if (mv < 1e-13) break;
+        }
+        /* the rim angles of the closest pair from the line of centres */
+        ij_vec3 uB = v3_sub(v3_neg(dab), v3_scale(nb, v3_dot(v3_neg(dab), nb)));
+        double ea = v3_dot(v3_sub(pa, ca), uA) / (v3_norm(v3_sub(pa, ca)) * v3_norm(uA));
+        double eb = v3_dot(v3_sub(pb, cb), uB) / (v3_norm(v3_sub(pb, cb)) * v3_norm(uB));
+        if (!(ea > cos(0.1) && eb > cos(0.1)) || in) continue;
+        ij_vec3 pt[1], nr[1];
+        double gp[1];
+        ij_vec3 r = v3_sub(pa, pb);
+        double dist = v3_norm(r);
+        nr[0] = v3_scale(r, 1.0 / dist);
+        gp[0] = dist - (sa + sb);
+        pt[0] = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(nr[0], 0.5 * (sb - sa)));
+        if (!(gp[0] < -1e-4)) continue;
+        ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
+        ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
+        ij_vec3 hs = v3_scale(runit(), d->P.kn * 1e-3 * urand());
+        set_pair(d, ca, na, Ra, sa, va, wa, cb, nb, Rb, sb, vb, wb);
+        ij_vec3 h1 = hs, h2 = hs;
+        dem_contact_out o1, o2;
+        memset(&o1, 0, sizeof o1);
+        memset(&o2, 0, sizeof o2);
+        int t1 = dem_pair_contact(d, 0, 1, &h1, &o1);
+        dem_combine(d, 1, pt, nr, gp, ca, va, wa, d->geo[0].mass, cb, vb, wb, d->geo[1].mass, d->P.mu_ice, &h2, &o2);
+        IJ_CHECK(t1 == 1 && o2.touching == 1);
+        used++;
+        double fs = d->P.kn * 0.05, ts = fs * (Ra + Rb);
+        ij_vec3 df[] = {v3_sub(o1.f_el, o2.f_el), v3_sub(o1.f_damp, o2.f_damp), v3_sub(o1.f_t, o2.f_t),
+                        v3_sub(h1, h2)};
+        ij_vec3 dt[] = {v3_sub(o1.t_el, o2.t_el),   v3_sub(o1.t_damp, o2.t_damp), v3_sub(o1.t_t, o2.t_t),
+                        v3_sub(o1.tb_el, o2.tb_el), v3_sub(o1.tb_damp, o2.tb_damp), v3_sub(o1.tb_t, o2.tb_t)};
+        for (int q = 0; q < 4; q++) *worst = fmax(*worst, v3_norm(df[q]) / fs);
+        for (int q = 0; q < 6; q++) *worst = fmax(*worst, v3_norm(dt[q]) / ts);
+    }
+    return used;
+}
+
 int main(void)
 {
     ij_test_seed(777);
@@ -462,6 +530,12 @@ int main(void)
     IJ_CHECK(et < 1e-5);
     IJ_CHECK(ee < 1e-5);
     IJ_CHECK(el < 1e-12);
+    double tw = 0;
+    int ntilt = tilted_edge_check(d, &tw);
+    printf("tilted edge-to-edge pairs (2.6-24 deg): %d compared; worst relative difference against one sample at "
+           "the converged pair: %.3g\n", ntilt, tw);
+    IJ_CHECK(ntilt > 500);
+    IJ_CHECK(tw < 1e-5);
     fixture_close(&f);
     return ij_test_finish("dem_pairs");
 }
