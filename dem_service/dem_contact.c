@@ -855,8 +855,9 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
  * angles (ua' = cos s ua + sin s va, va' = cos s va - sin s ua, the same on
  * b with t; cos, sin to s^8: 4e-10 at 0.25), from the rim points towards
  * the other centre; at most 4 steps, stopped after a step of less than
- * 10 um on both rims (Newton converges quadratically: the next step would
- * be ~(10 um)^2 / R, far below the test). Then refine_pair's test: the round trip pb = P_b(pa),
+ * 0.1 mm on both rims (Newton converges quadratically: the next step would
+ * be ~(0.1 mm)^2 / R, far below the test); the two rims side by side in
+ * two-lane vectors (SSE2, both builds). Then refine_pair's test: the round trip pb = P_b(pa),
  * pa' = P_a(pb) must move pa less than 1 um (a near fixed point of the
  * alternating projections is a closest pair of the convex disks, however it
  * was found); returns 1 with (pa', pb) then, 0 when a step fails (H not
@@ -868,29 +869,40 @@ static int edge_newton(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb
     const ij_vec3 u = v3_perp(dab, na), w = v3_perp(v3_neg(dab), nb);
     const double um = v3_norm(u), wm = v3_norm(w);
     if (!(um > 1e-9 * Ra) || !(wm > 1e-9 * Rb)) return 0;
-    ij_vec3 ua = v3_scale(u, 1.0 / um), ub = v3_scale(w, 1.0 / wm);
-    ij_vec3 va = v3_cross(na, ua), vb = v3_cross(nb, ub);
+    const ij_vec3 ua0 = v3_scale(u, 1.0 / um), ub0 = v3_scale(w, 1.0 / wm);
+    const ij_vec3 va0 = v3_cross(na, ua0), vb0 = v3_cross(nb, ub0);
+    /* the two rims side by side in two-lane vectors (lane 0 a's, lane 1
+     * b's): frames U, V, radii, centres */
+    typedef double v2 __attribute__((vector_size(16)));
+    v2 Ux = {ua0.x, ub0.x}, Uy = {ua0.y, ub0.y}, Uz = {ua0.z, ub0.z};
+    v2 Vx = {va0.x, vb0.x}, Vy = {va0.y, vb0.y}, Vz = {va0.z, vb0.z};
+    const v2 Rv = {Ra, Rb}, sg = {1.0, -1.0};
+    const v2 Cx = {ca.x, cb.x}, Cy = {ca.y, cb.y}, Cz = {ca.z, cb.z};
     for (int it = 0; it < 4; it++) {
-        const ij_vec3 r = v3_sub(v3_axpy(ca, Ra, ua), v3_axpy(cb, Rb, ub));
-        const double g1 = Ra * v3_dot(r, va), g2 = -Rb * v3_dot(r, vb);
-        const double h11 = Ra * (Ra - v3_dot(r, ua)), h22 = Rb * (Rb + v3_dot(r, ub));
-        const double h12 = -Ra * Rb * v3_dot(va, vb);
-        const double det = h11 * h22 - h12 * h12;
-        if (!(h11 > 0) || !(det > 1e-12 * h11 * h22)) return 0;
-        const double s = (h12 * g2 - h22 * g1) / det, t = (h12 * g1 - h11 * g2) / det;
+        const v2 Px = Cx + Rv * Ux, Py = Cy + Rv * Uy, Pz = Cz + Rv * Uz; /* pa, pb */
+        const double rx = Px[0] - Px[1], ry = Py[0] - Py[1], rz = Pz[0] - Pz[1];
+        const v2 Rx = {rx, rx}, Ry = {ry, ry}, Rz = {rz, rz};
+        const v2 rV = Rx * Vx + Ry * Vy + Rz * Vz, rU = Rx * Ux + Ry * Uy + Rz * Uz; /* r.va, r.vb; r.ua, r.ub */
+        const v2 g = sg * Rv * rV;                                                 /* g1, g2 */
+        const v2 h = Rv * (Rv - sg * rU);                                          /* h11, h22 */
+        const double h12 = -Ra * Rb * (Vx[0] * Vx[1] + Vy[0] * Vy[1] + Vz[0] * Vz[1]);
+        const double det = h[0] * h[1] - h12 * h12;
+        if (!(h[0] > 0) || !(det > 1e-12 * h[0] * h[1])) return 0;
+        const double s = (h12 * g[1] - h[1] * g[0]) / det, t = (h12 * g[0] - h[0] * g[1]) / det;
         if (!(fabs(s) < 0.25) || !(fabs(t) < 0.25)) return 0;
-        const double s2 = s * s, t2 = t * t;
-        const double cs = 1 - s2 * (0.5 - s2 * (1.0 / 24 - s2 * (1.0 / 720)));
-        const double ss = s * (1 - s2 * (1.0 / 6 - s2 * (1.0 / 120 - s2 * (1.0 / 5040))));
-        const double ct = 1 - t2 * (0.5 - t2 * (1.0 / 24 - t2 * (1.0 / 720)));
-        const double st = t * (1 - t2 * (1.0 / 6 - t2 * (1.0 / 120 - t2 * (1.0 / 5040))));
-        const ij_vec3 ua1 = v3_add(v3_scale(ua, cs), v3_scale(va, ss)), ub1 = v3_add(v3_scale(ub, ct), v3_scale(vb, st));
-        va = v3_sub(v3_scale(va, cs), v3_scale(ua, ss));
-        vb = v3_sub(v3_scale(vb, ct), v3_scale(ub, st));
-        ua = ua1;
-        ub = ub1;
-        if (fabs(s) * Ra < 1e-5 && fabs(t) * Rb < 1e-5) break; /* the next one ~(1e-5)^2 / R */
+        const v2 st = {s, t}, st2 = st * st;
+        const v2 c = 1 - st2 * (0.5 - st2 * (1.0 / 24 - st2 * (1.0 / 720)));
+        const v2 sn = st * (1 - st2 * (1.0 / 6 - st2 * (1.0 / 120 - st2 * (1.0 / 5040))));
+        const v2 Ux1 = Ux * c + Vx * sn, Uy1 = Uy * c + Vy * sn, Uz1 = Uz * c + Vz * sn;
+        Vx = Vx * c - Ux * sn;
+        Vy = Vy * c - Uy * sn;
+        Vz = Vz * c - Uz * sn;
+        Ux = Ux1;
+        Uy = Uy1;
+        Uz = Uz1;
+        if (fabs(s) * Ra < 1e-4 && fabs(t) * Rb < 1e-4) break; /* the next one ~(1e-4)^2 / R */
     }
+    const ij_vec3 ua = v3(Ux[0], Uy[0], Uz[0]);
     const ij_vec3 pa = v3_axpy(ca, Ra, ua), pb = disk_closest(cb, nb, Rb, pa), qa = disk_closest(ca, na, Ra, pb);
     if (!(v3_norm2(v3_sub(qa, pa)) < 1e-12)) return 0;
     *pap = qa;
