@@ -1059,7 +1059,8 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
          * no more starts below, the contact is this one sample. Its force
          * law in closed form (combine_one: the same force as combine_impl
          * with one sample, to rounding), the sample's distance and normal
-         * from the test above. Nearly all the jam's edge-to-edge pairs. */
+         * from the test above. (The entry sends these pairs to pair_edge;
+         * here only when edge_newton failed for one.) */
         if (!(fabs(cab) < 0.999)) {
             ij_vec3 w = v3_perp(nb, na);
             if (!(v3_norm(w) > 0.05)) {
@@ -1120,13 +1121,15 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
 /* Near-coplanar in-layer neighbours edge to edge, straight from the entry:
  * |na.nb| >= 0.999 and the projections apart in a's plane (|uA| >= Ra + Rb,
  * uA = dab in a's plane (a pointer: by value it was copied on the stack),
- * um2 = |uA|^2). pair_general does the same for
- * such a pair, operation for operation (the same result, bit for bit): its
- * closest pair from the Newton start and the refinement, and then no more
- * starts (|na x nb|^2 = 1 - (na.nb)^2 <= 0.002, below the 0.05^2 of the
- * tilted starts; the start from b's rim needs |na.nb| < 0.999), so the
- * contact is that one sample, its force law combine_one. What is saved:
- * the entry's geometry again, the stacked test, the tilt test. */
+ * um2 = |uA|^2). The closest pair of the two disks (the first round trip
+ * of the refinement from the rim point towards b's centre; when it moved
+ * the point 1 um or more, rim_newton's start and refine_pair, as
+ * pair_general's), and no more starts (|na x nb|^2 = 1 - (na.nb)^2 <= 0.002,
+ * below the 0.05^2 of the tilted starts; the start from b's rim needs
+ * |na.nb| < 0.999), so the contact is that one sample, its force law
+ * edge_law (combine_one's, to rounding). What is saved against
+ * pair_general: the entry's geometry again, the stacked test, the tilt
+ * test, the Newton step for most pairs. */
 /* The one-sample law of the edge pairs: combine_one's law (dem_force.h,
  * docs/model.md part 3 "One sample") written with both arms of the sample
  * x, ra = x - ca and rb = x - cb: the relative velocity
@@ -1253,10 +1256,11 @@ _Static_assert(offsetof(dem_contact_out, tb_t) == 24 * sizeof(double) &&
                "dem_contact_out: tb_t at 24, e_el, e_t, overlap at 30 .. 32 doubles");
 
 /* pair_edge for four queued pairs in the lanes (a partial block padded with
- * repeats of its first pair; only the first nl lanes are used): the Newton
- * start (rim_newton's tests as lane masks) and the refinement (refine_pair:
- * a lane that stopped on the 1 um test frozen, the loop until all have
- * stopped or DEM_PROJ_ITERS), then edge_tail (gap, sample, combine_one,
+ * repeats of its first pair; only the first nl lanes are used): the first
+ * round trip; for the lanes it moved 1 um or more the Newton start
+ * (rim_newton's tests as lane masks) and the refinement (refine_pair: a
+ * lane that stopped on the 1 um test frozen, the loop until all have
+ * stopped or DEM_PROJ_ITERS), then edge_tail (gap, sample, edge_law,
  * dem_tangential) with branches as lane selects: every operation that of
  * the scalar pair_edge lane-wise, so a pair's result does not depend on its
  * lane or block (docs/model.md part 3, "Evaluation of the edge pairs"). */
@@ -1345,7 +1349,7 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
             pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
         }
     }
-    /* edge_tail in the lanes: the gap, the sample, combine_one and
+    /* edge_tail in the lanes: the gap, the sample, edge_law and
      * dem_tangential (dem_force.h), each branch a lane select; a touching
      * lane whose closest points coincide (the fallback normal, rare) goes
      * through the scalar edge_tail */
