@@ -127,6 +127,8 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
 }
 
 static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
+static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, int j, ij_vec3 pa, ij_vec3 pb,
+                                                            ij_vec3 *hist, dem_contact_out *o);
 
 /* Start of the closest-pair refinement of pair_general: one Newton step on
  * F(s, t) = |pa(s) - pb(t)|^2 / 2 over the two rim angles,
@@ -1156,6 +1158,67 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
 #endif /* __AVX__ */
 
 
+/* The closest pair of two disks rim against rim by Newton's method on the
+ * two rim angles: rim_newton's step (docs/model.md part 3, "Closest points
+ * of two disks"), iterated, each time from the rim frames turned to the new
+ * angles (ua' = cos s ua + sin s va, va' = cos s va - sin s ua, the same on
+ * b with t; cos, sin to s^8: 4e-10 at 0.25), from the rim points towards
+ * the other centre; at most 4 steps, stopped after a step of less than
+ * 0.1 mm on both rims (Newton converges quadratically: the next step would
+ * be ~(0.1 mm)^2 / R, far below the test); the two rims side by side in
+ * two-lane vectors (SSE2, both builds). Then refine_pair's test: the round trip pb = P_b(pa),
+ * pa' = P_a(pb) must move pa less than 1 um (a near fixed point of the
+ * alternating projections is a closest pair of the convex disks, however it
+ * was found); returns 1 with (pa', pb) then, 0 when a step fails (H not
+ * positive definite, a step of 0.25 rad or more) or the test does (the
+ * closest pair is not rim against rim, or not reached). */
+static int edge_newton(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb, ij_vec3 dab,
+                       ij_vec3 *pap, ij_vec3 *pbp)
+{
+    const ij_vec3 u = v3_perp(dab, na), w = v3_perp(v3_neg(dab), nb);
+    const double um = v3_norm(u), wm = v3_norm(w);
+    if (!(um > 1e-9 * Ra) || !(wm > 1e-9 * Rb)) return 0;
+    const ij_vec3 ua0 = v3_scale(u, 1.0 / um), ub0 = v3_scale(w, 1.0 / wm);
+    const ij_vec3 va0 = v3_cross(na, ua0), vb0 = v3_cross(nb, ub0);
+    /* the two rims side by side in two-lane vectors (lane 0 a's, lane 1
+     * b's): frames U, V, radii, centres */
+    typedef double v2 __attribute__((vector_size(16)));
+    v2 Ux = {ua0.x, ub0.x}, Uy = {ua0.y, ub0.y}, Uz = {ua0.z, ub0.z};
+    v2 Vx = {va0.x, vb0.x}, Vy = {va0.y, vb0.y}, Vz = {va0.z, vb0.z};
+    const v2 Rv = {Ra, Rb}, sg = {1.0, -1.0};
+    const v2 Cx = {ca.x, cb.x}, Cy = {ca.y, cb.y}, Cz = {ca.z, cb.z};
+    for (int it = 0; it < 4; it++) {
+        const v2 Px = Cx + Rv * Ux, Py = Cy + Rv * Uy, Pz = Cz + Rv * Uz; /* pa, pb */
+        const double rx = Px[0] - Px[1], ry = Py[0] - Py[1], rz = Pz[0] - Pz[1];
+        const v2 Rx = {rx, rx}, Ry = {ry, ry}, Rz = {rz, rz};
+        const v2 rV = Rx * Vx + Ry * Vy + Rz * Vz, rU = Rx * Ux + Ry * Uy + Rz * Uz; /* r.va, r.vb; r.ua, r.ub */
+        const v2 g = sg * Rv * rV;                                                 /* g1, g2 */
+        const v2 h = Rv * (Rv - sg * rU);                                          /* h11, h22 */
+        const double h12 = -Ra * Rb * (Vx[0] * Vx[1] + Vy[0] * Vy[1] + Vz[0] * Vz[1]);
+        const double det = h[0] * h[1] - h12 * h12;
+        if (!(h[0] > 0) || !(det > 1e-12 * h[0] * h[1])) return 0;
+        const double s = (h12 * g[1] - h[1] * g[0]) / det, t = (h12 * g[0] - h[0] * g[1]) / det;
+        if (!(fabs(s) < 0.25) || !(fabs(t) < 0.25)) return 0;
+        const v2 st = {s, t}, st2 = st * st;
+        const v2 c = 1 - st2 * (0.5 - st2 * (1.0 / 24 - st2 * (1.0 / 720)));
+        const v2 sn = st * (1 - st2 * (1.0 / 6 - st2 * (1.0 / 120 - st2 * (1.0 / 5040))));
+        const v2 Ux1 = Ux * c + Vx * sn, Uy1 = Uy * c + Vy * sn, Uz1 = Uz * c + Vz * sn;
+        Vx = Vx * c - Ux * sn;
+        Vy = Vy * c - Uy * sn;
+        Vz = Vz * c - Uz * sn;
+        Ux = Ux1;
+        Uy = Uy1;
+        Uz = Uz1;
+        if (fabs(s) * Ra < 1e-4 && fabs(t) * Rb < 1e-4) break; /* the next one ~(1e-4)^2 / R */
+    }
+    const ij_vec3 ua = v3(Ux[0], Uy[0], Uz[0]);
+    const ij_vec3 pa = v3_axpy(ca, Ra, ua), pb = disk_closest(cb, nb, Rb, pa), qa = disk_closest(ca, na, Ra, pb);
+    if (!(v3_norm2(v3_sub(qa, pa)) < 1e-12)) return 0;
+    *pap = qa;
+    *pbp = pb;
+    return 1;
+}
+
 /* Every pair that is not a stacked fast-path pair: the rare stacked cases
  * (one projection inside the other, centres on one axis) and the closest
  * pair of the general path. Not inlined (see stacked_fast). */
@@ -1275,6 +1338,16 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
          * contact energy (envelope theorem), so the contact is conservative;
          * a rim point only "towards the other centre" is not, once floes tilt
          * or raft (this was the dominant energy-balance error). */
+        /* Stacked with the projections apart (0.9 < |na.nb| < 0.999: the
+         * near-coplanar ones are pair_edge's): tilted neighbours edge to
+         * edge. The cores are disjoint convex disks, their closest pair is
+         * unique: when Newton's method on the rim angles reaches it (the
+         * 1 um test), that pair is the contact's one sample (edge_tail: the
+         * edge pairs' law), else the samples below. */
+        if (fabs(cab) > 0.9) {
+            ij_vec3 qa, qb;
+            if (edge_newton(ca, na, Ra, cb, nb, Rb, dab, &qa, &qb)) return edge_tail(d, i, j, qa, qb, hist, o);
+        }
         ij_vec3 pa[DEM_MAXS], pb[DEM_MAXS];
         ij_vec3 u = v3_perp(dab, na);
         double um = v3_norm(u);
@@ -1295,7 +1368,8 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
          * no more starts below, the contact is this one sample. Its force
          * law in closed form (combine_one: the same force as combine_impl
          * with one sample, to rounding), the sample's distance and normal
-         * from the test above. Nearly all the jam's edge-to-edge pairs. */
+         * from the test above. (The entry sends these pairs to pair_edge;
+         * here only when edge_newton failed for one.) */
         if (!(fabs(cab) < 0.999)) {
             ij_vec3 w = v3_perp(nb, na);
             if (!(v3_norm(w) > 0.05)) {
@@ -1356,13 +1430,51 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
 /* Near-coplanar in-layer neighbours edge to edge, straight from the entry:
  * |na.nb| >= 0.999 and the projections apart in a's plane (|uA| >= Ra + Rb,
  * uA = dab in a's plane (a pointer: by value it was copied on the stack),
- * um2 = |uA|^2). pair_general does the same for
- * such a pair, operation for operation (the same result, bit for bit): its
- * closest pair from the Newton start and the refinement, and then no more
- * starts (|na x nb|^2 = 1 - (na.nb)^2 <= 0.002, below the 0.05^2 of the
- * tilted starts; the start from b's rim needs |na.nb| < 0.999), so the
- * contact is that one sample, its force law combine_one. What is saved:
- * the entry's geometry again, the stacked test, the tilt test. */
+ * um2 = |uA|^2). The closest pair of the two disks (the first round trip
+ * of the refinement from the rim point towards b's centre; when it moved
+ * the point 1 um or more, rim_newton's start and refine_pair, as
+ * pair_general's), and no more starts (|na x nb|^2 = 1 - (na.nb)^2 <= 0.002,
+ * below the 0.05^2 of the tilted starts; the start from b's rim needs
+ * |na.nb| < 0.999), so the contact is that one sample, its force law
+ * edge_law (combine_one's, to rounding). What is saved against
+ * pair_general: the entry's geometry again, the stacked test, the tilt
+ * test, the Newton step for most pairs. */
+/* The one-sample law of the edge pairs: combine_one's law (dem_force.h,
+ * docs/model.md part 3 "One sample") written with both arms of the sample
+ * x, ra = x - ca and rb = x - cb: the relative velocity
+ * (va - vb) + wa x ra - wb x rb, the torques on a ra x F, on b F x rb
+ * (= -(ra + (ca - cb)) x F, combine_one's form). The same law to rounding,
+ * two cross products fewer; pair_edge4 does these operations lane-wise. */
+static inline __attribute__((always_inline)) void edge_law(const dem *d, double del, ij_vec3 x, ij_vec3 n,
+                                                           ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma,
+                                                           ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb,
+                                                           ij_vec3 *hist, dem_contact_out *o)
+{
+    const double kn = d->P.kn;
+    const double meff = ma * mb / (ma + mb);
+    const double cn = 2.0 * d->zeta * sqrt(meff * kn);
+    const ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
+    const ij_vec3 vrel = v3_sub(v3_add(v3_sub(va, vb), v3_cross(wa, ra)), v3_cross(wb, rb));
+    const double vapp = -v3_dot(vrel, n);
+    double fe = kn * del, fd = cn * vapp;
+    if (fe + fd < 0) fd = -fe; /* no tension */
+    const ij_vec3 rn = v3_cross(ra, n), rbn = v3_cross(rb, n);
+    o->touching = 1;
+    o->overlap = del;
+    o->f_el = v3_scale(n, fe);
+    o->f_damp = v3_scale(n, fd);
+    o->t_el = v3_scale(rn, fe);
+    o->t_damp = v3_scale(rn, fd);
+    o->e_el = 0.5 * fe * del;
+    o->tb_el = v3_scale(rbn, -fe);
+    o->tb_damp = v3_scale(rbn, -fd);
+    const double ct = cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
+    const ij_vec3 F = dem_tangential(d, vrel, n, d->P.mu_ice * (fe + fd), ct, hist, &o->e_t);
+    o->f_t = F;
+    o->t_t = v3_cross(ra, F);
+    o->tb_t = v3_cross(F, rb);
+}
+
 /* pair_edge after the closest pair (pa, pb): the gap, the sample, the law */
 static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, int j, ij_vec3 pa, ij_vec3 pb,
                                                             ij_vec3 *hist, dem_contact_out *o)
@@ -1382,8 +1494,7 @@ static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, 
     }
     const ij_vec3 n = dist0 > 1e-12 ? v3_scale(r0, 1.0 / dist0) : v3_unit_or(v3_neg(dab), 1e-12, nb);
     const ij_vec3 x = v3_axpy(v3_scale(v3_add(pa, pb), 0.5), hds, n);
-    combine_one(d, -gap0, v3_sub(x, ca), n, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass,
-                d->P.mu_ice, hist, o);
+    edge_law(d, -gap0, x, n, ca, d->v[i], d->ww[i], gi->mass, cb, d->v[j], d->ww[j], gj->mass, hist, o);
     return 1;
 }
 
@@ -1395,10 +1506,17 @@ static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const
     const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca), uA = *uAp;
     const double Ra = gi->r1, Rb = gj->r1;
     const double um = sqrt(um2); /* >= Ra + Rb > 0 */
-    ij_vec3 pa = v3_axpy(ca, Ra / um, uA);
-    rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
-    ij_vec3 pb = disk_closest(cb, nb, Rb, pa);
-    refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    /* the round trip from the rim point towards b's centre; when it moved
+     * the point by 1 um or more, rim_newton's start and refine_pair (as
+     * pair_edge4) */
+    const ij_vec3 pa0 = v3_axpy(ca, Ra / um, uA);
+    ij_vec3 pb = disk_closest(cb, nb, Rb, pa0), pa = disk_closest(ca, na, Ra, pb);
+    if (!(v3_norm2(v3_sub(pa, pa0)) < 1e-12)) {
+        pa = pa0;
+        rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
+        pb = disk_closest(cb, nb, Rb, pa);
+        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
+    }
     return edge_tail(d, i, j, pa, pb, hist, o);
 }
 #else
@@ -1409,71 +1527,138 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
     w3 dd = w3_subs(q, w3_dot(q, n), n);
     const dem_v4 r2 = w3_dot(dd, dd);
     const dem_m4 big = r2 > R * R;
-    if (m4_any(big)) dd = w3_sel(big, w3_scale(dd, R / v4_sqrt(r2)), dd);
+    dd = w3_sel(big, w3_scale(dd, R / v4_sqrt(r2)), dd); /* no branch: rim points project outside */
     return w3_add(c, dd);
 }
 
+/* The lane code's records: four rows of lanes (r0 .. r3, lane l the l-th
+ * pair's) transposed into four doubles of each pair, stored at o[l] + off
+ * (edge_rows4), or three (edge_rows3: a masked store, the fourth double
+ * left). pair_edge4's own form of store_rows4: the whole record (tb_t,
+ * e_el, e_t, overlap too) and the spring, each group stored as soon as it is
+ * made (an array of 24 rows was kept in memory) and no branch per lane. */
+static inline __attribute__((always_inline)) void edge_rows4(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
+                                                             dem_v4 r2, dem_v4 r3)
+{
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r3), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r3);
+    _mm256_storeu_pd(o[0] + off, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_storeu_pd(o[1] + off, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_storeu_pd(o[2] + off, _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_storeu_pd(o[3] + off, _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+static inline __attribute__((always_inline)) void edge_rows3(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
+                                                             dem_v4 r2)
+{
+    const __m256i m = _mm256_setr_epi64x(-1, -1, -1, 0);
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r2), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r2);
+    _mm256_maskstore_pd(o[0] + off, m, _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_maskstore_pd(o[1] + off, m, _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_maskstore_pd(o[2] + off, m, _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_maskstore_pd(o[3] + off, m, _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+_Static_assert(offsetof(dem_contact_out, tb_t) == 24 * sizeof(double) &&
+                   offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
+                   offsetof(dem_contact_out, e_t) == 31 * sizeof(double) &&
+                   offsetof(dem_contact_out, overlap) == 32 * sizeof(double),
+               "dem_contact_out: tb_t at 24, e_el, e_t, overlap at 30 .. 32 doubles");
+
 /* pair_edge for four queued pairs in the lanes (a partial block padded with
- * repeats of its first pair; only the first nl lanes are used): the Newton
- * start (rim_newton's tests as lane masks) and the refinement (refine_pair:
- * a lane that stopped on the 1 um test frozen, the loop until all have
- * stopped or DEM_PROJ_ITERS), then edge_tail (gap, sample, combine_one,
+ * repeats of its first pair; only the first nl lanes are used): the first
+ * round trip; for the lanes it moved 1 um or more the Newton start
+ * (rim_newton's tests as lane masks) and the refinement (refine_pair: a
+ * lane that stopped on the 1 um test frozen, the loop until all have
+ * stopped or DEM_PROJ_ITERS), then edge_tail (gap, sample, edge_law,
  * dem_tangential) with branches as lane selects: every operation that of
  * the scalar pair_edge lane-wise, so a pair's result does not depend on its
  * lane or block (docs/model.md part 3, "Evaluation of the edge pairs"). */
 static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
 {
-#define GQ(f) ((dem_v4){q[0]->f, q[1]->f, q[2]->f, q[3]->f})
-#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
-#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
-#define GV(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
-#define GV3(arr, ij) ((w3){GV(arr, ij, x), GV(arr, ij, y), GV(arr, ij, z)})
+#ifdef __AVX2__
+    /* the floes' fields by AVX2 gathers, one instruction a field for the
+     * four lanes (loads: the same bits as the scalar gathers below) */
+    const __m128i ia = _mm_setr_epi32(q[0]->i, q[1]->i, q[2]->i, q[3]->i);
+    const __m128i jb = _mm_setr_epi32(q[0]->j, q[1]->j, q[2]->j, q[3]->j);
+    const __m128i gs = _mm_set1_epi32(DEM_GEO_STRIDE), v3s = _mm_set1_epi32(3);
+    const __m128i gai = _mm_mullo_epi32(ia, gs), gbi = _mm_mullo_epi32(jb, gs);
+    const __m128i vai = _mm_mullo_epi32(ia, v3s), vbi = _mm_mullo_epi32(jb, v3s);
+    const double *G = (const double *)(const void *)d->geo;
+#define GEO_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
+#define GA(f) ((dem_v4)_mm256_i32gather_pd(G + GEO_OFF(f), gai, 8))
+#define GB(f) ((dem_v4)_mm256_i32gather_pd(G + GEO_OFF(f), gbi, 8))
+#define GVA(arr, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), vai, 8))
+#define GVB(arr, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), vbi, 8))
+#define GV3(arr, ij) (ij == 0 ? (w3){GVA(arr, 0), GVA(arr, 1), GVA(arr, 2)} : (w3){GVB(arr, 0), GVB(arr, 1), GVB(arr, 2)})
+#else
     const dem_geo *a0 = &d->geo[q[0]->i], *a1 = &d->geo[q[1]->i], *a2 = &d->geo[q[2]->i], *a3 = &d->geo[q[3]->i];
     const dem_geo *b0 = &d->geo[q[0]->j], *b1 = &d->geo[q[1]->j], *b2 = &d->geo[q[2]->j], *b3 = &d->geo[q[3]->j];
-    const w3 dab = {GQ(dx), GQ(dy), GQ(dz)};
-    const dem_v4 hn = GQ(hn);
+#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
+#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
+#define GVL(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
+#define GV3(arr, ij) (ij == 0 ? (w3){GVL(arr, i, x), GVL(arr, i, y), GVL(arr, i, z)} \
+                              : (w3){GVL(arr, j, x), GVL(arr, j, y), GVL(arr, j, z)})
+#endif
     const w3 ca = {GA(x.x), GA(x.y), GA(x.z)}, cb = {GB(x.x), GB(x.y), GB(x.z)};
     const w3 na = {GA(n.x), GA(n.y), GA(n.z)}, nb = {GB(n.x), GB(n.y), GB(n.z)};
     const dem_v4 Ra = GA(r1), Rb = GB(r1);
+    /* dab and hn as the entry made them (the same operations, the same bits) */
+    const w3 dab = w3_sub(cb, ca);
+    const dem_v4 hn = w3_dot(dab, na);
     const w3 uA = w3_subs(dab, hn, na);
     const dem_v4 um = v4_sqrt(w3_dot(uA, uA));
-    w3 pa = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
-    {   /* rim_newton */
-        const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
-        const w3 mdab = w3_neg(dab);
-        const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
-        const dem_v4 wm2 = w3_dot(w, w);
-        const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
-        const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
-        const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
-        const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
-                            (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
-        const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
-        const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
-        const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
-        const dem_v4 det = h11 * h22 - h12 * h12;
-        const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
-        const dem_v4 s = (h12 * g2 - h22 * g1) / det;
-        const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
-        const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
-                     ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
-        const dem_v4 rc = Ra * cs, rs = Ra * ss;
-        const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
-        pa = w3_sel(ok, pn, pa);
+    /* The rim point towards b's centre, its closest point on b and back:
+     * when that round trip moved the point less than 1 um (nearly every
+     * lane of the jam: there the closest pair is within nm of the line of
+     * centres), the pair is taken, with refine_pair's stopping test
+     * (docs/model.md part 3, "Evaluation of the edge pairs"). The lanes
+     * still moving start again from rim_newton's point and go on with
+     * refine_pair, the frozen lanes kept. */
+    const w3 pa0 = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
+    w3 pb = disk_closest4(cb, nb, Rb, pa0), pa = disk_closest4(ca, na, Ra, pb);
+    dem_m4 act;
+    {
+        const w3 dq = w3_sub(pa, pa0);
+        act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
     }
-    w3 pb = disk_closest4(cb, nb, Rb, pa);
-    /* refine_pair: lanes still moving */
-    dem_m4 act = DEM_M4B(-1);
-    for (int it = 0; it < DEM_PROJ_ITERS; it++) {
-        const w3 qa = disk_closest4(ca, na, Ra, pb);
-        const w3 dq = w3_sub(qa, pa);
-        const dem_v4 mv = w3_dot(dq, dq);
-        pa = w3_sel(act, qa, pa);
-        act &= ~(dem_m4)(mv < DEM_B4(1e-12));
-        if (!m4_any(act)) break;
+    if (m4_any(act)) {
+        pa = w3_sel(act, pa0, pa);
+        {   /* rim_newton */
+            const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
+            const w3 mdab = w3_neg(dab);
+            const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
+            const dem_v4 wm2 = w3_dot(w, w);
+            const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
+            const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
+            const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
+            const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
+                                (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
+            const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
+            const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
+            const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
+            const dem_v4 det = h11 * h22 - h12 * h12;
+            const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
+            const dem_v4 s = (h12 * g2 - h22 * g1) / det;
+            const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
+            const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
+                         ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
+            const dem_v4 rc = Ra * cs, rs = Ra * ss;
+            const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
+            pa = w3_sel(act & ok, pn, pa);
+        }
         pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
+        /* refine_pair: lanes still moving */
+        for (int it = 0; it < DEM_PROJ_ITERS; it++) {
+            const w3 qa = disk_closest4(ca, na, Ra, pb);
+            const w3 dq = w3_sub(qa, pa);
+            const dem_v4 mv = w3_dot(dq, dq);
+            pa = w3_sel(act, qa, pa);
+            act &= ~(dem_m4)(mv < DEM_B4(1e-12));
+            if (!m4_any(act)) break;
+            pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
+        }
     }
-    /* edge_tail in the lanes: the gap, the sample, combine_one and
+    /* edge_tail in the lanes: the gap, the sample, edge_law and
      * dem_tangential (dem_force.h), each branch a lane select; a touching
      * lane whose closest points coincide (the fallback normal, rare) goes
      * through the scalar edge_tail */
@@ -1481,72 +1666,81 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
     const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
     const w3 r0 = w3_sub(pa, pb);
     const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
-    const dem_m4 nlm = (dem_m4){-1, nl > 1 ? -1 : 0, nl > 2 ? -1 : 0, nl > 3 ? -1 : 0};
     const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
-    const int tb = m4_bits(tch & far & nlm), rareb = m4_bits(tch & ~far & nlm);
-    for (int l = 0; l < nl; l++) {
-        if (tb >> l & 1) continue;
-        if (rareb >> l & 1) {
-            res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
-            continue;
+    const int used = (1 << nl) - 1, tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
+    for (int l = 0; l < 4; l++) res[l] = tb >> l & 1; /* the other lanes' below */
+    if (tb != used) {
+        for (int l = 0; l < nl; l++) {
+            if (tb >> l & 1) continue;
+            if (rareb >> l & 1) {
+                res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
+                continue;
+            }
+            if (gap0[l] > 0)
+                *q[l]->hist = v3(0, 0, 0); /* apart */
+            else
+                dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
         }
-        res[l] = 0;
-        if (gap0[l] > 0)
-            *q[l]->hist = v3(0, 0, 0); /* apart */
-        else
-            dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
+        if (!tb) return;
     }
-    if (!tb) return;
     const w3 n = w3_scale(r0, one / dist0);
     const w3 pm = w3_add(pa, pb);
     const w3 x = {DEM_B4(0.5) * pm.x + hds * n.x, DEM_B4(0.5) * pm.y + hds * n.y, DEM_B4(0.5) * pm.z + hds * n.z};
-    /* combine_one */
+    /* edge_law */
     const dem_v4 del = -gap0;
-    const w3 r = w3_sub(x, ca);
+    const w3 ra = w3_sub(x, ca), rb = w3_sub(x, cb);
     const dem_v4 kn = DEM_B4(d->P.kn), ma = GA(mass), mb = GB(mass);
     const dem_v4 meff = ma * mb / (ma + mb);
     const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(meff * kn);
-    const w3 dcab = w3_sub(ca, cb);
-    const w3 va = GV3(v, i), wa = GV3(ww, i), vb = GV3(v, j), wb = GV3(ww, j);
-    const w3 v0 = w3_sub(va, w3_add(vb, w3_cross(wb, dcab)));
-    const w3 vrel = w3_add(v0, w3_cross(w3_sub(wa, wb), r));
+    const w3 va = GV3(v, 0), wa = GV3(ww, 0), vb = GV3(v, 1), wb = GV3(ww, 1);
+    const w3 vrel = w3_sub(w3_add(w3_sub(va, vb), w3_cross(wa, ra)), w3_cross(wb, rb));
     const dem_v4 vapp = -w3_dot(vrel, n);
     const dem_v4 fe = kn * del;
     dem_v4 fd = cn * vapp;
     fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
-    const w3 rn = w3_cross(r, n);
+    const w3 rn = w3_cross(ra, n), rbn = w3_cross(rb, n);
     const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
     const dem_v4 e_el = DEM_B4(0.5) * fe * del;
-    const w3 Bel = w3_neg(w3_add(Tel, w3_cross(dcab, Fel))), Bd = w3_neg(w3_add(Td, w3_cross(dcab, Fd)));
+    const w3 Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
     const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
     /* dem_tangential */
     const double kt = d->P.kn * d->P.kt_ratio;
     w3 h, Ft;
     dem_v4 e_t;
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
-    const w3 Tt = w3_cross(r, Ft);
-    const w3 Bt = w3_neg(w3_add(Tt, w3_cross(dcab, Ft)));
-    {   /* the first 24 doubles of the record, transposed (as stacked_fast4) */
-        const dem_v4 rows[24] = {Fel.x, Fel.y, Fel.z, Fd.x,  Fd.y,  Fd.z,  Ft.x,  Ft.y,  Ft.z,  Tel.x, Tel.y, Tel.z,
-                                 Td.x,  Td.y,  Td.z,  Tt.x,  Tt.y,  Tt.z,  Bel.x, Bel.y, Bel.z, Bd.x,  Bd.y,  Bd.z};
-        store_rows4(q, rows, tb);
+    const w3 Tt = w3_cross(ra, Ft);
+    const w3 Bt = w3_cross(Ft, rb);
+    /* the records: each group of four doubles transposed and stored as soon
+     * as it is made; lanes that do not touch (and the repeats of a partial
+     * block) write into a scratch record instead (no branch per lane) */
+    dem_contact_out scratch;
+    ij_vec3 scratch_h;
+    double *o[4], *hp[4];
+    for (int l = 0; l < 4; l++) {
+        const int t = tb >> l & 1;
+        o[l] = (double *)(void *)(t ? q[l]->o : &scratch);
+        hp[l] = (double *)(void *)(t ? q[l]->hist : &scratch_h);
     }
-    for (int l = 0; l < nl; l++) {
-        if (!(tb >> l & 1)) continue;
-        dem_contact_out *o = q[l]->o;
-        *q[l]->hist = w3_lane(h, l);
-        o->touching = 1;
-        o->overlap = del[l];
-        o->e_el = e_el[l];
-        o->e_t = e_t[l];
-        o->tb_t = w3_lane(Bt, l);
-        res[l] = 1;
-    }
-#undef GQ
+    edge_rows4(o, 0, Fel.x, Fel.y, Fel.z, Fd.x);
+    edge_rows4(o, 4, Fd.y, Fd.z, Ft.x, Ft.y);
+    edge_rows4(o, 8, Ft.z, Tel.x, Tel.y, Tel.z);
+    edge_rows4(o, 12, Td.x, Td.y, Td.z, Tt.x);
+    edge_rows4(o, 16, Tt.y, Tt.z, Bel.x, Bel.y);
+    edge_rows4(o, 20, Bel.z, Bd.x, Bd.y, Bd.z);
+    edge_rows3(o, 24, Bt.x, Bt.y, Bt.z);
+    edge_rows3(o, 30, e_el, e_t, del);
+    edge_rows3(hp, 0, h.x, h.y, h.z);
+    for (int l = 0; l < 4; l++) ((dem_contact_out *)(void *)o[l])->touching = 1;
 #undef GA
 #undef GB
-#undef GV
 #undef GV3
+#ifdef __AVX2__
+#undef GEO_OFF
+#undef GVA
+#undef GVB
+#else
+#undef GVL
+#endif
 }
 #endif
 

@@ -163,7 +163,8 @@ static int batch_check(dem *d, const batch_set *bs)
  * converged closest pair, found here by alternating projections from the
  * rim points towards the other centre until the point moves less than
  * 1e-13 m. Tolerance 1e-5 of the force scale kn 5 cm: the code's pair
- * stops when its point moves less than 1 um (after the Newton start), so it
+ * stops when its point moves less than 1 um (on the first round trip from
+ * the rim point towards the other centre, else after the Newton start), so it
  * is a few um off at most (the projections contract by ~0.4-0.6 an
  * iteration along the rims); the normal is then off by ~1e-5 rad at most
  * (distances of 0.4 m and more), the gap by far less (it is stationary at
@@ -175,6 +176,7 @@ static int batch_check(dem *d, const batch_set *bs)
  * depend on its lane or block), and their records with the loaded spring
  * into *hash (the same in the AVX and baseline builds). Returns the pairs
  * compared. */
+static int edge_trips[2]; /* pairs the code's round trip moves 1 um or more, less */
 static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e, double *worst_law, batch_set *bs,
                       int *nbatch, unsigned long long *hash)
 {
@@ -182,7 +184,10 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
     for (int k = 0; k < 20000 && used < 2000; k++) {
         double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
         double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
-        ij_vec3 na = tilted(1.2), nb = tilted(1.2);
+        /* tilts up to 1.2 deg each, every other pair up to 0.05 deg (as most
+         * of the jam's: the code's first round trip stops there) */
+        const double tmax = k & 1 ? 0.05 : 1.2;
+        ij_vec3 na = tilted(tmax), nb = tilted(tmax);
         if (urand() < 0.5) nb = v3_neg(nb); /* either side up */
         double ph = 2 * M_PI * urand();
         /* overlaps up to 5 cm (the jam's are mm to cm), heights up to
@@ -196,6 +201,9 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
         /* the converged closest pair */
         int in;
         ij_vec3 pa = v3_add(ca, v3_scale(uA, Ra / v3_norm(uA))), pb = proj(cb, nb, Rb, pa, &in);
+        /* the code takes the first round trip when it moves the point less
+         * than 1 um, else the Newton start: both kinds are among the pairs */
+        const int trip = v3_norm(v3_sub(proj(ca, na, Ra, pb, &in), pa)) < 1e-6;
         for (int it = 0; it < 100000; it++) {
             ij_vec3 q = proj(ca, na, Ra, pb, &in);
             double mv = v3_norm(v3_sub(q, pa));
@@ -211,6 +219,7 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
         gp[0] = dist - (sa + sb);
         pt[0] = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(nr[0], 0.5 * (sb - sa)));
         if (!(gp[0] < -1e-4)) continue; /* touching by more than 0.1 mm */
+        edge_trips[trip]++;
         ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 hs = v3_scale(runit(), d->P.kn * 1e-3 * urand()); /* a loaded tangential spring */
@@ -277,6 +286,74 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
                 *worst_law = fmax(*worst_law, fmax(wf, fmax(wt, we)));
             }
         }
+    }
+    return used;
+}
+
+/* Tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the projections
+ * apart: pair_general's Newton path, ninth round): the cores are disjoint
+ * convex disks with a unique closest pair, and the contact is one sample
+ * there. Against dem_combine on the closest pair converged by alternating
+ * projections (1e-13 m), for pairs whose closest pair lies within 0.1 rad
+ * of the line of centres on both rims (where Newton's method from the rim
+ * points towards the other centre converges): the same tolerance as the
+ * near-coplanar pairs (the same 1 um test decides). Returns the pairs. */
+static int tilted_edge_check(dem *d, double *worst)
+{
+    int used = 0;
+    for (int k = 0; k < 200000 && used < 1000; k++) {
+        double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
+        double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
+        ij_vec3 na = tilted(12), nb = tilted(12);
+        if (urand() < 0.5) nb = v3_neg(nb);
+        double ph = 2 * M_PI * urand();
+        double hz = 0.3 * sa * (2 * urand() - 1), dc = sa + sb - 0.05 * urand();
+        double off = Ra + Rb + sqrt(fmax(dc * dc - hz * hz, 1e-6));
+        ij_vec3 ca = v3(0, 0, 0), dab = v3(off * cos(ph), off * sin(ph), hz), cb = v3_add(ca, dab);
+        double cab = v3_dot(na, nb), hn = v3_dot(dab, na);
+        ij_vec3 uA = v3_sub(dab, v3_scale(na, hn));
+        if (!(fabs(cab) > 0.9 && fabs(cab) < 0.999 && v3_norm2(uA) >= (Ra + Rb) * (Ra + Rb))) continue;
+        int in;
+        ij_vec3 pa = v3_add(ca, v3_scale(uA, Ra / v3_norm(uA))), pb = proj(cb, nb, Rb, pa, &in);
+        for (int it = 0; it < 1000000; it++) {
+            ij_vec3 q = proj(ca, na, Ra, pb, &in);
+            double mv = v3_norm(v3_sub(q, pa));
+            pa = q;
+            pb = proj(cb, nb, Rb, pa, &in);
+            if (mv < 1e-13) break;
+        }
+        /* the rim angles of the closest pair from the line of centres */
+        ij_vec3 uB = v3_sub(v3_neg(dab), v3_scale(nb, v3_dot(v3_neg(dab), nb)));
+        double ea = v3_dot(v3_sub(pa, ca), uA) / (v3_norm(v3_sub(pa, ca)) * v3_norm(uA));
+        double eb = v3_dot(v3_sub(pb, cb), uB) / (v3_norm(v3_sub(pb, cb)) * v3_norm(uB));
+        if (!(ea > cos(0.1) && eb > cos(0.1)) || in) continue;
+        ij_vec3 pt[1], nr[1];
+        double gp[1];
+        ij_vec3 r = v3_sub(pa, pb);
+        double dist = v3_norm(r);
+        nr[0] = v3_scale(r, 1.0 / dist);
+        gp[0] = dist - (sa + sb);
+        pt[0] = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(nr[0], 0.5 * (sb - sa)));
+        if (!(gp[0] < -1e-4)) continue;
+        ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
+        ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
+        ij_vec3 hs = v3_scale(runit(), d->P.kn * 1e-3 * urand());
+        set_pair(d, ca, na, Ra, sa, va, wa, cb, nb, Rb, sb, vb, wb);
+        ij_vec3 h1 = hs, h2 = hs;
+        dem_contact_out o1, o2;
+        memset(&o1, 0, sizeof o1);
+        memset(&o2, 0, sizeof o2);
+        int t1 = dem_pair_contact(d, 0, 1, &h1, &o1);
+        dem_combine(d, 1, pt, nr, gp, ca, va, wa, d->geo[0].mass, cb, vb, wb, d->geo[1].mass, d->P.mu_ice, &h2, &o2);
+        IJ_CHECK(t1 == 1 && o2.touching == 1);
+        used++;
+        double fs = d->P.kn * 0.05, ts = fs * (Ra + Rb);
+        ij_vec3 df[] = {v3_sub(o1.f_el, o2.f_el), v3_sub(o1.f_damp, o2.f_damp), v3_sub(o1.f_t, o2.f_t),
+                        v3_sub(h1, h2)};
+        ij_vec3 dt[] = {v3_sub(o1.t_el, o2.t_el),   v3_sub(o1.t_damp, o2.t_damp), v3_sub(o1.t_t, o2.t_t),
+                        v3_sub(o1.tb_el, o2.tb_el), v3_sub(o1.tb_damp, o2.tb_damp), v3_sub(o1.tb_t, o2.tb_t)};
+        for (int q = 0; q < 4; q++) *worst = fmax(*worst, v3_norm(df[q]) / fs);
+        for (int q = 0; q < 6; q++) *worst = fmax(*worst, v3_norm(dt[q]) / ts);
     }
     return used;
 }
@@ -441,15 +518,24 @@ int main(void)
     printf("edge-to-edge pairs: %d compared; worst relative differences against the converged pair: force %.3g, "
            "torque %.3g, energy %.3g; combine_one against the general law (1 and 3 equal samples): %.3g\n",
            nedge, ef, et, ee, el);
+    printf("edge-to-edge pairs stopped on the first round trip: %d, with the Newton start: %d\n", edge_trips[1],
+           edge_trips[0]);
     printf("edge batches: %d sets of %d pairs (7 edge-to-edge, 1 stacked), each in %d orders and splits, "
            "bit-identical to one at a time; hash of the edge records: %016llx\n",
            nebatch, NBATCH, NORDERS, ehash);
     IJ_CHECK(nebatch > 100);
     IJ_CHECK(nedge > 1000);
+    IJ_CHECK(edge_trips[0] > 20 && edge_trips[1] > 20);
     IJ_CHECK(ef < 1e-5);
     IJ_CHECK(et < 1e-5);
     IJ_CHECK(ee < 1e-5);
     IJ_CHECK(el < 1e-12);
+    double tw = 0;
+    int ntilt = tilted_edge_check(d, &tw);
+    printf("tilted edge-to-edge pairs (2.6-24 deg): %d compared; worst relative difference against one sample at "
+           "the converged pair: %.3g\n", ntilt, tw);
+    IJ_CHECK(ntilt > 500);
+    IJ_CHECK(tw < 1e-5);
     fixture_close(&f);
     return ij_test_finish("dem_pairs");
 }
