@@ -443,27 +443,6 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
     if (m4_any(off)) stacked_rare4(d, q, G, off, ona, 1, p1, p2, c, s);
 }
 
-/* The first 24 doubles of four lanes' records (forces and torques, rows of
- * lanes) transposed into each lane's record, lane l only when bit l of bits
- * is set (the others into a scratch record: no test per store). Used by
- * pair_edge4 (stacked_fast4: rec4_dst, rec4_grp below). */
-static inline __attribute__((always_inline)) void store_rows4(const dem_qpair *const q[4], const dem_v4 rows[24],
-                                                              unsigned bits)
-{
-    dem_contact_out junk; /* the lanes not written */
-    double *o[4];
-    for (int l = 0; l < 4; l++) o[l] = (double *)(bits >> l & 1 ? q[l]->o : &junk);
-    for (int g = 0; g < 6; g++) {
-        const __m256d r0 = (__m256d)rows[4 * g], r1 = (__m256d)rows[4 * g + 1];
-        const __m256d r2 = (__m256d)rows[4 * g + 2], r3 = (__m256d)rows[4 * g + 3];
-        const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-        const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-        const __m256d c[4] = {_mm256_permute2f128_pd(t0, t2, 0x20), _mm256_permute2f128_pd(t1, t3, 0x20),
-                              _mm256_permute2f128_pd(t0, t2, 0x31), _mm256_permute2f128_pd(t1, t3, 0x31)};
-        for (int l = 0; l < 4; l++) _mm256_storeu_pd(o[l] + 4 * g, c[l]);
-    }
-}
-
 /* The four rows r0..r3 (lane vectors) as four columns c[l] = (r0[l], r1[l],
  * r2[l], r3[l]): a 4x4 transpose (exact) */
 static inline __attribute__((always_inline)) void tr4(dem_v4 r0, dem_v4 r1, dem_v4 r2, dem_v4 r3, __m256d c[4])
@@ -1534,9 +1513,9 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
 /* The lane code's records: four rows of lanes (r0 .. r3, lane l the l-th
  * pair's) transposed into four doubles of each pair, stored at o[l] + off
  * (edge_rows4), or three (edge_rows3: a masked store, the fourth double
- * left). pair_edge4's own form of store_rows4: the whole record (tb_t,
- * e_el, e_t, overlap too) and the spring, each group stored as soon as it is
- * made (an array of 24 rows was kept in memory) and no branch per lane. */
+ * left): the whole record (tb_t, e_el, e_t, overlap too) and the spring,
+ * each group stored as soon as it is made and no branch per lane (the
+ * stacked lanes' form, rec4_grp, writes the record's point too). */
 static inline __attribute__((always_inline)) void edge_rows4(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
                                                              dem_v4 r2, dem_v4 r3)
 {
