@@ -631,6 +631,7 @@ static int setup_common(dem *d, const dem_config *c)
     dem_gauss01(nr, d->qrim_x, d->qrim_w);
     /* still water at the lowest bed + 1 m until a flow is set */
     for (int i = 0; i < d->nsec; i++) d->flow.stage[i] = d->ch ? d->ch->z_bed[i] + 1.0 : 0.0;
+    dem_water_prepare(d);
     d->pack_pending = d->P.pack_count > 0;
     d->need_rebuild = 1;
 
@@ -744,6 +745,7 @@ int dem_set_flow(dem *d, const ij_flow_sections *f)
     memcpy(d->flow.velocity, f->velocity, b);
     memcpy(d->flow.porous_force, f->porous_force, b);
     memcpy(d->flow.slope, f->slope, b);
+    dem_water_prepare(d);
     d->water_stale = 1;
     return 0;
 }
@@ -757,6 +759,7 @@ void dem_set_uniform_water(dem *d, double stage, double velocity, double porous_
         d->flow.slope[i] = slope;
         d->flow.discharge[i] = 0;
     }
+    dem_water_prepare(d);
     d->water_stale = 1;
 }
 

@@ -29,12 +29,26 @@ static __attribute__((noinline)) int section_search(const double *sx, int n, dou
     return k;
 }
 
+/* Is the water the same at every section (stage, velocity, porous force,
+ * slope, bit for bit)? Then dem_water_at returns section 0's values at any
+ * x: the same bits as the interpolation, a + w (a - a) = a. */
+void dem_water_prepare(dem *d)
+{
+    const ij_flow_sections *f = &d->flow;
+    int u = 1;
+    for (int k = 1; k < d->nsec && u; k++)
+        u = f->stage[k] == f->stage[0] && f->velocity[k] == f->velocity[0] &&
+            f->porous_force[k] == f->porous_force[0] && f->slope[k] == f->slope[0];
+    d->water_uniform = u;
+}
+
 /* The water at chainage x: linear between the two sections around x,
  * a + w (b - a) (exact at the sections and where a = b: a uniform flow is
  * returned bit for bit), the end values outside. One path for every case
  * (one section: k = k1 = 0, w = 0), so no values are loaded before the
- * index is known. */
-void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S)
+ * index is known. Out of line: dem_water_at's uniform case needs no frame. */
+static __attribute__((noinline)) void water_interp(const dem *d, double x, double *H, double *U, double *fp,
+                                                   double *S)
 {
     const int n = d->nsec;
     const double *sx = d->sx;
@@ -58,6 +72,21 @@ void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, doub
     *U = f->velocity[k] + w * (f->velocity[k1] - f->velocity[k]);
     *fp = f->porous_force[k] + w * (f->porous_force[k1] - f->porous_force[k]);
     *S = f->slope[k] + w * (f->slope[k1] - f->slope[k]);
+}
+
+/* The water at chainage x (water_interp); when every section is the same
+ * (water_uniform), section 0's values: the same bits, a + w (a - a) = a. */
+void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S)
+{
+    if (!d->water_uniform) {
+        water_interp(d, x, H, U, fp, S);
+        return;
+    }
+    const ij_flow_sections *f = &d->flow;
+    *H = f->stage[0];
+    *U = f->velocity[0];
+    *fp = f->porous_force[0];
+    *S = f->slope[0];
 }
 
 /* Gauss-Legendre nodes on [0, 1] (Newton on P_n). */

@@ -197,6 +197,8 @@ struct dem {
     double sx_inv_dx;              /* (nsec - 1) / (sx[nsec-1] - sx[0]): first guess of a section index, 1/m */
     ij_flow_sections flow;
     double *sec_drag;              /* window impulse of the ice on the water, N s */
+    int water_uniform;             /* every section has the same stage, velocity, porous force
+                                      and slope (dem_water_prepare): dem_water_at needs no index */
 
     /* structure */
     int barrier_on;
@@ -270,6 +272,8 @@ void dem_combine(const dem *d, int na, const ij_vec3 *pt, const ij_vec3 *nrm, co
 void dem_fluid(dem *d, int i, double H, double U, double fp, double S, dem_floe_acc *a);
 void dem_gauss01(int n, double *x, double *w);
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S);
+/* After the flow's sections change: what dem_water_at keeps of them (water_uniform) */
+void dem_water_prepare(dem *d);
 
 /* Every per-floe array of struct dem, for code that must touch all of them
  * (grow, compact, permute): F(name) for one element per floe, FK(name, k) for

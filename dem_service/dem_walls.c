@@ -596,6 +596,45 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
         a_ > b_ ? a_ : b_;                                                                                \
     })
 
+/* The end of the planar force law (plane_law, plane_closed): from the
+ * sums over the samples (S = sum del, D2 = sum del^2, D3 = sum del^3,
+ * D2a, D2b = sum del^2 (a, b), Q = sum del max(q, 0), Qa, Qb = the same
+ * times (a, b), Qh = times (R2 - del); the tangential point's weights wtot,
+ * Xa, Xb, Xn), the largest overlap dmax > 0 and c_n, the record as
+ * bed_plane_contact says. */
+static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, ij_vec3 N, double S, double D2,
+                                                               double D3, double D2a, double D2b, double Q,
+                                                               double Qa, double Qb, double wtot, double Xa,
+                                                               double Xb, double Xn, double dmax, double cn,
+                                                               dem_contact_out *o)
+{
+    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], va = d->v[i], wa = d->ww[i];
+    const double R = d->r1[i], s = d->r2[i], kn = d->P.kn, mu = d->P.mu_bed;
+    const double ct = cn * d->sqrt_kt_ratio;
+    const double iS = 1.0 / S;
+    const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
+    const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
+    const double e2 = kn * D3 * iS;
+    o->touching = 1;
+    o->overlap = dmax;
+    o->f_el = v3_scale(N, Fe);
+    o->f_damp = v3_scale(N, Fd);
+    o->t_el = v3_cross(v3_add(v3_scale(ex, R * Ae), v3_scale(ey, R * Be)), N);
+    o->t_damp = v3_cross(v3_add(v3_scale(ex, R * Ad), v3_scale(ey, R * Bd)), N);
+    o->e_el = 0.5 * e2;
+    o->e_t = 0;
+    /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted */
+    const double iw = 1.0 / wtot;
+    ij_vec3 r = v3_axpy(v3_add(v3_scale(ex, R * Xa * iw), v3_scale(ey, R * Xb * iw)), -0.5 * (s + Xn * iw), N);
+    o->point = v3_add(c, r);
+
+    /* tangential spring at the point, normal N (the law of the pairs) */
+    ij_vec3 vrel = v3_add(va, v3_cross(wa, r));
+    ij_vec3 F = dem_tangential(d, vrel, N, mu * Nsum, ct, &d->hbed[i], &o->e_t);
+    o->f_t = F;
+    o->t_t = v3_cross(r, F);
+}
+
 /* The force law of bed_plane_contact on samples that share the normal N:
  * overlaps del0 (the centre and the rim points at 0, 60, 120 deg), del1
  * (180, 240, 300 deg and the lowest rim point (ua, ub), lane 3); a lane
@@ -605,15 +644,14 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
                                                            const bed_v4 *del1, double ua, double ub,
                                                            dem_contact_out *o)
 {
-    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i];
+    const ij_vec3 ex = d->ex[i], ey = d->ey[i];
     const double R = d->r1[i], s = d->r2[i], s3 = 0.86602540378443865;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
     const bed_v4 dl0 = BED_POS(*del0), dl1 = BED_POS(*del1);
     const double dmax = BED_HMAX2(dl0, dl1);
-    ij_vec3 *hist = &d->hbed[i];
     if (!(dmax > 0)) {
-        dem_contact_apart(hist, o);
+        dem_contact_apart(&d->hbed[i], o);
         return 1;
     }
     /* force law: with S = sum del, sample s's spring is w k_n del = k_n
@@ -621,9 +659,8 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
      * (q = k_n del + c_n vapp), or 0 when q < 0 (no tension): the sums below
      * are over del^2 and del max(q, 0) and are divided by S once */
     const ij_vec3 va = d->v[i], wa = d->ww[i];
-    const double kn = d->P.kn, mu = d->P.mu_bed;
+    const double kn = d->P.kn;
     const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
-    const double ct = cn * d->sqrt_kt_ratio;
     const double vn = v3_dot(va, N);
     const ij_vec3 nw = v3_cross(N, wa);
     const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
@@ -646,31 +683,57 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
         Xb = BED_HSUM(dl0 * B0 + dl1 * B1);
         Xn = BED_HSUM(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
     }
-    const double iS = 1.0 / S;
-    const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
-    const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
-    const double e2 = kn * D3 * iS;
-    o->touching = 1;
-    o->overlap = dmax;
-    o->f_el = v3_scale(N, Fe);
-    o->f_damp = v3_scale(N, Fd);
-    o->t_el = v3_cross(v3_add(v3_scale(ex, R * Ae), v3_scale(ey, R * Be)), N);
-    o->t_damp = v3_cross(v3_add(v3_scale(ex, R * Ad), v3_scale(ey, R * Bd)), N);
-    o->e_el = 0.5 * e2;
-    o->e_t = 0;
-    /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted */
-    const double iw = 1.0 / wtot;
-    ij_vec3 r = v3_axpy(v3_add(v3_scale(ex, R * Xa * iw), v3_scale(ey, R * Xb * iw)), -0.5 * (s + Xn * iw), N);
-    o->point = v3_add(c, r);
-
-    /* tangential spring at the point, normal N (the law of the pairs) */
-    ij_vec3 vrel = v3_add(va, v3_cross(wa, r));
-    ij_vec3 F = dem_tangential(d, vrel, N, mu * Nsum, ct, hist, &o->e_t);
-    o->f_t = F;
-    o->t_t = v3_cross(r, F);
+    plane_finish(d, i, N, S, D2, D3, D2a, D2b, Q, Qa, Qb, wtot, Xa, Xb, Xn, dmax, cn, o);
     return 1;
 }
 
+/* The planar law in closed form (docs/model.md part 3, "Planar bed"), for
+ * the common resting floe: every sample touching (sc > rho: the overlap sc - t, t = a ax +
+ * b ay, is >= sc - rho on the rim) and every hexagon sample pushing
+ * (q = q0 - (a qx + b qy) > 0 on the rim: q0 > |(qx, qy)|). Over the
+ * centre and the 6 rim points sum a = sum b = sum ab = 0, sum a^2 = sum
+ * b^2 = 3 and every sum of a cubic in (a, b) is 0, so the hexagon's sums
+ * are polynomials in sc, ax, ay, q0, qx, qy; the lowest point (ua, ub),
+ * overlap sc + rho, is added as one sample when the floe is tilted (low:
+ * rho > 1e-3 R; else ua = ub = 0 and it adds zeros). The same sums as
+ * plane_law up to round-off. Returns 0, having changed nothing, when a condition fails
+ * (then plane_law). */
+static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_vec3 N, double sc, double ax,
+                                                              double ay, double rho, int low, double ua,
+                                                              double ub, dem_contact_out *o)
+{
+    if (!(sc > rho)) return 0;
+    const ij_vec3 ex = d->ex[i], ey = d->ey[i], va = d->v[i], wa = d->ww[i];
+    const double R = d->r1[i], s = d->r2[i], kn = d->P.kn;
+    const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
+    const ij_vec3 nw = v3_cross(N, wa);
+    const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
+    /* q at (a, b): k_n (sc - a ax - b ay) - c_n (vn + a pa + b pb) */
+    const double q0 = kn * sc - cn * v3_dot(va, N), qx = kn * ax + cn * pa, qy = kn * ay + cn * pb;
+    if (!(q0 > 0 && q0 * q0 > qx * qx + qy * qy)) return 0;
+    /* the hexagon (centre + 6 rim points): with P = ax qx + ay qy,
+     * sum del = 7 sc, sum del^2 = 7 sc^2 + 3 rho^2, sum del^3 = sc (7 sc^2 + 9 rho^2),
+     * sum del^2 (a, b) = -6 sc (ax, ay), sum del q = 7 sc q0 + 3 P,
+     * sum del q (a, b) = -3 (sc (qx, qy) + q0 (ax, ay)),
+     * sum del^2 q = q0 sum del^2 + 6 sc P */
+    const double r2 = ax * ax + ay * ay, P = ax * qx + ay * qy;
+    const double D2h = 7 * sc * sc + 3 * r2, Qh6 = 7 * sc * q0 + 3 * P;
+    /* the lowest point: overlap d7 = sc + rho (the largest), q7 = k_n d7 -
+     * c_n (vn + ua pa + ub pb); untilted: d7 = 0, and the largest overlap
+     * is at the rim point lowest along N, sc + max |t| */
+    const double s3 = 0.86602540378443865, t1 = 0.5 * ax + s3 * ay, t2 = 0.5 * ax - s3 * ay;
+    const double m1 = fabs(ax), m2 = fabs(t1), m3 = fabs(t2), m12 = m1 > m2 ? m1 : m2;
+    const double dmax = low ? sc + rho : sc + (m12 > m3 ? m12 : m3);
+    const double d7 = low ? sc + rho : 0.0, d72 = d7 * d7;
+    const double q7 = q0 + kn * rho - cn * (ua * pa + ub * pb), f7 = q7 > 0 ? d7 * q7 : 0.0;
+    const double S = 7 * sc + d7, D2 = D2h + d72, D3 = sc * (7 * sc * sc + 9 * r2) + d72 * d7;
+    const double D2a = -6 * sc * ax + d72 * ua, D2b = -6 * sc * ay + d72 * ub;
+    const double Q = Qh6 + f7;
+    const double Qa = -3 * (sc * qx + q0 * ax) + f7 * ua, Qb = -3 * (sc * qy + q0 * ay) + f7 * ub;
+    const double Qh = (s * Qh6 - (q0 * D2h + 6 * sc * P)) + f7 * (s - d7);
+    plane_finish(d, i, N, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o);
+    return 1;
+}
 
 /* Floe i over a planar stretch of bed P (its centre's cell has a plane for
  * floes and R1 <= bed_rmax): the samples of bed_search_contact, each one's
@@ -711,6 +774,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
     const double s3 = 0.86602540378443865, sc = s - hc;
     const int low = rho > 1e-3 * R;
     const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
+    if (plane_closed(d, i, N, sc, ax, ay, rho, low, ua, ub, o)) return 1;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
     bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
