@@ -170,19 +170,26 @@ out:
  * 0.1) and the triangles cover the cell grown by m (the listing reach of a
  * sample): gplane = -2 - (index of its plane in bpl). It gets a plane for
  * floes (gplane = that index >= 0) when every cell a
- * floe centred in it can put a sample in (the cell grown by rmax) is planar,
- * in the grid, and lists only triangles within tol of that plane. */
+ * floe centred in it can put a sample in (the cell grown by rmax) is in the
+ * grid and lists only triangles within tol of that plane, and these cells
+ * are all planar or, when some are not (near the bed's edge), the union of
+ * their lists covers the cell grown by rmax + m. */
 static int bed_planes_build(dem *d, double m, double rmax)
 {
     size_t nc = (size_t)d->gnx * d->gny;
     d->bed_rmax = rmax;
     d->gplane = malloc(nc * sizeof(int));
     int *cpl = malloc(nc * sizeof(int)); /* planar cell: its largest triangle, else -1 */
+    long *stamp = malloc((size_t)(d->ntri > 0 ? d->ntri : 1) * sizeof(long)); /* last cell listing a triangle */
+    int ucap = 64, *uit = malloc((size_t)ucap * sizeof(int)); /* union of the lists around a cell */
     d->bpl = malloc(nc * sizeof *d->bpl);
-    if (!d->gplane || !cpl || !d->bpl) {
+    if (!d->gplane || !cpl || !d->bpl || !stamp || !uit) {
         free(cpl);
+        free(stamp);
+        free(uit);
         return -1;
     }
+    for (int t = 0; t < d->ntri; t++) stamp[t] = -1;
     double L = 1.0;
     for (int t = 0; t < d->ntri; t++) {
         const dem_tri *T = &d->tri[t];
@@ -226,22 +233,41 @@ static int bed_planes_build(dem *d, double m, double rmax)
             double cx0 = d->gx0 + ix * d->gcs, cy0 = d->gy0 + iy * d->gcs, rr = rmax * (1 + 1e-9) + 1e-9;
             int jx0 = (int)floor((cx0 - rr - d->gx0) / d->gcs), jx1 = (int)floor((cx0 + d->gcs + rr - d->gx0) / d->gcs);
             int jy0 = (int)floor((cy0 - rr - d->gy0) / d->gcs), jy1 = (int)floor((cy0 + d->gcs + rr - d->gy0) / d->gcs);
-            int ok = !(jx0 < 0 || jy0 < 0 || jx1 >= d->gnx || jy1 >= d->gny);
+            int ok = !(jx0 < 0 || jy0 < 0 || jx1 >= d->gnx || jy1 >= d->gny), cover = 0, nit = 0;
             for (int jx = jx0; jx <= jx1 && ok; jx++)
                 for (int jy = jy0; jy <= jy1 && ok; jy++) {
                     size_t e = (size_t)jx * d->gny + jy;
-                    if (cpl[e] < 0) {
-                        ok = 0;
-                        break;
-                    }
+                    cover |= cpl[e] < 0;
                     for (int k = d->gstart[e]; k < d->gstart[e + 1] && ok; k++) {
-                        const dem_tri *T = &d->tri[d->gitem[k]];
+                        const int t = d->gitem[k];
+                        const dem_tri *T = &d->tri[t];
                         if (fabs(v3_dot(v3_sub(T->a, B->a), B->n)) > tol ||
                             fabs(v3_dot(v3_sub(T->b, B->a), B->n)) > tol ||
                             fabs(v3_dot(v3_sub(T->c, B->a), B->n)) > tol)
                             ok = 0;
+                        if (stamp[t] != (long)c) { /* the union of the lists, each triangle once */
+                            stamp[t] = (long)c;
+                            if (nit == ucap) {
+                                int *g = realloc(uit, (size_t)(2 * ucap) * sizeof *g);
+                                if (!g) {
+                                    ok = 0;
+                                    break;
+                                }
+                                uit = g;
+                                ucap *= 2;
+                            }
+                            uit[nit++] = t;
+                        }
                     }
                 }
+            /* a neighbour cell that is not planar (covered grown by m): the
+             * reach of the floe's samples, the cell grown by rr, grown by m,
+             * covered by the union of the lists instead (every listed
+             * triangle in the plane, as checked above) */
+            if (ok && cover) {
+                const double g = rr + m, ga = d->gcs + 2 * g;
+                ok = rect_covered(d, uit, nit, cx0, cy0, -g, -g, d->gcs + g, d->gcs + g, 1e-13 * ga * ga);
+            }
             dem_bed_plane *P = &d->bpl[d->nbpl];
             P->n = B->n;
             P->o = B->a;
@@ -273,6 +299,8 @@ static int bed_planes_build(dem *d, double m, double rmax)
     }
 #endif
     free(cpl);
+    free(stamp);
+    free(uit);
     return 0;
 }
 
@@ -749,13 +777,16 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_
  * v.N + R (a ex + b ey).(N x w), force-weighted normal N. Same forces,
  * torques and energies as combine_static on the same samples up to
  * round-off, without the per-sample vectors. Fills what add_out reads and
- * the point (not b's torques: b is fixed). Returns 0, having changed
- * nothing, when a sample could project beyond the checked stretch (|h| >
- * hlim): the caller searches instead. Inline into floe_bed (itself out of
- * line, so dem_floe_walls keeps its small prologue), where its record can
- * stay in registers up to add_out. */
+ * the point (not b's torques: b is fixed) and returns 1: by plane_closed
+ * when it applies, else (vec = 1) by the 4-lane sums of plane_law; with
+ * vec = 0 it returns 2 instead of taking plane_law (the caller takes
+ * bed_plane_vec, out of line). Returns 0, having changed nothing, when a
+ * sample could project beyond the checked stretch (|h| > hlim): the caller
+ * searches instead. Inline into floe_bed (itself out of line, so
+ * dem_floe_walls keeps its small prologue), where its record can stay in
+ * registers up to add_out. */
 static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i, const dem_bed_plane *P,
-                                                                   dem_contact_out *o)
+                                                                   dem_contact_out *o, const int vec)
 {
     const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i];
@@ -775,6 +806,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
     const int low = rho > 1e-3 * R;
     const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
     if (plane_closed(d, i, N, sc, ax, ay, rho, low, ua, ub, o)) return 1;
+    if (!vec) return 2;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
     bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
@@ -971,6 +1003,17 @@ __attribute__((noinline)) static void floe_piers(dem *d, int i, dem_floe_acc *a)
     }
 }
 
+/* bed_plane_contact when its closed form declines (a sample apart or not
+ * pushing: out of line, so that the common path keeps its record in
+ * registers), added to a */
+#ifndef DEM_BED_CHECK
+__attribute__((noinline)) static void bed_plane_vec(dem *d, int i, const dem_bed_plane *P, dem_floe_acc *a)
+{
+    dem_contact_out o = {0}; /* (rare: zeroed for the compiler's flow analysis) */
+    if (bed_plane_contact(d, i, P, &o, 1)) add_out(a, &o, DEM_F_BED); /* 1: the caller checked hlim */
+}
+#endif
+
 /* The bed acting on floe i, its lowest point at zlow within reach of
  * bed_zmax (out of line: the contact record and the calls stay out of the
  * common path of dem_floe_walls) */
@@ -1001,13 +1044,18 @@ __attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow, dem_f
     const int plane_in_chain = 0;
     if (pl >= 0 && d->r1[i] <= d->bed_rmax) {
         dem_contact_out op;
-        if (bed_plane_contact(d, i, &d->bpl[pl], &op)) {
+        const int r = bed_plane_contact(d, i, &d->bpl[pl], &op, 0);
+        if (r == 1) {
             add_out(a, &op, DEM_F_BED);
+            return;
+        }
+        if (r == 2) {
+            bed_plane_vec(d, i, &d->bpl[pl], a);
             return;
         }
     }
 #endif
-    if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)) &&
+    if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o, 1)) &&
         !(pl != -1 && bed_cells_contact(d, i, &d->bpl[pl >= 0 ? pl : -2 - pl], &o)))
         bed_search_contact(d, i, cell, &o, 1);
 #ifdef DEM_BED_CHECK
