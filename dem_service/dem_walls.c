@@ -624,43 +624,110 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
         a_ > b_ ? a_ : b_;                                                                                \
     })
 
+/* vec3 as a 4-lane vector (x, y, z, z) for plane_finish: the same IEEE
+ * operation per component as ij_vec.h, so the same bits (dot products
+ * summed (x + y) + z as v3_dot). Lane 3 is never read back: the products,
+ * sums and BED_CROSS keep it apart from lanes 0-2 (a 0 there would be built
+ * by a vmovq register move, which valgrind 3.19 cannot decode). */
+#define BED_L3(p) ((bed_v4){(p).x, (p).y, (p).z, (p).z})
+#define BED_S3(p, v)                                                                                      \
+    do {                                                                                                  \
+        const bed_v4 s_ = (v);                                                                            \
+        (p).x = s_[0];                                                                                    \
+        (p).y = s_[1];                                                                                    \
+        (p).z = s_[2];                                                                                    \
+    } while (0)
+#define BED_DOT(a, b)                                                                                     \
+    __extension__({                                                                                       \
+        const bed_v4 m_ = (a) * (b);                                                                      \
+        (m_[0] + m_[1]) + m_[2];                                                                          \
+    })
+#define BED_CROSS(a, b)                                                                                   \
+    __extension__({                                                                                       \
+        const bed_v4 a_ = (a), b_ = (b);                                                                  \
+        const bed_m4 i1_ = {1, 2, 0, 3}, i2_ = {2, 0, 1, 3};                                              \
+        __builtin_shuffle(a_, i1_) * __builtin_shuffle(b_, i2_) -                                         \
+            __builtin_shuffle(a_, i2_) * __builtin_shuffle(b_, i1_);                                      \
+    })
+
 /* The end of the planar force law (plane_law, plane_closed): from the
  * sums over the samples (S = sum del, D2 = sum del^2, D3 = sum del^3,
  * D2a, D2b = sum del^2 (a, b), Q = sum del max(q, 0), Qa, Qb = the same
  * times (a, b), Qh = times (R2 - del); the tangential point's weights wtot,
- * Xa, Xb, Xn), the largest overlap dmax > 0 and c_n, the record as
- * bed_plane_contact says. */
-static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, ij_vec3 N, double S, double D2,
-                                                               double D3, double D2a, double D2b, double Q,
-                                                               double Qa, double Qb, double wtot, double Xa,
-                                                               double Xb, double Xn, double dmax, double cn,
-                                                               dem_contact_out *o)
+ * Xa, Xb, Xn), the largest overlap dmax > 0 and c_n: the record o as
+ * bed_plane_contact says (o not NULL) and what add_out adds of it to a
+ * (a not NULL); the tangential spring hbed[i] by the law of dem_tangential
+ * (dem_force.h), written out with the vec3 as 4-lane vectors. */
+static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, const ij_vec3 *Np, double S,
+                                                               double D2, double D3, double D2a, double D2b,
+                                                               double Q, double Qa, double Qb, double wtot,
+                                                               double Xa, double Xb, double Xn, double dmax,
+                                                               double cn, dem_contact_out *o, dem_floe_acc *a)
 {
-    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], va = d->v[i], wa = d->ww[i];
+    const bed_v4 N = BED_L3(*Np), ex = BED_L3(d->ex[i]), ey = BED_L3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i], kn = d->P.kn, mu = d->P.mu_bed;
     const double ct = cn * d->sqrt_kt_ratio;
     const double iS = 1.0 / S;
     const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
     const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
-    const double e2 = kn * D3 * iS;
-    o->touching = 1;
-    o->overlap = dmax;
-    o->f_el = v3_scale(N, Fe);
-    o->f_damp = v3_scale(N, Fd);
-    o->t_el = v3_cross(v3_add(v3_scale(ex, R * Ae), v3_scale(ey, R * Be)), N);
-    o->t_damp = v3_cross(v3_add(v3_scale(ex, R * Ad), v3_scale(ey, R * Bd)), N);
-    o->e_el = 0.5 * e2;
-    o->e_t = 0;
+    const double e_el = 0.5 * (kn * D3 * iS);
+    const bed_v4 f_el = N * Fe, f_damp = N * Fd;
+    const bed_v4 t_el = BED_CROSS(ex * (R * Ae) + ey * (R * Be), N);
+    const bed_v4 t_damp = BED_CROSS(ex * (R * Ad) + ey * (R * Bd), N);
     /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted */
     const double iw = 1.0 / wtot;
-    ij_vec3 r = v3_axpy(v3_add(v3_scale(ex, R * Xa * iw), v3_scale(ey, R * Xb * iw)), -0.5 * (s + Xn * iw), N);
-    o->point = v3_add(c, r);
+    const bed_v4 r = (ex * (R * Xa * iw) + ey * (R * Xb * iw)) + N * (-0.5 * (s + Xn * iw));
 
-    /* tangential spring at the point, normal N (the law of the pairs) */
-    ij_vec3 vrel = v3_add(va, v3_cross(wa, r));
-    ij_vec3 F = dem_tangential(d, vrel, N, mu * Nsum, ct, &d->hbed[i], &o->e_t);
-    o->f_t = F;
-    o->t_t = v3_cross(r, F);
+    /* tangential spring at the point, normal N (dem_tangential: the law of the pairs) */
+    const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt, cap = mu * Nsum;
+    const bed_v4 vrel = BED_L3(d->v[i]) + BED_CROSS(BED_L3(d->ww[i]), r);
+    const bed_v4 vt = vrel + N * (-BED_DOT(vrel, N));
+    bed_v4 h = BED_L3(d->hbed[i]);
+    const double hm2 = BED_DOT(h, h);
+    const bed_v4 hp = h + N * (-BED_DOT(h, N));
+    const double hpm2 = BED_DOT(hp, hp);
+    /* rotate the stored spring into the current tangent plane, keeping its length */
+    h = hpm2 > 1e-300 ? hp * sqrt(hm2 / hpm2) : BED_B4(0.0);
+    h = h + vt * (-kt * dt);
+    bed_v4 F;
+    const double h2 = BED_DOT(h, h);
+    if (h2 > cap * cap) { /* sliding: Coulomb */
+        h = h * (cap / sqrt(h2));
+        F = h;
+    } else {
+        F = h + vt * (-ct);
+        const double F2 = BED_DOT(F, F);
+        if (F2 > cap * cap && F2 > 0) F = F * (cap / sqrt(F2));
+    }
+    BED_S3(d->hbed[i], h);
+    const double e_t = kt > 0 ? 0.5 * BED_DOT(h, h) / kt : 0.0;
+    const bed_v4 t_t = BED_CROSS(r, F);
+    if (o) {
+        o->touching = 1;
+        o->overlap = dmax;
+        BED_S3(o->f_el, f_el);
+        BED_S3(o->f_damp, f_damp);
+        BED_S3(o->f_t, F);
+        BED_S3(o->t_el, t_el);
+        BED_S3(o->t_damp, t_damp);
+        BED_S3(o->t_t, t_t);
+        BED_S3(o->point, BED_L3(d->x[i]) + r);
+        o->e_el = e_el;
+        o->e_t = e_t;
+    }
+    if (a) { /* add_out of the record */
+        BED_S3(a->fe, BED_L3(a->fe) + f_el);
+        BED_S3(a->fd, BED_L3(a->fd) + f_damp);
+        BED_S3(a->ft, BED_L3(a->ft) + F);
+        BED_S3(a->te, BED_L3(a->te) + t_el);
+        BED_S3(a->td, BED_L3(a->td) + t_damp);
+        BED_S3(a->tt, BED_L3(a->tt) + t_t);
+        ij_vec3 *fk = &a->fk[DEM_F_BED];
+        BED_S3(*fk, BED_L3(*fk) + ((f_el + f_damp) + F));
+        a->eel += e_el;
+        a->eelt += e_t;
+        if (dmax > a->ovl) a->ovl = dmax;
+    }
 }
 
 /* The force law of bed_plane_contact on samples that share the normal N:
@@ -711,7 +778,7 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
         Xb = BED_HSUM(dl0 * B0 + dl1 * B1);
         Xn = BED_HSUM(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
     }
-    plane_finish(d, i, N, S, D2, D3, D2a, D2b, Q, Qa, Qb, wtot, Xa, Xb, Xn, dmax, cn, o);
+    plane_finish(d, i, &N, S, D2, D3, D2a, D2b, Q, Qa, Qb, wtot, Xa, Xb, Xn, dmax, cn, o, NULL);
     return 1;
 }
 
@@ -728,7 +795,7 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
  * (then plane_law). */
 static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_vec3 N, double sc, double ax,
                                                               double ay, double rho, int low, double ua,
-                                                              double ub, dem_contact_out *o)
+                                                              double ub, dem_contact_out *o, dem_floe_acc *a)
 {
     if (!(sc > rho)) return 0;
     const ij_vec3 ex = d->ex[i], ey = d->ey[i], va = d->v[i], wa = d->ww[i];
@@ -759,7 +826,7 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_
     const double Q = Qh6 + f7;
     const double Qa = -3 * (sc * qx + q0 * ax) + f7 * ua, Qb = -3 * (sc * qy + q0 * ay) + f7 * ub;
     const double Qh = (s * Qh6 - (q0 * D2h + 6 * sc * P)) + f7 * (s - d7);
-    plane_finish(d, i, N, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o);
+    plane_finish(d, i, &N, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o, a);
     return 1;
 }
 
@@ -786,7 +853,8 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_
  * dem_floe_walls keeps its small prologue), where its record can stay in
  * registers up to add_out. */
 static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i, const dem_bed_plane *P,
-                                                                   dem_contact_out *o, const int vec)
+                                                                   dem_contact_out *o, dem_floe_acc *a,
+                                                                   const int vec)
 {
     const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i];
@@ -805,7 +873,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
     const double s3 = 0.86602540378443865, sc = s - hc;
     const int low = rho > 1e-3 * R;
     const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
-    if (plane_closed(d, i, N, sc, ax, ay, rho, low, ua, ub, o)) return 1;
+    if (plane_closed(d, i, N, sc, ax, ay, rho, low, ua, ub, o, a)) return 1;
     if (!vec) return 2;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
@@ -1010,7 +1078,7 @@ __attribute__((noinline)) static void floe_piers(dem *d, int i, dem_floe_acc *a)
 __attribute__((noinline)) static void bed_plane_vec(dem *d, int i, const dem_bed_plane *P, dem_floe_acc *a)
 {
     dem_contact_out o = {0}; /* (rare: zeroed for the compiler's flow analysis) */
-    if (bed_plane_contact(d, i, P, &o, 1)) add_out(a, &o, DEM_F_BED); /* 1: the caller checked hlim */
+    if (bed_plane_contact(d, i, P, &o, NULL, 1)) add_out(a, &o, DEM_F_BED); /* 1: the caller checked hlim */
 }
 #endif
 
@@ -1043,19 +1111,15 @@ __attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow, dem_f
 #else
     const int plane_in_chain = 0;
     if (pl >= 0 && d->r1[i] <= d->bed_rmax) {
-        dem_contact_out op;
-        const int r = bed_plane_contact(d, i, &d->bpl[pl], &op, 0);
-        if (r == 1) {
-            add_out(a, &op, DEM_F_BED);
-            return;
-        }
+        const int r = bed_plane_contact(d, i, &d->bpl[pl], NULL, a, 0);
+        if (r == 1) return; /* added to a */
         if (r == 2) {
             bed_plane_vec(d, i, &d->bpl[pl], a);
             return;
         }
     }
 #endif
-    if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o, 1)) &&
+    if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o, NULL, 1)) &&
         !(pl != -1 && bed_cells_contact(d, i, &d->bpl[pl >= 0 ? pl : -2 - pl], &o)))
         bed_search_contact(d, i, cell, &o, 1);
 #ifdef DEM_BED_CHECK
