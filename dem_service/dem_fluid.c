@@ -18,6 +18,9 @@
 
 #include <math.h>
 #include <stdlib.h>
+#ifdef __AVX__
+#include <immintrin.h>
+#endif
 
 /* The section interval [sx[k], sx[k+1]) holding x (sx[0] < x < sx[n-1]),
  * from the guess k (out of line: the guess is right but for uneven
@@ -308,87 +311,129 @@ static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
     rc->qm1 = rc->R22 * (rc->R11 * (0.25 * M_PI) + rc->R22 * (0.0625 * M_PI));
 }
 
-static inline void rim_ray(double pa, double pb, const rim_consts *rc, double *V, double *Mr, double *Mn)
+/* The rim along four rays at once, one a lane (pa[l], pb[l]: ray l's water
+ * line; v, mr, mn: its integrals, written). Each lane does the IEEE
+ * operations of the one-ray code of the rounds before (docs/model.md part
+ * 3, "Rim, along rays"), so the same bits: the kinks are computed for both
+ * roots and sorted by selects; a missing kink is the end of the rim (u, v,
+ * th = 1, 0, pi/2, Q = qv1, qm1), so every ray has three pieces, the
+ * missing ones of zero length (their regime is full or dry and they add
+ * exact zeros). */
+typedef double fl_v4 __attribute__((vector_size(32)));
+typedef long long fl_m4 __attribute__((vector_size(32)));
+#define FL_B4(x) ((fl_v4){(x), (x), (x), (x)})
+#define FL_SEL(m, a, b) ((fl_v4)(((fl_m4)(a) & (m)) | ((fl_m4)(b) & ~(m))))
+#define FL_ABS(x) ((fl_v4)((fl_m4)(x) & (fl_m4){0x7fffffffffffffffLL, 0x7fffffffffffffffLL, \
+                                               0x7fffffffffffffffLL, 0x7fffffffffffffffLL}))
+#ifdef __AVX__
+#define FL_SQRT(x) ((fl_v4)_mm256_sqrt_pd((__m256d)(x)))
+#else
+#define FL_SQRT(x)                                                                                        \
+    __extension__({                                                                                       \
+        const fl_v4 t_ = (x);                                                                             \
+        (fl_v4){sqrt(t_[0]), sqrt(t_[1]), sqrt(t_[2]), sqrt(t_[3])};                                      \
+    })
+#endif
+/* dem_atan2_pos lane-wise (y, x >= 0) */
+#define FL_ATAN2(y, x)                                                                                    \
+    __extension__({                                                                                       \
+        const fl_v4 y_ = (y), x_ = (x);                                                                   \
+        const fl_m4 sw_ = y_ > x_;                                                                        \
+        const fl_v4 lo_ = FL_SEL(sw_, x_, y_), hi_ = FL_SEL(sw_, y_, x_);                                 \
+        const fl_m4 big_ = lo_ > FL_B4(0.66) * hi_;                                                       \
+        const fl_v4 r_ = FL_SEL(big_, lo_ - hi_, lo_) / FL_SEL(big_, lo_ + hi_, hi_);                     \
+        const fl_v4 z_ = r_ * r_;                                                                         \
+        const fl_v4 p_ = (((FL_B4(-8.750608600031904122785E-1) * z_ - FL_B4(1.615753718733365076637E1)) * \
+                               z_ -                                                                       \
+                           FL_B4(7.500855792314704667340E1)) *                                            \
+                              z_ -                                                                        \
+                          FL_B4(1.228866684490136173410E2)) *                                             \
+                             z_ -                                                                         \
+                         FL_B4(6.485021904942025371773E1);                                                \
+        const fl_v4 q_ = ((((z_ + FL_B4(2.485846490142306297962E1)) * z_ +                                \
+                            FL_B4(1.650270098316988542046E2)) *                                           \
+                               z_ +                                                                       \
+                           FL_B4(4.328810604912902668951E2)) *                                            \
+                              z_ +                                                                        \
+                          FL_B4(4.853903996359136964868E2)) *                                             \
+                             z_ +                                                                         \
+                         FL_B4(1.945506571482613964425E2);                                                \
+        fl_v4 a_ = r_ + r_ * (z_ * p_ / q_);                                                              \
+        a_ = FL_SEL(big_, FL_B4(M_PI_4) + (a_ + FL_B4(3.061616997868383e-17)), a_);                       \
+        FL_SEL(sw_, FL_B4(M_PI_2) - (a_ - FL_B4(6.123233995736766e-17)), a_);                             \
+    })
+
+static inline __attribute__((always_inline)) void rim_ray4(const double *pa4, const double *pb4,
+                                                           const rim_consts *rc, double *vo, double *mro,
+                                                           double *mno)
 {
-    const double R1 = rc->R1, R2 = rc->R2, R11 = rc->R11, R22 = rc->R22;
-    double kt[2], ku[2], kv[2];
-    int nk = 0;
-    /* (R2^2 + pb^2) u^2 + 2 pa pb u + pa^2 - R2^2 = 0; discriminant / 4 =
-     * R2^2 (R2^2 + pb^2 - pa^2) */
-    double w = (R2 - pa) * (R2 + pa) + pb * pb;
-    if (w > 0) {
-        double qa = R22 + pb * pb, qb = pa * pb, sq = R2 * sqrt(w);
-        double qq = -(qb + (qb >= 0 ? sq : -sq)); /* no cancellation; |qq| >= sq > 0 */
-        double ur[2] = {qq / qa, (pa - R2) * (pa + R2) / qq};
-        for (int m = 0; m < 2; m++) {
-            double u = ur[m];
-            if (!(u > 0 && u < 1)) continue;
-            /* v from the line (accurate near the rim's equator, where
-             * sqrt(1 - u^2) is not), then back onto the circle so that
-             * u, v and th agree */
-            double v = fabs(pa + pb * u) / R2, sn = 1.0 / sqrt(u * u + v * v);
-            u *= sn;
-            v *= sn;
-            double th = dem_atan2_pos(u, v);
-            int j = nk;
-            if (nk == 1 && th < kt[0]) {
-                kt[1] = kt[0];
-                ku[1] = ku[0];
-                kv[1] = kv[0];
-                j = 0;
-            }
-            kt[j] = th;
-            ku[j] = u;
-            kv[j] = v;
-            nk++;
-        }
+    const double R1 = rc->R1, R2 = rc->R2, R11 = rc->R11, R22 = rc->R22, third = 1.0 / 3.0;
+    const fl_v4 pa = {pa4[0], pa4[1], pa4[2], pa4[3]}, pb = {pb4[0], pb4[1], pb4[2], pb4[3]};
+    const fl_v4 vR2 = FL_B4(R2), one = FL_B4(1.0), zero = FL_B4(0.0);
+    /* the kinks, pa + pb u = +-R2 v on the circle u^2 + v^2 = 1:
+     * (R2^2 + pb^2) u^2 + 2 pa pb u + pa^2 - R2^2 = 0, discriminant / 4 =
+     * R2^2 (R2^2 + pb^2 - pa^2), roots in the cancellation-free form
+     * (|qq| >= sq > 0) */
+    const fl_v4 w = (vR2 - pa) * (vR2 + pa) + pb * pb;
+    const fl_v4 qa = FL_B4(R22) + pb * pb, qb = pa * pb, sq = vR2 * FL_SQRT(FL_SEL(w > zero, w, zero));
+    const fl_v4 qq = -(qb + FL_SEL(qb >= zero, sq, -sq));
+    const fl_v4 ur[2] = {qq / qa, (pa - vR2) * (pa + vR2) / qq};
+    fl_v4 ku[2], kv[2], kt[2];
+    fl_m4 ok[2];
+    for (int m = 0; m < 2; m++) {
+        const fl_v4 u = ur[m];
+        ok[m] = (w > zero) & (u > zero) & (u < one);
+        /* v from the line (accurate near the rim's equator, where
+         * sqrt(1 - u^2) is not), then back onto the circle so that u, v
+         * and th agree */
+        const fl_v4 v = FL_ABS(pa + pb * u) / vR2, sn = one / FL_SQRT(u * u + v * v);
+        const fl_v4 un = u * sn, vn = v * sn;
+        /* a missing kink: the rim's end */
+        ku[m] = FL_SEL(ok[m], un, one);
+        kv[m] = FL_SEL(ok[m], vn, zero);
+        kt[m] = FL_SEL(ok[m], FL_ATAN2(un, vn), FL_B4(M_PI_2));
     }
+    /* the kinks in order of th: the second root first when it is the only
+     * one or its th is smaller (a missing kink is the end, at pi/2) */
+    const fl_m4 swp = ok[1] & (~ok[0] | (kt[1] < kt[0]));
+    const fl_v4 pu[3] = {FL_SEL(swp, ku[1], ku[0]), FL_SEL(swp, ku[0], ku[1]), one};
+    const fl_v4 pv[3] = {FL_SEL(swp, kv[1], kv[0]), FL_SEL(swp, kv[0], kv[1]), zero};
+    const fl_v4 pt[3] = {FL_SEL(swp, kt[1], kt[0]), FL_SEL(swp, kt[0], kt[1]), FL_B4(M_PI_2)};
+    const fl_m4 pk[3] = {(swp & ok[1]) | (~swp & ok[0]), (swp & ok[0]) | (~swp & ok[1]), (fl_m4){0, 0, 0, 0}};
     /* P_V = R2 (pa + pb u)(R1 + R2 u) du, P_M = R2 (pa + pb u)(R1 + R2 u)^2 du,
      * P_N = R2/2 ((pa + pb u)^2 - R2^2 v^2)(R1 + R2 u) du, integrated: Horner
      * coefficients of u^1 .. u^4 */
-    const double third = 1.0 / 3.0;
-    const double v1c = pa * R1, v2c = 0.5 * (pa * R2 + pb * R1), v3c = third * pb * R2;
-    const double m1c = pa * R11, m2c = 0.5 * (2 * pa * R1 * R2 + pb * R11), m3c = third * (pa * R22 + 2 * pb * R1 * R2),
-                 m4c = 0.25 * pb * R22;
-    const double aa = pa * pa - R22, bb = 2 * pa * pb, cc = pb * pb + R22; /* (pa + pb u)^2 - R2^2 (1 - u^2) */
-    const double n1c = 0.5 * aa * R1, n2c = 0.25 * (aa * R2 + bb * R1), n3c = 0.5 * third * (bb * R2 + cc * R1),
-                 n4c = 0.125 * cc * R2;
-    double sqv = rc->qv0, sqm = rc->qm0, spv = 0, spm = 0, spn = 0; /* primitives at the piece start */
-    double u0 = 0, v0 = 1, v = 0, mr = 0, mn = 0;
-    for (int b = 0; b <= nk; b++) {
-        double u1, v1, eqv, eqm;
-        if (b == nk) {
-            u1 = 1;
-            v1 = 0;
-            eqv = rc->qv1;
-            eqm = rc->qm1;
-        } else {
-            u1 = ku[b];
-            v1 = kv[b];
-            double th = kt[b], u2 = u1 * u1, uv = u1 * v1;
-            double Q0 = 0.5 * (th + uv), Q1 = -(v1 * v1 * v1) * third, Q2 = 0.125 * (th - uv * (1 - 2 * u2));
-            eqv = R22 * (R1 * Q0 + R2 * Q1);
-            eqm = R22 * (R11 * Q0 + 2 * R1 * R2 * Q1 + R22 * Q2);
-        }
+    const fl_v4 v1c = pa * FL_B4(R1), v2c = FL_B4(0.5) * (pa * vR2 + pb * FL_B4(R1)), v3c = FL_B4(third) * pb * vR2;
+    const fl_v4 m1c = pa * FL_B4(R11), m2c = FL_B4(0.5) * (FL_B4(2) * pa * FL_B4(R1) * vR2 + pb * FL_B4(R11)),
+                m3c = FL_B4(third) * (pa * FL_B4(R22) + FL_B4(2) * pb * FL_B4(R1) * vR2),
+                m4c = FL_B4(0.25) * pb * FL_B4(R22);
+    /* (pa + pb u)^2 - R2^2 (1 - u^2) */
+    const fl_v4 aa = pa * pa - FL_B4(R22), bb = FL_B4(2) * pa * pb, cc = pb * pb + FL_B4(R22);
+    const fl_v4 n1c = FL_B4(0.5) * aa * FL_B4(R1), n2c = FL_B4(0.25) * (aa * vR2 + bb * FL_B4(R1)),
+                n3c = FL_B4(0.5 * third) * (bb * vR2 + cc * FL_B4(R1)), n4c = FL_B4(0.125) * cc * vR2;
+    /* primitives at the piece start */
+    fl_v4 sqv = FL_B4(rc->qv0), sqm = FL_B4(rc->qm0), spv = zero, spm = zero, spn = zero;
+    fl_v4 u0 = zero, v0 = one, v = zero, mr = zero, mn = zero;
+    for (int b = 0; b < 3; b++) {
+        /* Q at the piece's end (th, u, v) */
+        const fl_v4 u1 = pu[b], v1 = pv[b], th = pt[b], u2 = u1 * u1, uv = u1 * v1;
+        const fl_v4 Q0 = FL_B4(0.5) * (th + uv), Q1 = -(v1 * v1 * v1) * FL_B4(third),
+                    Q2 = FL_B4(0.125) * (th - uv * (one - FL_B4(2) * u2));
+        const fl_v4 eqv = FL_SEL(pk[b], FL_B4(R22) * (FL_B4(R1) * Q0 + vR2 * Q1), FL_B4(rc->qv1));
+        const fl_v4 eqm = FL_SEL(pk[b], FL_B4(R22) * (FL_B4(R11) * Q0 + FL_B4(2 * R1 * R2) * Q1 + FL_B4(R22) * Q2),
+                                 FL_B4(rc->qm1));
         /* regime at the mid-point of the arc: the chord's mid-point
          * direction (su, sv), scaled by its length nn (no division) */
-        double su = u0 + u1, sv = v0 + v1, nn = sqrt(su * su + sv * sv);
-        double Lm = pa * nn + pb * su, tm = R2 * sv;
-        double epv = 0, epm = 0, epn = 0;
-        int cut = Lm > -tm && Lm < tm;
-        if (cut || b < nk) {
-            epv = R2 * u1 * (v1c + u1 * (v2c + u1 * v3c));
-            epm = R2 * u1 * (m1c + u1 * (m2c + u1 * (m3c + u1 * m4c)));
-            epn = R2 * u1 * (n1c + u1 * (n2c + u1 * (n3c + u1 * n4c)));
-        }
-        if (cut) {
-            v += (epv - spv) + (eqv - sqv);
-            mr += (epm - spm) + (eqm - sqm);
-            mn += epn - spn;
-        } else if (Lm >= tm) { /* full */
-            v += 2 * (eqv - sqv);
-            mr += 2 * (eqm - sqm);
-        }
+        const fl_v4 su = u0 + u1, sv = v0 + v1, nn = FL_SQRT(su * su + sv * sv);
+        const fl_v4 Lm = pa * nn + pb * su, tm = vR2 * sv;
+        const fl_m4 cut = (Lm > -tm) & (Lm < tm), full = ~cut & (Lm >= tm);
+        const fl_v4 epv = vR2 * u1 * (v1c + u1 * (v2c + u1 * v3c));
+        const fl_v4 epm = vR2 * u1 * (m1c + u1 * (m2c + u1 * (m3c + u1 * m4c)));
+        const fl_v4 epn = vR2 * u1 * (n1c + u1 * (n2c + u1 * (n3c + u1 * n4c)));
+        /* cut: Q + P; full: 2 Q; dry: nothing */
+        v = FL_SEL(cut, v + ((epv - spv) + (eqv - sqv)), FL_SEL(full, v + FL_B4(2) * (eqv - sqv), v));
+        mr = FL_SEL(cut, mr + ((epm - spm) + (eqm - sqm)), FL_SEL(full, mr + FL_B4(2) * (eqm - sqm), mr));
+        mn = FL_SEL(cut, mn + (epn - spn), mn);
         sqv = eqv;
         sqm = eqm;
         spv = epv;
@@ -397,9 +442,11 @@ static inline void rim_ray(double pa, double pb, const rim_consts *rc, double *V
         u0 = u1;
         v0 = v1;
     }
-    *V += v;
-    *Mr += mr;
-    *Mn += mn;
+    for (int l = 0; l < 4; l++) {
+        vo[l] = v[l];
+        mro[l] = mr[l];
+        mno[l] = mn[l];
+    }
 }
 
 /* Submerged volume and the arm to its centroid (see the file comment).
@@ -414,13 +461,26 @@ static double submerged_rays(double a0, double g, double R1, double R2, int N, c
     double V = 0, mu = 0, mn = 0, w = 2 * M_PI / N;
     rim_consts rc;
     rim_consts_set(&rc, R1, R2);
-    for (int j = 0; 2 * j < N; j++) {
-        double wj = 2 * j + 1 == N ? w : 2 * w, k = g * cs[j];
-        double v = 0, mr = 0, m = 0;
-        rim_ray(a0 - k * R1, -k * R2, &rc, &v, &mr, &m);
-        V += wj * v;
-        mu += wj * cs[j] * mr;
-        mn += wj * m;
+    /* four rays at a time (rim_ray4; the lanes past the last ray repeat
+     * the group's first and are not added) */
+    for (int j0 = 0; 2 * j0 < N; j0 += 4) {
+        double pa[4], pb[4], v[4], mr[4], m[4];
+        int nl = 0;
+        while (nl < 4 && 2 * (j0 + nl) < N) nl++;
+        for (int l = 0; l < 4; l++) {
+            const double k = g * cs[j0 + (l < nl ? l : 0)];
+            pa[l] = a0 - k * R1;
+            pb[l] = -k * R2;
+        }
+        rim_ray4(pa, pb, &rc, v, mr, m);
+        for (int l = 0; l < nl; l++) {
+            const int j = j0 + l;
+            const double wj = 2 * j + 1 == N ? w : 2 * w;
+            /* 0 + x: the one-ray code added its integrals to zeros */
+            V += wj * (0.0 + v[l]);
+            mu += wj * cs[j] * (0.0 + mr[l]);
+            mn += wj * (0.0 + m[l]);
+        }
     }
     double Vc, Muc, Mnc;
     core_disk(a0, g, R1, R2, &Vc, &Muc, &Mnc);
@@ -449,7 +509,7 @@ static inline __attribute__((always_inline)) void rim_level(double a0, double g,
     /* the flat ray (k = 0) in closed form: the water line lam_s = a0 meets
      * the rim once, at (u_k, v_k) (|a0| < R2 here, so u_k > 0); cut on
      * [0, th_k], full beyond when a0 > 0, dry when a0 < 0 (the pieces of
-     * rim_ray with pb = 0: the same primitives, without the quadratic) */
+     * rim_ray4 with pb = 0: the same primitives, without the quadratic) */
     const double R11 = R1 * R1, R22 = R2 * R2, third = 1.0 / 3.0;
     const double aa0 = fabs(a0), w = (R2 - aa0) * (R2 + aa0), iR2 = 1.0 / R2;
     const double vk = aa0 * iR2, uk = sqrt(w) * iR2, thk = dem_atan2_pos(uk, vk);
@@ -457,7 +517,7 @@ static inline __attribute__((always_inline)) void rim_level(double a0, double g,
      * the ray integrates to 0 against cos(phi)) */
     const double Q0 = 0.5 * (thk + uk * vk), Q1 = -(vk * vk * vk) * third;
     const double qv = R22 * (R1 * Q0 + R2 * Q1), qv0 = -R22 * R2 * third;
-    /* P_V and P_N of rim_ray at u_k with pa = a0, pb = 0
+    /* P_V and P_N of rim_ray4 at u_k with pa = a0, pb = 0
      * ((pa + pb u)^2 - R2^2 (1 - u^2) = R2^2 u^2 - w) */
     const double pv = R2 * a0 * uk * (R1 + 0.5 * R2 * uk);
     const double pn =
