@@ -518,10 +518,11 @@ static inline __attribute__((always_inline)) void rim_level(double a0, double g,
     const double Q0 = 0.5 * (thk + uk * vk), Q1 = -(vk * vk * vk) * third;
     const double qv = R22 * (R1 * Q0 + R2 * Q1), qv0 = -R22 * R2 * third;
     /* P_V and P_N of rim_ray4 at u_k with pa = a0, pb = 0
-     * ((pa + pb u)^2 - R2^2 (1 - u^2) = R2^2 u^2 - w) */
+     * ((pa + pb u)^2 - R2^2 (1 - u^2) = R2^2 u^2 - w; with w = R2^2 u_k^2
+     * its primitive R2 u_k (-w R1/2 + u_k (-w R2/4 + u_k (R2^2 R1/6 +
+     * u_k R2^3/8))) is -R2^3 u_k^3 (R1/3 + R2 u_k/8), without cancellation) */
     const double pv = R2 * a0 * uk * (R1 + 0.5 * R2 * uk);
-    const double pn =
-        R2 * uk * (-0.5 * w * R1 + uk * (-0.25 * w * R2 + uk * ((1.0 / 6.0) * R22 * R1 + uk * (0.125 * R22 * R2))));
+    const double pn = -(R22 * R2) * (uk * uk * uk) * (third * R1 + 0.125 * R2 * uk);
     double v0 = pv + (qv - qv0);
     if (a0 > 0) v0 += 2 * (R22 * R1 * (0.25 * M_PI) - qv); /* the full piece [th_k, pi/2] */
     /* the series terms */

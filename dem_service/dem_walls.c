@@ -683,11 +683,16 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
     const bed_v4 vrel = BED_L3(d->v[i]) + BED_CROSS(BED_L3(d->ww[i]), r);
     const bed_v4 vt = vrel + N * (-BED_DOT(vrel, N));
     bed_v4 h = BED_L3(d->hbed[i]);
-    const double hm2 = BED_DOT(h, h);
-    const bed_v4 hp = h + N * (-BED_DOT(h, N));
-    const double hpm2 = BED_DOT(hp, hp);
-    /* rotate the stored spring into the current tangent plane, keeping its length */
-    h = hpm2 > 1e-300 ? hp * sqrt(hm2 / hpm2) : BED_B4(0.0);
+    const double hm2 = BED_DOT(h, h), hn = BED_DOT(h, N);
+    /* rotate the stored spring into the current tangent plane, keeping its
+     * length (nothing to do when it lies in the plane, hn = 0: h - 0 N
+     * scaled by sqrt(hm2 / hm2) = 1 is h; on one plane the spring stays
+     * there) */
+    if (!(hn == 0.0 && hm2 > 1e-300)) {
+        const bed_v4 hp = h + N * (-hn);
+        const double hpm2 = BED_DOT(hp, hp);
+        h = hpm2 > 1e-300 ? hp * sqrt(hm2 / hpm2) : BED_B4(0.0);
+    }
     h = h + vt * (-kt * dt);
     bed_v4 F;
     const double h2 = BED_DOT(h, h);
@@ -816,9 +821,12 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_
     /* the lowest point: overlap d7 = sc + rho (the largest), q7 = k_n d7 -
      * c_n (vn + ua pa + ub pb); untilted: d7 = 0, and the largest overlap
      * is at the rim point lowest along N, sc + max |t| */
-    const double s3 = 0.86602540378443865, t1 = 0.5 * ax + s3 * ay, t2 = 0.5 * ax - s3 * ay;
-    const double m1 = fabs(ax), m2 = fabs(t1), m3 = fabs(t2), m12 = m1 > m2 ? m1 : m2;
-    const double dmax = low ? sc + rho : sc + (m12 > m3 ? m12 : m3);
+    double dmax = sc + rho;
+    if (!low) {
+        const double s3 = 0.86602540378443865, t1 = 0.5 * ax + s3 * ay, t2 = 0.5 * ax - s3 * ay;
+        const double m1 = fabs(ax), m2 = fabs(t1), m3 = fabs(t2), m12 = m1 > m2 ? m1 : m2;
+        dmax = sc + (m12 > m3 ? m12 : m3);
+    }
     const double d7 = low ? sc + rho : 0.0, d72 = d7 * d7;
     const double q7 = q0 + kn * rho - cn * (ua * pa + ub * pb), f7 = q7 > 0 ? d7 * q7 : 0.0;
     const double S = 7 * sc + d7, D2 = D2h + d72, D3 = sc * (7 * sc * sc + 9 * r2) + d72 * d7;
