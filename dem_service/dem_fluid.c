@@ -22,6 +22,10 @@
 #include <immintrin.h>
 #endif
 
+/* 4-lane vectors (rim_ray4, water_drag) */
+typedef double fl_v4 __attribute__((vector_size(32)));
+typedef long long fl_m4 __attribute__((vector_size(32)));
+
 /* The section interval [sx[k], sx[k+1]) holding x (sx[0] < x < sx[n-1]),
  * from the guess k (out of line: the guess is right but for uneven
  * spacing) */
@@ -319,8 +323,6 @@ static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
  * th = 1, 0, pi/2, Q = qv1, qm1), so every ray has three pieces, the
  * missing ones of zero length (their regime is full or dry and they add
  * exact zeros). */
-typedef double fl_v4 __attribute__((vector_size(32)));
-typedef long long fl_m4 __attribute__((vector_size(32)));
 #define FL_B4(x) ((fl_v4){(x), (x), (x), (x)})
 #define FL_SEL(m, a, b) ((fl_v4)(((fl_m4)(a) & (m)) | ((fl_m4)(b) & ~(m))))
 #define FL_ABS(x) ((fl_v4)((fl_m4)(x) & (fl_m4){0x7fffffffffffffffLL, 0x7fffffffffffffffLL, \
@@ -678,17 +680,21 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
  * its callers, so that the common path keeps nothing across it) */
 static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, double U, dem_floe_acc *a)
 {
-    ij_vec3 V = v3_sub(d->v[i], v3(U, 0, 0)); /* floe relative to the water */
-    ij_vec3 n = d->ez[i];
-    double vn = v3_dot(V, n);
-    ij_vec3 Vt = v3_axpy(V, -vn, n);
+    /* the vec3 as 4-lane vectors (x, y, z, z), the operations of ij_vec.h
+     * per component (the same bits); lane 3 is not read back */
+    const ij_vec3 v = d->v[i], ez = d->ez[i], ff = a->ff;
+    const fl_v4 V = {v.x - U, v.y, v.z, v.z}; /* floe relative to the water */
+    const fl_v4 n = {ez.x, ez.y, ez.z, ez.z};
+    const fl_v4 Vn = V * n;
+    const double vn = (Vn[0] + Vn[1]) + Vn[2];
+    const fl_v4 Vt = V + n * (-vn), Vt2 = Vt * Vt;
     double R = d->r1[i] + d->r2[i];
     double A = M_PI * R * R, frac = Vs / d->vol[i];
     double kq = -0.5 * d->rho_w * A * frac;
-    ij_vec3 Fd = v3_add(v3_scale(n, kq * d->P.cd_normal * fabs(vn) * vn),
-                        v3_scale(Vt, kq * d->P.cd_tangential * v3_norm(Vt)));
-    a->fk[DEM_F_DRAG] = Fd;
-    a->ff = v3_add(a->ff, Fd);
+    const double ct = kq * d->P.cd_tangential * sqrt((Vt2[0] + Vt2[1]) + Vt2[2]);
+    const fl_v4 Fd = n * (kq * d->P.cd_normal * fabs(vn) * vn) + Vt * ct;
+    a->fk[DEM_F_DRAG] = v3(Fd[0], Fd[1], Fd[2]);
+    a->ff = v3(ff.x + Fd[0], ff.y + Fd[1], ff.z + Fd[2]);
 }
 
 /* Forces of floe i with Vs submerged but the drag (water_drag adds it);
