@@ -818,22 +818,30 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_
      * sum del^2 q = q0 sum del^2 + 6 sc P */
     const double r2 = ax * ax + ay * ay, P = ax * qx + ay * qy;
     const double D2h = 7 * sc * sc + 3 * r2, Qh6 = 7 * sc * q0 + 3 * P;
-    /* the lowest point: overlap d7 = sc + rho (the largest), q7 = k_n d7 -
-     * c_n (vn + ua pa + ub pb); untilted: d7 = 0, and the largest overlap
-     * is at the rim point lowest along N, sc + max |t| */
-    double dmax = sc + rho;
-    if (!low) {
+    /* the lowest point (tilted): overlap d7 = sc + rho (the largest),
+     * q7 = k_n d7 - c_n (vn + ua pa + ub pb); untilted: no such sample, and
+     * the largest overlap is at the rim point lowest along N, sc + max |t| */
+    double S = 7 * sc, D2 = D2h, D3 = sc * (7 * sc * sc + 9 * r2), D2a = -6 * sc * ax, D2b = -6 * sc * ay;
+    double Q = Qh6, Qa = -3 * (sc * qx + q0 * ax), Qb = -3 * (sc * qy + q0 * ay);
+    double Qh = s * Qh6 - (q0 * D2h + 6 * sc * P), dmax;
+    if (low) {
+        const double d7 = sc + rho, d72 = d7 * d7;
+        const double q7 = q0 + kn * rho - cn * (ua * pa + ub * pb), f7 = q7 > 0 ? d7 * q7 : 0.0;
+        S += d7;
+        D2 += d72;
+        D3 += d72 * d7;
+        D2a += d72 * ua;
+        D2b += d72 * ub;
+        Q += f7;
+        Qa += f7 * ua;
+        Qb += f7 * ub;
+        Qh += f7 * (s - d7);
+        dmax = d7;
+    } else {
         const double s3 = 0.86602540378443865, t1 = 0.5 * ax + s3 * ay, t2 = 0.5 * ax - s3 * ay;
         const double m1 = fabs(ax), m2 = fabs(t1), m3 = fabs(t2), m12 = m1 > m2 ? m1 : m2;
         dmax = sc + (m12 > m3 ? m12 : m3);
     }
-    const double d7 = low ? sc + rho : 0.0, d72 = d7 * d7;
-    const double q7 = q0 + kn * rho - cn * (ua * pa + ub * pb), f7 = q7 > 0 ? d7 * q7 : 0.0;
-    const double S = 7 * sc + d7, D2 = D2h + d72, D3 = sc * (7 * sc * sc + 9 * r2) + d72 * d7;
-    const double D2a = -6 * sc * ax + d72 * ua, D2b = -6 * sc * ay + d72 * ub;
-    const double Q = Qh6 + f7;
-    const double Qa = -3 * (sc * qx + q0 * ax) + f7 * ua, Qb = -3 * (sc * qy + q0 * ay) + f7 * ub;
-    const double Qh = (s * Qh6 - (q0 * D2h + 6 * sc * P)) + f7 * (s - d7);
     plane_finish(d, i, &N, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o, a);
     return 1;
 }
