@@ -788,19 +788,19 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
 }
 
 /* The planar law in closed form (docs/model.md part 3, "Planar bed"), for
- * the common resting floe: every sample touching (sc > rho: the overlap sc - t, t = a ax +
- * b ay, is >= sc - rho on the rim) and every hexagon sample pushing
- * (q = q0 - (a qx + b qy) > 0 on the rim: q0 > |(qx, qy)|). Over the
- * centre and the 6 rim points sum a = sum b = sum ab = 0, sum a^2 = sum
- * b^2 = 3 and every sum of a cubic in (a, b) is 0, so the hexagon's sums
- * are polynomials in sc, ax, ay, q0, qx, qy; the lowest point (ua, ub),
- * overlap sc + rho, is added as one sample when the floe is tilted (low:
- * rho > 1e-3 R; else ua = ub = 0 and it adds zeros). The same sums as
- * plane_law up to round-off. Returns 0, having changed nothing, when a condition fails
- * (then plane_law). */
+ * the common resting floe: every sample touching (sc > rho: the overlap
+ * sc - t, t = a ax + b ay, is >= sc - rho on the rim) and every hexagon
+ * sample pushing (q = q0 - (a qx + b qy) > 0 on the rim: q0 > |(qx, qy)|).
+ * Over the centre and the 6 rim points sum a = sum b = sum ab = 0,
+ * sum a^2 = sum b^2 = 3 and every sum of a cubic in (a, b) is 0, so the
+ * hexagon's sums are polynomials in sc, ax, ay, q0, qx, qy; the lowest
+ * point (ua, ub) = -(ax, ay)/rho, overlap sc + rho, is added as one sample
+ * when the floe is tilted (low: rho > 1e-3 R; else it is no sample). The
+ * same sums as plane_law up to round-off. Returns 0, having changed
+ * nothing, when a condition fails (then plane_law). */
 static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_vec3 N, double sc, double ax,
-                                                              double ay, double rho, int low, double ua,
-                                                              double ub, dem_contact_out *o, dem_floe_acc *a)
+                                                              double ay, double rho, int low, dem_contact_out *o,
+                                                              dem_floe_acc *a)
 {
     if (!(sc > rho)) return 0;
     const ij_vec3 ex = d->ex[i], ey = d->ey[i], va = d->v[i], wa = d->ww[i];
@@ -825,6 +825,7 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_
     double Q = Qh6, Qa = -3 * (sc * qx + q0 * ax), Qb = -3 * (sc * qy + q0 * ay);
     double Qh = s * Qh6 - (q0 * D2h + 6 * sc * P), dmax;
     if (low) {
+        const double irho = 1.0 / rho, ua = -ax * irho, ub = -ay * irho; /* (ua, ub) = -(ax, ay)/rho */
         const double d7 = sc + rho, d72 = d7 * d7;
         const double q7 = q0 + kn * rho - cn * (ua * pa + ub * pb), f7 = q7 > 0 ? d7 * q7 : 0.0;
         S += d7;
@@ -888,9 +889,9 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
      * (overlap <= 0) gets dl = 0 and adds exact zeros to every sum below. */
     const double s3 = 0.86602540378443865, sc = s - hc;
     const int low = rho > 1e-3 * R;
-    const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
-    if (plane_closed(d, i, N, sc, ax, ay, rho, low, ua, ub, o, a)) return 1;
+    if (plane_closed(d, i, N, sc, ax, ay, rho, low, o, a)) return 1;
     if (!vec) return 2;
+    const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
     bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
