@@ -170,19 +170,26 @@ out:
  * 0.1) and the triangles cover the cell grown by m (the listing reach of a
  * sample): gplane = -2 - (index of its plane in bpl). It gets a plane for
  * floes (gplane = that index >= 0) when every cell a
- * floe centred in it can put a sample in (the cell grown by rmax) is planar,
- * in the grid, and lists only triangles within tol of that plane. */
+ * floe centred in it can put a sample in (the cell grown by rmax) is in the
+ * grid and lists only triangles within tol of that plane, and these cells
+ * are all planar or, when some are not (near the bed's edge), the union of
+ * their lists covers the cell grown by rmax + m. */
 static int bed_planes_build(dem *d, double m, double rmax)
 {
     size_t nc = (size_t)d->gnx * d->gny;
     d->bed_rmax = rmax;
     d->gplane = malloc(nc * sizeof(int));
     int *cpl = malloc(nc * sizeof(int)); /* planar cell: its largest triangle, else -1 */
+    long *stamp = malloc((size_t)(d->ntri > 0 ? d->ntri : 1) * sizeof(long)); /* last cell listing a triangle */
+    int ucap = 64, *uit = malloc((size_t)ucap * sizeof(int)); /* union of the lists around a cell */
     d->bpl = malloc(nc * sizeof *d->bpl);
-    if (!d->gplane || !cpl || !d->bpl) {
+    if (!d->gplane || !cpl || !d->bpl || !stamp || !uit) {
         free(cpl);
+        free(stamp);
+        free(uit);
         return -1;
     }
+    for (int t = 0; t < d->ntri; t++) stamp[t] = -1;
     double L = 1.0;
     for (int t = 0; t < d->ntri; t++) {
         const dem_tri *T = &d->tri[t];
@@ -226,22 +233,41 @@ static int bed_planes_build(dem *d, double m, double rmax)
             double cx0 = d->gx0 + ix * d->gcs, cy0 = d->gy0 + iy * d->gcs, rr = rmax * (1 + 1e-9) + 1e-9;
             int jx0 = (int)floor((cx0 - rr - d->gx0) / d->gcs), jx1 = (int)floor((cx0 + d->gcs + rr - d->gx0) / d->gcs);
             int jy0 = (int)floor((cy0 - rr - d->gy0) / d->gcs), jy1 = (int)floor((cy0 + d->gcs + rr - d->gy0) / d->gcs);
-            int ok = !(jx0 < 0 || jy0 < 0 || jx1 >= d->gnx || jy1 >= d->gny);
+            int ok = !(jx0 < 0 || jy0 < 0 || jx1 >= d->gnx || jy1 >= d->gny), cover = 0, nit = 0;
             for (int jx = jx0; jx <= jx1 && ok; jx++)
                 for (int jy = jy0; jy <= jy1 && ok; jy++) {
                     size_t e = (size_t)jx * d->gny + jy;
-                    if (cpl[e] < 0) {
-                        ok = 0;
-                        break;
-                    }
+                    cover |= cpl[e] < 0;
                     for (int k = d->gstart[e]; k < d->gstart[e + 1] && ok; k++) {
-                        const dem_tri *T = &d->tri[d->gitem[k]];
+                        const int t = d->gitem[k];
+                        const dem_tri *T = &d->tri[t];
                         if (fabs(v3_dot(v3_sub(T->a, B->a), B->n)) > tol ||
                             fabs(v3_dot(v3_sub(T->b, B->a), B->n)) > tol ||
                             fabs(v3_dot(v3_sub(T->c, B->a), B->n)) > tol)
                             ok = 0;
+                        if (stamp[t] != (long)c) { /* the union of the lists, each triangle once */
+                            stamp[t] = (long)c;
+                            if (nit == ucap) {
+                                int *g = realloc(uit, (size_t)(2 * ucap) * sizeof *g);
+                                if (!g) {
+                                    ok = 0;
+                                    break;
+                                }
+                                uit = g;
+                                ucap *= 2;
+                            }
+                            uit[nit++] = t;
+                        }
                     }
                 }
+            /* a neighbour cell that is not planar (covered grown by m): the
+             * reach of the floe's samples, the cell grown by rr, grown by m,
+             * covered by the union of the lists instead (every listed
+             * triangle in the plane, as checked above) */
+            if (ok && cover) {
+                const double g = rr + m, ga = d->gcs + 2 * g;
+                ok = rect_covered(d, uit, nit, cx0, cy0, -g, -g, d->gcs + g, d->gcs + g, 1e-13 * ga * ga);
+            }
             dem_bed_plane *P = &d->bpl[d->nbpl];
             P->n = B->n;
             P->o = B->a;
@@ -273,6 +299,8 @@ static int bed_planes_build(dem *d, double m, double rmax)
     }
 #endif
     free(cpl);
+    free(stamp);
+    free(uit);
     return 0;
 }
 
@@ -596,6 +624,117 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
         a_ > b_ ? a_ : b_;                                                                                \
     })
 
+/* vec3 as a 4-lane vector (x, y, z, z) for plane_finish: the same IEEE
+ * operation per component as ij_vec.h, so the same bits (dot products
+ * summed (x + y) + z as v3_dot). Lane 3 is never read back: the products,
+ * sums and BED_CROSS keep it apart from lanes 0-2 (a 0 there would be built
+ * by a vmovq register move, which valgrind 3.19 cannot decode). */
+#define BED_L3(p) ((bed_v4){(p).x, (p).y, (p).z, (p).z})
+#define BED_S3(p, v)                                                                                      \
+    do {                                                                                                  \
+        const bed_v4 s_ = (v);                                                                            \
+        (p).x = s_[0];                                                                                    \
+        (p).y = s_[1];                                                                                    \
+        (p).z = s_[2];                                                                                    \
+    } while (0)
+#define BED_DOT(a, b)                                                                                     \
+    __extension__({                                                                                       \
+        const bed_v4 m_ = (a) * (b);                                                                      \
+        (m_[0] + m_[1]) + m_[2];                                                                          \
+    })
+#define BED_CROSS(a, b)                                                                                   \
+    __extension__({                                                                                       \
+        const bed_v4 a_ = (a), b_ = (b);                                                                  \
+        const bed_m4 i1_ = {1, 2, 0, 3}, i2_ = {2, 0, 1, 3};                                              \
+        __builtin_shuffle(a_, i1_) * __builtin_shuffle(b_, i2_) -                                         \
+            __builtin_shuffle(a_, i2_) * __builtin_shuffle(b_, i1_);                                      \
+    })
+
+/* The end of the planar force law (plane_law, plane_closed): from the
+ * sums over the samples (S = sum del, D2 = sum del^2, D3 = sum del^3,
+ * D2a, D2b = sum del^2 (a, b), Q = sum del max(q, 0), Qa, Qb = the same
+ * times (a, b), Qh = times (R2 - del); the tangential point's weights wtot,
+ * Xa, Xb, Xn), the largest overlap dmax > 0 and c_n: the record o as
+ * bed_plane_contact says (o not NULL) and what add_out adds of it to a
+ * (a not NULL); the tangential spring hbed[i] by the law of dem_tangential
+ * (dem_force.h), written out with the vec3 as 4-lane vectors. */
+static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, const ij_vec3 *Np, double S,
+                                                               double D2, double D3, double D2a, double D2b,
+                                                               double Q, double Qa, double Qb, double wtot,
+                                                               double Xa, double Xb, double Xn, double dmax,
+                                                               double cn, dem_contact_out *o, dem_floe_acc *a)
+{
+    const bed_v4 N = BED_L3(*Np), ex = BED_L3(d->ex[i]), ey = BED_L3(d->ey[i]);
+    const double R = d->r1[i], s = d->r2[i], kn = d->P.kn, mu = d->P.mu_bed;
+    const double ct = cn * d->sqrt_kt_ratio;
+    const double iS = 1.0 / S;
+    const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
+    const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
+    const double e_el = 0.5 * (kn * D3 * iS);
+    const bed_v4 f_el = N * Fe, f_damp = N * Fd;
+    const bed_v4 t_el = BED_CROSS(ex * (R * Ae) + ey * (R * Be), N);
+    const bed_v4 t_damp = BED_CROSS(ex * (R * Ad) + ey * (R * Bd), N);
+    /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted */
+    const double iw = 1.0 / wtot;
+    const bed_v4 r = (ex * (R * Xa * iw) + ey * (R * Xb * iw)) + N * (-0.5 * (s + Xn * iw));
+
+    /* tangential spring at the point, normal N (dem_tangential: the law of the pairs) */
+    const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt, cap = mu * Nsum;
+    const bed_v4 vrel = BED_L3(d->v[i]) + BED_CROSS(BED_L3(d->ww[i]), r);
+    const bed_v4 vt = vrel + N * (-BED_DOT(vrel, N));
+    bed_v4 h = BED_L3(d->hbed[i]);
+    const double hm2 = BED_DOT(h, h), hn = BED_DOT(h, N);
+    /* rotate the stored spring into the current tangent plane, keeping its
+     * length (nothing to do when it lies in the plane, hn = 0: h - 0 N
+     * scaled by sqrt(hm2 / hm2) = 1 is h; on one plane the spring stays
+     * there) */
+    if (!(hn == 0.0 && hm2 > 1e-300)) {
+        const bed_v4 hp = h + N * (-hn);
+        const double hpm2 = BED_DOT(hp, hp);
+        h = hpm2 > 1e-300 ? hp * sqrt(hm2 / hpm2) : BED_B4(0.0);
+    }
+    h = h + vt * (-kt * dt);
+    bed_v4 F;
+    const double h2 = BED_DOT(h, h);
+    if (h2 > cap * cap) { /* sliding: Coulomb */
+        h = h * (cap / sqrt(h2));
+        F = h;
+    } else {
+        F = h + vt * (-ct);
+        const double F2 = BED_DOT(F, F);
+        if (F2 > cap * cap && F2 > 0) F = F * (cap / sqrt(F2));
+    }
+    BED_S3(d->hbed[i], h);
+    const double e_t = kt > 0 ? 0.5 * BED_DOT(h, h) / kt : 0.0;
+    const bed_v4 t_t = BED_CROSS(r, F);
+    if (o) {
+        o->touching = 1;
+        o->overlap = dmax;
+        BED_S3(o->f_el, f_el);
+        BED_S3(o->f_damp, f_damp);
+        BED_S3(o->f_t, F);
+        BED_S3(o->t_el, t_el);
+        BED_S3(o->t_damp, t_damp);
+        BED_S3(o->t_t, t_t);
+        BED_S3(o->point, BED_L3(d->x[i]) + r);
+        o->e_el = e_el;
+        o->e_t = e_t;
+    }
+    if (a) { /* add_out of the record */
+        BED_S3(a->fe, BED_L3(a->fe) + f_el);
+        BED_S3(a->fd, BED_L3(a->fd) + f_damp);
+        BED_S3(a->ft, BED_L3(a->ft) + F);
+        BED_S3(a->te, BED_L3(a->te) + t_el);
+        BED_S3(a->td, BED_L3(a->td) + t_damp);
+        BED_S3(a->tt, BED_L3(a->tt) + t_t);
+        ij_vec3 *fk = &a->fk[DEM_F_BED];
+        BED_S3(*fk, BED_L3(*fk) + ((f_el + f_damp) + F));
+        a->eel += e_el;
+        a->eelt += e_t;
+        if (dmax > a->ovl) a->ovl = dmax;
+    }
+}
+
 /* The force law of bed_plane_contact on samples that share the normal N:
  * overlaps del0 (the centre and the rim points at 0, 60, 120 deg), del1
  * (180, 240, 300 deg and the lowest rim point (ua, ub), lane 3); a lane
@@ -605,15 +744,14 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
                                                            const bed_v4 *del1, double ua, double ub,
                                                            dem_contact_out *o)
 {
-    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i];
+    const ij_vec3 ex = d->ex[i], ey = d->ey[i];
     const double R = d->r1[i], s = d->r2[i], s3 = 0.86602540378443865;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
     const bed_v4 dl0 = BED_POS(*del0), dl1 = BED_POS(*del1);
     const double dmax = BED_HMAX2(dl0, dl1);
-    ij_vec3 *hist = &d->hbed[i];
     if (!(dmax > 0)) {
-        dem_contact_apart(hist, o);
+        dem_contact_apart(&d->hbed[i], o);
         return 1;
     }
     /* force law: with S = sum del, sample s's spring is w k_n del = k_n
@@ -621,9 +759,8 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
      * (q = k_n del + c_n vapp), or 0 when q < 0 (no tension): the sums below
      * are over del^2 and del max(q, 0) and are divided by S once */
     const ij_vec3 va = d->v[i], wa = d->ww[i];
-    const double kn = d->P.kn, mu = d->P.mu_bed;
+    const double kn = d->P.kn;
     const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
-    const double ct = cn * d->sqrt_kt_ratio;
     const double vn = v3_dot(va, N);
     const ij_vec3 nw = v3_cross(N, wa);
     const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
@@ -646,31 +783,69 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
         Xb = BED_HSUM(dl0 * B0 + dl1 * B1);
         Xn = BED_HSUM(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
     }
-    const double iS = 1.0 / S;
-    const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
-    const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
-    const double e2 = kn * D3 * iS;
-    o->touching = 1;
-    o->overlap = dmax;
-    o->f_el = v3_scale(N, Fe);
-    o->f_damp = v3_scale(N, Fd);
-    o->t_el = v3_cross(v3_add(v3_scale(ex, R * Ae), v3_scale(ey, R * Be)), N);
-    o->t_damp = v3_cross(v3_add(v3_scale(ex, R * Ad), v3_scale(ey, R * Bd)), N);
-    o->e_el = 0.5 * e2;
-    o->e_t = 0;
-    /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted */
-    const double iw = 1.0 / wtot;
-    ij_vec3 r = v3_axpy(v3_add(v3_scale(ex, R * Xa * iw), v3_scale(ey, R * Xb * iw)), -0.5 * (s + Xn * iw), N);
-    o->point = v3_add(c, r);
-
-    /* tangential spring at the point, normal N (the law of the pairs) */
-    ij_vec3 vrel = v3_add(va, v3_cross(wa, r));
-    ij_vec3 F = dem_tangential(d, vrel, N, mu * Nsum, ct, hist, &o->e_t);
-    o->f_t = F;
-    o->t_t = v3_cross(r, F);
+    plane_finish(d, i, &N, S, D2, D3, D2a, D2b, Q, Qa, Qb, wtot, Xa, Xb, Xn, dmax, cn, o, NULL);
     return 1;
 }
 
+/* The planar law in closed form (docs/model.md part 3, "Planar bed"), for
+ * the common resting floe: every sample touching (sc > rho: the overlap
+ * sc - t, t = a ax + b ay, is >= sc - rho on the rim) and every hexagon
+ * sample pushing (q = q0 - (a qx + b qy) > 0 on the rim: q0 > |(qx, qy)|).
+ * Over the centre and the 6 rim points sum a = sum b = sum ab = 0,
+ * sum a^2 = sum b^2 = 3 and every sum of a cubic in (a, b) is 0, so the
+ * hexagon's sums are polynomials in sc, ax, ay, q0, qx, qy; the lowest
+ * point (ua, ub) = -(ax, ay)/rho, overlap sc + rho, is added as one sample
+ * when the floe is tilted (low: rho > 1e-3 R; else it is no sample). The
+ * same sums as plane_law up to round-off. Returns 0, having changed
+ * nothing, when a condition fails (then plane_law). */
+static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_vec3 N, double sc, double ax,
+                                                              double ay, double rho, int low, dem_contact_out *o,
+                                                              dem_floe_acc *a)
+{
+    if (!(sc > rho)) return 0;
+    const ij_vec3 ex = d->ex[i], ey = d->ey[i], va = d->v[i], wa = d->ww[i];
+    const double R = d->r1[i], s = d->r2[i], kn = d->P.kn;
+    const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
+    const ij_vec3 nw = v3_cross(N, wa);
+    const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
+    /* q at (a, b): k_n (sc - a ax - b ay) - c_n (vn + a pa + b pb) */
+    const double q0 = kn * sc - cn * v3_dot(va, N), qx = kn * ax + cn * pa, qy = kn * ay + cn * pb;
+    if (!(q0 > 0 && q0 * q0 > qx * qx + qy * qy)) return 0;
+    /* the hexagon (centre + 6 rim points): with P = ax qx + ay qy,
+     * sum del = 7 sc, sum del^2 = 7 sc^2 + 3 rho^2, sum del^3 = sc (7 sc^2 + 9 rho^2),
+     * sum del^2 (a, b) = -6 sc (ax, ay), sum del q = 7 sc q0 + 3 P,
+     * sum del q (a, b) = -3 (sc (qx, qy) + q0 (ax, ay)),
+     * sum del^2 q = q0 sum del^2 + 6 sc P */
+    const double r2 = ax * ax + ay * ay, P = ax * qx + ay * qy;
+    const double D2h = 7 * sc * sc + 3 * r2, Qh6 = 7 * sc * q0 + 3 * P;
+    /* the lowest point (tilted): overlap d7 = sc + rho (the largest),
+     * q7 = k_n d7 - c_n (vn + ua pa + ub pb); untilted: no such sample, and
+     * the largest overlap is at the rim point lowest along N, sc + max |t| */
+    double S = 7 * sc, D2 = D2h, D3 = sc * (7 * sc * sc + 9 * r2), D2a = -6 * sc * ax, D2b = -6 * sc * ay;
+    double Q = Qh6, Qa = -3 * (sc * qx + q0 * ax), Qb = -3 * (sc * qy + q0 * ay);
+    double Qh = s * Qh6 - (q0 * D2h + 6 * sc * P), dmax;
+    if (low) {
+        const double irho = 1.0 / rho, ua = -ax * irho, ub = -ay * irho; /* (ua, ub) = -(ax, ay)/rho */
+        const double d7 = sc + rho, d72 = d7 * d7;
+        const double q7 = q0 + kn * rho - cn * (ua * pa + ub * pb), f7 = q7 > 0 ? d7 * q7 : 0.0;
+        S += d7;
+        D2 += d72;
+        D3 += d72 * d7;
+        D2a += d72 * ua;
+        D2b += d72 * ub;
+        Q += f7;
+        Qa += f7 * ua;
+        Qb += f7 * ub;
+        Qh += f7 * (s - d7);
+        dmax = d7;
+    } else {
+        const double s3 = 0.86602540378443865, t1 = 0.5 * ax + s3 * ay, t2 = 0.5 * ax - s3 * ay;
+        const double m1 = fabs(ax), m2 = fabs(t1), m3 = fabs(t2), m12 = m1 > m2 ? m1 : m2;
+        dmax = sc + (m12 > m3 ? m12 : m3);
+    }
+    plane_finish(d, i, &N, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o, a);
+    return 1;
+}
 
 /* Floe i over a planar stretch of bed P (its centre's cell has a plane for
  * floes and R1 <= bed_rmax): the samples of bed_search_contact, each one's
@@ -686,13 +861,17 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
  * v.N + R (a ex + b ey).(N x w), force-weighted normal N. Same forces,
  * torques and energies as combine_static on the same samples up to
  * round-off, without the per-sample vectors. Fills what add_out reads and
- * the point (not b's torques: b is fixed). Returns 0, having changed
- * nothing, when a sample could project beyond the checked stretch (|h| >
- * hlim): the caller searches instead. Inline into floe_bed (itself out of
- * line, so dem_floe_walls keeps its small prologue), where its record can
- * stay in registers up to add_out. */
+ * the point (not b's torques: b is fixed) and returns 1: by plane_closed
+ * when it applies, else (vec = 1) by the 4-lane sums of plane_law; with
+ * vec = 0 it returns 2 instead of taking plane_law (the caller takes
+ * bed_plane_vec, out of line). Returns 0, having changed nothing, when a
+ * sample could project beyond the checked stretch (|h| > hlim): the caller
+ * searches instead. Inline into floe_bed (itself out of line, so
+ * dem_floe_walls keeps its small prologue), where its record can stay in
+ * registers up to add_out. */
 static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i, const dem_bed_plane *P,
-                                                                   dem_contact_out *o)
+                                                                   dem_contact_out *o, dem_floe_acc *a,
+                                                                   const int vec)
 {
     const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i];
@@ -710,6 +889,8 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
      * (overlap <= 0) gets dl = 0 and adds exact zeros to every sum below. */
     const double s3 = 0.86602540378443865, sc = s - hc;
     const int low = rho > 1e-3 * R;
+    if (plane_closed(d, i, N, sc, ax, ay, rho, low, o, a)) return 1;
+    if (!vec) return 2;
     const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
     const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
@@ -907,6 +1088,17 @@ __attribute__((noinline)) static void floe_piers(dem *d, int i, dem_floe_acc *a)
     }
 }
 
+/* bed_plane_contact when its closed form declines (a sample apart or not
+ * pushing: out of line, so that the common path keeps its record in
+ * registers), added to a */
+#ifndef DEM_BED_CHECK
+__attribute__((noinline)) static void bed_plane_vec(dem *d, int i, const dem_bed_plane *P, dem_floe_acc *a)
+{
+    dem_contact_out o = {0}; /* (rare: zeroed for the compiler's flow analysis) */
+    if (bed_plane_contact(d, i, P, &o, NULL, 1)) add_out(a, &o, DEM_F_BED); /* 1: the caller checked hlim */
+}
+#endif
+
 /* The bed acting on floe i, its lowest point at zlow within reach of
  * bed_zmax (out of line: the contact record and the calls stay out of the
  * common path of dem_floe_walls) */
@@ -936,14 +1128,15 @@ __attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow, dem_f
 #else
     const int plane_in_chain = 0;
     if (pl >= 0 && d->r1[i] <= d->bed_rmax) {
-        dem_contact_out op;
-        if (bed_plane_contact(d, i, &d->bpl[pl], &op)) {
-            add_out(a, &op, DEM_F_BED);
+        const int r = bed_plane_contact(d, i, &d->bpl[pl], NULL, a, 0);
+        if (r == 1) return; /* added to a */
+        if (r == 2) {
+            bed_plane_vec(d, i, &d->bpl[pl], a);
             return;
         }
     }
 #endif
-    if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o)) &&
+    if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o, NULL, 1)) &&
         !(pl != -1 && bed_cells_contact(d, i, &d->bpl[pl >= 0 ? pl : -2 - pl], &o)))
         bed_search_contact(d, i, cell, &o, 1);
 #ifdef DEM_BED_CHECK
