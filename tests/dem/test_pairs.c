@@ -176,48 +176,79 @@ static int batch_check(dem *d, const batch_set *bs)
  * depend on its lane or block), and their records with the loaded spring
  * into *hash (the same in the AVX and baseline builds). Returns the pairs
  * compared. */
+/* A random edge-to-edge pair of core disks (tilts up to tmax deg each,
+ * either side up), overlaps up to 5 cm (the jam's are mm to cm), heights up
+ * to +-0.3 sa: the core gap in the plane from the core distance */
+typedef struct {
+    double Ra, Rb, sa, sb, cab;
+    ij_vec3 na, nb, ca, cb, dab, uA;
+} edge_case;
+static edge_case edge_draw(double tmax)
+{
+    edge_case e;
+    e.Ra = 0.7 + 0.6 * urand(), e.Rb = 0.7 + 0.6 * urand();
+    e.sa = 0.2 + 0.2 * urand(), e.sb = 0.2 + 0.2 * urand();
+    e.na = tilted(tmax), e.nb = tilted(tmax);
+    if (urand() < 0.5) e.nb = v3_neg(e.nb); /* either side up */
+    double ph = 2 * M_PI * urand();
+    double hz = 0.3 * e.sa * (2 * urand() - 1), dc = e.sa + e.sb - 0.05 * urand();
+    double off = e.Ra + e.Rb + sqrt(fmax(dc * dc - hz * hz, 1e-6));
+    e.ca = v3(0, 0, 0), e.dab = v3(off * cos(ph), off * sin(ph), hz), e.cb = v3_add(e.ca, e.dab);
+    e.cab = v3_dot(e.na, e.nb);
+    e.uA = v3_sub(e.dab, v3_scale(e.na, v3_dot(e.dab, e.na)));
+    return e;
+}
+
+/* The closest pair pa, pb of the two cores by alternating projections from
+ * a's rim point towards b's centre, to 1e-13 m (at most iters rounds);
+ * *in: the last projection landed inside b's disk. Returns whether the
+ * first round trip moves a's point less than 1 um (the code's first test). */
+static int edge_converge(const edge_case *e, int iters, ij_vec3 *pa, ij_vec3 *pb, int *in)
+{
+    *pa = v3_add(e->ca, v3_scale(e->uA, e->Ra / v3_norm(e->uA)));
+    *pb = proj(e->cb, e->nb, e->Rb, *pa, in);
+    const int trip = v3_norm(v3_sub(proj(e->ca, e->na, e->Ra, *pb, in), *pa)) < 1e-6;
+    for (int it = 0; it < iters; it++) {
+        ij_vec3 q = proj(e->ca, e->na, e->Ra, *pb, in);
+        double mv = v3_norm(v3_sub(q, *pa));
+        *pa = q;
+        *pb = proj(e->cb, e->nb, e->Rb, *pa, in);
+        if (mv < 1e-13) break;
+    }
+    return trip;
+}
+
+/* One sample at the closest pair pa, pb: point, normal (b towards a), gap */
+static void edge_sample(ij_vec3 pa, ij_vec3 pb, double sa, double sb, ij_vec3 *pt, ij_vec3 *nr, double *gp)
+{
+    ij_vec3 r = v3_sub(pa, pb);
+    double dist = v3_norm(r);
+    *nr = v3_scale(r, 1.0 / dist);
+    *gp = dist - (sa + sb);
+    *pt = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(*nr, 0.5 * (sb - sa)));
+}
+
 static int edge_trips[2]; /* pairs the code's round trip moves 1 um or more, less */
 static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e, double *worst_law, batch_set *bs,
                       int *nbatch, unsigned long long *hash)
 {
     int used = 0;
     for (int k = 0; k < 20000 && used < 2000; k++) {
-        double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
-        double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
         /* tilts up to 1.2 deg each, every other pair up to 0.05 deg (as most
          * of the jam's: the code's first round trip stops there) */
-        const double tmax = k & 1 ? 0.05 : 1.2;
-        ij_vec3 na = tilted(tmax), nb = tilted(tmax);
-        if (urand() < 0.5) nb = v3_neg(nb); /* either side up */
-        double ph = 2 * M_PI * urand();
-        /* overlaps up to 5 cm (the jam's are mm to cm), heights up to
-         * +-0.3 sa: core gap g in the plane from the core distance */
-        double hz = 0.3 * sa * (2 * urand() - 1), dc = sa + sb - 0.05 * urand();
-        double off = Ra + Rb + sqrt(fmax(dc * dc - hz * hz, 1e-6));
-        ij_vec3 ca = v3(0, 0, 0), dab = v3(off * cos(ph), off * sin(ph), hz), cb = v3_add(ca, dab);
-        double cab = v3_dot(na, nb), hn = v3_dot(dab, na);
-        ij_vec3 uA = v3_sub(dab, v3_scale(na, hn));
-        if (!(fabs(cab) >= 0.999 && v3_norm2(uA) >= (Ra + Rb) * (Ra + Rb))) continue; /* pair_edge's domain */
-        /* the converged closest pair */
+        const edge_case e = edge_draw(k & 1 ? 0.05 : 1.2);
+        const double Ra = e.Ra, Rb = e.Rb, sa = e.sa, sb = e.sb;
+        const ij_vec3 na = e.na, nb = e.nb, ca = e.ca, cb = e.cb, uA = e.uA;
+        if (!(fabs(e.cab) >= 0.999 && v3_norm2(uA) >= (Ra + Rb) * (Ra + Rb))) continue; /* pair_edge's domain */
+        /* the converged closest pair; the code takes the first round trip
+         * when it moves the point less than 1 um, else the Newton start:
+         * both kinds are among the pairs */
         int in;
-        ij_vec3 pa = v3_add(ca, v3_scale(uA, Ra / v3_norm(uA))), pb = proj(cb, nb, Rb, pa, &in);
-        /* the code takes the first round trip when it moves the point less
-         * than 1 um, else the Newton start: both kinds are among the pairs */
-        const int trip = v3_norm(v3_sub(proj(ca, na, Ra, pb, &in), pa)) < 1e-6;
-        for (int it = 0; it < 100000; it++) {
-            ij_vec3 q = proj(ca, na, Ra, pb, &in);
-            double mv = v3_norm(v3_sub(q, pa));
-            pa = q;
-            pb = proj(cb, nb, Rb, pa, &in);
-            if (mv < 1e-13) break;
-        }
+        ij_vec3 pa, pb;
+        const int trip = edge_converge(&e, 100000, &pa, &pb, &in);
         ij_vec3 pt[3], nr[3];
         double gp[3];
-        ij_vec3 r = v3_sub(pa, pb);
-        double dist = v3_norm(r);
-        nr[0] = v3_scale(r, 1.0 / dist);
-        gp[0] = dist - (sa + sb);
-        pt[0] = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(nr[0], 0.5 * (sb - sa)));
+        edge_sample(pa, pb, sa, sb, &pt[0], &nr[0], &gp[0]);
         if (!(gp[0] < -1e-4)) continue; /* touching by more than 0.1 mm */
         edge_trips[trip]++;
         ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
@@ -302,26 +333,13 @@ static int tilted_edge_check(dem *d, double *worst)
 {
     int used = 0;
     for (int k = 0; k < 200000 && used < 1000; k++) {
-        double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
-        double sa = 0.2 + 0.2 * urand(), sb = 0.2 + 0.2 * urand();
-        ij_vec3 na = tilted(12), nb = tilted(12);
-        if (urand() < 0.5) nb = v3_neg(nb);
-        double ph = 2 * M_PI * urand();
-        double hz = 0.3 * sa * (2 * urand() - 1), dc = sa + sb - 0.05 * urand();
-        double off = Ra + Rb + sqrt(fmax(dc * dc - hz * hz, 1e-6));
-        ij_vec3 ca = v3(0, 0, 0), dab = v3(off * cos(ph), off * sin(ph), hz), cb = v3_add(ca, dab);
-        double cab = v3_dot(na, nb), hn = v3_dot(dab, na);
-        ij_vec3 uA = v3_sub(dab, v3_scale(na, hn));
-        if (!(fabs(cab) > 0.9 && fabs(cab) < 0.999 && v3_norm2(uA) >= (Ra + Rb) * (Ra + Rb))) continue;
+        const edge_case e = edge_draw(12);
+        const double Ra = e.Ra, Rb = e.Rb, sa = e.sa, sb = e.sb;
+        const ij_vec3 na = e.na, nb = e.nb, ca = e.ca, cb = e.cb, dab = e.dab, uA = e.uA;
+        if (!(fabs(e.cab) > 0.9 && fabs(e.cab) < 0.999 && v3_norm2(uA) >= (Ra + Rb) * (Ra + Rb))) continue;
         int in;
-        ij_vec3 pa = v3_add(ca, v3_scale(uA, Ra / v3_norm(uA))), pb = proj(cb, nb, Rb, pa, &in);
-        for (int it = 0; it < 1000000; it++) {
-            ij_vec3 q = proj(ca, na, Ra, pb, &in);
-            double mv = v3_norm(v3_sub(q, pa));
-            pa = q;
-            pb = proj(cb, nb, Rb, pa, &in);
-            if (mv < 1e-13) break;
-        }
+        ij_vec3 pa, pb;
+        edge_converge(&e, 1000000, &pa, &pb, &in);
         /* the rim angles of the closest pair from the line of centres */
         ij_vec3 uB = v3_sub(v3_neg(dab), v3_scale(nb, v3_dot(v3_neg(dab), nb)));
         double ea = v3_dot(v3_sub(pa, ca), uA) / (v3_norm(v3_sub(pa, ca)) * v3_norm(uA));
@@ -329,11 +347,7 @@ static int tilted_edge_check(dem *d, double *worst)
         if (!(ea > cos(0.1) && eb > cos(0.1)) || in) continue;
         ij_vec3 pt[1], nr[1];
         double gp[1];
-        ij_vec3 r = v3_sub(pa, pb);
-        double dist = v3_norm(r);
-        nr[0] = v3_scale(r, 1.0 / dist);
-        gp[0] = dist - (sa + sb);
-        pt[0] = v3_add(v3_scale(v3_add(pa, pb), 0.5), v3_scale(nr[0], 0.5 * (sb - sa)));
+        edge_sample(pa, pb, sa, sb, &pt[0], &nr[0], &gp[0]);
         if (!(gp[0] < -1e-4)) continue;
         ij_vec3 va = v3_scale(runit(), 0.2 * urand()), vb = v3_scale(runit(), 0.2 * urand());
         ij_vec3 wa = v3_scale(runit(), 0.2 * urand()), wb = v3_scale(runit(), 0.2 * urand());
