@@ -1552,63 +1552,6 @@ static int floe_shadowed(dem *d, int i)
     return 0;
 }
 
-/* Pairs p0 .. p0+3 (lanes past np excluded by live) after the
- * bounding-sphere test (inside): an apart pair needs its spring and flag
- * reset only if it touched; the others are appended to cand (nc of them
- * already) for dem_pair_contact_batch. Returns the new count. */
-static inline int pair_block(dem *d, int p0, unsigned inside, unsigned live, int *cand, int nc)
-{
-    /* byte l of lane_bytes[m] is 0xff when bit l of m is set */
-    static const uint32_t lane_bytes[16] = {
-        0x00000000u, 0x000000ffu, 0x0000ff00u, 0x0000ffffu, 0x00ff0000u, 0x00ff00ffu, 0x00ffff00u, 0x00ffffffu,
-        0xff000000u, 0xff0000ffu, 0xff00ff00u, 0xff00ffffu, 0xffff0000u, 0xffff00ffu, 0xffffff00u, 0xffffffffu};
-    unsigned char *pt = &d->ptouch[p0];
-    uint32_t t4;
-    memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
-    if (t4 & lane_bytes[~inside & live]) /* apart now, touching before: reset */
-        for (unsigned m = ~inside & live; m; m &= m - 1) {
-            const int l = __builtin_ctz(m);
-            if (pt[l]) {
-                d->ph[p0 + l] = v3(0, 0, 0);
-                pt[l] = 0;
-            }
-        }
-    for (unsigned m = inside & live; m; m &= m - 1) { /* to the batch, which sets the flag again */
-        const int p = p0 + __builtin_ctz(m);
-        pt[p - p0] = 0;
-        cand[nc++] = p;
-    }
-    return nc;
-}
-
-static int pair_blocks(dem *d, int c, int *cand, int nc)
-{
-    const int p0 = 4 * c, np = d->np;
-    const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
-    const double *G = (const double *)d->geo + DEM_GEO_X; /* x.x of floe 0 */
-    const int R = DEM_GEO_ROUT - DEM_GEO_X;
-#ifdef DEM_LIST_AVX2
-    const __m128i vi = _mm_loadu_si128((const __m128i *)&d->pgi[p0]), vj = _mm_loadu_si128((const __m128i *)&d->pgj[p0]);
-    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), _mm256_i32gather_pd(G, vi, 8));
-    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), _mm256_i32gather_pd(G + 1, vi, 8));
-    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), _mm256_i32gather_pd(G + 2, vi, 8));
-    const __m256d reach = _mm256_add_pd(_mm256_i32gather_pd(G + R, vi, 8), _mm256_i32gather_pd(G + R, vj, 8));
-    const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                      _mm256_mul_pd(dz, dz));
-    /* not (dm2 >= reach^2): a NaN goes to the call, as in the scalar test */
-    const unsigned inside = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(dm2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ));
-#else
-    unsigned inside = 0;
-    for (int l = 0; l < 4; l++) {
-        const double *gi = G + d->pgi[p0 + l], *gj = G + d->pgj[p0 + l];
-        const ij_vec3 dab = v3(gj[0] - gi[0], gj[1] - gi[1], gj[2] - gi[2]);
-        const double reach = gi[R] + gj[R];
-        if (!(v3_norm2(dab) >= reach * reach)) inside |= 1u << l;
-    }
-#endif
-    return pair_block(d, p0, inside, live, cand, nc);
-}
-
 /* Room for the block sums and the drag notes of n floes. */
 static int blocks_reserve(dem *d, int n)
 {
@@ -1630,7 +1573,7 @@ static int blocks_reserve(dem *d, int n)
     return 0;
 }
 
-#define DEM_PAIR_BATCH 512 /* candidate pairs a call of dem_pair_contact_batch */
+#define DEM_PAIR_CHUNK 128 /* blocks of 4 list pairs a call of dem_pair_list */
 
 int dem_step(dem *d)
 {
@@ -1648,26 +1591,17 @@ int dem_step(dem *d)
         for (int i = 0; i < n; i++) floe_water(d, i);
         d->water_stale = 0;
     }
-    /* exposure of every floe, then the contacts of the pairs in blocks of 4
-     * (parallel; each iteration writes its floe's flag or its pairs' records):
-     * the pairs past the bounding spheres go DEM_PAIR_BATCH at a time to
-     * dem_pair_contact_batch (whose result per pair does not depend on the
-     * batch, so the chunks of the threads do not matter) */
+    /* exposure of every floe, then the contacts of the list's pairs,
+     * DEM_PAIR_CHUNK blocks of 4 a call of dem_pair_list (parallel; each
+     * iteration writes its floe's flag or its pairs' records; a pair's result
+     * does not depend on the call, the lane or the thread) */
     const int nblk = (np + 3) / 4;
 #pragma omp parallel if (n > 512)
     {
-        int cand[DEM_PAIR_BATCH + 4], nc = 0;
 #pragma omp for schedule(static) nowait
         for (int i = 0; i < n; i++) d->exposed[i] = !floe_shadowed(d, i);
 #pragma omp for schedule(static) nowait
-        for (int c = 0; c < nblk; c++) {
-            nc = pair_blocks(d, c, cand, nc);
-            if (nc >= DEM_PAIR_BATCH) {
-                dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
-                nc = 0;
-            }
-        }
-        if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
+        for (int c = 0; c < nblk; c += DEM_PAIR_CHUNK) dem_pair_list(d, c, c + DEM_PAIR_CHUNK < nblk ? c + DEM_PAIR_CHUNK : nblk);
     }
     double t1 = ij_wtime();
     const int nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;

@@ -11,7 +11,9 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 #ifdef __AVX__
 #include <immintrin.h>
 #endif
@@ -1360,6 +1362,175 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
 #ifdef __AVX__
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
     if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+#endif
+}
+
+#ifdef __AVX__
+/* byte l of dem_lane_bytes[m] is 0xff when bit l of m is set */
+static const uint32_t dem_lane_bytes[16] = {
+    0x00000000u, 0x000000ffu, 0x0000ff00u, 0x0000ffffu, 0x00ff0000u, 0x00ff00ffu, 0x00ffff00u, 0x00ffffffu,
+    0xff000000u, 0xff0000ffu, 0xff00ff00u, 0xff00ffffu, 0xffff0000u, 0xffff00ffu, 0xffffff00u, 0xffffffffu};
+
+/* field f (an offset in doubles) of the four dem_geo records at the offsets
+ * (in doubles) of the lanes of idx */
+#ifdef __AVX2__
+typedef __m128i geo_idx;
+#define GEO_IDX(p) _mm_loadu_si128((const __m128i *)(p))
+#define GEO4(G, f, idx) ((dem_v4)_mm256_i32gather_pd((G) + (f), (idx), 8))
+#else
+typedef const int *geo_idx;
+#define GEO_IDX(p) (p)
+#define GEO4(G, f, idx) ((dem_v4){(G)[(idx)[0] + (f)], (G)[(idx)[1] + (f)], (G)[(idx)[2] + (f)], (G)[(idx)[3] + (f)]})
+#endif
+#define GEO_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
+
+/* What the entry computed for four list pairs, lane-wise (the pair's
+ * fields of dem_qpair, its lane l in element l of each row) */
+typedef struct {
+    double v[6][4] __attribute__((aligned(32))); /* dx, dy, dz, D2, hn, cab */
+} lane_geo;
+
+/* lane l of g into the queue entry e (pair p of the list) */
+static inline __attribute__((always_inline)) void qpair_lane(const dem *d, dem_qpair *e, int p, const lane_geo *g,
+                                                             int l)
+{
+    e->i = d->pi[p];
+    e->j = d->pj[p];
+    e->p = p;
+    e->hist = &d->ph[p];
+    e->o = &d->pout[p];
+    e->dx = g->v[0][l];
+    e->dy = g->v[1][l];
+    e->dz = g->v[2][l];
+    e->D2 = g->v[3][l];
+    e->hn = g->v[4][l];
+    e->cab = g->v[5][l];
+}
+#endif
+
+/* The pairs of the list in its blocks of four c0 .. c1-1 (pairs 4 c0 ..
+ * min(4 c1, np) - 1), each with the same result as dem_pair_contact:
+ * ph, pout and ptouch of d written for those pairs only (blocks of different
+ * calls may run in parallel). With AVX the entry's tests for four pairs at
+ * a time in the lanes, the fields of the records gathered once (the same
+ * operations per pair as the scalar entry of dem_pair_contact_batch, so
+ * the same bits): the bounding spheres, the disk lower bound, the classes;
+ * the edge and stacked pairs queued for their lanes, the others to
+ * pair_general. A pair apart by the spheres or the bound only gets its
+ * spring reset if it touched (an untouched pair's spring is zero: every
+ * evaluation that finds a pair apart zeroes it). */
+void dem_pair_list(const dem *d, int c0, int c1)
+{
+    const int np = d->np;
+    unsigned char *touch = d->ptouch;
+#ifdef __AVX__
+    const double *G = (const double *)d->geo;
+    dem_qpair qb[4], eb[4];
+    int nq = 0, ne = 0;
+    lane_geo g;
+    for (int c = c0; c < c1; c++) {
+        const int p0 = 4 * c;
+        const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
+        const geo_idx vi = GEO_IDX(&d->pgi[p0]), vj = GEO_IDX(&d->pgj[p0]);
+        const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
+                        GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
+                        GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
+        const dem_v4 D2 = w3_dot(dab, dab);
+        const dem_v4 reach = GEO4(G, GEO_OFF(rout), vi) + GEO4(G, GEO_OFF(rout), vj);
+        /* not (D2 >= reach^2): a NaN goes on, as in the scalar test */
+        const unsigned inside =
+            live & (unsigned)_mm256_movemask_pd(_mm256_cmp_pd((__m256d)D2, (__m256d)(reach * reach), _CMP_NGE_UQ));
+        unsigned char *pt = &touch[p0];
+        uint32_t t4;
+        memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
+        if (!inside) {
+            if (t4 & dem_lane_bytes[live]) { /* apart now, touching before: reset */
+                for (unsigned m = live; m; m &= m - 1) {
+                    const int l = __builtin_ctz(m);
+                    if (pt[l]) d->ph[p0 + l] = v3(0, 0, 0), pt[l] = 0;
+                }
+            }
+            continue;
+        }
+        /* dem_disk_dist2_lower, lane-wise (the same operations) */
+        const w3 na = {GEO4(G, GEO_OFF(n.x), vi), GEO4(G, GEO_OFF(n.y), vi), GEO4(G, GEO_OFF(n.z), vi)};
+        const w3 nb = {GEO4(G, GEO_OFF(n.x), vj), GEO4(G, GEO_OFF(n.y), vj), GEO4(G, GEO_OFF(n.z), vj)};
+        const dem_v4 Ra = GEO4(G, GEO_OFF(r1), vi), Rb = GEO4(G, GEO_OFF(r1), vj);
+        const dem_v4 ssum = GEO4(G, GEO_OFF(r2), vi) + GEO4(G, GEO_OFF(r2), vj);
+        const dem_v4 zero = DEM_B4(0.0);
+        const dem_v4 hn = w3_dot(dab, na), cab = w3_dot(na, nb);
+        const dem_v4 u2 = D2 - hn * hn, sab2 = DEM_B4(1.0) - cab * cab;
+        const dem_v4 lv = DEM_ABS4(hn) - Rb * v4_sqrt(v4_sel(sab2 > zero, sab2, zero));
+        const dem_v4 lh = v4_sqrt(v4_sel(u2 > zero, u2, zero)) - (Ra + Rb);
+        const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
+        /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
+        const unsigned near =
+            inside & (unsigned)_mm256_movemask_pd(
+                         _mm256_cmp_pd((__m256d)lb, (__m256d)(ssum * ssum * DEM_B4(1.0 + 1e-9)), _CMP_NGT_UQ));
+        if (t4) {
+            if (t4 & dem_lane_bytes[live & ~near]) /* apart now, touching before: reset */
+                for (unsigned m = live & ~near; m; m &= m - 1) {
+                    const int l = __builtin_ctz(m);
+                    if (pt[l]) d->ph[p0 + l] = v3(0, 0, 0);
+                }
+            t4 &= ~dem_lane_bytes[live]; /* the evaluation sets the flag again */
+            memcpy(pt, &t4, 4);
+        }
+        if (!near) continue;
+        /* the classes of dem_pair_contact_batch (the same tests) */
+        const w3 uA = w3_subs(dab, hn, na);
+        const dem_v4 Rs = Ra + Rb, um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
+        const unsigned edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
+        const unsigned stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
+        const unsigned gen = near & ~edge & ~stk;
+        _mm256_store_pd(g.v[0], (__m256d)dab.x);
+        _mm256_store_pd(g.v[1], (__m256d)dab.y);
+        _mm256_store_pd(g.v[2], (__m256d)dab.z);
+        _mm256_store_pd(g.v[3], (__m256d)D2);
+        _mm256_store_pd(g.v[4], (__m256d)hn);
+        _mm256_store_pd(g.v[5], (__m256d)cab);
+        for (unsigned m = edge; m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
+            qpair_lane(d, &eb[ne++], p0 + l, &g, l);
+            if (ne == 4) {
+                lane_block(d, eb, 4, touch, pair_edge4);
+                ne = 0;
+            }
+        }
+        for (unsigned m = stk; m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
+            qpair_lane(d, &qb[nq++], p0 + l, &g, l);
+            if (nq == 4) {
+                lane_block(d, qb, 4, touch, stacked_fast4);
+                nq = 0;
+            }
+        }
+        for (unsigned m = gen; m; m &= m - 1) {
+            const int p = p0 + __builtin_ctz(m);
+            if (pair_general(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+        }
+    }
+    if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
+    if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+#else
+    /* the bounding spheres, then the batch entry, up to 512 pairs a call */
+    int cand[512], nc = 0;
+    const int p1 = 4 * c1 < np ? 4 * c1 : np;
+    for (int p = 4 * c0; p < p1; p++) {
+        const dem_geo *gi = &d->geo[d->pi[p]], *gj = &d->geo[d->pj[p]];
+        const double reach = gi->rout + gj->rout;
+        if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) { /* apart: reset if it touched */
+            if (touch[p]) d->ph[p] = v3(0, 0, 0), touch[p] = 0;
+            continue;
+        }
+        touch[p] = 0; /* the batch sets the flag again */
+        cand[nc++] = p;
+        if (nc == 512) {
+            dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
+            nc = 0;
+        }
+    }
+    if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
 #endif
 }
 

@@ -258,6 +258,10 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
  * pout[p]; touch[p] |= DEM_PAIR_TOUCH when it touches */
 void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
                             dem_contact_out *pout, unsigned char *touch);
+/* the list's pairs in its blocks of four c0 .. c1-1 (pairs 4 c0 .. min(4 c1,
+ * np) - 1): each pair's result as dem_pair_contact's, into d->ph, d->pout,
+ * d->ptouch (those pairs' entries only) */
+void dem_pair_list(const dem *d, int c0, int c1);
 void dem_floe_walls(dem *d, int i, dem_floe_acc *a);
 int dem_bed_height(const dem *d, double x, double y, double *z);
 int dem_bed_build(dem *d, const double *tri, int ntri);
