@@ -371,6 +371,7 @@ static int build_list(dem *d)
     free(d->nbr_g);
     free(d->nbr_lim2);
     free(d->nbr_hint);
+    free(d->pconst);
     const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 3 * (size_t)n + 1; /* padded */
     d->adj_start = calloc((size_t)n + 1, sizeof(int));
     d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
@@ -380,9 +381,10 @@ static int build_list(dem *d)
     d->nbr_g = malloc(nmax * sizeof(int));
     d->nbr_lim2 = malloc(nmax * sizeof(double));
     d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
+    d->pconst = calloc(np4 / 4 * DEM_PC_N * 4 + 4, sizeof(double));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
-        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !pos) {
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !pos) {
         ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
         free(si), free(sj), free(sl), free(pos);
         d->np = 0;
@@ -398,6 +400,11 @@ static int build_list(dem *d)
         d->adj_start[nj[p] + 1]++;
         d->pgi[p] = DEM_GEO_STRIDE * ni[p];
         d->pgj[p] = DEM_GEO_STRIDE * nj[p];
+        double *pc = &d->pconst[(size_t)(p / 4) * (4 * DEM_PC_N) + p % 4];
+        const double ssum = d->r2[ni[p]] + d->r2[nj[p]];
+        pc[4 * DEM_PC_RS] = d->r1[ni[p]] + d->r1[nj[p]];
+        pc[4 * DEM_PC_RB] = d->r1[nj[p]];
+        pc[4 * DEM_PC_THR] = ssum * ssum * (1.0 + 1e-9);
     }
     for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
@@ -719,7 +726,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
-                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint,
+                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst,
                     d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,

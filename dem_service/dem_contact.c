@@ -1391,14 +1391,20 @@ typedef struct {
 } lane_geo;
 
 /* lane l of g into the queue entry e (pair p of the list) */
-static inline __attribute__((always_inline)) void qpair_lane(const dem *d, dem_qpair *e, int p, const lane_geo *g,
-                                                             int l)
+#define DEM_LIST_SUB 16 /* blocks of four pairs between two evaluations of the queues */
+typedef struct {
+    const int *pi, *pj;
+    ij_vec3 *ph;
+    dem_contact_out *pout;
+} list_ptrs;
+static inline __attribute__((always_inline)) void qpair_lane(const list_ptrs *L, dem_qpair *e, int p,
+                                                             const lane_geo *g, int l)
 {
-    e->i = d->pi[p];
-    e->j = d->pj[p];
+    e->i = L->pi[p];
+    e->j = L->pj[p];
     e->p = p;
-    e->hist = &d->ph[p];
-    e->o = &d->pout[p];
+    e->hist = &L->ph[p];
+    e->o = &L->pout[p];
     e->dx = g->v[0][l];
     e->dy = g->v[1][l];
     e->dz = g->v[2][l];
@@ -1425,89 +1431,90 @@ void dem_pair_list(const dem *d, int c0, int c1)
     unsigned char *touch = d->ptouch;
 #ifdef __AVX__
     const double *G = (const double *)d->geo;
-    dem_qpair qb[4], eb[4];
+    const list_ptrs L = {d->pi, d->pj, d->ph, d->pout};
+    /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
+     * blocks), then their full groups of four in the lanes; what is left
+     * waits for the next blocks or the end */
+    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4];
+    int gb[4 * DEM_LIST_SUB];
     int nq = 0, ne = 0;
     lane_geo g;
-    for (int c = c0; c < c1; c++) {
-        const int p0 = 4 * c;
-        const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
-        const geo_idx vi = GEO_IDX(&d->pgi[p0]), vj = GEO_IDX(&d->pgj[p0]);
-        const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
-                        GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
-                        GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
-        const dem_v4 D2 = w3_dot(dab, dab);
-        const dem_v4 reach = GEO4(G, GEO_OFF(rout), vi) + GEO4(G, GEO_OFF(rout), vj);
-        /* not (D2 >= reach^2): a NaN goes on, as in the scalar test */
-        const unsigned inside =
-            live & (unsigned)_mm256_movemask_pd(_mm256_cmp_pd((__m256d)D2, (__m256d)(reach * reach), _CMP_NGE_UQ));
-        unsigned char *pt = &touch[p0];
-        uint32_t t4;
-        memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
-        if (!inside) {
-            if (t4 & dem_lane_bytes[live]) { /* apart now, touching before: reset */
-                for (unsigned m = live; m; m &= m - 1) {
-                    const int l = __builtin_ctz(m);
-                    if (pt[l]) d->ph[p0 + l] = v3(0, 0, 0), pt[l] = 0;
+    for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
+        const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
+        int ng = 0;
+        for (int c = cs; c < ce; c++) {
+            const int p0 = 4 * c;
+            const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
+            const geo_idx vi = GEO_IDX(&d->pgi[p0]), vj = GEO_IDX(&d->pgj[p0]);
+            const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
+                            GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
+                            GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
+            const double *pc = &d->pconst[(size_t)c * (4 * DEM_PC_N)];
+            const dem_v4 Rs = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RS]), Rb = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RB]);
+            unsigned char *pt = &touch[p0];
+            uint32_t t4;
+            memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
+            /* dem_disk_dist2_lower, lane-wise (the same operations); no
+             * bounding-sphere test first (pairs apart by the spheres are
+             * apart by the bound too, or else by the evaluation) */
+            const w3 na = {GEO4(G, GEO_OFF(n.x), vi), GEO4(G, GEO_OFF(n.y), vi), GEO4(G, GEO_OFF(n.z), vi)};
+            const w3 nb = {GEO4(G, GEO_OFF(n.x), vj), GEO4(G, GEO_OFF(n.y), vj), GEO4(G, GEO_OFF(n.z), vj)};
+            const dem_v4 zero = DEM_B4(0.0);
+            const dem_v4 D2 = w3_dot(dab, dab);
+            const dem_v4 hn = w3_dot(dab, na), cab = w3_dot(na, nb);
+            const dem_v4 u2 = D2 - hn * hn, sab2 = DEM_B4(1.0) - cab * cab;
+            const dem_v4 lv = DEM_ABS4(hn) - Rb * v4_sqrt(v4_sel(sab2 > zero, sab2, zero));
+            const dem_v4 lh = v4_sqrt(v4_sel(u2 > zero, u2, zero)) - Rs;
+            const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
+            /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
+            const unsigned near =
+                live & (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(
+                           (__m256d)lb, _mm256_loadu_pd(&pc[4 * DEM_PC_THR]), _CMP_NGT_UQ));
+            unsigned edge = 0, stk = 0;
+            if (near) {
+                /* the classes of dem_pair_contact_batch (the same tests) */
+                const w3 uA = w3_subs(dab, hn, na);
+                const dem_v4 um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
+                edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
+                stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
+                if (edge | stk) {
+                    _mm256_store_pd(g.v[0], (__m256d)dab.x);
+                    _mm256_store_pd(g.v[1], (__m256d)dab.y);
+                    _mm256_store_pd(g.v[2], (__m256d)dab.z);
+                    _mm256_store_pd(g.v[3], (__m256d)D2);
+                    _mm256_store_pd(g.v[4], (__m256d)hn);
+                    _mm256_store_pd(g.v[5], (__m256d)cab);
                 }
             }
-            continue;
-        }
-        /* dem_disk_dist2_lower, lane-wise (the same operations) */
-        const w3 na = {GEO4(G, GEO_OFF(n.x), vi), GEO4(G, GEO_OFF(n.y), vi), GEO4(G, GEO_OFF(n.z), vi)};
-        const w3 nb = {GEO4(G, GEO_OFF(n.x), vj), GEO4(G, GEO_OFF(n.y), vj), GEO4(G, GEO_OFF(n.z), vj)};
-        const dem_v4 Ra = GEO4(G, GEO_OFF(r1), vi), Rb = GEO4(G, GEO_OFF(r1), vj);
-        const dem_v4 ssum = GEO4(G, GEO_OFF(r2), vi) + GEO4(G, GEO_OFF(r2), vj);
-        const dem_v4 zero = DEM_B4(0.0);
-        const dem_v4 hn = w3_dot(dab, na), cab = w3_dot(na, nb);
-        const dem_v4 u2 = D2 - hn * hn, sab2 = DEM_B4(1.0) - cab * cab;
-        const dem_v4 lv = DEM_ABS4(hn) - Rb * v4_sqrt(v4_sel(sab2 > zero, sab2, zero));
-        const dem_v4 lh = v4_sqrt(v4_sel(u2 > zero, u2, zero)) - (Ra + Rb);
-        const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
-        /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
-        const unsigned near =
-            inside & (unsigned)_mm256_movemask_pd(
-                         _mm256_cmp_pd((__m256d)lb, (__m256d)(ssum * ssum * DEM_B4(1.0 + 1e-9)), _CMP_NGT_UQ));
-        if (t4) {
-            if (t4 & dem_lane_bytes[live & ~near]) /* apart now, touching before: reset */
-                for (unsigned m = live & ~near; m; m &= m - 1) {
-                    const int l = __builtin_ctz(m);
-                    if (pt[l]) d->ph[p0 + l] = v3(0, 0, 0);
-                }
-            t4 &= ~dem_lane_bytes[live]; /* the evaluation sets the flag again */
-            memcpy(pt, &t4, 4);
-        }
-        if (!near) continue;
-        /* the classes of dem_pair_contact_batch (the same tests) */
-        const w3 uA = w3_subs(dab, hn, na);
-        const dem_v4 Rs = Ra + Rb, um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
-        const unsigned edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
-        const unsigned stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
-        const unsigned gen = near & ~edge & ~stk;
-        _mm256_store_pd(g.v[0], (__m256d)dab.x);
-        _mm256_store_pd(g.v[1], (__m256d)dab.y);
-        _mm256_store_pd(g.v[2], (__m256d)dab.z);
-        _mm256_store_pd(g.v[3], (__m256d)D2);
-        _mm256_store_pd(g.v[4], (__m256d)hn);
-        _mm256_store_pd(g.v[5], (__m256d)cab);
-        for (unsigned m = edge; m; m &= m - 1) {
-            const int l = __builtin_ctz(m);
-            qpair_lane(d, &eb[ne++], p0 + l, &g, l);
-            if (ne == 4) {
-                lane_block(d, eb, 4, touch, pair_edge4);
-                ne = 0;
+            if (t4) {
+                if (t4 & dem_lane_bytes[live & ~near]) /* apart now, touching before: reset */
+                    for (unsigned m = live & ~near; m; m &= m - 1) {
+                        const int l = __builtin_ctz(m);
+                        if (pt[l]) L.ph[p0 + l] = v3(0, 0, 0);
+                    }
+                t4 &= ~dem_lane_bytes[live]; /* the evaluation sets the flag again */
+                memcpy(pt, &t4, 4);
             }
-        }
-        for (unsigned m = stk; m; m &= m - 1) {
-            const int l = __builtin_ctz(m);
-            qpair_lane(d, &qb[nq++], p0 + l, &g, l);
-            if (nq == 4) {
-                lane_block(d, qb, 4, touch, stacked_fast4);
-                nq = 0;
+            for (unsigned m = edge; m; m &= m - 1) {
+                const int l = __builtin_ctz(m);
+                qpair_lane(&L, &eb[ne++], p0 + l, &g, l);
             }
+            for (unsigned m = stk; m; m &= m - 1) {
+                const int l = __builtin_ctz(m);
+                qpair_lane(&L, &qb[nq++], p0 + l, &g, l);
+            }
+            for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
         }
-        for (unsigned m = gen; m; m &= m - 1) {
-            const int p = p0 + __builtin_ctz(m);
-            if (pair_general(d, d->pi[p], d->pj[p], &d->ph[p], &d->pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+        int k = 0;
+        for (; k + 4 <= ne; k += 4) lane_block(d, &eb[k], 4, touch, pair_edge4);
+        for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
+        ne &= 3;
+        for (k = 0; k + 4 <= nq; k += 4) lane_block(d, &qb[k], 4, touch, stacked_fast4);
+        for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
+        nq &= 3;
+        for (k = 0; k < ng; k++) {
+            const int p = gb[k];
+            if (pair_general(d, L.pi[p], L.pj[p], &L.ph[p], &L.pout[p])) touch[p] |= DEM_PAIR_TOUCH;
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);

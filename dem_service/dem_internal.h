@@ -48,6 +48,10 @@ typedef struct {
  * is valid, its spring may be non-zero) */
 enum { DEM_PAIR_TOUCH = 1 };
 
+/* rows of struct dem's pconst: Ra + Rb, Rb (core radii of floes pi, pj),
+ * (sa + sb)^2 (1 + 1e-9) (sa, sb: their r2; the lower bound's threshold) */
+enum { DEM_PC_RS, DEM_PC_RB, DEM_PC_THR, DEM_PC_N };
+
 /* Offsets into a dem_geo record, in doubles (the pair loop gathers the
  * records' fields with one index per floe: DEM_GEO_STRIDE * i) */
 #define DEM_GEO_STRIDE ((int)(sizeof(dem_geo) / sizeof(double)))
@@ -169,6 +173,10 @@ struct dem {
     int *nbr_g;                    /* DEM_GEO_STRIDE * j */
     double *nbr_lim2;              /* L_ij^2, L_ij = shadow_distance (R_out,i + R_out,j) */
     int *nbr_hint;                 /* [n]: offset in i's list of the block of 4 holding its last shadower */
+    /* per block c of 4 list pairs, DEM_PC_N rows of 4 (lane l: pair 4 c + l;
+     * 0 past np): what the pair loop's tests need of the radii, computed
+     * once at the build (radii do not change) */
+    double *pconst;
 
     /* bed */
     int ntri;
