@@ -330,6 +330,11 @@ static int build_list(dem *d)
                         ns++;
                     }
                     if (!(D2 < rc * rc)) continue;
+                    /* the core disks within sa + sb + 2 skin (the tilt budget) */
+                    const double rl = d->geo[i].r2 + d->geo[j].r2 + 2 * skin;
+                    if (dem_disk_dist2_lower(v3_sub(d->geo[j].x, d->geo[i].x), d->geo[i].n, d->geo[j].n,
+                                             d->geo[i].r1, d->geo[j].r1) >= rl * rl)
+                        continue;
                     if (np == cap) {
                         cap *= 2;
                         ok &= GROW(ni, cap) != NULL;
@@ -372,6 +377,7 @@ static int build_list(dem *d)
     free(d->nbr_lim2);
     free(d->nbr_hint);
     free(d->pconst);
+    free(d->nbuild);
     const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 3 * (size_t)n + 1; /* padded */
     d->adj_start = calloc((size_t)n + 1, sizeof(int));
     d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
@@ -382,9 +388,10 @@ static int build_list(dem *d)
     d->nbr_lim2 = malloc(nmax * sizeof(double));
     d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
     d->pconst = calloc(np4 / 4 * DEM_PC_N * 4 + 4, sizeof(double));
+    d->nbuild = malloc(((size_t)n + 3) / 4 * 16 * sizeof(double) + sizeof(double));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
-        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !pos) {
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !pos) {
         ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
         free(si), free(sj), free(sl), free(pos);
         d->np = 0;
@@ -433,6 +440,13 @@ static int build_list(dem *d)
     free(pos);
     free(si), free(sj), free(sl);
     for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
+    for (int i = 0; i < (n + 3) / 4 * 4; i++) {
+        double *b = &d->nbuild[(size_t)(i / 4) * 16 + i % 4];
+        const ij_vec3 nb = i < n ? d->geo[i].n : v3(0, 0, 0);
+        b[0] = nb.x, b[4] = nb.y, b[8] = nb.z;
+        b[12] = i < n ? skin * skin / (4 * d->r1[i] * d->r1[i]) : INFINITY;
+    }
+    d->nbuild_n = n;
     d->need_rebuild = 0;
     d->tph[0] += ij_wtime() - t0;
     return 0;
@@ -726,7 +740,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
-                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst,
+                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild,
                     d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
@@ -1582,10 +1596,48 @@ static int blocks_reserve(dem *d, int n)
 
 #define DEM_PAIR_CHUNK 128 /* blocks of 4 list pairs a call of dem_pair_list */
 
+/* The tilt budget of the contact list (build_list): has a floe's core disk
+ * turned so far since the build that its points may have moved by more than
+ * skin/2 from the turn alone (R1 |n - n_build| > skin/2)? Four floes at a
+ * time (the floes past n compare with INFINITY). */
+static int list_tilted(const dem *d)
+{
+    if (d->nbuild_n != d->n) return 1;
+    const int n = d->n;
+    int t = 0;
+#ifdef DEM_LIST_AVX2
+    const double *G = (const double *)d->geo + DEM_GEO_N;
+    const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
+    __m128i vi = _mm_mullo_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(DEM_GEO_STRIDE));
+    __m256d any = _mm256_setzero_pd();
+    for (int b = 0; 4 * b < n; b++) {
+        const double *nb = &d->nbuild[(size_t)b * 16];
+        /* lanes past n read floe 0 (their limit is INFINITY) */
+        const __m128i vk = 4 * b + 4 <= n ? vi : _mm_and_si128(vi, _mm_cmplt_epi32(_mm_setr_epi32(4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3), _mm_set1_epi32(n)));
+        const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vk, 8), _mm256_loadu_pd(nb));
+        const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vk, 8), _mm256_loadu_pd(nb + 4));
+        const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vk, 8), _mm256_loadu_pd(nb + 8));
+        const __m256d dn2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                          _mm256_mul_pd(dz, dz));
+        any = _mm256_or_pd(any, _mm256_cmp_pd(dn2, _mm256_loadu_pd(nb + 12), _CMP_GT_OQ));
+        vi = _mm_add_epi32(vi, step);
+    }
+    t = _mm256_movemask_pd(any);
+#else
+    for (int i = 0; i < n; i++) {
+        const double *nb = &d->nbuild[(size_t)(i / 4) * 16 + i % 4];
+        const ij_vec3 dn = v3_sub(d->geo[i].n, v3(nb[0], nb[4], nb[8]));
+        t |= v3_norm2(dn) > nb[12];
+    }
+#endif
+    return t != 0;
+}
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
     if (world_changes(d) != 0) return -1;
+    if (!d->need_rebuild && d->np > 0 && list_tilted(d)) d->need_rebuild = 1;
     if (d->need_rebuild && (sort_floes(d) != 0 || build_list(d) != 0)) return -1;
     if (blocks_reserve(d, d->n) != 0) return -1;
 #ifdef _OPENMP

@@ -57,6 +57,7 @@ enum { DEM_PC_RS, DEM_PC_RB, DEM_PC_THR, DEM_PC_N };
 #define DEM_GEO_STRIDE ((int)(sizeof(dem_geo) / sizeof(double)))
 #define DEM_GEO_X ((int)(offsetof(dem_geo, x) / sizeof(double)))       /* x.x, x.y, x.z */
 #define DEM_GEO_ROUT ((int)(offsetof(dem_geo, rout) / sizeof(double)))
+#define DEM_GEO_N ((int)(offsetof(dem_geo, n) / sizeof(double)))       /* n.x, n.y, n.z */
 _Static_assert(sizeof(dem_geo) % sizeof(double) == 0 && offsetof(dem_geo, x) % sizeof(double) == 0 &&
                    offsetof(dem_geo, rout) % sizeof(double) == 0 && sizeof(ij_vec3) == 3 * sizeof(double),
                "dem_geo: doubles only, x as three consecutive doubles");
@@ -177,6 +178,10 @@ struct dem {
      * 0 past np): what the pair loop's tests need of the radii, computed
      * once at the build (radii do not change) */
     double *pconst;
+    double *nbuild;                /* per block of 4 floes (lane l: floe 4 b + l), 4 rows of 4:
+                                    * geo.n (x, y, z) at the last list build and
+                                    * skin^2 / (4 R1^2) (INFINITY past the last floe) */
+    int nbuild_n;                  /* floes at the last list build */
 
     /* bed */
     int ntri;
