@@ -388,6 +388,8 @@ static int build_list(dem *d)
     d->nbr_lim2 = malloc(nmax * sizeof(double));
     d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
     d->pconst = calloc(np4 / 4 * DEM_PC_N * 4 + 4, sizeof(double));
+    if (d->pconst) /* the lanes past np: never near (the pair loop's lower-bound test) */
+        for (size_t p = (size_t)np; p < np4; p++) d->pconst[p / 4 * (4 * DEM_PC_N) + 4 * DEM_PC_THR + p % 4] = -INFINITY;
     d->nbuild = malloc(((size_t)n + 3) / 4 * 16 * sizeof(double) + sizeof(double));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||

@@ -1427,11 +1427,12 @@ static inline __attribute__((always_inline)) void qpair_lane(const list_ptrs *L,
  * evaluation that finds a pair apart zeroes it). */
 void dem_pair_list(const dem *d, int c0, int c1)
 {
-    const int np = d->np;
     unsigned char *touch = d->ptouch;
 #ifdef __AVX__
     const double *G = (const double *)d->geo;
     const list_ptrs L = {d->pi, d->pj, d->ph, d->pout};
+    const int *const pgi = d->pgi, *const pgj = d->pgj;
+    const double *const pconst = d->pconst;
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
@@ -1444,12 +1445,11 @@ void dem_pair_list(const dem *d, int c0, int c1)
         int ng = 0;
         for (int c = cs; c < ce; c++) {
             const int p0 = 4 * c;
-            const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
-            const geo_idx vi = GEO_IDX(&d->pgi[p0]), vj = GEO_IDX(&d->pgj[p0]);
+            const geo_idx vi = GEO_IDX(&pgi[p0]), vj = GEO_IDX(&pgj[p0]);
             const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
                             GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
                             GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
-            const double *pc = &d->pconst[(size_t)c * (4 * DEM_PC_N)];
+            const double *pc = &pconst[(size_t)c * (4 * DEM_PC_N)];
             const dem_v4 Rs = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RS]), Rb = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RB]);
             unsigned char *pt = &touch[p0];
             uint32_t t4;
@@ -1467,9 +1467,9 @@ void dem_pair_list(const dem *d, int c0, int c1)
             const dem_v4 lh = v4_sqrt(v4_sel(u2 > zero, u2, zero)) - Rs;
             const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
             /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
-            const unsigned near =
-                live & (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(
-                           (__m256d)lb, _mm256_loadu_pd(&pc[4 * DEM_PC_THR]), _CMP_NGT_UQ));
+            /* (lanes past np: floe 0 with itself, lb = 0, threshold -INFINITY) */
+            const unsigned near = (unsigned)_mm256_movemask_pd(
+                _mm256_cmp_pd((__m256d)lb, _mm256_loadu_pd(&pc[4 * DEM_PC_THR]), _CMP_NGT_UQ));
             unsigned edge = 0, stk = 0;
             if (near) {
                 /* the classes of dem_pair_contact_batch (the same tests) */
@@ -1486,14 +1486,13 @@ void dem_pair_list(const dem *d, int c0, int c1)
                     _mm256_store_pd(g.v[5], (__m256d)cab);
                 }
             }
-            if (t4) {
-                if (t4 & dem_lane_bytes[live & ~near]) /* apart now, touching before: reset */
-                    for (unsigned m = live & ~near; m; m &= m - 1) {
+            if (t4) { /* (the flags past np are zero) */
+                if (t4 & dem_lane_bytes[~near & 15u]) /* apart now, touching before: reset */
+                    for (unsigned m = ~near & 15u; m; m &= m - 1) {
                         const int l = __builtin_ctz(m);
                         if (pt[l]) L.ph[p0 + l] = v3(0, 0, 0);
                     }
-                t4 &= ~dem_lane_bytes[live]; /* the evaluation sets the flag again */
-                memcpy(pt, &t4, 4);
+                memset(pt, 0, 4); /* the evaluation sets the flag again */
             }
             for (unsigned m = edge; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
@@ -1522,7 +1521,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
     int cand[512], nc = 0;
-    const int p1 = 4 * c1 < np ? 4 * c1 : np;
+    const int np = d->np, p1 = 4 * c1 < np ? 4 * c1 : np;
     for (int p = 4 * c0; p < p1; p++) {
         const dem_geo *gi = &d->geo[d->pi[p]], *gj = &d->geo[d->pj[p]];
         const double reach = gi->rout + gj->rout;
