@@ -239,6 +239,8 @@ static void sort_small(int *a, int m)
     }
 }
 
+static int list_order(int *pi, int *pj, ij_vec3 *ph, int np);
+
 /* Two lists from one cell-grid search (docs/model.md part 3, "Neighbour
  * search"), both valid while no centre has moved more than skin/2 since the
  * build (so that no centre distance has shrunk by more than skin):
@@ -256,15 +258,22 @@ static int build_list(dem *d)
     int onp = d->np;
     d->pi = d->pj = NULL;
     d->ph = NULL;
+    if (list_order(oi, oj, oh, onp) != 0) {
+        free(oi), free(oj), free(oh);
+        d->np = 0;
+        ij_error("dem: out of memory for the pair list (%d pairs)", onp);
+        return -1;
+    }
     const double skin = d->P.skin, sdist = d->P.shadow_distance;
     const double sfac = sdist > 1.0 ? sdist : 1.0; /* the longer of the two reaches */
     int cap = d->pcap > 8 * n ? d->pcap : 8 * n + 16, np = 0; /* ~6 a floe in a jam */
     int *ni = malloc((size_t)cap * sizeof(int)), *nj = malloc((size_t)cap * sizeof(int));
     ij_vec3 *nh = malloc((size_t)cap * sizeof(ij_vec3));
+    double *ng = malloc((size_t)cap * sizeof(double)); /* gap lower bound at the build */
     int scap = 2 * cap, ns = 0; /* shadow pairs (i < j) */
     int *si = malloc((size_t)scap * sizeof(int)), *sj = malloc((size_t)scap * sizeof(int));
     double *sl = malloc((size_t)scap * sizeof(double));
-    int ok = ni && nj && nh && si && sj && sl;
+    int ok = ni && nj && nh && ng && si && sj && sl;
     if (n > 0 && ok) {
         double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, rmax = 0;
         for (int i = 0; i < n; i++) {
@@ -331,17 +340,19 @@ static int build_list(dem *d)
                     }
                     if (!(D2 < rc * rc)) continue;
                     /* the core disks within sa + sb + 2 skin (the tilt budget) */
-                    const double rl = d->geo[i].r2 + d->geo[j].r2 + 2 * skin;
-                    if (dem_disk_dist2_lower(v3_sub(d->geo[j].x, d->geo[i].x), d->geo[i].n, d->geo[j].n,
-                                             d->geo[i].r1, d->geo[j].r1) >= rl * rl)
-                        continue;
+                    const double ssum = d->geo[i].r2 + d->geo[j].r2, rl = ssum + 2 * skin;
+                    const double lb = dem_disk_dist2_lower(v3_sub(d->geo[j].x, d->geo[i].x), d->geo[i].n,
+                                                           d->geo[j].n, d->geo[i].r1, d->geo[j].r1);
+                    if (lb >= rl * rl) continue;
                     if (np == cap) {
                         cap *= 2;
                         ok &= GROW(ni, cap) != NULL;
                         ok &= GROW(nj, cap) != NULL;
                         ok &= GROW(nh, cap) != NULL;
+                        ok &= GROW(ng, cap) != NULL;
                         if (!ok) break;
                     }
+                    ng[np] = sqrt(lb) - ssum; /* (NaN: never far) */
                     while (op < onp && (oi[op] < i || (oi[op] == i && oj[op] < j))) op++;
                     nh[np] = (op < onp && oi[op] == i && oj[op] == j) ? oh[op] : v3(0, 0, 0);
                     ni[np] = i;
@@ -359,6 +370,42 @@ static int build_list(dem *d)
     free(oi);
     free(oj);
     free(oh);
+    /* the far pairs (gap >= DEM_FAR_GAP at the build, no spring) after the
+     * others, each part in (i, j) order; 4 entries of room past np for the
+     * pair loop's loads of the last block */
+    int nnear = 0;
+    if (ok && cap < np + 4) {
+        cap = np + 4;
+        ok &= GROW(ni, cap) != NULL;
+        ok &= GROW(nj, cap) != NULL;
+        ok &= GROW(nh, cap) != NULL;
+        ok &= GROW(ng, cap) != NULL;
+    }
+    if (ok) {
+        int *ti = malloc((size_t)cap * sizeof(int)), *tj = malloc((size_t)cap * sizeof(int));
+        ij_vec3 *th = malloc((size_t)cap * sizeof(ij_vec3));
+        double *tg = malloc((size_t)cap * sizeof(double));
+        ok = ti && tj && th && tg;
+        if (ok) {
+            int k = 0;
+            for (int pass = 0; pass < 2; pass++) {
+                for (int p = 0; p < np; p++) {
+                    const int far = ng[p] >= DEM_FAR_GAP && nh[p].x == 0 && nh[p].y == 0 && nh[p].z == 0;
+                    if (far != pass) continue;
+                    ti[k] = ni[p], tj[k] = nj[p], th[k] = nh[p];
+                    tg[k] = far ? 0.999 * ng[p] - 1e-9 : -INFINITY;
+                    k++;
+                }
+                if (!pass) nnear = k;
+            }
+            for (int p = np; p < cap; p++) ti[p] = tj[p] = 0, th[p] = v3(0, 0, 0), tg[p] = INFINITY;
+            free(ni), free(nj), free(nh), free(ng);
+            ni = ti, nj = tj, nh = th, ng = tg;
+        } else {
+            free(ti), free(tj), free(th), free(tg);
+        }
+    }
+    d->pnear = nnear;
     d->pi = ni;
     d->pj = nj;
     d->ph = nh;
@@ -388,14 +435,19 @@ static int build_list(dem *d)
     d->nbr_lim2 = malloc(nmax * sizeof(double));
     d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
     d->pconst = calloc(np4 / 4 * DEM_PC_N * 4 + 4, sizeof(double));
-    if (d->pconst) /* the lanes past np: never near (the pair loop's lower-bound test) */
-        for (size_t p = (size_t)np; p < np4; p++) d->pconst[p / 4 * (4 * DEM_PC_N) + 4 * DEM_PC_THR + p % 4] = -INFINITY;
-    d->nbuild = malloc(((size_t)n + 3) / 4 * 16 * sizeof(double) + sizeof(double));
+    if (d->pconst) /* the lanes past np: never near (the pair loop's lower-bound test), always asleep */
+        for (size_t p = (size_t)np; p < np4; p++) {
+            d->pconst[p / 4 * (4 * DEM_PC_N) + 4 * DEM_PC_THR + p % 4] = -INFINITY;
+            d->pconst[p / 4 * (4 * DEM_PC_N) + 4 * DEM_PC_GAP + p % 4] = INFINITY;
+        }
+    free(d->hmove);
+    d->hmove = calloc(((size_t)n + 3) / 4 * 4 + 4, sizeof(double)); /* zero: at the build */
+    d->nbuild = malloc(((size_t)n + 3) / 4 * 32 * sizeof(double) + sizeof(double));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
-        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !pos) {
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !d->hmove || !pos) {
         ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
-        free(si), free(sj), free(sl), free(pos);
+        free(si), free(sj), free(sl), free(pos), free(ng);
         d->np = 0;
         return -1;
     }
@@ -414,6 +466,7 @@ static int build_list(dem *d)
         pc[4 * DEM_PC_RS] = d->r1[ni[p]] + d->r1[nj[p]];
         pc[4 * DEM_PC_RB] = d->r1[nj[p]];
         pc[4 * DEM_PC_THR] = ssum * ssum * (1.0 + 1e-9);
+        pc[4 * DEM_PC_GAP] = ng[p];
     }
     for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
@@ -440,13 +493,15 @@ static int build_list(dem *d)
             d->nbr_lim2[k] = 0;
         }
     free(pos);
-    free(si), free(sj), free(sl);
+    free(si), free(sj), free(sl), free(ng);
     for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
     for (int i = 0; i < (n + 3) / 4 * 4; i++) {
-        double *b = &d->nbuild[(size_t)(i / 4) * 16 + i % 4];
-        const ij_vec3 nb = i < n ? d->geo[i].n : v3(0, 0, 0);
+        double *b = &d->nbuild[(size_t)(i / 4) * 32 + i % 4];
+        const ij_vec3 nb = i < n ? d->geo[i].n : v3(0, 0, 0), xb = i < n ? d->geo[i].x : v3(0, 0, 0);
         b[0] = nb.x, b[4] = nb.y, b[8] = nb.z;
         b[12] = i < n ? skin * skin / (4 * d->r1[i] * d->r1[i]) : INFINITY;
+        b[16] = xb.x, b[20] = xb.y, b[24] = xb.z;
+        b[28] = i < n ? d->r1[i] : 0;
     }
     d->nbuild_n = n;
     d->need_rebuild = 0;
@@ -468,6 +523,36 @@ static int cmp_pair(const void *a, const void *b)
     const pair_rec *x = a, *y = b;
     if (x->i != y->i) return (x->i > y->i) - (x->i < y->i);
     return (x->j > y->j) - (x->j < y->j);
+}
+
+/* The old pair list in (i, j) order again before a build: it is that order,
+ * or two runs of it (the pairs, then the far pairs: build_list), or, after
+ * remove_floes compacted it, still two runs; anything else is sorted. */
+static int list_order(int *pi, int *pj, ij_vec3 *ph, int np)
+{
+    int k = 1;
+    while (k < np && (pi[k - 1] < pi[k] || (pi[k - 1] == pi[k] && pj[k - 1] < pj[k]))) k++;
+    if (k >= np) return 0;
+    pair_rec *a = malloc((size_t)np * sizeof *a), *b = malloc((size_t)np * sizeof *b);
+    if (!a || !b) {
+        free(a), free(b);
+        return -1;
+    }
+    for (int p = 0; p < np; p++) a[p] = (pair_rec){pi[p], pj[p], ph[p]};
+    int two = 1;
+    for (int p = k + 1; p < np && two; p++) two = cmp_pair(&a[p - 1], &a[p]) < 0;
+    if (two) { /* merge the runs [0, k) and [k, np) */
+        int x = 0, y = k, m = 0;
+        while (x < k && y < np) b[m++] = cmp_pair(&a[y], &a[x]) < 0 ? a[y++] : a[x++];
+        while (x < k) b[m++] = a[x++];
+        while (y < np) b[m++] = a[y++];
+    } else {
+        memcpy(b, a, (size_t)np * sizeof *a);
+        qsort(b, (size_t)np, sizeof *b, cmp_pair);
+    }
+    for (int p = 0; p < np; p++) pi[p] = b[p].i, pj[p] = b[p].j, ph[p] = b[p].h;
+    free(a), free(b);
+    return 0;
 }
 
 /* The floe array base (cap elements of elem bytes) in the order perm:
@@ -742,7 +827,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
-                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild,
+                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild, d->hmove,
                     d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
@@ -1598,38 +1683,53 @@ static int blocks_reserve(dem *d, int n)
 
 #define DEM_PAIR_CHUNK 128 /* blocks of 4 list pairs a call of dem_pair_list */
 
-/* The tilt budget of the contact list (build_list): has a floe's core disk
- * turned so far since the build that its points may have moved by more than
- * skin/2 from the turn alone (R1 |n - n_build| > skin/2)? Four floes at a
- * time (the floes past n compare with INFINITY). */
-static int list_tilted(const dem *d)
+/* Since the last build: the tilt budget of the contact list (build_list):
+ * has a floe's core disk turned so far that its points may have moved by
+ * more than skin/2 from the turn alone (R1 |n - n_build| > skin/2)? And
+ * hmove[i] = |x - x_build| + R1 |n - n_build| of every floe, a bound of how
+ * far any point of its core disk is from where it was at the build (the
+ * far pairs' test in dem_pair_list). Four floes at a time (the lanes past n
+ * compare with INFINITY). */
+static int list_moved(dem *d)
 {
     if (d->nbuild_n != d->n) return 1;
     const int n = d->n;
     int t = 0;
 #ifdef DEM_LIST_AVX2
-    const double *G = (const double *)d->geo + DEM_GEO_N;
+    const double *G = (const double *)d->geo;
     const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
     __m128i vi = _mm_mullo_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(DEM_GEO_STRIDE));
     __m256d any = _mm256_setzero_pd();
     for (int b = 0; 4 * b < n; b++) {
-        const double *nb = &d->nbuild[(size_t)b * 16];
+        const double *nb = &d->nbuild[(size_t)b * 32];
         /* lanes past n read floe 0 (their limit is INFINITY) */
-        const __m128i vk = 4 * b + 4 <= n ? vi : _mm_and_si128(vi, _mm_cmplt_epi32(_mm_setr_epi32(4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3), _mm_set1_epi32(n)));
-        const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vk, 8), _mm256_loadu_pd(nb));
-        const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vk, 8), _mm256_loadu_pd(nb + 4));
-        const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vk, 8), _mm256_loadu_pd(nb + 8));
+        const __m128i vk =
+            4 * b + 4 <= n ? vi
+                           : _mm_and_si128(vi, _mm_cmplt_epi32(_mm_setr_epi32(4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3),
+                                                               _mm_set1_epi32(n)));
+        const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N, vk, 8), _mm256_loadu_pd(nb));
+        const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 1, vk, 8), _mm256_loadu_pd(nb + 4));
+        const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 2, vk, 8), _mm256_loadu_pd(nb + 8));
         const __m256d dn2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                           _mm256_mul_pd(dz, dz));
         any = _mm256_or_pd(any, _mm256_cmp_pd(dn2, _mm256_loadu_pd(nb + 12), _CMP_GT_OQ));
+        const __m256d ex = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X, vk, 8), _mm256_loadu_pd(nb + 16));
+        const __m256d ey = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 1, vk, 8), _mm256_loadu_pd(nb + 20));
+        const __m256d ez = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 2, vk, 8), _mm256_loadu_pd(nb + 24));
+        const __m256d dx2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
+                                          _mm256_mul_pd(ez, ez));
+        _mm256_storeu_pd(&d->hmove[4 * b], _mm256_add_pd(_mm256_sqrt_pd(dx2), _mm256_mul_pd(_mm256_loadu_pd(nb + 28),
+                                                                                            _mm256_sqrt_pd(dn2))));
         vi = _mm_add_epi32(vi, step);
     }
     t = _mm256_movemask_pd(any);
 #else
     for (int i = 0; i < n; i++) {
-        const double *nb = &d->nbuild[(size_t)(i / 4) * 16 + i % 4];
-        const ij_vec3 dn = v3_sub(d->geo[i].n, v3(nb[0], nb[4], nb[8]));
-        t |= v3_norm2(dn) > nb[12];
+        const double *nb = &d->nbuild[(size_t)(i / 4) * 32 + i % 4];
+        const double dn2 = v3_norm2(v3_sub(d->geo[i].n, v3(nb[0], nb[4], nb[8])));
+        const double dx2 = v3_norm2(v3_sub(d->geo[i].x, v3(nb[16], nb[20], nb[24])));
+        t |= dn2 > nb[12];
+        d->hmove[i] = sqrt(dx2) + nb[28] * sqrt(dn2);
     }
 #endif
     return t != 0;
@@ -1639,7 +1739,7 @@ int dem_step(dem *d)
 {
     if (d->failed) return -1;
     if (world_changes(d) != 0) return -1;
-    if (!d->need_rebuild && d->np > 0 && list_tilted(d)) d->need_rebuild = 1;
+    if (!d->need_rebuild && d->np > 0 && list_moved(d)) d->need_rebuild = 1;
     if (d->need_rebuild && (sort_floes(d) != 0 || build_list(d) != 0)) return -1;
     if (blocks_reserve(d, d->n) != 0) return -1;
 #ifdef _OPENMP

@@ -1432,7 +1432,8 @@ void dem_pair_list(const dem *d, int c0, int c1)
     const double *G = (const double *)d->geo;
     const list_ptrs L = {d->pi, d->pj, d->ph, d->pout};
     const int *const pgi = d->pgi, *const pgj = d->pgj;
-    const double *const pconst = d->pconst;
+    const double *const pconst = d->pconst, *const hmv = d->hmove;
+    const int cfar = (d->pnear + 3) / 4; /* the blocks from cfar on hold far pairs only */
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
@@ -1445,15 +1446,23 @@ void dem_pair_list(const dem *d, int c0, int c1)
         int ng = 0;
         for (int c = cs; c < ce; c++) {
             const int p0 = 4 * c;
+            const double *pc = &pconst[(size_t)c * (4 * DEM_PC_N)];
+            unsigned char *pt = &touch[p0];
+            uint32_t t4;
+            memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
+            if (c >= cfar && !t4) {
+                /* four far pairs, none touching at its last evaluation: still
+                 * apart if their floes' core disks have not moved since the
+                 * build by as much as the gap there, hmove_i + hmove_j < gap */
+                const dem_v4 hm = GEO4(hmv, 0, GEO_IDX(&L.pi[p0])) + GEO4(hmv, 0, GEO_IDX(&L.pj[p0]));
+                if (_mm256_movemask_pd(_mm256_cmp_pd((__m256d)hm, _mm256_loadu_pd(&pc[4 * DEM_PC_GAP]), _CMP_LT_OQ)) == 15)
+                    continue;
+            }
             const geo_idx vi = GEO_IDX(&pgi[p0]), vj = GEO_IDX(&pgj[p0]);
             const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
                             GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
                             GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
-            const double *pc = &pconst[(size_t)c * (4 * DEM_PC_N)];
             const dem_v4 Rs = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RS]), Rb = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RB]);
-            unsigned char *pt = &touch[p0];
-            uint32_t t4;
-            memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
             /* dem_disk_dist2_lower, lane-wise (the same operations); no
              * bounding-sphere test first (pairs apart by the spheres are
              * apart by the bound too, or else by the evaluation) */

@@ -49,8 +49,13 @@ typedef struct {
 enum { DEM_PAIR_TOUCH = 1 };
 
 /* rows of struct dem's pconst: Ra + Rb, Rb (core radii of floes pi, pj),
- * (sa + sb)^2 (1 + 1e-9) (sa, sb: their r2; the lower bound's threshold) */
-enum { DEM_PC_RS, DEM_PC_RB, DEM_PC_THR, DEM_PC_N };
+ * (sa + sb)^2 (1 + 1e-9) (sa, sb: their r2; the lower bound's threshold),
+ * for a far pair (p >= pnear) a lower bound of its gap at the build, m
+ * (-INFINITY for the others, INFINITY past np) */
+enum { DEM_PC_RS, DEM_PC_RB, DEM_PC_THR, DEM_PC_GAP, DEM_PC_N };
+/* m: a pair without spring whose core disks are this far apart (lower
+ * bound) at the build is a far pair (build_list) */
+#define DEM_FAR_GAP 0.01
 
 /* Offsets into a dem_geo record, in doubles (the pair loop gathers the
  * records' fields with one index per floe: DEM_GEO_STRIDE * i) */
@@ -178,10 +183,16 @@ struct dem {
      * 0 past np): what the pair loop's tests need of the radii, computed
      * once at the build (radii do not change) */
     double *pconst;
-    double *nbuild;                /* per block of 4 floes (lane l: floe 4 b + l), 4 rows of 4:
-                                    * geo.n (x, y, z) at the last list build and
-                                    * skin^2 / (4 R1^2) (INFINITY past the last floe) */
+    double *nbuild;                /* per block of 4 floes (lane l: floe 4 b + l), 8 rows of 4:
+                                    * geo.n (x, y, z) at the last list build,
+                                    * skin^2 / (4 R1^2) (INFINITY past the last floe),
+                                    * geo.x (x, y, z) at the build, R1 */
     int nbuild_n;                  /* floes at the last list build */
+    int pnear;                     /* pairs 0 .. pnear-1: the near part of the list; the far
+                                    * pairs follow (each part in (i, j) order) */
+    double *hmove;                 /* [n + 4] m, |x - x_build| + R1 |n - n_build|: how far a
+                                    * point of the floe's core disk may be from where it was
+                                    * at the build (list_moved, every step) */
 
     /* bed */
     int ntri;
