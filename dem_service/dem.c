@@ -441,11 +441,13 @@ static int build_list(dem *d)
             d->pconst[p / 4 * (4 * DEM_PC_N) + 4 * DEM_PC_GAP + p % 4] = INFINITY;
         }
     free(d->hmove);
+    free(d->qhead);
+    d->qhead = malloc((size_t)(np ? np : 1) * sizeof *d->qhead);
     d->hmove = calloc(((size_t)n + 3) / 4 * 4 + 4, sizeof(double)); /* zero: at the build */
     d->nbuild = malloc(((size_t)n + 3) / 4 * 32 * sizeof(double) + sizeof(double));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
-        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !d->hmove || !pos) {
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !d->hmove || !d->qhead || !pos) {
         ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
         free(si), free(sj), free(sl), free(pos), free(ng);
         d->np = 0;
@@ -467,6 +469,7 @@ static int build_list(dem *d)
         pc[4 * DEM_PC_RB] = d->r1[nj[p]];
         pc[4 * DEM_PC_THR] = ssum * ssum * (1.0 + 1e-9);
         pc[4 * DEM_PC_GAP] = ng[p];
+        d->qhead[p] = (dem_qhead){ni[p], nj[p], p, &nh[p], &d->pout[p]};
     }
     for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
@@ -827,7 +830,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
-                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild, d->hmove,
+                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild, d->hmove, d->qhead,
                     d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,

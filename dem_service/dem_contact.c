@@ -1397,14 +1397,16 @@ typedef struct {
     ij_vec3 *ph;
     dem_contact_out *pout;
 } list_ptrs;
-static inline __attribute__((always_inline)) void qpair_lane(const list_ptrs *L, dem_qpair *e, int p,
+_Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_qpair, j) == offsetof(dem_qhead, j) &&
+                   offsetof(dem_qpair, p) == offsetof(dem_qhead, p) &&
+                   offsetof(dem_qpair, hist) == offsetof(dem_qhead, hist) &&
+                   offsetof(dem_qpair, o) == offsetof(dem_qhead, o) && sizeof(dem_qhead) == 32 &&
+                   offsetof(dem_qpair, dx) == sizeof(dem_qhead),
+               "dem_qpair starts with a dem_qhead");
+static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
                                                              const lane_geo *g, int l)
 {
-    e->i = L->pi[p];
-    e->j = L->pj[p];
-    e->p = p;
-    e->hist = &L->ph[p];
-    e->o = &L->pout[p];
+    memcpy(e, &qh[p], sizeof(dem_qhead));
     e->dx = g->v[0][l];
     e->dy = g->v[1][l];
     e->dz = g->v[2][l];
@@ -1433,6 +1435,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
     const list_ptrs L = {d->pi, d->pj, d->ph, d->pout};
     const int *const pgi = d->pgi, *const pgj = d->pgj;
     const double *const pconst = d->pconst, *const hmv = d->hmove;
+    const dem_qhead *const qh = d->qhead;
     const int cfar = (d->pnear + 3) / 4; /* the blocks from cfar on hold far pairs only */
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
@@ -1505,11 +1508,11 @@ void dem_pair_list(const dem *d, int c0, int c1)
             }
             for (unsigned m = edge; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
-                qpair_lane(&L, &eb[ne++], p0 + l, &g, l);
+                qpair_lane(qh, &eb[ne++], p0 + l, &g, l);
             }
             for (unsigned m = stk; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
-                qpair_lane(&L, &qb[nq++], p0 + l, &g, l);
+                qpair_lane(qh, &qb[nq++], p0 + l, &g, l);
             }
             for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
         }

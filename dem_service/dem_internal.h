@@ -57,6 +57,15 @@ enum { DEM_PC_RS, DEM_PC_RB, DEM_PC_THR, DEM_PC_GAP, DEM_PC_N };
  * bound) at the build is a far pair (build_list) */
 #define DEM_FAR_GAP 0.01
 
+/* What the queue entry of a list pair starts with (the first fields of
+ * dem_contact.c's dem_qpair, the same layout): its floes, its index, its
+ * records; one per list pair, written at the build (dem_pair_list copies it) */
+typedef struct {
+    int i, j, p;
+    ij_vec3 *hist;
+    dem_contact_out *o;
+} dem_qhead;
+
 /* Offsets into a dem_geo record, in doubles (the pair loop gathers the
  * records' fields with one index per floe: DEM_GEO_STRIDE * i) */
 #define DEM_GEO_STRIDE ((int)(sizeof(dem_geo) / sizeof(double)))
@@ -190,6 +199,7 @@ struct dem {
     int nbuild_n;                  /* floes at the last list build */
     int pnear;                     /* pairs 0 .. pnear-1: the near part of the list; the far
                                     * pairs follow (each part in (i, j) order) */
+    dem_qhead *qhead;              /* [np]: pi, pj, p, &ph[p], &pout[p] */
     double *hmove;                 /* [n + 4] m, |x - x_build| + R1 |n - n_build|: how far a
                                     * point of the floe's core disk may be from where it was
                                     * at the build (list_moved, every step) */
