@@ -387,16 +387,20 @@ static int build_list(dem *d)
         double *tg = malloc((size_t)cap * sizeof(double));
         ok = ti && tj && th && tg;
         if (ok) {
-            int k = 0;
-            for (int pass = 0; pass < 2; pass++) {
-                for (int p = 0; p < np; p++) {
-                    const int far = ng[p] >= DEM_FAR_GAP && nh[p].x == 0 && nh[p].y == 0 && nh[p].z == 0;
-                    if (far != pass) continue;
-                    ti[k] = ni[p], tj[k] = nj[p], th[k] = nh[p];
-                    tg[k] = far ? 0.999 * ng[p] - 1e-9 : -INFINITY;
-                    k++;
+            int nfar = 0; /* the far pairs first at the end of ni, nj, nh, ng (p >= k), then moved */
+            for (int p = 0; p < np; p++) {
+                const int far = ng[p] >= DEM_FAR_GAP && nh[p].x == 0 && nh[p].y == 0 && nh[p].z == 0;
+                if (far) {
+                    ni[nfar] = ni[p], nj[nfar] = nj[p], ng[nfar] = 0.999 * ng[p] - 1e-9; /* (nfar <= p) */
+                    nfar++;
+                } else {
+                    ti[nnear] = ni[p], tj[nnear] = nj[p], th[nnear] = nh[p], tg[nnear] = -INFINITY;
+                    nnear++;
                 }
-                if (!pass) nnear = k;
+            }
+            for (int f = 0; f < nfar; f++) {
+                const int k = nnear + f;
+                ti[k] = ni[f], tj[k] = nj[f], th[k] = v3(0, 0, 0), tg[k] = ng[f];
             }
             for (int p = np; p < cap; p++) ti[p] = tj[p] = 0, th[p] = v3(0, 0, 0), tg[p] = INFINITY;
             free(ni), free(nj), free(nh), free(ng);
