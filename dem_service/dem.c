@@ -429,7 +429,7 @@ static int build_list(dem *d)
     free(d->nbr_hint);
     free(d->pconst);
     free(d->nbuild);
-    const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 3 * (size_t)n + 1; /* padded */
+    const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 4 * (size_t)n + 1; /* padded */
     d->adj_start = calloc((size_t)n + 1, sizeof(int));
     d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
     d->pgi = calloc(np4 + 4, sizeof(int));
@@ -486,7 +486,8 @@ static int build_list(dem *d)
         d->nbr_start[si[s] + 1]++;
         d->nbr_start[sj[s] + 1]++;
     }
-    for (int i = 0; i < n; i++) d->nbr_start[i + 1] = d->nbr_start[i] + (d->nbr_start[i + 1] + 3) / 4 * 4;
+    for (int i = 0; i < n; i++) /* (at least one block: floe_shadowed tests one without a check) */
+        d->nbr_start[i + 1] = d->nbr_start[i] + (d->nbr_start[i + 1] > 4 ? (d->nbr_start[i + 1] + 3) / 4 * 4 : 4);
     memcpy(pos, d->nbr_start, (size_t)n * sizeof(int));
     for (int s = 0; s < ns; s++) {
         int a = pos[si[s]]++, b = pos[sj[s]]++;
@@ -1647,7 +1648,8 @@ static int floe_shadowed(dem *d, int i)
     const dem_geo *gi = &d->geo[i];
     const double c2r2 = gi->c2r2;
     const int k0 = d->nbr_start[i], k1 = d->nbr_start[i + 1];
-    if (!(c2r2 < INFINITY) || k0 == k1) return 0; /* |rel| <= 1e-9 m/s: never shadowed */
+    /* (|rel| <= 1e-9 m/s: c2r2 = INFINITY, dr^2 > c2r2 dm2 never holds, and
+     * the list has a block at least) */
 #ifdef DEM_LIST_AVX2
     shadow_ctx c;
     c.xx = _mm256_set1_pd(gi->x.x), c.xy = _mm256_set1_pd(gi->x.y), c.xz = _mm256_set1_pd(gi->x.z);
