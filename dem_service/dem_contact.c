@@ -1391,7 +1391,16 @@ typedef struct {
 } lane_geo;
 
 /* lane l of g into the queue entry e (pair p of the list) */
-#define DEM_LIST_SUB 16 /* blocks of four pairs between two evaluations of the queues */
+#define DEM_LIST_SUB 32 /* blocks of four pairs between two evaluations of the queues */
+
+/* four queued pairs q[0 .. 3] in the lanes of eval */
+static inline __attribute__((always_inline)) void lane_group(const dem *d, const dem_qpair *const *q,
+                                                             unsigned char *touch, lane_eval *eval)
+{
+    int res[4];
+    eval(d, q, 4, res);
+    for (int l = 0; l < 4; l++) touch[q[l]->p] |= res[l] ? DEM_PAIR_TOUCH : 0;
+}
 typedef struct {
     const int *pi, *pj;
     ij_vec3 *ph;
@@ -1444,6 +1453,8 @@ void dem_pair_list(const dem *d, int c0, int c1)
     int gb[4 * DEM_LIST_SUB];
     int nq = 0, ne = 0;
     lane_geo g;
+    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
     for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
         const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
         int ng = 0;
@@ -1457,7 +1468,8 @@ void dem_pair_list(const dem *d, int c0, int c1)
                 /* four far pairs, none touching at its last evaluation: still
                  * apart if their floes' core disks have not moved since the
                  * build by as much as the gap there, hmove_i + hmove_j < gap */
-                const dem_v4 hm = GEO4(hmv, 0, GEO_IDX(&L.pi[p0])) + GEO4(hmv, 0, GEO_IDX(&L.pj[p0]));
+                const geo_idx fi = GEO_IDX(&L.pi[p0]), fj = GEO_IDX(&L.pj[p0]);
+                const dem_v4 hm = GEO4(hmv, 0, fi) + GEO4(hmv, 0, fj);
                 if (_mm256_movemask_pd(_mm256_cmp_pd((__m256d)hm, _mm256_loadu_pd(&pc[4 * DEM_PC_GAP]), _CMP_LT_OQ)) == 15)
                     continue;
             }
@@ -1517,10 +1529,10 @@ void dem_pair_list(const dem *d, int c0, int c1)
             for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
         }
         int k = 0;
-        for (; k + 4 <= ne; k += 4) lane_block(d, &eb[k], 4, touch, pair_edge4);
+        for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
         for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
         ne &= 3;
-        for (k = 0; k + 4 <= nq; k += 4) lane_block(d, &qb[k], 4, touch, stacked_fast4);
+        for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
         for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
         nq &= 3;
         for (k = 0; k < ng; k++) {
