@@ -1593,17 +1593,27 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
+/* The shadow lists' arrays, copied into locals by the loop over the floes
+ * (its stores of exposed[] are char stores: the arrays' pointers in struct
+ * dem would be loaded again after each) */
+typedef struct {
+    const dem_geo *geo;
+    const int *start, *g;
+    const double *lim2;
+    int *hint;
+} shadow_lists;
+
 /* Does a neighbour in the block k .. k+3 of i's list shadow it? */
 #ifdef DEM_LIST_AVX2
 typedef struct {
     __m256d xx, xy, xz, rx, ry, rz, cc;
 } shadow_ctx;
-static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
+static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k)
 {
     /* 4 neighbours at a time: the same operations, in the same order, as
      * the scalar test below (so the same answer bit for bit) */
-    const double *G = (const double *)d->geo + DEM_GEO_X;
-    const __m128i vj = _mm_loadu_si128((const __m128i *)&d->nbr_g[k]);
+    const double *G = (const double *)S->geo + DEM_GEO_X;
+    const __m128i vj = _mm_loadu_si128((const __m128i *)&S->g[k]);
     const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), c->xx);
     const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), c->xy);
     const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), c->xz);
@@ -1612,7 +1622,7 @@ static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
     const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                       _mm256_mul_pd(dz, dz));
     const __m256d in = _mm256_and_pd(_mm256_cmp_pd(dr, _mm256_setzero_pd(), _CMP_GT_OQ),
-                                     _mm256_cmp_pd(dm2, _mm256_loadu_pd(&d->nbr_lim2[k]), _CMP_LT_OQ));
+                                     _mm256_cmp_pd(dm2, _mm256_loadu_pd(&S->lim2[k]), _CMP_LT_OQ));
     return _mm256_movemask_pd(
         _mm256_and_pd(in, _mm256_cmp_pd(_mm256_mul_pd(dr, dr), _mm256_mul_pd(c->cc, dm2), _CMP_GT_OQ)));
 }
@@ -1621,14 +1631,14 @@ typedef struct {
     ij_vec3 x, rel;
     double c2r2;
 } shadow_ctx;
-static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
+static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k)
 {
-    const double *G = (const double *)d->geo + DEM_GEO_X;
+    const double *G = (const double *)S->geo + DEM_GEO_X;
     for (int l = k; l < k + 4; l++) {
-        const double *gj = G + d->nbr_g[l];
+        const double *gj = G + S->g[l];
         const ij_vec3 dab = v3(gj[0] - c->x.x, gj[1] - c->x.y, gj[2] - c->x.z);
         const double dr = v3_dot(dab, c->rel), dm2 = v3_norm2(dab);
-        if (dr > 0 && dm2 < d->nbr_lim2[l] && dr * dr > c->c2r2 * dm2) return 1;
+        if (dr > 0 && dm2 < S->lim2[l] && dr * dr > c->c2r2 * dm2) return 1;
     }
     return 0;
 }
@@ -1643,11 +1653,11 @@ static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
  * or on the age of the list. The last shadower is tried first (a floe's
  * neighbours and flow direction change slowly); the answer is the same
  * whatever the order. */
-static int floe_shadowed(dem *d, int i)
+static inline int floe_shadowed(const shadow_lists *S, int i)
 {
-    const dem_geo *gi = &d->geo[i];
+    const dem_geo *gi = &S->geo[i];
     const double c2r2 = gi->c2r2;
-    const int k0 = d->nbr_start[i], k1 = d->nbr_start[i + 1];
+    const int k0 = S->start[i], k1 = S->start[i + 1];
     /* (|rel| <= 1e-9 m/s: c2r2 = INFINITY, dr^2 > c2r2 dm2 never holds, and
      * the list has a block at least) */
 #ifdef DEM_LIST_AVX2
@@ -1658,12 +1668,12 @@ static int floe_shadowed(dem *d, int i)
 #else
     const shadow_ctx c = {gi->x, gi->rel, c2r2};
 #endif
-    int h = k0 + d->nbr_hint[i]; /* the block of the last shadower first */
+    int h = k0 + S->hint[i]; /* the block of the last shadower first */
     if (h >= k1) h = k0;
-    if (shadow_block(d, &c, h)) return 1;
+    if (shadow_block(S, &c, h)) return 1;
     for (int k = k0; k < k1; k += 4)
-        if (k != h && shadow_block(d, &c, k)) {
-            d->nbr_hint[i] = k - k0;
+        if (k != h && shadow_block(S, &c, k)) {
+            S->hint[i] = k - k0;
             return 1;
         }
     return 0;
@@ -1768,8 +1778,10 @@ int dem_step(dem *d)
     const int nblk = (np + 3) / 4;
 #pragma omp parallel if (n > 512)
     {
+        const shadow_lists S = {d->geo, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint};
+        unsigned char *const ex = d->exposed;
 #pragma omp for schedule(static) nowait
-        for (int i = 0; i < n; i++) d->exposed[i] = !floe_shadowed(d, i);
+        for (int i = 0; i < n; i++) ex[i] = !floe_shadowed(&S, i);
 #pragma omp for schedule(static) nowait
         for (int c = 0; c < nblk; c += DEM_PAIR_CHUNK) dem_pair_list(d, c, c + DEM_PAIR_CHUNK < nblk ? c + DEM_PAIR_CHUNK : nblk);
     }
