@@ -402,7 +402,7 @@ static int build_list(dem *d)
                 const int k = nnear + f;
                 ti[k] = ni[f], tj[k] = nj[f], th[k] = v3(0, 0, 0), tg[k] = ng[f];
             }
-            for (int p = np; p < cap; p++) ti[p] = tj[p] = 0, th[p] = v3(0, 0, 0), tg[p] = INFINITY;
+            for (int p = np; p < np + 4; p++) ti[p] = tj[p] = 0, th[p] = v3(0, 0, 0), tg[p] = INFINITY;
             free(ni), free(nj), free(nh), free(ng);
             ni = ti, nj = tj, nh = th, ng = tg;
         } else {
@@ -438,11 +438,13 @@ static int build_list(dem *d)
     d->nbr_g = malloc(nmax * sizeof(int));
     d->nbr_lim2 = malloc(nmax * sizeof(double));
     d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
-    d->pconst = calloc(np4 / 4 * DEM_PC_N * 4 + 4, sizeof(double));
+    d->pconst = malloc((np4 / 4 * DEM_PC_N * 4 + 4) * sizeof(double)); /* (every entry written below) */
     if (d->pconst) /* the lanes past np: never near (the pair loop's lower-bound test), always asleep */
         for (size_t p = (size_t)np; p < np4; p++) {
-            d->pconst[p / 4 * (4 * DEM_PC_N) + 4 * DEM_PC_THR + p % 4] = -INFINITY;
-            d->pconst[p / 4 * (4 * DEM_PC_N) + 4 * DEM_PC_GAP + p % 4] = INFINITY;
+            double *pc = &d->pconst[p / 4 * (4 * DEM_PC_N) + p % 4];
+            pc[4 * DEM_PC_RS] = pc[4 * DEM_PC_RB] = 0;
+            pc[4 * DEM_PC_THR] = -INFINITY;
+            pc[4 * DEM_PC_GAP] = INFINITY;
         }
     free(d->hmove);
     free(d->qhead);
