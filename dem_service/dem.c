@@ -1776,7 +1776,9 @@ int dem_step(dem *d)
     /* exposure of every floe, then the contacts of the list's pairs,
      * DEM_PAIR_CHUNK blocks of 4 a call of dem_pair_list (parallel; each
      * iteration writes its floe's flag or its pairs' records; a pair's result
-     * does not depend on the call, the lane or the thread) */
+     * does not depend on the call, the lane or the thread, so the calls can
+     * go to the threads as they come: the far pairs at the end of the list
+     * cost little, a static split would leave the second thread idle) */
     const int nblk = (np + 3) / 4;
 #pragma omp parallel if (n > 512)
     {
@@ -1784,7 +1786,7 @@ int dem_step(dem *d)
         unsigned char *const ex = d->exposed;
 #pragma omp for schedule(static) nowait
         for (int i = 0; i < n; i++) ex[i] = !floe_shadowed(&S, i);
-#pragma omp for schedule(static) nowait
+#pragma omp for schedule(dynamic, 1) nowait
         for (int c = 0; c < nblk; c += DEM_PAIR_CHUNK) dem_pair_list(d, c, c + DEM_PAIR_CHUNK < nblk ? c + DEM_PAIR_CHUNK : nblk);
     }
     double t1 = ij_wtime();
