@@ -1445,7 +1445,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
     const int *const pgi = d->pgi, *const pgj = d->pgj;
     const double *const pconst = d->pconst, *const hmv = d->hmove;
     const dem_qhead *const qh = d->qhead;
-    const int cfar = (d->pnear + 3) / 4; /* the blocks from cfar on hold far pairs only */
+    const int cfar = d->far_awake ? c1 : (d->pnear + 3) / 4; /* the blocks from cfar on hold far pairs only */
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */

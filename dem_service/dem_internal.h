@@ -200,6 +200,7 @@ struct dem {
     int pnear;                     /* pairs 0 .. pnear-1: the near part of the list; the far
                                     * pairs follow (each part in (i, j) order) */
     dem_qhead *qhead;              /* [np]: pi, pj, p, &ph[p], &pout[p] */
+    int far_awake;                 /* tests only: evaluate the far pairs every step (no skip) */
     double *hmove;                 /* [n + 4] m, |x - x_build| + R1 |n - n_build|: how far a
                                     * point of the floe's core disk may be from where it was
                                     * at the build (list_moved, every step) */

@@ -1,0 +1,161 @@
+/* The contact list's bounds (docs/model.md part 3, "Neighbour search"):
+ *  - the displacement bound: a core disk (centre c, normal n, radius R)
+ *    moved to (c', n') lies within |c' - c| + R |n' - n| of where it was, so
+ *    the distance of two disks shrinks by at most the sum of the two; checked
+ *    for random disks and motions against distances from alternating
+ *    projections run to convergence;
+ *  - the list holds every touching pair: a 700-floe pack pushed against a
+ *    barrier by a current, every pair whose bounding spheres overlap tested
+ *    with dem_pair_contact every 0.05 s, each touching pair must be listed
+ *    (when the list is valid: no rebuild pending);
+ *  - the far pairs' skip changes nothing: the same run with every far pair
+ *    evaluated each step (far_awake) gives the same bits. */
+#include <string.h>
+
+#include "dem_internal.h"
+#include "dem_test_util.h"
+#include "ij_test.h"
+
+static ij_vec3 proj(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
+{
+    ij_vec3 d = v3_perp(v3_sub(p, c), n);
+    double r = v3_norm(d);
+    if (r > R) d = v3_scale(d, R / r);
+    return v3_add(c, d);
+}
+
+/* distance of two disks by alternating projections (a few starts) */
+static double disk_dist(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb)
+{
+    double best = INFINITY;
+    for (int start = 0; start < 4; start++) {
+        ij_vec3 pa = proj(ca, na, Ra, v3_add(ca, v3_scale(runit(), 2 * Ra)));
+        ij_vec3 pb = proj(cb, nb, Rb, pa);
+        for (int it = 0; it < 20000; it++) {
+            ij_vec3 qa = proj(ca, na, Ra, pb);
+            ij_vec3 qb = proj(cb, nb, Rb, qa);
+            double mv = v3_norm2(v3_sub(qa, pa)) + v3_norm2(v3_sub(qb, pb));
+            pa = qa;
+            pb = qb;
+            if (mv < 1e-30) break;
+        }
+        best = fmin(best, v3_norm(v3_sub(pa, pb)));
+    }
+    return best;
+}
+
+/* n turned by the angle a about the unit axis u (Rodrigues) */
+static ij_vec3 turn(ij_vec3 n, ij_vec3 u, double a)
+{
+    return v3_add(v3_add(v3_scale(n, cos(a)), v3_scale(v3_cross(u, n), sin(a))),
+                  v3_scale(u, v3_dot(u, n) * (1 - cos(a))));
+}
+
+static const char *yaml =
+    "name: listskip\nseed: 5\n"
+    "time: {duration: 20, dt_couple: 0.1}\n"
+    "channel: {shape: trapezoidal, length: 90, spacing: 3, slope: 0.001, z_downstream: 100,"
+    " manning_n: 0.03, bottom_width: 20, side_slope: 2, bank_height: 4}\n"
+    "ice:\n"
+    "  floe: {diameter: 2.6, thickness: 0.6}\n"
+    "  pack: {count: 700, x_min: 3, x_max: 80, gap: 0.05, margin: 0.3}\n"
+    "structure: {barrier: {chainage: 82}}\n"
+    "prescribed_flow: {stage: 101.3, velocity: 0.5, porous_force: 20}\n";
+
+/* is the list valid at the present positions (the next step would not
+ * rebuild it)? */
+static int list_valid(const dem *d)
+{
+    if (d->need_rebuild || d->nbuild_n != d->n) return 0;
+    const double s = d->P.skin;
+    for (int i = 0; i < d->n; i++) {
+        const double *nb = &d->nbuild[(size_t)(i / 4) * 32 + i % 4];
+        if (v3_norm2(v3_sub(d->x[i], d->xbuild[i])) > 0.25 * s * s) return 0;
+        if (v3_norm2(v3_sub(d->geo[i].n, v3(nb[0], nb[4], nb[8]))) > nb[12]) return 0;
+    }
+    return 1;
+}
+
+static int listed(const dem *d, int i, int j)
+{
+    for (int k = d->adj_start[i]; k < d->adj_start[i + 1]; k++) {
+        const int p = d->adj[k];
+        if ((d->pi[p] == i && d->pj[p] == j) || (d->pi[p] == j && d->pj[p] == i)) return 1;
+    }
+    return 0;
+}
+
+static void run(int awake, int check, double *pos, double *quat, int cap, int *nmiss, int *ntouch, int *nfar)
+{
+    dem_fixture f;
+    if (fixture_open(&f, yaml) != 0) exit(1);
+    dem *d = f.d;
+    dem_set_threads(d, 1);
+    d->far_awake = awake;
+    ij_flow_sections fl;
+    dem_prescribed_flow(&f.s, &f.ch, &fl);
+    dem_set_flow(d, &fl);
+    *nmiss = *ntouch = *nfar = 0;
+    for (int w = 0; w < 60; w++) {
+        if (dem_advance(d, dem_time(d) + 0.05) != 0) exit(1);
+        if (d->np > d->pnear) (*nfar)++;
+        if (!check || !list_valid(d)) continue;
+        for (int i = 0; i < d->n; i++)
+            for (int j = i + 1; j < d->n; j++) {
+                const double r = d->rout[i] + d->rout[j];
+                if (v3_norm2(v3_sub(d->x[j], d->x[i])) >= r * r) continue;
+                ij_vec3 h = v3(0, 0, 0);
+                dem_contact_out o;
+                if (!dem_pair_contact(d, i, j, &h, &o)) continue;
+                (*ntouch)++;
+                if (!listed(d, i, j)) (*nmiss)++;
+            }
+    }
+    dem_snapshot(d, cap, pos, quat);
+    ij_flow_sections_free(&fl);
+    fixture_close(&f);
+}
+
+int main(void)
+{
+    ij_log_set_level(IJ_LOG_WARN);
+    ij_test_seed(777);
+    /* the displacement bound: 3000 random pairs and motions (shifts up to
+     * 0.3 m, turns up to 0.5 rad); the reference converges to ~1e-7 m */
+    int bad = 0;
+    double worst = -INFINITY;
+    for (int k = 0; k < 3000; k++) {
+        const double Ra = 0.7 + 0.6 * urand(), Rb = 0.7 + 0.6 * urand();
+        ij_vec3 na = runit(), nb = runit();
+        if (k % 2) { /* nearly coplanar, as in a jam */
+            na = v3_unit_or(v3_add(v3(0, 0, 1), v3_scale(runit(), 0.17 * urand())), 1e-12, v3(0, 0, 1));
+            nb = v3_unit_or(v3_add(v3(0, 0, 1), v3_scale(runit(), 0.17 * urand())), 1e-12, v3(0, 0, 1));
+        }
+        const ij_vec3 ca = v3(0, 0, 0), cb = v3_scale(runit(), 1.5 + 2.5 * urand());
+        const ij_vec3 ca2 = v3_add(ca, v3_scale(runit(), 0.3 * urand())), cb2 = v3_add(cb, v3_scale(runit(), 0.3 * urand()));
+        const ij_vec3 na2 = turn(na, runit(), 0.5 * urand()), nb2 = turn(nb, runit(), 0.5 * urand());
+        const double h = v3_norm(v3_sub(ca2, ca)) + Ra * v3_norm(v3_sub(na2, na)) + v3_norm(v3_sub(cb2, cb)) +
+                         Rb * v3_norm(v3_sub(nb2, nb));
+        const double d0 = disk_dist(ca, na, Ra, cb, nb, Rb), d1 = disk_dist(ca2, na2, Ra, cb2, nb2, Rb);
+        const double ex = d0 - h - d1; /* <= 0 by the bound */
+        if (ex > 1e-6) bad++;
+        worst = fmax(worst, ex);
+    }
+    printf("displacement bound: %d of 3000 violated (worst d0 - h - d1 = %.3g m)\n", bad, worst);
+    IJ_CHECK(bad == 0);
+
+    int cap = 700, miss, touch, far, miss2, touch2, far2;
+    double *p1 = malloc(cap * 3 * sizeof(double)), *p2 = malloc(cap * 3 * sizeof(double));
+    double *q1 = malloc(cap * 4 * sizeof(double)), *q2 = malloc(cap * 4 * sizeof(double));
+    run(0, 1, p1, q1, cap, &miss, &touch, &far);
+    run(1, 0, p2, q2, cap, &miss2, &touch2, &far2);
+    printf("list: %d touching pairs checked, %d not listed; far pairs in %d of 60 windows\n", touch, miss, far);
+    IJ_CHECK(touch > 1000);
+    IJ_CHECK(miss == 0);
+    IJ_CHECK(far > 0);
+    /* the skip changes nothing */
+    IJ_CHECK(memcmp(p1, p2, cap * 3 * sizeof(double)) == 0);
+    IJ_CHECK(memcmp(q1, q2, cap * 4 * sizeof(double)) == 0);
+    free(p1), free(p2), free(q1), free(q2);
+    return ij_test_finish("dem_listskip");
+}
