@@ -1390,7 +1390,6 @@ typedef struct {
     double v[6][4] __attribute__((aligned(32))); /* dx, dy, dz, D2, hn, cab */
 } lane_geo;
 
-/* lane l of g into the queue entry e (pair p of the list) */
 #define DEM_LIST_SUB 32 /* blocks of four pairs between two evaluations of the queues */
 
 /* four queued pairs q[0 .. 3] in the lanes of eval */
@@ -1401,6 +1400,8 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
     eval(d, q, 4, res);
     for (int l = 0; l < 4; l++) touch[q[l]->p] |= res[l] ? DEM_PAIR_TOUCH : 0;
 }
+/* the pair list's arrays (in locals: the loop's char stores of the flags
+ * would make the compiler load them from struct dem again) */
 typedef struct {
     const int *pi, *pj;
     ij_vec3 *ph;
@@ -1412,6 +1413,7 @@ _Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_
                    offsetof(dem_qpair, o) == offsetof(dem_qhead, o) && sizeof(dem_qhead) == 32 &&
                    offsetof(dem_qpair, dx) == sizeof(dem_qhead),
                "dem_qpair starts with a dem_qhead");
+/* lane l of g into the queue entry e of list pair p (its head from the build) */
 static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
                                                              const lane_geo *g, int l)
 {
@@ -1431,11 +1433,15 @@ static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh
  * calls may run in parallel). With AVX the entry's tests for four pairs at
  * a time in the lanes, the fields of the records gathered once (the same
  * operations per pair as the scalar entry of dem_pair_contact_batch, so
- * the same bits): the bounding spheres, the disk lower bound, the classes;
- * the edge and stacked pairs queued for their lanes, the others to
- * pair_general. A pair apart by the spheres or the bound only gets its
- * spring reset if it touched (an untouched pair's spring is zero: every
- * evaluation that finds a pair apart zeroes it). */
+ * the same verdicts): the disk lower bound (no bounding-sphere test first:
+ * a pair apart by the spheres and not by the bound is found apart by its
+ * evaluation), the classes; the edge and stacked pairs queued for their
+ * lanes, the others to pair_general. A block of far pairs (p >= pnear) none
+ * of which touched is skipped while their floes' hmove sum stays below the
+ * gap at the build (docs/model.md part 3, "Neighbour search"). A pair apart
+ * by the bound only gets its spring reset if it touched (an untouched
+ * pair's spring is zero: every evaluation that finds a pair apart zeroes
+ * it). */
 void dem_pair_list(const dem *d, int c0, int c1)
 {
     unsigned char *touch = d->ptouch;
