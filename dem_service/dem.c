@@ -241,6 +241,8 @@ static void sort_small(int *a, int m)
     }
 }
 
+static int list_order(int *pi, int *pj, ij_vec3 *ph, int np);
+
 /* Two lists from one cell-grid search (docs/model.md part 3, "Neighbour
  * search"), both valid while no centre has moved more than skin/2 since the
  * build (so that no centre distance has shrunk by more than skin):
@@ -258,15 +260,22 @@ static int build_list(dem *d)
     int onp = d->np;
     d->pi = d->pj = NULL;
     d->ph = NULL;
+    if (list_order(oi, oj, oh, onp) != 0) {
+        free(oi), free(oj), free(oh);
+        d->np = 0;
+        ij_error("dem: out of memory for the pair list (%d pairs)", onp);
+        return -1;
+    }
     const double skin = d->P.skin, sdist = d->P.shadow_distance;
     const double sfac = sdist > 1.0 ? sdist : 1.0; /* the longer of the two reaches */
     int cap = d->pcap > 8 * n ? d->pcap : 8 * n + 16, np = 0; /* ~6 a floe in a jam */
     int *ni = malloc((size_t)cap * sizeof(int)), *nj = malloc((size_t)cap * sizeof(int));
     ij_vec3 *nh = malloc((size_t)cap * sizeof(ij_vec3));
+    double *ng = malloc((size_t)cap * sizeof(double)); /* gap lower bound at the build */
     int scap = 2 * cap, ns = 0; /* shadow pairs (i < j) */
     int *si = malloc((size_t)scap * sizeof(int)), *sj = malloc((size_t)scap * sizeof(int));
     double *sl = malloc((size_t)scap * sizeof(double));
-    int ok = ni && nj && nh && si && sj && sl;
+    int ok = ni && nj && nh && ng && si && sj && sl;
     if (n > 0 && ok) {
         double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY, rmax = 0;
         for (int i = 0; i < n; i++) {
@@ -332,13 +341,20 @@ static int build_list(dem *d)
                         ns++;
                     }
                     if (!(D2 < rc * rc)) continue;
+                    /* the core disks within sa + sb + 2 skin (the tilt budget) */
+                    const double ssum = d->geo[i].r2 + d->geo[j].r2, rl = ssum + 2 * skin;
+                    const double lb = dem_disk_dist2_lower(v3_sub(d->geo[j].x, d->geo[i].x), d->geo[i].n,
+                                                           d->geo[j].n, d->geo[i].r1, d->geo[j].r1);
+                    if (lb >= rl * rl) continue;
                     if (np == cap) {
                         cap *= 2;
                         ok &= GROW(ni, cap) != NULL;
                         ok &= GROW(nj, cap) != NULL;
                         ok &= GROW(nh, cap) != NULL;
+                        ok &= GROW(ng, cap) != NULL;
                         if (!ok) break;
                     }
+                    ng[np] = sqrt(lb) - ssum; /* (NaN: never far) */
                     while (op < onp && (oi[op] < i || (oi[op] == i && oj[op] < j))) op++;
                     nh[np] = (op < onp && oi[op] == i && oj[op] == j) ? oh[op] : v3(0, 0, 0);
                     ni[np] = i;
@@ -356,6 +372,46 @@ static int build_list(dem *d)
     free(oi);
     free(oj);
     free(oh);
+    /* the far pairs (gap >= DEM_FAR_GAP at the build, no spring) after the
+     * others, each part in (i, j) order; 4 entries of room past np for the
+     * pair loop's loads of the last block */
+    int nnear = 0;
+    if (ok && cap < np + 4) {
+        cap = np + 4;
+        ok &= GROW(ni, cap) != NULL;
+        ok &= GROW(nj, cap) != NULL;
+        ok &= GROW(nh, cap) != NULL;
+        ok &= GROW(ng, cap) != NULL;
+    }
+    if (ok) {
+        int *ti = malloc((size_t)cap * sizeof(int)), *tj = malloc((size_t)cap * sizeof(int));
+        ij_vec3 *th = malloc((size_t)cap * sizeof(ij_vec3));
+        double *tg = malloc((size_t)cap * sizeof(double));
+        ok = ti && tj && th && tg;
+        if (ok) {
+            int nfar = 0; /* the far pairs first at the end of ni, nj, nh, ng (p >= k), then moved */
+            for (int p = 0; p < np; p++) {
+                const int far = ng[p] >= DEM_FAR_GAP && nh[p].x == 0 && nh[p].y == 0 && nh[p].z == 0;
+                if (far) {
+                    ni[nfar] = ni[p], nj[nfar] = nj[p], ng[nfar] = 0.999 * ng[p] - 1e-9; /* (nfar <= p) */
+                    nfar++;
+                } else {
+                    ti[nnear] = ni[p], tj[nnear] = nj[p], th[nnear] = nh[p], tg[nnear] = -INFINITY;
+                    nnear++;
+                }
+            }
+            for (int f = 0; f < nfar; f++) {
+                const int k = nnear + f;
+                ti[k] = ni[f], tj[k] = nj[f], th[k] = v3(0, 0, 0), tg[k] = ng[f];
+            }
+            for (int p = np; p < np + 4; p++) ti[p] = tj[p] = 0, th[p] = v3(0, 0, 0), tg[p] = INFINITY;
+            free(ni), free(nj), free(nh), free(ng);
+            ni = ti, nj = tj, nh = th, ng = tg;
+        } else {
+            free(ti), free(tj), free(th), free(tg);
+        }
+    }
+    d->pnear = nnear;
     d->pi = ni;
     d->pj = nj;
     d->ph = nh;
@@ -373,7 +429,9 @@ static int build_list(dem *d)
     free(d->nbr_g);
     free(d->nbr_lim2);
     free(d->nbr_hint);
-    const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 3 * (size_t)n + 1; /* padded */
+    free(d->pconst);
+    free(d->nbuild);
+    const size_t np4 = ((size_t)np + 3) / 4 * 4, nmax = (size_t)2 * ns + 4 * (size_t)n + 1; /* padded */
     d->adj_start = calloc((size_t)n + 1, sizeof(int));
     d->adj = malloc((size_t)(2 * np + 1) * sizeof(int));
     d->pgi = calloc(np4 + 4, sizeof(int));
@@ -382,11 +440,24 @@ static int build_list(dem *d)
     d->nbr_g = malloc(nmax * sizeof(int));
     d->nbr_lim2 = malloc(nmax * sizeof(double));
     d->nbr_hint = calloc((size_t)(n ? n : 1), sizeof(int));
+    d->pconst = malloc((np4 / 4 * DEM_PC_N * 4 + 4) * sizeof(double)); /* (every entry written below) */
+    if (d->pconst) /* the lanes past np: never near (the pair loop's lower-bound test), always asleep */
+        for (size_t p = (size_t)np; p < np4; p++) {
+            double *pc = &d->pconst[p / 4 * (4 * DEM_PC_N) + p % 4];
+            pc[4 * DEM_PC_RS] = pc[4 * DEM_PC_RB] = 0;
+            pc[4 * DEM_PC_THR] = -INFINITY;
+            pc[4 * DEM_PC_GAP] = INFINITY;
+        }
+    free(d->hmove);
+    free(d->qhead);
+    d->qhead = malloc((size_t)(np ? np : 1) * sizeof *d->qhead);
+    d->hmove = calloc(((size_t)n + 3) / 4 * 4 + 4, sizeof(double)); /* zero: at the build */
+    d->nbuild = malloc(((size_t)n + 3) / 4 * 32 * sizeof(double) + sizeof(double));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
-        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !pos) {
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !d->hmove || !d->qhead || !pos) {
         ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
-        free(si), free(sj), free(sl), free(pos);
+        free(si), free(sj), free(sl), free(pos), free(ng);
         d->np = 0;
         return -1;
     }
@@ -400,6 +471,13 @@ static int build_list(dem *d)
         d->adj_start[nj[p] + 1]++;
         d->pgi[p] = DEM_GEO_STRIDE * ni[p];
         d->pgj[p] = DEM_GEO_STRIDE * nj[p];
+        double *pc = &d->pconst[(size_t)(p / 4) * (4 * DEM_PC_N) + p % 4];
+        const double ssum = d->r2[ni[p]] + d->r2[nj[p]];
+        pc[4 * DEM_PC_RS] = d->r1[ni[p]] + d->r1[nj[p]];
+        pc[4 * DEM_PC_RB] = d->r1[nj[p]];
+        pc[4 * DEM_PC_THR] = ssum * ssum * (1.0 + 1e-9);
+        pc[4 * DEM_PC_GAP] = ng[p];
+        d->qhead[p] = (dem_qhead){ni[p], nj[p], p, &nh[p], &d->pout[p]};
     }
     for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
@@ -412,7 +490,8 @@ static int build_list(dem *d)
         d->nbr_start[si[s] + 1]++;
         d->nbr_start[sj[s] + 1]++;
     }
-    for (int i = 0; i < n; i++) d->nbr_start[i + 1] = d->nbr_start[i] + (d->nbr_start[i + 1] + 3) / 4 * 4;
+    for (int i = 0; i < n; i++) /* (at least one block: floe_shadowed tests one without a check) */
+        d->nbr_start[i + 1] = d->nbr_start[i] + (d->nbr_start[i + 1] > 4 ? (d->nbr_start[i + 1] + 3) / 4 * 4 : 4);
     memcpy(pos, d->nbr_start, (size_t)n * sizeof(int));
     for (int s = 0; s < ns; s++) {
         int a = pos[si[s]]++, b = pos[sj[s]]++;
@@ -426,8 +505,17 @@ static int build_list(dem *d)
             d->nbr_lim2[k] = 0;
         }
     free(pos);
-    free(si), free(sj), free(sl);
+    free(si), free(sj), free(sl), free(ng);
     for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
+    for (int i = 0; i < (n + 3) / 4 * 4; i++) {
+        double *b = &d->nbuild[(size_t)(i / 4) * 32 + i % 4];
+        const ij_vec3 nb = i < n ? d->geo[i].n : v3(0, 0, 0), xb = i < n ? d->geo[i].x : v3(0, 0, 0);
+        b[0] = nb.x, b[4] = nb.y, b[8] = nb.z;
+        b[12] = i < n ? skin * skin / (4 * d->r1[i] * d->r1[i]) : INFINITY;
+        b[16] = xb.x, b[20] = xb.y, b[24] = xb.z;
+        b[28] = i < n ? d->r1[i] : 0;
+    }
+    d->nbuild_n = n;
     d->need_rebuild = 0;
     d->tph[0] += ij_wtime() - t0;
     return 0;
@@ -447,6 +535,36 @@ static int cmp_pair(const void *a, const void *b)
     const pair_rec *x = a, *y = b;
     if (x->i != y->i) return (x->i > y->i) - (x->i < y->i);
     return (x->j > y->j) - (x->j < y->j);
+}
+
+/* The old pair list in (i, j) order again before a build: it is that order,
+ * or two runs of it (the pairs, then the far pairs: build_list), or, after
+ * remove_floes compacted it, still two runs; anything else is sorted. */
+static int list_order(int *pi, int *pj, ij_vec3 *ph, int np)
+{
+    int k = 1;
+    while (k < np && (pi[k - 1] < pi[k] || (pi[k - 1] == pi[k] && pj[k - 1] < pj[k]))) k++;
+    if (k >= np) return 0;
+    pair_rec *a = malloc((size_t)np * sizeof *a), *b = malloc((size_t)np * sizeof *b);
+    if (!a || !b) {
+        free(a), free(b);
+        return -1;
+    }
+    for (int p = 0; p < np; p++) a[p] = (pair_rec){pi[p], pj[p], ph[p]};
+    int two = 1;
+    for (int p = k + 1; p < np && two; p++) two = cmp_pair(&a[p - 1], &a[p]) < 0;
+    if (two) { /* merge the runs [0, k) and [k, np) */
+        int x = 0, y = k, m = 0;
+        while (x < k && y < np) b[m++] = cmp_pair(&a[y], &a[x]) < 0 ? a[y++] : a[x++];
+        while (x < k) b[m++] = a[x++];
+        while (y < np) b[m++] = a[y++];
+    } else {
+        memcpy(b, a, (size_t)np * sizeof *a);
+        qsort(b, (size_t)np, sizeof *b, cmp_pair);
+    }
+    for (int p = 0; p < np; p++) pi[p] = b[p].i, pj[p] = b[p].j, ph[p] = b[p].h;
+    free(a), free(b);
+    return 0;
 }
 
 /* The floe array base (cap elements of elem bytes) in the order perm:
@@ -722,7 +840,7 @@ void dem_free(dem *d)
 #undef FR
 #undef FRK
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
-                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint,
+                    d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild, d->hmove, d->qhead,
                     d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
@@ -1676,17 +1794,27 @@ static double sum_energy(const dem *d, dem_energy *e)
 
 void dem_energy_now(dem *d, dem_energy *e) { sum_energy(d, e); }
 
+/* The shadow lists' arrays, copied into locals by the loop over the floes
+ * (its stores of exposed[] are char stores: the arrays' pointers in struct
+ * dem would be loaded again after each) */
+typedef struct {
+    const dem_geo *geo;
+    const int *start, *g;
+    const double *lim2;
+    int *hint;
+} shadow_lists;
+
 /* Does a neighbour in the block k .. k+3 of i's list shadow it? */
 #ifdef DEM_LIST_AVX2
 typedef struct {
     __m256d xx, xy, xz, rx, ry, rz, cc;
 } shadow_ctx;
-static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
+static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k)
 {
     /* 4 neighbours at a time: the same operations, in the same order, as
      * the scalar test below (so the same answer bit for bit) */
-    const double *G = (const double *)d->geo + DEM_GEO_X;
-    const __m128i vj = _mm_loadu_si128((const __m128i *)&d->nbr_g[k]);
+    const double *G = (const double *)S->geo + DEM_GEO_X;
+    const __m128i vj = _mm_loadu_si128((const __m128i *)&S->g[k]);
     const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), c->xx);
     const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), c->xy);
     const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), c->xz);
@@ -1695,7 +1823,7 @@ static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
     const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                       _mm256_mul_pd(dz, dz));
     const __m256d in = _mm256_and_pd(_mm256_cmp_pd(dr, _mm256_setzero_pd(), _CMP_GT_OQ),
-                                     _mm256_cmp_pd(dm2, _mm256_loadu_pd(&d->nbr_lim2[k]), _CMP_LT_OQ));
+                                     _mm256_cmp_pd(dm2, _mm256_loadu_pd(&S->lim2[k]), _CMP_LT_OQ));
     return _mm256_movemask_pd(
         _mm256_and_pd(in, _mm256_cmp_pd(_mm256_mul_pd(dr, dr), _mm256_mul_pd(c->cc, dm2), _CMP_GT_OQ)));
 }
@@ -1704,14 +1832,14 @@ typedef struct {
     ij_vec3 x, rel;
     double c2r2;
 } shadow_ctx;
-static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
+static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k)
 {
-    const double *G = (const double *)d->geo + DEM_GEO_X;
+    const double *G = (const double *)S->geo + DEM_GEO_X;
     for (int l = k; l < k + 4; l++) {
-        const double *gj = G + d->nbr_g[l];
+        const double *gj = G + S->g[l];
         const ij_vec3 dab = v3(gj[0] - c->x.x, gj[1] - c->x.y, gj[2] - c->x.z);
         const double dr = v3_dot(dab, c->rel), dm2 = v3_norm2(dab);
-        if (dr > 0 && dm2 < d->nbr_lim2[l] && dr * dr > c->c2r2 * dm2) return 1;
+        if (dr > 0 && dm2 < S->lim2[l] && dr * dr > c->c2r2 * dm2) return 1;
     }
     return 0;
 }
@@ -1726,12 +1854,13 @@ static inline int shadow_block(const dem *d, const shadow_ctx *c, int k)
  * or on the age of the list. The last shadower is tried first (a floe's
  * neighbours and flow direction change slowly); the answer is the same
  * whatever the order. */
-static int floe_shadowed(dem *d, int i)
+static inline int floe_shadowed(const shadow_lists *S, int i)
 {
-    const dem_geo *gi = &d->geo[i];
+    const dem_geo *gi = &S->geo[i];
     const double c2r2 = gi->c2r2;
-    const int k0 = d->nbr_start[i], k1 = d->nbr_start[i + 1];
-    if (!(c2r2 < INFINITY) || k0 == k1) return 0; /* |rel| <= 1e-9 m/s: never shadowed */
+    const int k0 = S->start[i], k1 = S->start[i + 1];
+    /* (|rel| <= 1e-9 m/s: c2r2 = INFINITY, dr^2 > c2r2 dm2 never holds, and
+     * the list has a block at least) */
 #ifdef DEM_LIST_AVX2
     shadow_ctx c;
     c.xx = _mm256_set1_pd(gi->x.x), c.xy = _mm256_set1_pd(gi->x.y), c.xz = _mm256_set1_pd(gi->x.z);
@@ -1740,72 +1869,15 @@ static int floe_shadowed(dem *d, int i)
 #else
     const shadow_ctx c = {gi->x, gi->rel, c2r2};
 #endif
-    int h = k0 + d->nbr_hint[i]; /* the block of the last shadower first */
+    int h = k0 + S->hint[i]; /* the block of the last shadower first */
     if (h >= k1) h = k0;
-    if (shadow_block(d, &c, h)) return 1;
+    if (shadow_block(S, &c, h)) return 1;
     for (int k = k0; k < k1; k += 4)
-        if (k != h && shadow_block(d, &c, k)) {
-            d->nbr_hint[i] = k - k0;
+        if (k != h && shadow_block(S, &c, k)) {
+            S->hint[i] = k - k0;
             return 1;
         }
     return 0;
-}
-
-/* Pairs p0 .. p0+3 (lanes past np excluded by live) after the
- * bounding-sphere test (inside): an apart pair needs its spring and flag
- * reset only if it touched; the others are appended to cand (nc of them
- * already) for dem_pair_contact_batch. Returns the new count. */
-static inline int pair_block(dem *d, int p0, unsigned inside, unsigned live, int *cand, int nc)
-{
-    /* byte l of lane_bytes[m] is 0xff when bit l of m is set */
-    static const uint32_t lane_bytes[16] = {
-        0x00000000u, 0x000000ffu, 0x0000ff00u, 0x0000ffffu, 0x00ff0000u, 0x00ff00ffu, 0x00ffff00u, 0x00ffffffu,
-        0xff000000u, 0xff0000ffu, 0xff00ff00u, 0xff00ffffu, 0xffff0000u, 0xffff00ffu, 0xffffff00u, 0xffffffffu};
-    unsigned char *pt = &d->ptouch[p0];
-    uint32_t t4;
-    memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
-    if (t4 & lane_bytes[~inside & live]) /* apart now, touching before: reset */
-        for (unsigned m = ~inside & live; m; m &= m - 1) {
-            const int l = __builtin_ctz(m);
-            if (pt[l]) {
-                d->ph[p0 + l] = v3(0, 0, 0);
-                pt[l] = 0;
-            }
-        }
-    for (unsigned m = inside & live; m; m &= m - 1) { /* to the batch, which sets the flag again */
-        const int p = p0 + __builtin_ctz(m);
-        pt[p - p0] = 0;
-        cand[nc++] = p;
-    }
-    return nc;
-}
-
-static int pair_blocks(dem *d, int c, int *cand, int nc)
-{
-    const int p0 = 4 * c, np = d->np;
-    const unsigned live = p0 + 4 <= np ? 15u : (1u << (np - p0)) - 1u;
-    const double *G = (const double *)d->geo + DEM_GEO_X; /* x.x of floe 0 */
-    const int R = DEM_GEO_ROUT - DEM_GEO_X;
-#ifdef DEM_LIST_AVX2
-    const __m128i vi = _mm_loadu_si128((const __m128i *)&d->pgi[p0]), vj = _mm_loadu_si128((const __m128i *)&d->pgj[p0]);
-    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), _mm256_i32gather_pd(G, vi, 8));
-    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), _mm256_i32gather_pd(G + 1, vi, 8));
-    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), _mm256_i32gather_pd(G + 2, vi, 8));
-    const __m256d reach = _mm256_add_pd(_mm256_i32gather_pd(G + R, vi, 8), _mm256_i32gather_pd(G + R, vj, 8));
-    const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                      _mm256_mul_pd(dz, dz));
-    /* not (dm2 >= reach^2): a NaN goes to the call, as in the scalar test */
-    const unsigned inside = (unsigned)_mm256_movemask_pd(_mm256_cmp_pd(dm2, _mm256_mul_pd(reach, reach), _CMP_NGE_UQ));
-#else
-    unsigned inside = 0;
-    for (int l = 0; l < 4; l++) {
-        const double *gi = G + d->pgi[p0 + l], *gj = G + d->pgj[p0 + l];
-        const ij_vec3 dab = v3(gj[0] - gi[0], gj[1] - gi[1], gj[2] - gi[2]);
-        const double reach = gi[R] + gj[R];
-        if (!(v3_norm2(dab) >= reach * reach)) inside |= 1u << l;
-    }
-#endif
-    return pair_block(d, p0, inside, live, cand, nc);
 }
 
 /* Room for the block sums and the drag notes of n floes. */
@@ -1829,12 +1901,65 @@ static int blocks_reserve(dem *d, int n)
     return 0;
 }
 
-#define DEM_PAIR_BATCH 512 /* candidate pairs a call of dem_pair_contact_batch */
+#define DEM_PAIR_CHUNK 128 /* blocks of 4 list pairs a call of dem_pair_list */
+
+/* Since the last build: the tilt budget of the contact list (build_list):
+ * has a floe's core disk turned so far that its points may have moved by
+ * more than skin/2 from the turn alone (R1 |n - n_build| > skin/2)? And
+ * hmove[i] = |x - x_build| + R1 |n - n_build| of every floe, a bound of how
+ * far any point of its core disk is from where it was at the build (the
+ * far pairs' test in dem_pair_list). Four floes at a time (the lanes past n
+ * compare with INFINITY). */
+static int list_moved(dem *d)
+{
+    if (d->nbuild_n != d->n) return 1;
+    const int n = d->n;
+    int t = 0;
+#ifdef DEM_LIST_AVX2
+    const double *G = (const double *)d->geo;
+    const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
+    __m128i vi = _mm_mullo_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(DEM_GEO_STRIDE));
+    __m256d any = _mm256_setzero_pd();
+    for (int b = 0; 4 * b < n; b++) {
+        const double *nb = &d->nbuild[(size_t)b * 32];
+        /* lanes past n read floe 0 (their limit is INFINITY) */
+        const __m128i vk =
+            4 * b + 4 <= n ? vi
+                           : _mm_and_si128(vi, _mm_cmplt_epi32(_mm_setr_epi32(4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3),
+                                                               _mm_set1_epi32(n)));
+        const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N, vk, 8), _mm256_loadu_pd(nb));
+        const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 1, vk, 8), _mm256_loadu_pd(nb + 4));
+        const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 2, vk, 8), _mm256_loadu_pd(nb + 8));
+        const __m256d dn2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+                                          _mm256_mul_pd(dz, dz));
+        any = _mm256_or_pd(any, _mm256_cmp_pd(dn2, _mm256_loadu_pd(nb + 12), _CMP_GT_OQ));
+        const __m256d ex = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X, vk, 8), _mm256_loadu_pd(nb + 16));
+        const __m256d ey = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 1, vk, 8), _mm256_loadu_pd(nb + 20));
+        const __m256d ez = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 2, vk, 8), _mm256_loadu_pd(nb + 24));
+        const __m256d dx2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
+                                          _mm256_mul_pd(ez, ez));
+        _mm256_storeu_pd(&d->hmove[4 * b], _mm256_add_pd(_mm256_sqrt_pd(dx2), _mm256_mul_pd(_mm256_loadu_pd(nb + 28),
+                                                                                            _mm256_sqrt_pd(dn2))));
+        vi = _mm_add_epi32(vi, step);
+    }
+    t = _mm256_movemask_pd(any);
+#else
+    for (int i = 0; i < n; i++) {
+        const double *nb = &d->nbuild[(size_t)(i / 4) * 32 + i % 4];
+        const double dn2 = v3_norm2(v3_sub(d->geo[i].n, v3(nb[0], nb[4], nb[8])));
+        const double dx2 = v3_norm2(v3_sub(d->geo[i].x, v3(nb[16], nb[20], nb[24])));
+        t |= dn2 > nb[12];
+        d->hmove[i] = sqrt(dx2) + nb[28] * sqrt(dn2);
+    }
+#endif
+    return t != 0;
+}
 
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
     if (world_changes(d) != 0) return -1;
+    if (!d->need_rebuild && d->np > 0 && list_moved(d)) d->need_rebuild = 1;
     if (d->need_rebuild && (sort_floes(d) != 0 || build_list(d) != 0)) return -1;
     if (blocks_reserve(d, d->n) != 0) return -1;
 #ifdef _OPENMP
@@ -1847,26 +1972,21 @@ int dem_step(dem *d)
         for (int i = 0; i < n; i++) floe_water(d, i);
         d->water_stale = 0;
     }
-    /* exposure of every floe, then the contacts of the pairs in blocks of 4
-     * (parallel; each iteration writes its floe's flag or its pairs' records):
-     * the pairs past the bounding spheres go DEM_PAIR_BATCH at a time to
-     * dem_pair_contact_batch (whose result per pair does not depend on the
-     * batch, so the chunks of the threads do not matter) */
+    /* exposure of every floe, then the contacts of the list's pairs,
+     * DEM_PAIR_CHUNK blocks of 4 a call of dem_pair_list (parallel; each
+     * iteration writes its floe's flag or its pairs' records; a pair's result
+     * does not depend on the call, the lane or the thread, so the calls can
+     * go to the threads as they come: the far pairs at the end of the list
+     * cost little, a static split would leave the second thread idle) */
     const int nblk = (np + 3) / 4;
 #pragma omp parallel if (n > 512)
     {
-        int cand[DEM_PAIR_BATCH + 4], nc = 0;
+        const shadow_lists S = {d->geo, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint};
+        unsigned char *const ex = d->exposed;
 #pragma omp for schedule(static) nowait
-        for (int i = 0; i < n; i++) d->exposed[i] = !floe_shadowed(d, i);
-#pragma omp for schedule(static) nowait
-        for (int c = 0; c < nblk; c++) {
-            nc = pair_blocks(d, c, cand, nc);
-            if (nc >= DEM_PAIR_BATCH) {
-                dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
-                nc = 0;
-            }
-        }
-        if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, d->ptouch);
+        for (int i = 0; i < n; i++) ex[i] = !floe_shadowed(&S, i);
+#pragma omp for schedule(dynamic, 1) nowait
+        for (int c = 0; c < nblk; c += DEM_PAIR_CHUNK) dem_pair_list(d, c, c + DEM_PAIR_CHUNK < nblk ? c + DEM_PAIR_CHUNK : nblk);
     }
     double t1 = ij_wtime();
     const int nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;

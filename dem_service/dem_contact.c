@@ -11,7 +11,9 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 #ifdef __AVX__
 #include <immintrin.h>
 #endif
@@ -1842,6 +1844,211 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
 #ifdef __AVX__
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
     if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+#endif
+}
+
+#ifdef __AVX__
+/* byte l of dem_lane_bytes[m] is 0xff when bit l of m is set */
+static const uint32_t dem_lane_bytes[16] = {
+    0x00000000u, 0x000000ffu, 0x0000ff00u, 0x0000ffffu, 0x00ff0000u, 0x00ff00ffu, 0x00ffff00u, 0x00ffffffu,
+    0xff000000u, 0xff0000ffu, 0xff00ff00u, 0xff00ffffu, 0xffff0000u, 0xffff00ffu, 0xffffff00u, 0xffffffffu};
+
+/* field f (an offset in doubles) of the four dem_geo records at the offsets
+ * (in doubles) of the lanes of idx */
+#ifdef __AVX2__
+typedef __m128i geo_idx;
+#define GEO_IDX(p) _mm_loadu_si128((const __m128i *)(p))
+#define GEO4(G, f, idx) ((dem_v4)_mm256_i32gather_pd((G) + (f), (idx), 8))
+#else
+typedef const int *geo_idx;
+#define GEO_IDX(p) (p)
+#define GEO4(G, f, idx) ((dem_v4){(G)[(idx)[0] + (f)], (G)[(idx)[1] + (f)], (G)[(idx)[2] + (f)], (G)[(idx)[3] + (f)]})
+#endif
+#define GEO_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
+
+/* What the entry computed for four list pairs, lane-wise (the pair's
+ * fields of dem_qpair, its lane l in element l of each row) */
+typedef struct {
+    double v[6][4] __attribute__((aligned(32))); /* dx, dy, dz, D2, hn, cab */
+} lane_geo;
+
+#define DEM_LIST_SUB 32 /* blocks of four pairs between two evaluations of the queues */
+
+/* four queued pairs q[0 .. 3] in the lanes of eval */
+static inline __attribute__((always_inline)) void lane_group(const dem *d, const dem_qpair *const *q,
+                                                             unsigned char *touch, lane_eval *eval)
+{
+    int res[4];
+    eval(d, q, 4, res);
+    for (int l = 0; l < 4; l++) touch[q[l]->p] |= res[l] ? DEM_PAIR_TOUCH : 0;
+}
+/* the pair list's arrays (in locals: the loop's char stores of the flags
+ * would make the compiler load them from struct dem again) */
+typedef struct {
+    const int *pi, *pj;
+    ij_vec3 *ph;
+    dem_contact_out *pout;
+} list_ptrs;
+_Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_qpair, j) == offsetof(dem_qhead, j) &&
+                   offsetof(dem_qpair, p) == offsetof(dem_qhead, p) &&
+                   offsetof(dem_qpair, hist) == offsetof(dem_qhead, hist) &&
+                   offsetof(dem_qpair, o) == offsetof(dem_qhead, o) && sizeof(dem_qhead) == 32 &&
+                   offsetof(dem_qpair, dx) == sizeof(dem_qhead),
+               "dem_qpair starts with a dem_qhead");
+/* lane l of g into the queue entry e of list pair p (its head from the build) */
+static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
+                                                             const lane_geo *g, int l)
+{
+    memcpy(e, &qh[p], sizeof(dem_qhead));
+    e->dx = g->v[0][l];
+    e->dy = g->v[1][l];
+    e->dz = g->v[2][l];
+    e->D2 = g->v[3][l];
+    e->hn = g->v[4][l];
+    e->cab = g->v[5][l];
+}
+#endif
+
+/* The pairs of the list in its blocks of four c0 .. c1-1 (pairs 4 c0 ..
+ * min(4 c1, np) - 1), each with the same result as dem_pair_contact:
+ * ph, pout and ptouch of d written for those pairs only (blocks of different
+ * calls may run in parallel). With AVX the entry's tests for four pairs at
+ * a time in the lanes, the fields of the records gathered once (the same
+ * operations per pair as the scalar entry of dem_pair_contact_batch, so
+ * the same verdicts): the disk lower bound (no bounding-sphere test first:
+ * a pair apart by the spheres and not by the bound is found apart by its
+ * evaluation), the classes; the edge and stacked pairs queued for their
+ * lanes, the others to pair_general. A block of far pairs (p >= pnear) none
+ * of which touched is skipped while their floes' hmove sum stays below the
+ * gap at the build (docs/model.md part 3, "Neighbour search"). A pair apart
+ * by the bound only gets its spring reset if it touched (an untouched
+ * pair's spring is zero: every evaluation that finds a pair apart zeroes
+ * it). */
+void dem_pair_list(const dem *d, int c0, int c1)
+{
+    unsigned char *touch = d->ptouch;
+#ifdef __AVX__
+    const double *G = (const double *)d->geo;
+    const list_ptrs L = {d->pi, d->pj, d->ph, d->pout};
+    const int *const pgi = d->pgi, *const pgj = d->pgj;
+    const double *const pconst = d->pconst, *const hmv = d->hmove;
+    const dem_qhead *const qh = d->qhead;
+    const int cfar = d->far_awake ? c1 : (d->pnear + 3) / 4; /* the blocks from cfar on hold far pairs only */
+    /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
+     * blocks), then their full groups of four in the lanes; what is left
+     * waits for the next blocks or the end */
+    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4];
+    int gb[4 * DEM_LIST_SUB];
+    int nq = 0, ne = 0;
+    lane_geo g;
+    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
+    for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
+        const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
+        int ng = 0;
+        for (int c = cs; c < ce; c++) {
+            const int p0 = 4 * c;
+            const double *pc = &pconst[(size_t)c * (4 * DEM_PC_N)];
+            unsigned char *pt = &touch[p0];
+            uint32_t t4;
+            memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
+            if (c >= cfar && !t4) {
+                /* four far pairs, none touching at its last evaluation: still
+                 * apart if their floes' core disks have not moved since the
+                 * build by as much as the gap there, hmove_i + hmove_j < gap */
+                const geo_idx fi = GEO_IDX(&L.pi[p0]), fj = GEO_IDX(&L.pj[p0]);
+                const dem_v4 hm = GEO4(hmv, 0, fi) + GEO4(hmv, 0, fj);
+                if (_mm256_movemask_pd(_mm256_cmp_pd((__m256d)hm, _mm256_loadu_pd(&pc[4 * DEM_PC_GAP]), _CMP_LT_OQ)) == 15)
+                    continue;
+            }
+            const geo_idx vi = GEO_IDX(&pgi[p0]), vj = GEO_IDX(&pgj[p0]);
+            const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
+                            GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
+                            GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
+            const dem_v4 Rs = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RS]), Rb = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RB]);
+            /* dem_disk_dist2_lower, lane-wise (the same operations); no
+             * bounding-sphere test first (pairs apart by the spheres are
+             * apart by the bound too, or else by the evaluation) */
+            const w3 na = {GEO4(G, GEO_OFF(n.x), vi), GEO4(G, GEO_OFF(n.y), vi), GEO4(G, GEO_OFF(n.z), vi)};
+            const w3 nb = {GEO4(G, GEO_OFF(n.x), vj), GEO4(G, GEO_OFF(n.y), vj), GEO4(G, GEO_OFF(n.z), vj)};
+            const dem_v4 zero = DEM_B4(0.0);
+            const dem_v4 D2 = w3_dot(dab, dab);
+            const dem_v4 hn = w3_dot(dab, na), cab = w3_dot(na, nb);
+            const dem_v4 u2 = D2 - hn * hn, sab2 = DEM_B4(1.0) - cab * cab;
+            const dem_v4 lv = DEM_ABS4(hn) - Rb * v4_sqrt(v4_sel(sab2 > zero, sab2, zero));
+            const dem_v4 lh = v4_sqrt(v4_sel(u2 > zero, u2, zero)) - Rs;
+            const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
+            /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
+            /* (lanes past np: floe 0 with itself, lb = 0, threshold -INFINITY) */
+            const unsigned near = (unsigned)_mm256_movemask_pd(
+                _mm256_cmp_pd((__m256d)lb, _mm256_loadu_pd(&pc[4 * DEM_PC_THR]), _CMP_NGT_UQ));
+            unsigned edge = 0, stk = 0;
+            if (near) {
+                /* the classes of dem_pair_contact_batch (the same tests) */
+                const w3 uA = w3_subs(dab, hn, na);
+                const dem_v4 um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
+                edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
+                stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
+                if (edge | stk) {
+                    _mm256_store_pd(g.v[0], (__m256d)dab.x);
+                    _mm256_store_pd(g.v[1], (__m256d)dab.y);
+                    _mm256_store_pd(g.v[2], (__m256d)dab.z);
+                    _mm256_store_pd(g.v[3], (__m256d)D2);
+                    _mm256_store_pd(g.v[4], (__m256d)hn);
+                    _mm256_store_pd(g.v[5], (__m256d)cab);
+                }
+            }
+            if (t4) { /* (the flags past np are zero) */
+                if (t4 & dem_lane_bytes[~near & 15u]) /* apart now, touching before: reset */
+                    for (unsigned m = ~near & 15u; m; m &= m - 1) {
+                        const int l = __builtin_ctz(m);
+                        if (pt[l]) L.ph[p0 + l] = v3(0, 0, 0);
+                    }
+                memset(pt, 0, 4); /* the evaluation sets the flag again */
+            }
+            for (unsigned m = edge; m; m &= m - 1) {
+                const int l = __builtin_ctz(m);
+                qpair_lane(qh, &eb[ne++], p0 + l, &g, l);
+            }
+            for (unsigned m = stk; m; m &= m - 1) {
+                const int l = __builtin_ctz(m);
+                qpair_lane(qh, &qb[nq++], p0 + l, &g, l);
+            }
+            for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
+        }
+        int k = 0;
+        for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
+        for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
+        ne &= 3;
+        for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
+        for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
+        nq &= 3;
+        for (k = 0; k < ng; k++) {
+            const int p = gb[k];
+            if (pair_general(d, L.pi[p], L.pj[p], &L.ph[p], &L.pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+        }
+    }
+    if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
+    if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+#else
+    /* the bounding spheres, then the batch entry, up to 512 pairs a call */
+    int cand[512], nc = 0;
+    const int np = d->np, p1 = 4 * c1 < np ? 4 * c1 : np;
+    for (int p = 4 * c0; p < p1; p++) {
+        const dem_geo *gi = &d->geo[d->pi[p]], *gj = &d->geo[d->pj[p]];
+        const double reach = gi->rout + gj->rout;
+        if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) { /* apart: reset if it touched */
+            if (touch[p]) d->ph[p] = v3(0, 0, 0), touch[p] = 0;
+            continue;
+        }
+        touch[p] = 0; /* the batch sets the flag again */
+        cand[nc++] = p;
+        if (nc == 512) {
+            dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
+            nc = 0;
+        }
+    }
+    if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
 #endif
 }
 

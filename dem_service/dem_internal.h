@@ -48,11 +48,30 @@ typedef struct {
  * is valid, its spring may be non-zero) */
 enum { DEM_PAIR_TOUCH = 1 };
 
+/* rows of struct dem's pconst: Ra + Rb, Rb (core radii of floes pi, pj),
+ * (sa + sb)^2 (1 + 1e-9) (sa, sb: their r2; the lower bound's threshold),
+ * for a far pair (p >= pnear) a lower bound of its gap at the build, m
+ * (-INFINITY for the others, INFINITY past np) */
+enum { DEM_PC_RS, DEM_PC_RB, DEM_PC_THR, DEM_PC_GAP, DEM_PC_N };
+/* m: a pair without spring whose core disks are this far apart (lower
+ * bound) at the build is a far pair (build_list) */
+#define DEM_FAR_GAP 0.01
+
+/* What the queue entry of a list pair starts with (the first fields of
+ * dem_contact.c's dem_qpair, the same layout): its floes, its index, its
+ * records; one per list pair, written at the build (dem_pair_list copies it) */
+typedef struct {
+    int i, j, p;
+    ij_vec3 *hist;
+    dem_contact_out *o;
+} dem_qhead;
+
 /* Offsets into a dem_geo record, in doubles (the pair loop gathers the
  * records' fields with one index per floe: DEM_GEO_STRIDE * i) */
 #define DEM_GEO_STRIDE ((int)(sizeof(dem_geo) / sizeof(double)))
 #define DEM_GEO_X ((int)(offsetof(dem_geo, x) / sizeof(double)))       /* x.x, x.y, x.z */
 #define DEM_GEO_ROUT ((int)(offsetof(dem_geo, rout) / sizeof(double)))
+#define DEM_GEO_N ((int)(offsetof(dem_geo, n) / sizeof(double)))       /* n.x, n.y, n.z */
 _Static_assert(sizeof(dem_geo) % sizeof(double) == 0 && offsetof(dem_geo, x) % sizeof(double) == 0 &&
                    offsetof(dem_geo, rout) % sizeof(double) == 0 && sizeof(ij_vec3) == 3 * sizeof(double),
                "dem_geo: doubles only, x as three consecutive doubles");
@@ -169,6 +188,22 @@ struct dem {
     int *nbr_g;                    /* DEM_GEO_STRIDE * j */
     double *nbr_lim2;              /* L_ij^2, L_ij = shadow_distance (R_out,i + R_out,j) */
     int *nbr_hint;                 /* [n]: offset in i's list of the block of 4 holding its last shadower */
+    /* per block c of 4 list pairs, DEM_PC_N rows of 4 (lane l: pair 4 c + l;
+     * 0 past np): what the pair loop's tests need of the radii, computed
+     * once at the build (radii do not change) */
+    double *pconst;
+    double *nbuild;                /* per block of 4 floes (lane l: floe 4 b + l), 8 rows of 4:
+                                    * geo.n (x, y, z) at the last list build,
+                                    * skin^2 / (4 R1^2) (INFINITY past the last floe),
+                                    * geo.x (x, y, z) at the build, R1 */
+    int nbuild_n;                  /* floes at the last list build */
+    int pnear;                     /* pairs 0 .. pnear-1: the near part of the list; the far
+                                    * pairs follow (each part in (i, j) order) */
+    dem_qhead *qhead;              /* [np]: pi, pj, p, &ph[p], &pout[p] */
+    int far_awake;                 /* tests only: evaluate the far pairs every step (no skip) */
+    double *hmove;                 /* [n + 4] m, |x - x_build| + R1 |n - n_build|: how far a
+                                    * point of the floe's core disk may be from where it was
+                                    * at the build (list_moved, every step) */
 
     /* bed */
     int ntri;
@@ -260,6 +295,10 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
  * pout[p]; touch[p] |= DEM_PAIR_TOUCH when it touches */
 void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
                             dem_contact_out *pout, unsigned char *touch);
+/* the list's pairs in its blocks of four c0 .. c1-1 (pairs 4 c0 .. min(4 c1,
+ * np) - 1): each pair's result as dem_pair_contact's, into d->ph, d->pout,
+ * d->ptouch (those pairs' entries only) */
+void dem_pair_list(const dem *d, int c0, int c1);
 void dem_floe_walls(dem *d, int i, dem_floe_acc *a);
 int dem_bed_height(const dem *d, double x, double y, double *z);
 int dem_bed_build(dem *d, const double *tri, int ntri);
