@@ -1665,14 +1665,28 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const
                     rotate_floe(d, k, &a[l], b, lane3(vm, l));
             }
     }
-    /* 3. floe_water: the water at the new centres, rel and c2r2 */
-    for (int l = 0; l < 4; l++) {
-        dem_water *wa = &d->wat[i + l];
-        dem_water_at(d, d->x[i + l].x, &wa->H, &wa->U, &wa->fp, &wa->S);
+    /* 3. floe_water: the water at the new centres, rel and c2r2; uniform
+     * water (d->water_uniform): dem_water_at's values are section 0's for
+     * every x, stored here for the four without the four calls */
+    _Static_assert(sizeof(dem_water) == 4 * sizeof(double) && offsetof(dem_water, U) == sizeof(double) &&
+                       offsetof(dem_water, fp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double),
+                   "dem_water: H, U, fp, S as 4 consecutive doubles");
+    v4d U;
+    if (d->water_uniform) {
+        const ij_flow_sections *fs = &d->flow;
+        const __m256d wv = _mm256_setr_pd(fs->stage[0], fs->velocity[0], fs->porous_force[0], fs->slope[0]);
+        for (int l = 0; l < 4; l++) _mm256_storeu_pd(&d->wat[i + l].H, wv);
+        U = bc4(fs->velocity[0]);
+    } else {
+        for (int l = 0; l < 4; l++) {
+            dem_water *wa = &d->wat[i + l];
+            dem_water_at(d, d->x[i + l].x, &wa->H, &wa->U, &wa->fp, &wa->S);
+        }
+        U = gat4(&d->wat[i].U, 4);
     }
     {
         const v4d3 v1 = ld43(&d->v[i]);
-        const v4d U = gat4(&d->wat[i].U, 4), rx = v1.x - U;
+        const v4d rx = v1.x - U;
         const v4d relm2 = rx * rx + v1.y * v1.y + v1.z * v1.z;
         const v4d sc2 = bc4(d->shadow_cos * d->shadow_cos);
         const v4d c2r2 = (v4d)_mm256_blendv_pd(_mm256_set1_pd(INFINITY), (__m256d)(sc2 * relm2),
