@@ -1185,12 +1185,13 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
         const __m256i rec = _mm256_set1_epi32((int)sizeof(dem_contact_out));
         const char *P = (const char *)(const void *)d->pout;
         const int *tf = (const int *)(const void *)d->ptouch;
-        for (int kb = k0; kb < k1; kb += 16) {
-            const __m256i left = _mm256_set1_epi32(k1 - kb);
+        const int *ad = &d->adj[k0];
+        for (int nleft = k1 - k0; nleft > 0; nleft -= 16, ad += 16) { /* (entries k1 - nleft ..) */
+            const __m256i left = _mm256_set1_epi32(nleft);
             const __m256i live0 = _mm256_cmpgt_epi32(left, lane);
             const __m256i live1 = _mm256_cmpgt_epi32(left, _mm256_add_epi32(lane, _mm256_set1_epi32(8)));
-            const __m256i vp0 = _mm256_maskload_epi32(&d->adj[kb], live0);
-            const __m256i vp1 = _mm256_maskload_epi32(&d->adj[kb + 8], live1);
+            const __m256i vp0 = _mm256_maskload_epi32(ad, live0);
+            const __m256i vp1 = _mm256_maskload_epi32(ad + 8, live1);
             _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
             const __m256i tm0 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp0, live0, 1), 31);
             const __m256i tm1 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp1, live1, 1), 31);
