@@ -1764,15 +1764,26 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
 #ifdef __AVX__
     /* (27 doubles a floe: 6 vectors of 4, 2 and 1; the same sums) */
     _Static_assert(NF == 27, "the kinds' sums as 6 x 4 + 2 + 1 doubles");
-    v4d s4[6] = {bc4(0), bc4(0), bc4(0), bc4(0), bc4(0), bc4(0)};
+    /* (six named accumulators: as an array, one stayed in memory) */
+    v4d s40 = bc4(0), s41 = bc4(0), s42 = bc4(0), s43 = bc4(0), s44 = bc4(0), s45 = bc4(0);
     __m128d s2 = _mm_setzero_pd();
     double s1 = 0;
     for (int i = i0; i < i1; i++, fa += NF) {
-        for (int k = 0; k < 6; k++) s4[k] += ld4(fa + 4 * k);
+        s40 += ld4(fa);
+        s41 += ld4(fa + 4);
+        s42 += ld4(fa + 8);
+        s43 += ld4(fa + 12);
+        s44 += ld4(fa + 16);
+        s45 += ld4(fa + 20);
         s2 = _mm_add_pd(s2, _mm_loadu_pd(fa + 24));
         s1 += fa[26];
     }
-    memcpy(b->imp, s4, sizeof s4);
+    _mm256_storeu_pd(b->imp, (__m256d)s40);
+    _mm256_storeu_pd(b->imp + 4, (__m256d)s41);
+    _mm256_storeu_pd(b->imp + 8, (__m256d)s42);
+    _mm256_storeu_pd(b->imp + 12, (__m256d)s43);
+    _mm256_storeu_pd(b->imp + 16, (__m256d)s44);
+    _mm256_storeu_pd(b->imp + 20, (__m256d)s45);
     _mm_storeu_pd(b->imp + 24, s2);
     b->imp[26] = s1;
 #else
