@@ -1545,44 +1545,147 @@ _Static_assert(offsetof(dem_contact_out, tb_t) == 24 * sizeof(double) &&
                    offsetof(dem_contact_out, overlap) == 32 * sizeof(double),
                "dem_contact_out: tb_t at 24, e_el, e_t, overlap at 30 .. 32 doubles");
 
+/* The floes of four queued pairs for the gathers of the edge lanes (with
+ * AVX2 the offsets in doubles for vgatherdpd: one instruction a field for
+ * the four lanes; else the records, loaded lane by lane: the same bits) */
+typedef struct {
+#ifdef __AVX2__
+    __m128i gai, gbi, vai, vbi; /* dem_geo offsets of a, b; ij_vec3 offsets of a, b */
+#else
+    const dem_geo *a[4], *b[4];
+    const ij_vec3 *va[4], *wa[4], *vb[4], *wb[4];
+#endif
+} edge_idx;
+static inline __attribute__((always_inline)) edge_idx edge_idx_set(const dem *d, const dem_qpair *const q[4])
+{
+    edge_idx X;
+#ifdef __AVX2__
+    const __m128i ia = _mm_setr_epi32(q[0]->i, q[1]->i, q[2]->i, q[3]->i);
+    const __m128i jb = _mm_setr_epi32(q[0]->j, q[1]->j, q[2]->j, q[3]->j);
+    const __m128i gs = _mm_set1_epi32(DEM_GEO_STRIDE), v3s = _mm_set1_epi32(3);
+    X.gai = _mm_mullo_epi32(ia, gs);
+    X.gbi = _mm_mullo_epi32(jb, gs);
+    X.vai = _mm_mullo_epi32(ia, v3s);
+    X.vbi = _mm_mullo_epi32(jb, v3s);
+#else
+    for (int l = 0; l < 4; l++) {
+        X.a[l] = &d->geo[q[l]->i], X.b[l] = &d->geo[q[l]->j];
+        X.va[l] = &d->v[q[l]->i], X.wa[l] = &d->ww[q[l]->i], X.vb[l] = &d->v[q[l]->j], X.wb[l] = &d->ww[q[l]->j];
+    }
+#endif
+    return X;
+}
+#define EG_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
+#ifdef __AVX2__
+#define EGA(X, f) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->geo + EG_OFF(f), (X).gai, 8))
+#define EGB(X, f) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->geo + EG_OFF(f), (X).gbi, 8))
+#define EGV(arr, ix, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), (ix), 8))
+#define EGV3(X, arr, ab) ((w3){EGV(arr, (X).v##ab##i, 0), EGV(arr, (X).v##ab##i, 1), EGV(arr, (X).v##ab##i, 2)})
+#else
+#define EGA(X, f) ((dem_v4){(X).a[0]->f, (X).a[1]->f, (X).a[2]->f, (X).a[3]->f})
+#define EGB(X, f) ((dem_v4){(X).b[0]->f, (X).b[1]->f, (X).b[2]->f, (X).b[3]->f})
+#define EGVL(X, p, f) ((dem_v4){(X).p[0]->f, (X).p[1]->f, (X).p[2]->f, (X).p[3]->f})
+#define EGV3(X, arr, ab) EGV3_##arr(X, ab)
+#define EGV3_v(X, ab) ((w3){EGVL(X, v##ab, x), EGVL(X, v##ab, y), EGVL(X, v##ab, z)})
+#define EGV3_ww(X, ab) ((w3){EGVL(X, w##ab, x), EGVL(X, w##ab, y), EGVL(X, w##ab, z)})
+#endif
+
+/* edge_tail in the lanes of the queued pairs q (the lanes of bits used; the
+ * closest pairs (pa, pb)): the gap, the sample, edge_law and
+ * dem_tangential (dem_force.h), each branch a lane select; a touching lane
+ * whose closest points coincide (the fallback normal, rare) goes through
+ * the scalar edge_tail. res[l] set for all four lanes (0 for those not in
+ * used). */
+static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const dem_qpair *const q[4],
+                                                             const edge_idx *X, int used, w3 ca, w3 cb, w3 pa,
+                                                             w3 pb, int res[4])
+{
+    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
+    const dem_v4 sa = EGA(*X, r2), sb = EGB(*X, r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
+    const w3 r0 = w3_sub(pa, pb);
+    const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
+    const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
+    const int tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
+    for (int l = 0; l < 4; l++) res[l] = tb >> l & 1; /* the other used lanes' below */
+    if (tb != used) {
+        for (int l = 0; l < 4; l++) {
+            if (!(used >> l & 1) || tb >> l & 1) continue;
+            if (rareb >> l & 1) {
+                res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
+                continue;
+            }
+            if (gap0[l] > 0)
+                *q[l]->hist = v3(0, 0, 0); /* apart */
+            else
+                dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
+        }
+        if (!tb) return;
+    }
+    const w3 n = w3_scale(r0, one / dist0);
+    const w3 pm = w3_add(pa, pb);
+    const w3 x = {DEM_B4(0.5) * pm.x + hds * n.x, DEM_B4(0.5) * pm.y + hds * n.y, DEM_B4(0.5) * pm.z + hds * n.z};
+    /* edge_law */
+    const dem_v4 del = -gap0;
+    const w3 ra = w3_sub(x, ca), rb = w3_sub(x, cb);
+    const dem_v4 kn = DEM_B4(d->P.kn), ma = EGA(*X, mass), mb = EGB(*X, mass);
+    const dem_v4 meff = ma * mb / (ma + mb);
+    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(meff * kn);
+    const w3 va = EGV3(*X, v, a), wa = EGV3(*X, ww, a), vb = EGV3(*X, v, b), wb = EGV3(*X, ww, b);
+    const w3 vrel = w3_sub(w3_add(w3_sub(va, vb), w3_cross(wa, ra)), w3_cross(wb, rb));
+    const dem_v4 vapp = -w3_dot(vrel, n);
+    const dem_v4 fe = kn * del;
+    dem_v4 fd = cn * vapp;
+    fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
+    const w3 rn = w3_cross(ra, n), rbn = w3_cross(rb, n);
+    const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
+    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
+    const w3 Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
+    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
+    /* dem_tangential */
+    const double kt = d->P.kn * d->P.kt_ratio;
+    w3 h, Ft;
+    dem_v4 e_t;
+    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
+    const w3 Tt = w3_cross(ra, Ft);
+    const w3 Bt = w3_cross(Ft, rb);
+    /* the records: each group of four doubles transposed and stored as soon
+     * as it is made; lanes that do not touch (and the lanes not used) write
+     * into a scratch record instead (no branch per lane) */
+    dem_contact_out scratch;
+    ij_vec3 scratch_h;
+    double *o[4], *hp[4];
+    for (int l = 0; l < 4; l++) {
+        const int t = tb >> l & 1;
+        o[l] = (double *)(void *)(t ? q[l]->o : &scratch);
+        hp[l] = (double *)(void *)(t ? q[l]->hist : &scratch_h);
+    }
+    edge_rows4(o, 0, Fel.x, Fel.y, Fel.z, Fd.x);
+    edge_rows4(o, 4, Fd.y, Fd.z, Ft.x, Ft.y);
+    edge_rows4(o, 8, Ft.z, Tel.x, Tel.y, Tel.z);
+    edge_rows4(o, 12, Td.x, Td.y, Td.z, Tt.x);
+    edge_rows4(o, 16, Tt.y, Tt.z, Bel.x, Bel.y);
+    edge_rows4(o, 20, Bel.z, Bd.x, Bd.y, Bd.z);
+    edge_rows3(o, 24, Bt.x, Bt.y, Bt.z);
+    edge_rows3(o, 30, e_el, e_t, del);
+    edge_rows3(hp, 0, h.x, h.y, h.z);
+    for (int l = 0; l < 4; l++) ((dem_contact_out *)(void *)o[l])->touching = 1;
+}
+
 /* pair_edge for four queued pairs in the lanes (a partial block padded with
  * repeats of its first pair; only the first nl lanes are used): the first
  * round trip; for the lanes it moved 1 um or more the Newton start
  * (rim_newton's tests as lane masks) and the refinement (refine_pair: a
  * lane that stopped on the 1 um test frozen, the loop until all have
- * stopped or DEM_PROJ_ITERS), then edge_tail (gap, sample, edge_law,
- * dem_tangential) with branches as lane selects: every operation that of
- * the scalar pair_edge lane-wise, so a pair's result does not depend on its
- * lane or block (docs/model.md part 3, "Evaluation of the edge pairs"). */
+ * stopped or DEM_PROJ_ITERS), then edge_tail4 (edge_tail with branches as
+ * lane selects): every operation that of the scalar pair_edge lane-wise, so
+ * a pair's result does not depend on its lane or block (docs/model.md
+ * part 3, "Evaluation of the edge pairs"). */
 static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
 {
-#ifdef __AVX2__
-    /* the floes' fields by AVX2 gathers, one instruction a field for the
-     * four lanes (loads: the same bits as the scalar gathers below) */
-    const __m128i ia = _mm_setr_epi32(q[0]->i, q[1]->i, q[2]->i, q[3]->i);
-    const __m128i jb = _mm_setr_epi32(q[0]->j, q[1]->j, q[2]->j, q[3]->j);
-    const __m128i gs = _mm_set1_epi32(DEM_GEO_STRIDE), v3s = _mm_set1_epi32(3);
-    const __m128i gai = _mm_mullo_epi32(ia, gs), gbi = _mm_mullo_epi32(jb, gs);
-    const __m128i vai = _mm_mullo_epi32(ia, v3s), vbi = _mm_mullo_epi32(jb, v3s);
-    const double *G = (const double *)(const void *)d->geo;
-#define GEO_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
-#define GA(f) ((dem_v4)_mm256_i32gather_pd(G + GEO_OFF(f), gai, 8))
-#define GB(f) ((dem_v4)_mm256_i32gather_pd(G + GEO_OFF(f), gbi, 8))
-#define GVA(arr, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), vai, 8))
-#define GVB(arr, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), vbi, 8))
-#define GV3(arr, ij) (ij == 0 ? (w3){GVA(arr, 0), GVA(arr, 1), GVA(arr, 2)} : (w3){GVB(arr, 0), GVB(arr, 1), GVB(arr, 2)})
-#else
-    const dem_geo *a0 = &d->geo[q[0]->i], *a1 = &d->geo[q[1]->i], *a2 = &d->geo[q[2]->i], *a3 = &d->geo[q[3]->i];
-    const dem_geo *b0 = &d->geo[q[0]->j], *b1 = &d->geo[q[1]->j], *b2 = &d->geo[q[2]->j], *b3 = &d->geo[q[3]->j];
-#define GA(f) ((dem_v4){a0->f, a1->f, a2->f, a3->f})
-#define GB(f) ((dem_v4){b0->f, b1->f, b2->f, b3->f})
-#define GVL(arr, ij, f) ((dem_v4){d->arr[q[0]->ij].f, d->arr[q[1]->ij].f, d->arr[q[2]->ij].f, d->arr[q[3]->ij].f})
-#define GV3(arr, ij) (ij == 0 ? (w3){GVL(arr, i, x), GVL(arr, i, y), GVL(arr, i, z)} \
-                              : (w3){GVL(arr, j, x), GVL(arr, j, y), GVL(arr, j, z)})
-#endif
-    const w3 ca = {GA(x.x), GA(x.y), GA(x.z)}, cb = {GB(x.x), GB(x.y), GB(x.z)};
-    const w3 na = {GA(n.x), GA(n.y), GA(n.z)}, nb = {GB(n.x), GB(n.y), GB(n.z)};
-    const dem_v4 Ra = GA(r1), Rb = GB(r1);
+    const edge_idx X = edge_idx_set(d, q);
+    const w3 ca = {EGA(X, x.x), EGA(X, x.y), EGA(X, x.z)}, cb = {EGB(X, x.x), EGB(X, x.y), EGB(X, x.z)};
+    const w3 na = {EGA(X, n.x), EGA(X, n.y), EGA(X, n.z)}, nb = {EGB(X, n.x), EGB(X, n.y), EGB(X, n.z)};
+    const dem_v4 Ra = EGA(X, r1), Rb = EGB(X, r1);
     /* dab and hn as the entry made them (the same operations, the same bits) */
     const w3 dab = w3_sub(cb, ca);
     const dem_v4 hn = w3_dot(dab, na);
@@ -1639,89 +1742,70 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
             pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
         }
     }
-    /* edge_tail in the lanes: the gap, the sample, edge_law and
-     * dem_tangential (dem_force.h), each branch a lane select; a touching
-     * lane whose closest points coincide (the fallback normal, rare) goes
-     * through the scalar edge_tail */
-    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
-    const dem_v4 sa = GA(r2), sb = GB(r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
-    const w3 r0 = w3_sub(pa, pb);
-    const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
-    const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
-    const int used = (1 << nl) - 1, tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
-    for (int l = 0; l < 4; l++) res[l] = tb >> l & 1; /* the other lanes' below */
-    if (tb != used) {
-        for (int l = 0; l < nl; l++) {
-            if (tb >> l & 1) continue;
-            if (rareb >> l & 1) {
-                res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
-                continue;
-            }
-            if (gap0[l] > 0)
-                *q[l]->hist = v3(0, 0, 0); /* apart */
-            else
-                dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
-        }
-        if (!tb) return;
+    edge_tail4(d, q, &X, (1 << nl) - 1, ca, cb, pa, pb, res);
+}
+
+/* The tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the
+ * projections apart in a's plane; pair_general's edge_newton path) for four
+ * queued pairs in the lanes (a partial block padded with repeats of its
+ * first pair; the first nl lanes used): edge_newton lane-wise (the same
+ * operations in the same order as its two-lane form, a lane that stopped
+ * or failed frozen, the loop until none iterates or 4 steps), the 1 um
+ * test, then edge_tail4 at the pair found. A lane that fails (a step
+ * failed or the test did) goes to the scalar pair_general, which fails
+ * edge_newton the same way and takes the samples there: a pair's result is
+ * that of pair_general whatever its lane or block (docs/model.md part 3,
+ * "Tilted neighbours edge to edge"). */
+static __attribute__((noinline)) void pair_tilt4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+{
+    const edge_idx X = edge_idx_set(d, q);
+    const w3 ca = {EGA(X, x.x), EGA(X, x.y), EGA(X, x.z)}, cb = {EGB(X, x.x), EGB(X, x.y), EGB(X, x.z)};
+    const w3 na = {EGA(X, n.x), EGA(X, n.y), EGA(X, n.z)}, nb = {EGB(X, n.x), EGB(X, n.y), EGB(X, n.z)};
+    const dem_v4 Ra = EGA(X, r1), Rb = EGB(X, r1);
+    const w3 dab = w3_sub(cb, ca), mdab = w3_neg(dab);
+    /* edge_newton: the rim frames towards the other centre */
+    const w3 u = w3_subs(dab, w3_dot(dab, na), na), w = w3_subs(mdab, w3_dot(mdab, nb), nb);
+    const dem_v4 um = v4_sqrt(w3_dot(u, u)), wm = v4_sqrt(w3_dot(w, w));
+    dem_m4 ok = (um > DEM_B4(1e-9) * Ra) & (wm > DEM_B4(1e-9) * Rb);
+    const dem_v4 one = DEM_B4(1.0);
+    w3 Ua = w3_scale(u, one / um), Ub = w3_scale(w, one / wm);
+    w3 Va = w3_cross(na, Ua), Vb = w3_cross(nb, Ub);
+    dem_m4 act = ok; /* lanes still iterating */
+    for (int it = 0; it < 4 && m4_any(act); it++) {
+        const w3 r = w3_sub((w3){ca.x + Ra * Ua.x, ca.y + Ra * Ua.y, ca.z + Ra * Ua.z},
+                            (w3){cb.x + Rb * Ub.x, cb.y + Rb * Ub.y, cb.z + Rb * Ub.z});
+        const dem_v4 ga = Ra * w3_dot(r, Va), gb = -Rb * w3_dot(r, Vb);
+        const dem_v4 ha = Ra * (Ra - w3_dot(r, Ua)), hb = Rb * (Rb + w3_dot(r, Ub));
+        const dem_v4 h12 = -Ra * Rb * w3_dot(Va, Vb);
+        const dem_v4 det = ha * hb - h12 * h12;
+        const dem_v4 s = (h12 * gb - hb * ga) / det, t = (h12 * ga - ha * gb) / det;
+        const dem_m4 good = act & (ha > DEM_B4(0)) & (det > DEM_B4(1e-12) * ha * hb) & (DEM_ABS4(s) < DEM_B4(0.25)) &
+                            (DEM_ABS4(t) < DEM_B4(0.25));
+        ok &= ~act | good;
+        act = good;
+        const dem_v4 s2 = s * s, t2 = t * t;
+        const dem_v4 cs = one - s2 * (DEM_B4(0.5) - s2 * (DEM_B4(1.0 / 24) - s2 * DEM_B4(1.0 / 720)));
+        const dem_v4 ss = s * (one - s2 * (DEM_B4(1.0 / 6) - s2 * (DEM_B4(1.0 / 120) - s2 * DEM_B4(1.0 / 5040))));
+        const dem_v4 ct = one - t2 * (DEM_B4(0.5) - t2 * (DEM_B4(1.0 / 24) - t2 * DEM_B4(1.0 / 720)));
+        const dem_v4 st = t * (one - t2 * (DEM_B4(1.0 / 6) - t2 * (DEM_B4(1.0 / 120) - t2 * DEM_B4(1.0 / 5040))));
+        const w3 Ua1 = {Ua.x * cs + Va.x * ss, Ua.y * cs + Va.y * ss, Ua.z * cs + Va.z * ss};
+        const w3 Va1 = {Va.x * cs - Ua.x * ss, Va.y * cs - Ua.y * ss, Va.z * cs - Ua.z * ss};
+        const w3 Ub1 = {Ub.x * ct + Vb.x * st, Ub.y * ct + Vb.y * st, Ub.z * ct + Vb.z * st};
+        const w3 Vb1 = {Vb.x * ct - Ub.x * st, Vb.y * ct - Ub.y * st, Vb.z * ct - Ub.z * st};
+        Ua = w3_sel(act, Ua1, Ua);
+        Va = w3_sel(act, Va1, Va);
+        Ub = w3_sel(act, Ub1, Ub);
+        Vb = w3_sel(act, Vb1, Vb);
+        act &= ~((DEM_ABS4(s) * Ra < DEM_B4(1e-4)) & (DEM_ABS4(t) * Rb < DEM_B4(1e-4))); /* the next ~(1e-4)^2 / R */
     }
-    const w3 n = w3_scale(r0, one / dist0);
-    const w3 pm = w3_add(pa, pb);
-    const w3 x = {DEM_B4(0.5) * pm.x + hds * n.x, DEM_B4(0.5) * pm.y + hds * n.y, DEM_B4(0.5) * pm.z + hds * n.z};
-    /* edge_law */
-    const dem_v4 del = -gap0;
-    const w3 ra = w3_sub(x, ca), rb = w3_sub(x, cb);
-    const dem_v4 kn = DEM_B4(d->P.kn), ma = GA(mass), mb = GB(mass);
-    const dem_v4 meff = ma * mb / (ma + mb);
-    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(meff * kn);
-    const w3 va = GV3(v, 0), wa = GV3(ww, 0), vb = GV3(v, 1), wb = GV3(ww, 1);
-    const w3 vrel = w3_sub(w3_add(w3_sub(va, vb), w3_cross(wa, ra)), w3_cross(wb, rb));
-    const dem_v4 vapp = -w3_dot(vrel, n);
-    const dem_v4 fe = kn * del;
-    dem_v4 fd = cn * vapp;
-    fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
-    const w3 rn = w3_cross(ra, n), rbn = w3_cross(rb, n);
-    const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
-    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
-    const w3 Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
-    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
-    /* dem_tangential */
-    const double kt = d->P.kn * d->P.kt_ratio;
-    w3 h, Ft;
-    dem_v4 e_t;
-    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
-    const w3 Tt = w3_cross(ra, Ft);
-    const w3 Bt = w3_cross(Ft, rb);
-    /* the records: each group of four doubles transposed and stored as soon
-     * as it is made; lanes that do not touch (and the repeats of a partial
-     * block) write into a scratch record instead (no branch per lane) */
-    dem_contact_out scratch;
-    ij_vec3 scratch_h;
-    double *o[4], *hp[4];
-    for (int l = 0; l < 4; l++) {
-        const int t = tb >> l & 1;
-        o[l] = (double *)(void *)(t ? q[l]->o : &scratch);
-        hp[l] = (double *)(void *)(t ? q[l]->hist : &scratch_h);
-    }
-    edge_rows4(o, 0, Fel.x, Fel.y, Fel.z, Fd.x);
-    edge_rows4(o, 4, Fd.y, Fd.z, Ft.x, Ft.y);
-    edge_rows4(o, 8, Ft.z, Tel.x, Tel.y, Tel.z);
-    edge_rows4(o, 12, Td.x, Td.y, Td.z, Tt.x);
-    edge_rows4(o, 16, Tt.y, Tt.z, Bel.x, Bel.y);
-    edge_rows4(o, 20, Bel.z, Bd.x, Bd.y, Bd.z);
-    edge_rows3(o, 24, Bt.x, Bt.y, Bt.z);
-    edge_rows3(o, 30, e_el, e_t, del);
-    edge_rows3(hp, 0, h.x, h.y, h.z);
-    for (int l = 0; l < 4; l++) ((dem_contact_out *)(void *)o[l])->touching = 1;
-#undef GA
-#undef GB
-#undef GV3
-#ifdef __AVX2__
-#undef GEO_OFF
-#undef GVA
-#undef GVB
-#else
-#undef GVL
-#endif
+    /* refine_pair's test at the pair found */
+    const w3 pa = {ca.x + Ra * Ua.x, ca.y + Ra * Ua.y, ca.z + Ra * Ua.z};
+    const w3 pb = disk_closest4(cb, nb, Rb, pa), qa = disk_closest4(ca, na, Ra, pb);
+    const w3 dq = w3_sub(qa, pa);
+    const int used = (1 << nl) - 1, conv = m4_bits(ok & (w3_dot(dq, dq) < DEM_B4(1e-12))) & used;
+    if (conv) edge_tail4(d, q, &X, conv, ca, cb, qa, pb, res);
+    for (int l = 0; l < nl; l++)
+        if (!(conv >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
 }
 #endif
 
@@ -1775,8 +1859,8 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
                             dem_contact_out *pout, unsigned char *touch)
 {
 #ifdef __AVX__
-    dem_qpair qb[4], eb[4];
-    int nq = 0, ne = 0;
+    dem_qpair qb[4], eb[4], tb[4];
+    int nq = 0, ne = 0, nt = 0;
 #endif
     for (int k = 0; k < n; k++) {
         const int p = pidx ? pidx[k] : k, i = pi[p], j = pj[p];
@@ -1817,8 +1901,18 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
             continue;
         }
 #ifdef __AVX__
-        /* not stacked, or stacked with the projections apart in a's plane
-         * (in-layer neighbours edge to edge): pair_general, not a lane */
+        /* tilted (0.9 < |cab| < 0.999), the projections apart (in-layer
+         * neighbours edge to edge): queued for the lanes of pair_tilt4
+         * (pair_general's edge_newton path; the others to pair_general) */
+        if (fabs(cab) > 0.9 && um2 >= Rs * Rs) {
+            qpair_set(&tb[nt++], i, j, p, ph, pout, dab, hn);
+            if (nt == 4) {
+                lane_block(d, tb, 4, touch, pair_tilt4);
+                nt = 0;
+            }
+            continue;
+        }
+        /* not stacked, or stacked with um2 NaN: pair_general, not a lane */
         if (!(fabs(cab) > 0.9) || !(um2 < Rs * Rs)) {
             if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
@@ -1844,6 +1938,7 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
 #ifdef __AVX__
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
     if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+    if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
 #endif
 }
 
@@ -1937,9 +2032,9 @@ void dem_pair_list(const dem *d, int c0, int c1)
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
-    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4];
+    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4], tb[4];
     int gb[4 * DEM_LIST_SUB];
-    int nq = 0, ne = 0;
+    int nq = 0, ne = 0, nt = 0;
     lane_geo g;
     const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
     for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
@@ -2025,11 +2120,27 @@ void dem_pair_list(const dem *d, int c0, int c1)
         nq &= 3;
         for (k = 0; k < ng; k++) {
             const int p = gb[k];
+            /* the rest of dem_pair_contact_batch's classes (the same test,
+             * on the entry's operations, after edge and stacked): tilted
+             * edge pairs queued for pair_tilt4, the others to pair_general */
+            const dem_geo *gi = &d->geo[L.pi[p]], *gj = &d->geo[L.pj[p]];
+            const ij_vec3 na = gi->n, dab = v3_sub(gj->x, gi->x);
+            const double hn = v3_dot(dab, na), cab = v3_dot(na, gj->n);
+            const double Rs = pconst[(size_t)(p >> 2) * (4 * DEM_PC_N) + 4 * DEM_PC_RS + (p & 3)];
+            if (fabs(cab) > 0.9 && v3_norm2(v3_axpy(dab, -hn, na)) >= Rs * Rs) {
+                memcpy(&tb[nt++], &qh[p], sizeof(dem_qhead));
+                if (nt == 4) {
+                    lane_block(d, tb, 4, touch, pair_tilt4);
+                    nt = 0;
+                }
+                continue;
+            }
             if (pair_general(d, L.pi[p], L.pj[p], &L.ph[p], &L.pout[p])) touch[p] |= DEM_PAIR_TOUCH;
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
     if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+    if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
     int cand[512], nc = 0;

@@ -321,6 +321,29 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
     return used;
 }
 
+/* A tilted edge pair e (from a zero spring) into the batch sets (the lanes
+ * of pair_tilt4 with AVX, a lane whose Newton iteration fails falling back
+ * to pair_general: a pair's result must not depend on its lane or block)
+ * and its record into *hash (the same in the AVX and baseline builds) */
+static void tilted_batch(dem *d, const edge_case *e, batch_set *bs, int *nbatch, unsigned long long *hash,
+                         int *ntouch)
+{
+    ij_vec3 vz = v3(0, 0, 0), hb = vz;
+    dem_contact_out ob;
+    memset(&ob, 0, sizeof ob);
+    set_pair(d, e->ca, e->na, e->Ra, e->sa, v3(0.1, 0, 0), v3(0, 0.1, 0.05), e->cb, e->nb, e->Rb, e->sb, vz,
+             v3(0.02, 0, 0));
+    const int tb = dem_pair_contact(d, 0, 1, &hb, &ob);
+    *ntouch += tb;
+    *hash = fnv(*hash, &tb, sizeof tb);
+    if (tb) *hash = fnv(*hash, &ob, offsetof(dem_contact_out, touching));
+    batch_keep(d, bs, tb, &hb, &ob);
+    if (bs->n == NBATCH) {
+        *nbatch += batch_check(d, bs);
+        bs->n = 0;
+    }
+}
+
 /* Tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the projections
  * apart: pair_general's Newton path, ninth round): the cores are disjoint
  * convex disks with a unique closest pair, and the contact is one sample
@@ -329,7 +352,8 @@ static int edge_check(dem *d, double *worst_f, double *worst_t, double *worst_e,
  * of the line of centres on both rims (where Newton's method from the rim
  * points towards the other centre converges): the same tolerance as the
  * near-coplanar pairs (the same 1 um test decides). Returns the pairs. */
-static int tilted_edge_check(dem *d, double *worst)
+static int tilted_edge_check(dem *d, double *worst, batch_set *bs, int *nbatch, unsigned long long *hash,
+                             int *ntouch)
 {
     int used = 0;
     for (int k = 0; k < 200000 && used < 1000; k++) {
@@ -340,6 +364,7 @@ static int tilted_edge_check(dem *d, double *worst)
         int in;
         ij_vec3 pa, pb;
         edge_converge(&e, 1000000, &pa, &pb, &in);
+        tilted_batch(d, &e, bs, nbatch, hash, ntouch);
         /* the rim angles of the closest pair from the line of centres */
         ij_vec3 uB = v3_sub(v3_neg(dab), v3_scale(nb, v3_dot(v3_neg(dab), nb)));
         double ea = v3_dot(v3_sub(pa, ca), uA) / (v3_norm(v3_sub(pa, ca)) * v3_norm(uA));
@@ -370,6 +395,50 @@ static int tilted_edge_check(dem *d, double *worst)
         for (int q = 0; q < 6; q++) *worst = fmax(*worst, v3_norm(dt[q]) / ts);
     }
     return used;
+}
+
+/* More tilted edge pairs for the batches, every other one (alternating) as those of
+ * tilted_edge_check (Newton's method converges there) and the others with
+ * centres at heights up to +-(sa + sb + 0.5) and offsets up to 0.5 m
+ * inside the reach, b then moved along the converged closest pair to
+ * overlap by up to 5 cm: mostly with the closest pair off the line of
+ * centres or on a face (where Newton's method on the rim angles fails and
+ * pair_general's samples decide; with AVX the lanes that fall back, mixed
+ * in the blocks with lanes that converge). Returns the pairs with the
+ * closest pair > 0.1 rad off the line of centres or on a face, *n the pairs. */
+static int tilted_batch_far(dem *d, batch_set *bs, int *nbatch, unsigned long long *hash, int *ntouch, int *n)
+{
+    int nfar = 0, nmod = 0;
+    for (int k = 0; k < 400000 && *n < 4000; k++) {
+        edge_case e = edge_draw(12);
+        int in;
+        ij_vec3 pa, pb;
+        const int mod = 2 * nmod <= *n; /* (alternating in the sets) */
+        if (mod) {
+            const double hz = (e.sa + e.sb + 0.5) * (2 * urand() - 1), ph = 2 * M_PI * urand();
+            const double off = e.Ra + e.Rb - 0.5 * urand();
+            e.dab = v3(off * cos(ph), off * sin(ph), hz);
+            e.cb = v3_add(e.ca, e.dab);
+            e.uA = v3_sub(e.dab, v3_scale(e.na, v3_dot(e.dab, e.na)));
+            edge_converge(&e, 1000000, &pa, &pb, &in);
+            const ij_vec3 r = v3_sub(pa, pb);
+            const double dist = v3_norm(r), want = e.sa + e.sb - 0.05 * urand();
+            if (!(dist > 1e-3)) continue;
+            e.cb = v3_add(e.cb, v3_scale(r, 1.0 - want / dist));
+            e.dab = v3_sub(e.cb, e.ca);
+            e.uA = v3_sub(e.dab, v3_scale(e.na, v3_dot(e.dab, e.na)));
+        }
+        if (!(fabs(e.cab) > 0.9 && fabs(e.cab) < 0.999 && v3_norm2(e.uA) >= (e.Ra + e.Rb) * (e.Ra + e.Rb))) continue;
+        edge_converge(&e, 1000000, &pa, &pb, &in);
+        ij_vec3 uB = v3_sub(v3_neg(e.dab), v3_scale(e.nb, v3_dot(v3_neg(e.dab), e.nb)));
+        double ea = v3_dot(v3_sub(pa, e.ca), e.uA) / (v3_norm(v3_sub(pa, e.ca)) * v3_norm(e.uA));
+        double eb = v3_dot(v3_sub(pb, e.cb), uB) / (v3_norm(v3_sub(pb, e.cb)) * v3_norm(uB));
+        nfar += !(ea > cos(0.1) && eb > cos(0.1)) || in;
+        tilted_batch(d, &e, bs, nbatch, hash, ntouch);
+        (*n)++;
+        nmod += mod;
+    }
+    return nfar;
 }
 
 int main(void)
@@ -545,9 +614,20 @@ int main(void)
     IJ_CHECK(ee < 1e-5);
     IJ_CHECK(el < 1e-12);
     double tw = 0;
-    int ntilt = tilted_edge_check(d, &tw);
+    int ntbatch = 0, nttouch = 0, ntfar = 0;
+    unsigned long long thash = 14695981039346656037ULL;
+    bs.n = 0;
+    int ntilt = tilted_edge_check(d, &tw, &bs, &ntbatch, &thash, &nttouch);
+    int ntdrawn = 0;
+    ntfar = tilted_batch_far(d, &bs, &ntbatch, &thash, &nttouch, &ntdrawn);
     printf("tilted edge-to-edge pairs (2.6-24 deg): %d compared; worst relative difference against one sample at "
            "the converged pair: %.3g\n", ntilt, tw);
+    printf("tilted edge batches: %d sets of %d pairs (%d touching; of %d pairs, half with heights up to sa + sb + 0.5, "
+           "%d with the closest pair > 0.1 rad off the line of centres or on a face), each in %d orders and splits, bit-identical to one at a time; hash of the tilted "
+           "records: %016llx\n",
+           ntbatch, NBATCH, nttouch, ntdrawn, ntfar, NORDERS, thash);
+    IJ_CHECK(ntbatch > 100);
+    IJ_CHECK(ntfar > 500 && ntdrawn - ntfar > 500); /* lanes of both kinds, mixed in the blocks */
     IJ_CHECK(ntilt > 500);
     IJ_CHECK(tw < 1e-5);
     fixture_close(&f);
