@@ -1608,8 +1608,8 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     const int tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
     for (int l = 0; l < 4; l++) res[l] = tb >> l & 1; /* the other used lanes' below */
     if (tb != used) {
-        for (int l = 0; l < 4; l++) {
-            if (!(used >> l & 1) || tb >> l & 1) continue;
+        for (unsigned m = (unsigned)(used & ~tb); m; m &= m - 1) {
+            const int l = __builtin_ctz(m);
             if (rareb >> l & 1) {
                 res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
                 continue;
