@@ -1324,7 +1324,10 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
          * edge. The cores are disjoint convex disks, their closest pair is
          * unique: when Newton's method on the rim angles reaches it (the
          * 1 um test), that pair is the contact's one sample (edge_tail: the
-         * edge pairs' law), else the samples below. */
+         * edge pairs' law), else the samples below. (With AVX the entry
+         * sends these pairs to the lanes of pair_tilt4, the same
+         * operations; only the lanes whose edge_newton fails come here,
+         * and fail it again the same way.) */
         if (fabs(cab) > 0.9) {
             ij_vec3 qa, qb;
             if (edge_newton(ca, na, Ra, cb, nb, Rb, dab, &qa, &qb)) return edge_tail(d, i, j, qa, qb, hist, o);
