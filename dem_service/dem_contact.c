@@ -293,6 +293,29 @@ typedef struct {
 typedef struct {
     dem_v4 del, ue, ud, wt, sw, ce, h;
 } samp4;
+
+/* Constants of the stacked lanes, read from memory (an operand of the
+ * instruction that uses them) instead of rebuilt in a register at each use
+ * (movabs, vmovq, vpbroadcastq: the block runs out of registers): the
+ * table's address passes through an empty asm, so the compiler cannot see
+ * the values and fold them back into immediates. The same values. */
+typedef struct {
+    dem_v4 one, mone, e9, e12, e30;
+    dem_m4 abs, sgn;
+} stk_k4;
+static const stk_k4 stk_k4_tab = {
+    {1.0, 1.0, 1.0, 1.0},     {-1.0, -1.0, -1.0, -1.0}, {1e-9, 1e-9, 1e-9, 1e-9},
+    {1e-12, 1e-12, 1e-12, 1e-12}, {1e-30, 1e-30, 1e-30, 1e-30},
+    {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL},
+    {(long long)0x8000000000000000ULL, (long long)0x8000000000000000ULL, (long long)0x8000000000000000ULL,
+     (long long)0x8000000000000000ULL}};
+static inline __attribute__((always_inline)) const stk_k4 *stk_k(void)
+{
+    const stk_k4 *K = &stk_k4_tab;
+    __asm__("" : "+r"(K));
+    return K;
+}
+#define STK_ABS4(K, v) ((dem_v4)((dem_m4)(v) & (K)->abs))
 typedef struct {
     dem_v4 S, e3, N, wtot, dmax;
 } tot4;
@@ -316,33 +339,36 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
                                                              dem_v4 hpre, dem_v4 rpre)
 {
     /* pre: h and res - Ro2 (for lim - Ro2) given (the corners' last Newton evaluation) */
-    const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
+    const stk_k4 *const K = stk_k();
+    const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = STK_ABS4(K, h);
     const dem_v4 res = pre ? rpre : rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
     /* m and not apart: !(|h| >= ssum); inside: !(res > lim) and |h| > 1e-12 */
     const dem_m4 near = m & (dem_m4)_mm256_cmp_pd((__m256d)ah, (__m256d)ssum, _CMP_NGE_UQ);
     const dem_m4 inside =
-        (dem_m4)_mm256_cmp_pd((__m256d)res, (__m256d)lim, _CMP_NGT_UQ) & (ah > DEM_B4(1e-12));
+        (dem_m4)_mm256_cmp_pd((__m256d)res, (__m256d)lim, _CMP_NGT_UQ) & (ah > K->e12);
     const dem_m4 on = near & inside;
     *off = near & ~inside;
     samp4 r;
-    /* sig: the sign of sgn h, +-1 */
-    const dem_v4 sig = (dem_v4)(((dem_m4)(h * DEM_B4(sgn)) & DEM_M4B((long long)0x8000000000000000ULL)) |
-                                (dem_m4)DEM_B4(1.0));
+    /* sig: the sign of sgn h, +-1; a product by sig (or -sig) is exact, its
+     * operand with the sign bit sb (nsb) flipped: done so */
+    const dem_m4 sb = (dem_m4)(h * DEM_B4(sgn)) & K->sgn, nsb = sb ^ K->sgn;
+#define STK_SIG(sbit, v) ((dem_v4)((dem_m4)(v) ^ (sbit)))
     const dem_v4 del = (dem_v4)((dem_m4)(ssum - ah) & on); /* +0 in lanes not touching */
     r.del = del;
-    r.ce = hds * sig - DEM_B4(0.5) * h;
+    r.ce = STK_SIG(sb, hds) - DEM_B4(0.5) * h;
     r.h = h;
-    const dem_v4 vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
+    const dem_v4 vapp = rim0 ? STK_SIG(nsb, L->k0 + L->g1) : STK_SIG(nsb, L->k0 + L->g1 * c + L->g2 * s);
     const dem_v4 fe = kn * del * del;
     dem_v4 fd = cn * del * vapp;
     const dem_v4 F0 = fe + fd;
     fd = v4_sel(F0 < DEM_B4(0.0), -fe, fd); /* no tension */
     /* F' = fe + fd: +0 when clipped (fe - fe), else F0 (never -0: fe >= +0) */
     const dem_v4 Ft = (dem_v4)_mm256_max_pd((__m256d)F0, _mm256_setzero_pd()); /* F0 > 0 ? F0 : +0 */
-    r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
-    r.ue = sig * fe;
-    r.ud = sig * fd;
-    r.sw = sig * r.wt;
+    r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, K->e30 * del);
+    r.ue = STK_SIG(sb, fe);
+    r.ud = STK_SIG(sb, fd);
+    r.sw = STK_SIG(sb, r.wt);
+#undef STK_SIG
     if (first) {
         T->S = del;
         T->e3 = fe * del;
@@ -598,7 +624,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     gather4(DEM_QF(0, dx), DEM_QF(1, dx), DEM_QF(2, dx), DEM_QF(3, dx), t4);
     const w3 dab = {t4[0], t4[1], t4[2]};
     const dem_v4 D2 = t4[3];
-    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
+    const stk_k4 *const K = stk_k();
+    const dem_v4 one = K->one, zero = DEM_B4(0.0);
     dem_v4 hn, cab;
     {
         const __m256d x = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(DEM_QF(0, hn))),
@@ -714,7 +741,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
         c00 = v4_clamp1(c00); /* on a's rim */
         const dem_v4 s00 = v4_sqrt(one - c00 * c00);
-        const dem_v4 sgs[2] = {-one, one};
+        const dem_v4 sgs[2] = {K->mone, one};
         dem_m4 act[2] = {live, live}; /* lanes still iterating */
         for (int k = 0; k < 2; k++) {
             C[k] = c00;
@@ -732,17 +759,17 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
             for (int k = 0; k < 2; k++) {
                 h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
                 r[k] = QR - LA.T * C[k] - h[k] * h[k];
-                act[k] &= ~(DEM_ABS4(r[k]) < DEM_B4(1e-9)); /* converged */
+                act[k] &= ~(STK_ABS4(K, r[k]) < K->e9); /* converged */
             }
             if (it == 8 || !m4_any(act[0] | act[1])) break;
             for (int k = 0; k < 2; k++) {
                 /* dh/dc = h1 - h2 c / s (s != 0) */
-                const dem_v4 dh = v4_sel(DEM_ABS4(Sn[k]) > DEM_B4(1e-9), LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
+                const dem_v4 dh = v4_sel(STK_ABS4(K, Sn[k]) > K->e9, LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
                 C[k] = v4_sel(act[k], C[k] + r[k] / (LA.T + DEM_B4(2.0) * h[k] * dh), C[k]);
             }
         }
         /* the lanes that converged: on b's rim to 1e-9 m^2 */
-        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)DEM_B4(1e-9));
+        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
     }
     for (int k = 0; k < 2; k++) {
         const samp4 u =
@@ -831,7 +858,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* tangential spring at the force-weighted point, normal nw / |nw| (the
      * normal of b's face when the weighted normals cancel) */
     const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
-    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, -one, one)));
+    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, K->mone, one)));
     const w3 ra = w3_scale(xw, one / wtot);
     const w3 vrel = w3_add(v0, w3_cross(om, ra));
     /* dem_tangential (dem_force.h), each branch a lane select */
