@@ -741,21 +741,22 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
         c00 = v4_clamp1(c00); /* on a's rim */
         const dem_v4 s00 = v4_sqrt(one - c00 * c00);
-        const dem_v4 sgs[2] = {K->mone, one};
         dem_m4 act[2] = {live, live}; /* lanes still iterating */
+        /* s = -+sqrt(1 - c^2) (corner 0 below, corner 1 above the line of centres) */
+#define STK_SN(k, v) ((k) ? (v) : -(v))
         for (int k = 0; k < 2; k++) {
             C[k] = c00;
-            Sn[k] = sgs[k] * s00;
+            Sn[k] = STK_SN(k, s00);
         }
+        dem_v4 *const h = Hc, *const r = Rc; /* (kept: the corner samples' h and residual) */
         for (int it = 0;; it++) {
+            /* (a converged lane: c already clamped, c and s unchanged by this) */
             if (it) {
                 for (int k = 0; k < 2; k++) {
-                    const dem_v4 cl = v4_clamp1(C[k]);
-                    C[k] = v4_sel(act[k], cl, C[k]); /* on a's rim */
-                    Sn[k] = v4_sel(act[k], sgs[k] * v4_sqrt(one - cl * cl), Sn[k]);
+                    C[k] = v4_clamp1(C[k]); /* on a's rim */
+                    Sn[k] = STK_SN(k, v4_sqrt(one - C[k] * C[k]));
                 }
             }
-            dem_v4 *const h = Hc, *const r = Rc; /* (kept: the corner samples' h and residual) */
             for (int k = 0; k < 2; k++) {
                 h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
                 r[k] = QR - LA.T * C[k] - h[k] * h[k];
@@ -768,6 +769,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
                 C[k] = v4_sel(act[k], C[k] + r[k] / (LA.T + DEM_B4(2.0) * h[k] * dh), C[k]);
             }
         }
+#undef STK_SN
         /* the lanes that converged: on b's rim to 1e-9 m^2 */
         for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
     }
