@@ -749,26 +749,28 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
             Sn[k] = STK_SN(k, s00);
         }
         dem_v4 *const h = Hc, *const r = Rc; /* (kept: the corner samples' h and residual) */
-        for (int it = 0;; it++) {
-            /* (a converged lane: c already clamped, c and s unchanged by this) */
-            if (it) {
-                for (int k = 0; k < 2; k++) {
-                    C[k] = v4_clamp1(C[k]); /* on a's rim */
-                    Sn[k] = STK_SN(k, v4_sqrt(one - C[k] * C[k]));
-                }
-            }
-            for (int k = 0; k < 2; k++) {
-                h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
-                r[k] = QR - LA.T * C[k] - h[k] * h[k];
-                act[k] &= ~(STK_ABS4(K, r[k]) < K->e9); /* converged */
-            }
-            if (it == 8 || !m4_any(act[0] | act[1])) break;
+        /* the residual at c, s of corner k: into h, r; converged lanes leave act */
+#define STK_EVAL(k)                                                                                               \
+    do {                                                                                                         \
+        h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];                                                             \
+        r[k] = QR - LA.T * C[k] - h[k] * h[k];                                                                   \
+        act[k] &= ~(STK_ABS4(K, r[k]) < K->e9); /* converged */                                                 \
+    } while (0)
+        STK_EVAL(0);
+        STK_EVAL(1);
+        for (int it = 1; it <= 8 && m4_any(act[0] | act[1]); it++) {
             for (int k = 0; k < 2; k++) {
                 /* dh/dc = h1 - h2 c / s (s != 0) */
                 const dem_v4 dh = v4_sel(STK_ABS4(K, Sn[k]) > K->e9, LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
                 C[k] = v4_sel(act[k], C[k] + r[k] / (LA.T + DEM_B4(2.0) * h[k] * dh), C[k]);
+                /* (a converged lane: c already clamped, c and s unchanged by this) */
+                C[k] = v4_clamp1(C[k]); /* on a's rim */
+                Sn[k] = STK_SN(k, v4_sqrt(one - C[k] * C[k]));
             }
+            STK_EVAL(0);
+            STK_EVAL(1);
         }
+#undef STK_EVAL
 #undef STK_SN
         /* the lanes that converged: on b's rim to 1e-9 m^2 */
         for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
