@@ -410,11 +410,14 @@ static inline __attribute__((always_inline)) void sum4_add(sum4 *Z, dem_m4 m, co
     Z->xw = w3_sel(m, w3_add(Z->xw, w3_add(w3_scale(r, u->wt), w3_scale(e, u->wt * u->ce))), Z->xw);
 }
 
-/* the lanes of off (of a block whose frames are p1, p2) to stacked_rare */
+/* the lanes of off (of a block whose frames are p1, p2) to stacked_rare;
+ * G[0].n < 0: G not yet cleared (the block's first rare sample clears it) */
 static __attribute__((noinline)) void stacked_rare4(const dem *d, const dem_qpair *const q[4], gen_buf G[4],
                                                     dem_m4 off, int ona, int refine, w3 p1, w3 p2, dem_v4 c,
                                                     dem_v4 s)
 {
+    if (G[0].n < 0)
+        for (int l = 0; l < 4; l++) G[l].n = 0;
     const int bits = m4_bits(off);
     for (int l = 0; l < 4; l++)
         if (bits >> l & 1) stacked_rare(d, q[l]->i, q[l]->j, &G[l], ona, refine, w3_lane(p1, l), w3_lane(p2, l), c[l], s[l]);
@@ -708,7 +711,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.k0 = w3_dot(v0, na) + w3_dot(om, xB);
     LB.g1 = zero; /* (k0 + g1: the rim sample's; b's tilt sample sets its own) */
     gen_buf G[4];
-    for (int l = 0; l < 4; l++) G[l].n = 0;
+    G[0].n = -1; /* (no general samples: stacked_rare4 clears G before the first) */
     dem_m4 off;
     tot4 T;  /* the totals of all samples */
     face4 F; /* the face sums of the samples on a */
@@ -829,7 +832,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         LB.g2 = w3_dot(p2b, ga);
         tilt_add(d, q, G, &LB, &T, &Z, tilt, ssum, hds, kn, cn, 0, p1b, p2b, na, dab);
     }
-    if (G[0].n | G[1].n | G[2].n | G[3].n) { /* samples with general normals (rare) */
+    if (G[0].n >= 0 && (G[0].n | G[1].n | G[2].n | G[3].n)) { /* samples with general normals (rare) */
         sum4 z = Z; /* (copies: Z and T stay in registers) */
         tot4 t = T;
         for (int l = 0; l < 4; l++)
