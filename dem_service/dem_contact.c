@@ -644,6 +644,19 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     gather4(DEM_GF(b0, n), DEM_GF(b1, n), DEM_GF(b2, n), DEM_GF(b3, n), t4);
     const w3 nb = {t4[0], t4[1], t4[2]};
     const dem_v4 Rb = t4[3];
+    dem_v4 sa, sb, ma, mb; /* (r2, mass) of a and b: half transposes */
+    {
+        const __m256d l0 = _mm256_loadu_pd(DEM_GF(a0, r2)), l1 = _mm256_loadu_pd(DEM_GF(a1, r2));
+        const __m256d l2 = _mm256_loadu_pd(DEM_GF(a2, r2)), l3 = _mm256_loadu_pd(DEM_GF(a3, r2));
+        const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t2 = _mm256_unpacklo_pd(l2, l3);
+        sa = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x20);
+        ma = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x31);
+        const __m256d m0 = _mm256_loadu_pd(DEM_GF(b0, r2)), m1 = _mm256_loadu_pd(DEM_GF(b1, r2));
+        const __m256d m2 = _mm256_loadu_pd(DEM_GF(b2, r2)), m3 = _mm256_loadu_pd(DEM_GF(b3, r2));
+        const __m256d u0 = _mm256_unpacklo_pd(m0, m1), u2 = _mm256_unpacklo_pd(m2, m3);
+        sb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x20);
+        mb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x31);
+    }
     /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
     const dem_v4 hnb = w3_dot(dab, nb);
     const w3 uA = w3_subs(dab, hn, na), uB = w3_subs(dab, hnb, nb);
@@ -660,19 +673,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         for (int l = 0; l < nl; l++)
             if (!(okb >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
     if (!m4_any(live)) return;
-    dem_v4 sa, sb, ma, mb; /* (r2, mass) of a and b: half transposes */
-    {
-        const __m256d l0 = _mm256_loadu_pd(DEM_GF(a0, r2)), l1 = _mm256_loadu_pd(DEM_GF(a1, r2));
-        const __m256d l2 = _mm256_loadu_pd(DEM_GF(a2, r2)), l3 = _mm256_loadu_pd(DEM_GF(a3, r2));
-        const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t2 = _mm256_unpacklo_pd(l2, l3);
-        sa = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x20);
-        ma = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x31);
-        const __m256d m0 = _mm256_loadu_pd(DEM_GF(b0, r2)), m1 = _mm256_loadu_pd(DEM_GF(b1, r2));
-        const __m256d m2 = _mm256_loadu_pd(DEM_GF(b2, r2)), m3 = _mm256_loadu_pd(DEM_GF(b3, r2));
-        const __m256d u0 = _mm256_unpacklo_pd(m0, m1), u2 = _mm256_unpacklo_pd(m2, m3);
-        sb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x20);
-        mb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x31);
-    }
 #undef DEM_QF
 #undef DEM_GF
     const dem_v4 ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
