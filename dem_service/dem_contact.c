@@ -609,8 +609,14 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
 {
     const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
     const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
-    const dem_geo *a0 = &d->geo[i0], *a1 = &d->geo[i1], *a2 = &d->geo[i2], *a3 = &d->geo[i3];
-    const dem_geo *b0 = &d->geo[j0], *b1 = &d->geo[j1], *b2 = &d->geo[j2], *b3 = &d->geo[j3];
+    /* the floes' records: one multiply per index (the stride hidden from the
+     * compiler, which would build each product of 112 from four shifts and adds) */
+    ptrdiff_t gs = (ptrdiff_t)sizeof(dem_geo);
+    __asm__("" : "+r"(gs));
+#define DEM_GEO(k) ((const dem_geo *)(const void *)((const char *)d->geo + (ptrdiff_t)(k) * gs))
+    const dem_geo *a0 = DEM_GEO(i0), *a1 = DEM_GEO(i1), *a2 = DEM_GEO(i2), *a3 = DEM_GEO(i3);
+    const dem_geo *b0 = DEM_GEO(j0), *b1 = DEM_GEO(j1), *b2 = DEM_GEO(j2), *b3 = DEM_GEO(j3);
+#undef DEM_GEO
     /* the fields by 4x4 transposes of consecutive doubles: (dx, dy, dz, D2)
      * and (hn, cab) of the queue, (n, r1) and (r2, rout, mass) of the floes */
     _Static_assert(offsetof(dem_qpair, dy) == offsetof(dem_qpair, dx) + 8 &&
