@@ -361,7 +361,10 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
     const dem_v4 fe = kn * del * del;
     dem_v4 fd = cn * del * vapp;
     const dem_v4 F0 = fe + fd;
-    fd = v4_sel(F0 < DEM_B4(0.0), -fe, fd); /* no tension */
+    /* no tension: F0 < 0 ? -fe : fd, as max(-fe, fd) (F0 = fe + fd < 0 iff fd <
+     * -fe exactly, a rounded sum being 0 only when the exact one is; equal
+     * or NaN: vmaxpd returns its second operand, fd, as the test did) */
+    fd = (dem_v4)_mm256_max_pd((__m256d)-fe, (__m256d)fd);
     /* F' = fe + fd: +0 when clipped (fe - fe), else F0 (never -0: fe >= +0) */
     const dem_v4 Ft = (dem_v4)_mm256_max_pd((__m256d)F0, _mm256_setzero_pd()); /* F0 > 0 ? F0 : +0 */
     r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, K->e30 * del);
