@@ -293,6 +293,29 @@ typedef struct {
 typedef struct {
     dem_v4 del, ue, ud, wt, sw, ce, h;
 } samp4;
+
+/* Constants of the stacked lanes, read from memory (an operand of the
+ * instruction that uses them) instead of rebuilt in a register at each use
+ * (movabs, vmovq, vpbroadcastq: the block runs out of registers): the
+ * table's address passes through an empty asm, so the compiler cannot see
+ * the values and fold them back into immediates. The same values. */
+typedef struct {
+    dem_v4 one, mone, e9, e12, e30;
+    dem_m4 abs, sgn;
+} stk_k4;
+static const stk_k4 stk_k4_tab = {
+    {1.0, 1.0, 1.0, 1.0},     {-1.0, -1.0, -1.0, -1.0}, {1e-9, 1e-9, 1e-9, 1e-9},
+    {1e-12, 1e-12, 1e-12, 1e-12}, {1e-30, 1e-30, 1e-30, 1e-30},
+    {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL},
+    {(long long)0x8000000000000000ULL, (long long)0x8000000000000000ULL, (long long)0x8000000000000000ULL,
+     (long long)0x8000000000000000ULL}};
+static inline __attribute__((always_inline)) const stk_k4 *stk_k(void)
+{
+    const stk_k4 *K = &stk_k4_tab;
+    __asm__("" : "+r"(K));
+    return K;
+}
+#define STK_ABS4(K, v) ((dem_v4)((dem_m4)(v) & (K)->abs))
 typedef struct {
     dem_v4 S, e3, N, wtot, dmax;
 } tot4;
@@ -316,33 +339,39 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
                                                              dem_v4 hpre, dem_v4 rpre)
 {
     /* pre: h and res - Ro2 (for lim - Ro2) given (the corners' last Newton evaluation) */
-    const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
+    const stk_k4 *const K = stk_k();
+    const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = STK_ABS4(K, h);
     const dem_v4 res = pre ? rpre : rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
     /* m and not apart: !(|h| >= ssum); inside: !(res > lim) and |h| > 1e-12 */
     const dem_m4 near = m & (dem_m4)_mm256_cmp_pd((__m256d)ah, (__m256d)ssum, _CMP_NGE_UQ);
     const dem_m4 inside =
-        (dem_m4)_mm256_cmp_pd((__m256d)res, (__m256d)lim, _CMP_NGT_UQ) & (ah > DEM_B4(1e-12));
+        (dem_m4)_mm256_cmp_pd((__m256d)res, (__m256d)lim, _CMP_NGT_UQ) & (ah > K->e12);
     const dem_m4 on = near & inside;
     *off = near & ~inside;
     samp4 r;
-    /* sig: the sign of sgn h, +-1 */
-    const dem_v4 sig = (dem_v4)(((dem_m4)(h * DEM_B4(sgn)) & DEM_M4B((long long)0x8000000000000000ULL)) |
-                                (dem_m4)DEM_B4(1.0));
+    /* sig: the sign of sgn h, +-1; a product by sig (or -sig) is exact, its
+     * operand with the sign bit sb (nsb) flipped: done so */
+    const dem_m4 sb = (dem_m4)(h * DEM_B4(sgn)) & K->sgn, nsb = sb ^ K->sgn;
+#define STK_SIG(sbit, v) ((dem_v4)((dem_m4)(v) ^ (sbit)))
     const dem_v4 del = (dem_v4)((dem_m4)(ssum - ah) & on); /* +0 in lanes not touching */
     r.del = del;
-    r.ce = hds * sig - DEM_B4(0.5) * h;
+    r.ce = STK_SIG(sb, hds) - DEM_B4(0.5) * h;
     r.h = h;
-    const dem_v4 vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
+    const dem_v4 vapp = rim0 ? STK_SIG(nsb, L->k0 + L->g1) : STK_SIG(nsb, L->k0 + L->g1 * c + L->g2 * s);
     const dem_v4 fe = kn * del * del;
     dem_v4 fd = cn * del * vapp;
     const dem_v4 F0 = fe + fd;
-    fd = v4_sel(F0 < DEM_B4(0.0), -fe, fd); /* no tension */
+    /* no tension: F0 < 0 ? -fe : fd, as max(-fe, fd) (F0 = fe + fd < 0 iff fd <
+     * -fe exactly, a rounded sum being 0 only when the exact one is; equal
+     * or NaN: vmaxpd returns its second operand, fd, as the test did) */
+    fd = (dem_v4)_mm256_max_pd((__m256d)-fe, (__m256d)fd);
     /* F' = fe + fd: +0 when clipped (fe - fe), else F0 (never -0: fe >= +0) */
     const dem_v4 Ft = (dem_v4)_mm256_max_pd((__m256d)F0, _mm256_setzero_pd()); /* F0 > 0 ? F0 : +0 */
-    r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
-    r.ue = sig * fe;
-    r.ud = sig * fd;
-    r.sw = sig * r.wt;
+    r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, K->e30 * del);
+    r.ue = STK_SIG(sb, fe);
+    r.ud = STK_SIG(sb, fd);
+    r.sw = STK_SIG(sb, r.wt);
+#undef STK_SIG
     if (first) {
         T->S = del;
         T->e3 = fe * del;
@@ -384,11 +413,14 @@ static inline __attribute__((always_inline)) void sum4_add(sum4 *Z, dem_m4 m, co
     Z->xw = w3_sel(m, w3_add(Z->xw, w3_add(w3_scale(r, u->wt), w3_scale(e, u->wt * u->ce))), Z->xw);
 }
 
-/* the lanes of off (of a block whose frames are p1, p2) to stacked_rare */
+/* the lanes of off (of a block whose frames are p1, p2) to stacked_rare;
+ * G[0].n < 0: G not yet cleared (the block's first rare sample clears it) */
 static __attribute__((noinline)) void stacked_rare4(const dem *d, const dem_qpair *const q[4], gen_buf G[4],
                                                     dem_m4 off, int ona, int refine, w3 p1, w3 p2, dem_v4 c,
                                                     dem_v4 s)
 {
+    if (G[0].n < 0)
+        for (int l = 0; l < 4; l++) G[l].n = 0;
     const int bits = m4_bits(off);
     for (int l = 0; l < 4; l++)
         if (bits >> l & 1) stacked_rare(d, q[l]->i, q[l]->j, &G[l], ona, refine, w3_lane(p1, l), w3_lane(p2, l), c[l], s[l]);
@@ -580,8 +612,14 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
 {
     const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
     const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
-    const dem_geo *a0 = &d->geo[i0], *a1 = &d->geo[i1], *a2 = &d->geo[i2], *a3 = &d->geo[i3];
-    const dem_geo *b0 = &d->geo[j0], *b1 = &d->geo[j1], *b2 = &d->geo[j2], *b3 = &d->geo[j3];
+    /* the floes' records: one multiply per index (the stride hidden from the
+     * compiler, which would build each product of 112 from four shifts and adds) */
+    ptrdiff_t gs = (ptrdiff_t)sizeof(dem_geo);
+    __asm__("" : "+r"(gs));
+#define DEM_GEO(k) ((const dem_geo *)(const void *)((const char *)d->geo + (ptrdiff_t)(k) * gs))
+    const dem_geo *a0 = DEM_GEO(i0), *a1 = DEM_GEO(i1), *a2 = DEM_GEO(i2), *a3 = DEM_GEO(i3);
+    const dem_geo *b0 = DEM_GEO(j0), *b1 = DEM_GEO(j1), *b2 = DEM_GEO(j2), *b3 = DEM_GEO(j3);
+#undef DEM_GEO
     /* the fields by 4x4 transposes of consecutive doubles: (dx, dy, dz, D2)
      * and (hn, cab) of the queue, (n, r1) and (r2, rout, mass) of the floes */
     _Static_assert(offsetof(dem_qpair, dy) == offsetof(dem_qpair, dx) + 8 &&
@@ -598,7 +636,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     gather4(DEM_QF(0, dx), DEM_QF(1, dx), DEM_QF(2, dx), DEM_QF(3, dx), t4);
     const w3 dab = {t4[0], t4[1], t4[2]};
     const dem_v4 D2 = t4[3];
-    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
+    const stk_k4 *const K = stk_k();
+    const dem_v4 one = K->one, zero = DEM_B4(0.0);
     dem_v4 hn, cab;
     {
         const __m256d x = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(DEM_QF(0, hn))),
@@ -614,6 +653,19 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     gather4(DEM_GF(b0, n), DEM_GF(b1, n), DEM_GF(b2, n), DEM_GF(b3, n), t4);
     const w3 nb = {t4[0], t4[1], t4[2]};
     const dem_v4 Rb = t4[3];
+    dem_v4 sa, sb, ma, mb; /* (r2, mass) of a and b: half transposes */
+    {
+        const __m256d l0 = _mm256_loadu_pd(DEM_GF(a0, r2)), l1 = _mm256_loadu_pd(DEM_GF(a1, r2));
+        const __m256d l2 = _mm256_loadu_pd(DEM_GF(a2, r2)), l3 = _mm256_loadu_pd(DEM_GF(a3, r2));
+        const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t2 = _mm256_unpacklo_pd(l2, l3);
+        sa = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x20);
+        ma = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x31);
+        const __m256d m0 = _mm256_loadu_pd(DEM_GF(b0, r2)), m1 = _mm256_loadu_pd(DEM_GF(b1, r2));
+        const __m256d m2 = _mm256_loadu_pd(DEM_GF(b2, r2)), m3 = _mm256_loadu_pd(DEM_GF(b3, r2));
+        const __m256d u0 = _mm256_unpacklo_pd(m0, m1), u2 = _mm256_unpacklo_pd(m2, m3);
+        sb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x20);
+        mb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x31);
+    }
     /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
     const dem_v4 hnb = w3_dot(dab, nb);
     const w3 uA = w3_subs(dab, hn, na), uB = w3_subs(dab, hnb, nb);
@@ -630,19 +682,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         for (int l = 0; l < nl; l++)
             if (!(okb >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
     if (!m4_any(live)) return;
-    dem_v4 sa, sb, ma, mb; /* (r2, mass) of a and b: half transposes */
-    {
-        const __m256d l0 = _mm256_loadu_pd(DEM_GF(a0, r2)), l1 = _mm256_loadu_pd(DEM_GF(a1, r2));
-        const __m256d l2 = _mm256_loadu_pd(DEM_GF(a2, r2)), l3 = _mm256_loadu_pd(DEM_GF(a3, r2));
-        const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t2 = _mm256_unpacklo_pd(l2, l3);
-        sa = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x20);
-        ma = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x31);
-        const __m256d m0 = _mm256_loadu_pd(DEM_GF(b0, r2)), m1 = _mm256_loadu_pd(DEM_GF(b1, r2));
-        const __m256d m2 = _mm256_loadu_pd(DEM_GF(b2, r2)), m3 = _mm256_loadu_pd(DEM_GF(b3, r2));
-        const __m256d u0 = _mm256_unpacklo_pd(m0, m1), u2 = _mm256_unpacklo_pd(m2, m3);
-        sb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x20);
-        mb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x31);
-    }
 #undef DEM_QF
 #undef DEM_GF
     const dem_v4 ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
@@ -681,7 +720,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.k0 = w3_dot(v0, na) + w3_dot(om, xB);
     LB.g1 = zero; /* (k0 + g1: the rim sample's; b's tilt sample sets its own) */
     gen_buf G[4];
-    for (int l = 0; l < 4; l++) G[l].n = 0;
+    G[0].n = -1; /* (no general samples: stacked_rare4 clears G before the first) */
     dem_m4 off;
     tot4 T;  /* the totals of all samples */
     face4 F; /* the face sums of the samples on a */
@@ -714,35 +753,39 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
         c00 = v4_clamp1(c00); /* on a's rim */
         const dem_v4 s00 = v4_sqrt(one - c00 * c00);
-        const dem_v4 sgs[2] = {-one, one};
         dem_m4 act[2] = {live, live}; /* lanes still iterating */
+        /* s = -+sqrt(1 - c^2) (corner 0 below, corner 1 above the line of centres) */
+#define STK_SN(k, v) ((k) ? (v) : -(v))
         for (int k = 0; k < 2; k++) {
             C[k] = c00;
-            Sn[k] = sgs[k] * s00;
+            Sn[k] = STK_SN(k, s00);
         }
-        for (int it = 0;; it++) {
-            if (it) {
-                for (int k = 0; k < 2; k++) {
-                    const dem_v4 cl = v4_clamp1(C[k]);
-                    C[k] = v4_sel(act[k], cl, C[k]); /* on a's rim */
-                    Sn[k] = v4_sel(act[k], sgs[k] * v4_sqrt(one - cl * cl), Sn[k]);
-                }
-            }
-            dem_v4 *const h = Hc, *const r = Rc; /* (kept: the corner samples' h and residual) */
-            for (int k = 0; k < 2; k++) {
-                h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
-                r[k] = QR - LA.T * C[k] - h[k] * h[k];
-                act[k] &= ~(DEM_ABS4(r[k]) < DEM_B4(1e-9)); /* converged */
-            }
-            if (it == 8 || !m4_any(act[0] | act[1])) break;
+        dem_v4 *const h = Hc, *const r = Rc; /* (kept: the corner samples' h and residual) */
+        /* the residual at c, s of corner k: into h, r; converged lanes leave act */
+#define STK_EVAL(k)                                                                                               \
+    do {                                                                                                         \
+        h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];                                                             \
+        r[k] = QR - LA.T * C[k] - h[k] * h[k];                                                                   \
+        act[k] &= ~(STK_ABS4(K, r[k]) < K->e9); /* converged */                                                 \
+    } while (0)
+        STK_EVAL(0);
+        STK_EVAL(1);
+        for (int it = 1; it <= 8 && m4_any(act[0] | act[1]); it++) {
             for (int k = 0; k < 2; k++) {
                 /* dh/dc = h1 - h2 c / s (s != 0) */
-                const dem_v4 dh = v4_sel(DEM_ABS4(Sn[k]) > DEM_B4(1e-9), LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
+                const dem_v4 dh = v4_sel(STK_ABS4(K, Sn[k]) > K->e9, LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
                 C[k] = v4_sel(act[k], C[k] + r[k] / (LA.T + DEM_B4(2.0) * h[k] * dh), C[k]);
+                /* (a converged lane: c already clamped, c and s unchanged by this) */
+                C[k] = v4_clamp1(C[k]); /* on a's rim */
+                Sn[k] = STK_SN(k, v4_sqrt(one - C[k] * C[k]));
             }
+            STK_EVAL(0);
+            STK_EVAL(1);
         }
+#undef STK_EVAL
+#undef STK_SN
         /* the lanes that converged: on b's rim to 1e-9 m^2 */
-        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)DEM_B4(1e-9));
+        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
     }
     for (int k = 0; k < 2; k++) {
         const samp4 u =
@@ -798,7 +841,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         LB.g2 = w3_dot(p2b, ga);
         tilt_add(d, q, G, &LB, &T, &Z, tilt, ssum, hds, kn, cn, 0, p1b, p2b, na, dab);
     }
-    if (G[0].n | G[1].n | G[2].n | G[3].n) { /* samples with general normals (rare) */
+    if (G[0].n >= 0 && (G[0].n | G[1].n | G[2].n | G[3].n)) { /* samples with general normals (rare) */
         sum4 z = Z; /* (copies: Z and T stay in registers) */
         tot4 t = T;
         for (int l = 0; l < 4; l++)
@@ -831,7 +874,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* tangential spring at the force-weighted point, normal nw / |nw| (the
      * normal of b's face when the weighted normals cancel) */
     const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
-    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, -one, one)));
+    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, K->mone, one)));
     const w3 ra = w3_scale(xw, one / wtot);
     const w3 vrel = w3_add(v0, w3_cross(om, ra));
     /* dem_tangential (dem_force.h), each branch a lane select */
