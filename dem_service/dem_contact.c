@@ -1866,10 +1866,12 @@ typedef const int *geo_idx;
 #endif
 #define GEO_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
 
-/* What the entry computed for four list pairs, lane-wise (the pair's
- * fields of dem_qpair, its lane l in element l of each row) */
+/* What the entry computed for four list pairs, by lane: lane l's fields
+ * dx, dy, dz, D2, hn, cab of dem_qpair in w[l], in the order of the struct
+ * (the four lane vectors transposed once a block: each queue entry then
+ * takes its six fields in two copies) */
 typedef struct {
-    double v[6][4] __attribute__((aligned(32))); /* dx, dy, dz, D2, hn, cab */
+    double w[4][8] __attribute__((aligned(32))); /* (w[l][6], w[l][7]: padding) */
 } lane_geo;
 
 #define DEM_LIST_SUB 32 /* blocks of four pairs between two evaluations of the queues */
@@ -1880,7 +1882,8 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
 {
     int res[4];
     eval(d, q, 4, res);
-    for (int l = 0; l < 4; l++) touch[q[l]->p] |= res[l] ? DEM_PAIR_TOUCH : 0;
+    /* (a plain store: dem_pair_list has cleared the flags of its queued pairs) */
+    for (int l = 0; l < 4; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
 /* the pair list's arrays (in locals: the loop's char stores of the flags
  * would make the compiler load them from struct dem again) */
@@ -1899,13 +1902,10 @@ _Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_
 static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
                                                              const lane_geo *g, int l)
 {
-    memcpy(e, &qh[p], sizeof(dem_qhead));
-    e->dx = g->v[0][l];
-    e->dy = g->v[1][l];
-    e->dz = g->v[2][l];
-    e->D2 = g->v[3][l];
-    e->hn = g->v[4][l];
-    e->cab = g->v[5][l];
+    /* (explicit 32- and 16-byte moves: gcc copies with 16-byte ones) */
+    _mm256_storeu_si256((__m256i *)(void *)e, _mm256_loadu_si256((const __m256i *)(const void *)&qh[p]));
+    _mm256_storeu_pd(&e->dx, _mm256_load_pd(g->w[l]));
+    _mm_storeu_pd(&e->hn, _mm_load_pd(g->w[l] + 4));
 }
 #endif
 
@@ -1990,12 +1990,22 @@ void dem_pair_list(const dem *d, int c0, int c1)
                 edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
                 stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
                 if (edge | stk) {
-                    _mm256_store_pd(g.v[0], (__m256d)dab.x);
-                    _mm256_store_pd(g.v[1], (__m256d)dab.y);
-                    _mm256_store_pd(g.v[2], (__m256d)dab.z);
-                    _mm256_store_pd(g.v[3], (__m256d)D2);
-                    _mm256_store_pd(g.v[4], (__m256d)hn);
-                    _mm256_store_pd(g.v[5], (__m256d)cab);
+                    /* (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
+                     * (hn, cab): unpacked in pairs */
+                    const __m256d t0 = _mm256_unpacklo_pd((__m256d)dab.x, (__m256d)dab.y);
+                    const __m256d t1 = _mm256_unpackhi_pd((__m256d)dab.x, (__m256d)dab.y);
+                    const __m256d t2 = _mm256_unpacklo_pd((__m256d)dab.z, (__m256d)D2);
+                    const __m256d t3 = _mm256_unpackhi_pd((__m256d)dab.z, (__m256d)D2);
+                    _mm256_storeu_pd(g.w[0], _mm256_permute2f128_pd(t0, t2, 0x20));
+                    _mm256_storeu_pd(g.w[1], _mm256_permute2f128_pd(t1, t3, 0x20));
+                    _mm256_storeu_pd(g.w[2], _mm256_permute2f128_pd(t0, t2, 0x31));
+                    _mm256_storeu_pd(g.w[3], _mm256_permute2f128_pd(t1, t3, 0x31));
+                    const __m256d u0 = _mm256_unpacklo_pd((__m256d)hn, (__m256d)cab);
+                    const __m256d u1 = _mm256_unpackhi_pd((__m256d)hn, (__m256d)cab);
+                    _mm_storeu_pd(g.w[0] + 4, _mm256_castpd256_pd128(u0));
+                    _mm_storeu_pd(g.w[1] + 4, _mm256_castpd256_pd128(u1));
+                    _mm_storeu_pd(g.w[2] + 4, _mm256_extractf128_pd(u0, 1));
+                    _mm_storeu_pd(g.w[3] + 4, _mm256_extractf128_pd(u1, 1));
                 }
             }
             if (t4) { /* (the flags past np are zero) */
