@@ -1908,58 +1908,63 @@ static int blocks_reserve(dem *d, int n)
  * more than skin/2 from the turn alone (R1 |n - n_build| > skin/2)? And
  * hmove[i] = |x - x_build| + R1 |n - n_build| of every floe, a bound of how
  * far any point of its core disk is from where it was at the build (the
- * far pairs' test in dem_pair_list). Four floes at a time (the lanes past n
- * compare with INFINITY). */
-static int list_moved(dem *d)
+ * far pairs' test in dem_pair_list). For the floes of the pass block bi, by
+ * the thread that has just moved them, at the end of the step (so for the
+ * positions at the start of the next: nothing moves a floe between two
+ * steps, and a build sets hmove to zero); a turn past the budget sets the
+ * block's rebuild flag (the list is built at the start of the next step, as
+ * when the floe has moved more than skin/2). Four floes at a time (the lanes
+ * past n compare with INFINITY). */
+_Static_assert(DEM_BLOCK % 4 == 0, "moved_block: a pass block holds whole groups of four floes");
+static void moved_block(dem *d, int bi)
 {
-    if (d->nbuild_n != d->n) return 1;
     const int n = d->n;
+    if (d->np == 0 || d->nbuild_n != n) return; /* (dem_step builds the list first) */
+    const int b0 = bi * (DEM_BLOCK / 4), b1 = (bi + 1) * DEM_BLOCK < n ? (bi + 1) * (DEM_BLOCK / 4) : (n + 3) / 4;
+    const double *const nbuild = d->nbuild;
+    double *const hmove = d->hmove;
     int t = 0;
 #ifdef DEM_LIST_AVX2
     const double *G = (const double *)d->geo;
-    const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
-    __m128i vi = _mm_mullo_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(DEM_GEO_STRIDE));
-    __m256d any = _mm256_setzero_pd();
-    for (int b = 0; 4 * b < n; b++) {
-        const double *nb = &d->nbuild[(size_t)b * 32];
+    for (int b = b0; b < b1; b++) {
+        const double *nb = &nbuild[(size_t)b * 32];
+        const __m128i f4 = _mm_add_epi32(_mm_set1_epi32(4 * b), _mm_setr_epi32(0, 1, 2, 3));
         /* lanes past n read floe 0 (their limit is INFINITY) */
-        const __m128i vk =
-            4 * b + 4 <= n ? vi
-                           : _mm_and_si128(vi, _mm_cmplt_epi32(_mm_setr_epi32(4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3),
-                                                               _mm_set1_epi32(n)));
+        const __m128i vk = _mm_mullo_epi32(4 * b + 4 <= n ? f4 : _mm_and_si128(f4, _mm_cmplt_epi32(f4, _mm_set1_epi32(n))),
+                                           _mm_set1_epi32(DEM_GEO_STRIDE));
         const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N, vk, 8), _mm256_loadu_pd(nb));
         const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 1, vk, 8), _mm256_loadu_pd(nb + 4));
         const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 2, vk, 8), _mm256_loadu_pd(nb + 8));
         const __m256d dn2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
                                           _mm256_mul_pd(dz, dz));
-        any = _mm256_or_pd(any, _mm256_cmp_pd(dn2, _mm256_loadu_pd(nb + 12), _CMP_GT_OQ));
+        t |= _mm256_movemask_pd(_mm256_cmp_pd(dn2, _mm256_loadu_pd(nb + 12), _CMP_GT_OQ));
         const __m256d ex = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X, vk, 8), _mm256_loadu_pd(nb + 16));
         const __m256d ey = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 1, vk, 8), _mm256_loadu_pd(nb + 20));
         const __m256d ez = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 2, vk, 8), _mm256_loadu_pd(nb + 24));
         const __m256d dx2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
                                           _mm256_mul_pd(ez, ez));
-        _mm256_storeu_pd(&d->hmove[4 * b], _mm256_add_pd(_mm256_sqrt_pd(dx2), _mm256_mul_pd(_mm256_loadu_pd(nb + 28),
-                                                                                            _mm256_sqrt_pd(dn2))));
-        vi = _mm_add_epi32(vi, step);
+        _mm256_storeu_pd(&hmove[4 * b], _mm256_add_pd(_mm256_sqrt_pd(dx2), _mm256_mul_pd(_mm256_loadu_pd(nb + 28),
+                                                                                       _mm256_sqrt_pd(dn2))));
     }
-    t = _mm256_movemask_pd(any);
 #else
-    for (int i = 0; i < n; i++) {
-        const double *nb = &d->nbuild[(size_t)(i / 4) * 32 + i % 4];
-        const double dn2 = v3_norm2(v3_sub(d->geo[i].n, v3(nb[0], nb[4], nb[8])));
-        const double dx2 = v3_norm2(v3_sub(d->geo[i].x, v3(nb[16], nb[20], nb[24])));
+    const dem_geo *const geo = d->geo;
+    const int i1 = 4 * b1 < n ? 4 * b1 : n;
+    for (int i = 4 * b0; i < i1; i++) {
+        const double *nb = &nbuild[(size_t)(i / 4) * 32 + i % 4];
+        const double dn2 = v3_norm2(v3_sub(geo[i].n, v3(nb[0], nb[4], nb[8])));
+        const double dx2 = v3_norm2(v3_sub(geo[i].x, v3(nb[16], nb[20], nb[24])));
         t |= dn2 > nb[12];
-        d->hmove[i] = sqrt(dx2) + nb[28] * sqrt(dn2);
+        hmove[i] = sqrt(dx2) + nb[28] * sqrt(dn2);
     }
 #endif
-    return t != 0;
+    if (t) d->blk[bi].rebuild = 1;
 }
 
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
     if (world_changes(d) != 0) return -1;
-    if (!d->need_rebuild && d->np > 0 && list_moved(d)) d->need_rebuild = 1;
+    if (d->np > 0 && d->nbuild_n != d->n) d->need_rebuild = 1; /* (the tilt budget: moved_block) */
     if (d->need_rebuild && (sort_floes(d) != 0 || build_list(d) != 0)) return -1;
     if (blocks_reserve(d, d->n) != 0) return -1;
 #ifdef _OPENMP
@@ -2014,12 +2019,18 @@ int dem_step(dem *d)
         d->e0 = sum_energy(d, &e);
         d->e0_set = 1;
 #pragma omp parallel for schedule(static) if (n > 512)
-        for (int bi = 0; bi < nb; bi++) pass_block(d, bi, pre);
+        for (int bi = 0; bi < nb; bi++) {
+            pass_block(d, bi, pre);
+            moved_block(d, bi);
+        }
         free(pre);
         for (int p = 0; p < np; p++) d->blk[0].touch += d->ptouch[p] & DEM_PAIR_TOUCH;
     } else {
 #pragma omp parallel for schedule(static) if (n > 512)
-        for (int bi = 0; bi < nb; bi++) pass_block(d, bi, NULL);
+        for (int bi = 0; bi < nb; bi++) {
+            pass_block(d, bi, NULL);
+            moved_block(d, bi);
+        }
     }
     double t2 = ij_wtime(), t3 = t2; /* (no separate integration phase any more) */
 
