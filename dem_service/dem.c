@@ -1926,12 +1926,16 @@ static void moved_block(dem *d, int bi)
     int t = 0;
 #ifdef DEM_LIST_AVX2
     const double *G = (const double *)d->geo;
-    for (int b = b0; b < b1; b++) {
+    const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
+    __m128i vi = _mm_mullo_epi32(_mm_add_epi32(_mm_set1_epi32(4 * b0), _mm_setr_epi32(0, 1, 2, 3)),
+                                 _mm_set1_epi32(DEM_GEO_STRIDE));
+    for (int b = b0; b < b1; b++, vi = _mm_add_epi32(vi, step)) {
         const double *nb = &nbuild[(size_t)b * 32];
-        const __m128i f4 = _mm_add_epi32(_mm_set1_epi32(4 * b), _mm_setr_epi32(0, 1, 2, 3));
         /* lanes past n read floe 0 (their limit is INFINITY) */
-        const __m128i vk = _mm_mullo_epi32(4 * b + 4 <= n ? f4 : _mm_and_si128(f4, _mm_cmplt_epi32(f4, _mm_set1_epi32(n))),
-                                           _mm_set1_epi32(DEM_GEO_STRIDE));
+        const __m128i vk =
+            4 * b + 4 <= n ? vi
+                           : _mm_and_si128(vi, _mm_cmplt_epi32(_mm_setr_epi32(4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3),
+                                                               _mm_set1_epi32(n)));
         const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N, vk, 8), _mm256_loadu_pd(nb));
         const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 1, vk, 8), _mm256_loadu_pd(nb + 4));
         const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 2, vk, 8), _mm256_loadu_pd(nb + 8));
