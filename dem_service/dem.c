@@ -157,6 +157,7 @@ static int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_q
     d->tf[i] = z;
     for (int k = 0; k < DEM_F_NKIND; k++) d->fk[(size_t)i * DEM_F_NKIND + k] = z;
     d->hbed[i] = d->hbar[i] = d->hwl[i] = d->hwr[i] = d->hup[i] = z;
+    d->wnear[i] = 0;
     for (int s = 0; s < DEM_NPSLOT; s++) {
         d->pslot_k[(size_t)i * DEM_NPSLOT + s] = -1;
         d->pslot_h[(size_t)i * DEM_NPSLOT + s] = d->pslot_f[(size_t)i * DEM_NPSLOT + s] = z;

@@ -709,11 +709,14 @@ static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, d
     ij_vec3 *fk = a->fk;
     const double rw = d->rho_w, g = d->g;
     double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
-    fk[DEM_F_BUOYANCY] = v3(0, 0, fb);
-    fk[DEM_F_PRESSURE] = v3(fpr, 0, 0);
-    fk[DEM_F_POROUS] = v3(fs, 0, 0);
-    fk[DEM_F_DRAG] = v3(0, 0, 0);
-    fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
+    /* only the components that are not zero: the caller (gather_floe in
+     * dem.c) has zeroed the floe's fk entries of every kind but the
+     * contacts before dem_floe_walls and dem_fluid, and no one else writes
+     * these kinds (the drag: water_drag, after this) */
+    fk[DEM_F_BUOYANCY].z = fb;
+    fk[DEM_F_PRESSURE].x = fpr;
+    fk[DEM_F_POROUS].x = fs;
+    fk[DEM_F_GRAVITY].z = -d->mass[i] * g;
     double x = fpr + fs;
     a->ff = v3(x, 0, fb);
     *fx = x;
@@ -756,10 +759,14 @@ static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, do
 
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
  * water drag (eq 6) on exposed ones. Writes floe i only. Buoyancy, slope
- * pressure and seepage act at the centre of buoyancy, drag at the centre. */
+ * pressure and seepage act at the centre of buoyancy, drag at the centre.
+ * Called by gather_floe (dem.c) right after dem_floe_walls, which leaves
+ * the floe's half height in a->zext, and with a->fk's entries of the
+ * water's kinds zeroed (fluid_forces writes only the nonzero parts). */
 void dem_fluid(dem *d, int i, double H, double U, double fp, double S, dem_floe_acc *a)
 {
-    double C0 = H - d->x[i].z, hz = vertical_extent(d, i, S), fx, fz;
+    /* vertical_extent from a->zext: the same expression (R1 sqrt(1 - n_z^2) + R2) + |S| R_out */
+    double C0 = H - d->x[i].z, hz = a->zext + fabs(S) * d->rout[i], fx, fz;
     if (!(C0 >= hz) && !(C0 <= -hz)) {
         fluid_partial(d, i, C0, U, fp, S, a);
         return;

@@ -88,6 +88,8 @@ typedef struct {
     double eel, eelt;               /* J, stored normal / tangential energy (walls + half of pairs) */
     double ovl;                     /* m, largest overlap */
     double vsub;                    /* m^3, submerged volume */
+    double zext;                    /* m, R1 sqrt(1 - n_z^2) + R2, the floe's half height:
+                                     * set by dem_floe_walls, read by dem_fluid */
 } dem_floe_acc;
 
 /* The floe pass's sums over one block of DEM_BLOCK consecutive floes, in
@@ -153,6 +155,8 @@ struct dem {
     ij_vec3 *xbuild;               /* position at the last list build */
     dem_water *wat;                /* water at the centre (valid unless water_stale) */
     unsigned char *held, *exposed;
+    unsigned char *wnear;          /* 1: a plane wall's spring (hwr, hwl, hup, hbar) may be nonzero
+                                    * (the floe was within reach of one at its last evaluation) */
     /* the floe pass's sums, per block of DEM_BLOCK floes (fixed blocks, summed
      * in block order: the same bits for any thread count) */
     dem_block *blk;
@@ -323,6 +327,6 @@ void dem_water_prepare(dem *d);
     FK(fk, DEM_F_NKIND); F(hbed); F(hbar); F(hwl); F(hwr); F(hup);                            \
     FK(pslot_k, DEM_NPSLOT); FK(pslot_h, DEM_NPSLOT); FK(pslot_f, DEM_NPSLOT);                \
     FK(pslot_x, DEM_NPSLOT);                                                                  \
-    F(xbuild); F(wat); F(held); F(exposed);
+    F(xbuild); F(wat); F(held); F(exposed); F(wnear);
 
 #endif

@@ -1156,7 +1156,8 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
      * (gzmax[cell] <= bed_zmax): most floes stop at this first test */
     {
         const double nz = d->ez[i].z, q1 = 1.0 - nz * nz; /* q1 > 0 ? q1 : 0: fmax(0, q1) without libm */
-        const double zlow = c.z - (d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i]);
+        const double ext = d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i], zlow = c.z - ext;
+        a->zext = ext; /* for dem_fluid */
         if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow, a);
         else d->hbed[i] = v3(0, 0, 0);
     }
@@ -1180,13 +1181,17 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
     const double dwr = c.y - yr, dwl = yl - c.y, dup = c.x - d->wall_xup;
     const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
     if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
-        const ij_vec3 z = v3(0, 0, 0); /* four stores each (not a chain: no reloads) */
-        d->hwr[i] = z;
-        d->hwl[i] = z;
-        d->hup[i] = z;
-        d->hbar[i] = z;
+        if (d->wnear[i]) { /* (else they are zero already) */
+            const ij_vec3 z = v3(0, 0, 0); /* four stores each (not a chain: no reloads) */
+            d->hwr[i] = z;
+            d->hwl[i] = z;
+            d->hup[i] = z;
+            d->hbar[i] = z;
+            d->wnear[i] = 0;
+        }
     } else {
         floe_walls_near(d, i, dwr, dwl, dup, dbar, yr, yl, a);
+        d->wnear[i] = 1;
     }
 
     /* piers: vertical cylinders, core disk to axis minus (R2 + pier radius).
@@ -1195,11 +1200,15 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
     if (d->P.npiers > 0) floe_piers(d, i, a);
 }
 
-/* Bed, side walls, barrier and piers acting on floe i (writes only floe i).
+/* Bed, side walls, barrier and piers acting on floe i (writes only floe i;
+ * and a->zext, the floe's half height, which dem_fluid reads next).
  * The common case, no channel, no piers and out of reach of the four plane
  * walls, without calls but the bed's (last: a tail call), so it needs no
  * frame; the rest by floe_walls_all, the same sequence (results the same
- * bits either way: the walls out of reach only reset their springs). */
+ * bits either way: the walls out of reach only reset their springs, and
+ * only when wnear[i] says they may be nonzero: a spring is set only
+ * within reach, by floe_walls_near, which sets wnear[i]; floes start
+ * with zero springs and wnear[i] = 0). */
 void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
 {
     if (d->ch || d->P.npiers > 0) {
@@ -1210,20 +1219,16 @@ void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
     const double rout = d->rout[i];
     const double dwr = c.y - d->wall_yr, dwl = d->wall_yl - c.y, dup = c.x - d->wall_xup;
     const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
-    if (!(!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout))) {
-        floe_walls_all(d, i, a);
+    if (!(!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) || d->wnear[i]) {
+        floe_walls_all(d, i, a); /* (wnear: it resets the springs) */
         return;
     }
-    const ij_vec3 z = v3(0, 0, 0);
-    d->hwr[i] = z;
-    d->hwl[i] = z;
-    d->hup[i] = z;
-    d->hbar[i] = z;
     /* bed: as in floe_walls_all */
     const double nz = d->ez[i].z, q1 = 1.0 - nz * nz;
-    const double zlow = c.z - (d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i]);
+    const double ext = d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i], zlow = c.z - ext;
+    a->zext = ext;
     if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow, a);
-    else d->hbed[i] = z;
+    else d->hbed[i] = v3(0, 0, 0);
 }
 
 /* Bed elevation under (x, y) from the binned triangles (pier bases). 0 if none. */
