@@ -47,6 +47,11 @@ void dem_water_prepare(dem *d)
         u = f->stage[k] == f->stage[0] && f->velocity[k] == f->velocity[0] &&
             f->porous_force[k] == f->porous_force[0] && f->slope[k] == f->slope[0];
     d->water_uniform = u;
+    /* one block for dem_water_at (no pointer per array to load) */
+    d->water0[0] = d->nsec > 0 ? f->stage[0] : 0.0;
+    d->water0[1] = d->nsec > 0 ? f->velocity[0] : 0.0;
+    d->water0[2] = d->nsec > 0 ? f->porous_force[0] : 0.0;
+    d->water0[3] = d->nsec > 0 ? f->slope[0] : 0.0;
 }
 
 /* The water at chainage x: linear between the two sections around x,
@@ -82,18 +87,18 @@ static __attribute__((noinline)) void water_interp(const dem *d, double x, doubl
 }
 
 /* The water at chainage x (water_interp); when every section is the same
- * (water_uniform), section 0's values: the same bits, a + w (a - a) = a. */
+ * (water_uniform), section 0's values: the same bits, a + w (a - a) = a
+ * (from their copy water0: every change of the flow calls dem_water_prepare). */
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S)
 {
     if (!d->water_uniform) {
         water_interp(d, x, H, U, fp, S);
         return;
     }
-    const ij_flow_sections *f = &d->flow;
-    *H = f->stage[0];
-    *U = f->velocity[0];
-    *fp = f->porous_force[0];
-    *S = f->slope[0];
+    *H = d->water0[0];
+    *U = d->water0[1];
+    *fp = d->water0[2];
+    *S = d->water0[3];
 }
 
 /* Gauss-Legendre nodes on [0, 1] (Newton on P_n). */

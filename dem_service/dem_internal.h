@@ -238,6 +238,8 @@ struct dem {
     double *sec_drag;              /* window impulse of the ice on the water, N s */
     int water_uniform;             /* every section has the same stage, velocity, porous force
                                       and slope (dem_water_prepare): dem_water_at needs no index */
+    double water0[4];              /* section 0's stage, velocity, porous force, slope (copied by
+                                      dem_water_prepare): dem_water_at's values when water_uniform */
 
     /* structure */
     int barrier_on;

@@ -695,17 +695,18 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
     }
     h = h + vt * (-kt * dt);
     bed_v4 F;
-    const double h2 = BED_DOT(h, h);
+    double h2 = BED_DOT(h, h);
     if (h2 > cap * cap) { /* sliding: Coulomb */
         h = h * (cap / sqrt(h2));
         F = h;
-    } else {
+        h2 = BED_DOT(h, h);
+    } else { /* (h kept: its |h|^2 is h2, dem_tangential's v3_norm2(h) below) */
         F = h + vt * (-ct);
         const double F2 = BED_DOT(F, F);
         if (F2 > cap * cap && F2 > 0) F = F * (cap / sqrt(F2));
     }
     BED_S3(d->hbed[i], h);
-    const double e_t = kt > 0 ? 0.5 * BED_DOT(h, h) / kt : 0.0;
+    const double e_t = kt > 0 ? 0.5 * h2 / kt : 0.0;
     const bed_v4 t_t = BED_CROSS(r, F);
     if (o) {
         o->touching = 1;
