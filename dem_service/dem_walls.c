@@ -5,6 +5,9 @@
 
 #include <math.h>
 #include <stdlib.h>
+#ifdef __AVX__
+#include <immintrin.h>
+#endif
 #ifdef DEM_BED_CHECK
 #include <stdio.h>
 #endif
@@ -630,6 +633,13 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
  * sums and BED_CROSS keep it apart from lanes 0-2 (a 0 there would be built
  * by a vmovq register move, which valgrind 3.19 cannot decode). */
 #define BED_L3(p) ((bed_v4){(p).x, (p).y, (p).z, (p).z})
+/* the same from memory in one masked load with AVX (lane 3 then 0; it is
+ * never read back either way: the same bits in lanes 0-2); p an lvalue */
+#ifdef __AVX__
+#define BED_LD3(p) ((bed_v4)_mm256_maskload_pd(&(p).x, (__m256i)(bed_m4){-1, -1, -1, 0}))
+#else
+#define BED_LD3(p) BED_L3(p)
+#endif
 #define BED_S3(p, v)                                                                                      \
     do {                                                                                                  \
         const bed_v4 s_ = (v);                                                                            \
@@ -664,7 +674,7 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
                                                                double Xa, double Xb, double Xn, double dmax,
                                                                double cn, dem_contact_out *o, dem_floe_acc *a)
 {
-    const bed_v4 N = BED_L3(*Np), ex = BED_L3(d->ex[i]), ey = BED_L3(d->ey[i]);
+    const bed_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i], kn = d->P.kn, mu = d->P.mu_bed;
     const double ct = cn * d->sqrt_kt_ratio;
     const double iS = 1.0 / S;
@@ -680,9 +690,9 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
 
     /* tangential spring at the point, normal N (dem_tangential: the law of the pairs) */
     const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt, cap = mu * Nsum;
-    const bed_v4 vrel = BED_L3(d->v[i]) + BED_CROSS(BED_L3(d->ww[i]), r);
+    const bed_v4 vrel = BED_LD3(d->v[i]) + BED_CROSS(BED_LD3(d->ww[i]), r);
     const bed_v4 vt = vrel + N * (-BED_DOT(vrel, N));
-    bed_v4 h = BED_L3(d->hbed[i]);
+    bed_v4 h = BED_LD3(d->hbed[i]);
     const double hm2 = BED_DOT(h, h), hn = BED_DOT(h, N);
     /* rotate the stored spring into the current tangent plane, keeping its
      * length (nothing to do when it lies in the plane, hn = 0: h - 0 N
@@ -717,19 +727,19 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
         BED_S3(o->t_el, t_el);
         BED_S3(o->t_damp, t_damp);
         BED_S3(o->t_t, t_t);
-        BED_S3(o->point, BED_L3(d->x[i]) + r);
+        BED_S3(o->point, BED_LD3(d->x[i]) + r);
         o->e_el = e_el;
         o->e_t = e_t;
     }
     if (a) { /* add_out of the record */
-        BED_S3(a->fe, BED_L3(a->fe) + f_el);
-        BED_S3(a->fd, BED_L3(a->fd) + f_damp);
-        BED_S3(a->ft, BED_L3(a->ft) + F);
-        BED_S3(a->te, BED_L3(a->te) + t_el);
-        BED_S3(a->td, BED_L3(a->td) + t_damp);
-        BED_S3(a->tt, BED_L3(a->tt) + t_t);
+        BED_S3(a->fe, BED_LD3(a->fe) + f_el);
+        BED_S3(a->fd, BED_LD3(a->fd) + f_damp);
+        BED_S3(a->ft, BED_LD3(a->ft) + F);
+        BED_S3(a->te, BED_LD3(a->te) + t_el);
+        BED_S3(a->td, BED_LD3(a->td) + t_damp);
+        BED_S3(a->tt, BED_LD3(a->tt) + t_t);
         ij_vec3 *fk = &a->fk[DEM_F_BED];
-        BED_S3(*fk, BED_L3(*fk) + ((f_el + f_damp) + F));
+        BED_S3(*fk, BED_LD3(*fk) + ((f_el + f_damp) + F));
         a->eel += e_el;
         a->eelt += e_t;
         if (dmax > a->ovl) a->ovl = dmax;
@@ -799,18 +809,20 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
  * when the floe is tilted (low: rho > 1e-3 R; else it is no sample). The
  * same sums as plane_law up to round-off. Returns 0, having changed
  * nothing, when a condition fails (then plane_law). */
-static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_vec3 N, double sc, double ax,
-                                                              double ay, double rho, int low, dem_contact_out *o,
-                                                              dem_floe_acc *a)
+static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, const ij_vec3 *Np, double sc,
+                                                              double ax, double ay, double rho, int low,
+                                                              dem_contact_out *o, dem_floe_acc *a)
 {
     if (!(sc > rho)) return 0;
-    const ij_vec3 ex = d->ex[i], ey = d->ey[i], va = d->v[i], wa = d->ww[i];
+    /* (the vec3 as 4-lane vectors: the operations of v3_cross and v3_dot per
+     * lane, the same bits, with fewer registers) */
+    const bed_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i], kn = d->P.kn;
     const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
-    const ij_vec3 nw = v3_cross(N, wa);
-    const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
+    const bed_v4 nw = BED_CROSS(N, BED_LD3(d->ww[i]));
+    const double pa = R * BED_DOT(ex, nw), pb = R * BED_DOT(ey, nw);
     /* q at (a, b): k_n (sc - a ax - b ay) - c_n (vn + a pa + b pb) */
-    const double q0 = kn * sc - cn * v3_dot(va, N), qx = kn * ax + cn * pa, qy = kn * ay + cn * pb;
+    const double q0 = kn * sc - cn * BED_DOT(BED_LD3(d->v[i]), N), qx = kn * ax + cn * pa, qy = kn * ay + cn * pb;
     if (!(q0 > 0 && q0 * q0 > qx * qx + qy * qy)) return 0;
     /* the hexagon (centre + 6 rim points): with P = ax qx + ay qy,
      * sum del = 7 sc, sum del^2 = 7 sc^2 + 3 rho^2, sum del^3 = sc (7 sc^2 + 9 rho^2),
@@ -844,7 +856,7 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, ij_
         const double m1 = fabs(ax), m2 = fabs(t1), m3 = fabs(t2), m12 = m1 > m2 ? m1 : m2;
         dmax = sc + (m12 > m3 ? m12 : m3);
     }
-    plane_finish(d, i, &N, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o, a);
+    plane_finish(d, i, Np, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o, a);
     return 1;
 }
 
@@ -874,10 +886,10 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
                                                                    dem_contact_out *o, dem_floe_acc *a,
                                                                    const int vec)
 {
-    const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
+    const bed_v4 N4 = BED_LD3(P->n), ex4 = BED_LD3(d->ex[i]), ey4 = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i];
-    const double hc = v3_dot(v3_sub(c, P->o), N);
-    const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N);
+    const double hc = BED_DOT(BED_LD3(d->x[i]) - BED_LD3(P->o), N4); /* v3_dot(v3_sub(c, P->o), N) */
+    const double ax = R * BED_DOT(ex4, N4), ay = R * BED_DOT(ey4, N4);
     /* every sample is at |h| <= |hc| + R |(a ex + b ey).N| <= |hc| + sqrt(ax^2 + ay^2) (<= |hc| + R) */
     const double rho = sqrt(ax * ax + ay * ay);
     if (!(fabs(hc) + R <= P->hlim) && !(fabs(hc) + rho <= P->hlim)) return 0;
@@ -890,7 +902,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
      * (overlap <= 0) gets dl = 0 and adds exact zeros to every sum below. */
     const double s3 = 0.86602540378443865, sc = s - hc;
     const int low = rho > 1e-3 * R;
-    if (plane_closed(d, i, N, sc, ax, ay, rho, low, o, a)) return 1;
+    if (plane_closed(d, i, &P->n, sc, ax, ay, rho, low, o, a)) return 1;
     if (!vec) return 2;
     const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
     const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
@@ -898,7 +910,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
     bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
     bed_v4 del1 = BED_B4(sc) - (A1 * BED_B4(ax) + B1 * BED_B4(ay));
     del1[3] = low ? sc + rho : -1.0;
-    return plane_law(d, i, N, &del0, &del1, ua, ub, o);
+    return plane_law(d, i, P->n, &del0, &del1, ua, ub, o);
 }
 
 /* Floe i centred in a planar cell (plane P) whose floe neighbourhood is not
@@ -1100,42 +1112,21 @@ __attribute__((noinline)) static void bed_plane_vec(dem *d, int i, const dem_bed
 }
 #endif
 
-/* The bed acting on floe i, its lowest point at zlow within reach of
- * bed_zmax (out of line: the contact record and the calls stay out of the
- * common path of dem_floe_walls) */
-__attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow, dem_floe_acc *a)
+/* floe_bed's other paths (and every path in the validation build): the
+ * cells of the samples, the search; cell: the centre's (in the grid, the
+ * floe within reach of its gzmax), pl its gplane */
+__attribute__((noinline)) static void floe_bed_other(dem *d, int i, long cell, int pl, dem_floe_acc *a)
 {
-    const ij_vec3 c = d->x[i];
-    long cell = bed_cell(d, c.x, c.y);
-    if (!(cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin)) {
-        d->hbed[i] = v3(0, 0, 0);
-        return;
-    }
     dem_contact_out o;
-    int pl = d->gplane[cell];
 #ifdef DEM_BED_CHECK
     ij_vec3 h0 = d->hbed[i];
     dem_contact_out o2;
     bed_search_contact(d, i, cell, &o2, 0);
     ij_vec3 h2 = d->hbed[i];
     d->hbed[i] = h0;
-#endif
-    /* a plane for floes: bed_plane_contact (inline; in the normal build its
-     * record stays in registers: its address is not passed on); a planar
-     * cell: its samples' cells checked (bed_cells_contact); else, or when
-     * these decline, the search */
-#ifdef DEM_BED_CHECK
     const int plane_in_chain = 1; /* one record for all paths, for bed_check */
 #else
-    const int plane_in_chain = 0;
-    if (pl >= 0 && d->r1[i] <= d->bed_rmax) {
-        const int r = bed_plane_contact(d, i, &d->bpl[pl], NULL, a, 0);
-        if (r == 1) return; /* added to a */
-        if (r == 2) {
-            bed_plane_vec(d, i, &d->bpl[pl], a);
-            return;
-        }
-    }
+    const int plane_in_chain = 0; /* (floe_bed_plane took the plane) */
 #endif
     if (!(plane_in_chain && pl >= 0 && d->r1[i] <= d->bed_rmax && bed_plane_contact(d, i, &d->bpl[pl], &o, NULL, 1)) &&
         !(pl != -1 && bed_cells_contact(d, i, &d->bpl[pl >= 0 ? pl : -2 - pl], &o)))
@@ -1144,6 +1135,47 @@ __attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow, dem_f
     bed_check(d, i, &o, &o2, d->hbed[i], h2);
 #endif
     add_out(a, &o, DEM_F_BED);
+}
+
+#ifndef DEM_BED_CHECK
+/* floe_bed on a plane for floes: bed_plane_contact inline, its record in
+ * registers (its address is not passed on), in a function of its own
+ * without the other paths' record and calls (the frame they need), and
+ * ending in tail calls: bed_plane_vec when the closed form declines,
+ * floe_bed_other when the plane does */
+__attribute__((noinline)) static void floe_bed_plane(dem *d, int i, long cell, int pl, dem_floe_acc *a)
+{
+    const int r = bed_plane_contact(d, i, &d->bpl[pl], NULL, a, 0);
+    if (r == 1) return; /* added to a */
+    if (r == 2) {
+        bed_plane_vec(d, i, &d->bpl[pl], a);
+        return;
+    }
+    floe_bed_other(d, i, cell, pl, a);
+}
+#endif
+
+/* The bed acting on floe i, its lowest point at zlow within reach of
+ * bed_zmax (out of line: the contact record and the calls stay out of the
+ * common path of dem_floe_walls): a plane for floes by floe_bed_plane; a
+ * planar cell: its samples' cells checked (bed_cells_contact); else, or
+ * when these decline, the search (floe_bed_other) */
+__attribute__((noinline)) static void floe_bed(dem *d, int i, double zlow, dem_floe_acc *a)
+{
+    const ij_vec3 c = d->x[i];
+    long cell = bed_cell(d, c.x, c.y);
+    if (!(cell >= 0 && zlow <= d->gzmax[cell] + d->P.skin)) {
+        d->hbed[i] = v3(0, 0, 0);
+        return;
+    }
+    int pl = d->gplane[cell];
+#ifndef DEM_BED_CHECK
+    if (pl >= 0 && d->r1[i] <= d->bed_rmax) {
+        floe_bed_plane(d, i, cell, pl, a);
+        return;
+    }
+#endif
+    floe_bed_other(d, i, cell, pl, a);
 }
 
 /* Bed, side walls, barrier and piers acting on floe i, every case
