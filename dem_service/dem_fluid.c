@@ -329,6 +329,13 @@ static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
  * missing ones of zero length (their regime is full or dry and they add
  * exact zeros). */
 #define FL_B4(x) ((fl_v4){(x), (x), (x), (x)})
+/* a vec3 (an lvalue) as a 4-lane vector, lane 3 not read back (0 with AVX:
+ * one masked load) */
+#ifdef __AVX__
+#define FL_LD3(p) ((fl_v4)_mm256_maskload_pd(&(p).x, (__m256i)(fl_m4){-1, -1, -1, 0}))
+#else
+#define FL_LD3(p) ((fl_v4){(p).x, (p).y, (p).z, (p).z})
+#endif
 #define FL_SEL(m, a, b) ((fl_v4)(((fl_m4)(a) & (m)) | ((fl_m4)(b) & ~(m))))
 #define FL_ABS(x) ((fl_v4)((fl_m4)(x) & (fl_m4){0x7fffffffffffffffLL, 0x7fffffffffffffffLL, \
                                                0x7fffffffffffffffLL, 0x7fffffffffffffffLL}))
@@ -603,7 +610,12 @@ static inline __attribute__((always_inline)) int submerged_level(const dem *d, i
         return 1;
     }
     double iv = 1.0 / V, su = Mug * w.ian * iv, sn = (w.mu > 0 ? Mn : -Mn) * iv;
-    *arm = v3_add(v3_add(v3_scale(d->ex[i], su * w.A), v3_scale(d->ey[i], su * w.B)), v3_scale(d->ez[i], sn));
+    /* ex (su A) + ey (su B) + ez sn, the operations of v3_scale and v3_add
+     * per lane (the same bits), the axes loaded again as vectors (not kept
+     * in registers from frame_set) */
+    const fl_v4 am = (FL_LD3(d->ex[i]) * FL_B4(su * w.A) + FL_LD3(d->ey[i]) * FL_B4(su * w.B)) +
+                     FL_LD3(d->ez[i]) * FL_B4(sn);
+    *arm = v3(am[0], am[1], am[2]);
     *Vs = V;
     return 1;
 }
