@@ -225,6 +225,7 @@ struct dem {
     double pier_box[4];            /* m, x0 x1 y0 y1 of the pier axes grown by the largest pier radius */
     double bed_zmax;               /* m, max of gzmax (-inf without a bed): the floes' first bed test */
     double wall_yr, wall_yl, wall_xup; /* m, side walls (no channel) and upstream end; +-inf: absent */
+    int walls_general;             /* a channel or piers (dem_bed_build): dem_floe_walls' every-case path */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;

@@ -329,6 +329,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
     d->wall_yr = flat_walls ? d->wall_ymin : -INFINITY;
     d->wall_yl = flat_walls ? d->wall_ymax : INFINITY;
     d->wall_xup = d->nsec > 1 ? d->sx[0] : -INFINITY;
+    d->walls_general = d->ch != NULL || d->P.npiers > 0;
     d->ntri = ntri;
     d->bed_zmax = -INFINITY;
     if (ntri <= 0) return 0;
@@ -1244,7 +1245,7 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
  * with zero springs and wnear[i] = 0). */
 void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
 {
-    if (d->ch || d->P.npiers > 0) {
+    if (d->walls_general) { /* a channel or piers */
         floe_walls_all(d, i, a);
         return;
     }
@@ -1252,7 +1253,12 @@ void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
     const double rout = d->rout[i];
     const double dwr = c.y - d->wall_yr, dwl = d->wall_yl - c.y, dup = c.x - d->wall_xup;
     const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
-    if (!(!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) || d->wnear[i]) {
+    /* out of reach of all four (floe_walls_all's test) when their least
+     * distance is (minsd each: a NaN distance may drop out of the minimum,
+     * and floe_walls_all counts it out of reach too; dwr and dwl are NaN
+     * together, as are dup and dbar) */
+    const double m01 = dwr < dwl ? dwr : dwl, m23 = dup < dbar ? dup : dbar, dmin = m01 < m23 ? m01 : m23;
+    if (!(dmin >= rout) || d->wnear[i]) {
         floe_walls_all(d, i, a); /* (wnear: it resets the springs) */
         return;
     }
