@@ -47,6 +47,11 @@ void dem_water_prepare(dem *d)
         u = f->stage[k] == f->stage[0] && f->velocity[k] == f->velocity[0] &&
             f->porous_force[k] == f->porous_force[0] && f->slope[k] == f->slope[0];
     d->water_uniform = u;
+    /* one block for dem_water_at (no pointer per array to load) */
+    d->water0[0] = d->nsec > 0 ? f->stage[0] : 0.0;
+    d->water0[1] = d->nsec > 0 ? f->velocity[0] : 0.0;
+    d->water0[2] = d->nsec > 0 ? f->porous_force[0] : 0.0;
+    d->water0[3] = d->nsec > 0 ? f->slope[0] : 0.0;
 }
 
 /* The water at chainage x: linear between the two sections around x,
@@ -82,18 +87,18 @@ static __attribute__((noinline)) void water_interp(const dem *d, double x, doubl
 }
 
 /* The water at chainage x (water_interp); when every section is the same
- * (water_uniform), section 0's values: the same bits, a + w (a - a) = a. */
+ * (water_uniform), section 0's values: the same bits, a + w (a - a) = a
+ * (from their copy water0: every change of the flow calls dem_water_prepare). */
 void dem_water_at(const dem *d, double x, double *H, double *U, double *fp, double *S)
 {
     if (!d->water_uniform) {
         water_interp(d, x, H, U, fp, S);
         return;
     }
-    const ij_flow_sections *f = &d->flow;
-    *H = f->stage[0];
-    *U = f->velocity[0];
-    *fp = f->porous_force[0];
-    *S = f->slope[0];
+    *H = d->water0[0];
+    *U = d->water0[1];
+    *fp = d->water0[2];
+    *S = d->water0[3];
 }
 
 /* Gauss-Legendre nodes on [0, 1] (Newton on P_n). */
@@ -324,6 +329,13 @@ static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
  * missing ones of zero length (their regime is full or dry and they add
  * exact zeros). */
 #define FL_B4(x) ((fl_v4){(x), (x), (x), (x)})
+/* a vec3 (an lvalue) as a 4-lane vector, lane 3 not read back (0 with AVX:
+ * one masked load) */
+#ifdef __AVX__
+#define FL_LD3(p) ((fl_v4)_mm256_maskload_pd(&(p).x, (__m256i)(fl_m4){-1, -1, -1, 0}))
+#else
+#define FL_LD3(p) ((fl_v4){(p).x, (p).y, (p).z, (p).z})
+#endif
 #define FL_SEL(m, a, b) ((fl_v4)(((fl_m4)(a) & (m)) | ((fl_m4)(b) & ~(m))))
 #define FL_ABS(x) ((fl_v4)((fl_m4)(x) & (fl_m4){0x7fffffffffffffffLL, 0x7fffffffffffffffLL, \
                                                0x7fffffffffffffffLL, 0x7fffffffffffffffLL}))
@@ -598,7 +610,12 @@ static inline __attribute__((always_inline)) int submerged_level(const dem *d, i
         return 1;
     }
     double iv = 1.0 / V, su = Mug * w.ian * iv, sn = (w.mu > 0 ? Mn : -Mn) * iv;
-    *arm = v3_add(v3_add(v3_scale(d->ex[i], su * w.A), v3_scale(d->ey[i], su * w.B)), v3_scale(d->ez[i], sn));
+    /* ex (su A) + ey (su B) + ez sn, the operations of v3_scale and v3_add
+     * per lane (the same bits), the axes loaded again as vectors (not kept
+     * in registers from frame_set) */
+    const fl_v4 am = (FL_LD3(d->ex[i]) * FL_B4(su * w.A) + FL_LD3(d->ey[i]) * FL_B4(su * w.B)) +
+                     FL_LD3(d->ez[i]) * FL_B4(sn);
+    *arm = v3(am[0], am[1], am[2]);
     *Vs = V;
     return 1;
 }
@@ -709,11 +726,14 @@ static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, d
     ij_vec3 *fk = a->fk;
     const double rw = d->rho_w, g = d->g;
     double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
-    fk[DEM_F_BUOYANCY] = v3(0, 0, fb);
-    fk[DEM_F_PRESSURE] = v3(fpr, 0, 0);
-    fk[DEM_F_POROUS] = v3(fs, 0, 0);
-    fk[DEM_F_DRAG] = v3(0, 0, 0);
-    fk[DEM_F_GRAVITY] = v3(0, 0, -d->mass[i] * g);
+    /* only the components that are not zero: the caller (gather_floe in
+     * dem.c) has zeroed the floe's fk entries of every kind but the
+     * contacts before dem_floe_walls and dem_fluid, and no one else writes
+     * these kinds (the drag: water_drag, after this) */
+    fk[DEM_F_BUOYANCY].z = fb;
+    fk[DEM_F_PRESSURE].x = fpr;
+    fk[DEM_F_POROUS].x = fs;
+    fk[DEM_F_GRAVITY].z = -d->mass[i] * g;
     double x = fpr + fs;
     a->ff = v3(x, 0, fb);
     *fx = x;
@@ -756,10 +776,14 @@ static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, do
 
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
  * water drag (eq 6) on exposed ones. Writes floe i only. Buoyancy, slope
- * pressure and seepage act at the centre of buoyancy, drag at the centre. */
+ * pressure and seepage act at the centre of buoyancy, drag at the centre.
+ * Called by gather_floe (dem.c) right after dem_floe_walls, which leaves
+ * the floe's half height in a->zext, and with a->fk's entries of the
+ * water's kinds zeroed (fluid_forces writes only the nonzero parts). */
 void dem_fluid(dem *d, int i, double H, double U, double fp, double S, dem_floe_acc *a)
 {
-    double C0 = H - d->x[i].z, hz = vertical_extent(d, i, S), fx, fz;
+    /* vertical_extent from a->zext: the same expression (R1 sqrt(1 - n_z^2) + R2) + |S| R_out */
+    double C0 = H - d->x[i].z, hz = a->zext + fabs(S) * d->rout[i], fx, fz;
     if (!(C0 >= hz) && !(C0 <= -hz)) {
         fluid_partial(d, i, C0, U, fp, S, a);
         return;

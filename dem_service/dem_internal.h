@@ -88,6 +88,8 @@ typedef struct {
     double eel, eelt;               /* J, stored normal / tangential energy (walls + half of pairs) */
     double ovl;                     /* m, largest overlap */
     double vsub;                    /* m^3, submerged volume */
+    double zext;                    /* m, R1 sqrt(1 - n_z^2) + R2, the floe's half height:
+                                     * set by dem_floe_walls, read by dem_fluid */
 } dem_floe_acc;
 
 /* The floe pass's sums over one block of DEM_BLOCK consecutive floes, in
@@ -153,6 +155,8 @@ struct dem {
     ij_vec3 *xbuild;               /* position at the last list build */
     dem_water *wat;                /* water at the centre (valid unless water_stale) */
     unsigned char *held, *exposed;
+    unsigned char *wnear;          /* 1: a plane wall's spring (hwr, hwl, hup, hbar) may be nonzero
+                                    * (the floe was within reach of one at its last evaluation) */
     /* the floe pass's sums, per block of DEM_BLOCK floes (fixed blocks, summed
      * in block order: the same bits for any thread count) */
     dem_block *blk;
@@ -221,6 +225,7 @@ struct dem {
     double pier_box[4];            /* m, x0 x1 y0 y1 of the pier axes grown by the largest pier radius */
     double bed_zmax;               /* m, max of gzmax (-inf without a bed): the floes' first bed test */
     double wall_yr, wall_yl, wall_xup; /* m, side walls (no channel) and upstream end; +-inf: absent */
+    int walls_general;             /* a channel or piers (dem_bed_build): dem_floe_walls' every-case path */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;
@@ -234,6 +239,8 @@ struct dem {
     double *sec_drag;              /* window impulse of the ice on the water, N s */
     int water_uniform;             /* every section has the same stage, velocity, porous force
                                       and slope (dem_water_prepare): dem_water_at needs no index */
+    double water0[4];              /* section 0's stage, velocity, porous force, slope (copied by
+                                      dem_water_prepare): dem_water_at's values when water_uniform */
 
     /* structure */
     int barrier_on;
@@ -323,6 +330,6 @@ void dem_water_prepare(dem *d);
     FK(fk, DEM_F_NKIND); F(hbed); F(hbar); F(hwl); F(hwr); F(hup);                            \
     FK(pslot_k, DEM_NPSLOT); FK(pslot_h, DEM_NPSLOT); FK(pslot_f, DEM_NPSLOT);                \
     FK(pslot_x, DEM_NPSLOT);                                                                  \
-    F(xbuild); F(wat); F(held); F(exposed);
+    F(xbuild); F(wat); F(held); F(exposed); F(wnear);
 
 #endif
