@@ -1669,16 +1669,15 @@ static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const
     }
     /* 3. floe_water: the water at the new centres, rel and c2r2; uniform
      * water (d->water_uniform): dem_water_at's values are section 0's for
-     * every x, stored here for the four without the four calls */
+     * every x (d->water0), stored here for the four without the four calls */
     _Static_assert(sizeof(dem_water) == 4 * sizeof(double) && offsetof(dem_water, U) == sizeof(double) &&
                        offsetof(dem_water, fp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double),
                    "dem_water: H, U, fp, S as 4 consecutive doubles");
     v4d U;
-    if (d->water_uniform) {
-        const ij_flow_sections *fs = &d->flow;
-        const __m256d wv = _mm256_setr_pd(fs->stage[0], fs->velocity[0], fs->porous_force[0], fs->slope[0]);
+    if (d->water_uniform) { /* (water0: H, U, fp, S, as dem_water_at returns them) */
+        const __m256d wv = _mm256_loadu_pd(d->water0);
         for (int l = 0; l < 4; l++) _mm256_storeu_pd(&d->wat[i + l].H, wv);
-        U = bc4(fs->velocity[0]);
+        U = bc4(d->water0[1]);
     } else {
         for (int l = 0; l < 4; l++) {
             dem_water *wa = &d->wat[i + l];
