@@ -662,32 +662,37 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
     })
 
 /* The end of the planar force law (plane_law, plane_closed): from the
- * sums over the samples (S = sum del, D2 = sum del^2, D3 = sum del^3,
- * D2a, D2b = sum del^2 (a, b), Q = sum del max(q, 0), Qa, Qb = the same
- * times (a, b), Qh = times (R2 - del); the tangential point's weights wtot,
- * Xa, Xb, Xn), the largest overlap dmax > 0 and c_n: the record o as
+ * sums over the samples (S = sum del; in 4-lane vectors U = (D2, D2a, D2b,
+ * D3): D2 = sum del^2, D2a, D2b = sum del^2 (a, b), D3 = sum del^3; W = (Q,
+ * Qa, Qb, Qh): Q = sum del max(q, 0), Qa, Qb = the same times (a, b), Qh =
+ * times (R2 - del); X = (wtot, Xa, Xb, Xn): the tangential point's
+ * weights), the largest overlap dmax > 0 and c_n: the record o as
  * bed_plane_contact says (o not NULL) and what add_out adds of it to a
  * (a not NULL); the tangential spring hbed[i] by the law of dem_tangential
  * (dem_force.h), written out with the vec3 as 4-lane vectors. */
 static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, const ij_vec3 *Np, double S,
-                                                               double D2, double D3, double D2a, double D2b,
-                                                               double Q, double Qa, double Qb, double wtot,
-                                                               double Xa, double Xb, double Xn, double dmax,
-                                                               double cn, dem_contact_out *o, dem_floe_acc *a)
+                                                               const bed_v4 *Up, const bed_v4 *Wp,
+                                                               const bed_v4 *Xp, double dmax, double cn,
+                                                               dem_contact_out *o, dem_floe_acc *a)
 {
     const bed_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i], kn = d->P.kn, mu = d->P.mu_bed;
     const double ct = cn * d->sqrt_kt_ratio;
     const double iS = 1.0 / S;
-    const double Fe = kn * D2 * iS, Nsum = Q * iS, Fd = Nsum - Fe;
-    const double Ae = kn * D2a * iS, Be = kn * D2b * iS, Ad = Qa * iS - Ae, Bd = Qb * iS - Be;
-    const double e_el = 0.5 * (kn * D3 * iS);
-    const bed_v4 f_el = N * Fe, f_damp = N * Fd;
-    const bed_v4 t_el = BED_CROSS(ex * (R * Ae) + ey * (R * Be), N);
-    const bed_v4 t_damp = BED_CROSS(ex * (R * Ad) + ey * (R * Bd), N);
-    /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted */
-    const double iw = 1.0 / wtot;
-    const bed_v4 r = (ex * (R * Xa * iw) + ey * (R * Xb * iw)) + N * (-0.5 * (s + Xn * iw));
+    /* lanes: M = k_n (D2, D2a, D2b, D3) / S = (Fe, Ae, Be, 2 e_el),
+     * Wq = (Q, Qa, Qb, .) / S, Dd = Wq - M = (Fd, Ad, Bd, .): per lane the
+     * operations of the scalar form (kn * D2 * iS, Qa * iS - Ae, ...) */
+    const bed_v4 M = (*Up * BED_B4(kn)) * BED_B4(iS), Wq = *Wp * BED_B4(iS), Dd = Wq - M;
+    const double Nsum = Wq[0], e_el = 0.5 * M[3];
+    const bed_v4 f_el = N * M[0], f_damp = N * Dd[0];
+    const bed_v4 RM = M * BED_B4(R), RD = Dd * BED_B4(R); /* R Ae, R Be; R Ad, R Bd */
+    const bed_v4 t_el = BED_CROSS(ex * RM[1] + ey * RM[2], N);
+    const bed_v4 t_damp = BED_CROSS(ex * RD[1] + ey * RD[2], N);
+    /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted
+     * (X = wtot, Xa, Xb, Xn: RX = (R Xa, R Xb, Xn) / wtot in lanes 1-3) */
+    const double iw = 1.0 / (*Xp)[0];
+    const bed_v4 RX = (*Xp * (bed_v4){R, R, R, 1.0}) * BED_B4(iw);
+    const bed_v4 r = (ex * RX[1] + ey * RX[2]) + N * (-0.5 * (s + RX[3]));
 
     /* tangential spring at the point, normal N (dem_tangential: the law of the pairs) */
     const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt, cap = mu * Nsum;
@@ -795,7 +800,8 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
         Xb = BED_HSUM(dl0 * B0 + dl1 * B1);
         Xn = BED_HSUM(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
     }
-    plane_finish(d, i, &N, S, D2, D3, D2a, D2b, Q, Qa, Qb, wtot, Xa, Xb, Xn, dmax, cn, o, NULL);
+    const bed_v4 U = {D2, D2a, D2b, D3}, W = {Q, Qa, Qb, Qh}, X = {wtot, Xa, Xb, Xn};
+    plane_finish(d, i, &N, S, &U, &W, &X, dmax, cn, o, NULL);
     return 1;
 }
 
@@ -835,29 +841,28 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, con
     /* the lowest point (tilted): overlap d7 = sc + rho (the largest),
      * q7 = k_n d7 - c_n (vn + ua pa + ub pb); untilted: no such sample, and
      * the largest overlap is at the rim point lowest along N, sc + max |t| */
-    double S = 7 * sc, D2 = D2h, D3 = sc * (7 * sc * sc + 9 * r2), D2a = -6 * sc * ax, D2b = -6 * sc * ay;
-    double Q = Qh6, Qa = -3 * (sc * qx + q0 * ax), Qb = -3 * (sc * qy + q0 * ay);
-    double Qh = s * Qh6 - (q0 * D2h + 6 * sc * P), dmax;
+    /* the sums in two 4-lane vectors, U = (D2, D2a, D2b, D3) and W = (Q,
+     * Qa, Qb, Qh) (short-lived: not ten scalars live up to plane_finish) */
+    const double c6 = -6 * sc;
+    double S = 7 * sc, dmax;
+    bed_v4 U = {D2h, c6 * ax, c6 * ay, sc * (7 * sc * sc + 9 * r2)};
+    bed_v4 W = {Qh6, -3 * (sc * qx + q0 * ax), -3 * (sc * qy + q0 * ay), s * Qh6 - (q0 * D2h + 6 * sc * P)};
     if (low) {
         const double irho = 1.0 / rho, ua = -ax * irho, ub = -ay * irho; /* (ua, ub) = -(ax, ay)/rho */
         const double d7 = sc + rho, d72 = d7 * d7;
         const double q7 = q0 + kn * rho - cn * (ua * pa + ub * pb), f7 = q7 > 0 ? d7 * q7 : 0.0;
         S += d7;
-        D2 += d72;
-        D3 += d72 * d7;
-        D2a += d72 * ua;
-        D2b += d72 * ub;
-        Q += f7;
-        Qa += f7 * ua;
-        Qb += f7 * ub;
-        Qh += f7 * (s - d7);
+        /* D2 += d72, D2a += d72 ua, D2b += d72 ub, D3 += d72 d7 (d72 1 = d72);
+         * Q += f7, Qa += f7 ua, Qb += f7 ub, Qh += f7 (R2 - d7) */
+        U = U + BED_B4(d72) * (bed_v4){1.0, ua, ub, d7};
+        W = W + BED_B4(f7) * (bed_v4){1.0, ua, ub, s - d7};
         dmax = d7;
     } else {
         const double s3 = 0.86602540378443865, t1 = 0.5 * ax + s3 * ay, t2 = 0.5 * ax - s3 * ay;
         const double m1 = fabs(ax), m2 = fabs(t1), m3 = fabs(t2), m12 = m1 > m2 ? m1 : m2;
         dmax = sc + (m12 > m3 ? m12 : m3);
     }
-    plane_finish(d, i, Np, S, D2, D3, D2a, D2b, Q, Qa, Qb, Q, Qa, Qb, Qh, dmax, cn, o, a);
+    plane_finish(d, i, Np, S, &U, &W, &W, dmax, cn, o, a);
     return 1;
 }
 
