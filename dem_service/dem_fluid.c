@@ -692,10 +692,12 @@ double dem_submerged(const dem *d, int i, double H0, double S, int naz, ij_vec3 
     return V;
 }
 
-/* Water drag (eq 6) on floe i, exposed, with Vs > 0 submerged: written
- * into fk[DEM_F_DRAG] and added to ff (out of line, and called last by
- * its callers, so that the common path keeps nothing across it) */
-static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, double U, dem_floe_acc *a)
+/* Water drag (eq 6) on floe i, exposed, with frac = Vs / V > 0 of its
+ * volume submerged (the caller's division; 1 when fully submerged, which
+ * is vol / vol: the same bits): written into fk[DEM_F_DRAG] and added to
+ * ff (out of line, and called last by its callers, so that the common path
+ * keeps nothing across it) */
+static __attribute__((noinline)) void water_drag(dem *d, int i, double frac, double U, dem_floe_acc *a)
 {
     /* the vec3 as 4-lane vectors (x, y, z, z), the operations of ij_vec.h
      * per component (the same bits); lane 3 is not read back */
@@ -706,7 +708,7 @@ static __attribute__((noinline)) void water_drag(dem *d, int i, double Vs, doubl
     const double vn = (Vn[0] + Vn[1]) + Vn[2];
     const fl_v4 Vt = V + n * (-vn), Vt2 = Vt * Vt;
     double R = d->r1[i] + d->r2[i];
-    double A = M_PI * R * R, frac = Vs / d->vol[i];
+    double A = M_PI * R * R;
     double kq = -0.5 * d->rho_w * A * frac;
     const double ct = kq * d->P.cd_tangential * sqrt((Vt2[0] + Vt2[1]) + Vt2[2]);
     const fl_v4 Fd = n * (kq * d->P.cd_normal * fabs(vn) * vn) + Vt * ct;
@@ -747,7 +749,7 @@ static inline __attribute__((always_inline)) void fluid_forces_arm(dem *d, int i
     double fx, fz;
     fluid_forces(d, i, Vs, fp, S, &fx, &fz, a);
     d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
-    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U, a);
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs / d->vol[i], U, a);
 }
 
 /* The partly submerged floes that are not nearly level (out of line) */
@@ -792,5 +794,5 @@ void dem_fluid(dem *d, int i, double H, double U, double fp, double S, dem_floe_
     const double Vs = C0 >= hz ? d->vol[i] : 0.0;
     fluid_forces(d, i, Vs, fp, S, &fx, &fz, a);
     d->tf[i] = v3(0, 0, 0);
-    if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs, U, a);
+    if (Vs > 0 && d->exposed[i]) water_drag(d, i, 1.0, U, a); /* (Vs / vol = vol / vol = 1) */
 }
