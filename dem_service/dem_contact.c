@@ -1585,6 +1585,14 @@ static inline __attribute__((always_inline)) void edge_rows3(double *const o[4],
     _mm256_maskstore_pd(o[2] + off, m, _mm256_permute2f128_pd(t0, t2, 0x31));
     _mm256_maskstore_pd(o[3] + off, m, _mm256_permute2f128_pd(t1, t3, 0x31));
 }
+static inline __attribute__((always_inline)) void edge_rows2(double *const o[4], int off, dem_v4 r0, dem_v4 r1)
+{
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    _mm_storeu_pd(o[0] + off, _mm256_castpd256_pd128(t0));
+    _mm_storeu_pd(o[1] + off, _mm256_castpd256_pd128(t1));
+    _mm_storeu_pd(o[2] + off, _mm256_extractf128_pd(t0, 1));
+    _mm_storeu_pd(o[3] + off, _mm256_extractf128_pd(t1, 1));
+}
 _Static_assert(offsetof(dem_contact_out, tb_t) == 24 * sizeof(double) &&
                    offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
                    offsetof(dem_contact_out, e_t) == 31 * sizeof(double) &&
@@ -1682,21 +1690,12 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     const dem_v4 fe = kn * del;
     dem_v4 fd = cn * vapp;
     fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
-    const w3 rn = w3_cross(ra, n), rbn = w3_cross(rb, n);
-    const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
-    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
-    const w3 Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
-    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
-    /* dem_tangential */
-    const double kt = d->P.kn * d->P.kt_ratio;
-    w3 h, Ft;
-    dem_v4 e_t;
-    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
-    const w3 Tt = w3_cross(ra, Ft);
-    const w3 Bt = w3_cross(Ft, rb);
-    /* the records: each group of four doubles transposed and stored as soon
-     * as it is made; lanes that do not touch (and the lanes not used) write
-     * into a scratch record instead (no branch per lane) */
+    /* the records: each group of doubles transposed and stored as soon as
+     * it is made (the normal parts before dem_tangential, so that they do
+     * not wait in spill slots: the empty asm keeps them there; doubles 9
+     * and 18 (t_el.x, tb_el.x) stored twice, the same value); lanes that do
+     * not touch (and the lanes not used) write into a scratch record
+     * instead (no branch per lane) */
     dem_contact_out scratch;
     ij_vec3 scratch_h;
     double *o[4], *hp[4];
@@ -1705,12 +1704,28 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
         o[l] = (double *)(void *)(t ? q[l]->o : &scratch);
         hp[l] = (double *)(void *)(t ? q[l]->hist : &scratch_h);
     }
+    const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd);
     edge_rows4(o, 0, Fel.x, Fel.y, Fel.z, Fd.x);
-    edge_rows4(o, 4, Fd.y, Fd.z, Ft.x, Ft.y);
-    edge_rows4(o, 8, Ft.z, Tel.x, Tel.y, Tel.z);
-    edge_rows4(o, 12, Td.x, Td.y, Td.z, Tt.x);
-    edge_rows4(o, 16, Tt.y, Tt.z, Bel.x, Bel.y);
-    edge_rows4(o, 20, Bel.z, Bd.x, Bd.y, Bd.z);
+    edge_rows2(o, 4, Fd.y, Fd.z);
+    const w3 rn = w3_cross(ra, n), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
+    edge_rows4(o, 9, Tel.x, Tel.y, Tel.z, Td.x);
+    edge_rows2(o, 13, Td.y, Td.z);
+    const w3 rbn = w3_cross(rb, n), Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
+    edge_rows4(o, 18, Bel.x, Bel.y, Bel.z, Bd.x);
+    edge_rows2(o, 22, Bd.y, Bd.z);
+    const dem_v4 tel_x = Tel.x, bel_x = Bel.x;
+    __asm__("" ::: "memory");
+    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
+    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
+    /* dem_tangential */
+    const double kt = d->P.kn * d->P.kt_ratio;
+    w3 h, Ft;
+    dem_v4 e_t;
+    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
+    const w3 Tt = w3_cross(ra, Ft);
+    const w3 Bt = w3_cross(Ft, rb);
+    edge_rows4(o, 6, Ft.x, Ft.y, Ft.z, tel_x);
+    edge_rows4(o, 15, Tt.x, Tt.y, Tt.z, bel_x);
     edge_rows3(o, 24, Bt.x, Bt.y, Bt.z);
     edge_rows3(o, 30, e_el, e_t, del);
     edge_rows3(hp, 0, h.x, h.y, h.z);
