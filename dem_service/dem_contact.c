@@ -2054,6 +2054,12 @@ _Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_
                    offsetof(dem_qpair, o) == offsetof(dem_qhead, o) && sizeof(dem_qhead) == 32 &&
                    offsetof(dem_qpair, dx) == sizeof(dem_qhead),
                "dem_qpair starts with a dem_qhead");
+/* the head of list pair p (from the build) into the queue entry e: all
+ * that pair_edge4 reads of it (it gathers the geometry itself) */
+static inline __attribute__((always_inline)) void qpair_head(const dem_qhead *qh, dem_qpair *e, int p)
+{
+    _mm256_storeu_si256((__m256i *)(void *)e, _mm256_loadu_si256((const __m256i *)(const void *)&qh[p]));
+}
 /* lane l of g into the queue entry e of list pair p (its head from the build) */
 static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
                                                              const lane_geo *g, int l)
@@ -2145,8 +2151,9 @@ void dem_pair_list(const dem *d, int c0, int c1)
                 const dem_v4 um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
                 edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
                 stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
-                if (edge | stk) {
-                    /* (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
+                if (stk) {
+                    /* (the stacked entries' fields; the edge entries take
+                     * their heads only) (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
                      * (hn, cab): unpacked in pairs */
                     const __m256d t0 = _mm256_unpacklo_pd((__m256d)dab.x, (__m256d)dab.y);
                     const __m256d t1 = _mm256_unpackhi_pd((__m256d)dab.x, (__m256d)dab.y);
@@ -2174,7 +2181,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
             }
             for (unsigned m = edge; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
-                qpair_lane(qh, &eb[ne++], p0 + l, &g, l);
+                qpair_head(qh, &eb[ne++], p0 + l);
             }
             for (unsigned m = stk; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
