@@ -1585,6 +1585,14 @@ static inline __attribute__((always_inline)) void edge_rows3(double *const o[4],
     _mm256_maskstore_pd(o[2] + off, m, _mm256_permute2f128_pd(t0, t2, 0x31));
     _mm256_maskstore_pd(o[3] + off, m, _mm256_permute2f128_pd(t1, t3, 0x31));
 }
+static inline __attribute__((always_inline)) void edge_rows2(double *const o[4], int off, dem_v4 r0, dem_v4 r1)
+{
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    _mm_storeu_pd(o[0] + off, _mm256_castpd256_pd128(t0));
+    _mm_storeu_pd(o[1] + off, _mm256_castpd256_pd128(t1));
+    _mm_storeu_pd(o[2] + off, _mm256_extractf128_pd(t0, 1));
+    _mm_storeu_pd(o[3] + off, _mm256_extractf128_pd(t1, 1));
+}
 _Static_assert(offsetof(dem_contact_out, tb_t) == 24 * sizeof(double) &&
                    offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
                    offsetof(dem_contact_out, e_t) == 31 * sizeof(double) &&
@@ -1682,21 +1690,12 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     const dem_v4 fe = kn * del;
     dem_v4 fd = cn * vapp;
     fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
-    const w3 rn = w3_cross(ra, n), rbn = w3_cross(rb, n);
-    const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
-    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
-    const w3 Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
-    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
-    /* dem_tangential */
-    const double kt = d->P.kn * d->P.kt_ratio;
-    w3 h, Ft;
-    dem_v4 e_t;
-    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
-    const w3 Tt = w3_cross(ra, Ft);
-    const w3 Bt = w3_cross(Ft, rb);
-    /* the records: each group of four doubles transposed and stored as soon
-     * as it is made; lanes that do not touch (and the lanes not used) write
-     * into a scratch record instead (no branch per lane) */
+    /* the records: each group of doubles transposed and stored as soon as
+     * it is made (the normal parts before dem_tangential, so that they do
+     * not wait in spill slots: the empty asm keeps them there; doubles 9
+     * and 18 (t_el.x, tb_el.x) stored twice, the same value); lanes that do
+     * not touch (and the lanes not used) write into a scratch record
+     * instead (no branch per lane) */
     dem_contact_out scratch;
     ij_vec3 scratch_h;
     double *o[4], *hp[4];
@@ -1705,12 +1704,28 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
         o[l] = (double *)(void *)(t ? q[l]->o : &scratch);
         hp[l] = (double *)(void *)(t ? q[l]->hist : &scratch_h);
     }
+    const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd);
     edge_rows4(o, 0, Fel.x, Fel.y, Fel.z, Fd.x);
-    edge_rows4(o, 4, Fd.y, Fd.z, Ft.x, Ft.y);
-    edge_rows4(o, 8, Ft.z, Tel.x, Tel.y, Tel.z);
-    edge_rows4(o, 12, Td.x, Td.y, Td.z, Tt.x);
-    edge_rows4(o, 16, Tt.y, Tt.z, Bel.x, Bel.y);
-    edge_rows4(o, 20, Bel.z, Bd.x, Bd.y, Bd.z);
+    edge_rows2(o, 4, Fd.y, Fd.z);
+    const w3 rn = w3_cross(ra, n), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
+    edge_rows4(o, 9, Tel.x, Tel.y, Tel.z, Td.x);
+    edge_rows2(o, 13, Td.y, Td.z);
+    const w3 rbn = w3_cross(rb, n), Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
+    edge_rows4(o, 18, Bel.x, Bel.y, Bel.z, Bd.x);
+    edge_rows2(o, 22, Bd.y, Bd.z);
+    const dem_v4 tel_x = Tel.x, bel_x = Bel.x;
+    __asm__("" ::: "memory");
+    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
+    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
+    /* dem_tangential */
+    const double kt = d->P.kn * d->P.kt_ratio;
+    w3 h, Ft;
+    dem_v4 e_t;
+    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
+    const w3 Tt = w3_cross(ra, Ft);
+    const w3 Bt = w3_cross(Ft, rb);
+    edge_rows4(o, 6, Ft.x, Ft.y, Ft.z, tel_x);
+    edge_rows4(o, 15, Tt.x, Tt.y, Tt.z, bel_x);
     edge_rows3(o, 24, Bt.x, Bt.y, Bt.z);
     edge_rows3(o, 30, e_el, e_t, del);
     edge_rows3(hp, 0, h.x, h.y, h.z);
@@ -2026,6 +2041,16 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
     /* (a plain store: dem_pair_list has cleared the flags of its queued pairs) */
     for (int l = 0; l < 4; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
+/* lane_block for the queued pairs qp[0 .. nq-1] (1-4) */
+static inline __attribute__((always_inline)) void lane_block_p(const dem *d, const dem_qpair *const *qp, int nq,
+                                                               unsigned char *touch, lane_eval *eval)
+{
+    const dem_qpair *q[4] = {qp[0], qp[nq > 1 ? 1 : 0], qp[nq > 2 ? 2 : 0], qp[nq > 3 ? 3 : 0]};
+    int res[4];
+    eval(d, q, nq, res);
+    for (int l = 0; l < nq; l++)
+        if (res[l]) touch[q[l]->p] |= DEM_PAIR_TOUCH;
+}
 /* the pair list's arrays (in locals: the loop's char stores of the flags
  * would make the compiler load them from struct dem again) */
 typedef struct {
@@ -2039,6 +2064,13 @@ _Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_
                    offsetof(dem_qpair, o) == offsetof(dem_qhead, o) && sizeof(dem_qhead) == 32 &&
                    offsetof(dem_qpair, dx) == sizeof(dem_qhead),
                "dem_qpair starts with a dem_qhead");
+/* the edge queue's entry of list pair p: its head from the build in place
+ * (no copy), all that pair_edge4 reads of an entry (i, j, hist, o: it
+ * gathers the geometry itself); the layout the same (the assertion above) */
+static inline __attribute__((always_inline)) const dem_qpair *qpair_head(const dem_qhead *qh, int p)
+{
+    return (const dem_qpair *)(const void *)&qh[p];
+}
 /* lane l of g into the queue entry e of list pair p (its head from the build) */
 static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
                                                              const lane_geo *g, int l)
@@ -2078,12 +2110,14 @@ void dem_pair_list(const dem *d, int c0, int c1)
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
-    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4], tb[4];
+    dem_qpair qb[4 * DEM_LIST_SUB + 4], tb[4];
     int gb[4 * DEM_LIST_SUB];
     int nq = 0, ne = 0, nt = 0;
     lane_geo g;
-    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
-    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
+    /* ep: the edge queue, the heads of its pairs in place (qpair_head);
+     * qp[k] = &qb[k] */
+    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4];
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) qp[k] = &qb[k];
     for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
         const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
         int ng = 0;
@@ -2130,8 +2164,9 @@ void dem_pair_list(const dem *d, int c0, int c1)
                 const dem_v4 um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
                 edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
                 stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
-                if (edge | stk) {
-                    /* (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
+                if (stk) {
+                    /* (the stacked entries' fields; the edge entries take
+                     * their heads only) (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
                      * (hn, cab): unpacked in pairs */
                     const __m256d t0 = _mm256_unpacklo_pd((__m256d)dab.x, (__m256d)dab.y);
                     const __m256d t1 = _mm256_unpackhi_pd((__m256d)dab.x, (__m256d)dab.y);
@@ -2159,7 +2194,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
             }
             for (unsigned m = edge; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
-                qpair_lane(qh, &eb[ne++], p0 + l, &g, l);
+                ep[ne++] = qpair_head(qh, p0 + l);
             }
             for (unsigned m = stk; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
@@ -2169,7 +2204,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
         }
         int k = 0;
         for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
-        for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
+        for (int r = 0; k < ne; k++, r++) ep[r] = ep[k];
         ne &= 3;
         for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
         for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
@@ -2195,7 +2230,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
-    if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+    if (ne) lane_block_p(d, ep, ne, touch, pair_edge4);
     if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
