@@ -2041,16 +2041,6 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
     /* (a plain store: dem_pair_list has cleared the flags of its queued pairs) */
     for (int l = 0; l < 4; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
-/* lane_block for the queued pairs qp[0 .. nq-1] (1-4) */
-static inline __attribute__((always_inline)) void lane_block_p(const dem *d, const dem_qpair *const *qp, int nq,
-                                                               unsigned char *touch, lane_eval *eval)
-{
-    const dem_qpair *q[4] = {qp[0], qp[nq > 1 ? 1 : 0], qp[nq > 2 ? 2 : 0], qp[nq > 3 ? 3 : 0]};
-    int res[4];
-    eval(d, q, nq, res);
-    for (int l = 0; l < nq; l++)
-        if (res[l]) touch[q[l]->p] |= DEM_PAIR_TOUCH;
-}
 /* the pair list's arrays (in locals: the loop's char stores of the flags
  * would make the compiler load them from struct dem again) */
 typedef struct {
@@ -2064,12 +2054,11 @@ _Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_
                    offsetof(dem_qpair, o) == offsetof(dem_qhead, o) && sizeof(dem_qhead) == 32 &&
                    offsetof(dem_qpair, dx) == sizeof(dem_qhead),
                "dem_qpair starts with a dem_qhead");
-/* the edge queue's entry of list pair p: its head from the build in place
- * (no copy), all that pair_edge4 reads of an entry (i, j, hist, o: it
- * gathers the geometry itself); the layout the same (the assertion above) */
-static inline __attribute__((always_inline)) const dem_qpair *qpair_head(const dem_qhead *qh, int p)
+/* the head of list pair p (from the build) into the queue entry e: all
+ * that pair_edge4 reads of it (it gathers the geometry itself) */
+static inline __attribute__((always_inline)) void qpair_head(const dem_qhead *qh, dem_qpair *e, int p)
 {
-    return (const dem_qpair *)(const void *)&qh[p];
+    _mm256_storeu_si256((__m256i *)(void *)e, _mm256_loadu_si256((const __m256i *)(const void *)&qh[p]));
 }
 /* lane l of g into the queue entry e of list pair p (its head from the build) */
 static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
@@ -2110,14 +2099,12 @@ void dem_pair_list(const dem *d, int c0, int c1)
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
-    dem_qpair qb[4 * DEM_LIST_SUB + 4], tb[4];
+    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4], tb[4];
     int gb[4 * DEM_LIST_SUB];
     int nq = 0, ne = 0, nt = 0;
     lane_geo g;
-    /* ep: the edge queue, the heads of its pairs in place (qpair_head);
-     * qp[k] = &qb[k] */
-    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4];
-    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) qp[k] = &qb[k];
+    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
     for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
         const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
         int ng = 0;
@@ -2194,7 +2181,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
             }
             for (unsigned m = edge; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
-                ep[ne++] = qpair_head(qh, p0 + l);
+                qpair_head(qh, &eb[ne++], p0 + l);
             }
             for (unsigned m = stk; m; m &= m - 1) {
                 const int l = __builtin_ctz(m);
@@ -2204,7 +2191,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
         }
         int k = 0;
         for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
-        for (int r = 0; k < ne; k++, r++) ep[r] = ep[k];
+        for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
         ne &= 3;
         for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
         for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
@@ -2230,7 +2217,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
-    if (ne) lane_block_p(d, ep, ne, touch, pair_edge4);
+    if (ne) lane_block(d, eb, ne, touch, pair_edge4);
     if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
