@@ -700,43 +700,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.Q = D2 + Rb * Rb;
     LB.T = DEM_B4(2.0) * Rb * umb;
     LB.Ro2 = Ra * Ra;
-    /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
-     * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
-    const dem_v4 kn = DEM_B4(d->P.kn);
-    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
-#define DEM_G3(arr, k0, k1, k2, k3) gather3(&d->arr[k0].x, &d->arr[k1].x, &d->arr[k2].x, &d->arr[k3].x)
-    const w3 wb = DEM_G3(ww, j0, j1, j2, j3), om = w3_sub(DEM_G3(ww, i0, i1, i2, i3), wb);
-    const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
-#undef DEM_G3
-    {
-        const w3 gb = w3_cross(nb, om);
-        LA.k0 = w3_dot(v0, nb);
-        LA.g1 = w3_dot(p1a, gb);
-        LA.g2 = w3_dot(p2a, gb);
-    }
-    /* b's rim sample at rB = dab + p1b (lever arm about ca; xB = rB x na):
-     * its approach speed -sig (v0 + om x rB).na = -sig (v0.na + om.xB) */
-    const w3 rB = w3_add(dab, p1b), xB = w3_cross(rB, na);
-    LB.k0 = w3_dot(v0, na) + w3_dot(om, xB);
-    LB.g1 = zero; /* (k0 + g1: the rim sample's; b's tilt sample sets its own) */
-    gen_buf G[4];
-    G[0].n = -1; /* (no general samples: stacked_rare4 clears G before the first) */
-    dem_m4 off;
-    tot4 T;  /* the totals of all samples */
-    face4 F; /* the face sums of the samples on a */
-    /* each rim point towards the other centre, (c, s) = (1, 0) */
-    {
-        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, zero, zero);
-        F.s0e = F.sce = u.ue;
-        F.s0d = F.scd = u.ud;
-        F.s0n = u.sw;
-        F.scw = u.wt;
-        F.ax = u.wt * u.h;
-    }
-    if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
-    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
-    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
-    /* the two corners of the face region: where a's rim crosses the
+    /* (first: they need only a's frame; their samples are taken after the
+     * rim samples, the sums in the same order) the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
      * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
      * from cb, minus Rb^2), by Newton's method in c from the crossing at the
@@ -787,6 +752,42 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         /* the lanes that converged: on b's rim to 1e-9 m^2 */
         for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
     }
+    /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
+     * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
+    const dem_v4 kn = DEM_B4(d->P.kn);
+    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
+#define DEM_G3(arr, k0, k1, k2, k3) gather3(&d->arr[k0].x, &d->arr[k1].x, &d->arr[k2].x, &d->arr[k3].x)
+    const w3 wb = DEM_G3(ww, j0, j1, j2, j3), om = w3_sub(DEM_G3(ww, i0, i1, i2, i3), wb);
+    const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
+#undef DEM_G3
+    {
+        const w3 gb = w3_cross(nb, om);
+        LA.k0 = w3_dot(v0, nb);
+        LA.g1 = w3_dot(p1a, gb);
+        LA.g2 = w3_dot(p2a, gb);
+    }
+    /* b's rim sample at rB = dab + p1b (lever arm about ca; xB = rB x na):
+     * its approach speed -sig (v0 + om x rB).na = -sig (v0.na + om.xB) */
+    const w3 rB = w3_add(dab, p1b), xB = w3_cross(rB, na);
+    LB.k0 = w3_dot(v0, na) + w3_dot(om, xB);
+    LB.g1 = zero; /* (k0 + g1: the rim sample's; b's tilt sample sets its own) */
+    gen_buf G[4];
+    G[0].n = -1; /* (no general samples: stacked_rare4 clears G before the first) */
+    dem_m4 off;
+    tot4 T;  /* the totals of all samples */
+    face4 F; /* the face sums of the samples on a */
+    /* each rim point towards the other centre, (c, s) = (1, 0) */
+    {
+        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, zero, zero);
+        F.s0e = F.sce = u.ue;
+        F.s0d = F.scd = u.ud;
+        F.s0n = u.sw;
+        F.scw = u.wt;
+        F.ax = u.wt * u.h;
+    }
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
+    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
     for (int k = 0; k < 2; k++) {
         const samp4 u =
             side4_add(&LA, &T, &off, live, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
