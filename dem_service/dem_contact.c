@@ -700,6 +700,9 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.Q = D2 + Rb * Rb;
     LB.T = DEM_B4(2.0) * Rb * umb;
     LB.Ro2 = Ra * Ra;
+    /* the normal law's constants (the masses die here) */
+    const dem_v4 kn = DEM_B4(d->P.kn);
+    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
     /* (first: they need only a's frame; their samples are taken after the
      * rim samples, the sums in the same order) the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
@@ -754,8 +757,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     }
     /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
      * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
-    const dem_v4 kn = DEM_B4(d->P.kn);
-    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
 #define DEM_G3(arr, k0, k1, k2, k3) gather3(&d->arr[k0].x, &d->arr[k1].x, &d->arr[k2].x, &d->arr[k3].x)
     const w3 wb = DEM_G3(ww, j0, j1, j2, j3), om = w3_sub(DEM_G3(ww, i0, i1, i2, i3), wb);
     const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
