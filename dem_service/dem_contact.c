@@ -757,10 +757,25 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     }
     /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
      * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
-#define DEM_G3(arr, k0, k1, k2, k3) gather3(&d->arr[k0].x, &d->arr[k1].x, &d->arr[k2].x, &d->arr[k3].x)
-    const w3 wb = DEM_G3(ww, j0, j1, j2, j3), om = w3_sub(DEM_G3(ww, i0, i1, i2, i3), wb);
-    const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
-#undef DEM_G3
+    /* the floes' ww and v as rows (x, y, z, +0: masked loads, nothing read
+     * past a vector), wa - wb and va - vb taken on the rows (the same
+     * subtractions), then transposed into lane vectors */
+    w3 wb, om, v0;
+    {
+        const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0);
+#define DEM_ROW(arr, k) _mm256_maskload_pd(&d->arr[k].x, m3)
+        __m256d c[4];
+        const __m256d wr0 = DEM_ROW(ww, j0), wr1 = DEM_ROW(ww, j1), wr2 = DEM_ROW(ww, j2), wr3 = DEM_ROW(ww, j3);
+        tr4((dem_v4)wr0, (dem_v4)wr1, (dem_v4)wr2, (dem_v4)wr3, c);
+        wb = (w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]};
+        tr4((dem_v4)_mm256_sub_pd(DEM_ROW(ww, i0), wr0), (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i1), wr1),
+            (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i2), wr2), (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i3), wr3), c);
+        om = (w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]};
+        tr4((dem_v4)_mm256_sub_pd(DEM_ROW(v, i0), DEM_ROW(v, j0)), (dem_v4)_mm256_sub_pd(DEM_ROW(v, i1), DEM_ROW(v, j1)),
+            (dem_v4)_mm256_sub_pd(DEM_ROW(v, i2), DEM_ROW(v, j2)), (dem_v4)_mm256_sub_pd(DEM_ROW(v, i3), DEM_ROW(v, j3)), c);
+        v0 = w3_add((w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]}, w3_cross(wb, dab));
+#undef DEM_ROW
+    }
     {
         const w3 gb = w3_cross(nb, om);
         LA.k0 = w3_dot(v0, nb);
