@@ -551,15 +551,23 @@ static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h,
                        offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
                        offsetof(dem_contact_out, e_t) == 31 * sizeof(double),
                    "dem_contact_out: f_el ... tb_t, point, e_el, e_t are the first 32 doubles");
+    _Static_assert(offsetof(dem_contact_out, overlap) == 32 * sizeof(double) &&
+                       offsetof(dem_contact_out, touching) == 33 * sizeof(double) &&
+                       sizeof(int) == 4 && sizeof(dem_contact_out) == 34 * sizeof(double),
+                   "dem_contact_out: overlap, then touching in the last 8 bytes");
     __m256d hc[4];
     tr4(h.x, h.y, h.z, h.z, hc);
     const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0); /* the spring: 3 doubles */
-    for (int l = 0; l < 4; l++) {
-        _mm256_maskstore_pd(R->h[l], m3, hc[l]);
-        dem_contact_out *o = (dem_contact_out *)(void *)R->o[l];
-        o->overlap = ovl[l];
-        o->touching = 1;
-    }
+    /* (overlap, touching) of each lane as one 16-byte store: the 8 bytes
+     * of touching = 1 and its padding (zero) as the second double's bits
+     * (little-endian x86) */
+    const __m256d t1 = _mm256_castsi256_pd(_mm256_set1_epi64x(1));
+    const __m256d lo = _mm256_unpacklo_pd((__m256d)ovl, t1), hi = _mm256_unpackhi_pd((__m256d)ovl, t1);
+    for (int l = 0; l < 4; l++) _mm256_maskstore_pd(R->h[l], m3, hc[l]);
+    _mm_storeu_pd(R->o[0] + 32, _mm256_castpd256_pd128(lo));
+    _mm_storeu_pd(R->o[1] + 32, _mm256_castpd256_pd128(hi));
+    _mm_storeu_pd(R->o[2] + 32, _mm256_extractf128_pd(lo, 1));
+    _mm_storeu_pd(R->o[3] + 32, _mm256_extractf128_pd(hi, 1));
 }
 
 /* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
@@ -700,43 +708,11 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.Q = D2 + Rb * Rb;
     LB.T = DEM_B4(2.0) * Rb * umb;
     LB.Ro2 = Ra * Ra;
-    /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
-     * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
+    /* the normal law's constants (the masses die here) */
     const dem_v4 kn = DEM_B4(d->P.kn);
     const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
-#define DEM_G3(arr, k0, k1, k2, k3) gather3(&d->arr[k0].x, &d->arr[k1].x, &d->arr[k2].x, &d->arr[k3].x)
-    const w3 wb = DEM_G3(ww, j0, j1, j2, j3), om = w3_sub(DEM_G3(ww, i0, i1, i2, i3), wb);
-    const w3 v0 = w3_add(w3_sub(DEM_G3(v, i0, i1, i2, i3), DEM_G3(v, j0, j1, j2, j3)), w3_cross(wb, dab));
-#undef DEM_G3
-    {
-        const w3 gb = w3_cross(nb, om);
-        LA.k0 = w3_dot(v0, nb);
-        LA.g1 = w3_dot(p1a, gb);
-        LA.g2 = w3_dot(p2a, gb);
-    }
-    /* b's rim sample at rB = dab + p1b (lever arm about ca; xB = rB x na):
-     * its approach speed -sig (v0 + om x rB).na = -sig (v0.na + om.xB) */
-    const w3 rB = w3_add(dab, p1b), xB = w3_cross(rB, na);
-    LB.k0 = w3_dot(v0, na) + w3_dot(om, xB);
-    LB.g1 = zero; /* (k0 + g1: the rim sample's; b's tilt sample sets its own) */
-    gen_buf G[4];
-    G[0].n = -1; /* (no general samples: stacked_rare4 clears G before the first) */
-    dem_m4 off;
-    tot4 T;  /* the totals of all samples */
-    face4 F; /* the face sums of the samples on a */
-    /* each rim point towards the other centre, (c, s) = (1, 0) */
-    {
-        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, zero, zero);
-        F.s0e = F.sce = u.ue;
-        F.s0d = F.scd = u.ud;
-        F.s0n = u.sw;
-        F.scw = u.wt;
-        F.ax = u.wt * u.h;
-    }
-    if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
-    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
-    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
-    /* the two corners of the face region: where a's rim crosses the
+    /* (first: they need only a's frame; their samples are taken after the
+     * rim samples, the sums in the same order) the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
      * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
      * from cb, minus Rb^2), by Newton's method in c from the crossing at the
@@ -787,6 +763,55 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         /* the lanes that converged: on b's rim to 1e-9 m^2 */
         for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
     }
+    /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
+     * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
+    /* the floes' ww and v as rows (x, y, z, +0: masked loads, nothing read
+     * past a vector), wa - wb and va - vb taken on the rows (the same
+     * subtractions), then transposed into lane vectors */
+    w3 wb, om, v0;
+    {
+        const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0);
+#define DEM_ROW(arr, k) _mm256_maskload_pd(&d->arr[k].x, m3)
+        __m256d c[4];
+        const __m256d wr0 = DEM_ROW(ww, j0), wr1 = DEM_ROW(ww, j1), wr2 = DEM_ROW(ww, j2), wr3 = DEM_ROW(ww, j3);
+        tr4((dem_v4)wr0, (dem_v4)wr1, (dem_v4)wr2, (dem_v4)wr3, c);
+        wb = (w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]};
+        tr4((dem_v4)_mm256_sub_pd(DEM_ROW(ww, i0), wr0), (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i1), wr1),
+            (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i2), wr2), (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i3), wr3), c);
+        om = (w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]};
+        tr4((dem_v4)_mm256_sub_pd(DEM_ROW(v, i0), DEM_ROW(v, j0)), (dem_v4)_mm256_sub_pd(DEM_ROW(v, i1), DEM_ROW(v, j1)),
+            (dem_v4)_mm256_sub_pd(DEM_ROW(v, i2), DEM_ROW(v, j2)), (dem_v4)_mm256_sub_pd(DEM_ROW(v, i3), DEM_ROW(v, j3)), c);
+        v0 = w3_add((w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]}, w3_cross(wb, dab));
+#undef DEM_ROW
+    }
+    {
+        const w3 gb = w3_cross(nb, om);
+        LA.k0 = w3_dot(v0, nb);
+        LA.g1 = w3_dot(p1a, gb);
+        LA.g2 = w3_dot(p2a, gb);
+    }
+    /* b's rim sample at rB = dab + p1b (lever arm about ca; xB = rB x na):
+     * its approach speed -sig (v0 + om x rB).na = -sig (v0.na + om.xB) */
+    const w3 rB = w3_add(dab, p1b), xB = w3_cross(rB, na);
+    LB.k0 = w3_dot(v0, na) + w3_dot(om, xB);
+    LB.g1 = zero; /* (k0 + g1: the rim sample's; b's tilt sample sets its own) */
+    gen_buf G[4];
+    G[0].n = -1; /* (no general samples: stacked_rare4 clears G before the first) */
+    dem_m4 off;
+    tot4 T;  /* the totals of all samples */
+    face4 F; /* the face sums of the samples on a */
+    /* each rim point towards the other centre, (c, s) = (1, 0) */
+    {
+        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, zero, zero);
+        F.s0e = F.sce = u.ue;
+        F.s0d = F.scd = u.ud;
+        F.s0n = u.sw;
+        F.scw = u.wt;
+        F.ax = u.wt * u.h;
+    }
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
+    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
+    if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
     for (int k = 0; k < 2; k++) {
         const samp4 u =
             side4_add(&LA, &T, &off, live, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
