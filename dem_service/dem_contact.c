@@ -551,23 +551,15 @@ static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h,
                        offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
                        offsetof(dem_contact_out, e_t) == 31 * sizeof(double),
                    "dem_contact_out: f_el ... tb_t, point, e_el, e_t are the first 32 doubles");
-    _Static_assert(offsetof(dem_contact_out, overlap) == 32 * sizeof(double) &&
-                       offsetof(dem_contact_out, touching) == 33 * sizeof(double) &&
-                       sizeof(int) == 4 && sizeof(dem_contact_out) == 34 * sizeof(double),
-                   "dem_contact_out: overlap, then touching in the last 8 bytes");
     __m256d hc[4];
     tr4(h.x, h.y, h.z, h.z, hc);
     const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0); /* the spring: 3 doubles */
-    /* (overlap, touching) of each lane as one 16-byte store: the 8 bytes
-     * of touching = 1 and its padding (zero) as the second double's bits
-     * (little-endian x86) */
-    const __m256d t1 = _mm256_castsi256_pd(_mm256_set1_epi64x(1));
-    const __m256d lo = _mm256_unpacklo_pd((__m256d)ovl, t1), hi = _mm256_unpackhi_pd((__m256d)ovl, t1);
-    for (int l = 0; l < 4; l++) _mm256_maskstore_pd(R->h[l], m3, hc[l]);
-    _mm_storeu_pd(R->o[0] + 32, _mm256_castpd256_pd128(lo));
-    _mm_storeu_pd(R->o[1] + 32, _mm256_castpd256_pd128(hi));
-    _mm_storeu_pd(R->o[2] + 32, _mm256_extractf128_pd(lo, 1));
-    _mm_storeu_pd(R->o[3] + 32, _mm256_extractf128_pd(hi, 1));
+    for (int l = 0; l < 4; l++) {
+        _mm256_maskstore_pd(R->h[l], m3, hc[l]);
+        dem_contact_out *o = (dem_contact_out *)(void *)R->o[l];
+        o->overlap = ovl[l];
+        o->touching = 1;
+    }
 }
 
 /* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
