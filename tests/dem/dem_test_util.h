@@ -74,4 +74,36 @@ static inline double floe_vol_below(double R1, double R2, double zw)
     return s * h / 3;
 }
 
+/* The closest point of the disk (centre c, unit normal n, radius R) to p */
+static inline ij_vec3 ref_disk_proj(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
+{
+    ij_vec3 d = v3_perp(v3_sub(p, c), n);
+    double r = v3_norm(d);
+    if (r > R) d = v3_scale(d, R / r);
+    return v3_add(c, d);
+}
+
+/* Squared distance of two disks by alternating projections (independent of
+ * the code under test): four random starts, each run until the pair moves
+ * less than 1e-15 m; the smallest. */
+static inline double ref_disk_dist2(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb)
+{
+    double best = INFINITY;
+    for (int start = 0; start < 4; start++) { /* a few starts: robust to slow convergence */
+        ij_vec3 pa = ref_disk_proj(ca, na, Ra, v3_add(ca, v3_scale(runit(), 2 * Ra)));
+        ij_vec3 pb = ref_disk_proj(cb, nb, Rb, pa);
+        for (int it = 0; it < 20000; it++) {
+            ij_vec3 qa = ref_disk_proj(ca, na, Ra, pb);
+            ij_vec3 qb = ref_disk_proj(cb, nb, Rb, qa);
+            double mv = v3_norm2(v3_sub(qa, pa)) + v3_norm2(v3_sub(qb, pb));
+            pa = qa;
+            pb = qb;
+            if (mv < 1e-30) break;
+        }
+        double d2 = v3_norm2(v3_sub(pa, pb));
+        if (d2 < best) best = d2;
+    }
+    return best;
+}
+
 #endif

@@ -16,34 +16,6 @@
 #include "dem_test_util.h"
 #include "ij_test.h"
 
-static ij_vec3 proj(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
-{
-    ij_vec3 d = v3_perp(v3_sub(p, c), n);
-    double r = v3_norm(d);
-    if (r > R) d = v3_scale(d, R / r);
-    return v3_add(c, d);
-}
-
-/* distance of two disks by alternating projections (a few starts) */
-static double disk_dist(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb)
-{
-    double best = INFINITY;
-    for (int start = 0; start < 4; start++) {
-        ij_vec3 pa = proj(ca, na, Ra, v3_add(ca, v3_scale(runit(), 2 * Ra)));
-        ij_vec3 pb = proj(cb, nb, Rb, pa);
-        for (int it = 0; it < 20000; it++) {
-            ij_vec3 qa = proj(ca, na, Ra, pb);
-            ij_vec3 qb = proj(cb, nb, Rb, qa);
-            double mv = v3_norm2(v3_sub(qa, pa)) + v3_norm2(v3_sub(qb, pb));
-            pa = qa;
-            pb = qb;
-            if (mv < 1e-30) break;
-        }
-        best = fmin(best, v3_norm(v3_sub(pa, pb)));
-    }
-    return best;
-}
-
 /* n turned by the angle a about the unit axis u (Rodrigues) */
 static ij_vec3 turn(ij_vec3 n, ij_vec3 u, double a)
 {
@@ -136,7 +108,7 @@ int main(void)
         const ij_vec3 na2 = turn(na, runit(), 0.5 * urand()), nb2 = turn(nb, runit(), 0.5 * urand());
         const double h = v3_norm(v3_sub(ca2, ca)) + Ra * v3_norm(v3_sub(na2, na)) + v3_norm(v3_sub(cb2, cb)) +
                          Rb * v3_norm(v3_sub(nb2, nb));
-        const double d0 = disk_dist(ca, na, Ra, cb, nb, Rb), d1 = disk_dist(ca2, na2, Ra, cb2, nb2, Rb);
+        const double d0 = sqrt(ref_disk_dist2(ca, na, Ra, cb, nb, Rb)), d1 = sqrt(ref_disk_dist2(ca2, na2, Ra, cb2, nb2, Rb));
         const double ex = d0 - h - d1; /* <= 0 by the bound */
         if (ex > 1e-6) bad++;
         worst = fmax(worst, ex);

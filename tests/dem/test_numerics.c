@@ -15,35 +15,6 @@
 #include "ij_test.h"
 
 
-static ij_vec3 proj(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
-{
-    ij_vec3 d = v3_perp(v3_sub(p, c), n);
-    double r = v3_norm(d);
-    if (r > R) d = v3_scale(d, R / r);
-    return v3_add(c, d);
-}
-
-/* true squared distance of two disks (independent of the code under test) */
-static double disk_dist2(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb, double Rb)
-{
-    double best = INFINITY;
-    for (int start = 0; start < 4; start++) { /* a few starts: robust to slow convergence */
-        ij_vec3 pa = proj(ca, na, Ra, v3_add(ca, v3_scale(runit(), 2 * Ra)));
-        ij_vec3 pb = proj(cb, nb, Rb, pa);
-        for (int it = 0; it < 20000; it++) {
-            ij_vec3 qa = proj(ca, na, Ra, pb);
-            ij_vec3 qb = proj(cb, nb, Rb, qa);
-            double mv = v3_norm2(v3_sub(qa, pa)) + v3_norm2(v3_sub(qb, pb));
-            pa = qa;
-            pb = qb;
-            if (mv < 1e-30) break;
-        }
-        double d2 = v3_norm2(v3_sub(pa, pb));
-        if (d2 < best) best = d2;
-    }
-    return best;
-}
-
 int main(void)
 {
     ij_test_seed(12345);
@@ -130,7 +101,7 @@ int main(void)
         ij_vec3 ca = v3(0, 0, 0), dab = v3_scale(runit(), 3.5 * urand());
         if (k % 2) dab.z *= 0.3; /* layers */
         double lb2 = dem_disk_dist2_lower(dab, na, nb, Ra, Rb);
-        double t2 = disk_dist2(ca, na, Ra, v3_add(ca, dab), nb, Rb);
+        double t2 = ref_disk_dist2(ca, na, Ra, v3_add(ca, dab), nb, Rb);
         /* the bound may not exceed the true distance; 1e-12 m^2 covers the
          * convergence of the reference (movement < 1e-15 m per iteration) */
         if (lb2 > t2 + 1e-12) bad++;
