@@ -53,7 +53,7 @@ echo "2. real run: $SCENE (logger recording)"
 for scheme in gauss-seidel jacobi; do
     S=$T/scene_$scheme.yaml
     sed "s/scheme: gauss-seidel/scheme: $scheme/; s/scheme: jacobi/scheme: $scheme/" "$SCENE" > "$S"
-    $(ij_logger_prio) lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$T/$scheme.lcm" & L=$!
+    $(ij_logger_prio) "$B/tools/icejam-logger" --lcm-url="$IJ_LCM_URL" "$T/$scheme.lcm" & L=$!
     sleep 0.3
     export IJ_RUN_ID=$((1000 + RANDOM))
     "$B/dem_service/icejam-dem" --scene "$S" 2> "$T/dem.log" & d=$!

@@ -148,7 +148,7 @@ trap '[ -n "$LOGGER" ] && kill -INT "$LOGGER" 2>/dev/null; [ -n "$MONITOR" ] && 
 
 echo "icejam: scene $SCENE -> $OUT (services: $EXPECT; run $IJ_RUN_ID; $IJ_LCM_URL$([ "${IJ_NETNS:-0}" = 1 ] && echo ', private network namespace'))" >&2
 # ahead of every other process when we may (launch/logger.sh says why)
-$(ij_logger_prio) lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$OUT/run.lcm" &
+$(ij_logger_prio) "$B/tools/icejam-logger" --lcm-url="$IJ_LCM_URL" "$OUT/run.lcm" &
 LOGGER=$!
 for _ in $(seq 1 50); do [ -e "$OUT/run.lcm" ] && break; sleep 0.05; done
 sleep 0.2

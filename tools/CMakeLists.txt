@@ -11,3 +11,8 @@ target_link_libraries(icejam-monitor PRIVATE icejam_common)
 # coupling tests use it where the real services are not needed.
 add_executable(icejam-fakepeer fakepeer.c)
 target_link_libraries(icejam-fakepeer PRIVATE icejam_common)
+
+# The run's logger: every message into an LCM event log, with a subscription
+# queue deep enough for a logger kept off the CPU a while (lcm-logger's is 30).
+add_executable(icejam-logger logger.c)
+target_link_libraries(icejam-logger PRIVATE icejam_common)

@@ -19,14 +19,15 @@ ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev
     echo "FAIL: cannot set up loopback multicast in the namespace"; exit 1; }
 export IJ_LCM_URL="udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 
-# start_logger FILE: lcm-logger in the background (pid in LOGGER_PID), ahead of
-# the other processes when this user may raise a priority (launch/logger.sh)
+# start_logger FILE: the run's logger (tools/icejam-logger) in the background
+# (pid in LOGGER_PID), ahead of the other processes when this user may raise a
+# priority (launch/logger.sh)
 source "$(dirname "${BASH_SOURCE[0]}")/../../launch/logger.sh"
 LOGGER_PID=""
 # a failing test must not leave its logger behind
 trap '[ -n "$LOGGER_PID" ] && kill -INT $LOGGER_PID 2>/dev/null' EXIT
 start_logger() {
-    $(ij_logger_prio) lcm-logger -q -f --lcm-url="$IJ_LCM_URL" "$1" &
+    $(ij_logger_prio) "$B/tools/icejam-logger" --lcm-url="$IJ_LCM_URL" "$1" &
     LOGGER_PID=$!
     for _ in $(seq 1 50); do [ -e "$1" ] && break; sleep 0.05; done
     sleep 0.2

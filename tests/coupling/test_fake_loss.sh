@@ -5,7 +5,7 @@
 # received array), and the exported log is complete in every case.
 # Tolerance: none, the protocol must deliver the exact bytes. The peers pace
 # themselves (2 ms of work per window): flat out (~3000 windows/s) they
-# overrun lcm-logger's 1 MB receive ring when the CPU is shared, which the export
+# overrun the logger's receive buffers when the CPU is shared, which the export
 # then reports as gaps, a logger limit rather than a protocol one.
 B=$1
 source "$(dirname "$0")/netns.sh"
