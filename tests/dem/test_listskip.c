@@ -57,7 +57,56 @@ static int listed(const dem *d, int i, int j)
     return 0;
 }
 
-static void run(int awake, int check, double *pos, double *quat, int cap, int *nmiss, int *ntouch, int *nfar)
+/* The step's pair pass (dem_pair_list: the lanes' own lower bound and
+ * classes) against one pair at a time (dem_pair_contact: the batch entry's
+ * scalar classes), on the present state with every far pair evaluated: the
+ * same touch flag for every listed pair, and for the touching ones the same
+ * record and spring bit for bit (the classification exists in both; this
+ * holds them in step). The state is put
+ * back afterwards, so the run goes on as if nothing was called. Returns the
+ * pairs that differ; *nt: the touching ones compared. */
+static int pass_vs_pairs(dem *d, int *nt)
+{
+    const int np = d->np;
+    ij_vec3 *h0 = malloc((size_t)np * sizeof *h0), *h1 = malloc((size_t)np * sizeof *h1);
+    dem_contact_out *o0 = malloc((size_t)np * sizeof *o0);
+    unsigned char *t0 = malloc((size_t)np + 4);
+    memcpy(h0, d->ph, (size_t)np * sizeof *h0);
+    memcpy(o0, d->pout, (size_t)np * sizeof *o0);
+    memcpy(t0, d->ptouch, (size_t)np + 4);
+    const int awake = d->far_awake;
+    d->far_awake = 1;
+    dem_pair_list(d, 0, (np + 3) / 4);
+    d->far_awake = awake;
+    memcpy(h1, d->ph, (size_t)np * sizeof *h1);
+    int bad = 0;
+    for (int p = 0; p < np; p++) {
+        ij_vec3 h = h0[p];
+        dem_contact_out o;
+        memset(&o, 0, sizeof o);
+        const int t = dem_pair_contact(d, d->pi[p], d->pj[p], &h, &o);
+        const int tl = (d->ptouch[p] & DEM_PAIR_TOUCH) != 0;
+        const dem_contact_out *r = &d->pout[p];
+        /* touching: the record (all but point, which pairs do not write) and
+         * the spring bit for bit; apart: both springs zero (their signs may
+         * differ: -0 and +0 are the same spring) */
+        const int same = t ? memcmp(&h, &h1[p], sizeof h) == 0 &&
+                                 memcmp(&o, r, offsetof(dem_contact_out, point)) == 0 &&
+                                 memcmp(&o.e_el, &r->e_el, offsetof(dem_contact_out, touching) -
+                                                               offsetof(dem_contact_out, e_el)) == 0
+                           : v3_norm2(h) == 0 && v3_norm2(h1[p]) == 0;
+        if (t != tl || !same) bad++;
+        *nt += t;
+    }
+    memcpy(d->ph, h0, (size_t)np * sizeof *h0);
+    memcpy(d->pout, o0, (size_t)np * sizeof *o0);
+    memcpy(d->ptouch, t0, (size_t)np + 4);
+    free(h0), free(h1), free(o0), free(t0);
+    return bad;
+}
+
+static void run(int awake, int check, double *pos, double *quat, int cap, int *nmiss, int *ntouch, int *nfar,
+                int *ndiff, int *ncmp)
 {
     dem_fixture f;
     if (fixture_open(&f, yaml) != 0) exit(1);
@@ -67,11 +116,12 @@ static void run(int awake, int check, double *pos, double *quat, int cap, int *n
     ij_flow_sections fl;
     dem_prescribed_flow(&f.s, &f.ch, &fl);
     dem_set_flow(d, &fl);
-    *nmiss = *ntouch = *nfar = 0;
+    *nmiss = *ntouch = *nfar = *ndiff = *ncmp = 0;
     for (int w = 0; w < 60; w++) {
         if (dem_advance(d, dem_time(d) + 0.05) != 0) exit(1);
         if (d->np > d->pnear) (*nfar)++;
         if (!check || !list_valid(d)) continue;
+        *ndiff += pass_vs_pairs(d, ncmp);
         for (int i = 0; i < d->n; i++)
             for (int j = i + 1; j < d->n; j++) {
                 const double r = d->rout[i] + d->rout[j];
@@ -116,15 +166,18 @@ int main(void)
     printf("displacement bound: %d of 3000 violated (worst d0 - h - d1 = %.3g m)\n", bad, worst);
     IJ_CHECK(bad == 0);
 
-    int cap = 700, miss, touch, far, miss2, touch2, far2;
+    int cap = 700, miss, touch, far, miss2, touch2, far2, diff, cmp, diff2, cmp2;
     double *p1 = malloc(cap * 3 * sizeof(double)), *p2 = malloc(cap * 3 * sizeof(double));
     double *q1 = malloc(cap * 4 * sizeof(double)), *q2 = malloc(cap * 4 * sizeof(double));
-    run(0, 1, p1, q1, cap, &miss, &touch, &far);
-    run(1, 0, p2, q2, cap, &miss2, &touch2, &far2);
+    run(0, 1, p1, q1, cap, &miss, &touch, &far, &diff, &cmp);
+    run(1, 0, p2, q2, cap, &miss2, &touch2, &far2, &diff2, &cmp2);
     printf("list: %d touching pairs checked, %d not listed; far pairs in %d of 60 windows\n", touch, miss, far);
     IJ_CHECK(touch > 1000);
     IJ_CHECK(miss == 0);
     IJ_CHECK(far > 0);
+    printf("pair pass against one pair at a time: %d touching pairs compared, %d listed pairs differ\n", cmp, diff);
+    IJ_CHECK(cmp > 1000);
+    IJ_CHECK(diff == 0);
     /* the skip changes nothing */
     IJ_CHECK(memcmp(p1, p2, cap * 3 * sizeof(double)) == 0);
     IJ_CHECK(memcmp(q1, q2, cap * 4 * sizeof(double)) == 0);
