@@ -451,12 +451,19 @@ static int build_list(dem *d)
         }
     free(d->hmove);
     free(d->qhead);
+    free(d->pa_near);
+    free(d->pa_far);
+    free(d->pa_low);
+    d->pa_near = malloc(((size_t)n + 1) * sizeof(int));
+    d->pa_far = malloc(((size_t)n + 1) * sizeof(int));
+    d->pa_low = malloc(((size_t)n + 1) * sizeof(int));
     d->qhead = malloc((size_t)(np ? np : 1) * sizeof *d->qhead);
     d->hmove = calloc(((size_t)n + 3) / 4 * 4 + 4, sizeof(double)); /* zero: at the build */
     d->nbuild = malloc(((size_t)n + 3) / 4 * 32 * sizeof(double) + sizeof(double));
     int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
     if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
-        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !d->hmove || !d->qhead || !pos) {
+        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !d->hmove || !d->qhead || !pos ||
+        !d->pa_near || !d->pa_far || !d->pa_low) {
         ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
         free(si), free(sj), free(sl), free(pos), free(ng);
         d->np = 0;
@@ -480,6 +487,20 @@ static int build_list(dem *d)
         pc[4 * DEM_PC_GAP] = ng[p];
         d->qhead[p] = (dem_qhead){ni[p], nj[p], p, &nh[p], &d->pout[p]};
     }
+    /* the group ranges of the fused step: each part of the list is in
+     * (i, j) order, so the pairs whose first floe is in i0 .. i1-1 are
+     * pa_near[i0] .. pa_near[i1]-1 and pa_far[i0] .. pa_far[i1]-1 */
+    for (int i = 0, p = 0, q = nnear; i <= n; i++) {
+        while (p < nnear && ni[p] < i) p++;
+        while (q < np && ni[q] < i) q++;
+        d->pa_near[i] = p;
+        d->pa_far[i] = q;
+    }
+    for (int i = 0; i <= n; i++) d->pa_low[i] = n;
+    for (int p = 0; p < np; p++)
+        if (ni[p] < d->pa_low[nj[p]]) d->pa_low[nj[p]] = ni[p];
+    for (int i = n - 1; i >= 0; i--)
+        if (d->pa_low[i + 1] < d->pa_low[i]) d->pa_low[i] = d->pa_low[i + 1];
     for (int i = 0; i < n; i++) d->adj_start[i + 1] += d->adj_start[i];
     memcpy(pos, d->adj_start, (size_t)n * sizeof(int));
     for (int p = 0; p < np; p++) {
@@ -842,7 +863,7 @@ void dem_free(dem *d)
 #undef FRK
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
                     d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild, d->hmove, d->qhead,
-                    d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
+                    d->pa_near, d->pa_far, d->pa_low, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
                     d->P.piers, d->size_r1, d->size_r2, d->blk, d->drag_sec, d->drag_x};
@@ -1990,6 +2011,95 @@ static void moved_block(dem *d, int bi)
     if (t) d->blk[bi].rebuild = 1;
 }
 
+/* The fused step, in a parallel region (every thread calls it; 0, by all
+ * threads alike, when the split is degenerate: then nothing was done).
+ * The pairs (a, b) have a < b, so a pair reads no floe below its first
+ * floe a: once the pairs whose first floe is in a group G of consecutive
+ * floes (pa_near, pa_far: two ranges of the list) have been evaluated,
+ * every pair of a floe of G has been, and no later pair (first floe above
+ * G) reads a floe of G: G's floe pass (gather, walls, fluid, integration,
+ * moved_block) can run at once, on the records just written, still in
+ * cache (docs/model.md part 3, section 8). Floes are advanced in groups of
+ * DEM_PIPE_GROUP pass blocks. Threads: a static split of the blocks
+ * (thread t: floes m_t .. m_{t+1}-1); the pairs of t that read a floe of
+ * t+1 are those with first floe in pa_low[m_{t+1}] .. m_{t+1}-1 (its
+ * halo): evaluated, with every floe's exposure (which reads the
+ * neighbours' state), before a barrier, half by t and half by t+1; then
+ * each thread runs its pipeline without the halo. No thread reads a floe
+ * another integrates after the barrier. The results do not depend on the
+ * split or the group size (a pair's result does not depend on its call;
+ * the block sums are summed in block order by dem_step). */
+#ifndef DEM_PIPE_GROUP
+#define DEM_PIPE_GROUP 4 /* pass blocks a group of the fused step */
+#endif
+#define DEM_PIPE_PAIRW 2 /* the split's cost of a floe, in near pairs */
+/* the first block of thread t of T: the blocks' cost (floes and near
+ * pairs by first floe) split evenly */
+static int pipe_split(const dem *d, int t, int T)
+{
+    const int n = d->n, nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;
+    if (t <= 0) return 0;
+    if (t >= T) return nb;
+    const double total = (double)d->pa_near[n] + (double)DEM_PIPE_PAIRW * n, want = total * t / T;
+    int b = 0;
+    while (b < nb) {
+        const int m = (b + 1) * DEM_BLOCK < n ? (b + 1) * DEM_BLOCK : n;
+        if ((double)d->pa_near[m] + (double)DEM_PIPE_PAIRW * m > want) break;
+        b++;
+    }
+    return b;
+}
+static int step_fused(dem *d, double *t1)
+{
+    const int n = d->n;
+#ifdef _OPENMP
+    const int T = omp_get_num_threads(), t = omp_get_thread_num();
+#else
+    const int T = 1, t = 0;
+#endif
+    const int *const pa = d->pa_near, *const pf = d->pa_far, *const low = d->pa_low;
+    /* the split: thread u's floes from m(u) = DEM_BLOCK pipe_split(u);
+     * degenerate when a halo reaches below its thread's first floe */
+    for (int u = 1; u < T; u++) {
+        const int mu = pipe_split(d, u, T) * DEM_BLOCK, mp = pipe_split(d, u - 1, T) * DEM_BLOCK;
+        if (mu < n && low[mu] < mp) return 0;
+    }
+    const int b0 = pipe_split(d, t, T), b1 = pipe_split(d, t + 1, T);
+    const int i0 = b0 * DEM_BLOCK < n ? b0 * DEM_BLOCK : n, i1 = b1 * DEM_BLOCK < n ? b1 * DEM_BLOCK : n;
+    /* this thread's halo: first floes h .. i1-1 (none for the last) */
+    const int h = i1 < n && low[i1] < i1 ? low[i1] : i1;
+    {
+        const shadow_lists S = {d->geo, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint};
+        unsigned char *const ex = d->exposed;
+        for (int i = i0; i < i1; i++) ex[i] = !floe_shadowed(&S, i);
+        /* the first half of my halo, the second half of the one before */
+        if (h < i1) {
+            const int nm = (pa[h] + pa[i1]) / 2, fm = (pf[h] + pf[i1]) / 2;
+            dem_pair_ranges(d, pa[h], nm, pf[h], fm);
+        }
+        if (t > 0 && i0 < n) {
+            const int hp = low[i0] < i0 ? low[i0] : i0;
+            if (hp < i0) {
+                const int nm = (pa[hp] + pa[i0]) / 2, fm = (pf[hp] + pf[i0]) / 2;
+                dem_pair_ranges(d, nm, pa[i0], fm, pf[i0]);
+            }
+        }
+    }
+#pragma omp barrier
+#pragma omp master
+    *t1 = ij_wtime();
+    for (int g = b0; g < b1; g += DEM_PIPE_GROUP) {
+        const int ge = g + DEM_PIPE_GROUP < b1 ? g + DEM_PIPE_GROUP : b1;
+        const int f0 = g * DEM_BLOCK, f1 = ge * DEM_BLOCK < h ? ge * DEM_BLOCK : h;
+        if (f0 < f1) dem_pair_ranges(d, pa[f0], pa[f1], pf[f0], pf[f1]);
+        for (int bi = g; bi < ge; bi++) {
+            pass_block(d, bi, NULL);
+            moved_block(d, bi);
+        }
+    }
+    return 1;
+}
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
@@ -2007,24 +2117,39 @@ int dem_step(dem *d)
         for (int i = 0; i < n; i++) floe_water(d, i);
         d->water_stale = 0;
     }
+    const int nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;
+    double t1 = t0;
+    /* the fused step (after the first): the list's ranges of the build */
+    const int fused = d->e0_set && np > 0 && d->nbuild_n == n && d->pa_near;
     /* exposure of every floe, then the contacts of the list's pairs,
      * DEM_PAIR_CHUNK blocks of 4 a call of dem_pair_list (parallel; each
      * iteration writes its floe's flag or its pairs' records; a pair's result
      * does not depend on the call, the lane or the thread, so the calls can
      * go to the threads as they come: the far pairs at the end of the list
-     * cost little, a static split would leave the second thread idle) */
+     * cost little, a static split would leave the second thread idle); then
+     * the floe pass. Or the fused pipeline (step_fused). */
     const int nblk = (np + 3) / 4;
 #pragma omp parallel if (n > 512)
     {
-        const shadow_lists S = {d->geo, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint};
-        unsigned char *const ex = d->exposed;
+        if (!fused || !step_fused(d, &t1)) {
+            const shadow_lists S = {d->geo, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint};
+            unsigned char *const ex = d->exposed;
 #pragma omp for schedule(static) nowait
-        for (int i = 0; i < n; i++) ex[i] = !floe_shadowed(&S, i);
-#pragma omp for schedule(dynamic, 1) nowait
-        for (int c = 0; c < nblk; c += DEM_PAIR_CHUNK) dem_pair_list(d, c, c + DEM_PAIR_CHUNK < nblk ? c + DEM_PAIR_CHUNK : nblk);
+            for (int i = 0; i < n; i++) ex[i] = !floe_shadowed(&S, i);
+#pragma omp for schedule(dynamic, 1)
+            for (int c = 0; c < nblk; c += DEM_PAIR_CHUNK)
+                dem_pair_list(d, c, c + DEM_PAIR_CHUNK < nblk ? c + DEM_PAIR_CHUNK : nblk);
+#pragma omp master
+            t1 = ij_wtime();
+            if (d->e0_set) {
+#pragma omp for schedule(static)
+                for (int bi = 0; bi < nb; bi++) {
+                    pass_block(d, bi, NULL);
+                    moved_block(d, bi);
+                }
+            }
+        }
     }
-    double t1 = ij_wtime();
-    const int nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;
     if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */
         dem_floe_acc *pre = malloc((size_t)(n ? n : 1) * sizeof *pre);
         if (!pre) {
@@ -2055,12 +2180,6 @@ int dem_step(dem *d)
         }
         free(pre);
         for (int p = 0; p < np; p++) d->blk[0].touch += d->ptouch[p] & DEM_PAIR_TOUCH;
-    } else {
-#pragma omp parallel for schedule(static) if (n > 512)
-        for (int bi = 0; bi < nb; bi++) {
-            pass_block(d, bi, NULL);
-            moved_block(d, bi);
-        }
     }
     double t2 = ij_wtime(), t3 = t2; /* (no separate integration phase any more) */
 

@@ -11,6 +11,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <limits.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -2049,6 +2050,32 @@ typedef struct {
 
 #define DEM_LIST_SUB 32 /* blocks of four pairs between two evaluations of the queues */
 
+/* The index vector of four list pairs (p[0 .. 3]) with the lanes outside the
+ * mask lm set to the first lane of lm (a block at a bound of a range of
+ * dem_pair_ranges: the floes of the lanes outside are not read, they may be
+ * another thread's); s: scratch for the form without AVX2 */
+#ifdef __AVX2__
+static const int idx_fill_ctl[16][4] __attribute__((aligned(16))) = {
+    {0, 1, 2, 3}, {0, 0, 0, 0}, {1, 1, 1, 1}, {0, 1, 0, 0}, {2, 2, 2, 2}, {0, 0, 2, 0}, {1, 1, 2, 1}, {0, 1, 2, 0},
+    {3, 3, 3, 3}, {0, 0, 0, 3}, {1, 1, 1, 3}, {0, 1, 0, 3}, {2, 2, 2, 3}, {0, 0, 2, 3}, {1, 1, 2, 3}, {0, 1, 2, 3}};
+static inline __attribute__((always_inline)) geo_idx idx_fill(const int *p, unsigned lm, int *s)
+{
+    (void)s;
+    const __m128i v = _mm_loadu_si128((const __m128i *)(const void *)p);
+    if (__builtin_expect(lm == 15u, 1)) return v;
+    return _mm_castps_si128(
+        _mm_permutevar_ps(_mm_castsi128_ps(v), _mm_load_si128((const __m128i *)(const void *)idx_fill_ctl[lm])));
+}
+#else
+static inline __attribute__((always_inline)) geo_idx idx_fill(const int *p, unsigned lm, int *s)
+{
+    if (__builtin_expect(lm == 15u, 1)) return p;
+    const int l0 = __builtin_ctz(lm);
+    for (int l = 0; l < 4; l++) s[l] = p[lm >> l & 1u ? l : l0];
+    return s;
+}
+#endif
+
 /* four queued pairs q[0 .. 3] in the lanes of eval */
 static inline __attribute__((always_inline)) void lane_group(const dem *d, const dem_qpair *const *q,
                                                              unsigned char *touch, lane_eval *eval)
@@ -2088,10 +2115,13 @@ static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh
 }
 #endif
 
-/* The pairs of the list in its blocks of four c0 .. c1-1 (pairs 4 c0 ..
- * min(4 c1, np) - 1), each with the same result as dem_pair_contact:
- * ph, pout and ptouch of d written for those pairs only (blocks of different
- * calls may run in parallel). With AVX the entry's tests for four pairs at
+/* The pairs lo0 .. hi0-1 of the list, then lo1 .. hi1-1, each with the same
+ * result as dem_pair_contact: ph, pout and ptouch of d written for those
+ * pairs only (calls on disjoint ranges may run in parallel, also when they
+ * share a block of four: the lanes outside the ranges are masked, their
+ * floes not read (a lane of the range in their place), their flags neither
+ * read nor written; dem_step's fused pipeline integrates the floes of the
+ * ranges before it and after it). With AVX the entry's tests for four pairs at
  * a time in the lanes, the fields of the records gathered once (the same
  * operations per pair as the scalar entry of dem_pair_contact_batch, so
  * the same verdicts): the disk lower bound (no bounding-sphere test first:
@@ -2103,7 +2133,7 @@ static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh
  * by the bound only gets its spring reset if it touched (an untouched
  * pair's spring is zero: every evaluation that finds a pair apart zeroes
  * it). */
-void dem_pair_list(const dem *d, int c0, int c1)
+void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
 {
     unsigned char *touch = d->ptouch;
 #ifdef __AVX__
@@ -2112,7 +2142,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
     const int *const pgi = d->pgi, *const pgj = d->pgj;
     const double *const pconst = d->pconst, *const hmv = d->hmove;
     const dem_qhead *const qh = d->qhead;
-    const int cfar = d->far_awake ? c1 : (d->pnear + 3) / 4; /* the blocks from cfar on hold far pairs only */
+    const int cfar = d->far_awake ? INT_MAX : (d->pnear + 3) / 4; /* the blocks from cfar on hold far pairs only */
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
@@ -2122,115 +2152,131 @@ void dem_pair_list(const dem *d, int c0, int c1)
     lane_geo g;
     const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
     for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
-    for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
-        const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
-        int ng = 0;
-        for (int c = cs; c < ce; c++) {
-            const int p0 = 4 * c;
-            const double *pc = &pconst[(size_t)c * (4 * DEM_PC_N)];
-            unsigned char *pt = &touch[p0];
-            uint32_t t4;
-            memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
-            if (c >= cfar && !t4) {
-                /* four far pairs, none touching at its last evaluation: still
-                 * apart if their floes' core disks have not moved since the
-                 * build by as much as the gap there, hmove_i + hmove_j < gap */
-                const geo_idx fi = GEO_IDX(&L.pi[p0]), fj = GEO_IDX(&L.pj[p0]);
-                const dem_v4 hm = GEO4(hmv, 0, fi) + GEO4(hmv, 0, fj);
-                if (_mm256_movemask_pd(_mm256_cmp_pd((__m256d)hm, _mm256_loadu_pd(&pc[4 * DEM_PC_GAP]), _CMP_LT_OQ)) == 15)
-                    continue;
-            }
-            const geo_idx vi = GEO_IDX(&pgi[p0]), vj = GEO_IDX(&pgj[p0]);
-            const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
-                            GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
-                            GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
-            const dem_v4 Rs = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RS]), Rb = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RB]);
-            /* dem_disk_dist2_lower, lane-wise (the same operations); no
-             * bounding-sphere test first (pairs apart by the spheres are
-             * apart by the bound too, or else by the evaluation) */
-            const w3 na = {GEO4(G, GEO_OFF(n.x), vi), GEO4(G, GEO_OFF(n.y), vi), GEO4(G, GEO_OFF(n.z), vi)};
-            const w3 nb = {GEO4(G, GEO_OFF(n.x), vj), GEO4(G, GEO_OFF(n.y), vj), GEO4(G, GEO_OFF(n.z), vj)};
-            const dem_v4 zero = DEM_B4(0.0);
-            const dem_v4 D2 = w3_dot(dab, dab);
-            const dem_v4 hn = w3_dot(dab, na), cab = w3_dot(na, nb);
-            const dem_v4 u2 = D2 - hn * hn, sab2 = DEM_B4(1.0) - cab * cab;
-            const dem_v4 lv = DEM_ABS4(hn) - Rb * v4_sqrt(v4_sel(sab2 > zero, sab2, zero));
-            const dem_v4 lh = v4_sqrt(v4_sel(u2 > zero, u2, zero)) - Rs;
-            const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
-            /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
-            /* (lanes past np: floe 0 with itself, lb = 0, threshold -INFINITY) */
-            const unsigned near = (unsigned)_mm256_movemask_pd(
-                _mm256_cmp_pd((__m256d)lb, _mm256_loadu_pd(&pc[4 * DEM_PC_THR]), _CMP_NGT_UQ));
-            unsigned edge = 0, stk = 0;
-            if (near) {
-                /* the classes of dem_pair_contact_batch (the same tests) */
-                const w3 uA = w3_subs(dab, hn, na);
-                const dem_v4 um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
-                edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
-                stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
-                if (stk) {
-                    /* (the stacked entries' fields; the edge entries take
-                     * their heads only) (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
-                     * (hn, cab): unpacked in pairs */
-                    const __m256d t0 = _mm256_unpacklo_pd((__m256d)dab.x, (__m256d)dab.y);
-                    const __m256d t1 = _mm256_unpackhi_pd((__m256d)dab.x, (__m256d)dab.y);
-                    const __m256d t2 = _mm256_unpacklo_pd((__m256d)dab.z, (__m256d)D2);
-                    const __m256d t3 = _mm256_unpackhi_pd((__m256d)dab.z, (__m256d)D2);
-                    _mm256_storeu_pd(g.w[0], _mm256_permute2f128_pd(t0, t2, 0x20));
-                    _mm256_storeu_pd(g.w[1], _mm256_permute2f128_pd(t1, t3, 0x20));
-                    _mm256_storeu_pd(g.w[2], _mm256_permute2f128_pd(t0, t2, 0x31));
-                    _mm256_storeu_pd(g.w[3], _mm256_permute2f128_pd(t1, t3, 0x31));
-                    const __m256d u0 = _mm256_unpacklo_pd((__m256d)hn, (__m256d)cab);
-                    const __m256d u1 = _mm256_unpackhi_pd((__m256d)hn, (__m256d)cab);
-                    _mm_storeu_pd(g.w[0] + 4, _mm256_castpd256_pd128(u0));
-                    _mm_storeu_pd(g.w[1] + 4, _mm256_castpd256_pd128(u1));
-                    _mm_storeu_pd(g.w[2] + 4, _mm256_extractf128_pd(u0, 1));
-                    _mm_storeu_pd(g.w[3] + 4, _mm256_extractf128_pd(u1, 1));
+    int sc[4][4]; /* (idx_fill's scratch without AVX2) */
+    (void)sc;
+    for (int seg = 0; seg < 2; seg++) {
+        const int s0 = seg ? lo1 : lo0, s1 = seg ? hi1 : hi0;
+        if (s0 >= s1) continue;
+        const int c0 = s0 >> 2, c1 = (s1 + 3) >> 2;
+        const unsigned lmf = 15u << (s0 & 3) & 15u, lml = 15u >> ((4 - (s1 & 3)) & 3); /* its first, last block */
+        for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
+            const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
+            int ng = 0;
+            for (int c = cs; c < ce; c++) {
+                const int p0 = 4 * c;
+                const double *pc = &pconst[(size_t)c * (4 * DEM_PC_N)];
+                unsigned char *pt = &touch[p0];
+                /* the lanes of the range (lm: all four but at its ends) */
+                unsigned lm = 15u;
+                if (__builtin_expect(c == c0 || c == c1 - 1, 0)) lm = (c == c0 ? lmf : 15u) & (c == c1 - 1 ? lml : 15u);
+                uint32_t t4;
+                if (__builtin_expect(lm == 15u, 1))
+                    memcpy(&t4, pt, 4); /* (ptouch has 4 spare bytes past the last block) */
+                else /* (the flags of the range's lanes only: the others may be another call's) */
+                    for (int l = 0; l < 4; l++) ((unsigned char *)&t4)[l] = lm >> l & 1u ? pt[l] : 0;
+                if (c >= cfar && !t4) {
+                    /* four far pairs, none touching at its last evaluation: still
+                     * apart if their floes' core disks have not moved since the
+                     * build by as much as the gap there, hmove_i + hmove_j < gap */
+                    const geo_idx fi = idx_fill(&L.pi[p0], lm, sc[0]), fj = idx_fill(&L.pj[p0], lm, sc[1]);
+                    const dem_v4 hm = GEO4(hmv, 0, fi) + GEO4(hmv, 0, fj);
+                    const __m256d below = _mm256_cmp_pd((__m256d)hm, _mm256_loadu_pd(&pc[4 * DEM_PC_GAP]), _CMP_LT_OQ);
+                    if (((unsigned)_mm256_movemask_pd(below) | (~lm & 15u)) == 15u) continue;
                 }
-            }
-            if (t4) { /* (the flags past np are zero) */
-                if (t4 & dem_lane_bytes[~near & 15u]) /* apart now, touching before: reset */
-                    for (unsigned m = ~near & 15u; m; m &= m - 1) {
-                        const int l = __builtin_ctz(m);
-                        if (pt[l]) L.ph[p0 + l] = v3(0, 0, 0);
+                const geo_idx vi = idx_fill(&pgi[p0], lm, sc[2]), vj = idx_fill(&pgj[p0], lm, sc[3]);
+                const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
+                                GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
+                                GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
+                const dem_v4 Rs = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RS]), Rb = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RB]);
+                /* dem_disk_dist2_lower, lane-wise (the same operations); no
+                 * bounding-sphere test first (pairs apart by the spheres are
+                 * apart by the bound too, or else by the evaluation) */
+                const w3 na = {GEO4(G, GEO_OFF(n.x), vi), GEO4(G, GEO_OFF(n.y), vi), GEO4(G, GEO_OFF(n.z), vi)};
+                const w3 nb = {GEO4(G, GEO_OFF(n.x), vj), GEO4(G, GEO_OFF(n.y), vj), GEO4(G, GEO_OFF(n.z), vj)};
+                const dem_v4 zero = DEM_B4(0.0);
+                const dem_v4 D2 = w3_dot(dab, dab);
+                const dem_v4 hn = w3_dot(dab, na), cab = w3_dot(na, nb);
+                const dem_v4 u2 = D2 - hn * hn, sab2 = DEM_B4(1.0) - cab * cab;
+                const dem_v4 lv = DEM_ABS4(hn) - Rb * v4_sqrt(v4_sel(sab2 > zero, sab2, zero));
+                const dem_v4 lh = v4_sqrt(v4_sel(u2 > zero, u2, zero)) - Rs;
+                const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
+                /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
+                /* (lanes past np: floe 0 with itself, lb = 0, threshold -INFINITY) */
+                const unsigned near = lm & (unsigned)_mm256_movemask_pd(
+                    _mm256_cmp_pd((__m256d)lb, _mm256_loadu_pd(&pc[4 * DEM_PC_THR]), _CMP_NGT_UQ));
+                unsigned edge = 0, stk = 0;
+                if (near) {
+                    /* the classes of dem_pair_contact_batch (the same tests) */
+                    const w3 uA = w3_subs(dab, hn, na);
+                    const dem_v4 um2 = w3_dot(uA, uA), acab = DEM_ABS4(cab);
+                    edge = near & (unsigned)m4_bits((acab >= DEM_B4(0.999)) & (um2 >= Rs * Rs));
+                    stk = near & ~edge & (unsigned)m4_bits((acab > DEM_B4(0.9)) & (um2 < Rs * Rs));
+                    if (stk) {
+                        /* (the stacked entries' fields; the edge entries take
+                         * their heads only) (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
+                         * (hn, cab): unpacked in pairs */
+                        const __m256d t0 = _mm256_unpacklo_pd((__m256d)dab.x, (__m256d)dab.y);
+                        const __m256d t1 = _mm256_unpackhi_pd((__m256d)dab.x, (__m256d)dab.y);
+                        const __m256d t2 = _mm256_unpacklo_pd((__m256d)dab.z, (__m256d)D2);
+                        const __m256d t3 = _mm256_unpackhi_pd((__m256d)dab.z, (__m256d)D2);
+                        _mm256_storeu_pd(g.w[0], _mm256_permute2f128_pd(t0, t2, 0x20));
+                        _mm256_storeu_pd(g.w[1], _mm256_permute2f128_pd(t1, t3, 0x20));
+                        _mm256_storeu_pd(g.w[2], _mm256_permute2f128_pd(t0, t2, 0x31));
+                        _mm256_storeu_pd(g.w[3], _mm256_permute2f128_pd(t1, t3, 0x31));
+                        const __m256d u0 = _mm256_unpacklo_pd((__m256d)hn, (__m256d)cab);
+                        const __m256d u1 = _mm256_unpackhi_pd((__m256d)hn, (__m256d)cab);
+                        _mm_storeu_pd(g.w[0] + 4, _mm256_castpd256_pd128(u0));
+                        _mm_storeu_pd(g.w[1] + 4, _mm256_castpd256_pd128(u1));
+                        _mm_storeu_pd(g.w[2] + 4, _mm256_extractf128_pd(u0, 1));
+                        _mm_storeu_pd(g.w[3] + 4, _mm256_extractf128_pd(u1, 1));
                     }
-                memset(pt, 0, 4); /* the evaluation sets the flag again */
-            }
-            for (unsigned m = edge; m; m &= m - 1) {
-                const int l = __builtin_ctz(m);
-                qpair_head(qh, &eb[ne++], p0 + l);
-            }
-            for (unsigned m = stk; m; m &= m - 1) {
-                const int l = __builtin_ctz(m);
-                qpair_lane(qh, &qb[nq++], p0 + l, &g, l);
-            }
-            for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
-        }
-        int k = 0;
-        for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
-        for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
-        ne &= 3;
-        for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
-        for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
-        nq &= 3;
-        for (k = 0; k < ng; k++) {
-            const int p = gb[k];
-            /* the rest of dem_pair_contact_batch's classes (the same test,
-             * on the entry's operations, after edge and stacked): tilted
-             * edge pairs queued for pair_tilt4, the others to pair_general */
-            const dem_geo *gi = &d->geo[L.pi[p]], *gj = &d->geo[L.pj[p]];
-            const ij_vec3 na = gi->n, dab = v3_sub(gj->x, gi->x);
-            const double hn = v3_dot(dab, na), cab = v3_dot(na, gj->n);
-            const double Rs = pconst[(size_t)(p >> 2) * (4 * DEM_PC_N) + 4 * DEM_PC_RS + (p & 3)];
-            if (fabs(cab) > 0.9 && v3_norm2(v3_axpy(dab, -hn, na)) >= Rs * Rs) {
-                memcpy(&tb[nt++], &qh[p], sizeof(dem_qhead));
-                if (nt == 4) {
-                    lane_block(d, tb, 4, touch, pair_tilt4);
-                    nt = 0;
                 }
-                continue;
+                if (t4) { /* (the flags past np and outside the range are zero) */
+                    if (t4 & dem_lane_bytes[~near & lm]) /* apart now, touching before: reset */
+                        for (unsigned m = ~near & lm; m; m &= m - 1) {
+                            const int l = __builtin_ctz(m);
+                            if (pt[l]) L.ph[p0 + l] = v3(0, 0, 0);
+                        }
+                    if (lm == 15u) memset(pt, 0, 4); /* the evaluation sets the flag again */
+                    else
+                        for (unsigned m = lm; m; m &= m - 1) pt[__builtin_ctz(m)] = 0;
+                }
+                for (unsigned m = edge; m; m &= m - 1) {
+                    const int l = __builtin_ctz(m);
+                    qpair_head(qh, &eb[ne++], p0 + l);
+                }
+                for (unsigned m = stk; m; m &= m - 1) {
+                    const int l = __builtin_ctz(m);
+                    qpair_lane(qh, &qb[nq++], p0 + l, &g, l);
+                }
+                for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
             }
-            if (pair_general(d, L.pi[p], L.pj[p], &L.ph[p], &L.pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            int k = 0;
+            for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
+            for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
+            ne &= 3;
+            for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
+            for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
+            nq &= 3;
+            for (k = 0; k < ng; k++) {
+                const int p = gb[k];
+                /* the rest of dem_pair_contact_batch's classes (the same test,
+                 * on the entry's operations, after edge and stacked): tilted
+                 * edge pairs queued for pair_tilt4, the others to pair_general */
+                const dem_geo *gi = &d->geo[L.pi[p]], *gj = &d->geo[L.pj[p]];
+                const ij_vec3 na = gi->n, dab = v3_sub(gj->x, gi->x);
+                const double hn = v3_dot(dab, na), cab = v3_dot(na, gj->n);
+                const double Rs = pconst[(size_t)(p >> 2) * (4 * DEM_PC_N) + 4 * DEM_PC_RS + (p & 3)];
+                if (fabs(cab) > 0.9 && v3_norm2(v3_axpy(dab, -hn, na)) >= Rs * Rs) {
+                    memcpy(&tb[nt++], &qh[p], sizeof(dem_qhead));
+                    if (nt == 4) {
+                        lane_block(d, tb, 4, touch, pair_tilt4);
+                        nt = 0;
+                    }
+                    continue;
+                }
+                if (pair_general(d, L.pi[p], L.pj[p], &L.ph[p], &L.pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            }
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
@@ -2239,23 +2285,31 @@ void dem_pair_list(const dem *d, int c0, int c1)
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
     int cand[512], nc = 0;
-    const int np = d->np, p1 = 4 * c1 < np ? 4 * c1 : np;
-    for (int p = 4 * c0; p < p1; p++) {
-        const dem_geo *gi = &d->geo[d->pi[p]], *gj = &d->geo[d->pj[p]];
-        const double reach = gi->rout + gj->rout;
-        if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) { /* apart: reset if it touched */
-            if (touch[p]) d->ph[p] = v3(0, 0, 0), touch[p] = 0;
-            continue;
+    for (int seg = 0; seg < 2; seg++)
+        for (int p = seg ? lo1 : lo0, pe = seg ? hi1 : hi0; p < pe; p++) {
+            const dem_geo *gi = &d->geo[d->pi[p]], *gj = &d->geo[d->pj[p]];
+            const double reach = gi->rout + gj->rout;
+            if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) { /* apart: reset if it touched */
+                if (touch[p]) d->ph[p] = v3(0, 0, 0), touch[p] = 0;
+                continue;
+            }
+            touch[p] = 0; /* the batch sets the flag again */
+            cand[nc++] = p;
+            if (nc == 512) {
+                dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
+                nc = 0;
+            }
         }
-        touch[p] = 0; /* the batch sets the flag again */
-        cand[nc++] = p;
-        if (nc == 512) {
-            dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
-            nc = 0;
-        }
-    }
     if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
 #endif
+}
+
+/* The list's pairs in its blocks of four c0 .. c1-1 (pairs 4 c0 ..
+ * min(4 c1, np) - 1) */
+void dem_pair_list(const dem *d, int c0, int c1)
+{
+    const int np = d->np, p1 = 4 * c1 < np ? 4 * c1 : np;
+    dem_pair_ranges(d, 4 * c0, p1, 0, 0);
 }
 
 /* One pair: the bounding spheres, then the batch of one (the same result

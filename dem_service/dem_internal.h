@@ -204,6 +204,13 @@ struct dem {
     int pnear;                     /* pairs 0 .. pnear-1: the near part of the list; the far
                                     * pairs follow (each part in (i, j) order) */
     dem_qhead *qhead;              /* [np]: pi, pj, p, &ph[p], &pout[p] */
+    /* the fused step (dem_step): the pairs of a group of consecutive floes
+     * as ranges of the list, made at the build ([n + 1] each) */
+    int *pa_near;                  /* first near pair (p < pnear) whose first floe is >= i */
+    int *pa_far;                   /* first far pair (p >= pnear) whose first floe is >= i */
+    int *pa_low;                   /* the lowest first floe of the pairs whose second floe is
+                                    * >= m (n when there is none): the pairs that read floes
+                                    * >= m have first floes in pa_low[m] .. */
     int far_awake;                 /* tests only: evaluate the far pairs every step (no skip) */
     double *hmove;                 /* [n + 4] m, |x - x_build| + R1 |n - n_build|: how far a
                                     * point of the floe's core disk may be from where it was
@@ -306,6 +313,11 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
  * np) - 1): each pair's result as dem_pair_contact's, into d->ph, d->pout,
  * d->ptouch (those pairs' entries only) */
 void dem_pair_list(const dem *d, int c0, int c1);
+/* the list's pairs lo0 .. hi0-1, then lo1 .. hi1-1 (any bounds, not aligned to
+ * the blocks of four: lanes outside are neither read nor written), each
+ * pair's result as dem_pair_contact's; the queues flushed at the end (every
+ * pair of the call evaluated when it returns) */
+void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1);
 void dem_floe_walls(dem *d, int i, dem_floe_acc *a);
 int dem_bed_height(const dem *d, double x, double y, double *z);
 int dem_bed_build(dem *d, const double *tri, int ntri);

@@ -9,7 +9,11 @@
  *    with dem_pair_contact every 0.05 s, each touching pair must be listed
  *    (when the list is valid: no rebuild pending);
  *  - the far pairs' skip changes nothing: the same run with every far pair
- *    evaluated each step (far_awake) gives the same bits. */
+ *    evaluated each step (far_awake) gives the same bits;
+ *  - the fused step's pieces (dem_pair_ranges on the ranges of groups of
+ *    consecutive first floes, pa_near and pa_far, bounds not aligned to the
+ *    blocks of four) give the bits of one pass over the list, and pa_low is
+ *    the lowest first floe of the pairs that read a floe >= m. */
 #include <string.h>
 
 #include "dem_internal.h"
@@ -57,6 +61,57 @@ static int listed(const dem *d, int i, int j)
     return 0;
 }
 
+/* The pair pass of the list in pieces, from the state h0, o0, t0 (springs,
+ * records, flags) with every far pair evaluated, against the one pass just
+ * made (d->ph, d->pout, d->ptouch): groups of 1 .. 97 consecutive first
+ * floes, each its near and its far range in one call, as dem_step's fused
+ * pipeline takes them; also pa_near, pa_far, pa_low checked. The one
+ * pass's result is left in d. Returns the differences. */
+static int pieces_vs_whole(dem *d, const ij_vec3 *h0, const dem_contact_out *o0, const unsigned char *t0)
+{
+    const int np = d->np, n = d->n;
+    int bad = 0;
+    /* the ranges: every pair once, in its part */
+    bad += d->pa_near[0] != 0 || d->pa_near[n] != d->pnear || d->pa_far[0] != d->pnear || d->pa_far[n] != np;
+    for (int i = 0; i < n; i++)
+        for (int p = d->pa_near[i]; p < d->pa_near[i + 1]; p++) bad += d->pi[p] != i;
+    for (int i = 0; i < n; i++)
+        for (int p = d->pa_far[i]; p < d->pa_far[i + 1]; p++) bad += d->pi[p] != i;
+    /* pa_low[m]: no pair reading a floe >= m has a first floe below it, and
+     * one has it as first floe (or none reads a floe >= m: n) */
+    for (int m = 0; m <= n; m += 7) {
+        int lo = n;
+        for (int p = 0; p < np; p++)
+            if (d->pj[p] >= m && d->pi[p] < lo) lo = d->pi[p];
+        bad += d->pa_low[m] != lo;
+    }
+    ij_vec3 *h1 = malloc((size_t)np * sizeof *h1);
+    dem_contact_out *o1 = malloc((size_t)np * sizeof *o1);
+    unsigned char *t1 = malloc((size_t)np + 4);
+    memcpy(h1, d->ph, (size_t)np * sizeof *h1);
+    memcpy(o1, d->pout, (size_t)np * sizeof *o1);
+    memcpy(t1, d->ptouch, (size_t)np + 4);
+    memcpy(d->ph, h0, (size_t)np * sizeof *h0);
+    memcpy(d->pout, o0, (size_t)np * sizeof *o0);
+    memcpy(d->ptouch, t0, (size_t)np + 4);
+    const int awake = d->far_awake;
+    d->far_awake = 1;
+    for (int g0 = 0, k = 0; g0 < n; k++) {
+        const int g1 = g0 + 1 + (k * 37) % 97 < n ? g0 + 1 + (k * 37) % 97 : n;
+        dem_pair_ranges(d, d->pa_near[g0], d->pa_near[g1], d->pa_far[g0], d->pa_far[g1]);
+        g0 = g1;
+    }
+    d->far_awake = awake;
+    for (int p = 0; p < np; p++)
+        bad += memcmp(&h1[p], &d->ph[p], sizeof h1[p]) != 0 || t1[p] != d->ptouch[p] ||
+               memcmp(&o1[p], &d->pout[p], sizeof o1[p]) != 0;
+    memcpy(d->ph, h1, (size_t)np * sizeof *h1);
+    memcpy(d->pout, o1, (size_t)np * sizeof *o1);
+    memcpy(d->ptouch, t1, (size_t)np + 4);
+    free(h1), free(o1), free(t1);
+    return bad;
+}
+
 /* The step's pair pass (dem_pair_list: the lanes' own lower bound and
  * classes) against one pair at a time (dem_pair_contact: the batch entry's
  * scalar classes), on the present state with every far pair evaluated: the
@@ -65,7 +120,7 @@ static int listed(const dem *d, int i, int j)
  * holds them in step). The state is put
  * back afterwards, so the run goes on as if nothing was called. Returns the
  * pairs that differ; *nt: the touching ones compared. */
-static int pass_vs_pairs(dem *d, int *nt)
+static int pass_vs_pairs(dem *d, int *nt, int *npiece)
 {
     const int np = d->np;
     ij_vec3 *h0 = malloc((size_t)np * sizeof *h0), *h1 = malloc((size_t)np * sizeof *h1);
@@ -79,6 +134,7 @@ static int pass_vs_pairs(dem *d, int *nt)
     dem_pair_list(d, 0, (np + 3) / 4);
     d->far_awake = awake;
     memcpy(h1, d->ph, (size_t)np * sizeof *h1);
+    *npiece += pieces_vs_whole(d, h0, o0, t0);
     int bad = 0;
     for (int p = 0; p < np; p++) {
         ij_vec3 h = h0[p];
@@ -106,7 +162,7 @@ static int pass_vs_pairs(dem *d, int *nt)
 }
 
 static void run(int awake, int check, double *pos, double *quat, int cap, int *nmiss, int *ntouch, int *nfar,
-                int *ndiff, int *ncmp)
+                int *ndiff, int *ncmp, int *npiece)
 {
     dem_fixture f;
     if (fixture_open(&f, yaml) != 0) exit(1);
@@ -116,12 +172,12 @@ static void run(int awake, int check, double *pos, double *quat, int cap, int *n
     ij_flow_sections fl;
     dem_prescribed_flow(&f.s, &f.ch, &fl);
     dem_set_flow(d, &fl);
-    *nmiss = *ntouch = *nfar = *ndiff = *ncmp = 0;
+    *nmiss = *ntouch = *nfar = *ndiff = *ncmp = *npiece = 0;
     for (int w = 0; w < 60; w++) {
         if (dem_advance(d, dem_time(d) + 0.05) != 0) exit(1);
         if (d->np > d->pnear) (*nfar)++;
         if (!check || !list_valid(d)) continue;
-        *ndiff += pass_vs_pairs(d, ncmp);
+        *ndiff += pass_vs_pairs(d, ncmp, npiece);
         for (int i = 0; i < d->n; i++)
             for (int j = i + 1; j < d->n; j++) {
                 const double r = d->rout[i] + d->rout[j];
@@ -166,11 +222,11 @@ int main(void)
     printf("displacement bound: %d of 3000 violated (worst d0 - h - d1 = %.3g m)\n", bad, worst);
     IJ_CHECK(bad == 0);
 
-    int cap = 700, miss, touch, far, miss2, touch2, far2, diff, cmp, diff2, cmp2;
+    int cap = 700, miss, touch, far, miss2, touch2, far2, diff, cmp, diff2, cmp2, piece, piece2;
     double *p1 = malloc(cap * 3 * sizeof(double)), *p2 = malloc(cap * 3 * sizeof(double));
     double *q1 = malloc(cap * 4 * sizeof(double)), *q2 = malloc(cap * 4 * sizeof(double));
-    run(0, 1, p1, q1, cap, &miss, &touch, &far, &diff, &cmp);
-    run(1, 0, p2, q2, cap, &miss2, &touch2, &far2, &diff2, &cmp2);
+    run(0, 1, p1, q1, cap, &miss, &touch, &far, &diff, &cmp, &piece);
+    run(1, 0, p2, q2, cap, &miss2, &touch2, &far2, &diff2, &cmp2, &piece2);
     printf("list: %d touching pairs checked, %d not listed; far pairs in %d of 60 windows\n", touch, miss, far);
     IJ_CHECK(touch > 1000);
     IJ_CHECK(miss == 0);
@@ -178,6 +234,8 @@ int main(void)
     printf("pair pass against one pair at a time: %d touching pairs compared, %d listed pairs differ\n", cmp, diff);
     IJ_CHECK(cmp > 1000);
     IJ_CHECK(diff == 0);
+    printf("pair pass in the fused step's pieces (unaligned ranges): %d differences\n", piece);
+    IJ_CHECK(piece == 0);
     /* the skip changes nothing */
     IJ_CHECK(memcmp(p1, p2, cap * 3 * sizeof(double)) == 0);
     IJ_CHECK(memcmp(q1, q2, cap * 4 * sizeof(double)) == 0);
