@@ -1506,7 +1506,8 @@ static inline v4d gat4(const double *p, int s)
     return (v4d)_mm256_i32gather_pd(p, _mm_setr_epi32(0, s, 2 * s, 3 * s), 8);
 }
 
-static void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b, const pass_ctx *c, v4d W[3])
+static inline __attribute__((always_inline)) void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b,
+                                                           const pass_ctx *c, v4d W[3])
 {
     uint32_t held4;
     memcpy(&held4, &d->held[i], sizeof held4);
