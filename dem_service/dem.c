@@ -419,7 +419,8 @@ static int build_list(dem *d)
     d->np = np;
     d->pcap = cap;
     free(d->pout);
-    d->pout = malloc((size_t)(cap ? cap : 1) * sizeof *d->pout);
+    /* 64-byte aligned: each 256-byte record on 4 cache lines of its own */
+    d->pout = aligned_alloc(64, (size_t)(cap ? cap : 1) * sizeof *d->pout);
     free(d->ptouch);
     d->ptouch = calloc((size_t)cap + 4, 1); /* + a whole block of 4 past the end */
     free(d->adj_start);
@@ -1106,13 +1107,13 @@ static void floe_water(dem *d, int i)
  * t_t; tb_el, tb_damp, tb_t) are each 9 consecutive doubles: the gather
  * sums them as two 4-lane vectors and a scalar with AVX (the same additions,
  * in the same order, as per vec3). */
-_Static_assert(offsetof(dem_contact_out, f_damp) == offsetof(dem_contact_out, f_el) + 3 * sizeof(double) &&
-                   offsetof(dem_contact_out, f_t) == offsetof(dem_contact_out, f_el) + 6 * sizeof(double) &&
-                   offsetof(dem_contact_out, t_damp) == offsetof(dem_contact_out, t_el) + 3 * sizeof(double) &&
-                   offsetof(dem_contact_out, t_t) == offsetof(dem_contact_out, t_el) + 6 * sizeof(double) &&
-                   offsetof(dem_contact_out, tb_damp) == offsetof(dem_contact_out, tb_el) + 3 * sizeof(double) &&
-                   offsetof(dem_contact_out, tb_t) == offsetof(dem_contact_out, tb_el) + 6 * sizeof(double),
-               "dem_contact_out: force and torque triples must be consecutive");
+_Static_assert(offsetof(dem_pair_rec, f_damp) == offsetof(dem_pair_rec, f_el) + 3 * sizeof(double) &&
+                   offsetof(dem_pair_rec, f_t) == offsetof(dem_pair_rec, f_el) + 6 * sizeof(double) &&
+                   offsetof(dem_pair_rec, t_damp) == offsetof(dem_pair_rec, t_el) + 3 * sizeof(double) &&
+                   offsetof(dem_pair_rec, t_t) == offsetof(dem_pair_rec, t_el) + 6 * sizeof(double) &&
+                   offsetof(dem_pair_rec, tb_damp) == offsetof(dem_pair_rec, tb_el) + 3 * sizeof(double) &&
+                   offsetof(dem_pair_rec, tb_t) == offsetof(dem_pair_rec, tb_el) + 6 * sizeof(double),
+               "dem_pair_rec: force and torque triples must be consecutive");
 
 #ifdef __AVX__
 typedef double gather_v4 __attribute__((vector_size(32)));
@@ -1137,13 +1138,11 @@ static inline gather_v2 load2(const double *p)
  * Inlined into the pass (34 instructions per floe-step of call, stack
  * realignment and spills less). The records' halves of the stored energies
  * are summed whole and halved once (the same bits: halving is exact). */
-_Static_assert(sizeof(dem_contact_out) % sizeof(double) == 0 && offsetof(dem_contact_out, e_t) ==
-                   offsetof(dem_contact_out, e_el) + sizeof(double),
-               "dem_contact_out: doubles, e_el and e_t consecutive");
-#define DEM_OUT_DOUBLES ((int)(sizeof(dem_contact_out) / sizeof(double)))
-#define DEM_OUT_AT(f) ((int)(offsetof(dem_contact_out, f) / sizeof(double)))
-/* the gather's 32-bit record offsets in bytes, p sizeof(dem_contact_out) (unsigned) */
-#define DEM_GATHER_NPMAX ((int)(0xffffffffu / sizeof(dem_contact_out)))
+_Static_assert(sizeof(dem_pair_rec) % sizeof(double) == 0 && offsetof(dem_pair_rec, e_t) ==
+                   offsetof(dem_pair_rec, e_el) + sizeof(double),
+               "dem_pair_rec: doubles, e_el and e_t consecutive");
+/* the gather's 32-bit record offsets in bytes, p sizeof(dem_pair_rec) (unsigned) */
+#define DEM_GATHER_NPMAX ((int)(0xffffffffu / sizeof(dem_pair_rec)))
 static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
 {
     int touch = 0;
@@ -1154,8 +1153,10 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
     gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
     double f8 = 0, t8 = 0, ovl = 0;                /* ft.z, tt.z */
     gather_v2 e2 = {0, 0};                         /* e_el, e_t */
-    enum { F = DEM_OUT_AT(f_el), T = DEM_OUT_AT(t_el), TB = DEM_OUT_AT(tb_el), E = DEM_OUT_AT(e_el) };
-    enum { O = DEM_OUT_AT(overlap) };
+    /* (dem_pair_rec: i second floe reads doubles TB .. O, 0 .. 20, the
+     * record's cache lines 0-2; first floe F .. T + 8, 9 .. 29, lines 1-3) */
+    enum { F = DEM_PR_AT(f_el), T = DEM_PR_AT(t_el), TB = DEM_PR_AT(tb_el), E = DEM_PR_AT(e_el) };
+    enum { O = DEM_PR_AT(overlap) };
     /* one touching record: entry with record r (i second floe: minus the
      * force, the torque on b; first floe: the force, the torque on a) */
 #define GATHER_REC(r, SGN, TOFF)                                                                   \
@@ -1183,7 +1184,7 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
          * sums in the same order as one by one, without a branch on the
          * side. */
         const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), vi = _mm256_set1_epi32(i);
-        const __m256i rec = _mm256_set1_epi32((int)sizeof(dem_contact_out));
+        const __m256i rec = _mm256_set1_epi32((int)sizeof(dem_pair_rec));
         const char *P = (const char *)(const void *)d->pout;
         const int *tf = (const int *)(const void *)d->ptouch;
         const int *ad = &d->adj[k0];
@@ -1204,7 +1205,7 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
             const unsigned mm = mt & ((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own0, vi))) |
                                       (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi)))
                                           << 8);
-            unsigned off[16]; /* byte offsets of the records, p sizeof(dem_contact_out) */
+            unsigned off[16]; /* byte offsets of the records, p sizeof(dem_pair_rec) */
             _mm256_storeu_si256((__m256i *)(void *)off, _mm256_mullo_epi32(vp0, rec));
             _mm256_storeu_si256((__m256i *)(void *)(off + 8), _mm256_mullo_epi32(vp1, rec));
             touch += __builtin_popcount(mm);
@@ -1249,7 +1250,7 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
         const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
         if (!(fl & DEM_PAIR_TOUCH)) continue;
         const int mine = d->pi[p] == i;
-        const dem_contact_out *o = &d->pout[p];
+        const dem_pair_rec *o = &d->pout[p];
         if (mine) {
             touch++;
             fe = v3_add(fe, o->f_el);

@@ -131,6 +131,16 @@ static inline __attribute__((always_inline)) int refine_pair(ij_vec3 ca, ij_vec3
 static int pair_general(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out *o);
 static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, int j, ij_vec3 pa, ij_vec3 pb,
                                                             ij_vec3 *hist, dem_contact_out *o);
+/* pair_general into a pair record: the scalar writers fill a
+ * dem_contact_out on the stack, copied into the record when the pair
+ * touches (an apart pair's record is not written; its flag says so) */
+static __attribute__((noinline)) int pair_general_rec(const dem *d, int i, int j, ij_vec3 *hist, dem_pair_rec *r)
+{
+    dem_contact_out o;
+    const int t = pair_general(d, i, j, hist, &o);
+    if (t) dem_pair_rec_put(r, &o);
+    return t;
+}
 
 /* Start of the closest-pair refinement of pair_general: one Newton step on
  * F(s, t) = |pa(s) - pb(t)|^2 / 2 over the two rim angles,
@@ -162,22 +172,15 @@ static inline __attribute__((always_inline)) void rim_newton(ij_vec3 ca, ij_vec3
     *pa = v3_axpy(v3_axpy(ca, Ra * cs, ua), Ra * ss, va);
 }
 
-/* the lane code writes f_el ... tb_damp as 24 consecutive doubles */
-_Static_assert(offsetof(dem_contact_out, f_el) == 0 && offsetof(dem_contact_out, f_damp) == 3 * sizeof(double) &&
-                   offsetof(dem_contact_out, f_t) == 6 * sizeof(double) &&
-                   offsetof(dem_contact_out, t_el) == 9 * sizeof(double) &&
-                   offsetof(dem_contact_out, t_damp) == 12 * sizeof(double) &&
-                   offsetof(dem_contact_out, t_t) == 15 * sizeof(double) &&
-                   offsetof(dem_contact_out, tb_el) == 18 * sizeof(double) &&
-                   offsetof(dem_contact_out, tb_damp) == 21 * sizeof(double) && sizeof(ij_vec3) == 3 * sizeof(double),
-               "dem_contact_out: f_el ... tb_damp as consecutive doubles");
+/* (the lane code writes the pair records by their offsets in doubles:
+ * dem_pair_rec's layout, asserted in dem_internal.h) */
 
 /* A queued stacked pair (from the entry): floes, its records, dab = cb - ca,
  * D2 = |dab|^2, hn = dab.na, cab = na.nb */
 typedef struct {
     int i, j, p; /* p: its index in the pair arrays */
     ij_vec3 *hist;
-    dem_contact_out *o;
+    dem_pair_rec *o;
     double dx, dy, dz, D2, hn, cab;
 } dem_qpair;
 
@@ -518,7 +521,7 @@ typedef struct {
     double *h[4];
 } rec4;
 static inline __attribute__((always_inline)) rec4 rec4_dst(const dem_qpair *const q[4], unsigned bits,
-                                                           dem_contact_out *junk)
+                                                           dem_pair_rec *junk)
 {
     rec4 R;
     if (bits == 15) { /* the common block */
@@ -531,12 +534,13 @@ static inline __attribute__((always_inline)) rec4 rec4_dst(const dem_qpair *cons
     for (int l = 0; l < 4; l++) {
         const int w = bits >> l & 1;
         R.o[l] = (double *)(w ? q[l]->o : junk);
-        R.h[l] = w ? &q[l]->hist->x : &junk->point.x;
+        R.h[l] = w ? &q[l]->hist->x : &junk->tb_el.x;
     }
     return R;
 }
 /* doubles 4 g ... 4 g + 3 of the records: the rows r0 ... r3 (lane
- * vectors) transposed */
+ * vectors) transposed (aligned 32-byte stores: the records are 256 bytes
+ * from a 64-byte aligned array) */
 static inline __attribute__((always_inline)) void rec4_grp(const rec4 *R, int g, dem_v4 r0, dem_v4 r1, dem_v4 r2,
                                                            dem_v4 r3)
 {
@@ -544,22 +548,13 @@ static inline __attribute__((always_inline)) void rec4_grp(const rec4 *R, int g,
     tr4(r0, r1, r2, r3, c);
     for (int l = 0; l < 4; l++) _mm256_storeu_pd(R->o[l] + 4 * g, c[l]);
 }
-/* the spring h (three doubles each), overlap, touching = 1 */
-static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h, dem_v4 ovl)
+/* the spring h (three doubles each) */
+static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h)
 {
-    _Static_assert(offsetof(dem_contact_out, point) == 27 * sizeof(double) &&
-                       offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
-                       offsetof(dem_contact_out, e_t) == 31 * sizeof(double),
-                   "dem_contact_out: f_el ... tb_t, point, e_el, e_t are the first 32 doubles");
     __m256d hc[4];
     tr4(h.x, h.y, h.z, h.z, hc);
     const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0); /* the spring: 3 doubles */
-    for (int l = 0; l < 4; l++) {
-        _mm256_maskstore_pd(R->h[l], m3, hc[l]);
-        dem_contact_out *o = (dem_contact_out *)(void *)R->o[l];
-        o->overlap = ovl[l];
-        o->touching = 1;
-    }
+    for (int l = 0; l < 4; l++) _mm256_maskstore_pd(R->h[l], m3, hc[l]);
 }
 
 /* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
@@ -680,7 +675,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const int okb = m4_bits(ok);
     if ((okb & ((1 << nl) - 1)) != (1 << nl) - 1)
         for (int l = 0; l < nl; l++)
-            if (!(okb >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
+            if (!(okb >> l & 1)) res[l] = pair_general_rec(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
     if (!m4_any(live)) return;
 #undef DEM_QF
 #undef DEM_GF
@@ -877,17 +872,16 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     Td = w3_scale(Td, iS);
     /* the record per lane (the touching lanes; the others into junk): the
      * lane vectors of its components in groups of four, transposed, each
-     * group as soon as it is known. Torques on b: -(t + (ca - cb) x f) =
-     * dab x f - t for each family */
+     * group as soon as it is known (dem_pair_rec: [tb | f | e_el e_t
+     * overlap | t | spare], groups 0 and 5 before the spring). Torques on
+     * b: -(t + (ca - cb) x f) = dab x f - t for each family */
     const int touchb = m4_bits(touch), wbits = okb & touchb & ((1 << nl) - 1);
-    dem_contact_out junk;
+    dem_pair_rec junk;
     const rec4 R = rec4_dst(q, (unsigned)wbits, &junk);
-    rec4_grp(&R, 0, Fel.x, Fel.y, Fel.z, Fd.x);
+    rec4_grp(&R, 5, dmax, Tel.x, Tel.y, Tel.z);
     const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel);
-    {
-        const w3 Bd = w3_sub(w3_cross(dab, Fd), Td);
-        rec4_grp(&R, 5, Bel.z, Bd.x, Bd.y, Bd.z);
-    }
+    const w3 Bd = w3_sub(w3_cross(dab, Fd), Td);
+    rec4_grp(&R, 0, Bel.x, Bel.y, Bel.z, Bd.x);
     /* tangential spring at the force-weighted point, normal nw / |nw| (the
      * normal of b's face when the weighted normals cancel) */
     const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
@@ -902,20 +896,20 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
     const w3 Tt = w3_cross(ra, Ft);
     const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
-    rec4_grp(&R, 1, Fd.y, Fd.z, Ft.x, Ft.y);
-    rec4_grp(&R, 2, Ft.z, Tel.x, Tel.y, Tel.z);
-    rec4_grp(&R, 3, Td.x, Td.y, Td.z, Tt.x);
-    rec4_grp(&R, 4, Tt.y, Tt.z, Bel.x, Bel.y);
-    rec4_grp(&R, 6, Bt.x, Bt.y, Bt.z, zero);
-    rec4_grp(&R, 7, zero, zero, DEM_B4(0.5) * e3 * iS, e_t);
-    rec4_tail(&R, h, dmax);
+    rec4_grp(&R, 1, Bd.y, Bd.z, Bt.x, Bt.y);
+    rec4_grp(&R, 2, Bt.z, Fel.x, Fel.y, Fel.z);
+    rec4_grp(&R, 3, Fd.x, Fd.y, Fd.z, Ft.x);
+    rec4_grp(&R, 4, Ft.y, Ft.z, DEM_B4(0.5) * e3 * iS, e_t);
+    rec4_grp(&R, 6, Td.x, Td.y, Td.z, Tt.x);
+    rec4_grp(&R, 7, Tt.y, Tt.z, zero, zero);
+    rec4_tail(&R, h);
     if (wbits == 15) {
         res[0] = res[1] = res[2] = res[3] = 1;
     } else {
         for (int l = 0; l < nl; l++) {
             if (!(okb >> l & 1)) continue;
             res[l] = touchb >> l & 1;
-            if (!res[l]) dem_contact_apart(q[l]->hist, q[l]->o); /* apart */
+            if (!res[l]) *q[l]->hist = v3(0, 0, 0); /* apart (the record is not written) */
         }
     }
 }
@@ -1577,10 +1571,11 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
 
 /* The lane code's records: four rows of lanes (r0 .. r3, lane l the l-th
  * pair's) transposed into four doubles of each pair, stored at o[l] + off
- * (edge_rows4), or three (edge_rows3: a masked store, the fourth double
- * left): the whole record (tb_t, e_el, e_t, overlap too) and the spring,
- * each group stored as soon as it is made and no branch per lane (the
- * stacked lanes' form, rec4_grp, writes the record's point too). */
+ * (edge_rows4), two (edge_rows2) or three (edge_rows3: a masked store, the
+ * fourth double left; the spring): the whole pair record (dem_pair_rec)
+ * and the spring, each group stored as soon as it is made and no branch
+ * per lane (the stacked lanes' form, rec4_grp, stores aligned groups of
+ * four). */
 static inline __attribute__((always_inline)) void edge_rows4(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
                                                              dem_v4 r2, dem_v4 r3)
 {
@@ -1610,11 +1605,6 @@ static inline __attribute__((always_inline)) void edge_rows2(double *const o[4],
     _mm_storeu_pd(o[2] + off, _mm256_extractf128_pd(t0, 1));
     _mm_storeu_pd(o[3] + off, _mm256_extractf128_pd(t1, 1));
 }
-_Static_assert(offsetof(dem_contact_out, tb_t) == 24 * sizeof(double) &&
-                   offsetof(dem_contact_out, e_el) == 30 * sizeof(double) &&
-                   offsetof(dem_contact_out, e_t) == 31 * sizeof(double) &&
-                   offsetof(dem_contact_out, overlap) == 32 * sizeof(double),
-               "dem_contact_out: tb_t at 24, e_el, e_t, overlap at 30 .. 32 doubles");
 
 /* The floes of four queued pairs for the gathers of the edge lanes (with
  * AVX2 the offsets in doubles for vgatherdpd: one instruction a field for
@@ -1682,13 +1672,12 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
         for (unsigned m = (unsigned)(used & ~tb); m; m &= m - 1) {
             const int l = __builtin_ctz(m);
             if (rareb >> l & 1) {
-                res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, q[l]->o);
+                dem_contact_out o1;
+                res[l] = edge_tail(d, q[l]->i, q[l]->j, w3_lane(pa, l), w3_lane(pb, l), q[l]->hist, &o1);
+                if (res[l]) dem_pair_rec_put(q[l]->o, &o1);
                 continue;
             }
-            if (gap0[l] > 0)
-                *q[l]->hist = v3(0, 0, 0); /* apart */
-            else
-                dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
+            *q[l]->hist = v3(0, 0, 0); /* apart (also exactly touching, as combine_impl; the record is not written) */
         }
         if (!tb) return;
     }
@@ -1707,13 +1696,14 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     const dem_v4 fe = kn * del;
     dem_v4 fd = cn * vapp;
     fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
-    /* the records: each group of doubles transposed and stored as soon as
-     * it is made (the normal parts before dem_tangential, so that they do
-     * not wait in spill slots: the empty asm keeps them there; doubles 9
-     * and 18 (t_el.x, tb_el.x) stored twice, the same value); lanes that do
-     * not touch (and the lanes not used) write into a scratch record
+    /* the records (dem_pair_rec: [tb | f | e_el e_t overlap | t | spare]):
+     * each group of doubles transposed and stored as soon as it is made
+     * (the normal parts before dem_tangential, so that they do not wait in
+     * spill slots: the empty asm keeps them there; double 9 (f_el.x)
+     * stored twice, the same value; spare double 30 gets t_t.z); lanes that
+     * do not touch (and the lanes not used) write into a scratch record
      * instead (no branch per lane) */
-    dem_contact_out scratch;
+    dem_pair_rec scratch;
     ij_vec3 scratch_h;
     double *o[4], *hp[4];
     for (int l = 0; l < 4; l++) {
@@ -1722,15 +1712,15 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
         hp[l] = (double *)(void *)(t ? q[l]->hist : &scratch_h);
     }
     const w3 Fel = w3_scale(n, fe), Fd = w3_scale(n, fd);
-    edge_rows4(o, 0, Fel.x, Fel.y, Fel.z, Fd.x);
-    edge_rows2(o, 4, Fd.y, Fd.z);
+    edge_rows4(o, 9, Fel.x, Fel.y, Fel.z, Fd.x);
+    edge_rows2(o, 13, Fd.y, Fd.z);
     const w3 rn = w3_cross(ra, n), Tel = w3_scale(rn, fe), Td = w3_scale(rn, fd);
-    edge_rows4(o, 9, Tel.x, Tel.y, Tel.z, Td.x);
-    edge_rows2(o, 13, Td.y, Td.z);
+    edge_rows4(o, 21, Tel.x, Tel.y, Tel.z, Td.x);
+    edge_rows2(o, 25, Td.y, Td.z);
     const w3 rbn = w3_cross(rb, n), Bel = w3_scale(rbn, -fe), Bd = w3_scale(rbn, -fd);
-    edge_rows4(o, 18, Bel.x, Bel.y, Bel.z, Bd.x);
-    edge_rows2(o, 22, Bd.y, Bd.z);
-    const dem_v4 tel_x = Tel.x, bel_x = Bel.x;
+    edge_rows4(o, 0, Bel.x, Bel.y, Bel.z, Bd.x);
+    edge_rows2(o, 4, Bd.y, Bd.z);
+    const dem_v4 fel_x = Fel.x;
     __asm__("" ::: "memory");
     const dem_v4 e_el = DEM_B4(0.5) * fe * del;
     const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
@@ -1741,12 +1731,11 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
     const w3 Tt = w3_cross(ra, Ft);
     const w3 Bt = w3_cross(Ft, rb);
-    edge_rows4(o, 6, Ft.x, Ft.y, Ft.z, tel_x);
-    edge_rows4(o, 15, Tt.x, Tt.y, Tt.z, bel_x);
-    edge_rows3(o, 24, Bt.x, Bt.y, Bt.z);
-    edge_rows3(o, 30, e_el, e_t, del);
+    edge_rows4(o, 6, Bt.x, Bt.y, Bt.z, fel_x);
+    edge_rows4(o, 15, Ft.x, Ft.y, Ft.z, e_el);
+    edge_rows2(o, 19, e_t, del);
+    edge_rows4(o, 27, Tt.x, Tt.y, Tt.z, Tt.z);
     edge_rows3(hp, 0, h.x, h.y, h.z);
-    for (int l = 0; l < 4; l++) ((dem_contact_out *)(void *)o[l])->touching = 1;
 }
 
 /* pair_edge for four queued pairs in the lanes (a partial block padded with
@@ -1883,7 +1872,7 @@ static __attribute__((noinline)) void pair_tilt4(const dem *d, const dem_qpair *
     const int used = (1 << nl) - 1, conv = m4_bits(ok & (w3_dot(dq, dq) < DEM_B4(1e-12))) & used;
     if (conv) edge_tail4(d, q, &X, conv, ca, cb, qa, pb, res);
     for (int l = 0; l < nl; l++)
-        if (!(conv >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
+        if (!(conv >> l & 1)) res[l] = pair_general_rec(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
 }
 #endif
 
@@ -1906,7 +1895,7 @@ static inline __attribute__((always_inline)) void lane_block(const dem *d, const
 
 #ifdef __AVX__
 /* a queued pair of the batch (the fields both lane paths read) */
-static inline dem_qpair *qpair_set(dem_qpair *e, int i, int j, int p, ij_vec3 *ph, dem_contact_out *pout, ij_vec3 dab,
+static inline dem_qpair *qpair_set(dem_qpair *e, int i, int j, int p, ij_vec3 *ph, dem_pair_rec *pout, ij_vec3 dab,
                                    double hn)
 {
     e->i = i;
@@ -1932,9 +1921,10 @@ static inline dem_qpair *qpair_set(dem_qpair *e, int i, int j, int p, ij_vec3 *p
  * the others one at a time. A pair's result does not depend on the batch or
  * the lane it lands in. Pairs found apart before the force law leave
  * pout[p] as it was (only ph[p] = 0 is written: most listed pairs are apart,
- * and their 270-byte records then stay out of the cache). */
+ * and their 256-byte records then stay out of the cache); so do pairs found
+ * apart at the force law (their flag says so). */
 void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
-                            dem_contact_out *pout, unsigned char *touch)
+                            dem_pair_rec *pout, unsigned char *touch)
 {
 #ifdef __AVX__
     dem_qpair qb[4], eb[4], tb[4];
@@ -1974,7 +1964,11 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
                 ne = 0;
             }
 #else
-            if (pair_edge(d, i, j, &uA, um2, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            dem_contact_out o;
+            if (pair_edge(d, i, j, &uA, um2, &ph[p], &o)) {
+                dem_pair_rec_put(&pout[p], &o);
+                touch[p] |= DEM_PAIR_TOUCH;
+            }
 #endif
             continue;
         }
@@ -1992,16 +1986,20 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         }
         /* not stacked, or stacked with um2 NaN: pair_general, not a lane */
         if (!(fabs(cab) > 0.9) || !(um2 < Rs * Rs)) {
-            if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            if (pair_general_rec(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
         }
 #else
         if (!(fabs(cab) > 0.9)) {
-            if (pair_general(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            if (pair_general_rec(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
         }
         /* (the scalar fast path makes the projection test itself) */
-        if (stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+        dem_contact_out o;
+        if (stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, &ph[p], &o)) {
+            dem_pair_rec_put(&pout[p], &o);
+            touch[p] |= DEM_PAIR_TOUCH;
+        }
 #endif
 #ifdef __AVX__
         dem_qpair *e = qpair_set(&qb[nq++], i, j, p, ph, pout, dab, hn);
@@ -2063,7 +2061,7 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
 typedef struct {
     const int *pi, *pj;
     ij_vec3 *ph;
-    dem_contact_out *pout;
+    dem_pair_rec *pout;
 } list_ptrs;
 _Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_qpair, j) == offsetof(dem_qhead, j) &&
                    offsetof(dem_qpair, p) == offsetof(dem_qhead, p) &&
@@ -2230,7 +2228,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
                 }
                 continue;
             }
-            if (pair_general(d, L.pi[p], L.pj[p], &L.ph[p], &L.pout[p])) touch[p] |= DEM_PAIR_TOUCH;
+            if (pair_general_rec(d, L.pi[p], L.pj[p], &L.ph[p], &L.pout[p])) touch[p] |= DEM_PAIR_TOUCH;
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
@@ -2269,8 +2267,16 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
         return 0; /* apart: the record is not touched (readers check the flag) */
     }
     unsigned char t = 0;
-    dem_pair_contact_batch(d, 1, &i, &j, NULL, hist, o, &t);
-    return t != 0;
+    dem_pair_rec r;
+    dem_pair_contact_batch(d, 1, &i, &j, NULL, hist, &r, &t);
+    if (t) {
+        dem_pair_rec_get(o, &r);
+        return 1;
+    }
+    o->touching = 0; /* (as dem_contact_apart: the rest of *o is left) */
+    o->overlap = 0;
+    o->e_el = o->e_t = 0;
+    return 0;
 }
 
 /* ---- bed: triangles binned once in a static grid ---------------------------- */

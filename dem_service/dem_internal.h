@@ -25,6 +25,47 @@ typedef struct {
     int touching;
 } dem_contact_out;
 
+/* The record of one list pair (d->pout[p]; dem_contact_out's values of a
+ * floe-floe pair, without point, which pairs do not have, and touching,
+ * which is the flag ptouch[p]): 30 doubles and 2 spare in 256 bytes, the
+ * array 64-byte aligned, so a record is 4 cache lines of its own. The order
+ * is what the floe pass reads (gather_floe): the second floe b reads
+ * tb, f, e_el .. overlap (doubles 0 .. 20, lines 0-2), the first floe a
+ * f, e_el .. overlap, t (doubles 9 .. 29, lines 1-3). Written only when the
+ * pair touches (an apart pair's record is left as it was: its flag says so). */
+typedef struct {
+    ij_vec3 tb_el, tb_damp, tb_t; /* torques on b (doubles 0 .. 8) */
+    ij_vec3 f_el, f_damp, f_t;    /* force on a (9 .. 17) */
+    double e_el, e_t, overlap;    /* (18 .. 20) */
+    ij_vec3 t_el, t_damp, t_t;    /* torques on a (21 .. 29) */
+    double spare[2];              /* (30, 31: the lanes may write anything there) */
+} dem_pair_rec;
+#define DEM_PR_AT(f) ((int)(offsetof(dem_pair_rec, f) / sizeof(double)))
+_Static_assert(sizeof(dem_pair_rec) == 256 && sizeof(ij_vec3) == 3 * sizeof(double) && DEM_PR_AT(tb_el) == 0 &&
+                   DEM_PR_AT(tb_damp) == 3 && DEM_PR_AT(tb_t) == 6 && DEM_PR_AT(f_el) == 9 &&
+                   DEM_PR_AT(f_damp) == 12 && DEM_PR_AT(f_t) == 15 && DEM_PR_AT(e_el) == 18 &&
+                   DEM_PR_AT(e_t) == 19 && DEM_PR_AT(overlap) == 20 && DEM_PR_AT(t_el) == 21 &&
+                   DEM_PR_AT(t_damp) == 24 && DEM_PR_AT(t_t) == 27,
+               "dem_pair_rec: [tb | f | e_el e_t overlap | t | spare] as 32 consecutive doubles");
+/* a touching pair's dem_contact_out into its record (the same bits) */
+static inline void dem_pair_rec_put(dem_pair_rec *r, const dem_contact_out *o)
+{
+    r->tb_el = o->tb_el, r->tb_damp = o->tb_damp, r->tb_t = o->tb_t;
+    r->f_el = o->f_el, r->f_damp = o->f_damp, r->f_t = o->f_t;
+    r->e_el = o->e_el, r->e_t = o->e_t, r->overlap = o->overlap;
+    r->t_el = o->t_el, r->t_damp = o->t_damp, r->t_t = o->t_t;
+}
+/* a touching pair's record as dem_contact_out (point 0, touching 1) */
+static inline void dem_pair_rec_get(dem_contact_out *o, const dem_pair_rec *r)
+{
+    o->tb_el = r->tb_el, o->tb_damp = r->tb_damp, o->tb_t = r->tb_t;
+    o->f_el = r->f_el, o->f_damp = r->f_damp, o->f_t = r->f_t;
+    o->e_el = r->e_el, o->e_t = r->e_t, o->overlap = r->overlap;
+    o->t_el = r->t_el, o->t_damp = r->t_damp, o->t_t = r->t_t;
+    o->point.x = o->point.y = o->point.z = 0;
+    o->touching = 1;
+}
+
 /* What the pair loop reads of a floe, packed in one record (two cache lines
  * instead of six scattered ones); refreshed whenever x or q change. */
 typedef struct {
@@ -63,7 +104,7 @@ enum { DEM_PC_RS, DEM_PC_RB, DEM_PC_THR, DEM_PC_GAP, DEM_PC_N };
 typedef struct {
     int i, j, p;
     ij_vec3 *hist;
-    dem_contact_out *o;
+    dem_pair_rec *o;
 } dem_qhead;
 
 /* Offsets into a dem_geo record, in doubles (the pair loop gathers the
@@ -177,8 +218,8 @@ struct dem {
     int np, pcap;
     int *pi, *pj;
     ij_vec3 *ph;                   /* tangential spring (force on i), persistent */
-    dem_contact_out *pout;
-    unsigned char *ptouch;         /* pout[p].touching, compact */
+    dem_pair_rec *pout;            /* [pcap], 64-byte aligned */
+    unsigned char *ptouch;         /* the pair's touch flag (DEM_PAIR_TOUCH) */
     int *adj_start, *adj;          /* CSR: pairs of each floe */
     int need_rebuild;
     int ntouch;
@@ -301,7 +342,7 @@ int dem_pair_contact(const dem *d, int i, int j, ij_vec3 *hist, dem_contact_out 
  * p = pidx[k] (k when pidx is NULL), floes pi[p], pj[p], records ph[p],
  * pout[p]; touch[p] |= DEM_PAIR_TOUCH when it touches */
 void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
-                            dem_contact_out *pout, unsigned char *touch);
+                            dem_pair_rec *pout, unsigned char *touch);
 /* the list's pairs in its blocks of four c0 .. c1-1 (pairs 4 c0 .. min(4 c1,
  * np) - 1): each pair's result as dem_pair_contact's, into d->ph, d->pout,
  * d->ptouch (those pairs' entries only) */

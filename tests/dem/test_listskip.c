@@ -69,7 +69,7 @@ static int pass_vs_pairs(dem *d, int *nt)
 {
     const int np = d->np;
     ij_vec3 *h0 = malloc((size_t)np * sizeof *h0), *h1 = malloc((size_t)np * sizeof *h1);
-    dem_contact_out *o0 = malloc((size_t)np * sizeof *o0);
+    dem_pair_rec *o0 = malloc((size_t)np * sizeof *o0);
     unsigned char *t0 = malloc((size_t)np + 4);
     memcpy(h0, d->ph, (size_t)np * sizeof *h0);
     memcpy(o0, d->pout, (size_t)np * sizeof *o0);
@@ -86,14 +86,15 @@ static int pass_vs_pairs(dem *d, int *nt)
         memset(&o, 0, sizeof o);
         const int t = dem_pair_contact(d, d->pi[p], d->pj[p], &h, &o);
         const int tl = (d->ptouch[p] & DEM_PAIR_TOUCH) != 0;
-        const dem_contact_out *r = &d->pout[p];
-        /* touching: the record (all but point, which pairs do not write) and
-         * the spring bit for bit; apart: both springs zero (their signs may
-         * differ: -0 and +0 are the same spring) */
+        dem_pair_rec r;
+        memset(&r, 0, sizeof r);
+        if (t) dem_pair_rec_put(&r, &o);
+        /* touching: the record (its 30 doubles) and the spring bit for bit;
+         * apart: both springs zero (their signs may differ: -0 and +0 are the
+         * same spring) */
         const int same = t ? memcmp(&h, &h1[p], sizeof h) == 0 &&
-                                 memcmp(&o, r, offsetof(dem_contact_out, point)) == 0 &&
-                                 memcmp(&o.e_el, &r->e_el, offsetof(dem_contact_out, touching) -
-                                                               offsetof(dem_contact_out, e_el)) == 0
+                                 memcmp(&r, &d->pout[p], offsetof(dem_pair_rec, spare)) == 0 &&
+                                 o.point.x == 0 && o.point.y == 0 && o.point.z == 0 && o.touching == 1
                            : v3_norm2(h) == 0 && v3_norm2(h1[p]) == 0;
         if (t != tl || !same) bad++;
         *nt += t;

@@ -138,7 +138,7 @@ static int batch_check(dem *d, const batch_set *bs)
         for (int k = 0; k < NBATCH; k++) /* rotations by r and reversed orders: every pair in every lane */
             idx[k] = r < 4 ? (k + r) % NBATCH : (NBATCH - 1 - k + 3 * (r - 4)) % NBATCH;
         ij_vec3 h[NBATCH];
-        dem_contact_out o[NBATCH];
+        dem_pair_rec o[NBATCH];
         unsigned char t[NBATCH];
         memset(o, 0, sizeof o);
         memset(t, 0, sizeof t);
@@ -151,7 +151,12 @@ static int batch_check(dem *d, const batch_set *bs)
         for (int m = 0; m < NBATCH; m++) {
             IJ_CHECK(((t[m] & DEM_PAIR_TOUCH) != 0) == (bs->touch[m] != 0));
             IJ_CHECK(memcmp(&h[m], &bs->h[m], sizeof h[m]) == 0);
-            IJ_CHECK(memcmp(&o[m], &bs->o[m], sizeof o[m]) == 0);
+            /* the record of a touching pair (all its 30 doubles) as
+             * dem_pair_contact's result; an apart pair's is not written */
+            dem_pair_rec ref;
+            memset(&ref, 0, sizeof ref);
+            if (bs->touch[m]) dem_pair_rec_put(&ref, &bs->o[m]);
+            IJ_CHECK(memcmp(&o[m], &ref, offsetof(dem_pair_rec, spare)) == 0);
         }
     }
     return 1;
