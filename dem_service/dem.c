@@ -419,8 +419,10 @@ static int build_list(dem *d)
     d->np = np;
     d->pcap = cap;
     free(d->pout);
-    /* 64-byte aligned: each 256-byte record on 4 cache lines of its own */
-    d->pout = aligned_alloc(64, (size_t)(cap ? cap : 1) * sizeof *d->pout);
+    /* 128-byte aligned (64 would do): each 256-byte record on 4 cache lines
+     * of its own, two whole 128-byte pairs of lines (the L2's adjacent-line
+     * prefetch fetches the other line of a pair) */
+    d->pout = aligned_alloc(128, (size_t)(cap ? cap : 1) * sizeof *d->pout);
     free(d->ptouch);
     d->ptouch = calloc((size_t)cap + 4, 1); /* + a whole block of 4 past the end */
     free(d->adj_start);
@@ -1184,7 +1186,7 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
          * sums in the same order as one by one, without a branch on the
          * side. */
         const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), vi = _mm256_set1_epi32(i);
-        const __m256i rec = _mm256_set1_epi32((int)sizeof(dem_pair_rec));
+        _Static_assert(sizeof(dem_pair_rec) == 1u << 8, "the record offsets: p << 8");
         const char *P = (const char *)(const void *)d->pout;
         const int *tf = (const int *)(const void *)d->ptouch;
         const int *ad = &d->adj[k0];
@@ -1206,8 +1208,8 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
                                       (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi)))
                                           << 8);
             unsigned off[16]; /* byte offsets of the records, p sizeof(dem_pair_rec) */
-            _mm256_storeu_si256((__m256i *)(void *)off, _mm256_mullo_epi32(vp0, rec));
-            _mm256_storeu_si256((__m256i *)(void *)(off + 8), _mm256_mullo_epi32(vp1, rec));
+            _mm256_storeu_si256((__m256i *)(void *)off, _mm256_slli_epi32(vp0, 8));
+            _mm256_storeu_si256((__m256i *)(void *)(off + 8), _mm256_slli_epi32(vp1, 8));
             touch += __builtin_popcount(mm);
             for (unsigned m = mt & ~mm; m; m &= m - 1)
                 GATHER_REC((const double *)(const void *)(P + off[__builtin_ctz(m)]), -, TB);
