@@ -1661,22 +1661,36 @@ static inline __attribute__((always_inline)) edge_idx edge_idx_set(const dem *d,
 #define EGV3_ww(X, ab) ((w3){EGVL(X, w##ab, x), EGVL(X, w##ab, y), EGVL(X, w##ab, z)})
 #endif
 
-/* edge_tail in the lanes of the queued pairs q (the lanes of bits used; the
- * closest pairs (pa, pb)): the gap, the sample, edge_law and
- * dem_tangential (dem_force.h), each branch a lane select; a touching lane
- * whose closest points coincide (the fallback normal, rare) goes through
- * the scalar edge_tail. res[l] set for all four lanes (0 for those not in
- * used). */
-static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const dem_qpair *const q[4],
-                                                             const edge_idx *X, int used, w3 ca, w3 cb, w3 pa,
-                                                             w3 pb, int res[4])
+/* edge_tail in the lanes of the queued pairs q, in three parts (so that
+ * pair_edge8 can interleave two blocks of four: each part of one block
+ * then of the other, their chains of square roots and divisions in flight
+ * together; the same operations in each lane whichever the order).
+ * edge_gap4 (the lanes of bits used; the closest pairs (pa, pb)): the gap;
+ * a touching lane whose closest points coincide (the fallback normal, rare)
+ * goes through the scalar edge_tail, the lanes apart get their springs
+ * reset; res[l] set for all four lanes (0 for those not in used); returns
+ * the lanes that touch (those edge_law4 and edge_tail4 then do). edge_law4:
+ * the sample and edge_law's normal law. edge_tail4: the records and
+ * dem_tangential (dem_force.h); each branch a lane select. */
+typedef struct {
+    int tb;                   /* the lanes that touch */
+    w3 r0, n, ra, rb, vrel;   /* pa - pb, the normal, the sample's arms, the relative velocity */
+    dem_v4 dist0, gap0, hds;  /* |r0|, the gap, (r2_b - r2_a) / 2 */
+    dem_v4 del, fe, fd, cn;   /* the overlap, the normal forces, the damping constant */
+} edge_smp4;
+static inline __attribute__((always_inline)) int edge_gap4(const dem *d, const dem_qpair *const q[4],
+                                                           const edge_idx *X, int used, w3 pa, w3 pb, int res[4],
+                                                           edge_smp4 *S)
 {
-    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
-    const dem_v4 sa = EGA(*X, r2), sb = EGB(*X, r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
+    const dem_v4 zero = DEM_B4(0);
+    const dem_v4 sa = EGA(*X, r2), sb = EGB(*X, r2), ssum = sa + sb;
+    S->hds = DEM_B4(0.5) * (sb - sa);
     const w3 r0 = w3_sub(pa, pb);
     const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
+    S->r0 = r0, S->dist0 = dist0, S->gap0 = gap0;
     const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
     const int tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
+    S->tb = tb;
     for (int l = 0; l < 4; l++) res[l] = tb >> l & 1; /* the other used lanes' below */
     if (tb != used) {
         for (unsigned m = (unsigned)(used & ~tb); m; m &= m - 1) {
@@ -1690,13 +1704,19 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
             else
                 dem_contact_apart(q[l]->hist, q[l]->o); /* exactly touching: apart, as combine_impl */
         }
-        if (!tb) return;
     }
-    const w3 n = w3_scale(r0, one / dist0);
+    return tb;
+}
+static inline __attribute__((always_inline)) void edge_law4(const dem *d, const edge_idx *X, w3 ca, w3 cb, w3 pa,
+                                                            w3 pb, edge_smp4 *S)
+{
+    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
+    const w3 n = w3_scale(S->r0, one / S->dist0);
     const w3 pm = w3_add(pa, pb);
+    const dem_v4 hds = S->hds;
     const w3 x = {DEM_B4(0.5) * pm.x + hds * n.x, DEM_B4(0.5) * pm.y + hds * n.y, DEM_B4(0.5) * pm.z + hds * n.z};
     /* edge_law */
-    const dem_v4 del = -gap0;
+    const dem_v4 del = -S->gap0;
     const w3 ra = w3_sub(x, ca), rb = w3_sub(x, cb);
     const dem_v4 kn = DEM_B4(d->P.kn), ma = EGA(*X, mass), mb = EGB(*X, mass);
     const dem_v4 meff = ma * mb / (ma + mb);
@@ -1707,6 +1727,15 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     const dem_v4 fe = kn * del;
     dem_v4 fd = cn * vapp;
     fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
+    S->n = n, S->ra = ra, S->rb = rb, S->vrel = vrel;
+    S->del = del, S->fe = fe, S->fd = fd, S->cn = cn;
+}
+static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const dem_qpair *const q[4],
+                                                             const edge_smp4 *S)
+{
+    const int tb = S->tb;
+    const w3 n = S->n, ra = S->ra, rb = S->rb, vrel = S->vrel;
+    const dem_v4 del = S->del, fe = S->fe, fd = S->fd, cn = S->cn;
     /* the records: each group of doubles transposed and stored as soon as
      * it is made (the normal parts before dem_tangential, so that they do
      * not wait in spill slots: the empty asm keeps them there; doubles 9
@@ -1749,26 +1778,38 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     for (int l = 0; l < 4; l++) ((dem_contact_out *)(void *)o[l])->touching = 1;
 }
 
-/* pair_edge for four queued pairs in the lanes (a partial block padded with
- * repeats of its first pair; only the first nl lanes are used): the first
- * round trip; for the lanes it moved 1 um or more the Newton start
+/* pair_edge's geometry for four queued pairs in the lanes, in steps (so
+ * that pair_edge8 can interleave two blocks: edge_geo4, edge_trip_b4,
+ * edge_trip_a4, edge_refine4 each of one block then of the other): the
+ * first round trip; for the lanes it moved 1 um or more the Newton start
  * (rim_newton's tests as lane masks) and the refinement (refine_pair: a
  * lane that stopped on the 1 um test frozen, the loop until all have
- * stopped or DEM_PROJ_ITERS), then edge_tail4 (edge_tail with branches as
- * lane selects): every operation that of the scalar pair_edge lane-wise, so
- * a pair's result does not depend on its lane or block (docs/model.md
- * part 3, "Evaluation of the edge pairs"). */
-static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+ * stopped or DEM_PROJ_ITERS). Every operation that of the scalar pair_edge
+ * lane-wise, so a pair's result does not depend on its lane or block, nor
+ * on the block beside it (docs/model.md part 3, "Evaluation of the edge
+ * pairs"). */
+typedef struct {
+    edge_idx X;
+    w3 ca, cb, na, nb, dab, uA; /* the centres, the normals, cb - ca, dab in a's plane */
+    dem_v4 Ra, Rb, um;          /* the core radii, |uA| */
+    w3 pa0, pa, pb;             /* the rim point towards b's centre; the closest pair */
+    dem_m4 act;                 /* the lanes the round trip moved 1 um or more */
+} edge_blk4;
+static inline __attribute__((always_inline)) void edge_geo4(const dem *d, const dem_qpair *const q[4], edge_blk4 *B)
 {
     const edge_idx X = edge_idx_set(d, q);
+    B->X = X;
     const w3 ca = {EGA(X, x.x), EGA(X, x.y), EGA(X, x.z)}, cb = {EGB(X, x.x), EGB(X, x.y), EGB(X, x.z)};
-    const w3 na = {EGA(X, n.x), EGA(X, n.y), EGA(X, n.z)}, nb = {EGB(X, n.x), EGB(X, n.y), EGB(X, n.z)};
-    const dem_v4 Ra = EGA(X, r1), Rb = EGB(X, r1);
+    B->ca = ca, B->cb = cb;
+    B->na = (w3){EGA(X, n.x), EGA(X, n.y), EGA(X, n.z)}, B->nb = (w3){EGB(X, n.x), EGB(X, n.y), EGB(X, n.z)};
+    const dem_v4 Ra = EGA(X, r1);
+    B->Ra = Ra, B->Rb = EGB(X, r1);
     /* dab and hn as the entry made them (the same operations, the same bits) */
     const w3 dab = w3_sub(cb, ca);
-    const dem_v4 hn = w3_dot(dab, na);
-    const w3 uA = w3_subs(dab, hn, na);
+    const dem_v4 hn = w3_dot(dab, B->na);
+    const w3 uA = w3_subs(dab, hn, B->na);
     const dem_v4 um = v4_sqrt(w3_dot(uA, uA));
+    B->dab = dab, B->uA = uA, B->um = um;
     /* The rim point towards b's centre, its closest point on b and back:
      * when that round trip moved the point less than 1 um (nearly every
      * lane of the jam: there the closest pair is within nm of the line of
@@ -1776,51 +1817,104 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
      * (docs/model.md part 3, "Evaluation of the edge pairs"). The lanes
      * still moving start again from rim_newton's point and go on with
      * refine_pair, the frozen lanes kept. */
-    const w3 pa0 = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
-    w3 pb = disk_closest4(cb, nb, Rb, pa0), pa = disk_closest4(ca, na, Ra, pb);
-    dem_m4 act;
-    {
-        const w3 dq = w3_sub(pa, pa0);
-        act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
+    B->pa0 = (w3){ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
+}
+static inline __attribute__((always_inline)) void edge_trip_b4(edge_blk4 *B)
+{
+    B->pb = disk_closest4(B->cb, B->nb, B->Rb, B->pa0);
+}
+static inline __attribute__((always_inline)) void edge_trip_a4(edge_blk4 *B)
+{
+    B->pa = disk_closest4(B->ca, B->na, B->Ra, B->pb);
+    const w3 dq = w3_sub(B->pa, B->pa0);
+    B->act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
+}
+static inline __attribute__((always_inline)) void edge_refine4(edge_blk4 *B)
+{
+    dem_m4 act = B->act;
+    if (!m4_any(act)) return;
+    const w3 ca = B->ca, cb = B->cb, na = B->na, nb = B->nb, dab = B->dab, uA = B->uA;
+    const dem_v4 Ra = B->Ra, Rb = B->Rb, um = B->um;
+    w3 pa = w3_sel(act, B->pa0, B->pa), pb;
+    {   /* rim_newton */
+        const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
+        const w3 mdab = w3_neg(dab);
+        const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
+        const dem_v4 wm2 = w3_dot(w, w);
+        const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
+        const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
+        const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
+        const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
+                            (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
+        const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
+        const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
+        const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
+        const dem_v4 det = h11 * h22 - h12 * h12;
+        const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
+        const dem_v4 s = (h12 * g2 - h22 * g1) / det;
+        const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
+        const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
+                     ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
+        const dem_v4 rc = Ra * cs, rs = Ra * ss;
+        const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
+        pa = w3_sel(act & ok, pn, pa);
     }
-    if (m4_any(act)) {
-        pa = w3_sel(act, pa0, pa);
-        {   /* rim_newton */
-            const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
-            const w3 mdab = w3_neg(dab);
-            const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
-            const dem_v4 wm2 = w3_dot(w, w);
-            const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
-            const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
-            const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
-            const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
-                                (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
-            const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
-            const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
-            const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
-            const dem_v4 det = h11 * h22 - h12 * h12;
-            const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
-            const dem_v4 s = (h12 * g2 - h22 * g1) / det;
-            const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
-            const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
-                         ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
-            const dem_v4 rc = Ra * cs, rs = Ra * ss;
-            const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
-            pa = w3_sel(act & ok, pn, pa);
-        }
+    pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), B->pb);
+    /* refine_pair: lanes still moving */
+    for (int it = 0; it < DEM_PROJ_ITERS; it++) {
+        const w3 qa = disk_closest4(ca, na, Ra, pb);
+        const w3 dq = w3_sub(qa, pa);
+        const dem_v4 mv = w3_dot(dq, dq);
+        pa = w3_sel(act, qa, pa);
+        act &= ~(dem_m4)(mv < DEM_B4(1e-12));
+        if (!m4_any(act)) break;
         pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
-        /* refine_pair: lanes still moving */
-        for (int it = 0; it < DEM_PROJ_ITERS; it++) {
-            const w3 qa = disk_closest4(ca, na, Ra, pb);
-            const w3 dq = w3_sub(qa, pa);
-            const dem_v4 mv = w3_dot(dq, dq);
-            pa = w3_sel(act, qa, pa);
-            act &= ~(dem_m4)(mv < DEM_B4(1e-12));
-            if (!m4_any(act)) break;
-            pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
-        }
     }
-    edge_tail4(d, q, &X, (1 << nl) - 1, ca, cb, pa, pb, res);
+    B->pa = pa, B->pb = pb;
+}
+
+/* pair_edge for four queued pairs in the lanes (a partial block padded with
+ * repeats of its first pair; only the first nl lanes are used): the steps
+ * above, then edge_gap4, edge_law4, edge_tail4 (edge_tail with branches as
+ * lane selects). */
+static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+{
+    edge_blk4 B;
+    edge_geo4(d, q, &B);
+    edge_trip_b4(&B);
+    edge_trip_a4(&B);
+    edge_refine4(&B);
+    edge_smp4 S;
+    if (!edge_gap4(d, q, &B.X, (1 << nl) - 1, B.pa, B.pb, res, &S)) return;
+    edge_law4(d, &B.X, B.ca, B.cb, B.pa, B.pb, &S);
+    edge_tail4(d, q, &S);
+}
+
+/* pair_edge4 for two blocks of four queued pairs at once, q[0 .. 3] and
+ * q[4 .. 7] (all eight used): each step of one block, then the same step of
+ * the other, so that the two blocks' chains of dependent square roots and
+ * divisions overlap in the core (one block alone waits on them: these lanes
+ * are latency-bound). Each block does pair_edge4's operations in the same
+ * order, so a pair's results are the same bits in either block of a
+ * pair_edge8 or in a pair_edge4. */
+static __attribute__((noinline)) void pair_edge8(const dem *d, const dem_qpair *const q[8], int res[8])
+{
+    edge_blk4 A, B;
+    edge_geo4(d, q, &A);
+    edge_geo4(d, q + 4, &B);
+    edge_trip_b4(&A);
+    edge_trip_b4(&B);
+    edge_trip_a4(&A);
+    edge_trip_a4(&B);
+    edge_refine4(&A);
+    edge_refine4(&B);
+    edge_smp4 SA, SB;
+    const int ta = edge_gap4(d, q, &A.X, 15, A.pa, A.pb, res, &SA);
+    const int tb = edge_gap4(d, q + 4, &B.X, 15, B.pa, B.pb, res + 4, &SB);
+    if (ta) edge_law4(d, &A.X, A.ca, A.cb, A.pa, A.pb, &SA);
+    if (tb) edge_law4(d, &B.X, B.ca, B.cb, B.pa, B.pb, &SB);
+    if (ta) edge_tail4(d, q, &SA);
+    if (tb) edge_tail4(d, q + 4, &SB);
 }
 
 /* The tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the
@@ -1881,7 +1975,13 @@ static __attribute__((noinline)) void pair_tilt4(const dem *d, const dem_qpair *
     const w3 pb = disk_closest4(cb, nb, Rb, pa), qa = disk_closest4(ca, na, Ra, pb);
     const w3 dq = w3_sub(qa, pa);
     const int used = (1 << nl) - 1, conv = m4_bits(ok & (w3_dot(dq, dq) < DEM_B4(1e-12))) & used;
-    if (conv) edge_tail4(d, q, &X, conv, ca, cb, qa, pb, res);
+    if (conv) {
+        edge_smp4 S;
+        if (edge_gap4(d, q, &X, conv, qa, pb, res, &S)) {
+            edge_law4(d, &X, ca, cb, qa, pb, &S);
+            edge_tail4(d, q, &S);
+        }
+    }
     for (int l = 0; l < nl; l++)
         if (!(conv >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
 }
@@ -2058,6 +2158,14 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
     /* (a plain store: dem_pair_list has cleared the flags of its queued pairs) */
     for (int l = 0; l < 4; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
+/* eight queued edge pairs q[0 .. 7] in the lanes of pair_edge8 (two blocks) */
+static inline __attribute__((always_inline)) void lane_group8(const dem *d, const dem_qpair *const *q,
+                                                              unsigned char *touch)
+{
+    int res[8];
+    pair_edge8(d, q, res);
+    for (int l = 0; l < 8; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
+}
 /* the pair list's arrays (in locals: the loop's char stores of the flags
  * would make the compiler load them from struct dem again) */
 typedef struct {
@@ -2207,6 +2315,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
             for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
         }
         int k = 0;
+        for (; k + 8 <= ne; k += 8) lane_group8(d, &ep[k], touch);
         for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
         for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
         ne &= 3;
