@@ -1829,10 +1829,9 @@ static inline __attribute__((always_inline)) void edge_trip_a4(edge_blk4 *B)
     const w3 dq = w3_sub(B->pa, B->pa0);
     B->act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
 }
-static inline __attribute__((always_inline)) void edge_refine4(edge_blk4 *B)
+static __attribute__((noinline)) void edge_refine_lanes(edge_blk4 *B)
 {
     dem_m4 act = B->act;
-    if (!m4_any(act)) return;
     const w3 ca = B->ca, cb = B->cb, na = B->na, nb = B->nb, dab = B->dab, uA = B->uA;
     const dem_v4 Ra = B->Ra, Rb = B->Rb, um = B->um;
     w3 pa = w3_sel(act, B->pa0, B->pa), pb;
@@ -1872,33 +1871,35 @@ static inline __attribute__((always_inline)) void edge_refine4(edge_blk4 *B)
     }
     B->pa = pa, B->pb = pb;
 }
-
-/* pair_edge for four queued pairs in the lanes (a partial block padded with
- * repeats of its first pair; only the first nl lanes are used): the steps
- * above, then edge_gap4, edge_law4, edge_tail4 (edge_tail with branches as
- * lane selects). */
-static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+/* (a call: about a quarter of the blocks take it) */
+static inline __attribute__((always_inline)) void edge_refine4(edge_blk4 *B)
 {
-    edge_blk4 B;
-    edge_geo4(d, q, &B);
-    edge_trip_b4(&B);
-    edge_trip_a4(&B);
-    edge_refine4(&B);
-    edge_smp4 S;
-    if (!edge_gap4(d, q, &B.X, (1 << nl) - 1, B.pa, B.pb, res, &S)) return;
-    edge_law4(d, &B.X, B.ca, B.cb, B.pa, B.pb, &S);
-    edge_tail4(d, q, &S);
+    if (m4_any(B->act)) edge_refine_lanes(B);
 }
 
-/* pair_edge4 for two blocks of four queued pairs at once, q[0 .. 3] and
- * q[4 .. 7] (all eight used): each step of one block, then the same step of
- * the other, so that the two blocks' chains of dependent square roots and
- * divisions overlap in the core (one block alone waits on them: these lanes
- * are latency-bound). Each block does pair_edge4's operations in the same
- * order, so a pair's results are the same bits in either block of a
- * pair_edge8 or in a pair_edge4. */
-static __attribute__((noinline)) void pair_edge8(const dem *d, const dem_qpair *const q[8], int res[8])
+/* edge_law4 and edge_tail4 of block B (its X, ca, cb, pa, pb; after
+ * edge_gap4 found lanes that touch): one code (a call) for the blocks of
+ * pair_edge8 and for pair_tilt4 */
+static __attribute__((noinline)) void edge_finish4(const dem *d, const dem_qpair *const q[4], const edge_blk4 *B,
+                                                   edge_smp4 *S)
 {
+    edge_law4(d, &B->X, B->ca, B->cb, B->pa, B->pb, S);
+    edge_tail4(d, q, S);
+}
+
+/* pair_edge for two blocks of four queued pairs, q[0 .. 3] and q[4 .. 7]
+ * (the first nl of them used, 1 <= nl <= 8; the others repeat a used pair,
+ * their results discarded): the steps above and edge_gap4, each step of
+ * one block, then the same step of the other, so
+ * that the two blocks' chains of dependent square roots and divisions
+ * overlap in the core (one block alone waits on them: these lanes are
+ * latency-bound). Each block does the same operations in the same order, so
+ * a pair's results are the same bits in either block, whatever the other
+ * block holds; then edge_law4 and edge_tail4 (edge_tail with branches as
+ * lane selects) of each block that touches. */
+static __attribute__((noinline)) void pair_edge8(const dem *d, const dem_qpair *const q[8], int nl, int res[8])
+{
+    const int ua = nl >= 4 ? 15 : (1 << nl) - 1, ub = nl >= 8 ? 15 : nl > 4 ? (1 << (nl - 4)) - 1 : 0;
     edge_blk4 A, B;
     edge_geo4(d, q, &A);
     edge_geo4(d, q + 4, &B);
@@ -1909,12 +1910,21 @@ static __attribute__((noinline)) void pair_edge8(const dem *d, const dem_qpair *
     edge_refine4(&A);
     edge_refine4(&B);
     edge_smp4 SA, SB;
-    const int ta = edge_gap4(d, q, &A.X, 15, A.pa, A.pb, res, &SA);
-    const int tb = edge_gap4(d, q + 4, &B.X, 15, B.pa, B.pb, res + 4, &SB);
-    if (ta) edge_law4(d, &A.X, A.ca, A.cb, A.pa, A.pb, &SA);
-    if (tb) edge_law4(d, &B.X, B.ca, B.cb, B.pa, B.pb, &SB);
-    if (ta) edge_tail4(d, q, &SA);
-    if (tb) edge_tail4(d, q + 4, &SB);
+    const int ta = edge_gap4(d, q, &A.X, ua, A.pa, A.pb, res, &SA);
+    const int tb = edge_gap4(d, q + 4, &B.X, ub, B.pa, B.pb, res + 4, &SB);
+    if (ta) edge_finish4(d, q, &A, &SA);
+    if (tb) edge_finish4(d, q + 4, &B, &SB);
+}
+
+/* pair_edge for four queued pairs (a partial block padded with repeats of
+ * its first pair; the first nl used): pair_edge8 with the second block
+ * unused (one code for both: the same bits) */
+static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+{
+    const dem_qpair *const q8[8] = {q[0], q[1], q[2], q[3], q[0], q[0], q[0], q[0]};
+    int r8[8];
+    pair_edge8(d, q8, nl, r8);
+    for (int l = 0; l < 4; l++) res[l] = r8[l];
 }
 
 /* The tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the
@@ -1977,10 +1987,9 @@ static __attribute__((noinline)) void pair_tilt4(const dem *d, const dem_qpair *
     const int used = (1 << nl) - 1, conv = m4_bits(ok & (w3_dot(dq, dq) < DEM_B4(1e-12))) & used;
     if (conv) {
         edge_smp4 S;
-        if (edge_gap4(d, q, &X, conv, qa, pb, res, &S)) {
-            edge_law4(d, &X, ca, cb, qa, pb, &S);
-            edge_tail4(d, q, &S);
-        }
+        edge_blk4 T; /* (the fields edge_finish4 reads) */
+        T.X = X, T.ca = ca, T.cb = cb, T.pa = qa, T.pb = pb;
+        if (edge_gap4(d, q, &X, conv, qa, pb, res, &S)) edge_finish4(d, q, &T, &S);
     }
     for (int l = 0; l < nl; l++)
         if (!(conv >> l & 1)) res[l] = pair_general(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
@@ -2158,12 +2167,24 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
     /* (a plain store: dem_pair_list has cleared the flags of its queued pairs) */
     for (int l = 0; l < 4; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
+/* nq (1-7) queued edge pairs at qb in the lanes of pair_edge8 (padded with
+ * repeats of the first) */
+static inline __attribute__((always_inline)) void lane_rest8(const dem *d, const dem_qpair *qb, int nq,
+                                                             unsigned char *touch)
+{
+    const dem_qpair *q[8];
+    for (int l = 0; l < 8; l++) q[l] = &qb[l < nq ? l : 0];
+    int res[8];
+    pair_edge8(d, q, nq, res);
+    for (int l = 0; l < nq; l++)
+        if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
+}
 /* eight queued edge pairs q[0 .. 7] in the lanes of pair_edge8 (two blocks) */
 static inline __attribute__((always_inline)) void lane_group8(const dem *d, const dem_qpair *const *q,
                                                               unsigned char *touch)
 {
     int res[8];
-    pair_edge8(d, q, res);
+    pair_edge8(d, q, 8, res);
     for (int l = 0; l < 8; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
 /* the pair list's arrays (in locals: the loop's char stores of the flags
@@ -2224,12 +2245,12 @@ void dem_pair_list(const dem *d, int c0, int c1)
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
-    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4], tb[4];
+    dem_qpair qb[4 * DEM_LIST_SUB + 8], eb[4 * DEM_LIST_SUB + 8], tb[4];
     int gb[4 * DEM_LIST_SUB];
     int nq = 0, ne = 0, nt = 0;
     lane_geo g;
-    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
-    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
+    const dem_qpair *ep[4 * DEM_LIST_SUB + 8], *qp[4 * DEM_LIST_SUB + 8]; /* &eb[k], &qb[k] */
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 8; k++) ep[k] = &eb[k], qp[k] = &qb[k];
     for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
         const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
         int ng = 0;
@@ -2315,10 +2336,9 @@ void dem_pair_list(const dem *d, int c0, int c1)
             for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
         }
         int k = 0;
-        for (; k + 8 <= ne; k += 8) lane_group8(d, &ep[k], touch);
-        for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
+        for (; k + 8 <= ne; k += 8) lane_group8(d, &ep[k], touch); /* (eight at a time: up to 7 wait) */
         for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
-        ne &= 3;
+        ne &= 7;
         for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
         for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
         nq &= 3;
@@ -2343,7 +2363,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
-    if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+    if (ne) lane_rest8(d, eb, ne, touch);
     if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
