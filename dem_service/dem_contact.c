@@ -1662,9 +1662,9 @@ static inline __attribute__((always_inline)) edge_idx edge_idx_set(const dem *d,
 #endif
 
 /* edge_tail in the lanes of the queued pairs q, in three parts (so that
- * pair_edge8 can interleave two blocks of four: each part of one block
- * then of the other, their chains of square roots and divisions in flight
- * together; the same operations in each lane whichever the order).
+ * pair_edgen can take the gaps of its blocks of four one after the other,
+ * their chains of square roots and divisions in flight together; the same
+ * operations in each lane whichever the order).
  * edge_gap4 (the lanes of bits used; the closest pairs (pa, pb)): the gap;
  * a touching lane whose closest points coincide (the fallback normal, rare)
  * goes through the scalar edge_tail, the lanes apart get their springs
@@ -1779,8 +1779,8 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
 }
 
 /* pair_edge's geometry for four queued pairs in the lanes, in steps (so
- * that pair_edge8 can interleave two blocks: edge_geo4, edge_trip_b4,
- * edge_trip_a4, edge_refine4 each of one block then of the other): the
+ * that pair_edgen can interleave its blocks: edge_geo4, edge_trip_b4,
+ * edge_trip_a4, edge_refine4 each of one block then of the next): the
  * first round trip; for the lanes it moved 1 um or more the Newton start
  * (rim_newton's tests as lane masks) and the refinement (refine_pair: a
  * lane that stopped on the 1 um test frozen, the loop until all have
@@ -1879,7 +1879,7 @@ static inline __attribute__((always_inline)) void edge_refine4(edge_blk4 *B)
 
 /* edge_law4 and edge_tail4 of block B (its X, ca, cb, pa, pb; after
  * edge_gap4 found lanes that touch): one code (a call) for the blocks of
- * pair_edge8 and for pair_tilt4 */
+ * pair_edgen and for pair_tilt4 */
 static __attribute__((noinline)) void edge_finish4(const dem *d, const dem_qpair *const q[4], const edge_blk4 *B,
                                                    edge_smp4 *S)
 {
@@ -1887,44 +1887,50 @@ static __attribute__((noinline)) void edge_finish4(const dem *d, const dem_qpair
     edge_tail4(d, q, S);
 }
 
-/* pair_edge for two blocks of four queued pairs, q[0 .. 3] and q[4 .. 7]
- * (the first nl of them used, 1 <= nl <= 8; the others repeat a used pair,
- * their results discarded): the steps above and edge_gap4, each step of
- * one block, then the same step of the other, so
- * that the two blocks' chains of dependent square roots and divisions
- * overlap in the core (one block alone waits on them: these lanes are
- * latency-bound). Each block does the same operations in the same order, so
- * a pair's results are the same bits in either block, whatever the other
- * block holds; then edge_law4 and edge_tail4 (edge_tail with branches as
- * lane selects) of each block that touches. */
-static __attribute__((noinline)) void pair_edge8(const dem *d, const dem_qpair *const q[8], int nl, int res[8])
+/* pair_edge for EDGE_NB blocks of four queued pairs, q[0 .. 3], q[4 .. 7],
+ * ... (the first nl of them used, 1 <= nl <= 4 EDGE_NB; the others repeat
+ * a used pair, their results discarded): the steps above and edge_gap4,
+ * each step of every block before the next step, so that the blocks'
+ * chains of dependent square roots and divisions are in flight together
+ * (one block alone waits on them: these lanes are latency-bound; the loops
+ * over the blocks unrolled). Each block does the same operations in the
+ * same order, so a pair's results are the same bits in any block, whatever
+ * the other blocks hold; then edge_law4 and edge_tail4 (edge_tail with
+ * branches as lane selects) of each block that touches. */
+#define EDGE_NB 4
+static __attribute__((noinline)) void pair_edgen(const dem *d, const dem_qpair *const q[4 * EDGE_NB], int nl,
+                                                 int res[4 * EDGE_NB])
 {
-    const int ua = nl >= 4 ? 15 : (1 << nl) - 1, ub = nl >= 8 ? 15 : nl > 4 ? (1 << (nl - 4)) - 1 : 0;
-    edge_blk4 A, B;
-    edge_geo4(d, q, &A);
-    edge_geo4(d, q + 4, &B);
-    edge_trip_b4(&A);
-    edge_trip_b4(&B);
-    edge_trip_a4(&A);
-    edge_trip_a4(&B);
-    edge_refine4(&A);
-    edge_refine4(&B);
-    edge_smp4 SA, SB;
-    const int ta = edge_gap4(d, q, &A.X, ua, A.pa, A.pb, res, &SA);
-    const int tb = edge_gap4(d, q + 4, &B.X, ub, B.pa, B.pb, res + 4, &SB);
-    if (ta) edge_finish4(d, q, &A, &SA);
-    if (tb) edge_finish4(d, q + 4, &B, &SB);
+    edge_blk4 E[EDGE_NB];
+    edge_smp4 S[EDGE_NB];
+    int t[EDGE_NB];
+#pragma GCC unroll 4
+    for (int b = 0; b < EDGE_NB; b++) edge_geo4(d, q + 4 * b, &E[b]);
+#pragma GCC unroll 4
+    for (int b = 0; b < EDGE_NB; b++) edge_trip_b4(&E[b]);
+#pragma GCC unroll 4
+    for (int b = 0; b < EDGE_NB; b++) edge_trip_a4(&E[b]);
+#pragma GCC unroll 4
+    for (int b = 0; b < EDGE_NB; b++) edge_refine4(&E[b]);
+#pragma GCC unroll 4
+    for (int b = 0; b < EDGE_NB; b++) {
+        const int u = nl >= 4 * b + 4 ? 15 : nl > 4 * b ? (1 << (nl - 4 * b)) - 1 : 0;
+        t[b] = edge_gap4(d, q + 4 * b, &E[b].X, u, E[b].pa, E[b].pb, res + 4 * b, &S[b]);
+    }
+    for (int b = 0; b < EDGE_NB; b++)
+        if (t[b]) edge_finish4(d, q + 4 * b, &E[b], &S[b]);
 }
 
 /* pair_edge for four queued pairs (a partial block padded with repeats of
- * its first pair; the first nl used): pair_edge8 with the second block
+ * its first pair; the first nl used): pair_edgen with the other blocks
  * unused (one code for both: the same bits) */
 static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
 {
-    const dem_qpair *const q8[8] = {q[0], q[1], q[2], q[3], q[0], q[0], q[0], q[0]};
-    int r8[8];
-    pair_edge8(d, q8, nl, r8);
-    for (int l = 0; l < 4; l++) res[l] = r8[l];
+    const dem_qpair *qn[4 * EDGE_NB];
+    for (int l = 0; l < 4 * EDGE_NB; l++) qn[l] = q[l < 4 ? l : 0];
+    int rn[4 * EDGE_NB];
+    pair_edgen(d, qn, nl, rn);
+    for (int l = 0; l < 4; l++) res[l] = rn[l];
 }
 
 /* The tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the
@@ -2167,25 +2173,25 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
     /* (a plain store: dem_pair_list has cleared the flags of its queued pairs) */
     for (int l = 0; l < 4; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
-/* nq (1-7) queued edge pairs at qb in the lanes of pair_edge8 (padded with
- * repeats of the first) */
-static inline __attribute__((always_inline)) void lane_rest8(const dem *d, const dem_qpair *qb, int nq,
+/* nq (1 .. 4 EDGE_NB - 1) queued edge pairs at qb in the lanes of
+ * pair_edgen (padded with repeats of the first) */
+static inline __attribute__((always_inline)) void lane_restn(const dem *d, const dem_qpair *qb, int nq,
                                                              unsigned char *touch)
 {
-    const dem_qpair *q[8];
-    for (int l = 0; l < 8; l++) q[l] = &qb[l < nq ? l : 0];
-    int res[8];
-    pair_edge8(d, q, nq, res);
+    const dem_qpair *q[4 * EDGE_NB];
+    for (int l = 0; l < 4 * EDGE_NB; l++) q[l] = &qb[l < nq ? l : 0];
+    int res[4 * EDGE_NB];
+    pair_edgen(d, q, nq, res);
     for (int l = 0; l < nq; l++)
         if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
 }
-/* eight queued edge pairs q[0 .. 7] in the lanes of pair_edge8 (two blocks) */
-static inline __attribute__((always_inline)) void lane_group8(const dem *d, const dem_qpair *const *q,
+/* 4 EDGE_NB queued edge pairs q[0 ..] in the lanes of pair_edgen */
+static inline __attribute__((always_inline)) void lane_groupn(const dem *d, const dem_qpair *const *q,
                                                               unsigned char *touch)
 {
-    int res[8];
-    pair_edge8(d, q, 8, res);
-    for (int l = 0; l < 8; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
+    int res[4 * EDGE_NB];
+    pair_edgen(d, q, 4 * EDGE_NB, res);
+    for (int l = 0; l < 4 * EDGE_NB; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
 /* the pair list's arrays (in locals: the loop's char stores of the flags
  * would make the compiler load them from struct dem again) */
@@ -2245,12 +2251,13 @@ void dem_pair_list(const dem *d, int c0, int c1)
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
-    dem_qpair qb[4 * DEM_LIST_SUB + 8], eb[4 * DEM_LIST_SUB + 8], tb[4];
+    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4 * EDGE_NB], tb[4];
     int gb[4 * DEM_LIST_SUB];
     int nq = 0, ne = 0, nt = 0;
     lane_geo g;
-    const dem_qpair *ep[4 * DEM_LIST_SUB + 8], *qp[4 * DEM_LIST_SUB + 8]; /* &eb[k], &qb[k] */
-    for (int k = 0; k < 4 * DEM_LIST_SUB + 8; k++) ep[k] = &eb[k], qp[k] = &qb[k];
+    const dem_qpair *ep[4 * DEM_LIST_SUB + 4 * EDGE_NB], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4 * EDGE_NB; k++) ep[k] = &eb[k];
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) qp[k] = &qb[k];
     for (int cs = c0; cs < c1; cs += DEM_LIST_SUB) {
         const int ce = cs + DEM_LIST_SUB < c1 ? cs + DEM_LIST_SUB : c1;
         int ng = 0;
@@ -2336,9 +2343,11 @@ void dem_pair_list(const dem *d, int c0, int c1)
             for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
         }
         int k = 0;
-        for (; k + 8 <= ne; k += 8) lane_group8(d, &ep[k], touch); /* (eight at a time: up to 7 wait) */
+        /* (4 EDGE_NB at a time: the rest waits) */
+        for (; k + 4 * EDGE_NB <= ne; k += 4 * EDGE_NB) lane_groupn(d, &ep[k], touch);
+        const int ne_left = ne - k;
         for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
-        ne &= 7;
+        ne = ne_left;
         for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
         for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
         nq &= 3;
@@ -2363,7 +2372,7 @@ void dem_pair_list(const dem *d, int c0, int c1)
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
-    if (ne) lane_rest8(d, eb, ne, touch);
+    if (ne) lane_restn(d, eb, ne, touch);
     if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
