@@ -1892,8 +1892,10 @@ static __attribute__((noinline)) void edge_finish4(const dem *d, const dem_qpair
  * a used pair, their results discarded): the steps above and edge_gap4,
  * each step of every block before the next step, so that the blocks'
  * chains of dependent square roots and divisions are in flight together
- * (one block alone waits on them: these lanes are latency-bound; the loops
- * over the blocks unrolled). Each block does the same operations in the
+ * (one block alone waits on them: these lanes are latency-bound). The
+ * loops over the blocks stay loops (not unrolled: the blocks' state is in
+ * memory anyway, and one copy of each step keeps the code small; unrolled
+ * they were no faster). Each block does the same operations in the
  * same order, so a pair's results are the same bits in any block, whatever
  * the other blocks hold; then edge_law4 and edge_tail4 (edge_tail with
  * branches as lane selects) of each block that touches. */
@@ -1904,15 +1906,15 @@ static __attribute__((noinline)) void pair_edgen(const dem *d, const dem_qpair *
     edge_blk4 E[EDGE_NB];
     edge_smp4 S[EDGE_NB];
     int t[EDGE_NB];
-#pragma GCC unroll 4
+#pragma GCC unroll 1
     for (int b = 0; b < EDGE_NB; b++) edge_geo4(d, q + 4 * b, &E[b]);
-#pragma GCC unroll 4
+#pragma GCC unroll 1
     for (int b = 0; b < EDGE_NB; b++) edge_trip_b4(&E[b]);
-#pragma GCC unroll 4
+#pragma GCC unroll 1
     for (int b = 0; b < EDGE_NB; b++) edge_trip_a4(&E[b]);
-#pragma GCC unroll 4
+#pragma GCC unroll 1
     for (int b = 0; b < EDGE_NB; b++) edge_refine4(&E[b]);
-#pragma GCC unroll 4
+#pragma GCC unroll 1
     for (int b = 0; b < EDGE_NB; b++) {
         const int u = nl >= 4 * b + 4 ? 15 : nl > 4 * b ? (1 << (nl - 4 * b)) - 1 : 0;
         t[b] = edge_gap4(d, q + 4 * b, &E[b].X, u, E[b].pa, E[b].pb, res + 4 * b, &S[b]);
