@@ -566,7 +566,7 @@ static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h,
  * lane l's stored spring q[l]->hist rotated into the plane of n keeping its
  * length, advanced by the sliding velocity of vrel, capped by Coulomb (cap)
  * with the damping ct; the new spring, the tangential force and its stored
- * energy. Shared by stacked_fast4 and pair_edge4. */
+ * energy. Shared by stacked_fast4 and the edge lanes (edge_tail4). */
 static inline __attribute__((always_inline)) void tangential4(const dem_qpair *const q[4], double kt, double dt, w3 n,
                                                               w3 vrel, dem_v4 cap, dem_v4 ct, w3 *hout, w3 *Ftout,
                                                               dem_v4 *e_t)
@@ -1488,7 +1488,8 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
  * x, ra = x - ca and rb = x - cb: the relative velocity
  * (va - vb) + wa x ra - wb x rb, the torques on a ra x F, on b F x rb
  * (= -(ra + (ca - cb)) x F, combine_one's form). The same law to rounding,
- * two cross products fewer; pair_edge4 does these operations lane-wise. */
+ * two cross products fewer; the edge lanes (edge_law4, edge_tail4) do
+ * these operations lane-wise. */
 static inline __attribute__((always_inline)) void edge_law(const dem *d, double del, ij_vec3 x, ij_vec3 n,
                                                            ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma,
                                                            ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb,
@@ -1552,7 +1553,7 @@ static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const
     const double um = sqrt(um2); /* >= Ra + Rb > 0 */
     /* the round trip from the rim point towards b's centre; when it moved
      * the point by 1 um or more, rim_newton's start and refine_pair (as
-     * pair_edge4) */
+     * the edge lanes, edge_refine4) */
     const ij_vec3 pa0 = v3_axpy(ca, Ra / um, uA);
     ij_vec3 pb = disk_closest(cb, nb, Rb, pa0), pa = disk_closest(ca, na, Ra, pb);
     if (!(v3_norm2(v3_sub(pa, pa0)) < 1e-12)) {
