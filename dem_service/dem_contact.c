@@ -562,7 +562,7 @@ static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h)
  * lane l's stored spring q[l]->hist rotated into the plane of n keeping its
  * length, advanced by the sliding velocity of vrel, capped by Coulomb (cap)
  * with the damping ct; the new spring, the tangential force and its stored
- * energy. Shared by stacked_fast4 and pair_edge4. */
+ * energy. Shared by stacked_fast4 and the edge lanes (edge_tail4). */
 static inline __attribute__((always_inline)) void tangential4(const dem_qpair *const q[4], double kt, double dt, w3 n,
                                                               w3 vrel, dem_v4 cap, dem_v4 ct, w3 *hout, w3 *Ftout,
                                                               dem_v4 *e_t)
@@ -1483,7 +1483,8 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
  * x, ra = x - ca and rb = x - cb: the relative velocity
  * (va - vb) + wa x ra - wb x rb, the torques on a ra x F, on b F x rb
  * (= -(ra + (ca - cb)) x F, combine_one's form). The same law to rounding,
- * two cross products fewer; pair_edge4 does these operations lane-wise. */
+ * two cross products fewer; the edge lanes (edge_law4, edge_tail4) do
+ * these operations lane-wise. */
 static inline __attribute__((always_inline)) void edge_law(const dem *d, double del, ij_vec3 x, ij_vec3 n,
                                                            ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma,
                                                            ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb,
@@ -1547,7 +1548,7 @@ static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const
     const double um = sqrt(um2); /* >= Ra + Rb > 0 */
     /* the round trip from the rim point towards b's centre; when it moved
      * the point by 1 um or more, rim_newton's start and refine_pair (as
-     * pair_edge4) */
+     * the edge lanes, edge_refine4) */
     const ij_vec3 pa0 = v3_axpy(ca, Ra / um, uA);
     ij_vec3 pb = disk_closest(cb, nb, Rb, pa0), pa = disk_closest(ca, na, Ra, pb);
     if (!(v3_norm2(v3_sub(pa, pa0)) < 1e-12)) {
@@ -1652,22 +1653,36 @@ static inline __attribute__((always_inline)) edge_idx edge_idx_set(const dem *d,
 #define EGV3_ww(X, ab) ((w3){EGVL(X, w##ab, x), EGVL(X, w##ab, y), EGVL(X, w##ab, z)})
 #endif
 
-/* edge_tail in the lanes of the queued pairs q (the lanes of bits used; the
- * closest pairs (pa, pb)): the gap, the sample, edge_law and
- * dem_tangential (dem_force.h), each branch a lane select; a touching lane
- * whose closest points coincide (the fallback normal, rare) goes through
- * the scalar edge_tail. res[l] set for all four lanes (0 for those not in
- * used). */
-static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const dem_qpair *const q[4],
-                                                             const edge_idx *X, int used, w3 ca, w3 cb, w3 pa,
-                                                             w3 pb, int res[4])
+/* edge_tail in the lanes of the queued pairs q, in three parts (so that
+ * pair_edgen can take the gaps of its blocks of four one after the other,
+ * their chains of square roots and divisions in flight together; the same
+ * operations in each lane whichever the order).
+ * edge_gap4 (the lanes of bits used; the closest pairs (pa, pb)): the gap;
+ * a touching lane whose closest points coincide (the fallback normal, rare)
+ * goes through the scalar edge_tail, the lanes apart get their springs
+ * reset; res[l] set for all four lanes (0 for those not in used); returns
+ * the lanes that touch (those edge_law4 and edge_tail4 then do). edge_law4:
+ * the sample and edge_law's normal law. edge_tail4: the records and
+ * dem_tangential (dem_force.h); each branch a lane select. */
+typedef struct {
+    int tb;                   /* the lanes that touch */
+    w3 r0, n, ra, rb, vrel;   /* pa - pb, the normal, the sample's arms, the relative velocity */
+    dem_v4 dist0, gap0, hds;  /* |r0|, the gap, (r2_b - r2_a) / 2 */
+    dem_v4 del, fe, fd, cn;   /* the overlap, the normal forces, the damping constant */
+} edge_smp4;
+static inline __attribute__((always_inline)) int edge_gap4(const dem *d, const dem_qpair *const q[4],
+                                                           const edge_idx *X, int used, w3 pa, w3 pb, int res[4],
+                                                           edge_smp4 *S)
 {
-    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
-    const dem_v4 sa = EGA(*X, r2), sb = EGB(*X, r2), ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
+    const dem_v4 zero = DEM_B4(0);
+    const dem_v4 sa = EGA(*X, r2), sb = EGB(*X, r2), ssum = sa + sb;
+    S->hds = DEM_B4(0.5) * (sb - sa);
     const w3 r0 = w3_sub(pa, pb);
     const dem_v4 dist0 = v4_sqrt(w3_dot(r0, r0)), gap0 = dist0 - ssum;
+    S->r0 = r0, S->dist0 = dist0, S->gap0 = gap0;
     const dem_m4 tch = gap0 < zero, far = dist0 > DEM_B4(1e-12);
     const int tb = m4_bits(tch & far) & used, rareb = m4_bits(tch & ~far) & used;
+    S->tb = tb;
     for (int l = 0; l < 4; l++) res[l] = tb >> l & 1; /* the other used lanes' below */
     if (tb != used) {
         for (unsigned m = (unsigned)(used & ~tb); m; m &= m - 1) {
@@ -1680,13 +1695,19 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
             }
             *q[l]->hist = v3(0, 0, 0); /* apart (also exactly touching, as combine_impl; the record is not written) */
         }
-        if (!tb) return;
     }
-    const w3 n = w3_scale(r0, one / dist0);
+    return tb;
+}
+static inline __attribute__((always_inline)) void edge_law4(const dem *d, const edge_idx *X, w3 ca, w3 cb, w3 pa,
+                                                            w3 pb, edge_smp4 *S)
+{
+    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
+    const w3 n = w3_scale(S->r0, one / S->dist0);
     const w3 pm = w3_add(pa, pb);
+    const dem_v4 hds = S->hds;
     const w3 x = {DEM_B4(0.5) * pm.x + hds * n.x, DEM_B4(0.5) * pm.y + hds * n.y, DEM_B4(0.5) * pm.z + hds * n.z};
     /* edge_law */
-    const dem_v4 del = -gap0;
+    const dem_v4 del = -S->gap0;
     const w3 ra = w3_sub(x, ca), rb = w3_sub(x, cb);
     const dem_v4 kn = DEM_B4(d->P.kn), ma = EGA(*X, mass), mb = EGB(*X, mass);
     const dem_v4 meff = ma * mb / (ma + mb);
@@ -1697,6 +1718,15 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     const dem_v4 fe = kn * del;
     dem_v4 fd = cn * vapp;
     fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
+    S->n = n, S->ra = ra, S->rb = rb, S->vrel = vrel;
+    S->del = del, S->fe = fe, S->fd = fd, S->cn = cn;
+}
+static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const dem_qpair *const q[4],
+                                                             const edge_smp4 *S)
+{
+    const int tb = S->tb;
+    const w3 n = S->n, ra = S->ra, rb = S->rb, vrel = S->vrel;
+    const dem_v4 del = S->del, fe = S->fe, fd = S->fd, cn = S->cn;
     /* the records (dem_pair_rec: [tb | f | e_el e_t overlap | t | spare]):
      * each group of doubles transposed and stored as soon as it is made
      * (the normal parts before dem_tangential, so that they do not wait in
@@ -1739,26 +1769,38 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     edge_rows3(hp, 0, h.x, h.y, h.z);
 }
 
-/* pair_edge for four queued pairs in the lanes (a partial block padded with
- * repeats of its first pair; only the first nl lanes are used): the first
- * round trip; for the lanes it moved 1 um or more the Newton start
+/* pair_edge's geometry for four queued pairs in the lanes, in steps (so
+ * that pair_edgen can interleave its blocks: edge_geo4, edge_trip_b4,
+ * edge_trip_a4, edge_refine4 each of one block then of the next): the
+ * first round trip; for the lanes it moved 1 um or more the Newton start
  * (rim_newton's tests as lane masks) and the refinement (refine_pair: a
  * lane that stopped on the 1 um test frozen, the loop until all have
- * stopped or DEM_PROJ_ITERS), then edge_tail4 (edge_tail with branches as
- * lane selects): every operation that of the scalar pair_edge lane-wise, so
- * a pair's result does not depend on its lane or block (docs/model.md
- * part 3, "Evaluation of the edge pairs"). */
-static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+ * stopped or DEM_PROJ_ITERS). Every operation that of the scalar pair_edge
+ * lane-wise, so a pair's result does not depend on its lane or block, nor
+ * on the block beside it (docs/model.md part 3, "Evaluation of the edge
+ * pairs"). */
+typedef struct {
+    edge_idx X;
+    w3 ca, cb, na, nb, dab, uA; /* the centres, the normals, cb - ca, dab in a's plane */
+    dem_v4 Ra, Rb, um;          /* the core radii, |uA| */
+    w3 pa0, pa, pb;             /* the rim point towards b's centre; the closest pair */
+    dem_m4 act;                 /* the lanes the round trip moved 1 um or more */
+} edge_blk4;
+static inline __attribute__((always_inline)) void edge_geo4(const dem *d, const dem_qpair *const q[4], edge_blk4 *B)
 {
     const edge_idx X = edge_idx_set(d, q);
+    B->X = X;
     const w3 ca = {EGA(X, x.x), EGA(X, x.y), EGA(X, x.z)}, cb = {EGB(X, x.x), EGB(X, x.y), EGB(X, x.z)};
-    const w3 na = {EGA(X, n.x), EGA(X, n.y), EGA(X, n.z)}, nb = {EGB(X, n.x), EGB(X, n.y), EGB(X, n.z)};
-    const dem_v4 Ra = EGA(X, r1), Rb = EGB(X, r1);
+    B->ca = ca, B->cb = cb;
+    B->na = (w3){EGA(X, n.x), EGA(X, n.y), EGA(X, n.z)}, B->nb = (w3){EGB(X, n.x), EGB(X, n.y), EGB(X, n.z)};
+    const dem_v4 Ra = EGA(X, r1);
+    B->Ra = Ra, B->Rb = EGB(X, r1);
     /* dab and hn as the entry made them (the same operations, the same bits) */
     const w3 dab = w3_sub(cb, ca);
-    const dem_v4 hn = w3_dot(dab, na);
-    const w3 uA = w3_subs(dab, hn, na);
+    const dem_v4 hn = w3_dot(dab, B->na);
+    const w3 uA = w3_subs(dab, hn, B->na);
     const dem_v4 um = v4_sqrt(w3_dot(uA, uA));
+    B->dab = dab, B->uA = uA, B->um = um;
     /* The rim point towards b's centre, its closest point on b and back:
      * when that round trip moved the point less than 1 um (nearly every
      * lane of the jam: there the closest pair is within nm of the line of
@@ -1766,51 +1808,122 @@ static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *
      * (docs/model.md part 3, "Evaluation of the edge pairs"). The lanes
      * still moving start again from rim_newton's point and go on with
      * refine_pair, the frozen lanes kept. */
-    const w3 pa0 = {ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
-    w3 pb = disk_closest4(cb, nb, Rb, pa0), pa = disk_closest4(ca, na, Ra, pb);
-    dem_m4 act;
-    {
-        const w3 dq = w3_sub(pa, pa0);
-        act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
+    B->pa0 = (w3){ca.x + (Ra / um) * uA.x, ca.y + (Ra / um) * uA.y, ca.z + (Ra / um) * uA.z};
+}
+static inline __attribute__((always_inline)) void edge_trip_b4(edge_blk4 *B)
+{
+    B->pb = disk_closest4(B->cb, B->nb, B->Rb, B->pa0);
+}
+static inline __attribute__((always_inline)) void edge_trip_a4(edge_blk4 *B)
+{
+    B->pa = disk_closest4(B->ca, B->na, B->Ra, B->pb);
+    const w3 dq = w3_sub(B->pa, B->pa0);
+    B->act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
+}
+static __attribute__((noinline)) void edge_refine_lanes(edge_blk4 *B)
+{
+    dem_m4 act = B->act;
+    const w3 ca = B->ca, cb = B->cb, na = B->na, nb = B->nb, dab = B->dab, uA = B->uA;
+    const dem_v4 Ra = B->Ra, Rb = B->Rb, um = B->um;
+    w3 pa = w3_sel(act, B->pa0, B->pa), pb;
+    {   /* rim_newton */
+        const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
+        const w3 mdab = w3_neg(dab);
+        const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
+        const dem_v4 wm2 = w3_dot(w, w);
+        const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
+        const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
+        const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
+        const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
+                            (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
+        const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
+        const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
+        const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
+        const dem_v4 det = h11 * h22 - h12 * h12;
+        const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
+        const dem_v4 s = (h12 * g2 - h22 * g1) / det;
+        const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
+        const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
+                     ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
+        const dem_v4 rc = Ra * cs, rs = Ra * ss;
+        const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
+        pa = w3_sel(act & ok, pn, pa);
     }
-    if (m4_any(act)) {
-        pa = w3_sel(act, pa0, pa);
-        {   /* rim_newton */
-            const w3 ua = w3_scale(uA, DEM_B4(1.0) / um);
-            const w3 mdab = w3_neg(dab);
-            const w3 w = w3_subs(mdab, w3_dot(mdab, nb), nb);
-            const dem_v4 wm2 = w3_dot(w, w);
-            const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
-            const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
-            const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
-            const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
-                                (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
-            const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
-            const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
-            const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
-            const dem_v4 det = h11 * h22 - h12 * h12;
-            const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
-            const dem_v4 s = (h12 * g2 - h22 * g1) / det;
-            const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
-            const dem_v4 s2 = s * s, cs = DEM_B4(1) - s2 * (DEM_B4(0.5) - s2 * DEM_B4(1.0 / 24)),
-                         ss = s * (DEM_B4(1) - s2 * (DEM_B4(1.0 / 6) - s2 * DEM_B4(1.0 / 120)));
-            const dem_v4 rc = Ra * cs, rs = Ra * ss;
-            const w3 pn = {(ca.x + rc * ua.x) + rs * va.x, (ca.y + rc * ua.y) + rs * va.y, (ca.z + rc * ua.z) + rs * va.z};
-            pa = w3_sel(act & ok, pn, pa);
-        }
+    pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), B->pb);
+    /* refine_pair: lanes still moving */
+    for (int it = 0; it < DEM_PROJ_ITERS; it++) {
+        const w3 qa = disk_closest4(ca, na, Ra, pb);
+        const w3 dq = w3_sub(qa, pa);
+        const dem_v4 mv = w3_dot(dq, dq);
+        pa = w3_sel(act, qa, pa);
+        act &= ~(dem_m4)(mv < DEM_B4(1e-12));
+        if (!m4_any(act)) break;
         pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
-        /* refine_pair: lanes still moving */
-        for (int it = 0; it < DEM_PROJ_ITERS; it++) {
-            const w3 qa = disk_closest4(ca, na, Ra, pb);
-            const w3 dq = w3_sub(qa, pa);
-            const dem_v4 mv = w3_dot(dq, dq);
-            pa = w3_sel(act, qa, pa);
-            act &= ~(dem_m4)(mv < DEM_B4(1e-12));
-            if (!m4_any(act)) break;
-            pb = w3_sel(act, disk_closest4(cb, nb, Rb, pa), pb);
-        }
     }
-    edge_tail4(d, q, &X, (1 << nl) - 1, ca, cb, pa, pb, res);
+    B->pa = pa, B->pb = pb;
+}
+/* (a call: about a quarter of the blocks take it) */
+static inline __attribute__((always_inline)) void edge_refine4(edge_blk4 *B)
+{
+    if (m4_any(B->act)) edge_refine_lanes(B);
+}
+
+/* edge_law4 and edge_tail4 of block B (its X, ca, cb, pa, pb; after
+ * edge_gap4 found lanes that touch): one code (a call) for the blocks of
+ * pair_edgen and for pair_tilt4 */
+static __attribute__((noinline)) void edge_finish4(const dem *d, const dem_qpair *const q[4], const edge_blk4 *B,
+                                                   edge_smp4 *S)
+{
+    edge_law4(d, &B->X, B->ca, B->cb, B->pa, B->pb, S);
+    edge_tail4(d, q, S);
+}
+
+/* pair_edge for EDGE_NB blocks of four queued pairs, q[0 .. 3], q[4 .. 7],
+ * ... (the first nl of them used, 1 <= nl <= 4 EDGE_NB; the others repeat
+ * a used pair, their results discarded): the steps above and edge_gap4,
+ * each step of every block before the next step, so that the blocks'
+ * chains of dependent square roots and divisions are in flight together
+ * (one block alone waits on them: these lanes are latency-bound). The
+ * loops over the blocks stay loops (not unrolled: the blocks' state is in
+ * memory anyway, and one copy of each step keeps the code small; unrolled
+ * they were no faster). Each block does the same operations in the
+ * same order, so a pair's results are the same bits in any block, whatever
+ * the other blocks hold; then edge_law4 and edge_tail4 (edge_tail with
+ * branches as lane selects) of each block that touches. */
+#define EDGE_NB 4
+static __attribute__((noinline)) void pair_edgen(const dem *d, const dem_qpair *const q[4 * EDGE_NB], int nl,
+                                                 int res[4 * EDGE_NB])
+{
+    edge_blk4 E[EDGE_NB];
+    edge_smp4 S[EDGE_NB];
+    int t[EDGE_NB];
+#pragma GCC unroll 1
+    for (int b = 0; b < EDGE_NB; b++) edge_geo4(d, q + 4 * b, &E[b]);
+#pragma GCC unroll 1
+    for (int b = 0; b < EDGE_NB; b++) edge_trip_b4(&E[b]);
+#pragma GCC unroll 1
+    for (int b = 0; b < EDGE_NB; b++) edge_trip_a4(&E[b]);
+#pragma GCC unroll 1
+    for (int b = 0; b < EDGE_NB; b++) edge_refine4(&E[b]);
+#pragma GCC unroll 1
+    for (int b = 0; b < EDGE_NB; b++) {
+        const int u = nl >= 4 * b + 4 ? 15 : nl > 4 * b ? (1 << (nl - 4 * b)) - 1 : 0;
+        t[b] = edge_gap4(d, q + 4 * b, &E[b].X, u, E[b].pa, E[b].pb, res + 4 * b, &S[b]);
+    }
+    for (int b = 0; b < EDGE_NB; b++)
+        if (t[b]) edge_finish4(d, q + 4 * b, &E[b], &S[b]);
+}
+
+/* pair_edge for four queued pairs (a partial block padded with repeats of
+ * its first pair; the first nl used): pair_edgen with the other blocks
+ * unused (one code for both: the same bits) */
+static __attribute__((noinline)) void pair_edge4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+{
+    const dem_qpair *qn[4 * EDGE_NB];
+    for (int l = 0; l < 4 * EDGE_NB; l++) qn[l] = q[l < 4 ? l : 0];
+    int rn[4 * EDGE_NB];
+    pair_edgen(d, qn, nl, rn);
+    for (int l = 0; l < 4; l++) res[l] = rn[l];
 }
 
 /* The tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the
@@ -1871,7 +1984,12 @@ static __attribute__((noinline)) void pair_tilt4(const dem *d, const dem_qpair *
     const w3 pb = disk_closest4(cb, nb, Rb, pa), qa = disk_closest4(ca, na, Ra, pb);
     const w3 dq = w3_sub(qa, pa);
     const int used = (1 << nl) - 1, conv = m4_bits(ok & (w3_dot(dq, dq) < DEM_B4(1e-12))) & used;
-    if (conv) edge_tail4(d, q, &X, conv, ca, cb, qa, pb, res);
+    if (conv) {
+        edge_smp4 S;
+        edge_blk4 T; /* (the fields edge_finish4 reads) */
+        T.X = X, T.ca = ca, T.cb = cb, T.pa = qa, T.pb = pb;
+        if (edge_gap4(d, q, &X, conv, qa, pb, res, &S)) edge_finish4(d, q, &T, &S);
+    }
     for (int l = 0; l < nl; l++)
         if (!(conv >> l & 1)) res[l] = pair_general_rec(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
 }
@@ -2083,6 +2201,26 @@ static inline __attribute__((always_inline)) void lane_group(const dem *d, const
     /* (a plain store: dem_pair_list has cleared the flags of its queued pairs) */
     for (int l = 0; l < 4; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
 }
+/* nq (1 .. 4 EDGE_NB - 1) queued edge pairs at qb in the lanes of
+ * pair_edgen (padded with repeats of the first) */
+static inline __attribute__((always_inline)) void lane_restn(const dem *d, const dem_qpair *qb, int nq,
+                                                             unsigned char *touch)
+{
+    const dem_qpair *q[4 * EDGE_NB];
+    for (int l = 0; l < 4 * EDGE_NB; l++) q[l] = &qb[l < nq ? l : 0];
+    int res[4 * EDGE_NB];
+    pair_edgen(d, q, nq, res);
+    for (int l = 0; l < nq; l++)
+        if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
+}
+/* 4 EDGE_NB queued edge pairs q[0 ..] in the lanes of pair_edgen */
+static inline __attribute__((always_inline)) void lane_groupn(const dem *d, const dem_qpair *const *q,
+                                                              unsigned char *touch)
+{
+    int res[4 * EDGE_NB];
+    pair_edgen(d, q, 4 * EDGE_NB, res);
+    for (int l = 0; l < 4 * EDGE_NB; l++) touch[q[l]->p] = res[l] ? DEM_PAIR_TOUCH : 0;
+}
 /* the pair list's arrays (in locals: the loop's char stores of the flags
  * would make the compiler load them from struct dem again) */
 typedef struct {
@@ -2144,12 +2282,13 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
     /* the queues of DEM_LIST_SUB blocks (no call in the loop over the
      * blocks), then their full groups of four in the lanes; what is left
      * waits for the next blocks or the end */
-    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4], tb[4];
+    dem_qpair qb[4 * DEM_LIST_SUB + 4], eb[4 * DEM_LIST_SUB + 4 * EDGE_NB], tb[4];
     int gb[4 * DEM_LIST_SUB];
     int nq = 0, ne = 0, nt = 0;
     lane_geo g;
-    const dem_qpair *ep[4 * DEM_LIST_SUB + 4], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
-    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) ep[k] = &eb[k], qp[k] = &qb[k];
+    const dem_qpair *ep[4 * DEM_LIST_SUB + 4 * EDGE_NB], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4 * EDGE_NB; k++) ep[k] = &eb[k];
+    for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) qp[k] = &qb[k];
     int sc[4][4]; /* (idx_fill's scratch without AVX2) */
     (void)sc;
     for (int seg = 0; seg < 2; seg++) {
@@ -2250,9 +2389,11 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
                 for (unsigned m = near & ~edge & ~stk; m; m &= m - 1) gb[ng++] = p0 + __builtin_ctz(m);
             }
             int k = 0;
-            for (; k + 4 <= ne; k += 4) lane_group(d, &ep[k], touch, pair_edge4);
+            /* (4 EDGE_NB at a time: the rest waits) */
+            for (; k + 4 * EDGE_NB <= ne; k += 4 * EDGE_NB) lane_groupn(d, &ep[k], touch);
+            const int ne_left = ne - k;
             for (int r = 0; k < ne; k++, r++) eb[r] = eb[k];
-            ne &= 3;
+            ne = ne_left;
             for (k = 0; k + 4 <= nq; k += 4) lane_group(d, &qp[k], touch, stacked_fast4);
             for (int r = 0; k < nq; k++, r++) qb[r] = qb[k];
             nq &= 3;
@@ -2278,7 +2419,7 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
         }
     }
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
-    if (ne) lane_block(d, eb, ne, touch, pair_edge4);
+    if (ne) lane_restn(d, eb, ne, touch);
     if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
 #else
     /* the bounding spheres, then the batch entry, up to 512 pairs a call */
