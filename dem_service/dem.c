@@ -2072,6 +2072,14 @@ static int step_fused(dem *d, double *t1)
     const int i0 = b0 * DEM_BLOCK < n ? b0 * DEM_BLOCK : n, i1 = b1 * DEM_BLOCK < n ? b1 * DEM_BLOCK : n;
     /* this thread's halo: first floes h .. i1-1 (none for the last) */
     const int h = i1 < n && low[i1] < i1 ? low[i1] : i1;
+    /* the first three pairs of each of this thread's two ranges go before the
+     * barrier too: gather_floe reads a pair's touch flag as the 4 bytes from
+     * it (one vpgatherdd for 8 pairs), so the flags of the three pairs after
+     * another thread's last one must not be written while that thread
+     * gathers (their bits are masked off, but the bytes would be read while
+     * written: a data race). After the barrier each thread writes the flags
+     * of nq1 .. pa[h]-1 and fq1 .. pf[h]-1 only. */
+    const int nq1 = pa[i0] + 3 < pa[h] ? pa[i0] + 3 : pa[h], fq1 = pf[i0] + 3 < pf[h] ? pf[i0] + 3 : pf[h];
     {
         const shadow_lists S = {d->geo, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint};
         unsigned char *const ex = d->exposed;
@@ -2081,6 +2089,7 @@ static int step_fused(dem *d, double *t1)
             const int nm = (pa[h] + pa[i1]) / 2, fm = (pf[h] + pf[i1]) / 2;
             dem_pair_ranges(d, pa[h], nm, pf[h], fm);
         }
+        dem_pair_ranges(d, pa[i0], nq1, pf[i0], fq1);
         if (t > 0 && i0 < n) {
             const int hp = low[i0] < i0 ? low[i0] : i0;
             if (hp < i0) {
@@ -2095,7 +2104,10 @@ static int step_fused(dem *d, double *t1)
     for (int g = b0; g < b1; g += DEM_PIPE_GROUP) {
         const int ge = g + DEM_PIPE_GROUP < b1 ? g + DEM_PIPE_GROUP : b1;
         const int f0 = g * DEM_BLOCK, f1 = ge * DEM_BLOCK < h ? ge * DEM_BLOCK : h;
-        if (f0 < f1) dem_pair_ranges(d, pa[f0], pa[f1], pf[f0], pf[f1]);
+        if (f0 < f1) {
+            const int nlo = pa[f0] > nq1 ? pa[f0] : nq1, flo = pf[f0] > fq1 ? pf[f0] : fq1;
+            dem_pair_ranges(d, nlo, pa[f1] > nlo ? pa[f1] : nlo, flo, pf[f1] > flo ? pf[f1] : flo);
+        }
         for (int bi = g; bi < ge; bi++) {
             pass_block(d, bi, NULL);
             moved_block(d, bi);
