@@ -1584,11 +1584,17 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
             }
             int *dsec = &d->drag_sec[(size_t)(i - i % DEM_BLOCK)];
             double *dxs = &d->drag_x[(size_t)(i - i % DEM_BLOCK)];
-            for (unsigned m = mdr; m; m &= m - 1) {
-                const int l = __builtin_ctz(m);
-                dsec[b->ndrag] = sec[l];
-                dxs[b->ndrag++] = fx[l];
-            }
+            if (__builtin_expect(mdr == 15, 1)) { /* (the usual case: the four in order, one store each) */
+                const int m0 = b->ndrag;
+                _mm_storeu_si128((__m128i *)(void *)&dsec[m0], _mm_loadu_si128((const __m128i *)(const void *)sec));
+                _mm256_storeu_pd(&dxs[m0], (__m256d)fx);
+                b->ndrag = m0 + 4;
+            } else
+                for (unsigned m = mdr; m; m &= m - 1) {
+                    const int l = __builtin_ctz(m);
+                    dsec[b->ndrag] = sec[l];
+                    dxs[b->ndrag++] = fx[l];
+                }
         }
         if (c->piers)
             for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
