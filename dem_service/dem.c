@@ -1871,10 +1871,17 @@ static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k
     /* 4 neighbours at a time: the same operations, in the same order, as
      * the scalar test below (so the same answer bit for bit) */
     const double *G = (const double *)S->geo + DEM_GEO_X;
-    const __m128i vj = _mm_loadu_si128((const __m128i *)&S->g[k]);
-    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), c->xx);
-    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), c->xy);
-    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), c->xz);
+    /* the four neighbours' x: a row load each (x and the next double of
+     * the record, n.x) and a transpose, instead of three gathers */
+    _Static_assert(DEM_GEO_X + 4 <= DEM_GEO_STRIDE, "dem_geo: 4 doubles from x");
+    const int *g = &S->g[k];
+    const __m256d r0 = _mm256_loadu_pd(G + g[0]), r1 = _mm256_loadu_pd(G + g[1]);
+    const __m256d r2 = _mm256_loadu_pd(G + g[2]), r3 = _mm256_loadu_pd(G + g[3]);
+    const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1); /* x0 x1 z0 z1, y0 y1 . . */
+    const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+    const __m256d dx = _mm256_sub_pd(_mm256_permute2f128_pd(t0, t2, 0x20), c->xx);
+    const __m256d dy = _mm256_sub_pd(_mm256_permute2f128_pd(t1, t3, 0x20), c->xy);
+    const __m256d dz = _mm256_sub_pd(_mm256_permute2f128_pd(t0, t2, 0x31), c->xz);
     const __m256d dr = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, c->rx), _mm256_mul_pd(dy, c->ry)),
                                      _mm256_mul_pd(dz, c->rz));
     const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
