@@ -1222,9 +1222,11 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
             const __m256i tm1 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp1, live1, 1), 31);
             const unsigned mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm0)) |
                                 (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm1)) << 8;
+            /* (the first floes of all the live entries: this gather does not
+             * wait for the touch flags' one; mm keeps the touching ones) */
+            const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp0, live0, 4);
+            const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp1, live1, 4);
             if (!mt) continue;
-            const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp0, tm0, 4);
-            const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp1, tm1, 4);
             const unsigned mm = mt & ((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own0, vi))) |
                                       (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi)))
                                           << 8);
