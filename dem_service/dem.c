@@ -1164,6 +1164,9 @@ static inline gather_v2 load2(const double *p)
 _Static_assert(sizeof(dem_pair_rec) % sizeof(double) == 0 && offsetof(dem_pair_rec, e_t) ==
                    offsetof(dem_pair_rec, e_el) + sizeof(double),
                "dem_pair_rec: doubles, e_el and e_t consecutive");
+_Static_assert(sizeof(dem_water) == 4 * sizeof(double) && offsetof(dem_water, U) == sizeof(double) &&
+                   offsetof(dem_water, fp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double),
+               "dem_water: H, U, fp, S as 4 consecutive doubles, as water0");
 /* the gather's 32-bit record offsets in bytes, p sizeof(dem_pair_rec) (unsigned) */
 #define DEM_GATHER_NPMAX ((int)(0xffffffffu / sizeof(dem_pair_rec)))
 static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
@@ -1321,9 +1324,11 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
 #endif
     dem_floe_walls(d, i, a);
-    /* (dem_floe_walls does not change the water at the centre) */
-    const dem_water *w = &d->wat[i];
-    dem_fluid(d, i, w->H, w->U, w->fp, w->S, a);
+    /* (dem_floe_walls does not change the water at the centre; uniform
+     * water: every floe's d->wat holds water0, read from there: one cache
+     * line for all instead of one a floe) */
+    const double *w = d->water_uniform ? d->water0 : &d->wat[i].H;
+    dem_fluid(d, i, w[0], w[1], w[2], w[3], a);
     return touch;
 }
 
@@ -1702,16 +1707,17 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
     }
     /* 3. floe_water: the water at the new centres, rel and c2r2; uniform
      * water (d->water_uniform): dem_water_at's values are section 0's for
-     * every x (d->water0), stored here for the four without the four calls */
+     * every x (d->water0), which every floe's d->wat holds already (the
+     * refresh of dem_step after any change of the flow or the floes,
+     * water_stale, wrote them, and nothing changes them in between): not
+     * stored again, and gather_floe reads water0 */
     _Static_assert(sizeof(dem_water) == 4 * sizeof(double) && offsetof(dem_water, U) == sizeof(double) &&
                        offsetof(dem_water, fp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double),
                    "dem_water: H, U, fp, S as 4 consecutive doubles");
     v4d U;
-    if (d->water_uniform) { /* (water0: H, U, fp, S, as dem_water_at returns them) */
-        const __m256d wv = _mm256_loadu_pd(d->water0);
-        for (int l = 0; l < 4; l++) _mm256_storeu_pd(&d->wat[i + l].H, wv);
+    if (d->water_uniform) /* (water0: H, U, fp, S, as dem_water_at returns them) */
         U = bc4(d->water0[1]);
-    } else {
+    else {
         for (int l = 0; l < 4; l++) {
             dem_water *wa = &d->wat[i + l];
             dem_water_at(d, d->x[i + l].x, &wa->H, &wa->U, &wa->fp, &wa->S);
