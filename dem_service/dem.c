@@ -1398,6 +1398,7 @@ static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
 /* What the pass's per-floe checks need, once a block */
 typedef struct {
     double lim, skin2;  /* m: largest overlap allowed; (skin/2)^2, m^2 */
+    int xcheck;         /* integrate4 tests the list age itself (else moved_block does) */
     double sx0, sdx;    /* m: first section, section spacing (nsec > 1) */
     int nsec, piers;
 } pass_ctx;
@@ -1561,11 +1562,14 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         st43(&d->x[i], x1);
         /* the pair loop's record: x (its 4th double, n.x, is written below) */
         st44(G, SG, x1.x, x1.y, x1.z, x1.x);
-        /* list age and checks (x - x is 0 for finite x, NaN else) */
-        const v4d3 xb = ld43(&d->xbuild[i]);
-        const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
-        const v4d r2 = dx * dx + dy * dy + dz * dz;
-        b->rebuild |= _mm256_movemask_pd(_mm256_cmp_pd((__m256d)r2, _mm256_set1_pd(c->skin2), _CMP_GT_OQ)) != 0;
+        /* list age (moved_block tests it, from its copy of x_build, when it
+         * runs: c->xcheck) and checks (x - x is 0 for finite x, NaN else) */
+        if (__builtin_expect(c->xcheck, 0)) {
+            const v4d3 xb = ld43(&d->xbuild[i]);
+            const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
+            const v4d r2 = dx * dx + dy * dy + dz * dz;
+            b->rebuild |= _mm256_movemask_pd(_mm256_cmp_pd((__m256d)r2, _mm256_set1_pd(c->skin2), _CMP_GT_OQ)) != 0;
+        }
         const v4d fin = (x1.x - x1.x) + (x1.y - x1.y) + (x1.z - x1.z);
         const v4d ov = gat4(&a[0].ovl, SA);
         const int bad = _mm256_movemask_pd(
@@ -1752,6 +1756,7 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
     const int nsec = d->nsec;
     const pass_ctx c = {.lim = d->P.max_overlap * d->P.thickness,
                         .skin2 = 0.25 * d->P.skin * d->P.skin,
+                        .xcheck = d->np == 0 || d->nbuild_n != d->n, /* (moved_block's early return) */
                         .sx0 = d->sx[0],
                         .sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0,
                         .nsec = nsec,
@@ -1996,6 +2001,10 @@ static void moved_block(dem *d, int bi)
     const double *const nbuild = d->nbuild;
     double *const hmove = d->hmove;
     int t = 0;
+    /* the list age, |x - x_build| > skin/2, as the floe pass tests it when
+     * moved_block does not run (pass_ctx.xcheck): the same operations on the
+     * same values (nbuild's x_build is d->xbuild, geo's x d->x) */
+    const double skin2 = 0.25 * d->P.skin * d->P.skin;
 #ifdef DEM_LIST_AVX2
     const double *G = (const double *)d->geo;
     const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
@@ -2019,6 +2028,8 @@ static void moved_block(dem *d, int bi)
         const __m256d ez = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 2, vk, 8), _mm256_loadu_pd(nb + 24));
         const __m256d dx2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
                                           _mm256_mul_pd(ez, ez));
+        t |= _mm256_movemask_pd(_mm256_cmp_pd(dx2, _mm256_set1_pd(skin2), _CMP_GT_OQ)) &
+             (4 * b + 4 <= n ? 15 : (1 << (n - 4 * b)) - 1); /* (not the lanes past n) */
         _mm256_storeu_pd(&hmove[4 * b], _mm256_add_pd(_mm256_sqrt_pd(dx2), _mm256_mul_pd(_mm256_loadu_pd(nb + 28),
                                                                                        _mm256_sqrt_pd(dn2))));
     }
@@ -2030,6 +2041,7 @@ static void moved_block(dem *d, int bi)
         const double dn2 = v3_norm2(v3_sub(geo[i].n, v3(nb[0], nb[4], nb[8])));
         const double dx2 = v3_norm2(v3_sub(geo[i].x, v3(nb[16], nb[20], nb[24])));
         t |= dn2 > nb[12];
+        t |= dx2 > skin2;
         hmove[i] = sqrt(dx2) + nb[28] * sqrt(dn2);
     }
 #endif
