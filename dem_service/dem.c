@@ -1164,6 +1164,9 @@ static inline gather_v2 load2(const double *p)
 _Static_assert(sizeof(dem_pair_rec) % sizeof(double) == 0 && offsetof(dem_pair_rec, e_t) ==
                    offsetof(dem_pair_rec, e_el) + sizeof(double),
                "dem_pair_rec: doubles, e_el and e_t consecutive");
+_Static_assert(sizeof(dem_water) == 4 * sizeof(double) && offsetof(dem_water, U) == sizeof(double) &&
+                   offsetof(dem_water, fp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double),
+               "dem_water: H, U, fp, S as 4 consecutive doubles, as water0");
 /* the gather's 32-bit record offsets in bytes, p sizeof(dem_pair_rec) (unsigned) */
 #define DEM_GATHER_NPMAX ((int)(0xffffffffu / sizeof(dem_pair_rec)))
 static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
@@ -1222,9 +1225,11 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
             const __m256i tm1 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp1, live1, 1), 31);
             const unsigned mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm0)) |
                                 (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm1)) << 8;
+            /* (the first floes of all the live entries: this gather does not
+             * wait for the touch flags' one; mm keeps the touching ones) */
+            const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp0, live0, 4);
+            const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp1, live1, 4);
             if (!mt) continue;
-            const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp0, tm0, 4);
-            const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp1, tm1, 4);
             const unsigned mm = mt & ((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own0, vi))) |
                                       (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi)))
                                           << 8);
@@ -1319,9 +1324,11 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
     fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
 #endif
     dem_floe_walls(d, i, a);
-    /* (dem_floe_walls does not change the water at the centre) */
-    const dem_water *w = &d->wat[i];
-    dem_fluid(d, i, w->H, w->U, w->fp, w->S, a);
+    /* (dem_floe_walls does not change the water at the centre; uniform
+     * water: every floe's d->wat holds water0, read from there: one cache
+     * line for all instead of one a floe) */
+    const double *w = d->water_uniform ? d->water0 : &d->wat[i].H;
+    dem_fluid(d, i, w[0], w[1], w[2], w[3], a);
     return touch;
 }
 
@@ -1391,6 +1398,7 @@ static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
 /* What the pass's per-floe checks need, once a block */
 typedef struct {
     double lim, skin2;  /* m: largest overlap allowed; (skin/2)^2, m^2 */
+    int xcheck;         /* integrate4 tests the list age itself (else moved_block does) */
     double sx0, sdx;    /* m: first section, section spacing (nsec > 1) */
     int nsec, piers;
 } pass_ctx;
@@ -1554,11 +1562,14 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         st43(&d->x[i], x1);
         /* the pair loop's record: x (its 4th double, n.x, is written below) */
         st44(G, SG, x1.x, x1.y, x1.z, x1.x);
-        /* list age and checks (x - x is 0 for finite x, NaN else) */
-        const v4d3 xb = ld43(&d->xbuild[i]);
-        const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
-        const v4d r2 = dx * dx + dy * dy + dz * dz;
-        b->rebuild |= _mm256_movemask_pd(_mm256_cmp_pd((__m256d)r2, _mm256_set1_pd(c->skin2), _CMP_GT_OQ)) != 0;
+        /* list age (moved_block tests it, from its copy of x_build, when it
+         * runs: c->xcheck) and checks (x - x is 0 for finite x, NaN else) */
+        if (__builtin_expect(c->xcheck, 0)) {
+            const v4d3 xb = ld43(&d->xbuild[i]);
+            const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
+            const v4d r2 = dx * dx + dy * dy + dz * dz;
+            b->rebuild |= _mm256_movemask_pd(_mm256_cmp_pd((__m256d)r2, _mm256_set1_pd(c->skin2), _CMP_GT_OQ)) != 0;
+        }
         const v4d fin = (x1.x - x1.x) + (x1.y - x1.y) + (x1.z - x1.z);
         const v4d ov = gat4(&a[0].ovl, SA);
         const int bad = _mm256_movemask_pd(
@@ -1584,11 +1595,17 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
             }
             int *dsec = &d->drag_sec[(size_t)(i - i % DEM_BLOCK)];
             double *dxs = &d->drag_x[(size_t)(i - i % DEM_BLOCK)];
-            for (unsigned m = mdr; m; m &= m - 1) {
-                const int l = __builtin_ctz(m);
-                dsec[b->ndrag] = sec[l];
-                dxs[b->ndrag++] = fx[l];
-            }
+            if (__builtin_expect(mdr == 15, 1)) { /* (the usual case: the four in order, one store each) */
+                const int m0 = b->ndrag;
+                _mm_storeu_si128((__m128i *)(void *)&dsec[m0], _mm_loadu_si128((const __m128i *)(const void *)sec));
+                _mm256_storeu_pd(&dxs[m0], (__m256d)fx);
+                b->ndrag = m0 + 4;
+            } else
+                for (unsigned m = mdr; m; m &= m - 1) {
+                    const int l = __builtin_ctz(m);
+                    dsec[b->ndrag] = sec[l];
+                    dxs[b->ndrag++] = fx[l];
+                }
         }
         if (c->piers)
             for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
@@ -1694,16 +1711,17 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
     }
     /* 3. floe_water: the water at the new centres, rel and c2r2; uniform
      * water (d->water_uniform): dem_water_at's values are section 0's for
-     * every x (d->water0), stored here for the four without the four calls */
+     * every x (d->water0), which every floe's d->wat holds already (the
+     * refresh of dem_step after any change of the flow or the floes,
+     * water_stale, wrote them, and nothing changes them in between): not
+     * stored again, and gather_floe reads water0 */
     _Static_assert(sizeof(dem_water) == 4 * sizeof(double) && offsetof(dem_water, U) == sizeof(double) &&
                        offsetof(dem_water, fp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double),
                    "dem_water: H, U, fp, S as 4 consecutive doubles");
     v4d U;
-    if (d->water_uniform) { /* (water0: H, U, fp, S, as dem_water_at returns them) */
-        const __m256d wv = _mm256_loadu_pd(d->water0);
-        for (int l = 0; l < 4; l++) _mm256_storeu_pd(&d->wat[i + l].H, wv);
+    if (d->water_uniform) /* (water0: H, U, fp, S, as dem_water_at returns them) */
         U = bc4(d->water0[1]);
-    } else {
+    else {
         for (int l = 0; l < 4; l++) {
             dem_water *wa = &d->wat[i + l];
             dem_water_at(d, d->x[i + l].x, &wa->H, &wa->U, &wa->fp, &wa->S);
@@ -1738,6 +1756,7 @@ static void pass_block(dem *d, int bi, const dem_floe_acc *pre)
     const int nsec = d->nsec;
     const pass_ctx c = {.lim = d->P.max_overlap * d->P.thickness,
                         .skin2 = 0.25 * d->P.skin * d->P.skin,
+                        .xcheck = d->np == 0 || d->nbuild_n != d->n, /* (moved_block's early return) */
                         .sx0 = d->sx[0],
                         .sdx = nsec > 1 ? (d->sx[nsec - 1] - d->sx[0]) / (nsec - 1) : 1.0,
                         .nsec = nsec,
@@ -1865,10 +1884,17 @@ static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k
     /* 4 neighbours at a time: the same operations, in the same order, as
      * the scalar test below (so the same answer bit for bit) */
     const double *G = (const double *)S->geo + DEM_GEO_X;
-    const __m128i vj = _mm_loadu_si128((const __m128i *)&S->g[k]);
-    const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G, vj, 8), c->xx);
-    const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + 1, vj, 8), c->xy);
-    const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + 2, vj, 8), c->xz);
+    /* the four neighbours' x: a row load each (x and the next double of
+     * the record, n.x) and a transpose, instead of three gathers */
+    _Static_assert(DEM_GEO_X + 4 <= DEM_GEO_STRIDE, "dem_geo: 4 doubles from x");
+    const int *g = &S->g[k];
+    const __m256d r0 = _mm256_loadu_pd(G + g[0]), r1 = _mm256_loadu_pd(G + g[1]);
+    const __m256d r2 = _mm256_loadu_pd(G + g[2]), r3 = _mm256_loadu_pd(G + g[3]);
+    const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1); /* x0 x1 z0 z1, y0 y1 . . */
+    const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+    const __m256d dx = _mm256_sub_pd(_mm256_permute2f128_pd(t0, t2, 0x20), c->xx);
+    const __m256d dy = _mm256_sub_pd(_mm256_permute2f128_pd(t1, t3, 0x20), c->xy);
+    const __m256d dz = _mm256_sub_pd(_mm256_permute2f128_pd(t0, t2, 0x31), c->xz);
     const __m256d dr = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, c->rx), _mm256_mul_pd(dy, c->ry)),
                                      _mm256_mul_pd(dz, c->rz));
     const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
@@ -1975,6 +2001,10 @@ static void moved_block(dem *d, int bi)
     const double *const nbuild = d->nbuild;
     double *const hmove = d->hmove;
     int t = 0;
+    /* the list age, |x - x_build| > skin/2, as the floe pass tests it when
+     * moved_block does not run (pass_ctx.xcheck): the same operations on the
+     * same values (nbuild's x_build is d->xbuild, geo's x d->x) */
+    const double skin2 = 0.25 * d->P.skin * d->P.skin;
 #ifdef DEM_LIST_AVX2
     const double *G = (const double *)d->geo;
     const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
@@ -1998,6 +2028,8 @@ static void moved_block(dem *d, int bi)
         const __m256d ez = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 2, vk, 8), _mm256_loadu_pd(nb + 24));
         const __m256d dx2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
                                           _mm256_mul_pd(ez, ez));
+        t |= _mm256_movemask_pd(_mm256_cmp_pd(dx2, _mm256_set1_pd(skin2), _CMP_GT_OQ)) &
+             (4 * b + 4 <= n ? 15 : (1 << (n - 4 * b)) - 1); /* (not the lanes past n) */
         _mm256_storeu_pd(&hmove[4 * b], _mm256_add_pd(_mm256_sqrt_pd(dx2), _mm256_mul_pd(_mm256_loadu_pd(nb + 28),
                                                                                        _mm256_sqrt_pd(dn2))));
     }
@@ -2009,6 +2041,7 @@ static void moved_block(dem *d, int bi)
         const double dn2 = v3_norm2(v3_sub(geo[i].n, v3(nb[0], nb[4], nb[8])));
         const double dx2 = v3_norm2(v3_sub(geo[i].x, v3(nb[16], nb[20], nb[24])));
         t |= dn2 > nb[12];
+        t |= dx2 > skin2;
         hmove[i] = sqrt(dx2) + nb[28] * sqrt(dn2);
     }
 #endif
