@@ -578,13 +578,19 @@ static inline __attribute__((always_inline)) void tangential4(const dem_qpair *c
     w3 h = w3_sel(hpm2 > DEM_B4(1e-300), w3_scale(hp, v4_sqrt(hm2 / hpm2)), (w3){zero, zero, zero});
     h = w3_subs(h, DEM_B4(kt * dt), vt);
     const dem_v4 h2 = w3_dot(h, h);
-    const dem_m4 slide = h2 > cap * cap; /* sliding: Coulomb */
-    const w3 hs = w3_scale(h, cap / v4_sqrt(h2));
+    const dem_v4 cap2 = cap * cap;
+    const dem_m4 slide = h2 > cap2; /* sliding: Coulomb */
     w3 Ft = w3_subs(h, ct, vt);
     const dem_v4 F2 = w3_dot(Ft, Ft);
-    Ft = w3_sel((F2 > cap * cap) & (F2 > zero), w3_scale(Ft, cap / v4_sqrt(F2)), Ft);
-    h = w3_sel(slide, hs, h);
-    Ft = w3_sel(slide, hs, Ft);
+    /* the Coulomb rescalings (a square root and a division each) only when
+     * a lane needs them: the lanes' results are those of the selects */
+    const dem_m4 over = (F2 > cap2) & (F2 > zero);
+    if (__builtin_expect(m4_any(over), 0)) Ft = w3_sel(over, w3_scale(Ft, cap / v4_sqrt(F2)), Ft);
+    if (__builtin_expect(m4_any(slide), 0)) {
+        const w3 hs = w3_scale(h, cap / v4_sqrt(h2));
+        h = w3_sel(slide, hs, h);
+        Ft = w3_sel(slide, hs, Ft);
+    }
     *e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
     *hout = h;
     *Ftout = Ft;
@@ -712,45 +718,33 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
      * exactly. Each lane and corner the steps of the scalar iteration, a
      * converged one frozen; the loop runs until all have converged. */
     dem_v4 C[2], Sn[2], TOL[2], Hc[2], Rc[2];
+    const dem_v4 QR = LA.Q - LA.Ro2;
+    dem_m4 act[2] = {live, live}; /* lanes still iterating */
     {
-        const dem_v4 iT = one / LA.T, QR = LA.Q - LA.Ro2;
+        const dem_v4 iT = one / LA.T;
         dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
         c00 = v4_clamp1(c00); /* on a's rim */
         const dem_v4 s00 = v4_sqrt(one - c00 * c00);
-        dem_m4 act[2] = {live, live}; /* lanes still iterating */
         /* s = -+sqrt(1 - c^2) (corner 0 below, corner 1 above the line of centres) */
 #define STK_SN(k, v) ((k) ? (v) : -(v))
         for (int k = 0; k < 2; k++) {
             C[k] = c00;
             Sn[k] = STK_SN(k, s00);
         }
-        dem_v4 *const h = Hc, *const r = Rc; /* (kept: the corner samples' h and residual) */
-        /* the residual at c, s of corner k: into h, r; converged lanes leave act */
+        /* the residual at c, s of corner k: into Hc, Rc (kept: the corner samples' h
+         * and residual); converged lanes leave act */
 #define STK_EVAL(k)                                                                                               \
     do {                                                                                                         \
-        h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];                                                             \
-        r[k] = QR - LA.T * C[k] - h[k] * h[k];                                                                   \
-        act[k] &= ~(STK_ABS4(K, r[k]) < K->e9); /* converged */                                                 \
+        Hc[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];                                                            \
+        Rc[k] = QR - LA.T * C[k] - Hc[k] * Hc[k];                                                                \
+        act[k] &= ~(STK_ABS4(K, Rc[k]) < K->e9); /* converged */                                                \
     } while (0)
         STK_EVAL(0);
         STK_EVAL(1);
-        for (int it = 1; it <= 8 && m4_any(act[0] | act[1]); it++) {
-            for (int k = 0; k < 2; k++) {
-                /* dh/dc = h1 - h2 c / s (s != 0) */
-                const dem_v4 dh = v4_sel(STK_ABS4(K, Sn[k]) > K->e9, LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
-                C[k] = v4_sel(act[k], C[k] + r[k] / (LA.T + DEM_B4(2.0) * h[k] * dh), C[k]);
-                /* (a converged lane: c already clamped, c and s unchanged by this) */
-                C[k] = v4_clamp1(C[k]); /* on a's rim */
-                Sn[k] = STK_SN(k, v4_sqrt(one - C[k] * C[k]));
-            }
-            STK_EVAL(0);
-            STK_EVAL(1);
-        }
-#undef STK_EVAL
-#undef STK_SN
-        /* the lanes that converged: on b's rim to 1e-9 m^2 */
-        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
     }
+    /* (the start of the iteration is issued above, its latency chain, a
+     * division and square roots, overlapped with the velocities and the rim
+     * samples below, which do not depend on it; the loop follows them) */
     /* the force law: relative velocity v0 + om x (x - ca) of a's point x,
      * v0 = va - vb + wb x dab, om = wa - wb; damping c_n */
     /* the floes' ww and v as rows (x, y, z, +0: masked loads, nothing read
@@ -800,6 +794,24 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
     const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
     if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
+    {
+        for (int it = 1; it <= 8 && m4_any(act[0] | act[1]); it++) {
+            for (int k = 0; k < 2; k++) {
+                /* dh/dc = h1 - h2 c / s (s != 0) */
+                const dem_v4 dh = v4_sel(STK_ABS4(K, Sn[k]) > K->e9, LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
+                C[k] = v4_sel(act[k], C[k] + Rc[k] / (LA.T + DEM_B4(2.0) * Hc[k] * dh), C[k]);
+                /* (a converged lane: c already clamped, c and s unchanged by this) */
+                C[k] = v4_clamp1(C[k]); /* on a's rim */
+                Sn[k] = STK_SN(k, v4_sqrt(one - C[k] * C[k]));
+            }
+            STK_EVAL(0);
+            STK_EVAL(1);
+        }
+#undef STK_EVAL
+#undef STK_SN
+        /* the lanes that converged: on b's rim to 1e-9 m^2 */
+        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
+    }
     for (int k = 0; k < 2; k++) {
         const samp4 u =
             side4_add(&LA, &T, &off, live, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
