@@ -545,9 +545,22 @@ static inline __attribute__((always_inline)) rec4 rec4_dst(const dem_qpair *cons
 static inline __attribute__((always_inline)) void rec4_grp(const rec4 *R, int g, dem_v4 r0, dem_v4 r1, dem_v4 r2,
                                                            dem_v4 r3)
 {
-    __m256d c[4];
-    tr4(r0, r1, r2, r3, c);
-    for (int l = 0; l < 4; l++) _mm256_storeu_pd(R->o[l] + 4 * g, c[l]);
+    /* half a transpose (the in-lane unpacks), each lane's row stored as two
+     * 16-byte halves: the high halves by vextractf128 to memory (a store,
+     * no shuffle), instead of the cross-lane vperm2f128 of a full
+     * transpose (one shuffle port) and 32-byte stores */
+    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
+    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r3), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r3);
+    double *const o0 = R->o[0] + 4 * g, *const o1 = R->o[1] + 4 * g, *const o2 = R->o[2] + 4 * g,
+                 *const o3 = R->o[3] + 4 * g;
+    _mm_storeu_pd(o0, _mm256_castpd256_pd128(t0));
+    _mm_storeu_pd(o0 + 2, _mm256_castpd256_pd128(t2));
+    _mm_storeu_pd(o1, _mm256_castpd256_pd128(t1));
+    _mm_storeu_pd(o1 + 2, _mm256_castpd256_pd128(t3));
+    _mm_storeu_pd(o2, _mm256_extractf128_pd(t0, 1));
+    _mm_storeu_pd(o2 + 2, _mm256_extractf128_pd(t2, 1));
+    _mm_storeu_pd(o3, _mm256_extractf128_pd(t1, 1));
+    _mm_storeu_pd(o3 + 2, _mm256_extractf128_pd(t3, 1));
 }
 /* the spring h (three doubles each) */
 static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h)
