@@ -540,8 +540,9 @@ static inline __attribute__((always_inline)) rec4 rec4_dst(const dem_qpair *cons
     return R;
 }
 /* doubles 4 g ... 4 g + 3 of the records: the rows r0 ... r3 (lane
- * vectors) transposed (aligned 32-byte stores: the records are 256 bytes
- * from a 128-byte aligned array; junk on the stack need not be) */
+ * vectors) transposed (16-byte stores, never across a cache line: the
+ * records are 256 bytes from a 128-byte aligned array; junk on the stack
+ * need not be aligned) */
 static inline __attribute__((always_inline)) void rec4_grp(const rec4 *R, int g, dem_v4 r0, dem_v4 r1, dem_v4 r2,
                                                            dem_v4 r3)
 {
