@@ -523,29 +523,34 @@ static inline __attribute__((always_inline)) void rim_level(double a0, double g,
     /* the flat ray (k = 0) in closed form: the water line lam_s = a0 meets
      * the rim once, at (u_k, v_k) (|a0| < R2 here, so u_k > 0); cut on
      * [0, th_k], full beyond when a0 > 0, dry when a0 < 0 (the pieces of
-     * rim_ray4 with pb = 0: the same primitives, without the quadratic) */
+     * rim_ray4 with pb = 0: the same primitives, without the quadratic).
+     * Written in sw = R2 u_k = sqrt(R2^2 - a0^2) and |a0| = R2 v_k (the
+     * factors R2 cancel: one division, 1/sw, instead of 1/R2, 1/(R2 u_k)
+     * and 1/u_k; the same expressions up to round-off) */
     const double R11 = R1 * R1, R22 = R2 * R2, third = 1.0 / 3.0;
-    const double aa0 = fabs(a0), w = (R2 - aa0) * (R2 + aa0), iR2 = 1.0 / R2;
-    const double vk = aa0 * iR2, uk = sqrt(w) * iR2, thk = dem_atan2_pos(uk, vk);
-    /* Q_V at th_k and at 0 (Q_M is not needed: the flat ray's moment along
-     * the ray integrates to 0 against cos(phi)) */
-    const double Q0 = 0.5 * (thk + uk * vk), Q1 = -(vk * vk * vk) * third;
-    const double qv = R22 * (R1 * Q0 + R2 * Q1), qv0 = -R22 * R2 * third;
+    const double aa0 = fabs(a0), w = (R2 - aa0) * (R2 + aa0);
+    const double sw = sqrt(w), thk = dem_atan2_pos(sw, aa0); /* atan2(u_k, v_k) */
+    /* Q_V at th_k, R2^2 (R1 Q0 + R2 Q1) with R2^2 Q0 = (R2^2 th_k + sw |a0|)/2,
+     * R2^3 Q1 = -|a0|^3/3, and at 0 (Q_M is not needed: the flat ray's
+     * moment along the ray integrates to 0 against cos(phi)) */
+    const double qv = R1 * (0.5 * (R22 * thk + sw * aa0)) - (aa0 * aa0 * aa0) * third, qv0 = -R22 * R2 * third;
     /* P_V and P_N of rim_ray4 at u_k with pa = a0, pb = 0
      * ((pa + pb u)^2 - R2^2 (1 - u^2) = R2^2 u^2 - w; with w = R2^2 u_k^2
      * its primitive R2 u_k (-w R1/2 + u_k (-w R2/4 + u_k (R2^2 R1/6 +
-     * u_k R2^3/8))) is -R2^3 u_k^3 (R1/3 + R2 u_k/8), without cancellation) */
-    const double pv = R2 * a0 * uk * (R1 + 0.5 * R2 * uk);
-    const double pn = -(R22 * R2) * (uk * uk * uk) * (third * R1 + 0.125 * R2 * uk);
+     * u_k R2^3/8))) is -R2^3 u_k^3 (R1/3 + R2 u_k/8) = -sw^3 (R1/3 + sw/8),
+     * without cancellation) */
+    const double pv = a0 * sw * (R1 + 0.5 * sw);
+    const double pn = -(sw * sw * sw) * (third * R1 + 0.125 * sw);
     double v0 = pv + (qv - qv0);
     if (a0 > 0) v0 += 2 * (R22 * R1 * (0.25 * M_PI) - qv); /* the full piece [th_k, pi/2] */
-    /* the series terms */
-    double rk = R1 + R2 * uk, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R11 * R11;
-    double J3 = (rk3 * rk - R14) * (0.25 * iR2);
-    double iRu = iR2 / uk, sg = a0 >= 0 ? 1.0 : -1.0, t1 = sg * rk * iRu, t2 = -vk * (t1 * t1 - 2 * sg * t1) / uk;
-    double V2 = -a0 * rk3 * iRu;
-    double Mr1 = -R2 * J3, Mr3 = -R2 * (3 * R2 * rk2 * vk * vk - rk3 * uk) * t1 * t1 - R2 * rk3 * vk * t2;
-    double Mn2 = R2 * J3 + a0 * V2;
+    /* the series terms (R2 J3 = (rho_k^4 - R1^4)/4; t1 = s rho_k / sw,
+     * t2 = -|a0| (t1^2 - 2 s t1) / sw) */
+    double rk = R1 + sw, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R11 * R11;
+    double J3r = (rk3 * rk - R14) * 0.25;
+    double isw = 1.0 / sw, sg = a0 >= 0 ? 1.0 : -1.0, t1 = sg * rk * isw, t2 = -aa0 * (t1 * t1 - 2 * sg * t1) * isw;
+    double V2 = -a0 * rk3 * isw;
+    double Mr1 = -J3r, Mr3 = -(3 * rk2 * aa0 * aa0 - rk3 * sw) * t1 * t1 - rk3 * aa0 * t2;
+    double Mn2 = J3r + a0 * V2;
     double g2 = g * g;
     /* the core disk: the plane misses both faces here (g R1 < R2 - |a0|),
      * core_disk's first case */
