@@ -543,14 +543,16 @@ static inline __attribute__((always_inline)) void rim_level(double a0, double g,
     const double pn = -(sw * sw * sw) * (third * R1 + 0.125 * sw);
     double v0 = pv + (qv - qv0);
     if (a0 > 0) v0 += 2 * (R22 * R1 * (0.25 * M_PI) - qv); /* the full piece [th_k, pi/2] */
-    /* the series terms (R2 J3 = (rho_k^4 - R1^4)/4; t1 = s rho_k / sw,
-     * t2 = -|a0| (t1^2 - 2 s t1) / sw) */
-    double rk = R1 + sw, rk2 = rk * rk, rk3 = rk2 * rk, R14 = R11 * R11;
-    double J3r = (rk3 * rk - R14) * 0.25;
-    double isw = 1.0 / sw, sg = a0 >= 0 ? 1.0 : -1.0, t1 = sg * rk * isw, t2 = -aa0 * (t1 * t1 - 2 * sg * t1) * isw;
-    double V2 = -a0 * rk3 * isw;
-    double Mr1 = -J3r, Mr3 = -(3 * rk2 * aa0 * aa0 - rk3 * sw) * t1 * t1 - rk3 * aa0 * t2;
-    double Mn2 = J3r + a0 * V2;
+    /* the series terms, with t1, t2 put in (s^2 = 1, sw^2 + a0^2 = R2^2):
+     * V2 = -a0 rho_k^3 / sw, R2 J3 = (rho_k^4 - R1^4)/4 = sw (rho_k + R1)
+     * (rho_k^2 + R1^2)/4 (without cancellation), M_r1 = -R2 J3,
+     * M_r3 = rho_k^4 (rho_k R2^2 - 5 a0^2 sw) / sw^3, M_lam2 = R2 J3 + a0 V2 */
+    const double rk = R1 + sw, rk2 = rk * rk, rk3 = rk2 * rk;
+    const double J3r = 0.25 * sw * ((rk + R1) * (rk2 + R11));
+    const double isw = 1.0 / sw, isw2 = isw * isw;
+    const double V2 = -a0 * rk3 * isw;
+    const double Mr1 = -J3r, Mr3 = (rk3 * rk) * (rk * R22 - 5 * (aa0 * aa0) * sw) * (isw2 * isw);
+    const double Mn2 = J3r + a0 * V2;
     double g2 = g * g;
     /* the core disk: the plane misses both faces here (g R1 < R2 - |a0|),
      * core_disk's first case */
