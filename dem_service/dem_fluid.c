@@ -52,6 +52,7 @@ void dem_water_prepare(dem *d)
     d->water0[1] = d->nsec > 0 ? f->velocity[0] : 0.0;
     d->water0[2] = d->nsec > 0 ? f->porous_force[0] : 0.0;
     d->water0[3] = d->nsec > 0 ? f->slope[0] : 0.0;
+    d->rho_w_g = d->rho_w * d->g; /* (rho_w, g are set before the first call and not changed) */
 }
 
 /* The water at chainage x: linear between the two sections around x,
@@ -733,8 +734,8 @@ static inline void fluid_forces(dem *d, int i, double Vs, double fp, double S, d
 {
     a->vsub = Vs;
     ij_vec3 *fk = a->fk;
-    const double rw = d->rho_w, g = d->g;
-    double fb = rw * g * Vs, fpr = -fb * S, fs = fp * Vs;
+    const double g = d->g;
+    double fb = d->rho_w_g * Vs, fpr = -fb * S, fs = fp * Vs; /* (rho_w g) Vs */
     /* only the components that are not zero: the caller (gather_floe in
      * dem.c) has zeroed the floe's fk entries of every kind but the
      * contacts before dem_floe_walls and dem_fluid, and no one else writes

@@ -289,6 +289,7 @@ struct dem {
                                       and slope (dem_water_prepare): dem_water_at needs no index */
     double water0[4];              /* section 0's stage, velocity, porous force, slope (copied by
                                       dem_water_prepare): dem_water_at's values when water_uniform */
+    double rho_w_g;                /* rho_w g (dem_water_prepare): the buoyancy per submerged m^3, N/m^3 */
 
     /* structure */
     int barrier_on;
