@@ -274,6 +274,8 @@ struct dem {
     double bed_zmax;               /* m, max of gzmax (-inf without a bed): the floes' first bed test */
     double wall_yr, wall_yl, wall_xup; /* m, side walls (no channel) and upstream end; +-inf: absent */
     int walls_general;             /* a channel or piers (dem_bed_build): dem_floe_walls' every-case path */
+    double bed_ekt;                /* 1/(2 k_t) (0 when k_t = 0; dem_bed_build): the bed spring's energy
+                                      per |h|^2, 1/(N/m) */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;

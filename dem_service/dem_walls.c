@@ -313,6 +313,10 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
      * reject of the pier loop in dem_floe_walls) */
     d->pier_box[0] = d->pier_box[2] = INFINITY;
     d->pier_box[1] = d->pier_box[3] = -INFINITY;
+    /* the bed spring's energy |h|^2 / (2 k_t) as one product (k_n, kt_ratio
+     * are set before and not changed) */
+    const double kt = d->P.kn * d->P.kt_ratio;
+    d->bed_ekt = kt > 0 ? 0.5 / kt : 0.0;
     for (int k = 0; k < d->P.npiers; k++) {
         const ij_pier *P = &d->P.piers[k];
         double rp = 0.5 * P->diameter;
@@ -722,7 +726,7 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
         if (F2 > cap * cap && F2 > 0) F = F * (cap / sqrt(F2));
     }
     BED_S3(d->hbed[i], h);
-    const double e_t = kt > 0 ? 0.5 * h2 / kt : 0.0;
+    const double e_t = h2 * d->bed_ekt; /* h2 / (2 k_t): (an energy only: no force reads it) */
     const bed_v4 t_t = BED_CROSS(r, F);
     if (o) {
         o->touching = 1;
