@@ -742,6 +742,7 @@ static int setup_common(dem *d, const dem_config *c)
         return -1;
     }
     d->barrier_on = d->P.has_barrier;
+    d->wall_xbar = d->barrier_on ? d->P.barrier_chainage : INFINITY; /* (dem_floe_walls) */
     int npier = d->P.npiers;
     d->pier_zbase = calloc((size_t)(npier ? npier : 1), sizeof(double));
     d->win_pier_imp = calloc((size_t)(npier ? npier : 1) * 3, sizeof(double));
@@ -1096,6 +1097,7 @@ static int world_changes(dem *d)
     if (d->pack_pending && place_pack(d) != 0) return -1;
     if (d->barrier_on && d->P.barrier_remove >= 0 && d->t >= d->P.barrier_remove - 1e-9 * d->dt) {
         d->barrier_on = 0;
+        d->wall_xbar = INFINITY;
         ij_info("dem: barrier at chainage %g m removed at t = %g s", d->P.barrier_chainage, d->t);
     }
     unsigned char *gone = NULL;

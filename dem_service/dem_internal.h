@@ -276,6 +276,9 @@ struct dem {
     int walls_general;             /* a channel or piers (dem_bed_build): dem_floe_walls' every-case path */
     double bed_ekt;                /* 1/(2 k_t) (0 when k_t = 0; dem_bed_build): the bed spring's energy
                                       per |h|^2, 1/(N/m) */
+    double bed_zreach;             /* m, bed_zmax + skin (dem_bed_build): dem_floe_walls' first bed test */
+    double wall_xbar;              /* m, the barrier's chainage while barrier_on, else +inf (set with
+                                      barrier_on, dem.c): dem_floe_walls' barrier distance */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;

@@ -336,6 +336,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
     d->walls_general = d->ch != NULL || d->P.npiers > 0;
     d->ntri = ntri;
     d->bed_zmax = -INFINITY;
+    d->bed_zreach = -INFINITY; /* bed_zmax + skin */
     if (ntri <= 0) return 0;
     d->tri = malloc((size_t)ntri * sizeof *d->tri);
     if (!d->tri) return -1;
@@ -416,6 +417,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         free(fill);
     }
     for (size_t c = 0; c < nc; c++) d->bed_zmax = fmax(d->bed_zmax, d->gzmax[c]);
+    d->bed_zreach = d->bed_zmax + d->P.skin; /* (the scene's skin: set before, not changed) */
     return bed_planes_build(d, reach_s, rmax);
 }
 
@@ -1201,7 +1203,7 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
         const double nz = d->ez[i].z, q1 = 1.0 - nz * nz; /* q1 > 0 ? q1 : 0: fmax(0, q1) without libm */
         const double ext = d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i], zlow = c.z - ext;
         a->zext = ext; /* for dem_fluid */
-        if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow, a);
+        if (zlow <= d->bed_zreach) floe_bed(d, i, zlow, a); /* bed_zmax + skin */
         else d->hbed[i] = v3(0, 0, 0);
     }
 
@@ -1222,7 +1224,7 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
         yl = (1 - w) * d->ch->py[(size_t)k * np + np - 1] + w * d->ch->py[(size_t)(k + 1) * np + np - 1];
     }
     const double dwr = c.y - yr, dwl = yl - c.y, dup = c.x - d->wall_xup;
-    const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
+    const double dbar = d->wall_xbar - c.x; /* barrier_on ? chainage - c.x : inf (inf - c.x = inf) */
     if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
         if (d->wnear[i]) { /* (else they are zero already) */
             const ij_vec3 z = v3(0, 0, 0); /* four stores each (not a chain: no reloads) */
@@ -1261,7 +1263,7 @@ void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
     const ij_vec3 c = d->x[i];
     const double rout = d->rout[i];
     const double dwr = c.y - d->wall_yr, dwl = d->wall_yl - c.y, dup = c.x - d->wall_xup;
-    const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
+    const double dbar = d->wall_xbar - c.x; /* barrier_on ? chainage - c.x : inf (inf - c.x = inf) */
     /* out of reach of all four (floe_walls_all's test) when their least
      * distance is (minsd each: a NaN distance may drop out of the minimum,
      * and floe_walls_all counts it out of reach too; dwr and dwl are NaN
@@ -1275,7 +1277,7 @@ void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
     const double nz = d->ez[i].z, q1 = 1.0 - nz * nz;
     const double ext = d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i], zlow = c.z - ext;
     a->zext = ext;
-    if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow, a);
+    if (zlow <= d->bed_zreach) floe_bed(d, i, zlow, a); /* bed_zmax + skin */
     else d->hbed[i] = v3(0, 0, 0);
 }
 
