@@ -274,6 +274,11 @@ struct dem {
     double bed_zmax;               /* m, max of gzmax (-inf without a bed): the floes' first bed test */
     double wall_yr, wall_yl, wall_xup; /* m, side walls (no channel) and upstream end; +-inf: absent */
     int walls_general;             /* a channel or piers (dem_bed_build): dem_floe_walls' every-case path */
+    double bed_ekt;                /* 1/(2 k_t) (0 when k_t = 0; dem_bed_build): the bed spring's energy
+                                      per |h|^2, 1/(N/m) */
+    double bed_zreach;             /* m, bed_zmax + skin (dem_bed_build): dem_floe_walls' first bed test */
+    double wall_xbar;              /* m, the barrier's chainage while barrier_on, else +inf (set with
+                                      barrier_on, dem.c): dem_floe_walls' barrier distance */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;
@@ -289,6 +294,7 @@ struct dem {
                                       and slope (dem_water_prepare): dem_water_at needs no index */
     double water0[4];              /* section 0's stage, velocity, porous force, slope (copied by
                                       dem_water_prepare): dem_water_at's values when water_uniform */
+    double rho_w_g;                /* rho_w g (dem_water_prepare): the buoyancy per submerged m^3, N/m^3 */
 
     /* structure */
     int barrier_on;

@@ -313,6 +313,10 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
      * reject of the pier loop in dem_floe_walls) */
     d->pier_box[0] = d->pier_box[2] = INFINITY;
     d->pier_box[1] = d->pier_box[3] = -INFINITY;
+    /* the bed spring's energy |h|^2 / (2 k_t) as one product (k_n, kt_ratio
+     * are set before and not changed) */
+    const double kt = d->P.kn * d->P.kt_ratio;
+    d->bed_ekt = kt > 0 ? 0.5 / kt : 0.0;
     for (int k = 0; k < d->P.npiers; k++) {
         const ij_pier *P = &d->P.piers[k];
         double rp = 0.5 * P->diameter;
@@ -332,6 +336,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
     d->walls_general = d->ch != NULL || d->P.npiers > 0;
     d->ntri = ntri;
     d->bed_zmax = -INFINITY;
+    d->bed_zreach = -INFINITY; /* bed_zmax + skin */
     if (ntri <= 0) return 0;
     d->tri = malloc((size_t)ntri * sizeof *d->tri);
     if (!d->tri) return -1;
@@ -412,6 +417,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         free(fill);
     }
     for (size_t c = 0; c < nc; c++) d->bed_zmax = fmax(d->bed_zmax, d->gzmax[c]);
+    d->bed_zreach = d->bed_zmax + d->P.skin; /* (the scene's skin: set before, not changed) */
     return bed_planes_build(d, reach_s, rmax);
 }
 
@@ -722,7 +728,7 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
         if (F2 > cap * cap && F2 > 0) F = F * (cap / sqrt(F2));
     }
     BED_S3(d->hbed[i], h);
-    const double e_t = kt > 0 ? 0.5 * h2 / kt : 0.0;
+    const double e_t = h2 * d->bed_ekt; /* h2 / (2 k_t): (an energy only: no force reads it) */
     const bed_v4 t_t = BED_CROSS(r, F);
     if (o) {
         o->touching = 1;
@@ -1197,7 +1203,7 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
         const double nz = d->ez[i].z, q1 = 1.0 - nz * nz; /* q1 > 0 ? q1 : 0: fmax(0, q1) without libm */
         const double ext = d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i], zlow = c.z - ext;
         a->zext = ext; /* for dem_fluid */
-        if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow, a);
+        if (zlow <= d->bed_zreach) floe_bed(d, i, zlow, a); /* bed_zmax + skin */
         else d->hbed[i] = v3(0, 0, 0);
     }
 
@@ -1218,7 +1224,7 @@ __attribute__((noinline)) static void floe_walls_all(dem *d, int i, dem_floe_acc
         yl = (1 - w) * d->ch->py[(size_t)k * np + np - 1] + w * d->ch->py[(size_t)(k + 1) * np + np - 1];
     }
     const double dwr = c.y - yr, dwl = yl - c.y, dup = c.x - d->wall_xup;
-    const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
+    const double dbar = d->wall_xbar - c.x; /* barrier_on ? chainage - c.x : inf (inf - c.x = inf) */
     if (!(dwr < rout) && !(dwl < rout) && !(dup < rout) && !(dbar < rout)) {
         if (d->wnear[i]) { /* (else they are zero already) */
             const ij_vec3 z = v3(0, 0, 0); /* four stores each (not a chain: no reloads) */
@@ -1257,7 +1263,7 @@ void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
     const ij_vec3 c = d->x[i];
     const double rout = d->rout[i];
     const double dwr = c.y - d->wall_yr, dwl = d->wall_yl - c.y, dup = c.x - d->wall_xup;
-    const double dbar = d->barrier_on ? d->P.barrier_chainage - c.x : INFINITY;
+    const double dbar = d->wall_xbar - c.x; /* barrier_on ? chainage - c.x : inf (inf - c.x = inf) */
     /* out of reach of all four (floe_walls_all's test) when their least
      * distance is (minsd each: a NaN distance may drop out of the minimum,
      * and floe_walls_all counts it out of reach too; dwr and dwl are NaN
@@ -1271,7 +1277,7 @@ void dem_floe_walls(dem *d, int i, dem_floe_acc *a)
     const double nz = d->ez[i].z, q1 = 1.0 - nz * nz;
     const double ext = d->r1[i] * sqrt(q1 > 0 ? q1 : 0.0) + d->r2[i], zlow = c.z - ext;
     a->zext = ext;
-    if (zlow <= d->bed_zmax + d->P.skin) floe_bed(d, i, zlow, a);
+    if (zlow <= d->bed_zreach) floe_bed(d, i, zlow, a); /* bed_zmax + skin */
     else d->hbed[i] = v3(0, 0, 0);
 }
 
