@@ -1846,6 +1846,29 @@ static inline __attribute__((always_inline)) void edge_trip_a4(edge_blk4 *B)
     const w3 dq = w3_sub(B->pa, B->pa0);
     B->act = ~(dem_m4)(w3_dot(dq, dq) < DEM_B4(1e-12));
 }
+/* Newton's system for |r|^2 / 2 over the two rim angles, lane-wise, at the
+ * rim points ca + Ra ua, cb + Rb ub (va = na x ua, vb = nb x ub, r their
+ * difference): the gradient (g1, g2), the Hessian (h11 h12; h12 h22) and its
+ * determinant, as rim_newton computes them (docs/model.md part 3, "Closest
+ * points of two disks" and "Tilted neighbours edge to edge"); shared by the
+ * edge lanes' start and the tilted pairs' iteration. */
+typedef struct {
+    dem_v4 g1, g2, h11, h22, h12, det;
+} rim_sys4;
+static inline __attribute__((always_inline)) rim_sys4 rim_system4(w3 ca, w3 cb, dem_v4 Ra, dem_v4 Rb, w3 ua, w3 ub,
+                                                                  w3 va, w3 vb)
+{
+    const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
+                        (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
+    rim_sys4 S;
+    S.g1 = Ra * w3_dot(r, va);
+    S.g2 = -Rb * w3_dot(r, vb);
+    S.h11 = Ra * (Ra - w3_dot(r, ua));
+    S.h22 = Rb * (Rb + w3_dot(r, ub));
+    S.h12 = -Ra * Rb * w3_dot(va, vb);
+    S.det = S.h11 * S.h22 - S.h12 * S.h12;
+    return S;
+}
 static __attribute__((noinline)) void edge_refine_lanes(edge_blk4 *B)
 {
     dem_m4 act = B->act;
@@ -1860,12 +1883,8 @@ static __attribute__((noinline)) void edge_refine_lanes(edge_blk4 *B)
         const dem_m4 ok1 = wm2 > DEM_B4(1e-18) * Rb * Rb;
         const w3 ub = w3_scale(w, DEM_B4(1.0) / v4_sqrt(wm2));
         const w3 va = w3_cross(na, ua), vb = w3_cross(nb, ub);
-        const w3 r = w3_sub((w3){ca.x + Ra * ua.x, ca.y + Ra * ua.y, ca.z + Ra * ua.z},
-                            (w3){cb.x + Rb * ub.x, cb.y + Rb * ub.y, cb.z + Rb * ub.z});
-        const dem_v4 g1 = Ra * w3_dot(r, va), g2 = -Rb * w3_dot(r, vb);
-        const dem_v4 h11 = Ra * (Ra - w3_dot(r, ua)), h22 = Rb * (Rb + w3_dot(r, ub));
-        const dem_v4 h12 = -Ra * Rb * w3_dot(va, vb);
-        const dem_v4 det = h11 * h22 - h12 * h12;
+        const rim_sys4 R = rim_system4(ca, cb, Ra, Rb, ua, ub, va, vb);
+        const dem_v4 g1 = R.g1, g2 = R.g2, h11 = R.h11, h22 = R.h22, h12 = R.h12, det = R.det;
         const dem_m4 ok2 = ok1 & (h11 > DEM_B4(0)) & (det > DEM_B4(1e-12) * h11 * h22);
         const dem_v4 s = (h12 * g2 - h22 * g1) / det;
         const dem_m4 ok = ok2 & (DEM_ABS4(s) < DEM_B4(0.25));
@@ -1979,12 +1998,8 @@ static __attribute__((noinline)) void pair_tilt4(const dem *d, const dem_qpair *
     w3 Va = w3_cross(na, Ua), Vb = w3_cross(nb, Ub);
     dem_m4 act = ok; /* lanes still iterating */
     for (int it = 0; it < 4 && m4_any(act); it++) {
-        const w3 r = w3_sub((w3){ca.x + Ra * Ua.x, ca.y + Ra * Ua.y, ca.z + Ra * Ua.z},
-                            (w3){cb.x + Rb * Ub.x, cb.y + Rb * Ub.y, cb.z + Rb * Ub.z});
-        const dem_v4 ga = Ra * w3_dot(r, Va), gb = -Rb * w3_dot(r, Vb);
-        const dem_v4 ha = Ra * (Ra - w3_dot(r, Ua)), hb = Rb * (Rb + w3_dot(r, Ub));
-        const dem_v4 h12 = -Ra * Rb * w3_dot(Va, Vb);
-        const dem_v4 det = ha * hb - h12 * h12;
+        const rim_sys4 R = rim_system4(ca, cb, Ra, Rb, Ua, Ub, Va, Vb);
+        const dem_v4 ga = R.g1, gb = R.g2, ha = R.h11, hb = R.h22, h12 = R.h12, det = R.det;
         const dem_v4 s = (h12 * gb - hb * ga) / det, t = (h12 * ga - ha * gb) / det;
         const dem_m4 good = act & (ha > DEM_B4(0)) & (det > DEM_B4(1e-12) * ha * hb) & (DEM_ABS4(s) < DEM_B4(0.25)) &
                             (DEM_ABS4(t) < DEM_B4(0.25));
