@@ -886,7 +886,7 @@ void dem_free(dem *d)
 #undef FRK
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
                     d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild, d->hmove, d->qhead,
-                    d->pa_near, d->pa_far, d->pa_low, d->tri, d->gstart, d->gitem, d->gzmax, d->gplane, d->bpl,
+                    d->pa_near, d->pa_far, d->pa_low, d->tri, d->gstart, d->gitem, d->gzmax, d->gzmax_s, d->gplane, d->bpl,
                     d->sx, d->sec_drag, d->pore_v, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
                     d->P.piers, d->size_r1, d->size_r2, d->blk, d->drag_sec, d->drag_x,

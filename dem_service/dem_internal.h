@@ -278,7 +278,8 @@ struct dem {
     double gx0, gy0, gcs, ginv;    /* grid origin, cell size, 1 / cell size */
     int gnx, gny;
     int *gstart, *gitem;           /* CSR triangle lists per cell */
-    double *gzmax;                 /* highest bed point within reach of the cell */
+    double *gzmax;                 /* highest bed point within reach of the cell (grown by a floe radius) */
+    double *gzmax_s;               /* highest vertex of the triangles listed in the cell (grown by a sample radius) */
     int *gplane;                   /* per cell: index into bpl of the plane under every floe
                                       centred in the cell (docs/model.md part 3, "Planar bed");
                                       -2 - index: the cell alone is planar; -1: not planar */

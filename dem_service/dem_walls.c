@@ -369,7 +369,11 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
                                                : 0.5 * (d->P.diameter + 4 * d->P.diameter_sd);
     double reach_s = 0.5 * (d->P.thickness + 4 * d->P.thickness_sd) + d->P.skin;
     double reach_f = rmax + d->P.skin;
-    d->gcs = 2.0;
+    /* 1 m cells: each lists the triangles within a sample's reach of it,
+     * about 6 on the survey's 3 m by 1.7 m quads (2 m cells list about 10,
+     * 0.5 m cells gain no more than their larger tables cost); the nearest
+     * point is the same from any list that holds it */
+    d->gcs = 1.0;
     d->ginv = 1.0 / d->gcs;
     d->gx0 = x0 - reach_f - d->gcs;
     d->gy0 = y0 - reach_f - d->gcs;
@@ -378,8 +382,9 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
     size_t nc = (size_t)d->gnx * d->gny;
     d->gstart = calloc(nc + 1, sizeof(int));
     d->gzmax = malloc(nc * sizeof(double));
-    if (!d->gstart || !d->gzmax) return -1;
-    for (size_t c = 0; c < nc; c++) d->gzmax[c] = -INFINITY;
+    d->gzmax_s = malloc(nc * sizeof(double));
+    if (!d->gstart || !d->gzmax || !d->gzmax_s) return -1;
+    for (size_t c = 0; c < nc; c++) d->gzmax[c] = d->gzmax_s[c] = -INFINITY;
     /* two passes: count, then fill (CSR) */
     for (int pass = 0; pass < 2; pass++) {
         int *fill = NULL;
@@ -406,8 +411,12 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
                     for (int iy = iy0; iy <= iy1; iy++) {
                         size_t c = (size_t)ix * d->gny + iy;
                         if (pass2 == 0) {
-                            if (pass == 0) d->gstart[c + 1]++;
-                            else d->gitem[d->gstart[c] + fill[c]++] = t;
+                            if (pass == 0) {
+                                d->gstart[c + 1]++;
+                                if (zt > d->gzmax_s[c]) d->gzmax_s[c] = zt;
+                            } else {
+                                d->gitem[d->gstart[c] + fill[c]++] = t;
+                            }
                         } else if (pass == 0 && zt > d->gzmax[c]) {
                             d->gzmax[c] = zt;
                         }
@@ -577,9 +586,13 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
     for (int k = 0; k < nc; k++) {
         ij_vec3 q, nt;
         /* a sample higher than R2 above every bed point within reach of its
-         * cell cannot touch (gzmax covers the cell grown by a floe radius) */
+         * cell cannot touch: a touching bed point q has |q - p| <= R2, so
+         * its (x, y) lies in the cell grown by R2 <= reach_s and q.z >=
+         * p.z - R2 > gzmax_s (the highest vertex of the triangles listed
+         * there). A sample so skipped is apart, and an apart sample adds
+         * nothing in combine_static: the same bits as without the test. */
         long ck = k == 0 ? cell : bed_cell(d, cand[k].x, cand[k].y);
-        if (ck < 0 || cand[k].z - s > d->gzmax[ck]) continue;
+        if (ck < 0 || cand[k].z - s > d->gzmax_s[ck]) continue;
         if (k == 0) {
             if (!have0) continue;
             q = q0;

@@ -5,7 +5,7 @@
 # placed at rest against the barrier (ice.pack.prepare: rest), the barrier goes
 # when the flow through the toe is within 2 % of the inflow and its force has
 # settled (structure.barrier.release: equilibrium). docs/cazenovia.md compares
-# prepare: rest, drift and feed on this scene (about 5 minutes each on 2 cores).
+# prepare: rest, drift and feed on this scene.
 #   launch/run.sh launch/scenes/release_small.yaml
 name: release_small
 seed: 3
@@ -26,8 +26,8 @@ gauges:
   - {name: barrier_plus_30m, chainage: 180}
   - {name: barrier_minus_30m, chainage: 120}
 flow:
-  model: preissmann
-  theta: 1.0      # implicit Euler: stable while the released jam runs over its wave
+  model: fv       # the released ice runs carrying its pore water over shallow
+                  # water, transcritical: the four-point model refuses it
   upstream: {hydrograph: [[0, 15]]}
   downstream: {type: normal_depth}
 ice:
@@ -37,4 +37,4 @@ ice:
   numerics: {dt: 0.004}
 structure:
   barrier: {chainage: 150, release: equilibrium, flow_tolerance: 0.02, force_tolerance: 0.02,
-            settle_time: 10, max_wait: 700}
+            settle_time: 10, max_wait: 1500}

@@ -167,3 +167,77 @@ def release_snapshot(r):
         if len(after):
             return int(after[0])
     return 0
+
+
+def _floe_volume(r, k):
+    """Mean volume of a floe (m3): the ice in the reach over the floe count at
+    ice row k (the DEM's count nearest in time)."""
+    n = r.dem.nfloes
+    if n is None or not len(n):
+        return np.nan
+    kd = int(np.argmin(np.abs(r.energy.time - r.ice.time[k]))) if r.energy.time is not None else -1
+    nf = float(n[kd])
+    return float(np.nansum(r.ice.volume[k])) / nf if nf > 0 else np.nan
+
+
+def jam_at(r, t, cover=0.5):
+    """The accumulation at ice row nearest t: head and toe (first and last
+    section whose ice covers at least `cover` of the width), its ice in floes,
+    and the head loss through it (stage one section above the head less the
+    stage one section below the toe, flow row nearest t). None when no
+    section is so covered."""
+    k = int(np.argmin(np.abs(r.ice.time - t)))
+    c = r.ice.coverage[k]
+    on = np.nonzero(np.isfinite(c) & (c >= cover))[0]
+    if not len(on):
+        return None
+    xs = r.sections.chainage
+    h, e = int(on[0]), int(on[-1])
+    a, b = max(h - 1, 0), min(e + 1, len(xs) - 1)
+    kf = int(np.argmin(np.abs(r.flow.time - t)))
+    st = r.flow.stage[kf]
+    vol = float(np.nansum(r.ice.volume[k, h:e + 1]))
+    return {"time": float(r.ice.time[k]), "head": float(xs[h]), "toe": float(xs[e]),
+            "floes": vol / _floe_volume(r, k), "x_above": float(xs[a]), "x_below": float(xs[b]),
+            "stage_above": float(st[a]), "stage_below": float(st[b]),
+            "head_loss": float(st[a] - st[b])}
+
+
+def first_ice_below(r, x, t0):
+    """First ice time at or after t0 with ice (volume > 0) in a section at or
+    below chainage x (None if never)."""
+    xs = r.sections.chainage
+    cols = xs >= x
+    rows = np.nonzero((r.ice.time >= t0 - 1e-9) & (np.nansum(r.ice.volume[:, cols], axis=1) > 0))[0]
+    return float(r.ice.time[rows[0]]) if len(rows) else None
+
+
+def ice_at_piers(r, x_ics, upstream=25.0, row=-1):
+    """(ice within `upstream` m above the ICS and 5 m below it, in floes of
+    the mean volume; the number of piers whose force along x at the same time
+    exceeds 1 kN), at ice row `row`."""
+    xs = r.sections.chainage
+    cols = (xs >= x_ics - upstream) & (xs <= x_ics + 5.0)
+    k = row % len(r.ice.time)
+    held = float(np.nansum(r.ice.volume[k, cols])) / _floe_volume(r, k)
+    kf = int(np.argmin(np.abs(r.forces.time - r.ice.time[k])))
+    loaded = int(np.sum(r.forces.piers[kf, :, 0] > 1e3))
+    return held, loaded
+
+
+def wave_arrival(t, stage, t0, rise):
+    """The positive wave at a gauge: after t0 the stage's lowest value, then
+    the first time it stands `rise` above it (None if it never does); with the
+    highest stage after that."""
+    m = np.nonzero(t >= t0 - 1e-9)[0]
+    if not len(m):
+        return None
+    tt, ss = t[m], stage[m]
+    kl = int(np.argmin(ss))
+    up = np.nonzero(ss[kl:] >= ss[kl] + rise)[0]
+    if not len(up):
+        return None
+    ka = kl + int(up[0])
+    kh = kl + int(np.argmax(ss[kl:]))
+    return {"t_low": float(tt[kl]), "low": float(ss[kl]), "t": float(tt[ka]),
+            "t_high": float(tt[kh]), "high": float(ss[kh])}

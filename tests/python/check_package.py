@@ -229,6 +229,34 @@ def cmd_analysis(lcm, res):
     with Results(tmp) as r2:
         check(r2.units["flow.stage"] == "ft" and r2.units["flow.discharge"] == "m3/s",
               f"units: the file's attribute first ({r2.units['flow.stage']}), else the table's")
+    # the upstream wave's arrival (docs/cazenovia.md) on a series whose answer
+    # is known: 101 m to t = 20 s, down to 99 m at t = 40 s, then up
+    # 0.01 m/s: lowest at 40 s, 0.05 m above it at 45 s, highest at the end
+    tw = np.arange(0.0, 101.0)
+    sw = np.where(tw <= 20, 101.0, np.where(tw <= 40, 101.0 - 0.1 * (tw - 20), 99.0 + 0.01 * (tw - 40)))
+    w = an.wave_arrival(tw, sw, 10.0, 0.05)
+    check(w is not None and w["t_low"] == 40 and w["t"] == 45 and w["t_high"] == 100 and abs(w["low"] - 99) < 1e-12,
+          f"wave arrival on a known series: {w}")
+    check(an.wave_arrival(tw, np.full_like(tw, 100.0), 0.0, 0.05) is None, "no wave on a still stage")
+    # the first ice below a chainage and the accumulation, against loops over
+    # the arrays
+    xs = r.sections.chainage
+    xm = float(xs[len(xs) // 2])
+    hand = next((float(tt) for tt, v in zip(r.ice.time, r.ice.volume) if np.nansum(v[xs >= xm]) > 0), None)
+    check(an.first_ice_below(r, xm, r.ice.time[0]) == hand, f"first ice at or below {xm} m: {hand}")
+    j = an.jam_at(r, r.ice.time[-1])
+    cov = r.ice.coverage[-1]
+    on = [k for k in range(len(xs)) if np.isfinite(cov[k]) and cov[k] >= 0.5]
+    if on:
+        a_, b_ = max(on[0] - 1, 0), min(on[-1] + 1, len(xs) - 1)
+        hl = r.flow.stage[int(np.argmin(np.abs(r.flow.time - r.ice.time[-1])))]
+        check(j["head"] == xs[on[0]] and j["toe"] == xs[on[-1]] and j["head_loss"] == hl[a_] - hl[b_],
+              f"accumulation {j['head']}-{j['toe']} m, head loss {j['head_loss']:.3f} m")
+        nf = r.dem.nfloes[-1]
+        check(abs(j["floes"] - nf * np.nansum(r.ice.volume[-1, on[0]:on[-1] + 1]) / np.nansum(r.ice.volume[-1])) < 1e-6,
+              f"floes in the accumulation {j['floes']:.1f} of {nf}")
+    else:
+        check(j is None, "no accumulation when no section is half covered")
     x0 = an.ics_chainage(r)
     check(abs(x0 - np.mean(log.states["ICEJAM_FLOES"][min(log.states["ICEJAM_FLOES"])]["pier_position"][:, 0])) < 1e-12,
           f"ICS at {x0} m")
