@@ -267,13 +267,22 @@ static int restart_may_change(const char *path)
     return 0;
 }
 
+/* keys whose value names a file: the restart hash takes the file's content
+ * (files_hash), not the name, so a checkpoint restarts a scene that reaches
+ * the same survey or pack by another path (an ensemble's members' absolute
+ * paths, a moved run folder) */
+static int names_a_file(const char *path)
+{
+    return strcmp(path, "channel.survey") == 0 || strcmp(path, "ice.pack.file") == 0;
+}
+
 static uint64_t hash_node(uint64_t h, const ij_node *nd)
 {
     if (restart_may_change(nd->path)) return h;
     if (nd->kind == IJ_NODE_SCALAR) {
         h = ij_fnv1a(h, nd->path, strlen(nd->path));
         h = ij_fnv1a(h, "=", 1);
-        if (nd->value) h = ij_fnv1a(h, nd->value, strlen(nd->value));
+        if (nd->value && !names_a_file(nd->path)) h = ij_fnv1a(h, nd->value, strlen(nd->value));
         return ij_fnv1a(h, "\n", 1);
     }
     for (int i = 0; i < nd->n; i++) h = hash_node(h, nd->items[i]);

@@ -2,6 +2,8 @@
  * that names the line and the key (the message is the user's only guide). */
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <time.h>
 
 #include "ij_log.h"
@@ -166,6 +168,56 @@ int main(void)
         else IJ_CHECK(s.restart_hash != r0);
         if (k == 1) IJ_CHECK_ABS(s.checkpoint_interval, 2.5, 0);
         ij_scene_free(&s);
+    }
+    /* A survey reached by another path (an ensemble's members name it with
+     * an absolute path, the checkpoint's scene relatively): the same restart
+     * hash; the same name with other content: another */
+    {
+        char dir[] = "/tmp/ij_rhashXXXXXX";
+        IJ_CHECK(mkdtemp(dir) != NULL);
+        char sub[300], p1[340], p2[340], y1[340], y2[340];
+        snprintf(sub, sizeof sub, "%s/b", dir);
+        IJ_CHECK(mkdir(sub, 0700) == 0);
+        snprintf(p1, sizeof p1, "%s/s.csv", dir);
+        snprintf(p2, sizeof p2, "%s/s.csv", sub);
+        const char *csv = "chainage,y,z\n0,-10,12\n0,0,10\n0,10,12\n9,-10,11\n9,0,9\n9,10,11\n";
+        for (int k = 0; k < 2; k++) {
+            FILE *f = fopen(k ? p2 : p1, "w");
+            IJ_CHECK(f != NULL);
+            if (f) fputs(csv, f), fclose(f);
+        }
+#define RH_SCENE(path) "name: t\ntime: {duration: 10, dt_couple: 0.5}\nchannel:\n  shape: survey\n" \
+                       "  survey: " path "\n  spacing: 3\n  manning_n: 0.03\n  profile_points: 21\n"
+        char t1[600], t2[600];
+        snprintf(t1, sizeof t1, RH_SCENE("s.csv"));
+        snprintf(t2, sizeof t2, RH_SCENE("%s"), p1);
+#undef RH_SCENE
+        snprintf(y1, sizeof y1, "%s/a.yaml", dir);
+        snprintf(y2, sizeof y2, "%s/a.yaml", sub);
+        uint64_t h[4];
+        IJ_CHECK(ij_scene_load_string(&s, y1, t1, dir) == 0); /* dir/s.csv, relative */
+        h[0] = s.restart_hash;
+        ij_scene_free(&s);
+        IJ_CHECK(ij_scene_load_string(&s, y2, t2, sub) == 0); /* dir/s.csv, absolute, from dir/b */
+        h[1] = s.restart_hash;
+        ij_scene_free(&s);
+        IJ_CHECK(ij_scene_load_string(&s, y2, t1, sub) == 0); /* dir/b/s.csv: a copy */
+        h[2] = s.restart_hash;
+        ij_scene_free(&s);
+        FILE *f = fopen(p2, "w");
+        IJ_CHECK(f != NULL);
+        if (f) fputs("chainage,y,z\n0,-10,12\n0,0,10\n0,10,12\n9,-10,11\n9,0,8\n9,10,11\n", f), fclose(f);
+        IJ_CHECK(ij_scene_load_string(&s, y2, t1, sub) == 0); /* dir/b/s.csv: another bed */
+        h[3] = s.restart_hash;
+        ij_scene_free(&s);
+        IJ_CHECK(h[0] == h[1] && h[0] == h[2]);
+        IJ_CHECK(h[3] != h[0]);
+        printf("restart hash: %016llx by a relative path, by an absolute one, of a copy; %016llx of "
+               "another survey\n", (unsigned long long)h[0], (unsigned long long)h[3]);
+        remove(p1);
+        remove(p2);
+        rmdir(sub);
+        rmdir(dir);
     }
     return ij_test_finish("test_scene");
 }
