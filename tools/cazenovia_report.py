@@ -17,7 +17,8 @@ Prints, each from icejam_py.analysis:
   - the ice held at the piers at the end (volume within 25 m above them, in
     floes of the mean volume) and the piers carrying load;
   - the upstream wave: at each gauge, the first time after the stage's lowest
-    value after the release at which it stands wave_rise above it;
+    value after the leading floes reach the ICS (where the wave starts) at
+    which it stands wave_rise above it;
   - peak force along x on each pier and on all of them, peak moment averaged
     over the central five piers (Fig. 5), with their times;
   - the largest energy budget error and the largest ice momentum residual
@@ -63,9 +64,9 @@ def main():
     if j is None:
         print("at the release: no accumulation (no section half covered)")
     else:
-        print(f"at the release (ice row t = {j['time']:g} s): accumulation {j["head"]:.0f}-{j["toe"]:.0f} m, "
+        print(f"at the release (ice row t = {j['time']:g} s): accumulation {j['head']:.0f}-{j['toe']:.0f} m, "
               f"{j['floes']:.0f} floes of ice, head loss through it {j['head_loss']:.2f} m "
-              f"(stage {j['stage_above']:.2f} m at {j["x_above"]:.0f} m, {j['stage_below']:.2f} m at "
+              f"(stage {j['stage_above']:.2f} m at {j['x_above']:.0f} m, {j['stage_below']:.2f} m at "
               f"{j['x_below']:g} m)")
     up, dn = (r.gauges.get(g) for g in a.gauges)
     if up is not None and dn is not None:
@@ -85,7 +86,10 @@ def main():
         if gs is None:
             print(f"wave: no gauge {g}")
             continue
-        w = analysis.wave_arrival(r.flow.time, gs.stage, tr, a.wave_rise)
+        # the wave starts at the ICS when the leading floes arrive there: the
+        # lowest stage is sought from then on (before it the released jam
+        # itself passes the gauges near its initial toe)
+        w = analysis.wave_arrival(r.flow.time, gs.stage, ta if ta is not None else tr, a.wave_rise)
         if w is None:
             print(f"wave at {g}: no rise of {a.wave_rise} m after its lowest stage")
         else:
