@@ -4,11 +4,24 @@
 # docs/bench-*.md with the machine they were measured on, except `hard`,
 # which writes docs/hard-cases.csv, docs/hard-cases.png and the table of
 # docs/hard-cases.md itself (the hard cases over a ladder of dx and dt).
+# `report` writes docs/speed-vs-error.{md,csv} and its figures (the coupled
+# system's errors against wall time over its knobs, launch/bench_report.sh);
+# `suggest SCENE --tolerance 5%` reads that CSV and suggests a setting.
 #   launch/bench.sh [flow|dem|coupling|hard ...]   (default: flow dem coupling)
+#   launch/bench.sh report [--quick] [--out DIR] [--work DIR]
+#   launch/bench.sh suggest SCENE --tolerance 5% [--csv FILE] [--quantity Q ...]
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+if [ "${1:-}" = suggest ]; then
+    shift
+    exec /usr/bin/python3 "$IJ_ROOT/tools/speed_error.py" suggest "$@"
+fi
 ij_install_deps
 ij_build
+if [ "${1:-}" = report ]; then
+    shift
+    exec bash "$IJ_ROOT/launch/bench_report.sh" "$@"
+fi
 parts=("$@")
 [ ${#parts[@]} -eq 0 ] && parts=(flow dem coupling)
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(uname -sr)"
@@ -26,6 +39,6 @@ for p in "${parts[@]}"; do
         /usr/bin/python3 "$IJ_ROOT/launch/hard_cases_figure.py" "$IJ_ROOT/docs/hard-cases.csv" \
             "$IJ_ROOT/docs/hard-cases.png" "$IJ_ROOT/docs/hard-cases.md"
         [ "$rc" -eq 0 ] || { echo "bench.sh: hard cases with a wrong answer (see above)" >&2; exit "$rc"; } ;;
-    *) echo "bench.sh: unknown part '$p' (flow, dem, coupling, hard)" >&2; exit 2 ;;
+    *) echo "bench.sh: unknown part '$p' (flow, dem, coupling, hard; or report, suggest alone)" >&2; exit 2 ;;
     esac
 done
