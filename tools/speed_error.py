@@ -49,7 +49,10 @@ CASES = {
 }
 
 # The reference of every case: the tightest settings of the ladders.
-REFERENCE = {"window": 0.01, "dem_dt": 0.001, "dx": 1.5}
+# The flow's sections stay the case's: the Preissmann model refuses the
+# default scene at 1.5 m (the pack's toe makes the flow supercritical there),
+# so the dx knob is a difference from the reference's 3 m, not a convergence.
+REFERENCE = {"window": 0.01, "dem_dt": 0.001}
 # --quick: only the window is tightened, so that a window run differs from the
 # reference in its window alone (the convergence check of tests/coupling/test_speed_error.sh)
 QUICK_REFERENCE = {"window": 0.02}
@@ -263,10 +266,12 @@ def run_scene(scene, out, restart=None):
     with open(out + ".out") as f:
         lines = [ln.strip() for ln in f if ln.strip()]
     for ln in lines:
-        if "error" in ln.lower() or "refuse" in ln.lower() or "key '" in ln or "stopped" in ln.lower():
-            why = ln
+        if ": error: " in ln:   # the first error a service or the launcher reports
+            why = ln.split(": error: ", 1)[1]
             break
-    return False, why or (lines[-1] if lines else "exit %d" % rc), load1
+    why = why or (lines[-1] if lines else "exit %d" % rc)
+    # no path of this machine in the page: the run's folder goes
+    return False, why.replace(os.path.dirname(out) + "/", ""), load1
 
 
 class Run:
@@ -709,8 +714,10 @@ def page_method(results, quick):
              "ensemble members restart from the reference's checkpoint at the release, so the "
              "preparation of the ensemble runs once." %
              ("coupling window %g s; with --quick only the window is tightened" % QUICK_REFERENCE["window"]
-              if quick else "coupling window %g s, DEM step %g s, flow sections every %g m" %
-              (REFERENCE["window"], REFERENCE["dem_dt"], REFERENCE["dx"])))
+              if quick else "coupling window %g s, DEM step %g s; the flow's sections those of the "
+              "case (the Preissmann model refuses the default scene at 1.5 m: the pack's toe makes "
+              "the flow supercritical there), so the dx runs measure the difference from 3 m, not "
+              "a converged error" % (REFERENCE["window"], REFERENCE["dem_dt"])))
     L.append("")
     L.append("**Errors** (relative, so that 1 %, 5 %, 10 % mean one thing for every quantity):")
     L.append("")

@@ -86,3 +86,11 @@ set_tests_properties(coupling_ensemble_slurm PROPERTIES TIMEOUT 300 SKIP_RETURN_
 add_test(NAME coupling_fast_front COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_fast_front.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(coupling_fast_front PROPERTIES TIMEOUT 400 SKIP_RETURN_CODE 77 LABELS coupling)
 icejam_scale_timeouts()
+
+# launch/bench.sh report --quick on the reduced default scene: the CSV's
+# columns, the reference's zero error, a stage error recomputed, convergence
+# in the window; and suggest on a synthetic CSV with a known answer.
+add_test(NAME coupling_speed_error COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_speed_error.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(coupling_speed_error PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS coupling)
+add_test(NAME coupling_suggest COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_suggest.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(coupling_suggest PROPERTIES TIMEOUT 60 LABELS coupling)
