@@ -814,13 +814,20 @@ def suggest(a):
         if kind == "flow" and r["knob"] in ("dem_dt", "floes"):
             continue  # knobs of the ice
         runs.setdefault(r["run"], {"row": r, "err": {}})["err"][r["quantity"]] = float(r["error"])
+    # a quantity whose ensemble spread exceeds the tolerance cannot tell one setting from
+    # another: asked for by name, that is an error; among the kind's defaults, it is left
+    # out of the judgement and named in the caveats
     below = [q for q in qs if floors.get(q, 0.0) > tol]
-    if below:
-        die("no setting reaches %g %% on %s: the ensemble spread there is %s (errors below it are not "
-            "resolvable, docs/speed-vs-error.md); ask for %g %% or more, or judge fewer quantities "
-            "(--quantity)" % (100 * tol, ", ".join(below), ", ".join("%.2g %%" % (100 * floors[q])
-                                                                      for q in below),
-                              100 * max(floors[q] for q in below)))
+    spread = ", ".join("%s %.2g %%" % (q, 100 * floors[q]) for q in below)
+    if below and (a.quantity or len(below) == len(qs)):
+        die("no setting reaches %g %% on %s: the ensemble spread there is %s (a single run's value "
+            "varies that much with a 1 mm/s perturbation of the floes, whatever the setting: errors "
+            "below it are not resolvable, docs/speed-vs-error.md); ask for %g %% or more, or run an "
+            "ensemble (launch/ensemble.sh)" % (100 * tol, ", ".join(below), spread,
+                                               100 * max(floors[q] for q in below)))
+    qs = [q for q in qs if q not in below]
+    for v in runs.values():
+        v["err"] = {q: e for q, e in v["err"].items() if q in qs}
     cands = [(max(v["err"].values()), float(v["row"]["wall_s"]), n, v) for n, v in runs.items()
              if len(v["err"]) == len(qs)]
     if not cands:
@@ -852,6 +859,10 @@ def suggest(a):
     lines.append("  measured wall time: %.2f s for the benchmark case (run %s, 1-min load %s)" %
                  (wall, name, r["load1"]))
     cav = []
+    if below:
+        cav.append("not judged, their ensemble spread exceeds %g %%: %s (a single run's value is that "
+                   "uncertain whatever the setting; launch/ensemble.sh gives its statistics)" %
+                   (100 * tol, spread))
     if kind == "flow":
         cav.append("the scene has no ice: the benchmark is a coupled case, its flow errors include the ice's")
     else:
