@@ -44,7 +44,11 @@ CASES = {
                  "3 piers at 90 m): 120 floes prepared at rest behind a barrier at 60 m, released at "
                  "equilibrium, finite-volume flow",
         "base": "tests/coupling/release_short.yaml",
-        "duration": 50.0, "quick_duration": 30.0,
+        # the release's time depends on the knobs (the equilibrium criterion is judged
+        # over windows): every run is compared in the time since its own release, over
+        # the span every run has after it, duration - max_wait
+        "duration": 70.0, "quick_duration": 45.0, "max_wait": 40.0, "quick_max_wait": 25.0,
+        "align": True,
     },
 }
 
@@ -67,7 +71,9 @@ KNOBS = [
     ("adaptive", "adaptive window (tolerance)", [0.03, 0.01, 0.003, 0.001], [0.01]),
     ("dem_dt", "DEM step ice.numerics.dt", [0.001, 0.002, 0.004, 0.008], []),
     ("model", "flow model", ["preissmann", "diffusive", "fv"], []),
-    ("dx", "flow section spacing channel.spacing", [1.5, 3.0, 6.0], []),
+    # the default reach, 249 m, divides into 3 m sections but not 6 m ones
+    ("dx", "flow section spacing channel.spacing", {"default": [1.5, 3.0], "release": [1.5, 3.0, 6.0]}, []),
+    ("fv_dx", "finite-volume flow, its spacing", {"default": [1.5, 3.0], "release": []}, []),
     ("flow_dt", "flow step flow.dt (Preissmann, diffusive)", [0.1, 0.05, 0.02], []),
     ("floes", "floe count (same ice volume)", {"default": [175, 350, 700], "release": [60, 120, 240, 480]}, []),
 ]
@@ -81,6 +87,8 @@ QUANTITIES = {
     "discharge_ics": ("discharge", "reference", "discharge at the pier row, max error / mean discharge there"),
     "ice_front": ("front", "reference", "ice front (95th percentile of the ice volume along the reach), "
                   "max error / the distance the reference front travels"),
+    "release_time": ("front", "reference", "time of the barrier's release / the reference's (the "
+                     "release case: the equilibrium criterion; the default case releases on the clock)"),
     "pier_peak": ("piers", "ensemble mean", "peak total ice force on the piers / its ensemble mean"),
     "pier_peak_worst": ("piers", "ensemble mean", "peak force on each pier, worst pier / the largest pier's "
                         "ensemble-mean peak"),
@@ -131,7 +139,7 @@ def case_scene(name, quick):
     if name == "release":
         st = sc["structure"]
         st["pier_row"] = {"count": 3, "chainage": 90, "spacing": 3.0, "diameter": 1.0, "height": 4}
-        st["barrier"]["max_wait"] = 20
+        st["barrier"]["max_wait"] = CASES[name]["quick_max_wait" if quick else "max_wait"]
     sc["time"]["duration"] = c["quick_duration" if quick else "duration"]
     if quick and c.get("quick_floes"):
         sc["ice"]["pack"]["count"] = c["quick_floes"]
@@ -174,14 +182,20 @@ def setting_for(base, knob, value):
         s["model"] = value
     elif knob == "dx":
         s["dx"] = value
+    elif knob == "fv_dx":
+        s["model"] = "fv"
+        s["dx"] = value
     elif knob == "flow_dt":
         if s["model"] == "fv":
             return None  # the finite-volume model sets its own sub-steps (fv.cfl)
         s["flow_dt"] = value if abs(value - s["window"]) > 1e-12 else None
     elif knob == "floes":
         s["floes"] = int(value)
-        # the same ice volume: thickness kept, the diameter scaled
+        # the same ice volume: thickness kept, the diameter scaled; the DEM step with it
+        # (the contact's stable step goes with sqrt(m), m with d^2 at one thickness:
+        # the same margin below it, docs/scene-ice.md numerics.dt_fraction)
         s["diameter"] = base["diameter"] * math.sqrt(base["floes"] / float(value))
+        s["dem_dt"] = round(base["dem_dt"] * min(1.0, s["diameter"] / base["diameter"]), 6)
     return s
 
 
@@ -277,36 +291,50 @@ def run_scene(scene, out, restart=None):
 class Run:
     """What the comparison needs of one run's results.h5."""
 
-    def __init__(self, d, ics):
+    def __init__(self, d, ics, align=False):
         import h5py
         import numpy as np
 
         with h5py.File(os.path.join(d, "results.h5"), "r") as f:
+            rel = float(f.attrs.get("barrier_removed_at", float("nan")))
+            self.release = rel
+            # align: times since the run's own release
+            shift = rel if align and math.isfinite(rel) else 0.0
             self.wall = max(float(f["run/" + s].attrs["wall_seconds"]) for s in ("flow", "dem")
                             if "run/" + s in f)
             self.windows = int(f.attrs["nsteps"])
             self.dt_couple = float(f.attrs["dt_couple"])
             x = f["sections/chainage"][()]
             zb = f["sections/z_bed"][()]
-            self.t_flow = f["flow/time"][()]
+            self.t_flow = f["flow/time"][()] - shift
             self.gauges = {}
             for g in f["gauges"]:
                 xg = float(f["gauges/" + g].attrs["chainage"])
                 self.gauges[g] = (f["gauges/%s/stage" % g][()], float(np.interp(xg, x, zb)))
             q = f["flow/discharge"][()]
             self.q_ics = np.array([np.interp(ics, x, row) for row in q])
-            self.t_ice = f["ice/time"][()]
+            self.t_ice = f["ice/time"][()] - shift
             self.front = np.array([front(x, v) for v in f["ice/volume"][()]])
-            self.t_f = f["forces/time"][()]
+            self.t_f = f["forces/time"][()] - shift
             fp = f["forces/piers"][()] if "forces/piers" in f else np.zeros((len(self.t_f), 0, 3))
             self.e_err = f["energy/error"][()] if "energy/error" in f else np.zeros(0)
-        dt = np.diff(np.concatenate([[self.t_f[0] - self.dt_couple], self.t_f])) if len(self.t_f) else []
-        tot = np.sqrt((fp.sum(axis=1) ** 2).sum(axis=1))
-        each = np.sqrt((fp ** 2).sum(axis=2))
-        self.peak = float(np.max(tot)) if len(tot) else 0.0
-        self.impulse = float(np.sum(tot * dt))
-        self.peak_each = each.max(axis=0) if len(tot) else np.zeros(0)
-        self.impulse_each = (each * np.asarray(dt)[:, None]).sum(axis=0) if len(tot) else np.zeros(0)
+        self.dt_f = np.diff(np.concatenate([[self.t_f[0] - self.dt_couple], self.t_f])) if len(self.t_f) \
+            else np.zeros(0)
+        self.tot = np.sqrt((fp.sum(axis=1) ** 2).sum(axis=1))  # |total force on the piers| [nt] N
+        self.each = np.sqrt((fp ** 2).sum(axis=2))            # |force on each pier| [nt, npier] N
+
+    def scalars(self, span):
+        """Peak and impulse of the total and of each pier's force over the windows that end
+        inside span (lo, hi)."""
+        import numpy as np
+
+        k = (self.t_f > span[0] + 1e-9) & (self.t_f <= span[1] + 1e-9)
+        if not k.any():
+            z = np.zeros(self.each.shape[1])
+            return 0.0, 0.0, z, z
+        dt = self.dt_f[k]
+        return (float(np.max(self.tot[k])), float(np.sum(self.tot[k] * dt)), self.each[k].max(axis=0),
+                (self.each[k] * dt[:, None]).sum(axis=0))
 
 
 def front(x, v):
@@ -323,11 +351,12 @@ def front(x, v):
     return float(x[k - 1] + (0.95 - c[k - 1]) / (c[k] - c[k - 1]) * (x[k] - x[k - 1]))
 
 
-def series_error(t, y, tr, yr):
-    """Max and RMS of y - yr at the times of y inside the reference's span."""
+def series_error(t, y, tr, yr, span):
+    """Max and RMS of y - yr at the times of y inside the reference's rows and span."""
     import numpy as np
 
-    ok = (t >= tr[0] - 1e-9) & (t <= tr[-1] + 1e-9) & np.isfinite(y)
+    lo, hi = max(tr[0], span[0]), min(tr[-1], span[1])
+    ok = (t >= lo - 1e-9) & (t <= hi + 1e-9) & np.isfinite(y)
     if not ok.any():
         return float("nan"), float("nan")
     d = y[ok] - np.interp(t[ok], tr, yr)
@@ -335,9 +364,9 @@ def series_error(t, y, tr, yr):
     return float(np.max(np.abs(d))), float(np.sqrt(np.mean(d * d)))
 
 
-def errors(r, ref, ens):
-    """quantity -> relative error of run r (see QUANTITIES); ref the reference, ens the
-    ensemble (the reference and its members) for the chaotic scalars."""
+def errors(r, ref, ens, span):
+    """quantity -> relative error of run r (see QUANTITIES) over the times of span; ref the
+    reference, ens the ensemble (the reference and its members) for the chaotic scalars."""
     import numpy as np
 
     e = {}
@@ -346,7 +375,7 @@ def errors(r, ref, ens):
         if g not in r.gauges:
             continue
         depth = float(np.mean(h - zb))
-        m, s = series_error(r.t_flow, r.gauges[g][0], ref.t_flow, h)
+        m, s = series_error(r.t_flow, r.gauges[g][0], ref.t_flow, h, span)
         e["stage_max:" + g] = m / depth
         e["stage_rms:" + g] = s / depth
         smax.append(m / depth)
@@ -354,20 +383,25 @@ def errors(r, ref, ens):
     e["stage_max"] = max(smax)
     e["stage_rms"] = max(srms)
     qn = float(np.mean(np.abs(ref.q_ics)))
-    e["discharge_ics"] = series_error(r.t_flow, r.q_ics, ref.t_flow, ref.q_ics)[0] / qn
-    fr = ref.front[np.isfinite(ref.front)]
+    e["discharge_ics"] = series_error(r.t_flow, r.q_ics, ref.t_flow, ref.q_ics, span)[0] / qn
+    inspan = (ref.t_ice >= span[0] - 1e-9) & (ref.t_ice <= span[1] + 1e-9) & np.isfinite(ref.front)
+    fr = ref.front[inspan]
     travel = max(float(fr.max() - fr.min()) if len(fr) else 0.0, 3.0)
-    e["ice_front"] = series_error(r.t_ice, r.front, ref.t_ice, ref.front)[0] / travel
-    pbar = float(np.mean([m.peak for m in ens]))
-    ibar = float(np.mean([m.impulse for m in ens]))
-    e["pier_peak"] = abs(r.peak - pbar) / pbar if pbar > 0 else 0.0
-    e["pier_impulse"] = abs(r.impulse - ibar) / ibar if ibar > 0 else 0.0
-    pe = np.mean([m.peak_each for m in ens], axis=0)
-    ie = np.mean([m.impulse_each for m in ens], axis=0)
+    e["ice_front"] = series_error(r.t_ice, r.front, ref.t_ice, ref.front, span)[0] / travel
+    e["release_time"] = (abs(r.release - ref.release) / ref.release
+                         if math.isfinite(ref.release) and ref.release > 0 else 0.0)
+    rs = r.scalars(span)
+    es = [m.scalars(span) for m in ens]
+    pbar = float(np.mean([x[0] for x in es]))
+    ibar = float(np.mean([x[1] for x in es]))
+    e["pier_peak"] = abs(rs[0] - pbar) / pbar if pbar > 0 else 0.0
+    e["pier_impulse"] = abs(rs[1] - ibar) / ibar if ibar > 0 else 0.0
+    pe = np.mean([x[2] for x in es], axis=0)
+    ie = np.mean([x[3] for x in es], axis=0)
     worst_p = worst_i = 0.0
     for j in range(len(pe)):
-        ep = abs(r.peak_each[j] - pe[j]) / pe.max() if pe.max() > 0 else 0.0
-        ei = abs(r.impulse_each[j] - ie[j]) / ie.max() if ie.max() > 0 else 0.0
+        ep = abs(rs[2][j] - pe[j]) / pe.max() if pe.max() > 0 else 0.0
+        ei = abs(rs[3][j] - ie[j]) / ie.max() if ie.max() > 0 else 0.0
         e["pier_peak:%d" % (j + 1)] = ep
         e["pier_impulse:%d" % (j + 1)] = ei
         worst_p, worst_i = max(worst_p, ep), max(worst_i, ei)
@@ -433,6 +467,12 @@ def report(a):
         ref_s = dict(base, **refset)
         ics = float(((sc.get("structure") or {}).get("pier_row") or {}).get("chainage",
                                                                              sc["channel"]["length"]))
+        align = bool(c.get("align"))
+        dur = float(sc["time"]["duration"])
+        # the span compared: the whole run, or (align) the time after the release that
+        # every run has, whenever its release came (structure.barrier.max_wait at the latest)
+        span = ((0.0, dur - float(sc["structure"]["barrier"]["max_wait"])) if align
+                else (-float("inf"), float("inf")))
         cdir = os.path.join(work, cname)
         os.makedirs(cdir, exist_ok=True)
         # the reference, with a checkpoint at the barrier's release for the members
@@ -445,7 +485,7 @@ def report(a):
         ok, why, load1 = run_scene(rpath, rout)
         if not ok:
             die("case %s: the reference failed: %s (see %s.out)" % (cname, why, rout))
-        ref = Run(rout, ics)
+        ref = Run(rout, ics, align)
         ck = sorted(d for d in os.listdir(os.path.join(rout, "checkpoints")) if d.startswith("step_"))
         if not ck:
             die("case %s: the reference wrote no checkpoint at the release" % cname)
@@ -462,13 +502,13 @@ def report(a):
             mok, mwhy, _ = run_scene(mpath, mout, ckpt)
             if not mok:
                 die("case %s: ensemble member %d failed: %s (see %s.out)" % (cname, k, mwhy, mout))
-            members.append(Run(mout, ics))
+            members.append(Run(mout, ics, align))
         ens = [ref] + members
         # the floor: the largest error of an ensemble member (time series: against the
         # reference; chaotic scalars: any member's, the reference's too, against the mean)
         floor = {}
         for m in ens:
-            for q, v in errors(m, ref, ens).items():
+            for q, v in errors(m, ref, ens, span).items():
                 if m is ref and against(q) != "ensemble mean":
                     continue
                 if against(q) == "budget":
@@ -508,19 +548,19 @@ def report(a):
                 o = os.path.join(cdir, name)
                 ok, why, load1 = run_scene(p, o)
                 if ok:
-                    runs.append((name, knob, s, Run(o, ics), "ok", "", load1))
+                    runs.append((name, knob, s, Run(o, ics, align), "ok", "", load1))
                 else:
                     print("report: %s: %s = %s failed: %s" % (cname, knob, v, why), flush=True)
                     runs.append((name, knob, s, None, "failed", why, load1))
         results[cname] = {"base": base, "ref": ref_s, "runs": runs, "floor": floor, "ens": ens,
-                          "ckpt": ck[0], "sc": sc}
+                          "ckpt": ck[0], "sc": sc, "span": span}
         for entry in runs:
             name, knob, s, r, status, why, load1 = entry[:7]
-            errs = errors(r, ref, ens) if r else {}
+            errs = errors(r, ref, ens, span) if r else {}
             value = "" if knob == "" else (s["tolerance"] if knob == "adaptive" else
                                            {"window": s["window"], "jacobi": s["window"],
                                             "implicit": s["window"], "dem_dt": s["dem_dt"],
-                                            "model": s["model"], "dx": s["dx"],
+                                            "model": s["model"], "dx": s["dx"], "fv_dx": s["dx"],
                                             "flow_dt": s["flow_dt"] or s["window"],
                                             "floes": s["floes"]}[knob])
             common = {"case": cname, "kind": c["kind"], "run": name, "knob": knob or "reference",
@@ -570,7 +610,7 @@ def figures(results, out):
                     for e in R["runs"]:
                         if e[1] != knob or e[3] is None:
                             continue
-                        err = errors(e[3], R["ens"][0], R["ens"])[q]
+                        err = errors(e[3], R["ens"][0], R["ens"], R["span"])[q]
                         if math.isfinite(err):
                             pts.append((e[0].split("-", 1)[1], max(err, 1e-6), e[3].wall))
                     if not pts:
@@ -608,7 +648,7 @@ def cheapest(R, q, tgt):
     for e in R["runs"][1:]:
         if e[3] is None or (len(e) > 7):
             continue
-        err = errors(e[3], R["ens"][0], R["ens"])[q]
+        err = errors(e[3], R["ens"][0], R["ens"], R["span"])[q]
         if math.isfinite(err) and err <= tgt and (best is None or e[3].wall < best[2]):
             best = (describe(e[2], R["base"]), err, e[3].wall)
     if best is None:
@@ -660,6 +700,14 @@ def page(results, out, figs, notes, quick, t0, load0):
                  (base["window"], base["scheme"], base["dem_dt"], base["model"], base["dx"], base["floes"],
                   base["diameter"], float(R["sc"]["time"]["duration"]), describe(R["ref"], base),
                   len(R["ens"]) - 1, R["ckpt"], PERTURBATION))
+        if math.isfinite(R["span"][1]):
+            L.append("")
+            L.append("The barrier goes when the flow and its force have settled "
+                     "(`structure.barrier.release: equilibrium`), at a time that depends on the "
+                     "knobs (`release_time`). Every run is therefore compared in the time since its "
+                     "own release, over the first %g s after it (`time.duration` minus "
+                     "`structure.barrier.max_wait`: every run that releases has them); the pier "
+                     "forces' peaks and impulses over the same span." % R["span"][1])
         L.append("")
         L.append("Cheapest run within 1 %, 5 % and 10 % error (its error and wall time); "
                  "\"not resolvable\": the target is below the ensemble spread, so no run can be "
@@ -674,21 +722,22 @@ def page(results, out, figs, notes, quick, t0, load0):
         L.append("Every run (errors in %; wall time: the slower service's own wall time, from "
                  "`/run/flow`, `/run/dem` of results.h5):")
         L.append("")
-        head = ["stage_max", "stage_rms", "discharge_ics", "ice_front", "pier_peak", "pier_impulse",
-                "energy_budget"]
-        L.append("| run | setting | wall (s) | windows | " + " | ".join(head) + " |")
-        L.append("| --- | --- | --- | --- | " + " | ".join("---" for _ in head) + " |")
+        head = ["stage_max", "stage_rms", "discharge_ics", "ice_front", "release_time", "pier_peak",
+                "pier_impulse", "energy_budget"]
+        L.append("| run | setting | wall (s) | windows | release (s) | " + " | ".join(head) + " |")
+        L.append("| --- | --- | --- | --- | --- | " + " | ".join("---" for _ in head) + " |")
         for e in R["runs"]:
             name, knob, s, r, status, why = e[:6]
             if len(e) > 7:
                 continue
             if r is None:
-                L.append("| %s | %s | failed: %s | | %s |" % (name, describe(s, base), why.replace("|", "/"),
-                                                          " | ".join("" for _ in head)))
+                L.append("| %s | %s | failed: %s | | | %s |" % (name, describe(s, base), why.replace("|", "/"),
+                                                            " | ".join("" for _ in head)))
                 continue
-            er = errors(r, R["ens"][0], R["ens"])
-            L.append("| %s | %s | %.2f | %d | %s |" % (name, describe(s, base), r.wall, r.windows,
-                                                      " | ".join("%.2g" % (100 * er[q]) for q in head)))
+            er = errors(r, R["ens"][0], R["ens"], R["span"])
+            L.append("| %s | %s | %.2f | %d | %.2f | %s |" % (name, describe(s, base), r.wall, r.windows,
+                                                             r.release,
+                                                             " | ".join("%.2g" % (100 * er[q]) for q in head)))
         L.append("")
     L.append("## Figures")
     L.append("")
@@ -745,7 +794,8 @@ def page_method(results, quick):
         str(v) for v in (ladder if not isinstance(ladder, dict) else
                          sorted(set(sum(ladder.values(), [])))))) for _, label, ladder, _ in KNOBS) +
         ". The floe count keeps the ice volume: the thickness stays, the diameter scales with "
-        "1/sqrt(count); the flow's floe size of eq 5 (`flow.floe`) stays the Table 1 floe, so only "
+        "1/sqrt(count), and so does the DEM step below the baseline's (the contact's stable step "
+        "goes with sqrt(m), m with d^2: the same margin); the flow's floe size of eq 5 (`flow.floe`) stays the Table 1 floe, so only "
         "the DEM's discretisation of the ice changes. `implicit` (`coupling.scheme: implicit`, "
         "`coupling.implicit.tolerance`) and `adaptive` (`coupling.window: {adaptive, tolerance, min "
         "%g, max %g}`) run only when the build accepts their keys (the DEM's scene check); otherwise "
