@@ -265,16 +265,33 @@ def load_avg():
         return [float("nan")] * 3
 
 
+REUSE = False  # --reuse: a run whose folder holds the same scene, finished ok, is not run again
+
+
 def run_scene(scene, out, restart=None):
     """launch/run.sh SCENE --out OUT [--restart CKPT]; (ok, message, load1 at the start)."""
+    import json
+
+    with open(scene) as f:
+        text = f.read()
+    mark = out + ".done.json"
+    if REUSE and os.path.exists(mark):
+        with open(mark) as f:
+            done = json.load(f)
+        if done.get("scene") == text and done.get("restart") == restart:
+            return True, "", done["load1"]
     env = dict(os.environ, IJ_RUN_NO_BUILD="1", ICEJAM_BUILD_DIR=build_dir())
     cmd = ["bash", os.path.join(ROOT, "launch", "run.sh"), scene, "--out", out]
     if restart:
         cmd += ["--restart", restart]
     load1 = load_avg()[0]
+    if os.path.exists(mark):
+        os.remove(mark)
     with open(out + ".out", "w") as log:
         rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, env=env).returncode
     if rc == 0:
+        with open(mark, "w") as f:
+            json.dump({"scene": text, "restart": restart, "load1": load1}, f)
         return True, "", load1
     why = ""
     with open(out + ".out") as f:
@@ -605,6 +622,7 @@ def figures(results, out):
                 ref_wall = R["runs"][0][3].wall
                 ax.axhline(ref_wall, color="k", ls=":", lw=1, label="reference (%.1f s)" % ref_wall)
                 fl = R["floor"].get(q, 0.0)
+                lines = []
                 for knob, label, _, _ in KNOBS:
                     pts = []
                     for e in R["runs"]:
@@ -612,21 +630,26 @@ def figures(results, out):
                             continue
                         err = errors(e[3], R["ens"][0], R["ens"], R["span"])[q]
                         if math.isfinite(err):
-                            pts.append((e[0].split("-", 1)[1], max(err, 1e-6), e[3].wall))
-                    if not pts:
-                        continue
-                    ln, = ax.plot([p[1] for p in pts], [p[2] for p in pts], "o-", ms=4, label=label)
+                            pts.append((e[0].split("-", 1)[1], err, e[3].wall))
+                    if pts:
+                        lines.append((label, pts))
+                xs = [p[1] for _, pts in lines for p in pts if p[1] > 0] + ([fl] if fl > 0 else [])
+                lo = max(1e-4, min(xs + [1e-2]) / 3)   # an error of 0 is drawn at the left edge
+                hi = max(1.0, 2 * max(xs + [0.5]))
+                for label, pts in lines:
+                    ln, = ax.plot([max(p[1], lo) for p in pts], [p[2] for p in pts], "o-", ms=4, label=label)
                     for v, x, y in pts:
-                        ax.annotate(v, (x, y), fontsize=6, color=ln.get_color(),
+                        ax.annotate(v, (max(x, lo), y), fontsize=6, color=ln.get_color(),
                                     xytext=(3, 2), textcoords="offset points")
                 if fl > 0:
-                    ax.axvspan(1e-6, fl, color="0.85", zorder=0,
+                    ax.axvspan(lo, fl, color="0.85", zorder=0,
                                label="below the ensemble spread (%.2g): not resolvable" % fl)
                 for tgt in TARGETS:
                     ax.axvline(tgt, color="0.6", lw=0.6, ls="--")
+                ax.set_xlim(lo, hi)
                 ax.set_xscale("log")
                 ax.set_yscale("log")
-                ax.set_xlabel(q + " (relative error; 1e-6: zero)")
+                ax.set_xlabel(q + " (relative error; 0 at the left edge)")
                 ax.set_ylabel("wall time (s)")
                 ax.set_title("%s: %s" % (cname, q), fontsize=9)
                 ax.grid(True, which="both", alpha=0.3)
@@ -744,7 +767,7 @@ def page(results, out, figs, notes, quick, t0, load0):
     L.append("Work-precision diagrams, one per quantity group: error on the x axis, wall time on "
              "the y axis, log-log, one line per knob (each point labelled with the knob's value); the "
              "grey band is below the ensemble spread (not resolvable), the dashed lines are 1, 5 and "
-             "10 %, the dotted line the reference's wall time. An error of exactly 0 is drawn at 1e-6.")
+             "10 %, the dotted line the reference's wall time. An error of exactly 0 is drawn at the left edge.")
     L.append("")
     for n in figs:
         L.append("![%s](%s)" % (n, n))
@@ -947,6 +970,9 @@ def main():
     r.add_argument("--out", default=os.path.join(ROOT, "docs"))
     r.add_argument("--work", help="folder of the runs (default runs/speed-vs-error)")
     r.add_argument("--cases", default=",".join(CASES))
+    r.add_argument("--reuse", action="store_true",
+                   help="keep the runs of WORK that finished ok with the same scene (their wall "
+                        "times are those measured then; to redraw the page and figures)")
     s = sub.add_parser("suggest")
     s.add_argument("scene")
     s.add_argument("--tolerance", required=True)
@@ -954,6 +980,8 @@ def main():
     s.add_argument("--quantity", action="append")
     a = ap.parse_args()
     if a.cmd == "report":
+        global REUSE
+        REUSE = a.reuse
         report(a)
     else:
         suggest(a)
