@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The speed-against-error report of the coupled system (not a test):
 #
-#   launch/bench.sh report [--quick] [--out DIR] [--work DIR] [--cases default,release]
+#   launch/bench.sh report [--quick] [--out DIR] [--work DIR] [--cases default,release] [--reuse]
 #
 # runs, for the default scene and a reduced Cazenovia release, a reference at
 # the tightest settings, a seed ensemble restarted from its checkpoint at the
@@ -12,6 +12,8 @@
 # DIR/speed-vs-error-*.png (DIR: docs/ by default; the runs go to WORK,
 # default runs/speed-vs-error). tools/speed_error.py does the work; the
 # page says how long it ran (about 15 min on 2 cores; --quick about 2 min).
+# --reuse keeps the runs of WORK that finished with the same scene and
+# redraws the page and figures from them.
 set -euo pipefail
 HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 # shellcheck source=launch/lib.sh
