@@ -41,14 +41,13 @@ CASES = {
     "release": {
         "kind": "release",
         "title": "a reduced Cazenovia release (tests/coupling/release_short.yaml with a row of "
-                 "3 piers at 90 m): 120 floes prepared at rest behind a barrier at 60 m, released at "
-                 "equilibrium, finite-volume flow",
+                 "3 piers at 90 m): 120 floes placed at rest behind a barrier at 60 m, released "
+                 "at 15 s, finite-volume flow",
         "base": "tests/coupling/release_short.yaml",
-        # the release's time depends on the knobs (the equilibrium criterion is judged
-        # over windows): every run is compared in the time since its own release, over
-        # the span every run has after it, duration - max_wait
-        "duration": 70.0, "quick_duration": 45.0, "max_wait": 40.0, "quick_max_wait": 25.0,
-        "align": True,
+        # released on the clock, once the pack has settled on the barrier: the time the
+        # equilibrium criterion (release: equilibrium) fires depends on the window and the
+        # step, and runs that release different jams at different times do not compare
+        "duration": 50.0, "quick_duration": 25.0, "remove_at": 15.0,
     },
 }
 
@@ -87,8 +86,6 @@ QUANTITIES = {
     "discharge_ics": ("discharge", "reference", "discharge at the pier row, max error / mean discharge there"),
     "ice_front": ("front", "reference", "ice front (95th percentile of the ice volume along the reach), "
                   "max error / the distance the reference front travels"),
-    "release_time": ("front", "reference", "time of the barrier's release / the reference's (the "
-                     "release case: the equilibrium criterion; the default case releases on the clock)"),
     "pier_peak": ("piers", "ensemble mean", "peak total ice force on the piers / its ensemble mean"),
     "pier_peak_worst": ("piers", "ensemble mean", "peak force on each pier, worst pier / the largest pier's "
                         "ensemble-mean peak"),
@@ -139,7 +136,7 @@ def case_scene(name, quick):
     if name == "release":
         st = sc["structure"]
         st["pier_row"] = {"count": 3, "chainage": 90, "spacing": 3.0, "diameter": 1.0, "height": 4}
-        st["barrier"]["max_wait"] = CASES[name]["quick_max_wait" if quick else "max_wait"]
+        st["barrier"] = {"chainage": st["barrier"]["chainage"], "remove_at": CASES[name]["remove_at"]}
     sc["time"]["duration"] = c["quick_duration" if quick else "duration"]
     if quick and c.get("quick_floes"):
         sc["ice"]["pack"]["count"] = c["quick_floes"]
@@ -308,31 +305,28 @@ def run_scene(scene, out, restart=None):
 class Run:
     """What the comparison needs of one run's results.h5."""
 
-    def __init__(self, d, ics, align=False):
+    def __init__(self, d, ics):
         import h5py
         import numpy as np
 
         with h5py.File(os.path.join(d, "results.h5"), "r") as f:
-            rel = float(f.attrs.get("barrier_removed_at", float("nan")))
-            self.release = rel
-            # align: times since the run's own release
-            shift = rel if align and math.isfinite(rel) else 0.0
+            self.release = float(f.attrs.get("barrier_removed_at", float("nan")))
             self.wall = max(float(f["run/" + s].attrs["wall_seconds"]) for s in ("flow", "dem")
                             if "run/" + s in f)
             self.windows = int(f.attrs["nsteps"])
             self.dt_couple = float(f.attrs["dt_couple"])
             x = f["sections/chainage"][()]
             zb = f["sections/z_bed"][()]
-            self.t_flow = f["flow/time"][()] - shift
+            self.t_flow = f["flow/time"][()]
             self.gauges = {}
             for g in f["gauges"]:
                 xg = float(f["gauges/" + g].attrs["chainage"])
                 self.gauges[g] = (f["gauges/%s/stage" % g][()], float(np.interp(xg, x, zb)))
             q = f["flow/discharge"][()]
             self.q_ics = np.array([np.interp(ics, x, row) for row in q])
-            self.t_ice = f["ice/time"][()] - shift
+            self.t_ice = f["ice/time"][()]
             self.front = np.array([front(x, v) for v in f["ice/volume"][()]])
-            self.t_f = f["forces/time"][()] - shift
+            self.t_f = f["forces/time"][()]
             fp = f["forces/piers"][()] if "forces/piers" in f else np.zeros((len(self.t_f), 0, 3))
             self.e_err = f["energy/error"][()] if "energy/error" in f else np.zeros(0)
         self.dt_f = np.diff(np.concatenate([[self.t_f[0] - self.dt_couple], self.t_f])) if len(self.t_f) \
@@ -405,8 +399,6 @@ def errors(r, ref, ens, span):
     fr = ref.front[inspan]
     travel = max(float(fr.max() - fr.min()) if len(fr) else 0.0, 3.0)
     e["ice_front"] = series_error(r.t_ice, r.front, ref.t_ice, ref.front, span)[0] / travel
-    e["release_time"] = (abs(r.release - ref.release) / ref.release
-                         if math.isfinite(ref.release) and ref.release > 0 else 0.0)
     rs = r.scalars(span)
     es = [m.scalars(span) for m in ens]
     pbar = float(np.mean([x[0] for x in es]))
@@ -484,12 +476,7 @@ def report(a):
         ref_s = dict(base, **refset)
         ics = float(((sc.get("structure") or {}).get("pier_row") or {}).get("chainage",
                                                                              sc["channel"]["length"]))
-        align = bool(c.get("align"))
-        dur = float(sc["time"]["duration"])
-        # the span compared: the whole run, or (align) the time after the release that
-        # every run has, whenever its release came (structure.barrier.max_wait at the latest)
-        span = ((0.0, dur - float(sc["structure"]["barrier"]["max_wait"])) if align
-                else (-float("inf"), float("inf")))
+        span = (-float("inf"), float("inf"))  # the whole run is compared
         cdir = os.path.join(work, cname)
         os.makedirs(cdir, exist_ok=True)
         # the reference, with a checkpoint at the barrier's release for the members
@@ -502,7 +489,7 @@ def report(a):
         ok, why, load1 = run_scene(rpath, rout)
         if not ok:
             die("case %s: the reference failed: %s (see %s.out)" % (cname, why, rout))
-        ref = Run(rout, ics, align)
+        ref = Run(rout, ics)
         ck = sorted(d for d in os.listdir(os.path.join(rout, "checkpoints")) if d.startswith("step_"))
         if not ck:
             die("case %s: the reference wrote no checkpoint at the release" % cname)
@@ -519,7 +506,7 @@ def report(a):
             mok, mwhy, _ = run_scene(mpath, mout, ckpt)
             if not mok:
                 die("case %s: ensemble member %d failed: %s (see %s.out)" % (cname, k, mwhy, mout))
-            members.append(Run(mout, ics, align))
+            members.append(Run(mout, ics))
         ens = [ref] + members
         # the floor: the largest error of an ensemble member (time series: against the
         # reference; chaotic scalars: any member's, the reference's too, against the mean)
@@ -565,7 +552,7 @@ def report(a):
                 o = os.path.join(cdir, name)
                 ok, why, load1 = run_scene(p, o)
                 if ok:
-                    runs.append((name, knob, s, Run(o, ics, align), "ok", "", load1))
+                    runs.append((name, knob, s, Run(o, ics), "ok", "", load1))
                 else:
                     print("report: %s: %s = %s failed: %s" % (cname, knob, v, why), flush=True)
                     runs.append((name, knob, s, None, "failed", why, load1))
@@ -723,14 +710,12 @@ def page(results, out, figs, notes, quick, t0, load0):
                  (base["window"], base["scheme"], base["dem_dt"], base["model"], base["dx"], base["floes"],
                   base["diameter"], float(R["sc"]["time"]["duration"]), describe(R["ref"], base),
                   len(R["ens"]) - 1, R["ckpt"], PERTURBATION))
-        if math.isfinite(R["span"][1]):
+        if cname == "release":
             L.append("")
-            L.append("The barrier goes when the flow and its force have settled "
-                     "(`structure.barrier.release: equilibrium`), at a time that depends on the "
-                     "knobs (`release_time`). Every run is therefore compared in the time since its "
-                     "own release, over the first %g s after it (`time.duration` minus "
-                     "`structure.barrier.max_wait`: every run that releases has them); the pier "
-                     "forces' peaks and impulses over the same span." % R["span"][1])
+            L.append("The barrier goes on the clock (`structure.barrier.remove_at: %g`), once the pack "
+                     "has settled on it, rather than at equilibrium (`release: equilibrium`): the time "
+                     "that criterion fires depends on the window and the step, and runs that "
+                     "release different jams at different times do not compare." % c["remove_at"])
         L.append("")
         L.append("Cheapest run within 1 %, 5 % and 10 % error (its error and wall time); "
                  "\"not resolvable\": the target is below the ensemble spread, so no run can be "
@@ -745,7 +730,7 @@ def page(results, out, figs, notes, quick, t0, load0):
         L.append("Every run (errors in %; wall time: the slower service's own wall time, from "
                  "`/run/flow`, `/run/dem` of results.h5):")
         L.append("")
-        head = ["stage_max", "stage_rms", "discharge_ics", "ice_front", "release_time", "pier_peak",
+        head = ["stage_max", "stage_rms", "discharge_ics", "ice_front", "pier_peak",
                 "pier_impulse", "energy_budget"]
         L.append("| run | setting | wall (s) | windows | release (s) | " + " | ".join(head) + " |")
         L.append("| --- | --- | --- | --- | --- | " + " | ".join("---" for _ in head) + " |")
