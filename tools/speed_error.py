@@ -880,9 +880,9 @@ def suggest(a):
     if below and (a.quantity or len(below) == len(qs)):
         die("no setting reaches %g %% on %s: the ensemble spread there is %s (a single run's value "
             "varies that much with a 1 mm/s perturbation of the floes, whatever the setting: errors "
-            "below it are not resolvable, docs/speed-vs-error.md); ask for %g %% or more, or run an "
+            "below it are not resolvable, docs/speed-vs-error.md); ask for %.2g %% or more, or run an "
             "ensemble (launch/ensemble.sh)" % (100 * tol, ", ".join(below), spread,
-                                               100 * max(floors[q] for q in below)))
+                                               100 * (max if a.quantity else min)(floors[q] for q in below)))
     qs = [q for q in qs if q not in below]
     for v in runs.values():
         v["err"] = {q: e for q, e in v["err"].items() if q in qs}
