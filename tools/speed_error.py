@@ -794,8 +794,10 @@ def page_method(results, quick):
              "**floor**: the largest error of an ensemble member (the time series against the "
              "reference, the peaks and impulses against the mean). An error below the floor is not "
              "resolvable: such a run cannot be told from the reference, and a target below it is "
-             "reported as not resolvable rather than met. The floor is the largest of %d members: a "
-             "small sample, a lower bound of the spread." % (len(next(iter(results.values()))["ens"]) - 1)
+             "reported as not resolvable rather than met. The floor is the largest of %d members, "
+             "which share everything before the release (the pack pressed on the barrier is "
+             "chaotic too, and a knob run differs from the reference from t = 0): a small sample, "
+             "a lower bound of the spread." % (len(next(iter(results.values()))["ens"]) - 1)
              if results else "")
     L.append("")
     L.append("**Knobs:** " + "; ".join("%s (%s)" % (label, ", ".join(
