@@ -243,6 +243,28 @@ void ij_ckpt_close(ij_ckpt *c)
     free(c);
 }
 
+ij_ckpt *ij_ckpt_mem(const char *label)
+{
+    static unsigned long serial; /* a name of its own per file: HDF5 refuses two open files of one name */
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    ij_ckpt *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->writing = 1;
+    snprintf(c->path, sizeof c->path, "memory:%s#%lu", label, ++serial);
+    snprintf(c->tmp, sizeof c->tmp, "%s", c->path);
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    c->file = fapl >= 0 && H5Pset_fapl_core(fapl, 1 << 20, 0) >= 0
+                  ? H5Fcreate(c->path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl)
+                  : -1;
+    if (fapl >= 0) H5Pclose(fapl);
+    if (c->file < 0) {
+        ij_error("checkpoint: cannot create the in-memory file '%s'", c->path);
+        free(c);
+        return NULL;
+    }
+    return c;
+}
+
 const char *ij_ckpt_path(const ij_ckpt *c) { return c->path; }
 unsigned long long ij_ckpt_seed(const ij_ckpt *c) { return c->seed; }
 

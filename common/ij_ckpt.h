@@ -43,6 +43,11 @@ void ij_ckpt_abort(ij_ckpt *c);
 ij_ckpt *ij_ckpt_open(const char *folder, const char *service, const struct ij_scene *s,
                       int nsections, int *step, double *time);
 void ij_ckpt_close(ij_ckpt *c);
+/* In memory only (the implicit coupling's rollback of a window): an HDF5
+ * file in memory (the core driver, no backing store) without a header,
+ * written with ij_ckpt_put* and read with ij_ckpt_get* as often as needed
+ * until ij_ckpt_close frees it. `label` names it in messages. */
+ij_ckpt *ij_ckpt_mem(const char *label);
 const char *ij_ckpt_path(const ij_ckpt *c);
 /* The seed of the scene that wrote the checkpoint. */
 unsigned long long ij_ckpt_seed(const ij_ckpt *c);

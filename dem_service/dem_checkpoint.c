@@ -261,3 +261,15 @@ int dem_checkpoint_load(dem *d, ij_ckpt *c, int reseed, unsigned long long seed)
     if (reseed) dem_reseed(d, seed);
     return 0;
 }
+
+dem *dem_checkpoint_restore(const ij_scene *s, const ij_channel *ch, ij_ckpt *c)
+{
+    dem *d = dem_create(s, ch);
+    if (!d || dem_checkpoint_load(d, c, 0, 0) != 0) {
+        ij_error("dem: the window's start could not be restored from %s: %s", ij_ckpt_path(c),
+                 ij_log_last_error());
+        dem_free(d);
+        return NULL;
+    }
+    return d;
+}

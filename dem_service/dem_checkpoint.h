@@ -14,4 +14,11 @@ int dem_checkpoint_save(const dem *d, ij_ckpt *c);
  * sizes of the floes not created yet), else the saved stream continues. */
 int dem_checkpoint_load(dem *d, ij_ckpt *c, int reseed, unsigned long long seed);
 
+/* The implicit coupling's rollback of a window (docs/model.md, "Implicit
+ * coupling"): a new DEM built from the scene with the state that
+ * dem_checkpoint_save wrote into `c` (an in-memory ij_ckpt_mem at the
+ * window's start), the same random stream; NULL after a message. The caller
+ * frees the DEM it replaces. */
+dem *dem_checkpoint_restore(const ij_scene *s, const ij_channel *ch, ij_ckpt *c);
+
 #endif

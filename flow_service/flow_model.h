@@ -99,6 +99,16 @@ typedef struct flow_model_ops {
     int (*load)(void *model, ij_ckpt *c);
 } flow_model_ops;
 
+/* The implicit coupling's rollback of a window (flow_models.c): the model's
+ * state into an in-memory file (ij_ckpt_mem) at the window's start, and a
+ * model made from it again (*m destroyed, created from the scene, loaded):
+ * its next steps give the bits the saved model's would. A model without
+ * save/load cannot: flow_model_snapshot returns NULL after a message naming
+ * it. */
+ij_ckpt *flow_model_snapshot(const flow_model_ops *ops, const void *m);
+int flow_model_rollback(const flow_model_ops *ops, const ij_scene *s, const ij_channel *ch,
+                        void **m, ij_ckpt *c);
+
 /* Registry (flow_models.c). */
 const flow_model_ops *flow_model_find(const char *name);
 int flow_model_count(void);

@@ -2,6 +2,8 @@
  * and one line below. */
 #include <string.h>
 
+#include "ij_log.h"
+
 #include "flow_model.h"
 
 extern const flow_model_ops flow_preissmann_ops; /* preissmann.c: full Saint-Venant */
@@ -26,4 +28,33 @@ const flow_model_ops *flow_model_find(const char *name)
     for (int k = 0; k < flow_model_count(); k++)
         if (strcmp(registry[k]->name, name) == 0) return registry[k];
     return NULL;
+}
+
+ij_ckpt *flow_model_snapshot(const flow_model_ops *ops, const void *m)
+{
+    if (!ops->save || !ops->load) {
+        ij_error("flow: model '%s' cannot roll a window back (it has no save/load "
+                 "operations): coupling.scheme implicit needs a model that has them",
+                 ops->name);
+        return NULL;
+    }
+    ij_ckpt *c = ij_ckpt_mem("flow");
+    if (c && ops->save(m, c) != 0) {
+        ij_ckpt_close(c);
+        return NULL;
+    }
+    return c;
+}
+
+int flow_model_rollback(const flow_model_ops *ops, const ij_scene *s, const ij_channel *ch,
+                        void **m, ij_ckpt *c)
+{
+    ops->destroy(*m);
+    *m = NULL;
+    if (ops->create(s, ch, m) != 0 || ops->load(*m, c) != 0) {
+        ij_error("flow: model '%s' could not be restored to the window's start from %s",
+                 ops->name, ij_ckpt_path(c));
+        return -1;
+    }
+    return 0;
 }

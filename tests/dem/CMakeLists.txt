@@ -24,4 +24,10 @@ target_include_directories(test_dem_seepage_chain PRIVATE ${CMAKE_SOURCE_DIR}/te
 target_link_libraries(test_dem_seepage_chain PRIVATE icejam_dem_lib icejam_flow_lib)
 add_test(NAME dem_seepage_chain COMMAND test_dem_seepage_chain)
 set_tests_properties(dem_seepage_chain PROPERTIES TIMEOUT 120)
+# the implicit coupling's rollback of a window: the DEM and the fv model redo a window bit for bit
+add_executable(test_dem_rollback test_rollback.c)
+target_include_directories(test_dem_rollback PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_dem_rollback PRIVATE icejam_dem_lib icejam_flow_lib)
+add_test(NAME dem_rollback COMMAND test_dem_rollback)
+set_tests_properties(dem_rollback PROPERTIES TIMEOUT 120)
 icejam_scale_timeouts()
