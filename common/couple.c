@@ -35,6 +35,7 @@
 #include "icejam_flow_state_t.h"
 #include "icejam_hello_t.h"
 #include "icejam_ice_state_t.h"
+#include "icejam_iterate_t.h"
 #include "icejam_request_t.h"
 #include "icejam_schema.h"
 #include "icejam_status_t.h"
@@ -47,13 +48,21 @@ const char *const ij_couple_channel_names[8] = {
     IJ_CH_HELLO, IJ_CH_FLOW, IJ_CH_ICE, IJ_CH_DIAG,
     IJ_CH_FLOES, IJ_CH_STATUS, IJ_CH_REQUEST, IJ_CH_END};
 enum { CH_HELLO, CH_FLOW, CH_ICE, CH_DIAG, CH_FLOES, CH_STATUS, CH_REQUEST, CH_END, CH_N };
+/* The implicit scheme's channel: not one of the 8 of the end message's
+ * counts (a run of the other schemes never uses it). */
+enum { CH_ITER = CH_N, CH_ALL };
 
-#define NTYPES 8
+/* A channel's name, CH_ITER's included. */
+static const char *chname(int ch) { return ch == CH_ITER ? IJ_CH_ITERATE : ij_couple_channel_names[ch]; }
+
+/* message types in the hello: 8, and iterate_t with the implicit scheme */
+#define NTYPES 9
 
 /* A publication kept for re-sending. */
 typedef struct {
     int valid;
     int step;
+    int iteration;      /* of an iterate (CH_ITER); 0 otherwise */
     int sends;          /* attempts so far (drives the deterministic drop pattern) */
     double t_pub;       /* wall time of the last publication */
     int len;
@@ -110,6 +119,15 @@ struct ij_couple {
     double deadline;                /* wall time a wait_for ends at even with the partner
                                        heard (0: none; the diagnostics' wait) */
     recv_slot recvd[IJ_COUPLE_RING];
+    /* implicit windows: the iterates this side published (re-sent on
+     * request), the partner's latest one not yet handed out, the (step,
+     * iteration) handed out last and the one waited for, and the FNV-1a of
+     * the bytes of each key's iterate (two different ones: a conflict) */
+    sent_slot sent_iter[IJ_COUPLE_RING];
+    int iter_sends;
+    icejam_iterate_t *iter_held;
+    long long iter_held_key, iter_consumed, iter_want;
+    uint64_t iter_held_hash, iter_consumed_hash;
     int consumed;                   /* highest partner step handed out (-2: none) */
     int ice_checkpoint;             /* checkpoint flag of the ice state handed out last */
     int last_sent_step;
@@ -144,7 +162,7 @@ struct ij_couple {
     double progress_time;
     double heartbeat;
 
-    lcm_subscription_t *subs[CH_N];
+    lcm_subscription_t *subs[CH_ALL];
     int nsubs;
 };
 
@@ -198,10 +216,10 @@ static int drop_this(const ij_couple *c, int ch, int step, int attempt)
 static int publish_sealed(ij_couple *c, int ch, const void *buf, int len)
 {
     int slen;
-    unsigned char *sealed = ij_auth_seal(&c->auth, ij_couple_channel_names[ch], buf, len, &slen);
+    unsigned char *sealed = ij_auth_seal(&c->auth, chname(ch), buf, len, &slen);
     if (!sealed)
         return -1;
-    int rc = lcm_publish(c->lcm, ij_couple_channel_names[ch], sealed, (unsigned)slen);
+    int rc = lcm_publish(c->lcm, chname(ch), sealed, (unsigned)slen);
     free(sealed);
     return rc;
 }
@@ -216,7 +234,7 @@ static int publish_raw(ij_couple *c, int ch, const void *buf, int len, int step,
     }
     if (publish_sealed(c, ch, buf, len) != 0)
         return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s: publishing on %s failed (step %d)",
-                     c->service, ij_couple_channel_names[ch], step);
+                     c->service, chname(ch), step);
     return 0;
 }
 
@@ -245,7 +263,7 @@ static int encode_alloc(const void *msg, enc_size_fn size, enc_fn enc, void **bu
 
 static const char *const type_names[NTYPES] = {
     "icejam.hello_t", "icejam.flow_state_t", "icejam.ice_state_t", "icejam.diag_t",
-    "icejam.floes_t", "icejam.status_t", "icejam.request_t", "icejam.end_t"};
+    "icejam.floes_t", "icejam.status_t", "icejam.request_t", "icejam.end_t", "icejam.iterate_t"};
 
 static void type_hashes(int64_t *h)
 {
@@ -257,7 +275,10 @@ static void type_hashes(int64_t *h)
     h[5] = __icejam_status_t_get_hash();
     h[6] = __icejam_request_t_get_hash();
     h[7] = __icejam_end_t_get_hash();
+    h[8] = __icejam_iterate_t_get_hash();
 }
+
+static int ntypes(const ij_couple_opts *o) { return o->scheme == IJ_SCHEME_IMPLICIT ? NTYPES : NTYPES - 1; }
 
 static char *dupstr(const char *s) { return strdup(s ? s : ""); }
 
@@ -297,12 +318,12 @@ static int build_hello(ij_couple *c)
     h->snapshot_interval = o->snapshot_interval;
     h->nsteps = o->nsteps;
     h->restart_step = o->restart_step;
-    h->ntypes = NTYPES;
+    h->ntypes = ntypes(o);
     h->type_name = calloc(NTYPES, sizeof(char *));
     h->fingerprint = calloc(NTYPES, sizeof(int64_t));
     if (!h->type_name || !h->fingerprint)
         return -1;
-    for (int i = 0; i < NTYPES; i++)
+    for (int i = 0; i < h->ntypes; i++)
         h->type_name[i] = dupstr(type_names[i]);
     type_hashes(h->fingerprint);
     int n = o->nsections;
@@ -677,12 +698,65 @@ static void store_state(ij_couple *c, int step, void *msg, void (*destroy)(void 
     r->msg = msg;
 }
 
+/* The key of an iterate: windows, then iterations (max_iterations <= 1000). */
+static long long iter_key(int step, int iteration) { return (long long)step * 1024 + iteration; }
+
+/* A partner's iterate: held when it is the newest after the one handed out
+ * last; the same key with other bytes is a conflict (as for states). */
+static void store_iterate(ij_couple *c, icejam_iterate_t *m, uint64_t hash, const ij_auth_from *from)
+{
+    const long long key = iter_key(m->step, m->iteration);
+    const int same_held = c->iter_held && key == c->iter_held_key;
+    const int same_taken = key == c->iter_consumed;
+    if ((same_held && hash != c->iter_held_hash) || (same_taken && hash != c->iter_consumed_hash)) {
+        c->st.conflicts++;
+        if (!c->conflict) {
+            char b[96];
+            ij_auth_from_str(from, b, sizeof b);
+            c->conflict = 1;
+            snprintf(c->err, sizeof c->err,
+                     "coupling: %s: two different %s for step %d, iteration %d of run %lld, "
+                     "another from %s: two processes were started with this run's id and key; "
+                     "start each run with its own key (launch/run.sh does)",
+                     c->service, IJ_CH_ITERATE, m->step, m->iteration, (long long)c->run_id, b);
+        }
+        icejam_iterate_t_destroy(m);
+        return;
+    }
+    if (same_held || key <= c->iter_consumed || (c->iter_held && key < c->iter_held_key)) {
+        c->st.duplicates++;
+        icejam_iterate_t_destroy(m);
+        return;
+    }
+    if (c->iter_held)
+        icejam_iterate_t_destroy(c->iter_held);
+    c->iter_held = m;
+    c->iter_held_key = key;
+    c->iter_held_hash = hash;
+}
+
 static void handle_request(ij_couple *c, const icejam_request_t *q)
 {
     int ch = -1;
     for (int i = 0; i < CH_N; i++)
         if (strcmp(q->channel, ij_couple_channel_names[i]) == 0)
             ch = i;
+    if (strcmp(q->channel, IJ_CH_ITERATE) == 0 && c->o.scheme == IJ_SCHEME_IMPLICIT) {
+        /* the newest iterate of the step asked for: in lockstep the partner
+         * waits for our newest (it holds the ones before) */
+        sent_slot *best = NULL;
+        for (int k = 0; k < IJ_COUPLE_RING; k++) {
+            sent_slot *e = &c->sent_iter[k];
+            if (e->valid && e->step == q->step && (!best || e->iteration > best->iteration))
+                best = e;
+        }
+        if (best && ij_wtime() - best->t_pub >= 0.5 * c->o.resend_timeout) {
+            c->st.resends++;
+            best->t_pub = ij_wtime();
+            publish_raw(c, CH_ITER, best->buf, best->len, best->step, best->sends++);
+        }
+        return;
+    }
     if (ch == CH_HELLO) {
         send_hello(c);
     } else if (ch == CH_END) {
@@ -718,6 +792,8 @@ static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *us
     for (int i = 0; i < CH_N; i++)
         if (strcmp(channel, ij_couple_channel_names[i]) == 0)
             ch = i;
+    if (strcmp(channel, IJ_CH_ITERATE) == 0)
+        ch = CH_ITER;
     const void *d = rbuf->data;
     long alen = (long)rbuf->data_size;
     ij_auth_from from;
@@ -791,6 +867,27 @@ static void on_message(const lcm_recv_buf_t *rbuf, const char *channel, void *us
         } else {
             c->last_heard = ij_wtime();
             store_state(c, m->step, m, (void (*)(void *))icejam_ice_state_t_destroy);
+        }
+        break;
+    }
+    case CH_ITER: {
+        DECODE_OR_REJECT(icejam_iterate_t, m);
+        const int nf = c->my_ch == CH_FLOW ? IJ_ICE_NFIELDS : 6;
+        if (m->run_id != c->run_id) {
+            c->st.foreign++;
+            icejam_iterate_t_destroy(m);
+        } else if (strcmp(m->service, c->partner) != 0) {
+            icejam_iterate_t_destroy(m);
+        } else if (m->nfields > 0 && (m->n != c->o.nsections || m->nfields != nf)) {
+            ij_warn("coupling: %s: %s step %d iteration %d has %d fields of %d sections, "
+                    "expected %d of %d; rejected",
+                    c->service, channel, m->step, m->iteration, m->nfields, m->n, nf,
+                    c->o.nsections);
+            c->st.rejected++;
+            icejam_iterate_t_destroy(m);
+        } else {
+            c->last_heard = ij_wtime();
+            store_iterate(c, m, ij_fnv1a(IJ_FNV_OFFSET, d, (size_t)len), &from);
         }
         break;
     }
@@ -952,6 +1049,7 @@ ij_couple *ij_couple_open(const ij_couple_opts *opt)
     pthread_mutex_init(&c->mu, NULL);
     pthread_cond_init(&c->cv, NULL);
     c->consumed = -2; /* ice states start at step -1 */
+    c->iter_consumed = -1;
     if (opt->restart_step > 0) c->consumed = opt->restart_step - 2; /* I(k-1) and F(k) on */
     c->last_sent_step = -2;
     c->progress_step = -1;
@@ -1054,12 +1152,12 @@ ij_couple *ij_couple_open(const ij_couple_opts *opt)
                 return NULL;
             }
         }
-        for (int k = 0; k < nch; k++) {
-            lcm_subscription_t *s =
-                lcm_subscribe(c->lcm, ij_couple_channel_names[chans[k]], on_message, c);
+        const int implicit = opt->scheme == IJ_SCHEME_IMPLICIT;
+        for (int k = 0; k < nch + implicit; k++) {
+            const char *name = k < nch ? ij_couple_channel_names[chans[k]] : IJ_CH_ITERATE;
+            lcm_subscription_t *s = lcm_subscribe(c->lcm, name, on_message, c);
             if (!s) {
-                ij_error("coupling: %s: cannot subscribe to %s", c->service,
-                         ij_couple_channel_names[chans[k]]);
+                ij_error("coupling: %s: cannot subscribe to %s", c->service, name);
                 ij_couple_close(c);
                 return NULL;
             }
@@ -1099,6 +1197,7 @@ void ij_couple_close(ij_couple *c)
         free(c->sent_diag[i].buf);
         free(c->sent_floes[i].buf);
         free(c->sent[i].buf);
+        free(c->sent_iter[i].buf);
         if (c->recvd[i].valid) {
             if (c->partner_ch == CH_FLOW)
                 icejam_flow_state_t_destroy(c->recvd[i].msg);
@@ -1106,6 +1205,8 @@ void ij_couple_close(ij_couple *c)
                 icejam_ice_state_t_destroy(c->recvd[i].msg);
         }
     }
+    if (c->iter_held)
+        icejam_iterate_t_destroy(c->iter_held);
     free(c->end_buf);
     free_hello(&c->hello);
     if (c->own_lcm)
@@ -1273,7 +1374,7 @@ static int send_request_for(ij_couple *c, int ch, int step)
     q.step = step;
     q.time = c->last_time;
     q.service = c->service;
-    q.channel = (char *)ij_couple_channel_names[ch];
+    q.channel = (char *)chname(ch);
     void *buf;
     int len;
     if (ENCODE(icejam_request_t, &q, &buf, &len) != 0)
@@ -1383,7 +1484,10 @@ int ij_couple_handshake(ij_couple *c)
         ij_info("coupling: %s: handshake with %s done (run %lld, %d sections, %d windows of %g s, "
                 "%s)",
                 c->service, c->partner, (long long)c->run_id, c->o.nsections, c->o.nsteps,
-                c->o.dt_couple, c->o.scheme == IJ_SCHEME_JACOBI ? "jacobi" : "gauss-seidel");
+                c->o.dt_couple,
+                c->o.scheme == IJ_SCHEME_JACOBI     ? "jacobi"
+                : c->o.scheme == IJ_SCHEME_IMPLICIT ? "implicit"
+                                                    : "gauss-seidel");
     return 0;
 }
 
@@ -1672,4 +1776,92 @@ void ij_ice_msg_fields(const icejam_ice_state_t *m, double *f[IJ_ICE_NFIELDS])
     f[4] = m->velocity;
     f[5] = m->drag;
     f[6] = m->coverage;
+}
+
+/* ---- implicit windows (docs/protocol.md, "Implicit windows") ---- */
+
+int ij_couple_send_iterate(ij_couple *c, const ij_iterate *it)
+{
+    double t0 = ij_wtime();
+    if (c->o.scheme != IJ_SCHEME_IMPLICIT)
+        return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s: iterates are for coupling.scheme implicit",
+                     c->service);
+    const int n = c->o.nsections, nf = it->nfields;
+    double **rows = calloc((size_t)(nf > 0 ? nf : 1), sizeof(double *));
+    if (!rows)
+        return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s: out of memory", c->service);
+    for (int f = 0; f < nf; f++)
+        rows[f] = it->values + (size_t)f * n;
+    icejam_iterate_t m;
+    m.run_id = c->run_id;
+    m.step = it->step;
+    m.time = it->time;
+    m.service = c->service;
+    m.iteration = it->iteration;
+    m.decision = (int8_t)it->decision;
+    m.residual = it->residual;
+    m.worst_section = it->worst_section;
+    m.nfields = nf;
+    m.n = nf > 0 ? n : 0;
+    m.values = rows;
+    void *buf;
+    int len;
+    int rc = ENCODE(icejam_iterate_t, &m, &buf, &len);
+    free(rows);
+    if (rc != 0)
+        return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s: cannot encode iterate %d of step %d",
+                     c->service, it->iteration, it->step);
+    sent_slot *s = &c->sent_iter[c->iter_sends++ % IJ_COUPLE_RING];
+    free(s->buf);
+    *s = (sent_slot){1, it->step, it->iteration, 0, ij_wtime(), len, buf};
+    c->st.iterates++;
+    c->last_time = it->time;
+    rc = publish_raw(c, CH_ITER, s->buf, s->len, s->step, s->sends++);
+    c->st.couple_seconds += ij_wtime() - t0;
+    return rc;
+}
+
+static int iter_ready(ij_couple *c, int step)
+{
+    (void)step;
+    return c->iter_held && c->iter_held_key >= c->iter_want;
+}
+
+static int send_iter_request(ij_couple *c, int step)
+{
+    return send_request_for(c, CH_ITER, step);
+}
+
+int ij_couple_recv_iterate(ij_couple *c, int step, int iteration, ij_iterate *out)
+{
+    if (!c->has_partner || c->o.scheme != IJ_SCHEME_IMPLICIT)
+        return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s: no partner iterates to receive",
+                     c->service);
+    c->iter_want = iter_key(step, iteration);
+    int rc = wait_for(c, iter_ready, step, (step + 1) * c->o.dt_couple, "the iterate",
+                      send_iter_request);
+    if (rc < 0)
+        return rc;
+    icejam_iterate_t *m = c->iter_held;
+    if (c->iter_held_key != c->iter_want) {
+        rc = cfail(c, IJ_COUPLE_EFAIL,
+                   "coupling: %s: partner '%s' sent iteration %d of window %d while we wait for "
+                   "iteration %d of window %d: the two services disagree on the iteration",
+                   c->service, c->partner, m->iteration, m->step, iteration, step);
+        return rc;
+    }
+    c->iter_held = NULL;
+    c->iter_consumed = c->iter_held_key;
+    c->iter_consumed_hash = c->iter_held_hash;
+    out->step = m->step;
+    out->time = m->time;
+    out->iteration = m->iteration;
+    out->decision = m->decision;
+    out->residual = m->residual;
+    out->worst_section = m->worst_section;
+    out->nfields = m->nfields;
+    for (int f = 0; f < m->nfields; f++)
+        memcpy(out->values + (size_t)f * m->n, m->values[f], sizeof(double) * (size_t)m->n);
+    icejam_iterate_t_destroy(m);
+    return 0;
 }

@@ -52,6 +52,8 @@ struct ij_channel;
 #define IJ_CH_STATUS  "ICEJAM_STATUS"
 #define IJ_CH_REQUEST "ICEJAM_REQUEST"
 #define IJ_CH_END     "ICEJAM_END"
+/* coupling.scheme implicit only (not among the 8 of ij_couple_channel_names) */
+#define IJ_CH_ITERATE "ICEJAM_ITERATE"
 
 /* Publications kept for re-sending, and partner states held ahead. A partner
  * is never more than one window ahead, so 8 is plenty. */
@@ -121,6 +123,7 @@ typedef struct {
     double wall_seconds;      /* since open */
     double wait_seconds;      /* blocked in recv/handshake/finish waiting for the partner */
     double couple_seconds;    /* in the endpoint otherwise: encode, publish, decode, copy */
+    int iterates;             /* iterates published (implicit scheme) */
 } ij_couple_stats;
 
 
@@ -172,6 +175,28 @@ int ij_couple_ice_step_needed(const ij_couple *c, int k);
  * ones before it ends, so the log holds every row and every snapshot. */
 int ij_couple_send_diag(ij_couple *c, icejam_diag_t *d);
 int ij_couple_send_floes(ij_couple *c, icejam_floes_t *f);
+
+/* Implicit windows (coupling.scheme implicit; docs/protocol.md, "Implicit
+ * windows"): iteration j of window k on ICEJAM_ITERATE. The DEM sends the ice
+ * it computed with the water of iteration j (decision IJ_ITER_DEM, the
+ * IJ_ICE_NFIELDS fields of ij_ice_sections_fields), the flow its decision on
+ * it (IJ_ITER_REPEAT with the 6 water fields stage, discharge, velocity,
+ * porous_force, shear_force, slope for iteration j + 1, or IJ_ITER_ACCEPT
+ * without values) and the residual. Kept and re-sent on request like states. */
+enum { IJ_ITER_DEM = 0, IJ_ITER_REPEAT = 1, IJ_ITER_ACCEPT = 2 };
+typedef struct {
+    int step, iteration, decision;
+    double time;              /* s, t_k+1 */
+    double residual;          /* -, the flow's relative residual of iteration j (NaN: none) */
+    int worst_section;        /* where it is largest (-1: none) */
+    int nfields;              /* fields in values: 7 (DEM), 6 (repeat) or 0 (accept) */
+    double *values;           /* [nfields * nsections], field by field */
+} ij_iterate;
+int ij_couple_send_iterate(ij_couple *c, const ij_iterate *it);
+/* Block until the partner's iteration `iteration` of window `step` is held
+ * and copy it out (out->values: room for IJ_ICE_NFIELDS * nsections). An
+ * iterate of another key than the one waited for is an error naming both. */
+int ij_couple_recv_iterate(ij_couple *c, int step, int iteration, ij_iterate *out);
 
 /* Record progress for the heartbeat (cheap: call every window). */
 void ij_couple_progress(ij_couple *c, int step, double time);

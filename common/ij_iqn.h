@@ -56,4 +56,11 @@ int ij_iqn_update(ij_iqn *q, const double *x, const double *hx, const double *w,
 /* Columns held now (this window's and the reused ones). */
 int ij_iqn_columns(const ij_iqn *q);
 
+/* What a later window reads (the columns, their windows, the window count)
+ * into a checkpoint under the names PREFIX/..., and back into a method
+ * created with the same options; between windows only. */
+struct ij_ckpt;
+int ij_iqn_save(const ij_iqn *q, struct ij_ckpt *c, const char *prefix);
+int ij_iqn_load(ij_iqn *q, struct ij_ckpt *c, const char *prefix);
+
 #endif

@@ -35,7 +35,17 @@ struct ij_channel;
 #define IJ_MAX_BED_POINTS 4000000
 #define IJ_MAX_OUTPUT_BYTES 1e10
 
-typedef enum { IJ_SCHEME_GAUSS_SEIDEL = 0, IJ_SCHEME_JACOBI = 1 } ij_scheme;
+/* implicit: each window iterated to a fixed point of the interface values
+ * (coupling.implicit; docs/model.md, "Implicit coupling") */
+typedef enum { IJ_SCHEME_GAUSS_SEIDEL = 0, IJ_SCHEME_JACOBI = 1, IJ_SCHEME_IMPLICIT = 2 } ij_scheme;
+
+/* coupling.implicit (with coupling.scheme: implicit) */
+typedef struct {
+    double tolerance;         /* relative residual of a window's fixed point accepted (-) */
+    int max_iterations;       /* evaluations of a window at most; more is an error */
+    int reuse;                /* earlier windows whose IQN-ILS columns are kept */
+    double relaxation;        /* under-relaxation of the first step of a window (0..1] */
+} ij_implicit;
 
 typedef enum {
     IJ_SHAPE_RECTANGULAR = 0,
@@ -88,6 +98,7 @@ typedef struct ij_scene {
 
     /* coupling */
     int scheme;               /* ij_scheme */
+    ij_implicit implicit;     /* coupling.implicit: read with scheme implicit only */
     double resend_timeout;    /* s, ask again for a missing state after this */
     double silent_limit;      /* s, a partner silent this long ends the run */
 

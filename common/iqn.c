@@ -2,9 +2,12 @@
 #include "ij_iqn.h"
 
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "ij_ckpt.h"
 #include "ij_log.h"
 
 struct ij_iqn {
@@ -199,4 +202,63 @@ int ij_iqn_update(ij_iqn *q, const double *x, const double *hx, const double *w,
     }
     compact(q);
     return m;
+}
+
+int ij_iqn_save(const ij_iqn *q, ij_ckpt *c, const char *prefix)
+{
+    char nm[200];
+    int rc = 0;
+    const size_t n = (size_t)q->n, m = (size_t)q->ncol;
+    snprintf(nm, sizeof nm, "%s.columns", prefix);
+    rc |= ij_ckpt_put_i64(c, nm, q->ncol);
+    snprintf(nm, sizeof nm, "%s.window", prefix);
+    rc |= ij_ckpt_put_i64(c, nm, q->window);
+    if (m > 0) {
+        int64_t *win = malloc(sizeof(int64_t) * m);
+        if (!win) return -1;
+        for (size_t k = 0; k < m; k++) win[k] = q->win[k];
+        snprintf(nm, sizeof nm, "%s/V", prefix);
+        rc |= ij_ckpt_put(c, nm, IJ_CKPT_F64, q->V, m, n);
+        snprintf(nm, sizeof nm, "%s/W", prefix);
+        rc |= ij_ckpt_put(c, nm, IJ_CKPT_F64, q->W, m, n);
+        snprintf(nm, sizeof nm, "%s/column_window", prefix);
+        rc |= ij_ckpt_put(c, nm, IJ_CKPT_I64, win, m, 1);
+        free(win);
+    }
+    return rc ? -1 : 0;
+}
+
+int ij_iqn_load(ij_iqn *q, ij_ckpt *c, const char *prefix)
+{
+    char nm[200];
+    int64_t m = 0, w = 0;
+    snprintf(nm, sizeof nm, "%s.columns", prefix);
+    if (ij_ckpt_get_i64(c, nm, &m) != 0) return -1;
+    snprintf(nm, sizeof nm, "%s.window", prefix);
+    if (ij_ckpt_get_i64(c, nm, &w) != 0) return -1;
+    if (m < 0 || m > q->maxcol || w < 0) {
+        ij_error("checkpoint: %s: %lld quasi-Newton columns (at most %d) of window %lld: a "
+                 "damaged checkpoint, or coupling.implicit changed",
+                 ij_ckpt_path(c), (long long)m, q->maxcol, (long long)w);
+        return -1;
+    }
+    const size_t n = (size_t)q->n;
+    if (m > 0) {
+        int64_t *win = malloc(sizeof(int64_t) * (size_t)m);
+        if (!win) return -1;
+        int rc = 0;
+        snprintf(nm, sizeof nm, "%s/V", prefix);
+        rc |= ij_ckpt_get(c, nm, IJ_CKPT_F64, q->V, (size_t)m, n);
+        snprintf(nm, sizeof nm, "%s/W", prefix);
+        rc |= ij_ckpt_get(c, nm, IJ_CKPT_F64, q->W, (size_t)m, n);
+        snprintf(nm, sizeof nm, "%s/column_window", prefix);
+        rc |= ij_ckpt_get(c, nm, IJ_CKPT_I64, win, (size_t)m, 1);
+        for (int64_t k = 0; k < m && !rc; k++) q->win[k] = (long)win[k];
+        free(win);
+        if (rc) return -1;
+    }
+    q->ncol = (int)m;
+    q->window = (long)w;
+    q->have_prev = 0;
+    return 0;
 }

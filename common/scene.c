@@ -107,8 +107,9 @@ static int parse_time(ij_scene *s, const ij_node *root)
 static int parse_coupling(ij_scene *s, const ij_node *root)
 {
     ij_cfg *c = &s->cfg;
-    static const char *const schemes[] = {"gauss-seidel", "jacobi", NULL};
+    static const char *const schemes[] = {"gauss-seidel", "jacobi", "implicit", NULL};
     s->scheme = IJ_SCHEME_GAUSS_SEIDEL;
+    s->implicit = (ij_implicit){1e-3, 20, 0, 0.5};
     s->resend_timeout = 0.5;
     s->silent_limit = 20.0;
     const ij_node *cp = ij_cfg_map(c, root, "coupling", 0);
@@ -117,6 +118,20 @@ static int parse_coupling(ij_scene *s, const ij_node *root)
     ij_cfg_double(c, cp, "resend_timeout", 0, 0.001, 60.0, &s->resend_timeout);
     ij_cfg_double(c, cp, "silent_limit", 0, 0.01, 3600.0, &s->silent_limit);
     if (c->failed) return -1;
+    const ij_node *im = ij_cfg_map(c, cp, "implicit", 0);
+    if (im && s->scheme != IJ_SCHEME_IMPLICIT)
+        return ij_cfg_fail(c, cp, "implicit",
+                           "the iteration's settings need coupling.scheme: implicit (the scene "
+                           "has %s): remove coupling.implicit or set the scheme",
+                           schemes[s->scheme]);
+    if (im) {
+        ij_implicit *p = &s->implicit;
+        ij_cfg_double(c, im, "tolerance", 0, 1e-12, 0.1, &p->tolerance);
+        ij_cfg_int(c, im, "max_iterations", 0, 1, 1000, &p->max_iterations);
+        ij_cfg_int(c, im, "reuse", 0, 0, 100, &p->reuse);
+        ij_cfg_double(c, im, "relaxation", 0, 1e-3, 1.0, &p->relaxation);
+        if (c->failed) return -1;
+    }
     if (s->silent_limit <= s->resend_timeout)
         return ij_cfg_fail(c, cp, "silent_limit", "must exceed resend_timeout (%g s)",
                            s->resend_timeout);

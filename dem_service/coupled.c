@@ -268,6 +268,103 @@ static void window_scale(window_mean *w, ij_ice_sections *out, int m)
     }
 }
 
+/* Window k from the DEM's state at t_k with the water set: in m pieces, the
+ * window means into ice and w (samples_per_window). tw: wall times by phase. */
+static int advance_window(dem *d, int k, double dtc, int m, ij_ice_sections *ice, window_mean *w,
+                          double tw[5], char *why, size_t whylen)
+{
+    const double tk1 = (k + 1) * dtc;
+    for (int j = 0; j < m; j++) {
+        double tj = j + 1 == m ? tk1 : k * dtc + (j + 1) * (dtc / m);
+        double w0 = ij_wtime();
+        if (dem_advance(d, tj) != 0) {
+            snprintf(why, whylen, "dem: the DEM stopped in window %d (t = %g .. %g s): %s", k,
+                     k * dtc, tk1, ij_log_last_error());
+            return -1;
+        }
+        double w1 = ij_wtime();
+        tw[2] += w1 - w0;
+        if (dem_get_ice(d, ice) != 0)
+            return -1;
+        tw[3] += ij_wtime() - w1;
+        ice_add(&w->sum, ice, j == 0);
+        diag_add(&w->g, dem_get_diag(d), j == 0);
+    }
+    window_scale(w, ice, m);
+    w->g.t0 = k * dtc;
+    return 0;
+}
+
+/* An implicit window (docs/protocol.md, "Implicit windows"): the DEM's state
+ * at t_k kept in memory; for j = 0, 1, ...: the window with the water of
+ * iteration j (F(k) for j = 0, already set; else the flow's), its ice sent
+ * as iteration j, the flow's decision awaited; repeat: back to t_k (a DEM
+ * rebuilt from the state kept) with the water the decision carries. On
+ * accept *d, ice and w are the accepted iteration's. tph_acc/tph0: the phase
+ * times of the DEMs replaced, added up. */
+static int implicit_window(const ij_scene *s, const ij_channel *ch, ij_couple *c, dem **d, int k,
+                           int m, ij_flow_sections *fl, ij_ice_sections *ice, window_mean *w,
+                           ij_iterate *it, double tw[5], double tph_acc[5], double tph0[5],
+                           char *why, size_t whylen)
+{
+    const int n = ch->n;
+    const double dtc = s->dt_couple, tk1 = (k + 1) * dtc;
+    ij_ckpt *snap = ij_ckpt_mem("dem");
+    if (!snap || dem_checkpoint_save(*d, snap) != 0) {
+        snprintf(why, whylen, "dem: window %d: the DEM's state could not be kept for the "
+                 "iteration: %s", k, ij_log_last_error());
+        ij_ckpt_close(snap);
+        return -1;
+    }
+    int rc = 0;
+    for (int j = 0; rc == 0; j++) {
+        if (j > 0) {
+            double tph[5];
+            dem_phase_times(*d, tph);
+            dem *d2 = dem_checkpoint_restore(s, ch, snap);
+            if (!d2) {
+                snprintf(why, whylen, "dem: window %d, iteration %d: %s", k, j, ij_log_last_error());
+                rc = -1;
+                break;
+            }
+            dem_free(*d);
+            *d = d2;
+            for (int q = 0; q < 5; q++)
+                tph_acc[q] += tph[q] - tph0[q];
+            dem_phase_times(*d, tph0);
+            if ((rc = dem_set_flow(*d, fl)) != 0)
+                break;
+        }
+        if ((rc = advance_window(*d, k, dtc, m, ice, w, tw, why, whylen)) != 0)
+            break;
+        double *f[IJ_ICE_NFIELDS];
+        ij_ice_sections_fields(ice, f);
+        for (int q = 0; q < IJ_ICE_NFIELDS; q++)
+            memcpy(it->values + (size_t)q * n, f[q], sizeof(double) * n);
+        ij_iterate mine = {k, j, IJ_ITER_DEM, tk1, NAN, -1, IJ_ICE_NFIELDS, it->values};
+        if ((rc = ij_couple_send_iterate(c, &mine)) != 0 ||
+            (rc = ij_couple_recv_iterate(c, k, j, it)) != 0)
+            break;
+        if (it->decision == IJ_ITER_ACCEPT)
+            break;
+        if (it->decision != IJ_ITER_REPEAT || it->nfields != 6) {
+            snprintf(why, whylen, "dem: the flow's decision on iteration %d of window %d is %d "
+                     "with %d fields: neither accept nor repeat with the water (docs/protocol.md)",
+                     j, k, it->decision, it->nfields);
+            ij_error("%s", why);
+            rc = -1;
+            break;
+        }
+        double *dst[6] = {fl->stage, fl->discharge, fl->velocity, fl->porous_force,
+                          fl->shear_force, fl->slope};
+        for (int q = 0; q < 6; q++)
+            memcpy(dst[q], it->values + (size_t)q * n, sizeof(double) * n);
+        rc = flow_finite(fl, ch, k + 1, tk1, why, whylen);
+    }
+    ij_ckpt_close(snap);
+    return rc;
+}
+
 /* The DEM's checkpoint at the boundary t_k, after I(k-1) was published (and
  * its diagnostics and snapshot): the DEM, and I(k-1), which a restart
  * publishes again (the flow of a jacobi run needs it for window k).
@@ -503,9 +600,16 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
     /* wall time by phase (the run's last info line): receiving the flow
      * (waiting included), setting the water, the steps, the aggregation, and
      * sending ice, diagnostics, snapshots and checkpoints */
-    double tw[5] = {0, 0, 0, 0, 0}, tph0[5] = {0, 0, 0, 0, 0};
+    double tw[5] = {0, 0, 0, 0, 0}, tph0[5] = {0, 0, 0, 0, 0}, tph_acc[5] = {0, 0, 0, 0, 0};
     if (d)
         dem_phase_times(d, tph0);
+    /* coupling.scheme implicit: each window iterated (implicit_window) */
+    const int implicit = s->scheme == IJ_SCHEME_IMPLICIT && has_partner;
+    ij_iterate it = {0};
+    if (implicit && !(it.values = malloc(sizeof(double) * IJ_ICE_NFIELDS * (size_t)n))) {
+        rc = -1;
+        snprintf(why, sizeof why, "dem: out of memory");
+    }
     for (int k = k0; k < nsteps && rc == 0; k++) {
         const double tk1 = (k + 1) * dtc;
         const int barrier_before = d ? dem_barrier_on(d) : 0;
@@ -542,30 +646,14 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
                 dem_remove_barrier(d, text);
             }
         }
-        for (int j = 0; j < m && rc == 0; j++) {
-            double tj = j + 1 == m ? tk1 : k * dtc + (j + 1) * (dtc / m);
-            w0 = ij_wtime();
-            if (dem_advance(d, tj) != 0) {
-                rc = -1;
-                snprintf(why, sizeof why, "dem: the DEM stopped in window %d (t = %g .. %g s): %s",
-                         k, k * dtc, tk1, ij_log_last_error());
-                break;
-            }
-            w1 = ij_wtime();
-            tw[2] += w1 - w0;
-            if (dem_get_ice(d, &ice) != 0) {
-                rc = -1;
-                break;
-            }
-            tw[3] += ij_wtime() - w1;
-            ice_add(&wm.sum, &ice, j == 0);
-            diag_add(&wm.g, dem_get_diag(d), j == 0);
-        }
+        if (implicit)
+            rc = implicit_window(s, ch, c, &d, k, m, &fl, &ice, &wm, &it, tw, tph_acc, tph0, why,
+                                 sizeof why);
+        else
+            rc = advance_window(d, k, dtc, m, &ice, &wm, tw, why, sizeof why);
         if (rc != 0)
             break;
         w0 = ij_wtime();
-        window_scale(&wm, &ice, m);
-        wm.g.t0 = k * dtc;
         /* a checkpoint at t_k+1: every ck_every windows, or after the window
          * the barrier went in (checkpoint.at_release); I(k) tells the flow */
         const int released = barrier_before && !dem_barrier_on(d);
@@ -613,6 +701,8 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
                 nsteps, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
         double tph[5];
         dem_phase_times(d, tph);
+        for (int q = 0; q < 5; q++) /* (with the DEMs an implicit run replaced) */
+            tph[q] += tph_acc[q];
         /* (the steps' split is dem_step's: with the fused pipeline, "pairs"
          * is the exposure, the halo pairs and the wait at the barrier, and
          * the pipelined pairs are in "floes") */
@@ -631,6 +721,7 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
         }
     }
     ij_couple_close(c);
+    free(it.values);
     if (d)
         dem_free(d);
     ij_flow_sections_free(&fl);

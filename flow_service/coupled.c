@@ -39,6 +39,7 @@
 #include "flow_output.h"
 #include "ij_h5.h"
 #include "ij_log.h"
+#include "implicit.h"
 #include "prescribed_ice.h"
 
 enum { ICE_PARTNER, ICE_PRESCRIBED, ICE_REPLAY };
@@ -75,7 +76,13 @@ struct flow_run {
     const char *restart;       /* checkpoint folder to resume from (NULL: from the start) */
     int k0;                    /* the first window of this run */
     int have;                  /* step of the ice held in ice (-2: none) */
-    ij_ice_sections ice_prev;  /* jacobi: the ice before the last one taken (checkpoints) */
+    ij_ice_sections ice_prev;  /* jacobi: the ice before the last one taken (checkpoints);
+                                  implicit: I(k) as the DEM published it, to compare */
+    flow_implicit *fi;         /* coupling.scheme implicit (NULL otherwise) */
+    ij_flow_sections water;    /* implicit: the water of the next iteration */
+    double *iter_values;       /* implicit: an iterate's fields [IJ_ICE_NFIELDS * n] */
+    int *win_iterations;       /* implicit: evaluations of each window [nsteps] */
+    double *win_residual;      /* implicit: the accepted residual of each window [nsteps] */
     char err[2600];
     double wall_step; /* s, wall time in the model's steps */
 };
@@ -129,7 +136,8 @@ static int write_checkpoint(flow_run *r, int k, const ij_ice_sections *ice, int 
     if (!c) return -1;
     double *f[IJ_ICE_NFIELDS];
     ij_ice_sections_fields(ice, f);
-    int rc = r->ops->save(r->m, c) || ij_ckpt_put_i64(c, "coupled.ice_step", have);
+    int rc = r->ops->save(r->m, c) || ij_ckpt_put_i64(c, "coupled.ice_step", have) ||
+             (r->fi && flow_implicit_save(r->fi, c));
     for (int k2 = 0; k2 < IJ_ICE_NFIELDS && !rc; k2++) {
         char nm[80];
         snprintf(nm, sizeof nm, "coupled/ice_%s", ij_ice_field_names[k2]);
@@ -155,7 +163,8 @@ static int read_checkpoint(flow_run *r)
     int64_t have = 0;
     double *f[IJ_ICE_NFIELDS];
     ij_ice_sections_fields(&r->ice, f);
-    int rc = r->ops->load(r->m, c) || ij_ckpt_get_i64(c, "coupled.ice_step", &have);
+    int rc = r->ops->load(r->m, c) || ij_ckpt_get_i64(c, "coupled.ice_step", &have) ||
+             (r->fi && flow_implicit_load(r->fi, c));
     for (int k = 0; k < IJ_ICE_NFIELDS && !rc; k++) {
         char nm[80];
         snprintf(nm, sizeof nm, "coupled/ice_%s", ij_ice_field_names[k]);
@@ -234,6 +243,116 @@ static int run_loop(flow_run *r)
     return run_windows(r);
 }
 
+/* Window k in `sub` steps of the model with the ice held; the state at
+ * t_k+1 into r->fl. */
+static int advance_window(flow_run *r, int k, int sub)
+{
+    const double dtc = r->s->dt_couple, tk = k * dtc, h = dtc / sub;
+    const double ws = ij_wtime();
+    for (int j = 0; j < sub; j++) {
+        double t = tk + j * h;
+        if (r->ops->set_ice(r->m, &r->ice))
+            return -1;
+        int rc = r->ops->step(r->m, t, h);
+        if (rc != 0) {
+            snprintf(r->err, sizeof r->err, "flow: %s step failed at t = %g s (window %d): %s",
+                     r->ops->name, t, k, r->ops->message ? r->ops->message(r->m) : "see above");
+            ij_error("%s", r->err);
+            return -1;
+        }
+    }
+    r->wall_step += ij_wtime() - ws;
+    return r->ops->state(r->m, &r->fl);
+}
+
+/* An implicit window (implicit.h; docs/protocol.md, "Implicit windows"):
+ * for j = 0, 1, ...: the DEM's ice of iteration j, the window from the
+ * model's state at t_k (rolled back for j > 0), the residual, and the
+ * decision sent back: accept, or repeat with the next water. Then I(k) as
+ * the DEM publishes it, which must be the accepted iteration's ice bit for
+ * bit; r->fl is F(k+1). */
+static int implicit_window(flow_run *r, int k, int sub)
+{
+    const ij_scene *s = r->s;
+    const int n = r->ch.n, maxit = s->implicit.max_iterations;
+    const double tk1 = (k + 1) * s->dt_couple;
+    ij_ckpt *snap = flow_model_snapshot(r->ops, r->m);
+    if (!snap) {
+        snprintf(r->err, sizeof r->err, "flow: window %d: %s", k, ij_log_last_error());
+        return -1;
+    }
+    flow_implicit_start(r->fi, &r->fl);
+    ij_iterate it = {0};
+    it.values = r->iter_values;
+    int rc = 0, accepted = 0, j = 0;
+    double R = 0;
+    int worst = 0, wq = 0;
+    for (j = 0; j < maxit && rc == 0; j++) {
+        if ((rc = ij_couple_recv_iterate(r->c, k, j, &it)) != 0)
+            break;
+        double *f[IJ_ICE_NFIELDS];
+        ij_ice_sections_fields(&r->ice, f);
+        for (int q = 0; q < IJ_ICE_NFIELDS; q++)
+            memcpy(f[q], it.values + (size_t)q * n, sizeof(double) * n);
+        if (j > 0 && (rc = flow_model_rollback(r->ops, s, &r->ch, &r->m, snap)) != 0) {
+            snprintf(r->err, sizeof r->err, "flow: window %d: %s", k, ij_log_last_error());
+            break;
+        }
+        if ((rc = advance_window(r, k, sub)) != 0)
+            break;
+        const int more = flow_implicit_evaluate(r->fi, &r->fl, &r->water, &R, &worst, &wq);
+        ij_iterate d = {k, j, more ? IJ_ITER_REPEAT : IJ_ITER_ACCEPT, tk1, R, worst, 0, NULL};
+        if (more && j + 1 == maxit) {
+            snprintf(r->err, sizeof r->err,
+                     "flow: implicit window %d (t = %g .. %g s) did not converge in %d iterations "
+                     "(coupling.implicit.max_iterations): relative residual %.3g > tolerance "
+                     "%.3g, largest in %s at section %d (chainage %g m); a shorter window "
+                     "(time.dt_couple), a larger max_iterations or reuse of earlier windows "
+                     "(coupling.implicit.reuse) would help",
+                     k, k * s->dt_couple, tk1, maxit, R, s->implicit.tolerance,
+                     flow_implicit_names[wq], worst, r->ch.x[worst]);
+            ij_error("%s", r->err);
+            rc = -1;
+            break;
+        }
+        if (more) {
+            const double *src[6] = {r->water.stage, r->water.discharge, r->water.velocity,
+                                    r->water.porous_force, r->water.shear_force, r->water.slope};
+            for (int q = 0; q < 6; q++)
+                memcpy(r->iter_values + (size_t)q * n, src[q], sizeof(double) * n);
+            d.nfields = 6;
+            d.values = r->iter_values;
+        }
+        if ((rc = ij_couple_send_iterate(r->c, &d)) != 0)
+            break;
+        if (!more) {
+            accepted = 1;
+            break;
+        }
+    }
+    ij_ckpt_close(snap);
+    if (rc != 0 || !accepted)
+        return -1;
+    r->win_iterations[k] = j + 1;
+    r->win_residual[k] = R;
+    /* I(k) on ICEJAM_ICE: the accepted iteration's ice (the log's, the replay's) */
+    if (ij_couple_recv_ice(r->c, k, &r->ice_prev, NULL) != 0)
+        return -1;
+    double *a[IJ_ICE_NFIELDS], *b[IJ_ICE_NFIELDS];
+    ij_ice_sections_fields(&r->ice, a);
+    ij_ice_sections_fields(&r->ice_prev, b);
+    for (int q = 0; q < IJ_ICE_NFIELDS; q++)
+        if (memcmp(a[q], b[q], sizeof(double) * n) != 0) {
+            snprintf(r->err, sizeof r->err,
+                     "flow: the DEM's ice state of window %d (t = %g s) differs in %s from the "
+                     "iteration %d it accepted: the two services disagree on the iteration",
+                     k, tk1, ij_ice_field_names[q], j);
+            ij_error("%s", r->err);
+            return -1;
+        }
+    return 0;
+}
+
 /* Windows k0 .. nsteps-1. */
 static int run_windows(flow_run *r)
 {
@@ -245,12 +364,11 @@ static int run_windows(flow_run *r)
     int sub = (int)floor(dtc / fdt + 0.5);
     if (sub < 1)
         sub = 1;
-    const double h = dtc / sub;
     int have = r->have, flag_prev = 0;
     double w0 = ij_wtime(), next_report = w0 + 10;
     for (int k = r->k0; k < r->nsteps; k++) {
-        const double tk = t0 + k * dtc, tk1 = t0 + (k + 1) * dtc;
-        int need = r->scheme == IJ_SCHEME_JACOBI ? k - 1 : k;
+        const double tk1 = t0 + (k + 1) * dtc;
+        int need = r->scheme == IJ_SCHEME_JACOBI ? k - 1 : k, implicit_done = 0;
         /* the checkpoint of t_k: every ckpt_every windows, or when the DEM
          * flagged it in I(k-1): known at the top of window k in
          * gauss-seidel (I(k-1) came for window k-1), taken now in jacobi
@@ -272,8 +390,13 @@ static int run_windows(flow_run *r)
         } else if (r->ice_mode == ICE_PARTNER && need > have) {
             if (k > r->k0 && (due || flag_prev) && write_checkpoint(r, k, &r->ice, have) != 0)
                 return -1;
-            if (ij_couple_recv_ice(r->c, need, &r->ice, NULL) != 0)
+            if (r->fi) {
+                if (implicit_window(r, k, sub) != 0)
+                    return -1;
+                implicit_done = 1;
+            } else if (ij_couple_recv_ice(r->c, need, &r->ice, NULL) != 0) {
                 return -1;
+            }
             have = need;
             flag_prev = ij_couple_ice_checkpoint(r->c);
         } else {
@@ -287,22 +410,7 @@ static int run_windows(flow_run *r)
                 flow_prescribed_ice(s, &r->ch, r->fl.stage, tk1, &r->ice);
             }
         }
-        const double ws = ij_wtime();
-        for (int j = 0; j < sub; j++) {
-            double t = tk + j * h;
-            if (r->ops->set_ice(r->m, &r->ice))
-                return -1;
-            int rc = r->ops->step(r->m, t, h);
-            if (rc != 0) {
-                snprintf(r->err, sizeof r->err,
-                         "flow: %s step failed at t = %g s (window %d): %s", r->ops->name, t, k,
-                         r->ops->message ? r->ops->message(r->m) : "see above");
-                ij_error("%s", r->err);
-                return -1;
-            }
-        }
-        r->wall_step += ij_wtime() - ws;
-        if (r->ops->state(r->m, &r->fl))
+        if (!implicit_done && advance_window(r, k, sub) != 0)
             return -1;
         if (publish(r, k + 1, tk1))
             return -1;
@@ -342,6 +450,18 @@ static int setup(flow_run *r, const ij_scene *s, const char *model_name, const c
         ij_flow_sections_alloc(&r->fl, n))
         return -1;
     r->nsteps = (int)floor(s->duration / s->dt_couple + 0.5);
+    if (s->scheme == IJ_SCHEME_IMPLICIT && s->has_ice) {
+        r->fi = flow_implicit_create(s, &r->ch);
+        r->iter_values = malloc(sizeof(double) * IJ_ICE_NFIELDS * (size_t)n);
+        r->win_iterations = calloc((size_t)r->nsteps + 1, sizeof(int));
+        r->win_residual = calloc((size_t)r->nsteps + 1, sizeof(double));
+        if (!r->fi || ij_flow_sections_alloc(&r->water, n) || !r->iter_values ||
+            !r->win_iterations || !r->win_residual) {
+            ij_error("flow: out of memory for the implicit coupling");
+            return -1;
+        }
+    }
+    r->nsteps = (int)floor(s->duration / s->dt_couple + 0.5);
     r->scheme = s->scheme;
     r->every = lround(s->output_interval / s->dt_couple);
     if (r->every < 1)
@@ -364,6 +484,11 @@ static int teardown(flow_run *r, int code)
     ij_ice_sections_free(&r->ice);
     ij_ice_sections_free(&r->ice_prev);
     ij_flow_sections_free(&r->fl);
+    flow_implicit_free(r->fi);
+    ij_flow_sections_free(&r->water);
+    free(r->iter_values);
+    free(r->win_iterations);
+    free(r->win_residual);
     if (r->have_ch)
         ij_channel_free(&r->ch);
     return code;
@@ -431,6 +556,20 @@ int flow_run_coupled(const ij_scene *s, const char *model_name, const char *out_
                 "%d resends)",
                 r.nsteps, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
         ij_info("flow: wall in the model's steps %.2f s (%s)", r.wall_step, r.ops->name);
+        if (r.fi) {
+            long tot = 0;
+            int most = 0, at = r.k0;
+            double worst = 0;
+            for (int k = r.k0; k < r.nsteps; k++) {
+                tot += r.win_iterations[k];
+                if (r.win_iterations[k] > most) most = r.win_iterations[k], at = k;
+                worst = fmax(worst, r.win_residual[k]);
+            }
+            ij_info("flow: implicit: %ld evaluations of %d windows (%.2f per window, at most %d in "
+                    "window %d); the largest accepted residual %.3g (tolerance %.3g)",
+                    tot, r.nsteps - r.k0, (double)tot / (r.nsteps - r.k0), most, at, worst,
+                    s->implicit.tolerance);
+        }
     }
     ij_couple_close(r.c);
     r.c = NULL;

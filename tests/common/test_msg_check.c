@@ -33,7 +33,28 @@ static void check_trunc(const ij_msg_schema *s, int len, const char *what)
 int main(void)
 {
     /* Every schema has a fingerprint that matches LCM's own. */
-    IJ_CHECK(ij_msg_schema_count == 8);
+    IJ_CHECK(ij_msg_schema_count == 9);
+
+    /* iterates (implicit windows): 7 fields of 5 sections, and none (accept) */
+    for (int nf = 0; nf <= 7; nf += 7) {
+        double v[35], *rows[7];
+        for (int i = 0; i < 35; i++) v[i] = i * 0.25;
+        for (int f = 0; f < 7; f++) rows[f] = v + 5 * f;
+        icejam_iterate_t m = {0};
+        m.run_id = 77;
+        m.step = 4;
+        m.service = (char *)"dem";
+        m.iteration = 2;
+        m.nfields = nf;
+        m.n = nf ? 5 : 0;
+        m.values = rows;
+        int len = icejam_iterate_t_encode(buf, 0, sizeof buf, &m);
+        IJ_CHECK(len == icejam_iterate_t_encoded_size(&m));
+        check_trunc(&ij_msg_schema_icejam_iterate_t, len, "iterate_t");
+        int64_t got = -1;
+        IJ_CHECK(ij_msg_int_field(&ij_msg_schema_icejam_iterate_t, buf, len, "nfields", &got) == 0);
+        IJ_CHECK(got == nf);
+    }
 
     /* flow states of 0, 1, 7, 300 sections */
     int sizes[] = {0, 1, 7, 300};
