@@ -1360,10 +1360,18 @@ static int wait_for(ij_couple *c, ready_fn ready, int step, double simtime, cons
     return rc;
 }
 
+static int send_request_for(ij_couple *c, int ch, int step);
+
+/* Waiting in the handshake: our hello again and, once we hold the partner's
+ * (it then answers ours only while it lacks it), a request for its hello
+ * with ready = 1: the one it sent may have been lost, and a partner done
+ * with its handshake sends no other by itself. */
 static int resend_hello_cb(ij_couple *c, int step)
 {
-    (void)step;
-    return send_hello(c);
+    int rc = send_hello(c);
+    if (rc == 0 && c->got_hello && !c->partner_ready)
+        rc = send_request_for(c, CH_HELLO, step);
+    return rc;
 }
 
 /* Ask the partner to publish again its message `step` of channel ch. */

@@ -73,6 +73,9 @@ static const struct {
     {"/energy/*", "J", NULL},
     {"/dem/max_overlap", "m", NULL},
     {"/dem/*", "1", NULL},
+    {"/coupling/time", "s", "t_k+1, the end of coupling window k: one row per window"},
+    {"/coupling/iterations", "1", NULL},
+    {"/coupling/residual", "1", NULL},
     {"/floes/time", "s", "the snapshot times"},
     {"/floes/position", "m", NULL},
     {"/floes/orientation", "1", NULL},
@@ -400,7 +403,7 @@ static const struct {
 } scale_of[] = {
     {"/flow", "/flow/time"},     {"/gauges/*", "/flow/time"},     {"/ice", "/ice/time"},
     {"/forces", "/forces/time"}, {"/forces/ice", "/forces/time"}, {"/energy", "/energy/time"},
-    {"/dem", "/forces/time"},    {"/floes", "/floes/time"},
+    {"/dem", "/forces/time"},    {"/floes", "/floes/time"},   {"/coupling", "/coupling/time"},
 };
 
 typedef struct {

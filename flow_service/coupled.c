@@ -301,6 +301,8 @@ static int implicit_window(flow_run *r, int k, int sub)
         if ((rc = advance_window(r, k, sub)) != 0)
             break;
         const int more = flow_implicit_evaluate(r->fi, &r->fl, &r->water, &R, &worst, &wq);
+        ij_debug("flow: implicit window %d, iteration %d: residual %.3g, largest in %s at section %d",
+                 k, j, R, flow_implicit_names[wq], worst);
         ij_iterate d = {k, j, more ? IJ_ITER_REPEAT : IJ_ITER_ACCEPT, tk1, R, worst, 0, NULL};
         if (more && j + 1 == maxit) {
             snprintf(r->err, sizeof r->err,

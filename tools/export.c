@@ -34,6 +34,7 @@
 #include "icejam_flow_state_t.h"
 #include "icejam_hello_t.h"
 #include "icejam_ice_state_t.h"
+#include "icejam_iterate_t.h"
 #include "icejam_schema.h"
 #include "icejam_status_t.h"
 #include "ij_auth.h"
@@ -111,6 +112,7 @@ static int verify_event(run_info *r, lcm_eventlog_event_t *ev, long evno, int pa
     int known_channel = 0;
     for (int i = 0; i < 8; i++)
         known_channel |= strcmp(ev->channel, ij_couple_channel_names[i]) == 0;
+    known_channel |= strcmp(ev->channel, IJ_CH_ITERATE) == 0;
     if (!known_channel)
         return 0;
     long plen = 0;
@@ -529,11 +531,24 @@ typedef struct {
     double *pier_pos, *pier_r;
     double *fbuf;                 /* [snap_nf*18] padded rows of one snapshot */
     int *nbuf;                    /* [snap_nf] its contact counts */
+    /* implicit windows: from the flow's accepting iterate of window k, its
+       evaluations (iteration + 1; 0: not in the log) and residual */
+    int *it_n;                    /* [nsteps] */
+    double *it_res;               /* [nsteps] */
+    int nwin;
 } tables;
 
-static int tables_alloc(tables *t, int rows, int n)
+static int tables_alloc(tables *t, int rows, int n, int nsteps)
 {
     memset(t, 0, sizeof *t);
+    t->nwin = nsteps;
+    t->it_n = calloc((size_t)nsteps + 1, sizeof(int));
+    t->it_res = malloc(sizeof(double) * ((size_t)nsteps + 1));
+    if (!t->it_n || !t->it_res) {
+        ij_error("out of memory");
+        return -1;
+    }
+    for (int k = 0; k <= nsteps; k++) t->it_res[k] = NAN;
     t->npier = -1;
     t->barrier_off = NAN;
     t->snap_nf = -1;
@@ -554,6 +569,8 @@ static void tables_free(tables *t)
     series_free(&t->ic);
     free(t->dg);
     free(t->dg_have);
+    free(t->it_n);
+    free(t->it_res);
     free(t->pforce);
     free(t->pmom);
     free(t->snap_times);
@@ -761,6 +778,43 @@ static void on_floes(run_info *r, tables *t, ij_h5 *h, const lcm_eventlog_event_
     icejam_floes_t_decode_cleanup(&m);
 }
 
+/* The flow's decision accepting window k: its evaluations and residual. */
+static void on_iterate(run_info *r, tables *t, const lcm_eventlog_event_t *ev)
+{
+    icejam_iterate_t m;
+    if (icejam_iterate_t_decode_checked(ev->data, ev->datalen, &m, NULL, 0) < 0) {
+        r->bad++;
+        return;
+    }
+    if (m.run_id != r->run_id)
+        r->foreign++;
+    else if (strcmp(m.service, "flow") == 0 && m.decision == IJ_ITER_ACCEPT && m.step >= 0 &&
+             m.step < t->nwin && m.iteration >= 0) {
+        t->it_n[m.step] = m.iteration + 1;
+        t->it_res[m.step] = m.residual;
+    }
+    icejam_iterate_t_decode_cleanup(&m);
+}
+
+/* /coupling: a row per window whose ice state the log holds; an explicit
+ * scheme evaluates each window once and computes no residual (NaN). */
+static int write_coupling(ij_h5 *h, const run_info *r, const tables *t)
+{
+    const int implicit = r->hello->scheme == IJ_SCHEME_IMPLICIT;
+    int rc = 0;
+    for (int k = 0; k < r->nsteps && rc == 0; k++) {
+        if (!r->seen_ice[k + 1])
+            continue;
+        const double tk1 = (k + 1) * r->dt;
+        const int64_t n = implicit ? t->it_n[k] : 1;
+        const double res = implicit ? t->it_res[k] : NAN;
+        rc = ij_h5_append(h, "/coupling/time", &tk1, 0, NULL) ||
+             ij_h5_append_int(h, "/coupling/iterations", &n, 0, NULL) ||
+             ij_h5_append(h, "/coupling/residual", &res, 0, NULL);
+    }
+    return rc ? -1 : 0;
+}
+
 static void on_status(run_info *r, const lcm_eventlog_event_t *ev)
 {
     icejam_status_t m;
@@ -818,6 +872,8 @@ static void pass2(const char *path, run_info *r, tables *t, ij_h5 *h)
             on_status(r, ev);
         else if (strcmp(ch, IJ_CH_END) == 0)
             on_end(r, ev);
+        else if (strcmp(ch, IJ_CH_ITERATE) == 0)
+            on_iterate(r, t, ev);
         lcm_eventlog_free_event(ev);
     }
     if (log)
@@ -1190,6 +1246,8 @@ static int write_results(ij_h5 *h, run_info *r, tables *t, const ij_scene *sc, c
     if (r->present[SV_DEM])
         rc |= write_ice(h, r, &t->ic) ||
               write_diag(h, r, t, have_ch ? sc : NULL, have_ch ? &ch : NULL);
+    if (r->present[SV_FLOW] && r->present[SV_DEM])
+        rc |= write_coupling(h, r, t);
     *complete = report(r, rep, repsize);
     rc |= write_run_attrs(h, r, t, rep, *complete);
     if (have_ch)
@@ -1234,7 +1292,7 @@ int main(int argc, char **argv)
         return 1;
     }
     tables t;
-    if (tables_alloc(&t, r.nrows, r.n) != 0) {
+    if (tables_alloc(&t, r.nrows, r.n, r.nsteps) != 0) {
         if (have_sc)
             ij_scene_free(&sc);
         run_info_free(&r);

@@ -24,6 +24,10 @@ set_tests_properties(coupling_real PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LA
 # The same jam with the finite-volume flow model: completes, balances, replay.
 add_test(NAME coupling_real_fv COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_real_fv.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(coupling_real_fv PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS coupling)
+# coupling.scheme implicit: iterations logged and within the tolerance,
+# balances, reruns and loss bit-identical, the replay, a window that cannot converge.
+add_test(NAME coupling_implicit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_implicit.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(coupling_implicit PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS coupling)
 add_test(NAME coupling_launcher COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_launcher.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(coupling_launcher PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS coupling)
 # The wide equilibrium jam against the jam stability equation (reduced case

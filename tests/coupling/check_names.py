@@ -23,7 +23,8 @@ PROVENANCE = ("scene", "program", "version", "flow_model", "scene_path", "scene_
 # group -> the time dataset that times its datasets (docs/outputs.md, "Time")
 SCALE = [(r"^/flow/", "/flow/time"), (r"^/gauges/[^/]+/", "/flow/time"),
          (r"^/ice/", "/ice/time"), (r"^/forces/", "/forces/time"), (r"^/dem/", "/forces/time"),
-         (r"^/energy/", "/energy/time"), (r"^/floes/", "/floes/time")]
+         (r"^/energy/", "/energy/time"), (r"^/floes/", "/floes/time"),
+         (r"^/coupling/", "/coupling/time")]
 
 
 def doc_table(path):
