@@ -283,7 +283,43 @@ def front(fv_path, pm_path, pm_error, bw, m, ratio, t_rel):
           f"transcritical {t1 - tr:+.1f} s later at {x1:.1f} m (tol -0.5 .. +5 s)")
 
 
+def oscillation(ref_path, gs_path, imp_path):
+    """Window-to-window oscillation of the water drag on the ice (x, the
+    exchanged momentum, /forces/ice/drag) at a long window, gauss-seidel
+    against implicit, both against a reference run at a window ten times
+    shorter averaged over the long windows (the same quantity, the window
+    mean). Metric: the total variation sum_k |D_k+1 - D_k| over the windows,
+    relative to the reference's; and the largest difference from the
+    reference, relative to its largest |D|. An explicit scheme that
+    overshoots and comes back each window adds variation the reference does
+    not have; the implicit scheme, which gives the DEM the water of the
+    window's end, must not."""
+    def load(p):
+        f = h5py.File(p, "r")
+        return f["forces/time"][()], f["forces/ice/drag"][()][:, 0]
+    tr, dr = load(ref_path)
+    tg, dg = load(gs_path)
+    ti, di = load(imp_path)
+    T, t_ref = tg[1] - tg[0], tr[1] - tr[0]
+    m = int(round(T / t_ref))
+    check(np.allclose(tg, ti) and m >= 5 and len(dr) >= m * len(dg),
+          f"windows of {T:g} s against a reference of {t_ref:g} s ({m} per window)")
+    ref = dr[: m * len(dg)].reshape(-1, m).mean(axis=1)
+    tv = lambda d: np.abs(np.diff(d)).sum()
+    big = np.abs(ref).max()
+    print(f"drag (kN), reference means: {np.round(ref / 1e3, 2)}")
+    print(f"            gauss-seidel:   {np.round(dg / 1e3, 2)}")
+    print(f"            implicit:       {np.round(di / 1e3, 2)}")
+    rg, ri = tv(dg) / tv(ref), tv(di) / tv(ref)
+    eg, ei = np.abs(dg - ref).max() / big, np.abs(di - ref).max() / big
+    # measured 1.77 and 0.84; 0.30 and 0.09
+    check(rg > 1.4, f"gauss-seidel oscillates: total variation {rg:.2f} of the reference's (> 1.4)")
+    check(ri < 1.1, f"implicit does not: total variation {ri:.2f} of the reference's (< 1.1)")
+    check(ei < 0.5 * eg, f"implicit closer to the reference: largest difference {ei:.3f} of the "
+          f"largest drag, gauss-seidel's {eg:.3f} (less than half)")
+
+
 if __name__ == "__main__":
     {"balance": balance, "same": same, "replay": replay, "release": release,
-     "front": front}[sys.argv[1]](*sys.argv[2:])
+     "front": front, "oscillation": oscillation}[sys.argv[1]](*sys.argv[2:])
     sys.exit(1 if fails else 0)
