@@ -796,13 +796,14 @@ static void on_iterate(run_info *r, tables *t, const lcm_eventlog_event_t *ev)
     icejam_iterate_t_decode_cleanup(&m);
 }
 
-/* /coupling: a row per window whose ice state the log holds; an explicit
+/* /coupling: a row per window of the run whose ice state the log holds; an explicit
  * scheme evaluates each window once and computes no residual (NaN). */
 static int write_coupling(ij_h5 *h, const run_info *r, const tables *t)
 {
     const int implicit = r->hello->scheme == IJ_SCHEME_IMPLICIT;
     int rc = 0;
-    for (int k = 0; k < r->nsteps && rc == 0; k++) {
+    /* (a restart at K republishes I(K-1): not a window of this run) */
+    for (int k = r->hello->restart_step; k < r->nsteps && rc == 0; k++) {
         if (!r->seen_ice[k + 1])
             continue;
         const double tk1 = (k + 1) * r->dt;

@@ -28,6 +28,8 @@ set_tests_properties(coupling_real_fv PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77
 # balances, reruns and loss bit-identical, the replay, a window that cannot converge.
 add_test(NAME coupling_implicit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_implicit.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(coupling_implicit PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS coupling)
+add_test(NAME coupling_implicit_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_implicit_restart.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(coupling_implicit_restart PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LABELS coupling)
 # Gauss-seidel at a 1 s window oscillates window to window on the held
 # fast-front pack, implicit at the same window does not (against 0.1 s).
 add_test(NAME coupling_implicit_front COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_implicit_front.sh ${CMAKE_BINARY_DIR})

@@ -388,6 +388,12 @@ cases:
 - {name: coupling scheme bogus, base: coupled, set: {coupling.scheme: newton}, expect: {exit: 1, key: coupling.scheme, words: [not one of]}}
 - {name: resend timeout zero, base: coupled, set: {coupling.resend_timeout: 0}, expect: {exit: 1, key: coupling.resend_timeout, words: [out of range]}}
 - {name: silent limit below resend timeout, base: coupled, set: {coupling.silent_limit: 0.2}, expect: {exit: 1, key: coupling.silent_limit, words: [must exceed resend_timeout]}}
+- {name: implicit settings with gauss-seidel, base: coupled, set: {coupling.implicit: {tolerance: 1e-3}}, expect: {exit: 1, key: coupling.implicit, words: [need coupling.scheme, implicit]}}
+- {name: implicit tolerance zero, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {tolerance: 0}}, expect: {exit: 1, key: coupling.implicit.tolerance, words: [out of range]}}
+- {name: implicit max_iterations zero, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {max_iterations: 0}}, expect: {exit: 1, key: coupling.implicit.max_iterations, words: [out of range]}}
+- {name: implicit reuse negative, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {reuse: -1}}, expect: {exit: 1, key: coupling.implicit.reuse, words: [out of range]}}
+- {name: implicit relaxation above one, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {relaxation: 1.5}}, expect: {exit: 1, key: coupling.implicit.relaxation, words: [out of range]}}
+- {name: implicit key misspelt, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {tolerence: 1e-3}}, expect: {exit: 1, key: coupling.implicit.tolerence, words: [unknown]}}
 - {name: checkpoint interval negative, set: {checkpoint: {interval: -1}}, expect: {exit: 1, key: checkpoint.interval, words: [out of range]}}
 - {name: restart perturbation one, set: {checkpoint: {restart_perturbation: 1}}, expect: {exit: 1, key: checkpoint.restart_perturbation, words: [out of range]}}
 - {name: checkpoint at release a word, set: {checkpoint: {at_release: maybe}}, expect: {exit: 1, key: checkpoint.at_release}}
