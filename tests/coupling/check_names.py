@@ -87,7 +87,7 @@ def check_file(rows, kind, path):
             if not integer and d.dtype != np.float64:
                 bad.append(f"{n}: stored as {d.dtype}, not float64")
             if n.endswith("/time") and n.count("/") == 2 and n.split("/")[1] in (
-                    "flow", "ice", "forces", "energy", "floes"):
+                    "flow", "ice", "forces", "energy", "floes", "coupling"):
                 if "rows" not in d.attrs:
                     bad.append(f"{n}: no 'rows' attribute")
                 continue
