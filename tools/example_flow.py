@@ -198,7 +198,12 @@ class Scene:
         self.output_interval = float(t.get("output_interval", self.dt))
         self.snapshot_interval = float(t.get("snapshot_interval", 0.0))
         cp = y.get("coupling", {}) or {}
-        self.scheme = {"gauss-seidel": 0, "jacobi": 1}[cp.get("scheme", "gauss-seidel")]
+        scheme = cp.get("scheme", "gauss-seidel")
+        if scheme not in ("gauss-seidel", "jacobi"):
+            fail(f"coupling.scheme {scheme!r}: this example speaks gauss-seidel and jacobi; "
+                 "implicit windows need a model that can redo a window (docs/protocol.md, "
+                 "\"Implicit windows\")")
+        self.scheme = {"gauss-seidel": 0, "jacobi": 1}[scheme]
         self.resend = float(cp.get("resend_timeout", 0.5))
         self.silent = float(cp.get("silent_limit", 20.0))
         c = y["channel"]
