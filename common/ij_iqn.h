@@ -3,7 +3,7 @@
  * of a new partitioned procedure versus a monolithic procedure in
  * fluid-structure interaction", Computers & Structures 87, 793-801), as
  * preCICE codes it (Uekermann 2016, "Partitioned fluid-structure interaction
- * on massively parallel systems", TU Munich, chapter 3: reused time windows,
+ * on massively parallel systems", PhD thesis, TU Munich: reused time windows,
  * QR1 filter). docs/model.md, "Implicit coupling", has the equations.
  *
  * The problem: a fixed point x = H(x) of n unknowns (the implicit coupling's
