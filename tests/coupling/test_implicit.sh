@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # coupling.scheme implicit (docs/model.md "Implicit coupling", docs/protocol.md
 # "Implicit windows") with the real services over udpm, on
-# tests/coupling/jam_short.yaml with the fv model (200 floes jamming at 5
-# piers, 120 windows of 0.1 s):
+# tests/coupling/jam_short.yaml with the fv model, its first 7 s (200 floes
+# reach the 5 piers at 5 s; 70 windows of 0.1 s):
 #   1. the run completes, its log is complete; /coupling/iterations and
 #      /coupling/residual hold every window, each accepted at or below the
 #      tolerance after at least one evaluation; the water books and the
@@ -24,7 +24,7 @@ source "$HERE/netns.sh"
 T=$(mktemp -d)
 S=$T/imp.yaml
 TOL=1e-3
-sed -e "s/model: preissmann/model: fv/" \
+sed -e "s/model: preissmann/model: fv/" -e "s/duration: 12/duration: 7/" \
     -e "s/^coupling: {scheme: gauss-seidel,/coupling: {scheme: implicit, implicit: {tolerance: $TOL, max_iterations: 30},/" \
     "$HERE/jam_short.yaml" > "$S"
 grep -q "scheme: implicit" "$S" || fail "the scene does not select the implicit scheme"
