@@ -412,11 +412,18 @@ void ij_scene_output_bytes(const ij_scene *s, int nsections, double *results, do
     const int coupled = s->has_ice && !s->has_prescribed_flow;
     *results = rows * row + snaps * cap * floe;
     *log = coupled ? windows * row + snaps * cap * floe : 0;
+    /* implicit windows: every iteration's two iterates (7 + 6 fields per
+     * section), at most max_iterations a window */
+    const int implicit = coupled && s->scheme == IJ_SCHEME_IMPLICIT;
+    if (implicit)
+        *log += windows * s->implicit.max_iterations * row;
     if (detail && detailsize)
         snprintf(detail, detailsize,
                  "%.3g state rows x %d sections x %.0f bytes + %.3g snapshots x %.0f floes x "
                  "%.0f bytes%s", rows, nsections, row / nsections, snaps, cap, floe,
-                 coupled ? "; the log: every window's states and the snapshots" : "");
+                 implicit ? "; the log: every window's states, at most max_iterations "
+                            "iterates per window and the snapshots"
+                 : coupled ? "; the log: every window's states and the snapshots" : "");
 }
 
 /* `path` is a key of the file (not left at its default). */
