@@ -715,8 +715,8 @@ static void store_iterate(ij_couple *c, icejam_iterate_t *m, uint64_t hash, cons
             ij_auth_from_str(from, b, sizeof b);
             c->conflict = 1;
             snprintf(c->err, sizeof c->err,
-                     "coupling: %s: two different %s for step %d, iteration %d of run %lld, "
-                     "another from %s: two processes were started with this run's id and key; "
+                     "coupling: %s: two different %s for step %d, iteration %d of run %lld "
+                     "(the second from %s): two processes were started with this run's id and key; "
                      "start each run with its own key (launch/run.sh does)",
                      c->service, IJ_CH_ITERATE, m->step, m->iteration, (long long)c->run_id, b);
         }

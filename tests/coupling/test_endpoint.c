@@ -8,7 +8,11 @@
  * authentication (docs/protocol.md): messages without a trailer, with
  * another key, with a changed byte, or received before are ignored and
  * counted; two senders with different states for one step end the run
- * naming both; key files, the replay window, the run id from the key. */
+ * naming both; key files, the replay window, the run id from the key;
+ * the implicit scheme's iterates (ICEJAM_ITERATE): exact transfer, 40 %
+ * loss recovered, duplicates counted, an iteration the other side does not
+ * wait for refused naming both, two different iterates of one key a
+ * conflict. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +29,7 @@
 #include "icejam_end_t.h"
 #include "icejam_request_t.h"
 #include "icejam_diag_t.h"
+#include "icejam_iterate_t.h"
 #include "ij_auth.h"
 #include "ij_couple.h"
 #include "ij_log.h"
@@ -162,6 +167,100 @@ static int send_diag(ij_couple *c, int k)
     d.time = (k + 1) * 0.1;
     d.barrier_removed_at = -1;
     return ij_couple_send_diag(c, &d);
+}
+
+/* An iterate's values: a distinct function of (step, iteration, field, section). */
+static void fill_iter(double *v, int nf, int step, int it)
+{
+    for (int q = 0; q < nf; q++)
+        for (int i = 0; i < NS; i++) v[q * NS + i] = 1e4 * step + 100.0 * it + 10.0 * q + i + 0.375;
+}
+
+static int iter_ok(const ij_iterate *it, int nf, int step, int iteration, int decision)
+{
+    double w[IJ_ICE_NFIELDS * NS];
+    fill_iter(w, nf, step, iteration);
+    return it->step == step && it->iteration == iteration && it->decision == decision &&
+           it->nfields == nf && memcmp(it->values, w, sizeof(double) * (size_t)(nf * NS)) == 0;
+}
+
+/* The implicit scheme's iterates over their own memq bus. */
+static void test_iterates(double drop)
+{
+    lcm_t *lcm = lcm_create("memq://");
+    ij_couple_opts of, od;
+    opts(&of, lcm, "flow", "dem");
+    opts(&od, lcm, "dem", "flow");
+    of.scheme = od.scheme = IJ_SCHEME_IMPLICIT;
+    of.drop_fraction = od.drop_fraction = drop;
+    of.drop_seed = 3;
+    od.drop_seed = 4;
+    of.silent_limit = od.silent_limit = 2.0;
+    ij_couple *cf = ij_couple_open(&of), *cd = ij_couple_open(&od);
+    IJ_CHECK(cf && cd && ij_couple_handshake(cf) == 0 && ij_couple_handshake(cd) == 0);
+    double vd[IJ_ICE_NFIELDS * NS], vf[6 * NS], got[IJ_ICE_NFIELDS * NS];
+    ij_iterate in = {0};
+    in.values = got;
+    /* a few windows of a few iterations: DEM ice, flow decision */
+    int good = 1;
+    for (int k = 0; k < 6; k++)
+        for (int j = 0; j <= k % 3; j++) {
+            const int accept = j == k % 3;
+            fill_iter(vd, IJ_ICE_NFIELDS, k, j);
+            ij_iterate d = {k, j, IJ_ITER_DEM, (k + 1) * 0.1, NAN, -1, IJ_ICE_NFIELDS, vd};
+            if (ij_couple_send_iterate(cd, &d) || ij_couple_recv_iterate(cf, k, j, &in) ||
+                !iter_ok(&in, IJ_ICE_NFIELDS, k, j, IJ_ITER_DEM))
+                good = 0;
+            fill_iter(vf, accept ? 0 : 6, k, j);
+            ij_iterate f = {k, j, accept ? IJ_ITER_ACCEPT : IJ_ITER_REPEAT, (k + 1) * 0.1, 0.5, 2,
+                            accept ? 0 : 6, vf};
+            if (ij_couple_send_iterate(cf, &f) || ij_couple_recv_iterate(cd, k, j, &in) ||
+                !iter_ok(&in, accept ? 0 : 6, k, j, f.decision) || in.residual != 0.5 ||
+                in.worst_section != 2)
+                good = 0;
+        }
+    IJ_CHECK(good);
+    if (drop > 0) {
+        ij_couple_stats st;
+        ij_couple_get_stats(cd, &st);
+        IJ_CHECK(st.dropped > 0 && st.resends > 0);
+        printf("iterates with %.0f %% loss: %d dropped, %d re-sent, all received exactly\n",
+               100 * drop, st.dropped, st.resends);
+    } else {
+        /* a duplicate of the last iterate taken: ignored, counted */
+        ij_couple_stats s0, s1;
+        ij_couple_get_stats(cf, &s0);
+        double w[IJ_ICE_NFIELDS * NS], *rows[IJ_ICE_NFIELDS];
+        fill_iter(w, IJ_ICE_NFIELDS, 5, 2);
+        for (int q = 0; q < IJ_ICE_NFIELDS; q++) rows[q] = w + q * NS;
+        icejam_iterate_t m = {RUN, 5, (5 + 1) * 0.1, (char *)"dem", 2, IJ_ITER_DEM, NAN, -1,
+                              IJ_ICE_NFIELDS, NS, rows};
+        PUB_MSG(icejam_iterate_t, lcm, &sealer, IJ_CH_ITERATE, &m);
+        ij_couple_poll(cf);
+        ij_couple_get_stats(cf, &s1);
+        IJ_CHECK(s1.duplicates - s0.duplicates == 1);
+        /* the flow waits for iteration 0 of window 6, the DEM sends iteration 1 */
+        fill_iter(vd, IJ_ICE_NFIELDS, 6, 1);
+        ij_iterate d = {6, 1, IJ_ITER_DEM, 0.7, NAN, -1, IJ_ICE_NFIELDS, vd};
+        IJ_CHECK(ij_couple_send_iterate(cd, &d) == 0);
+        IJ_CHECK(ij_couple_recv_iterate(cf, 6, 0, &in) != 0 &&
+                 strstr(ij_couple_error(cf), "iteration 1 of window 6 while we wait for iteration 0 "
+                                             "of window 6") != NULL);
+        /* two different iterates of one key (7, 0): a conflict */
+        fill_iter(vd, IJ_ICE_NFIELDS, 7, 0);
+        ij_iterate d7 = {7, 0, IJ_ITER_DEM, 0.8, NAN, -1, IJ_ICE_NFIELDS, vd};
+        IJ_CHECK(ij_couple_send_iterate(cd, &d7) == 0);
+        ij_couple_poll(cf);
+        w[3] += 1.0;
+        m.step = 7;
+        m.iteration = 0;
+        PUB_MSG(icejam_iterate_t, lcm, &sealer, IJ_CH_ITERATE, &m);
+        ij_couple_poll(cf);
+        IJ_CHECK(ij_couple_recv_iterate(cf, 7, 0, &in) == IJ_COUPLE_ECONFLICT);
+    }
+    ij_couple_close(cf);
+    ij_couple_close(cd);
+    lcm_destroy(lcm);
 }
 
 int main(void)
@@ -610,6 +709,8 @@ int main(void)
     }
 
     lcm_destroy(lcm);
+    test_iterates(0.0);
+    test_iterates(0.4);
     ij_flow_sections_free(&f);
     ij_flow_sections_free(&g);
     ij_ice_sections_free(&s);
