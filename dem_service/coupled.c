@@ -305,7 +305,7 @@ static int advance_window(dem *d, int k, double dtc, int m, ij_ice_sections *ice
 static int implicit_window(const ij_scene *s, const ij_channel *ch, ij_couple *c, dem **d, int k,
                            int m, ij_flow_sections *fl, ij_ice_sections *ice, window_mean *w,
                            ij_iterate *it, double tw[5], double tph_acc[5], double tph0[5],
-                           char *why, size_t whylen)
+                           long rb[2], double *rb_wall, char *why, size_t whylen)
 {
     const int n = ch->n;
     const double dtc = s->dt_couple, tk1 = (k + 1) * dtc;
@@ -318,10 +318,13 @@ static int implicit_window(const ij_scene *s, const ij_channel *ch, ij_couple *c
     }
     int rc = 0;
     for (int j = 0; rc == 0; j++) {
+        rb[0]++;
         if (j > 0) {
-            double tph[5];
+            double tph[5], w0 = ij_wtime();
             dem_phase_times(*d, tph);
             dem *d2 = dem_checkpoint_restore(s, ch, snap);
+            rb[1]++;
+            *rb_wall += ij_wtime() - w0;
             if (!d2) {
                 snprintf(why, whylen, "dem: window %d, iteration %d: %s", k, j, ij_log_last_error());
                 rc = -1;
@@ -606,6 +609,8 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
     /* coupling.scheme implicit: each window iterated (implicit_window) */
     const int implicit = s->scheme == IJ_SCHEME_IMPLICIT && has_partner;
     ij_iterate it = {0};
+    long rb[2] = {0, 0}; /* evaluations, rollbacks */
+    double rb_wall = 0;  /* s, rebuilding the DEM for the rollbacks */
     if (implicit && !(it.values = malloc(sizeof(double) * IJ_ICE_NFIELDS * (size_t)n))) {
         rc = -1;
         snprintf(why, sizeof why, "dem: out of memory");
@@ -647,8 +652,8 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
             }
         }
         if (implicit)
-            rc = implicit_window(s, ch, c, &d, k, m, &fl, &ice, &wm, &it, tw, tph_acc, tph0, why,
-                                 sizeof why);
+            rc = implicit_window(s, ch, c, &d, k, m, &fl, &ice, &wm, &it, tw, tph_acc, tph0, rb,
+                                 &rb_wall, why, sizeof why);
         else
             rc = advance_window(d, k, dtc, m, &ice, &wm, tw, why, sizeof why);
         if (rc != 0)
@@ -711,6 +716,10 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
                 "%.2f), aggregation %.2f, send and write %.2f",
                 tw[0], st.wait_seconds, tw[1], tw[2], tph[0] - tph0[0], tph[1] - tph0[1],
                 tph[2] - tph0[2], tph[4] - tph0[4], tw[3], tw[4]);
+        if (implicit)
+            ij_info("dem: implicit: %ld evaluations of %d windows, %ld rollbacks (%.3f s rebuilding "
+                    "the DEM from its state in memory, %.2f ms each)",
+                    rb[0], nsteps - k0, rb[1], rb_wall, rb[1] ? 1e3 * rb_wall / rb[1] : 0.0);
         if (s->ice.sleep) {
             int na;
             long long ns, nw;
