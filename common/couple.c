@@ -107,6 +107,10 @@ struct ij_couple {
     unsigned char *diag_seen;       /* flow side: [nsteps], diag(k) received */
     unsigned char *floes_seen;      /* flow side: [nsteps + 1], snapshot of step k at k + 1 */
     long snap_every;                /* windows between snapshots (0: none), as the DEM's */
+    int *win_len;                   /* flow side: [nsteps + 1], the window announced in F(k)
+                                       (0: no window starts at k) */
+    int flow_window;                /* DEM side: window of the flow state handed out last */
+    double flow_window_error;       /* and its error estimate */
     double deadline;                /* wall time a wait_for ends at even with the partner
                                        heard (0: none; the diagnostics' wait) */
     recv_slot recvd[IJ_COUPLE_RING];
@@ -1048,7 +1052,10 @@ ij_couple *ij_couple_open(const ij_couple_opts *opt)
                                 : 0;
             c->diag_seen = calloc((size_t)opt->nsteps + 1, 1);
             c->floes_seen = calloc((size_t)opt->nsteps + 2, 1);
-            if (!c->diag_seen || !c->floes_seen) {
+            c->win_len = malloc(sizeof(int) * ((size_t)opt->nsteps + 1));
+            for (int k = 0; c->win_len && k <= opt->nsteps; k++)
+                c->win_len[k] = 1;
+            if (!c->diag_seen || !c->floes_seen || !c->win_len) {
                 ij_error("coupling: out of memory");
                 ij_couple_close(c);
                 return NULL;
@@ -1095,6 +1102,7 @@ void ij_couple_close(ij_couple *c)
         lcm_unsubscribe(c->lcm, c->subs[i]);
     free(c->diag_seen);
     free(c->floes_seen);
+    free(c->win_len);
     for (int i = 0; i < IJ_COUPLE_RING; i++) {
         free(c->sent_diag[i].buf);
         free(c->sent_floes[i].buf);
@@ -1341,7 +1349,8 @@ static int wait_floes(ij_couple *c, int step)
     if (!c->floes_seen || c->snap_every <= 0 || step >= c->o.nsteps)
         return 0;
     if (step < 0 ? c->o.restart_step > 0 || step < -1
-                 : step < c->o.restart_step || (step + 1) % c->snap_every != 0)
+                 : step < c->o.restart_step || c->win_len[step] < 1 ||
+                       (step + c->win_len[step]) % c->snap_every != 0)
         return 0;
     return wait_extra(c, floes_ready, step, "floe snapshot", send_floes_request);
 }
@@ -1416,7 +1425,23 @@ static int send_state(ij_couple *c, int ch, int step, double time, void *buf, in
 int ij_couple_send_flow(ij_couple *c, int step, double time, const ij_flow_sections *f,
                         const ij_flow_book *book)
 {
+    return ij_couple_send_flow_window(c, step, time, f, book, 1, NAN);
+}
+
+int ij_couple_send_flow_window(ij_couple *c, int step, double time, const ij_flow_sections *f,
+                               const ij_flow_book *book, int window, double window_error)
+{
     double t0 = ij_wtime();
+    if (step >= 0 && step < c->o.nsteps && (window < 1 || window > c->o.nsteps - step))
+        return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s: a window of %d from step %d of %d",
+                     c->service, window, step, c->o.nsteps);
+    if (step < 0 || step >= c->o.nsteps)
+        window = 0;
+    if (c->win_len && window > 0) {
+        c->win_len[step] = window;
+        for (int j = step + 1; j < step + window; j++)
+            c->win_len[j] = 0;
+    }
     if (c->my_ch != CH_FLOW)
         return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s cannot send a flow state", c->service);
     if (f->n != c->o.nsections)
@@ -1438,6 +1463,8 @@ int ij_couple_send_flow(ij_couple *c, int step, double time, const ij_flow_secti
     m.outflow_volume = book ? book->outflow_volume : NAN;
     m.momentum = book ? book->momentum : NAN;
     m.ice_impulse = book ? book->ice_impulse : NAN;
+    m.window = window;
+    m.window_error = window_error;
     void *buf;
     int len;
     if (ENCODE(icejam_flow_state_t, &m, &buf, &len) != 0)
@@ -1531,7 +1558,15 @@ int ij_couple_recv_flow(ij_couple *c, int step, ij_flow_sections *f, ij_flow_boo
     }
     if (time)
         *time = m->time;
+    c->flow_window = m->window;
+    c->flow_window_error = m->window_error;
     icejam_flow_state_t_destroy(m);
+    if (step >= 0 && step < c->o.nsteps && (c->flow_window < 1 || c->flow_window > c->o.nsteps - step))
+        return cfail(c, IJ_COUPLE_EFAIL,
+                     "coupling: %s: the flow state of step %d (t = %g s) has window = %d: a window "
+                     "from step %d must be 1 .. %d base windows (docs/protocol.md, flow_state_t)",
+                     c->service, step, step * c->o.dt_couple, c->flow_window, step,
+                     c->o.nsteps - step);
     c->st.couple_seconds += ij_wtime() - t0;
     return 0;
 }
@@ -1568,6 +1603,13 @@ int ij_couple_recv_ice(ij_couple *c, int step, ij_ice_sections *s, double *time)
 }
 
 int ij_couple_ice_checkpoint(const ij_couple *c) { return c->ice_checkpoint; }
+
+int ij_couple_flow_window(const ij_couple *c, double *window_error)
+{
+    if (window_error)
+        *window_error = c->flow_window_error;
+    return c->flow_window;
+}
 
 int ij_couple_send_diag(ij_couple *c, icejam_diag_t *d)
 {
@@ -1625,6 +1667,8 @@ int ij_couple_finish(ij_couple *c, int ok, const char *text)
     int drc = 0;
     if (ok && c->diag_seen) {
         for (int k = c->o.restart_step > 0 ? c->o.restart_step : 0; k < c->o.nsteps; k++) {
+            if (c->win_len && c->win_len[k] < 1)
+                continue; /* inside a longer window: nothing starts here */
             if ((drc = wait_diag(c, k)) < 0 || (drc = wait_floes(c, k)) < 0) {
                 text = c->err;
                 ok = 0;

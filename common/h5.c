@@ -81,6 +81,10 @@ static const struct {
     {"/floes/angular_velocity", "rad/s", NULL},
     {"/floes/contact_force", "N", NULL},
     {"/floes/contacts", "1", NULL},
+    {"/coupling/time", "s", "end of each coupling window: no window ends at t = 0, so the "
+                            "first row is the end of the first window"},
+    {"/coupling/window", "s", NULL},
+    {"/coupling/error", "1", NULL},
     {"/structure/pier_position", "m", NULL},
     {"/structure/pier_radius", "m", NULL},
     {"/structure/pier_height", "m", NULL},
@@ -400,7 +404,7 @@ static const struct {
 } scale_of[] = {
     {"/flow", "/flow/time"},     {"/gauges/*", "/flow/time"},     {"/ice", "/ice/time"},
     {"/forces", "/forces/time"}, {"/forces/ice", "/forces/time"}, {"/energy", "/energy/time"},
-    {"/dem", "/forces/time"},    {"/floes", "/floes/time"},
+    {"/dem", "/forces/time"},    {"/floes", "/floes/time"},       {"/coupling", "/coupling/time"},
 };
 
 typedef struct {
@@ -531,6 +535,15 @@ int ij_h5_append_flow(ij_h5 *h, double t, const ij_flow_sections *fl, const ij_f
         rc = ij_h5_append(h, name, &bv[k], 0, NULL);
     }
     return rc;
+}
+
+int ij_h5_append_window(ij_h5 *h, double t_end, double length, double error)
+{
+    return ij_h5_append(h, "/coupling/time", &t_end, 0, NULL) ||
+                   ij_h5_append(h, "/coupling/window", &length, 0, NULL) ||
+                   ij_h5_append(h, "/coupling/error", &error, 0, NULL)
+               ? -1
+               : 0;
 }
 
 void ij_interp_weight(const double *x, int n, double xq, int *i, double *w)

@@ -150,6 +150,12 @@ int ij_couple_handshake(ij_couple *c);
 /* Publish this side's state for `step` (time in s). */
 int ij_couple_send_flow(ij_couple *c, int step, double time, const ij_flow_sections *f,
                         const ij_flow_book *book);
+/* The same with the window that starts at `step` (window base windows of
+ * dt_couple, 1 .. nsteps - step; ignored for steps -1 and nsteps) and the
+ * error estimate of the window that ended there (NaN: none); the plain call
+ * sends window 1 (docs/protocol.md, flow_state_t). */
+int ij_couple_send_flow_window(ij_couple *c, int step, double time, const ij_flow_sections *f,
+                               const ij_flow_book *book, int window, double window_error);
 int ij_couple_send_ice(ij_couple *c, int step, double time, const ij_ice_sections *s);
 /* The same with the message's checkpoint flag (1: both services write a
  * checkpoint at the boundary after window `step`, docs/protocol.md). */
@@ -162,6 +168,10 @@ int ij_couple_recv_flow(ij_couple *c, int step, ij_flow_sections *f, ij_flow_boo
 int ij_couple_recv_ice(ij_couple *c, int step, ij_ice_sections *s, double *time);
 /* The checkpoint flag of the ice state ij_couple_recv_ice handed out last (0 before any). */
 int ij_couple_ice_checkpoint(const ij_couple *c);
+/* The window (and, if window_error is not NULL, its error estimate) of the
+ * flow state ij_couple_recv_flow handed out last. ij_couple_recv_flow
+ * refuses a state whose window is out of 1 .. nsteps - step. */
+int ij_couple_flow_window(const ij_couple *c, double *window_error);
 
 /* Step of the ice state the flow needs to advance window k (k or k-1). */
 int ij_couple_ice_step_needed(const ij_couple *c, int k);

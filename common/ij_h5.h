@@ -52,6 +52,10 @@ int ij_h5_append_ice(ij_h5 *h, double t, const ij_ice_sections *ice);
  * ij_flow_book: water, inflow and outflow volumes, momentum, ice impulse). */
 int ij_h5_append_flow(ij_h5 *h, double t, const ij_flow_sections *fl, const ij_flow_book *book);
 
+/* One row of /coupling: a coupling window ending at t_end, its length (s)
+ * and its error estimate (ij_couple_window.h; NaN: none). */
+int ij_h5_append_window(ij_h5 *h, double t_end, double length, double error);
+
 /* One row of every /gauges/NAME/{stage,discharge}: linear in chainage between
  * the sections x[0..n-1] around each gauge gx[k] (ij_interp_weight); the
  * `chainage` attributes on the first row. discharge may be NULL (not written). */

@@ -90,6 +90,11 @@ typedef struct ij_scene {
     int scheme;               /* ij_scheme */
     double resend_timeout;    /* s, ask again for a missing state after this */
     double silent_limit;      /* s, a partner silent this long ends the run */
+    /* coupling.window: windows that control their own error (ij_couple_window.h) */
+    int window_adaptive;      /* 0: every window is time.dt_couple */
+    double window_tolerance;  /* -, target of the window's error estimate */
+    double window_min, window_max; /* s, whole multiples of time.dt_couple */
+    double window_safety, window_shrink, window_grow; /* the controller's factors */
 
     ij_channel_spec channel;
     int ngauges;

@@ -104,6 +104,73 @@ static int parse_time(ij_scene *s, const ij_node *root)
     return 0;
 }
 
+/* coupling.window (docs/scene.md; the controller: common/couple_window.c).
+ * What needs the rest of the scene (both services, the barrier's release) is
+ * checked by check_window once everything is read. */
+static int parse_window(ij_scene *s, const ij_node *cp)
+{
+    ij_cfg *c = &s->cfg;
+    s->window_adaptive = 0;
+    s->window_tolerance = 0.0;
+    s->window_min = s->dt_couple;
+    s->window_max = s->dt_couple;
+    s->window_safety = 0.9;
+    s->window_shrink = 0.2;
+    s->window_grow = 2.0;
+    const ij_node *w = cp ? ij_cfg_map(c, cp, "window", 0) : NULL;
+    if (!w) return c->failed ? -1 : 0;
+    ij_cfg_bool(c, w, "adaptive", 1, &s->window_adaptive);
+    ij_cfg_double(c, w, "tolerance", s->window_adaptive, 1e-9, 1.0, &s->window_tolerance);
+    ij_cfg_double(c, w, "min", 0, 1e-6, 1e9, &s->window_min);
+    ij_cfg_double(c, w, "max", s->window_adaptive, 1e-6, 1e9, &s->window_max);
+    ij_cfg_double(c, w, "safety", 0, 0.1, 1.0, &s->window_safety);
+    ij_cfg_double(c, w, "shrink", 0, 0.01, 1.0, &s->window_shrink);
+    ij_cfg_double(c, w, "grow", 0, 1.0, 100.0, &s->window_grow);
+    if (c->failed) return -1;
+    if (!s->window_adaptive) {
+        static const char *const keys[] = {"tolerance", "min", "max", "safety", "shrink", "grow",
+                                           NULL};
+        for (int k = 0; keys[k]; k++)
+            if (ij_cfg_has(w, keys[k]))
+                return ij_cfg_fail(c, w, keys[k], "is used only with adaptive: true (the "
+                                   "windows are time.dt_couple = %g s)", s->dt_couple);
+        return 0;
+    }
+    static const char *const lens[] = {"min", "max"};
+    const double v[2] = {s->window_min, s->window_max};
+    for (int k = 0; k < 2; k++)
+        if (!is_multiple(v[k], s->dt_couple) || v[k] < s->dt_couple * (1 - 1e-9))
+            return ij_cfg_fail(c, w, lens[k], "%g s is not a whole multiple of time.dt_couple "
+                               "%g s (the adaptive windows are made of whole base windows)",
+                               v[k], s->dt_couple);
+    if (s->window_max < s->window_min * (1 - 1e-9))
+        return ij_cfg_fail(c, w, "max", "%g s is shorter than min %g s", s->window_max,
+                           s->window_min);
+    if (s->scheme != IJ_SCHEME_GAUSS_SEIDEL)
+        return ij_cfg_fail(c, w, "adaptive", "adaptive windows need coupling.scheme: "
+                           "gauss-seidel (the flow decides each window before it advances it; "
+                           "another scheme runs fixed windows of time.dt_couple)");
+    return 0;
+}
+
+/* What adaptive windows need of the rest of the scene. */
+static int check_window(ij_scene *s)
+{
+    ij_cfg *c = &s->cfg;
+    if (!s->window_adaptive) return 0;
+    const ij_node *cp = ij_cfg_map(c, c->root, "coupling", 0);
+    const ij_node *w = cp ? ij_cfg_map(c, cp, "window", 0) : NULL;
+    if (!s->has_ice || s->has_prescribed_flow)
+        return ij_cfg_fail(c, w, "adaptive", "adaptive windows control the coupling of the "
+                           "flow and the DEM: the scene needs an `ice` section and no "
+                           "prescribed_flow");
+    if (s->ice.has_barrier && s->ice.barrier_release == IJ_RELEASE_EQUILIBRIUM)
+        return ij_cfg_fail(c, w, "adaptive", "the barrier's equilibrium release "
+                           "(structure.barrier.release: equilibrium) judges a history of "
+                           "equal windows: use fixed windows, or release: clock");
+    return 0;
+}
+
 static int parse_coupling(ij_scene *s, const ij_node *root)
 {
     ij_cfg *c = &s->cfg;
@@ -112,7 +179,7 @@ static int parse_coupling(ij_scene *s, const ij_node *root)
     s->resend_timeout = 0.5;
     s->silent_limit = 20.0;
     const ij_node *cp = ij_cfg_map(c, root, "coupling", 0);
-    if (!cp) return c->failed ? -1 : 0;
+    if (!cp) return c->failed ? -1 : parse_window(s, NULL);
     ij_cfg_choice(c, cp, "scheme", 0, schemes, &s->scheme);
     ij_cfg_double(c, cp, "resend_timeout", 0, 0.001, 60.0, &s->resend_timeout);
     ij_cfg_double(c, cp, "silent_limit", 0, 0.01, 3600.0, &s->silent_limit);
@@ -120,7 +187,7 @@ static int parse_coupling(ij_scene *s, const ij_node *root)
     if (s->silent_limit <= s->resend_timeout)
         return ij_cfg_fail(c, cp, "silent_limit", "must exceed resend_timeout (%g s)",
                            s->resend_timeout);
-    return 0;
+    return parse_window(s, cp);
 }
 
 static int parse_channel(ij_scene *s, const ij_node *root)
@@ -303,6 +370,7 @@ static int load_common(ij_scene *s)
     if (ij_scene_flow_parse(s, root) != 0 || c->failed) return -1;
     if (ij_scene_ice_parse(s, root) != 0 || c->failed) return -1;
     if (ij_cfg_check_unused(c, root) != 0) return -1;
+    if (check_window(s) != 0) return -1;
     if (s->checkpoint_at_release && !s->ice.has_barrier)
         return ij_cfg_fail(c, ij_cfg_map(c, root, "checkpoint", 0), "at_release",
                            "the scene has no structure.barrier to release");

@@ -4,12 +4,14 @@
  *   handshake
  *   build the DEM; F(-1) <- flow (open water); place the pack floating on it;
  *   publish I(-1): the initial ice, drag 0
- *   for k = 0 .. nsteps-1:
+ *   k = 0; while k < nsteps:
  *       F(k) <- flow (the water at t_k)   | prescribed_flow: from the scene
- *       dem_set_flow(F(k)); dem_advance to t_k+1 in m pieces (sub-cycles
+ *       its window W = F(k).window base windows (1 with fixed windows; checked
+ *       against the scene, ij_window_check)
+ *       dem_set_flow(F(k)); dem_advance to t_k+W in m pieces (sub-cycles
  *       with ice.dt), averaging the m samples of the sections
  *       publish I(k) (eqs 7-10, window means), diagnostics of window k,
- *       and every snapshot_interval a floe snapshot
+ *       and every snapshot_interval a floe snapshot; k += W
  *   end message
  *
  * The DEM's loop is the same in both schemes: it always advances window k with
@@ -26,6 +28,7 @@
 #include "dem_service.h"
 #include "ij_channel.h"
 #include "ij_couple.h"
+#include "ij_couple_window.h"
 #include "ij_log.h"
 
 /* Water from the scene's prescribed_flow table, linear in chainage (constant
@@ -82,7 +85,7 @@ typedef struct {
     int cap;
 } dem_out;
 
-static void fill_diag(dem *d, const dem_diag *g, int step, double t, double dtc, dem_out *o)
+static void fill_diag(dem *d, const dem_diag *g, int step, double t, double window, dem_out *o)
 {
     icejam_diag_t *m = &o->m;
     m->step = step;
@@ -121,7 +124,7 @@ static void fill_diag(dem *d, const dem_diag *g, int step, double t, double dtc,
     m->left = g->left;
     m->ncontacts = dem_ncontacts(d);
     m->max_overlap = g->max_overlap;
-    m->substeps = (int)floor(dtc / dem_dt(d) + 0.5);
+    m->substeps = (int)floor(window / dem_dt(d) + 0.5);
     double toff = dem_barrier_removed_at(d);
     m->barrier_removed_at = isnan(toff) ? -1.0 : toff;
 }
@@ -421,6 +424,12 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
     }
     window_mean wm;
     memset(&wm, 0, sizeof wm);
+    ij_window win; /* the scene's window rules: the flow decides, the DEM checks */
+    if (ij_window_init(&win, s) != 0 && rc == 0) {
+        rc = -1;
+        snprintf(why, sizeof why, "dem: out of memory");
+    }
+    int nwindows = 0;
     const int m = samples_per_window(s);
     wm.g.npier = s->ice.npiers;
     wm.g.pier_force = calloc(3 * (size_t)s->ice.npiers + 3, sizeof(double));
@@ -506,17 +515,27 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
     double tw[5] = {0, 0, 0, 0, 0}, tph0[5] = {0, 0, 0, 0, 0};
     if (d)
         dem_phase_times(d, tph0);
-    for (int k = k0; k < nsteps && rc == 0; k++) {
-        const double tk1 = (k + 1) * dtc;
+    for (int k = k0, W = 1; k < nsteps && rc == 0; k += W) {
         const int barrier_before = d ? dem_barrier_on(d) : 0;
         double w0 = ij_wtime(), w1;
         if (has_partner) {
             if ((rc = ij_couple_recv_flow(c, k, &fl, NULL, NULL)) != 0 ||
                 (rc = flow_finite(&fl, ch, k, k * dtc, why, sizeof why)) != 0)
                 break;
+            W = ij_couple_flow_window(c, NULL);
+            char wwhy[600];
+            if (ij_window_check(&win, k, W, wwhy, sizeof wwhy) != 0) {
+                rc = -1;
+                snprintf(why, sizeof why, "dem: the flow state of step %d asks for %s "
+                         "(docs/protocol.md, flow_state_t.window)", k, wwhy);
+                ij_error("%s", why);
+                break;
+            }
         } else {
             prescribed_flow(s, ch, &fl);
         }
+        const double tk1 = (k + W) * dtc, wlen = W * dtc;
+        nwindows++;
         w1 = ij_wtime();
         tw[0] += w1 - w0;
         if (dem_set_flow(d, &fl) != 0) {
@@ -543,7 +562,7 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
             }
         }
         for (int j = 0; j < m && rc == 0; j++) {
-            double tj = j + 1 == m ? tk1 : k * dtc + (j + 1) * (dtc / m);
+            double tj = j + 1 == m ? tk1 : k * dtc + (j + 1) * (wlen / m);
             w0 = ij_wtime();
             if (dem_advance(d, tj) != 0) {
                 rc = -1;
@@ -566,10 +585,10 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
         w0 = ij_wtime();
         window_scale(&wm, &ice, m);
         wm.g.t0 = k * dtc;
-        /* a checkpoint at t_k+1: every ck_every windows, or after the window
-         * the barrier went in (checkpoint.at_release); I(k) tells the flow */
+        /* a checkpoint at t_k+W: every ck_every base windows, or after the
+         * window the barrier went in (checkpoint.at_release); I(k) tells the flow */
         const int released = barrier_before && !dem_barrier_on(d);
-        const int ck = k + 1 < nsteps && ((ck_every > 0 && (k + 1) % ck_every == 0) ||
+        const int ck = k + W < nsteps && ((ck_every > 0 && (k + W) % ck_every == 0) ||
                                           (s->checkpoint_at_release && released));
         if ((rc = ij_couple_send_ice_ckpt(c, k, tk1, &ice, ck)) != 0)
             break;
@@ -580,15 +599,15 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
             release_reason = DEM_RELEASE_CLOCK; /* remove_at, inside dem_advance */
             dem_set_barrier_reason(d, release_reason);
         }
-        fill_diag(d, g, k, tk1, dtc, &o);
+        fill_diag(d, g, k, tk1, wlen, &o);
         o.m.barrier_release = (int8_t)release_reason;
         if ((rc = ij_couple_send_diag(c, &o.m)) != 0)
             break;
-        if (snap_every > 0 && (k + 1) % snap_every == 0)
+        if (snap_every > 0 && (k + W) % snap_every == 0)
             send_snapshot(c, d, k, tk1, &o);
-        if (ck && write_checkpoint(s, ckpt_dir, k + 1, d, &ice) != 0) {
+        if (ck && write_checkpoint(s, ckpt_dir, k + W, d, &ice) != 0) {
             rc = -1;
-            snprintf(why, sizeof why, "dem: the checkpoint of window %d could not be written: %s", k + 1,
+            snprintf(why, sizeof why, "dem: the checkpoint of window %d could not be written: %s", k + W,
                      ij_log_last_error());
             break;
         }
@@ -603,14 +622,15 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
         ij_error("%s", why);
     }
     dem_release_free(&rel);
+    ij_window_free(&win);
     const char *text = why[0] ? why : ij_couple_error(c);
     int frc = ij_couple_finish(c, rc == 0, rc == 0 ? NULL : (text[0] ? text : "dem failed"));
     if (rc == 0 && frc == 0) {
         ij_couple_stats st;
         ij_couple_get_stats(c, &st);
-        ij_info("dem: %d windows done in %.2f s (waiting for the flow %.2f s, endpoint %.3f s, "
-                "%d resends)",
-                nsteps, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
+        ij_info("dem: %d windows (%d base windows of %g s) done in %.2f s (waiting for the flow "
+                "%.2f s, endpoint %.3f s, %d resends)",
+                nwindows, nsteps - k0, dtc, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
         double tph[5];
         dem_phase_times(d, tph);
         /* (the steps' split is dem_step's: with the fused pipeline, "pairs"

@@ -6,11 +6,13 @@
  *   init(no ice); publish F(-1)          (the DEM floats its pack on it)
  *   I(-1) <- DEM (initial ice)           | no partner: ice from flow.ice
  *   init(ice I(-1)); publish F(0)
- *   for k = 0 .. nsteps-1:
+ *   k = 0; while k < nsteps (F(k) announced the window W = F(k).window):
  *       I <- DEM, step k (gauss-seidel) or k-1 (jacobi)
- *       set_ice(I); advance [t_k, t_k+1] in flow.dt sub-steps
- *       publish F(k+1) (+ water volume, boundary volumes, momentum, and the
- *       impulse -sum_i drag_i dt_couple the water gave the ice)
+ *       set_ice(I); advance [t_k, t_k+W] in flow.dt sub-steps
+ *       the window's error estimate and the next window (ij_couple_window.h;
+ *       W = 1 with fixed windows)
+ *       publish F(k+W) (+ water volume, boundary volumes, momentum, and the
+ *       impulse -sum_i drag_i W dt_couple the water gave the ice); k += W
  *   end message
  *
  * Without an `ice` section the same loop runs with no partner (ice from the
@@ -36,6 +38,7 @@
 #include "icejam_ice_state_t.h"
 #include "ij_channel.h"
 #include "ij_couple.h"
+#include "ij_couple_window.h"
 #include "flow_output.h"
 #include "ij_h5.h"
 #include "ij_log.h"
@@ -45,13 +48,16 @@ enum { ICE_PARTNER, ICE_PRESCRIBED, ICE_REPLAY };
 
 typedef struct flow_run flow_run;
 static int run_windows(flow_run *r);
+static int replay_window(flow_run *r, int k);
 
-/* Ice states read from a log: [nsteps+1][6][n], index step+1. */
+/* Ice states read from a log: [nsteps+1][6][n], index step+1, and the step
+ * each one's window ends at (from its time). */
 typedef struct {
     int nsteps, n, scheme;
     double dt;
     double *data;
     unsigned char *have;
+    int *end;
 } replay_ice;
 
 struct flow_run {
@@ -76,6 +82,11 @@ struct flow_run {
     int k0;                    /* the first window of this run */
     int have;                  /* step of the ice held in ice (-2: none) */
     ij_ice_sections ice_prev;  /* jacobi: the ice before the last one taken (checkpoints) */
+    ij_window win;             /* the coupling windows (ij_couple_window.h) */
+    ij_flow_sections fl_start; /* the water at the start of the window under way */
+    ij_ice_sections ice_held;  /* the ice held for the window before it */
+    int nwindows;
+    int nover;                 /* windows whose estimate exceeded twice the tolerance */
     char err[2600];
     double wall_step; /* s, wall time in the model's steps */
 };
@@ -106,14 +117,17 @@ static int write_rows(flow_run *r, double t)
     return flow_writer_row(&r->out, t, r->ops, r->m, &r->fl, &r->ice, &r->book);
 }
 
-static int publish(flow_run *r, int step, double t)
+/* F(step): the ice of the window before t_step acted over that window,
+ * `done` base windows (none before F(1)); it announces the window under way
+ * in r->win (from step) and the estimate that chose it. */
+static int publish(flow_run *r, int step, double t, int done)
 {
-    /* the ice of the window before t_step acted over dt_couple (none before F(1)) */
-    if (flow_book(r->ops, r->m, &r->ice, step <= 0 ? 0.0 : r->s->dt_couple, &r->book))
+    if (flow_book(r->ops, r->m, &r->ice, step <= 0 ? 0.0 : done * r->s->dt_couple, &r->book))
         return -1;
     if (!r->c)
         return 0;
-    return ij_couple_send_flow(r->c, step, t, &r->fl, &r->book);
+    return ij_couple_send_flow_window(r->c, step, t, &r->fl, &r->book,
+                                      step >= 0 && step < r->nsteps ? r->win.m : 0, r->win.err);
 }
 
 /* The flow's checkpoint at the boundary t_k, after F(k) was published, before
@@ -129,7 +143,10 @@ static int write_checkpoint(flow_run *r, int k, const ij_ice_sections *ice, int 
     if (!c) return -1;
     double *f[IJ_ICE_NFIELDS];
     ij_ice_sections_fields(ice, f);
-    int rc = r->ops->save(r->m, c) || ij_ckpt_put_i64(c, "coupled.ice_step", have);
+    double wst[IJ_WINDOW_NSTATE];
+    ij_window_state(&r->win, wst);
+    int rc = r->ops->save(r->m, c) || ij_ckpt_put_i64(c, "coupled.ice_step", have) ||
+             ij_ckpt_put(c, "coupled/window_state", IJ_CKPT_F64, wst, IJ_WINDOW_NSTATE, 1);
     for (int k2 = 0; k2 < IJ_ICE_NFIELDS && !rc; k2++) {
         char nm[80];
         snprintf(nm, sizeof nm, "coupled/ice_%s", ij_ice_field_names[k2]);
@@ -155,15 +172,25 @@ static int read_checkpoint(flow_run *r)
     int64_t have = 0;
     double *f[IJ_ICE_NFIELDS];
     ij_ice_sections_fields(&r->ice, f);
-    int rc = r->ops->load(r->m, c) || ij_ckpt_get_i64(c, "coupled.ice_step", &have);
+    double wst[IJ_WINDOW_NSTATE];
+    int rc = r->ops->load(r->m, c) || ij_ckpt_get_i64(c, "coupled.ice_step", &have) ||
+             ij_ckpt_get(c, "coupled/window_state", IJ_CKPT_F64, wst, IJ_WINDOW_NSTATE, 1);
+    if (!rc && (ij_window_set_state(&r->win, wst) != 0 || r->win.k != r->k0)) {
+        ij_error("checkpoint: %s: coupled/window_state is not a window from step %d",
+                 ij_ckpt_path(c), r->k0);
+        rc = 1;
+    }
     for (int k = 0; k < IJ_ICE_NFIELDS && !rc; k++) {
         char nm[80];
         snprintf(nm, sizeof nm, "coupled/ice_%s", ij_ice_field_names[k]);
         rc = ij_ckpt_get(c, nm, IJ_CKPT_F64, f[k], (size_t)r->ch.n, 1);
     }
-    if (!rc && r->ice_mode == ICE_PARTNER && (have < r->k0 - 2 || have > r->k0 - 1)) {
+    /* the ice held: of the window before (gauss-seidel; it started
+       m_prev base windows earlier), or of the one before that (jacobi) */
+    const int mp = r->win.m_prev > 0 ? r->win.m_prev : 1;
+    if (!rc && r->ice_mode == ICE_PARTNER && (have < r->k0 - mp - 1 || have > r->k0 - mp)) {
         ij_error("checkpoint: %s: its ice is of window %lld, not of %d or %d", ij_ckpt_path(c),
-                 (long long)have, r->k0 - 2, r->k0 - 1);
+                 (long long)have, r->k0 - mp - 1, r->k0 - mp);
         rc = 1;
     }
     if (!rc && r->k0 >= r->nsteps) {
@@ -190,7 +217,8 @@ static int run_loop(flow_run *r)
     const double dtc = s->dt_couple;
     const double t0 = 0.0;
     if (r->restart) { /* the state at t_k0 and the ice it used: publish F(k0) again */
-        if (r->ops->state(r->m, &r->fl) || publish(r, r->k0, r->k0 * dtc)) return -1;
+        if (r->ops->state(r->m, &r->fl) || publish(r, r->k0, r->k0 * dtc, r->win.m_prev))
+            return -1;
         return run_windows(r);
     }
     /* Initial state. The DEM places its floes on the water, and the water's
@@ -209,7 +237,7 @@ static int run_loop(flow_run *r)
         for (int i = 0; i < r->ch.n; i++)
             r->ice.drag[i] = 0.0;
         if (r->ice_mode == ICE_PARTNER) {
-            if (publish(r, -1, t0) != 0 || ij_couple_recv_ice(r->c, -1, &r->ice, NULL) != 0)
+            if (publish(r, -1, t0, 0) != 0 || ij_couple_recv_ice(r->c, -1, &r->ice, NULL) != 0)
                 return -1;
         } else if (replay_get(r, -1, &r->ice) != 0) {
             return -1;
@@ -228,19 +256,58 @@ static int run_loop(flow_run *r)
         return -1;
     if (r->ice_mode == ICE_PRESCRIBED)
         flow_prescribed_ice(s, &r->ch, r->fl.stage, t0, &r->ice);
-    if (publish(r, 0, t0) || write_rows(r, t0))
+    ij_window_scales(&r->win, &r->ch, &r->fl);
+    ij_window_first(&r->win, 0);
+    if (r->ice_mode == ICE_REPLAY && replay_window(r, 0) < 1)
+        return -1;
+    if (publish(r, 0, t0, 0) || write_rows(r, t0))
         return -1;
     r->have = -1;
     return run_windows(r);
 }
 
-/* Windows k0 .. nsteps-1. */
+/* Replay: the window of step k is the one the recorded run took (its ice
+ * state's end), so every ice state the loop asks for is in the log. */
+static int replay_window(flow_run *r, int k)
+{
+    const replay_ice *rp = r->rp;
+    int m = k >= 0 && k < rp->nsteps && rp->have[k + 1] ? rp->end[k + 1] - k : 0;
+    if (m < 1) {
+        ij_error("replay: the log holds no ice state for the window from step %d (t = %g s): the "
+                 "recorded run is incomplete (see icejam-export's report)",
+                 k, k * rp->dt);
+        return -1;
+    }
+    r->win.m = m;
+    return m;
+}
+
+static void copy_sections(double *const *dst, double *const *src, int nf, int n)
+{
+    for (int f = 0; f < nf; f++)
+        memcpy(dst[f], src[f], sizeof(double) * (size_t)n);
+}
+
+/* Keep the water at the start of the window and the ice held for the window
+ * before: the estimate compares them with what the window ends with. */
+static void keep_start(flow_run *r)
+{
+    double *a[IJ_ICE_NFIELDS], *b[IJ_ICE_NFIELDS];
+    ij_ice_sections_fields(&r->ice, a);
+    ij_ice_sections_fields(&r->ice_held, b);
+    copy_sections(b, a, IJ_ICE_NFIELDS, r->ch.n);
+    double *fa[3] = {r->fl.stage, r->fl.discharge, r->fl.velocity};
+    double *fb[3] = {r->fl_start.stage, r->fl_start.discharge, r->fl_start.velocity};
+    copy_sections(fb, fa, 3, r->ch.n);
+}
+
+/* Windows from k0 to the end; the window from k is r->win.m base windows. */
 static int run_windows(flow_run *r)
 {
     const ij_scene *s = r->s;
     const double dtc = s->dt_couple;
     const double t0 = 0.0;
-    /* flow sub-steps per window: flow.dt divides dt_couple (scene_flow.c checks) */
+    /* flow sub-steps per base window: flow.dt divides dt_couple (scene_flow.c checks) */
     double fdt = s->flow.dt > 0 ? s->flow.dt : dtc;
     int sub = (int)floor(dtc / fdt + 0.5);
     if (sub < 1)
@@ -248,21 +315,24 @@ static int run_windows(flow_run *r)
     const double h = dtc / sub;
     int have = r->have, flag_prev = 0;
     double w0 = ij_wtime(), next_report = w0 + 10;
-    for (int k = r->k0; k < r->nsteps; k++) {
-        const double tk = t0 + k * dtc, tk1 = t0 + (k + 1) * dtc;
+    for (int k = r->k0, W = 1; k < r->nsteps; k += W) {
+        W = r->win.m;
+        const double tk = t0 + k * dtc, tk1 = t0 + (k + W) * dtc;
         int need = r->scheme == IJ_SCHEME_JACOBI ? k - 1 : k;
-        /* the checkpoint of t_k: every ckpt_every windows, or when the DEM
-         * flagged it in I(k-1): known at the top of window k in
-         * gauss-seidel (I(k-1) came for window k-1), taken now in jacobi
-         * (which keeps the ice before it: the checkpoint holds the ice F(k)
-         * was published with) */
+        keep_start(r);
+        /* the checkpoint of t_k: every ckpt_every base windows, or when the
+         * DEM flagged it in the ice before: known at the top of window k in
+         * gauss-seidel (that ice came for the window before), taken now in
+         * jacobi (which keeps the ice before it: the checkpoint holds the ice
+         * F(k) was published with) */
         const int due = k > r->k0 && r->ckpt_every > 0 && k % r->ckpt_every == 0;
+        double tice = tk1;
         if (r->ice_mode == ICE_PARTNER && need > have && r->scheme == IJ_SCHEME_JACOBI) {
             const int have_prev = have;
             double *a[IJ_ICE_NFIELDS], *b[IJ_ICE_NFIELDS];
             ij_ice_sections_fields(&r->ice, a);
             ij_ice_sections_fields(&r->ice_prev, b);
-            for (int f = 0; f < IJ_ICE_NFIELDS; f++) memcpy(b[f], a[f], sizeof(double) * r->ch.n);
+            copy_sections(b, a, IJ_ICE_NFIELDS, r->ch.n);
             if (ij_couple_recv_ice(r->c, need, &r->ice, NULL) != 0)
                 return -1;
             have = need;
@@ -272,7 +342,7 @@ static int run_windows(flow_run *r)
         } else if (r->ice_mode == ICE_PARTNER && need > have) {
             if (k > r->k0 && (due || flag_prev) && write_checkpoint(r, k, &r->ice, have) != 0)
                 return -1;
-            if (ij_couple_recv_ice(r->c, need, &r->ice, NULL) != 0)
+            if (ij_couple_recv_ice(r->c, need, &r->ice, &tice) != 0)
                 return -1;
             have = need;
             flag_prev = ij_couple_ice_checkpoint(r->c);
@@ -287,16 +357,26 @@ static int run_windows(flow_run *r)
                 flow_prescribed_ice(s, &r->ch, r->fl.stage, tk1, &r->ice);
             }
         }
+        /* the DEM's ice of this window ends where the window announced does */
+        if (fabs(tice - tk1) > 1e-9 * (1.0 + tk1)) {
+            snprintf(r->err, sizeof r->err,
+                     "flow: the DEM's ice state of step %d ends at t = %.9g s, the window F(%d) "
+                     "announced (%d base windows) at %.9g s: the partner does not follow "
+                     "flow_state_t.window (docs/protocol.md)",
+                     k, tice, k, W, tk1);
+            ij_error("%s", r->err);
+            return -1;
+        }
         const double ws = ij_wtime();
-        for (int j = 0; j < sub; j++) {
+        for (int j = 0; j < sub * W; j++) {
             double t = tk + j * h;
             if (r->ops->set_ice(r->m, &r->ice))
                 return -1;
             int rc = r->ops->step(r->m, t, h);
             if (rc != 0) {
                 snprintf(r->err, sizeof r->err,
-                         "flow: %s step failed at t = %g s (window %d): %s", r->ops->name, t, k,
-                         r->ops->message ? r->ops->message(r->m) : "see above");
+                         "flow: %s step failed at t = %g s (window from step %d): %s", r->ops->name,
+                         t, k, r->ops->message ? r->ops->message(r->m) : "see above");
                 ij_error("%s", r->err);
                 return -1;
             }
@@ -304,11 +384,23 @@ static int run_windows(flow_run *r)
         r->wall_step += ij_wtime() - ws;
         if (r->ops->state(r->m, &r->fl))
             return -1;
-        if (publish(r, k + 1, tk1))
+        /* the estimate of this window, and the next one (ij_couple_window.h) */
+        const double e = ij_window_error(&r->win, &r->fl_start, &r->fl, &r->ice_held, &r->ice,
+                                         NULL, NULL);
+        r->nwindows++;
+        r->nover += r->win.adaptive && e > 2.0 * r->win.tol;
+        if (k + W < r->nsteps) {
+            ij_window_next(&r->win, e);
+            if (r->ice_mode == ICE_REPLAY && replay_window(r, k + W) < 1)
+                return -1;
+        } else {
+            r->win.err = e;
+        }
+        if (publish(r, k + W, tk1, W))
             return -1;
         if (r->c)
-            ij_couple_progress(r->c, k, tk1);
-        if ((k + 1) % r->every == 0 || k + 1 == r->nsteps) {
+            ij_couple_progress(r->c, k + W - 1, tk1);
+        if ((k + W) % r->every == 0 || k + W == r->nsteps) {
             if (r->ice_mode == ICE_PRESCRIBED)
                 flow_prescribed_ice(s, &r->ch, r->fl.stage, tk1, &r->ice);
             if (write_rows(r, tk1))
@@ -339,7 +431,8 @@ static int setup(flow_run *r, const ij_scene *s, const char *model_name, const c
     ij_provenance_log(&pv);
     const int n = r->ch.n;
     if (ij_ice_sections_alloc(&r->ice, n) || ij_ice_sections_alloc(&r->ice_prev, n) ||
-        ij_flow_sections_alloc(&r->fl, n))
+        ij_ice_sections_alloc(&r->ice_held, n) || ij_flow_sections_alloc(&r->fl, n) ||
+        ij_flow_sections_alloc(&r->fl_start, n) || ij_window_init(&r->win, s) != 0)
         return -1;
     r->nsteps = (int)floor(s->duration / s->dt_couple + 0.5);
     r->scheme = s->scheme;
@@ -363,7 +456,10 @@ static int teardown(flow_run *r, int code)
         r->ops->destroy(r->m);
     ij_ice_sections_free(&r->ice);
     ij_ice_sections_free(&r->ice_prev);
+    ij_ice_sections_free(&r->ice_held);
     ij_flow_sections_free(&r->fl);
+    ij_flow_sections_free(&r->fl_start);
+    ij_window_free(&r->win);
     if (r->have_ch)
         ij_channel_free(&r->ch);
     return code;
@@ -427,9 +523,14 @@ int flow_run_coupled(const ij_scene *s, const char *model_name, const char *out_
     if (rc == 0 && frc == 0) {
         ij_couple_stats st;
         ij_couple_get_stats(r.c, &st);
-        ij_info("flow: %d windows done in %.2f s (waiting for the DEM %.2f s, endpoint %.3f s, "
-                "%d resends)",
-                r.nsteps, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
+        ij_info("flow: %d windows (%d base windows of %g s%s) done in %.2f s (waiting for the "
+                "DEM %.2f s, endpoint %.3f s, %d resends)",
+                r.nwindows, r.nsteps - r.k0, s->dt_couple, r.win.adaptive ? ", adaptive" : "",
+                st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
+        if (r.win.adaptive && r.nover > 0)
+            ij_info("flow: %d windows had an error estimate over twice coupling.window.tolerance "
+                    "(%g); each was kept and the next started from coupling.window.min",
+                    r.nover, r.win.tol);
         ij_info("flow: wall in the model's steps %.2f s (%s)", r.wall_step, r.ops->name);
     }
     ij_couple_close(r.c);
@@ -515,7 +616,8 @@ static int read_replay(const char *path, const ij_scene *s, int n, replay_ice *r
                 }
                 rp->data = malloc(sizeof(double) * (size_t)(rp->nsteps + 1) * IJ_ICE_NFIELDS * n);
                 rp->have = calloc((size_t)rp->nsteps + 1, 1);
-                if (!rp->data || !rp->have) {
+                rp->end = calloc((size_t)rp->nsteps + 1, sizeof(int));
+                if (!rp->data || !rp->have || !rp->end) {
                     lcm_eventlog_destroy(log);
                     return -1;
                 }
@@ -531,6 +633,7 @@ static int read_replay(const char *path, const ij_scene *s, int n, replay_ice *r
                     for (int f = 0; f < IJ_ICE_NFIELDS; f++)
                         memcpy(base + (size_t)f * n, src[f], sizeof(double) * n);
                     rp->have[m.step + 1] = 1;
+                    rp->end[m.step + 1] = (int)lround(m.time / rp->dt);
                 }
                 icejam_ice_state_t_decode_cleanup(&m);
             }
@@ -620,5 +723,6 @@ int flow_run_replay(const ij_scene *s, const char *model_name, const char *log_p
     }
     free(rp.data);
     free(rp.have);
+    free(rp.end);
     return teardown(&r, code);
 }

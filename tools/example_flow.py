@@ -413,6 +413,7 @@ class Partner:
         f.inflow_volume = f.outflow_volume = s.Q * t
         f.momentum = 1000.0 * s.Q * s.x[-1]                      # rho Q L, kg m/s
         f.ice_impulse = -sum(ice_used.drag) * s.dt if (step > 0 and ice_used) else 0.0
+        f.window, f.window_error = 1, float("nan")               # fixed windows of dt_couple
         data = f.encode()
         self.sent[step] = data
         self.sent.pop(step - 8, None)                             # keep the last 8

@@ -69,6 +69,11 @@ typedef struct {
     unsigned char *seen_flow;     /* [nsteps+2], step k+1 (k = -1..nsteps) */
     unsigned char *seen_ice;      /* [nsteps+1], step k+1 (k = -1..nsteps-1) */
     unsigned char *seen_diag;     /* [nsteps], step k */
+    /* the windows (docs/protocol.md, flow_state_t.window): F(k).window and
+       F(k).window_error by step (index k), and which steps a state is due at */
+    int *win_len;
+    double *win_err;
+    unsigned char *due_flow, *due_ice, *due_diag; /* indexed as seen_* */
     int max_nf, max_npier, nsnap, npier_diag;
     int nsnap_seen;               /* distinct floe snapshots in the log */
     char flow_model[64];          /* the flow model the flow service's hello names */
@@ -233,6 +238,35 @@ static int row_of(const run_info *r, int tstep)
     return tstep / r->stride;
 }
 
+/* The step a window from `step` ends at, from its state's end time t (the
+ * windows are whole numbers of dt_couple; step + 1 for a time that is not). */
+static int end_step(const run_info *r, int step, double t)
+{
+    const double e = t / r->dt;
+    const long k = lround(e);
+    return step >= 0 && k > step && k <= r->nsteps && fabs(e - (double)k) < 1e-6 ? (int)k
+                                                                                 : step + 1;
+}
+
+/* Which steps a state is due at: the windows from the restart step (0 from
+ * the start) follow each other by F(k).window; a missing F(k) leaves its
+ * window unknown, taken as 1 (its states are then reported missing). */
+static void due_steps(run_info *r)
+{
+    const int k0 = r->hello->restart_step > 0 ? r->hello->restart_step : 0;
+    if (k0 == 0) {
+        r->due_flow[0] = r->due_flow[1] = 1; /* F(-1), F(0) */
+        r->due_ice[0] = 1;                   /* I(-1) */
+    } else {
+        r->due_flow[k0 + 1] = 1;
+        r->due_ice[k0] = 1; /* I(k0-1), published again at the restart */
+    }
+    for (int k = k0; k < r->nsteps; k += r->win_len[k] > 0 ? r->win_len[k] : 1) {
+        r->due_ice[k + 1] = r->due_diag[k] = 1;
+        r->due_flow[k + 1 + (r->win_len[k] > 0 ? r->win_len[k] : 1)] = 1;
+    }
+}
+
 static long file_size(const char *path)
 {
     struct stat st;
@@ -324,10 +358,17 @@ static int setup(run_info *r, double output_interval)
     r->seen_flow = calloc((size_t)r->nsteps + 2, 1);
     r->seen_ice = calloc((size_t)r->nsteps + 2, 1);
     r->seen_diag = calloc((size_t)r->nsteps + 2, 1);
+    r->win_len = calloc((size_t)r->nsteps + 2, sizeof(int));
+    r->win_err = calloc((size_t)r->nsteps + 2, sizeof(double));
+    r->due_flow = calloc((size_t)r->nsteps + 2, 1);
+    r->due_ice = calloc((size_t)r->nsteps + 2, 1);
+    r->due_diag = calloc((size_t)r->nsteps + 2, 1);
     r->hash_flow = calloc((size_t)r->nsteps + 2, sizeof(uint64_t));
     r->hash_ice = calloc((size_t)r->nsteps + 2, sizeof(uint64_t));
     r->from_flow = calloc((size_t)r->nsteps + 2, sizeof(uint64_t));
     r->from_ice = calloc((size_t)r->nsteps + 2, sizeof(uint64_t));
+    if (!r->win_len || !r->win_err || !r->due_flow || !r->due_ice || !r->due_diag)
+        return 0;
     return r->seen_flow && r->seen_ice && r->seen_diag && r->hash_flow && r->hash_ice &&
                    r->from_flow && r->from_ice
                ? 0
@@ -431,13 +472,23 @@ static int report(const run_info *r, char *out, size_t outsize)
         chk[1].seen = r->seen_ice + k0, chk[1].n = r->nsteps - k0 + 1, chk[1].offset = k0 - 1;
         chk[2].seen = r->seen_diag + k0, chk[2].n = r->nsteps - k0, chk[2].offset = k0;
     }
-    for (int c = 0; c < 3; c++) {
+    /* a step no window starts or ends at has no state: counted as neither
+       due nor missing */
+    const unsigned char *due[3] = {r->due_flow + (chk[0].seen - r->seen_flow),
+                                   r->due_ice + (chk[1].seen - r->seen_ice),
+                                   r->due_diag + (chk[2].seen - r->seen_diag)};
+    unsigned char *eff = malloc((size_t)r->nsteps + 2);
+    for (int c = 0; c < 3 && eff; c++) {
         if (!r->present[chk[c].sv])
             continue;
         char miss[256];
-        int nmiss;
-        missing_ranges(chk[c].seen, chk[c].n, chk[c].offset, miss, sizeof miss, &nmiss);
-        ADD("\n  %s: %d of %d steps", chk[c].what, chk[c].n - nmiss, chk[c].n);
+        int nmiss, ndue = 0;
+        for (int i = 0; i < chk[c].n; i++) {
+            eff[i] = chk[c].seen[i] || !due[c][i];
+            ndue += due[c][i] != 0;
+        }
+        missing_ranges(eff, chk[c].n, chk[c].offset, miss, sizeof miss, &nmiss);
+        ADD("\n  %s: %d of %d steps", chk[c].what, ndue - nmiss, ndue);
         if (nmiss) {
             complete = 0;
             ADD(", MISSING steps %s", miss);
@@ -452,6 +503,7 @@ static int report(const run_info *r, char *out, size_t outsize)
             }
         }
     }
+    free(eff);
     if (r->present[SV_DEM] && r->end[SV_DEM]) {
         int pub = count_of(r->end[SV_DEM], IJ_CH_FLOES);
         ADD("\n  floe snapshots: %d", r->nsnap_seen);
@@ -593,6 +645,11 @@ static void on_flow(run_info *r, tables *t, const lcm_eventlog_event_t *ev,
     else if (m.n == n && m.step >= -1 && m.step <= r->nsteps) {
         r->present[SV_FLOW] = 1;
         r->seen_flow[m.step + 1] = 1;
+        if (m.step >= 0 && m.step < r->nsteps && !r->win_len[m.step] && m.window >= 1 &&
+            m.window <= r->nsteps - m.step)
+            r->win_len[m.step] = m.window;
+        if (m.step >= 0)
+            r->win_err[m.step] = m.window_error;
         same_state(r, IJ_CH_FLOW, m.step, r->hash_flow + m.step + 1, r->from_flow + m.step + 1,
                    ev, from);
         int row = row_of(r, m.step);
@@ -628,7 +685,7 @@ static void on_ice(run_info *r, tables *t, const lcm_eventlog_event_t *ev,
         r->seen_ice[m.step + 1] = 1;
         same_state(r, IJ_CH_ICE, m.step, r->hash_ice + m.step + 1, r->from_ice + m.step + 1, ev,
                    from);
-        int row = row_of(r, m.step + 1);
+        int row = row_of(r, end_step(r, m.step, m.time));
         if (row >= 0 && !t->ic.have[row]) {
             t->ic.have[row] = 1;
             t->ic.time[row] = m.time;
@@ -678,7 +735,7 @@ static void on_diag(run_info *r, tables *t, const lcm_eventlog_event_t *ev)
             t->barrier_off = m.barrier_removed_at;
             t->barrier_why = m.barrier_release;
         }
-        int row = row_of(r, m.step + 1);
+        int row = row_of(r, end_step(r, m.step, m.time));
         if (t->npier < 0) {
             t->npier = m.npier;
             size_t np1 = (size_t)r->nrows * (size_t)(m.npier ? m.npier : 1);
@@ -941,6 +998,20 @@ static int write_diag(ij_h5 *h, const run_info *r, tables *t, const ij_scene *sc
     return rc ? -1 : 0;
 }
 
+/* /coupling: one row per window the flow announced (F(k).window), with the
+ * estimate F(k + W) carried for it. */
+static int write_windows(ij_h5 *h, const run_info *r)
+{
+    const int k0 = r->hello->restart_step > 0 ? r->hello->restart_step : 0;
+    int rc = 0;
+    for (int k = k0; k < r->nsteps && rc == 0 && r->win_len[k] > 0; k += r->win_len[k]) {
+        const int e = k + r->win_len[k];
+        rc = ij_h5_append_window(h, e * r->dt, r->win_len[k] * r->dt,
+                                 r->seen_flow[e + 1] ? r->win_err[e] : NAN);
+    }
+    return rc;
+}
+
 /* The verdict and the services' end messages, as attributes. */
 static int write_run_attrs(ij_h5 *h, const run_info *r, const tables *t, const char *rep,
                            int complete)
@@ -1127,6 +1198,11 @@ static void run_info_free(run_info *r)
     free(r->seen_flow);
     free(r->seen_ice);
     free(r->seen_diag);
+    free(r->win_len);
+    free(r->win_err);
+    free(r->due_flow);
+    free(r->due_ice);
+    free(r->due_diag);
     free(r->hash_flow);
     free(r->hash_ice);
     free(r->from_flow);
@@ -1190,6 +1266,9 @@ static int write_results(ij_h5 *h, run_info *r, tables *t, const ij_scene *sc, c
     if (r->present[SV_DEM])
         rc |= write_ice(h, r, &t->ic) ||
               write_diag(h, r, t, have_ch ? sc : NULL, have_ch ? &ch : NULL);
+    due_steps(r);
+    if (r->present[SV_FLOW] && r->present[SV_DEM])
+        rc |= write_windows(h, r);
     *complete = report(r, rep, repsize);
     rc |= write_run_attrs(h, r, t, rep, *complete);
     if (have_ch)

@@ -23,7 +23,8 @@ PROVENANCE = ("scene", "program", "version", "flow_model", "scene_path", "scene_
 # group -> the time dataset that times its datasets (docs/outputs.md, "Time")
 SCALE = [(r"^/flow/", "/flow/time"), (r"^/gauges/[^/]+/", "/flow/time"),
          (r"^/ice/", "/ice/time"), (r"^/forces/", "/forces/time"), (r"^/dem/", "/forces/time"),
-         (r"^/energy/", "/energy/time"), (r"^/floes/", "/floes/time")]
+         (r"^/energy/", "/energy/time"), (r"^/floes/", "/floes/time"),
+         (r"^/coupling/", "/coupling/time")]
 
 
 def doc_table(path):
@@ -86,7 +87,7 @@ def check_file(rows, kind, path):
             if not integer and d.dtype != np.float64:
                 bad.append(f"{n}: stored as {d.dtype}, not float64")
             if n.endswith("/time") and n.count("/") == 2 and n.split("/")[1] in (
-                    "flow", "ice", "forces", "energy", "floes"):
+                    "flow", "ice", "forces", "energy", "floes", "coupling"):
                 if "rows" not in d.attrs:
                     bad.append(f"{n}: no 'rows' attribute")
                 continue

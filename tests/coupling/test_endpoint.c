@@ -150,6 +150,8 @@ static void publish_flow_raw(lcm_t *lcm, int64_t run, int step, const ij_flow_se
     m.slope = f->slope;
     /* the bookkeeping ij_couple_send_flow sends without one */
     m.water_volume = m.inflow_volume = m.outflow_volume = m.momentum = m.ice_impulse = NAN;
+    m.window = 1; /* and its window, as ij_couple_send_flow's */
+    m.window_error = NAN;
     PUB_MSG(icejam_flow_state_t, lcm, &sealer, IJ_CH_FLOW, &m);
 }
 
@@ -496,6 +498,8 @@ int main(void)
             r0.porous_force = f.porous_force; r0.shear_force = f.shear_force; r0.slope = f.slope;
             r0.water_volume = r0.inflow_volume = r0.outflow_volume = r0.momentum =
                 r0.ice_impulse = NAN;
+            r0.window = 1;
+            r0.window_error = NAN;
             int n = icejam_flow_state_t_encoded_size(&r0);
             unsigned char *buf = malloc((size_t)n);
             icejam_flow_state_t_encode(buf, 0, n, &r0);
