@@ -660,9 +660,11 @@ static void store_state(ij_couple *c, int step, void *msg, void (*destroy)(void 
         destroy(msg);
         return;
     }
-    if (step > c->consumed + IJ_COUPLE_RING) {
-        /* Cannot happen in lockstep (the partner is at most one window ahead);
-         * drop it, it will be asked for again when needed. */
+    const int wmax = c->o.max_window > 1 ? c->o.max_window : 1;
+    if (step > c->consumed + IJ_COUPLE_RING * wmax) {
+        /* Cannot happen in lockstep (the partner is at most one window, of
+         * at most max_window steps, ahead); drop it, it will be asked for
+         * again when needed. */
         ij_warn("coupling: %s: %s step %d arrived while at step %d; ignored", c->service,
                 ij_couple_channel_names[c->partner_ch], step, c->consumed);
         destroy(msg);
@@ -891,6 +893,7 @@ void ij_couple_opts_init(ij_couple_opts *o)
     memset(o, 0, sizeof *o);
     o->scheme = 0;
     o->dt_couple = 0.1;
+    o->max_window = 1;
     o->resend_timeout = 0.5;
     o->silent_limit = 20.0;
     o->drop_fraction = -1.0;
@@ -907,6 +910,7 @@ void ij_couple_opts_from_scene(ij_couple_opts *o, const ij_scene *s, const ij_ch
     o->scheme = s->scheme;
     o->dt_couple = s->dt_couple;
     o->nsteps = (int)floor(s->duration / s->dt_couple + 0.5);
+    o->max_window = s->window_adaptive ? (int)lround(s->window_max / s->dt_couple) : 1;
     o->output_interval = s->output_interval;
     o->snapshot_interval = s->snapshot_interval;
     o->resend_timeout = s->resend_timeout;

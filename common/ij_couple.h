@@ -86,7 +86,8 @@ typedef struct {
     const char *scene_name, *scene_path, *scene_text;
     int scheme;               /* ij_scheme */
     double dt_couple;         /* s */
-    int nsteps;               /* windows in the run */
+    int nsteps;               /* windows in the run (base windows of dt_couple) */
+    int max_window;           /* longest window in base windows (coupling.window.max; 1: fixed) */
     int restart_step;         /* window the run resumes at from a checkpoint (0: from the
                                  start); partner states from restart_step - 1 on are taken */
     double output_interval, snapshot_interval; /* s (recorded in the hello) */

@@ -54,6 +54,13 @@ set_tests_properties(coupling_full_disk PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 
 add_test(NAME coupling_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_restart.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(coupling_restart PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS coupling)
 
+# Adaptive coupling windows (coupling.window): the controller's law, quiet
+# and wave windows, rerun, restart and replay; and against fixed windows.
+add_test(NAME coupling_adaptive COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_adaptive.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(coupling_adaptive PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS coupling)
+add_test(NAME coupling_adaptive_accuracy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_adaptive_accuracy.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(coupling_adaptive_accuracy PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS coupling)
+
 # launch/ensemble.sh: one prepared jam, three perturbed releases, statistics.
 add_test(NAME coupling_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(coupling_ensemble PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS coupling)

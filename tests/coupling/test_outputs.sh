@@ -6,6 +6,8 @@
 #      the flow alone (--standalone); the DEM alone (prescribed_flow added):
 #      each file holds exactly the names, units, integer counters, time
 #      scales and provenance docs/outputs.md gives it (check_names.py)
+#      /coupling: every window one dt_couple, each estimate recomputed from
+#      the stored states (check_adaptive.py law)
 #   2. provenance: the coupled results and the replay say the diffusive model
 #      ran, the replay took it from the log (and reproduces the recorded flow
 #      bit for bit, which the preissmann model would not), the services' logs
@@ -46,6 +48,9 @@ stop_logger
     2> "$T/dem_alone.log" || { cat "$T/dem_alone.log"; fail "dem standalone failed"; }
 $PY "$HERE/check_names.py" "$DOCS" C "$T/run.h5" R "$T/replay.h5" F "$T/flow_alone.h5" \
     D "$T/dem_alone.h5" || fail "results files and docs/outputs.md disagree"
+# /coupling of fixed windows with a row per window: every window's estimate
+# recomputed from the stored flow and ice states (check_adaptive.py law)
+$PY "$HERE/check_adaptive.py" law "$T/run.h5" "$S" 100 || fail "/coupling: windows or estimates"
 
 # 2. provenance: the model that ran, everywhere
 attr() { $PY -c "import h5py,sys; v=h5py.File(sys.argv[1],'r').attrs[sys.argv[2]]; print(v.decode() if isinstance(v,bytes) else v)" "$1" "$2"; }

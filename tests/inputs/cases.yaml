@@ -388,6 +388,16 @@ cases:
 - {name: coupling scheme bogus, base: coupled, set: {coupling.scheme: newton}, expect: {exit: 1, key: coupling.scheme, words: [not one of]}}
 - {name: resend timeout zero, base: coupled, set: {coupling.resend_timeout: 0}, expect: {exit: 1, key: coupling.resend_timeout, words: [out of range]}}
 - {name: silent limit below resend timeout, base: coupled, set: {coupling.silent_limit: 0.2}, expect: {exit: 1, key: coupling.silent_limit, words: [must exceed resend_timeout]}}
+- {name: window without adaptive, base: coupled, set: {coupling.window: {tolerance: 0.01}}, expect: {exit: 1, key: coupling.window.adaptive, words: [required]}}
+- {name: window adaptive without tolerance, base: coupled, set: {coupling.window: {adaptive: true, max: 0.5}}, expect: {exit: 1, key: coupling.window.tolerance, words: [required]}}
+- {name: window tolerance zero, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0, max: 0.5}}, expect: {exit: 1, key: coupling.window.tolerance, words: [out of range]}}
+- {name: window max not a multiple, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, max: 0.25}}, expect: {exit: 1, key: coupling.window.max, words: [not a whole multiple of time.dt_couple]}}
+- {name: window min below dt_couple, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, min: 0.05, max: 0.5}}, expect: {exit: 1, key: coupling.window.min, words: [not a whole multiple of time.dt_couple]}}
+- {name: window max below min, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, min: 0.5, max: 0.2}}, expect: {exit: 1, key: coupling.window.max, words: [shorter than min]}}
+- {name: window keys with fixed windows, base: coupled, set: {coupling.window: {adaptive: false, max: 0.5}}, expect: {exit: 1, key: coupling.window.max, words: [only with adaptive]}}
+- {name: window adaptive with jacobi, base: coupled, set: {coupling.scheme: jacobi, coupling.window: {adaptive: true, tolerance: 0.01, max: 0.5}}, expect: {exit: 1, key: coupling.window.adaptive, words: [gauss-seidel]}}
+- {name: window grow below one, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, max: 0.5, grow: 0.5}}, expect: {exit: 1, key: coupling.window.grow, words: [out of range]}}
+- {name: window adaptive without a flow partner, base: dem, set: {coupling: {window: {adaptive: true, tolerance: 0.01, max: 0.5}}}, expect: {exit: 1, key: coupling.window.adaptive, words: [needs an `ice` section and no prescribed_flow]}}
 - {name: checkpoint interval negative, set: {checkpoint: {interval: -1}}, expect: {exit: 1, key: checkpoint.interval, words: [out of range]}}
 - {name: restart perturbation one, set: {checkpoint: {restart_perturbation: 1}}, expect: {exit: 1, key: checkpoint.restart_perturbation, words: [out of range]}}
 - {name: checkpoint at release a word, set: {checkpoint: {at_release: maybe}}, expect: {exit: 1, key: checkpoint.at_release}}
