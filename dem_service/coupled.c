@@ -611,7 +611,7 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
                      ij_log_last_error());
             break;
         }
-        ij_couple_progress(c, k, tk1);
+        ij_couple_progress(c, k + W - 1, tk1);
         tw[4] += ij_wtime() - w0;
     }
     if (rc == 0 && eq_release && dem_barrier_standing(d)) {
@@ -628,9 +628,10 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
     if (rc == 0 && frc == 0) {
         ij_couple_stats st;
         ij_couple_get_stats(c, &st);
-        ij_info("dem: %d windows (%d base windows of %g s) done in %.2f s (waiting for the flow "
-                "%.2f s, endpoint %.3f s, %d resends)",
-                nwindows, nsteps - k0, dtc, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
+        ij_info("dem: %d windows done in %.2f s (waiting for the flow %.2f s, endpoint %.3f s, "
+                "%d resends); %d base windows of %g s",
+                nwindows, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends,
+                nsteps - k0, dtc);
         double tph[5];
         dem_phase_times(d, tph);
         /* (the steps' split is dem_step's: with the fused pipeline, "pairs"

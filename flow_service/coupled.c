@@ -523,10 +523,10 @@ int flow_run_coupled(const ij_scene *s, const char *model_name, const char *out_
     if (rc == 0 && frc == 0) {
         ij_couple_stats st;
         ij_couple_get_stats(r.c, &st);
-        ij_info("flow: %d windows (%d base windows of %g s%s) done in %.2f s (waiting for the "
-                "DEM %.2f s, endpoint %.3f s, %d resends)",
-                r.nwindows, r.nsteps - r.k0, s->dt_couple, r.win.adaptive ? ", adaptive" : "",
-                st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends);
+        ij_info("flow: %d windows done in %.2f s (waiting for the DEM %.2f s, endpoint %.3f s, "
+                "%d resends); %d base windows of %g s%s",
+                r.nwindows, st.wall_seconds, st.wait_seconds, st.couple_seconds, st.resends,
+                r.nsteps - r.k0, s->dt_couple, r.win.adaptive ? ", adaptive" : "");
         if (r.win.adaptive && r.nover > 0)
             ij_info("flow: %d windows had an error estimate over twice coupling.window.tolerance "
                     "(%g); each was kept and the next started from coupling.window.min",

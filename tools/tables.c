@@ -220,6 +220,32 @@ static int profiles_csv(hid_t f, const char *dir, const double *times, int ntime
     return rc;
 }
 
+/* windows.csv: one row per coupling window (/coupling): its start, end,
+ * length and error estimate. */
+static int windows_csv(hid_t f, const char *dir)
+{
+    arr t, w, e;
+    if (read_arr(f, "/coupling/time", &t) <= 0) return 0;
+    int rc = 0;
+    if (read_arr(f, "/coupling/window", &w) <= 0 || read_arr(f, "/coupling/error", &e) <= 0 ||
+        w.rows != t.rows || e.rows != t.rows) {
+        ij_error("/coupling/window or /coupling/error missing or not one row per /coupling/time");
+        rc = -1;
+    }
+    char path[4200];
+    FILE *fp = rc ? NULL : open_csv(dir, "windows.csv", path, sizeof path);
+    if (fp) {
+        fprintf(fp, "start_s,end_s,window_s,error\n");
+        for (size_t r = 0; r < t.rows; r++)
+            fprintf(fp, "%.17g,%.17g,%.17g,%.17g\n", t.data[r] - w.data[r], t.data[r], w.data[r],
+                    e.data[r]);
+        rc = close_csv(fp, path);
+    } else if (!rc)
+        rc = -1;
+    free(t.data), free(w.data), free(e.data);
+    return rc;
+}
+
 int tables_write_csv(const char *h5path, const char *dir, const double *times, int ntimes)
 {
     if (ij_mkdir_p(dir) != 0) {
@@ -231,7 +257,8 @@ int tables_write_csv(const char *h5path, const char *dir, const double *times, i
         ij_error("%s: cannot open the results file", h5path);
         return -1;
     }
-    int rc = gauges_csv(f, dir) | piers_csv(f, dir) | profiles_csv(f, dir, times, ntimes);
+    int rc = gauges_csv(f, dir) | piers_csv(f, dir) | profiles_csv(f, dir, times, ntimes) |
+             windows_csv(f, dir);
     H5Fclose(f);
     return rc ? -1 : 0;
 }

@@ -13,6 +13,8 @@ file they come from:
   /structure/pier_position;
 - profiles.csv: at each requested time the flow row nearest it, every
   section's bed, stage, discharge and ice bottom/top exactly the file's;
+- windows.csv: one row per window, end, length and estimate exactly those of
+  /coupling, the start their difference;
 - summary.json `peaks`: per pier the largest |force| and |moment| and their
   times, per gauge the highest stage and its time, recomputed here from the
   file (exact: the same values picked), and exit codes and counters integers.
@@ -95,6 +97,14 @@ def main():
             if not np.array_equal(blk[:, c], want_c):
                 fail(f"profiles.csv at t = {tw} s: column {head[c]} differs from the file")
     print(f"ok   profiles.csv: {len(want)} times x {n} sections, bed, stage, ice, discharge")
+
+    head, wc = rows(f"{d}/windows.csv")
+    ct, cw, ce = f["coupling/time"][()], f["coupling/window"][()], f["coupling/error"][()]
+    if not (head == ["start_s", "end_s", "window_s", "error"] and wc.shape == (len(ct), 4)
+            and np.array_equal(wc[:, 1], ct) and np.array_equal(wc[:, 2], cw)
+            and np.array_equal(wc[:, 3], ce) and np.array_equal(wc[:, 0], ct - cw)):
+        fail("windows.csv differs from /coupling/time, /coupling/window, /coupling/error")
+    print(f"ok   windows.csv: {len(ct)} windows, start, end, length and estimate")
 
     s = json.load(open(summ))
     for k, v in s.get("exit_codes", {}).items():
