@@ -180,6 +180,10 @@ static int read_checkpoint(flow_run *r)
                  ij_ckpt_path(c), r->k0);
         rc = 1;
     }
+    /* a restart's scene may land windows elsewhere (other output, snapshot
+       or checkpoint intervals, a shorter run): the saved window, cut to them */
+    if (!rc && r->win.m > ij_window_limit(&r->win, r->k0))
+        r->win.m = ij_window_limit(&r->win, r->k0);
     for (int k = 0; k < IJ_ICE_NFIELDS && !rc; k++) {
         char nm[80];
         snprintf(nm, sizeof nm, "coupled/ice_%s", ij_ice_field_names[k]);
