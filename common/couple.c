@@ -1437,8 +1437,10 @@ int ij_couple_send_flow_window(ij_couple *c, int step, double time, const ij_flo
 {
     double t0 = ij_wtime();
     if (step >= 0 && step < c->o.nsteps && (window < 1 || window > c->o.nsteps - step))
-        return cfail(c, IJ_COUPLE_EFAIL, "coupling: %s: a window of %d from step %d of %d",
-                     c->service, window, step, c->o.nsteps);
+        return cfail(c, IJ_COUPLE_EFAIL,
+                     "coupling: %s: cannot announce a window of %d base windows from step %d: "
+                     "the run has %d, so it must be 1 .. %d",
+                     c->service, window, step, c->o.nsteps, c->o.nsteps - step);
     if (step < 0 || step >= c->o.nsteps)
         window = 0;
     if (c->win_len && window > 0) {

@@ -1,4 +1,4 @@
-foreach(t test_scene test_channel test_h5 test_msg_check)
+foreach(t test_scene test_channel test_h5 test_msg_check test_window)
   add_executable(${t} ${t}.c)
   target_link_libraries(${t} PRIVATE icejam::common)
   target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests)

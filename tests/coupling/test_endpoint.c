@@ -135,7 +135,15 @@ static int ice_ok(const ij_ice_sections *s, int step)
     return 1;
 }
 
+static void publish_flow_raw_window(lcm_t *lcm, int64_t run, int step, const ij_flow_sections *f,
+                                    int window);
 static void publish_flow_raw(lcm_t *lcm, int64_t run, int step, const ij_flow_sections *f)
+{
+    publish_flow_raw_window(lcm, run, step, f, 1);
+}
+
+static void publish_flow_raw_window(lcm_t *lcm, int64_t run, int step, const ij_flow_sections *f,
+                                    int window)
 {
     icejam_flow_state_t m = {0};
     m.run_id = run;
@@ -150,7 +158,7 @@ static void publish_flow_raw(lcm_t *lcm, int64_t run, int step, const ij_flow_se
     m.slope = f->slope;
     /* the bookkeeping ij_couple_send_flow sends without one */
     m.water_volume = m.inflow_volume = m.outflow_volume = m.momentum = m.ice_impulse = NAN;
-    m.window = 1; /* and its window, as ij_couple_send_flow's */
+    m.window = window; /* (ij_couple_send_flow's: 1) */
     m.window_error = NAN;
     PUB_MSG(icejam_flow_state_t, lcm, &sealer, IJ_CH_FLOW, &m);
 }
@@ -301,6 +309,27 @@ int main(void)
         IJ_CHECK(sf.dropped > 0);
         IJ_CHECK(sf.resends > 0);
         IJ_CHECK(sf.published[1] == 30);
+    }
+
+    /* 6b. windows (flow_state_t.window): the sender refuses a window out of
+     * 1 .. nsteps - step (nothing published); the receiver hands out a
+     * window of 2 from step 45 and refuses one of 20 from step 47 of 50,
+     * naming step, time and the field. */
+    {
+        fill_flow(&f, 41);
+        IJ_CHECK(ij_couple_send_flow_window(cf, 41, 4.1, &f, NULL, 0, NAN) != 0);
+        IJ_CHECK(ij_couple_send_flow_window(cf, 41, 4.1, &f, NULL, 10, NAN) != 0);
+        fill_flow(&f, 45);
+        publish_flow_raw_window(lcm, RUN, 45, &f, 2);
+        IJ_CHECK(ij_couple_recv_flow(cd, 45, &g, NULL, NULL) == 0 && flow_ok(&g, 45));
+        IJ_CHECK(ij_couple_flow_window(cd, NULL) == 2);
+        fill_flow(&f, 47);
+        publish_flow_raw_window(lcm, RUN, 47, &f, 20);
+        IJ_CHECK(ij_couple_recv_flow(cd, 47, &g, NULL, NULL) != 0);
+        const char *e = ij_couple_error(cd);
+        IJ_CHECK(strstr(e, "step 47") != NULL && strstr(e, "window = 20") != NULL &&
+                 strstr(e, "1 .. 3") != NULL);
+        printf("ok: %s\n", e);
     }
 
     /* 7. silent partner: nobody publishes step 41; the wait ends with
