@@ -251,9 +251,15 @@ static int end_step(const run_info *r, int step, double t)
 /* Which steps a state is due at: the windows from the restart step (0 from
  * the start) follow each other by F(k).window; a missing F(k) leaves its
  * window unknown, taken as 1 (its states are then reported missing). */
+static int restart_of(const run_info *r)
+{
+    const int k0 = r->hello->restart_step; /* the report's test: a hello's value, any number */
+    return k0 > 0 && k0 <= r->nsteps ? k0 : 0;
+}
+
 static void due_steps(run_info *r)
 {
-    const int k0 = r->hello->restart_step > 0 ? r->hello->restart_step : 0;
+    const int k0 = restart_of(r);
     if (k0 == 0) {
         r->due_flow[0] = r->due_flow[1] = 1; /* F(-1), F(0) */
         r->due_ice[0] = 1;                   /* I(-1) */
@@ -1002,7 +1008,7 @@ static int write_diag(ij_h5 *h, const run_info *r, tables *t, const ij_scene *sc
  * estimate F(k + W) carried for it. */
 static int write_windows(ij_h5 *h, const run_info *r)
 {
-    const int k0 = r->hello->restart_step > 0 ? r->hello->restart_step : 0;
+    const int k0 = restart_of(r);
     int rc = 0;
     for (int k = k0; k < r->nsteps && rc == 0 && r->win_len[k] > 0; k += r->win_len[k]) {
         const int e = k + r->win_len[k];

@@ -1,7 +1,8 @@
 /* The coupling window's rules (common/couple_window.c; docs/model.md, part
  * 4, "The coupling window") on a scene of 40 base windows of 0.5 s, outputs
- * every 2 s (4 base windows), snapshots every 6 s (12), a hydrograph
- * breakpoint at 7.2 s (event at base step 14), min 0.5 s, max 3 s: the
+ * every 2 s (4 base windows), snapshots every 6 s (12), the barrier's clock
+ * release at 3.3 s and hydrograph breakpoints at 7.2 and 9 s (events at base
+ * steps 6, 14 and 18), min 0.5 s, max 3 s: the
  * longest window from each step against the landings counted by hand; what
  * the DEM refuses; the law's factors in closed form (safety tol / e within
  * [shrink, grow]); the restart state round trip. */
@@ -25,7 +26,9 @@ static const char *scene =
     "ice:\n"
     "  floe: {diameter: 2.6, thickness: 0.6}\n"
     "  pack: {count: 2, x_min: 5, x_max: 20}\n"
-    "  numerics: {dt: 0.005}\n";
+    "  numerics: {dt: 0.005}\n"
+    "structure:\n"
+    "  barrier: {chainage: 25, release: clock, remove_at: 3.3}\n";
 
 int main(void)
 {
@@ -34,11 +37,12 @@ int main(void)
     ij_window w;
     IJ_CHECK(ij_window_init(&w, &s) == 0);
     IJ_CHECK(w.nsteps == 40 && w.m_min == 1 && w.m_max == 6);
-    /* events: 7.2 s -> step 14, 9 s -> step 18 (the breakpoint at 0 is none) */
-    IJ_CHECK(w.nevents == 2 && w.events[0] == 14 && w.events[1] == 18);
-    /* landings: outputs at 4, 8, 12, ...; snapshots at 12, 24, 36; events 14, 18 */
+    /* events: the release at 3.3 s -> step 6, 7.2 s -> 14, 9 s -> 18 (the
+       breakpoint at 0 is none) */
+    IJ_CHECK(w.nevents == 3 && w.events[0] == 6 && w.events[1] == 14 && w.events[2] == 18);
+    /* landings: outputs at 4, 8, 12, ...; snapshots at 12, 24, 36; events 6, 14, 18 */
     const int from[] = {0, 3, 4, 9, 12, 13, 14, 17, 36, 39};
-    const int lim[] = {4, 1, 4, 3, 2, 1, 2, 1, 4, 1};
+    const int lim[] = {4, 1, 2, 3, 2, 1, 2, 1, 4, 1};
     for (int j = 0; j < 10; j++) {
         IJ_CHECK(ij_window_limit(&w, from[j]) == lim[j]);
         if (ij_window_limit(&w, from[j]) != lim[j])
@@ -56,8 +60,9 @@ int main(void)
     IJ_CHECK(ij_window_next(&w, 0.0) == 2);         /* from 1: 1 x 2 */
     IJ_CHECK(w.k == 1 && w.m_prev == 1);
     IJ_CHECK(ij_window_next(&w, 0.0) == 1);         /* from 3: 4 cut at the output (4) */
-    IJ_CHECK(ij_window_next(&w, 0.01) == 2);        /* from 4: 1 x min(9, 2) */
-    IJ_CHECK(ij_window_next(&w, 0.1 * 0.9 / 1.5) == 2); /* from 6: f = 1.5: floor(3), cut at 8 */
+    IJ_CHECK(ij_window_next(&w, 0.01) == 2);        /* from 4: 1 x min(9, 2), to the release */
+    IJ_CHECK(ij_window_next(&w, 0.0) == 1);         /* from 6, the release: min whatever e */
+    IJ_CHECK(ij_window_next(&w, 0.1 * 0.9 / 1.5) == 1); /* from 7: f = 1.5: floor(1.5), cut at 8 */
     w.k = 19, w.m = 5;                               /* (a window of 5 from 19, as if allowed) */
     IJ_CHECK(ij_window_next(&w, 0.1) == 4);         /* from 24: floor(5 x 0.9) = 4, no cut (28) */
     IJ_CHECK(ij_window_next(&w, 0.3) == 1);         /* from 28: e > 2 tol: min */
