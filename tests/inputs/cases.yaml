@@ -394,6 +394,16 @@ cases:
 - {name: implicit reuse negative, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {reuse: -1}}, expect: {exit: 1, key: coupling.implicit.reuse, words: [out of range]}}
 - {name: implicit relaxation above one, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {relaxation: 1.5}}, expect: {exit: 1, key: coupling.implicit.relaxation, words: [out of range]}}
 - {name: implicit key misspelt, base: coupled, set: {coupling.scheme: implicit, coupling.implicit: {tolerence: 1e-3}}, expect: {exit: 1, key: coupling.implicit.tolerence, words: [unknown]}}
+- {name: window without adaptive, base: coupled, set: {coupling.window: {tolerance: 0.01}}, expect: {exit: 1, key: coupling.window.adaptive, words: [required]}}
+- {name: window adaptive without tolerance, base: coupled, set: {coupling.window: {adaptive: true, max: 0.5}}, expect: {exit: 1, key: coupling.window.tolerance, words: [required]}}
+- {name: window tolerance zero, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0, max: 0.5}}, expect: {exit: 1, key: coupling.window.tolerance, words: [out of range]}}
+- {name: window max not a multiple, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, max: 0.25}}, expect: {exit: 1, key: coupling.window.max, words: [not a whole multiple of time.dt_couple]}}
+- {name: window min below dt_couple, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, min: 0.05, max: 0.5}}, expect: {exit: 1, key: coupling.window.min, words: [not a whole multiple of time.dt_couple]}}
+- {name: window max below min, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, min: 0.5, max: 0.2}}, expect: {exit: 1, key: coupling.window.max, words: [shorter than min]}}
+- {name: window keys with fixed windows, base: coupled, set: {coupling.window: {adaptive: false, max: 0.5}}, expect: {exit: 1, key: coupling.window.max, words: [only with adaptive]}}
+- {name: window adaptive with jacobi, base: coupled, set: {coupling.scheme: jacobi, coupling.window: {adaptive: true, tolerance: 0.01, max: 0.5}}, expect: {exit: 1, key: coupling.window.adaptive, words: [gauss-seidel]}}
+- {name: window grow below one, base: coupled, set: {coupling.window: {adaptive: true, tolerance: 0.01, max: 0.5, grow: 0.5}}, expect: {exit: 1, key: coupling.window.grow, words: [out of range]}}
+- {name: window adaptive without a flow partner, base: dem, set: {coupling: {window: {adaptive: true, tolerance: 0.01, max: 0.5}}}, expect: {exit: 1, key: coupling.window.adaptive, words: [needs an `ice` section and no prescribed_flow]}}
 - {name: checkpoint interval negative, set: {checkpoint: {interval: -1}}, expect: {exit: 1, key: checkpoint.interval, words: [out of range]}}
 - {name: restart perturbation one, set: {checkpoint: {restart_perturbation: 1}}, expect: {exit: 1, key: checkpoint.restart_perturbation, words: [out of range]}}
 - {name: checkpoint at release a word, set: {checkpoint: {at_release: maybe}}, expect: {exit: 1, key: checkpoint.at_release}}
