@@ -171,8 +171,12 @@ def setting_for(base, knob, value):
         s["scheme"] = "implicit"
         s["tolerance"] = IMPLICIT_TOLERANCE
     elif knob == "adaptive":
+        # windows of whole base windows (time.dt_couple) from the smallest
+        # bound up: the base window is that bound
         s["adaptive"] = True
         s["tolerance"] = value
+        s["window"] = ADAPTIVE_BOUNDS[0]
+        s["scheme"] = "gauss-seidel"
     elif knob == "dem_dt":
         s["dem_dt"] = value
     elif knob == "model":
@@ -215,6 +219,10 @@ def apply_setting(sc, s):
     if s["adaptive"]:
         co["window"] = {"adaptive": True, "tolerance": s["tolerance"],
                         "min": ADAPTIVE_BOUNDS[0], "max": ADAPTIVE_BOUNDS[1]}
+        # windows land on output times: rows every base window would hold
+        # every window at the base one, so the rows are ADAPTIVE_BOUNDS[1]
+        # apart (the pier peaks of these runs are means over that time)
+        t["output_interval"] = ADAPTIVE_BOUNDS[1]
     sc["ice"].setdefault("numerics", {})["dt"] = s["dem_dt"]
     sc["ice"]["pack"]["count"] = s["floes"]
     sc["ice"].setdefault("floe", {})["diameter"] = round(s["diameter"], 6)
@@ -313,7 +321,10 @@ class Run:
             self.release = float(f.attrs.get("barrier_removed_at", float("nan")))
             self.wall = max(float(f["run/" + s].attrs["wall_seconds"]) for s in ("flow", "dem")
                             if "run/" + s in f)
-            self.windows = int(f.attrs["nsteps"])
+            # the windows the run took (/coupling/window: one row per window,
+            # adaptive or fixed), else the base windows
+            self.windows = (int(f["coupling/window"].shape[0]) if "coupling/window" in f
+                            else int(f.attrs["nsteps"]))
             self.dt_couple = float(f.attrs["dt_couple"])
             x = f["sections/chainage"][()]
             zb = f["sections/z_bed"][()]
@@ -808,8 +819,10 @@ def page_method(results, quick):
         "goes with sqrt(m), m with d^2: the same margin); the flow's floe size of eq 5 (`flow.floe`) stays the Table 1 floe, so only "
         "the DEM's discretisation of the ice changes. `implicit` (`coupling.scheme: implicit`, "
         "`coupling.implicit.tolerance`) and `adaptive` (`coupling.window: {adaptive, tolerance, min "
-        "%g, max %g}`) run only when the build accepts their keys (the DEM's scene check); otherwise "
-        "the page says they were skipped." % ADAPTIVE_BOUNDS)
+        "%g, max %g}`, on base windows `time.dt_couple` = min, rows every max: windows land on "
+        "output times, so the adaptive runs' pier peaks are means over max) run only when the "
+        "build accepts their keys (the DEM's scene check); otherwise the page says they were "
+        "skipped." % ADAPTIVE_BOUNDS)
     L.append("")
     return L
 
