@@ -369,11 +369,12 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
                                                : 0.5 * (d->P.diameter + 4 * d->P.diameter_sd);
     double reach_s = 0.5 * (d->P.thickness + 4 * d->P.thickness_sd) + d->P.skin;
     double reach_f = rmax + d->P.skin;
-    /* 1 m cells: each lists the triangles within a sample's reach of it,
-     * about 6 on the survey's 3 m by 1.7 m quads (2 m cells list about 10,
-     * 0.5 m cells gain no more than their larger tables cost); the nearest
-     * point is the same from any list that holds it */
-    d->gcs = 1.0;
+    /* 2 m cells. (1 m cells list a third fewer triangles on the survey's
+     * quads and find the same nearest points, but they change which cells
+     * are planar, so the planar shortcut's round-off differs and a chaotic
+     * jam ends elsewhere: the suite's equilibrium jam moved by 5 % of its
+     * thickness. Kept at the size the suite's figures were measured with.) */
+    d->gcs = 2.0;
     d->ginv = 1.0 / d->gcs;
     d->gx0 = x0 - reach_f - d->gcs;
     d->gy0 = y0 - reach_f - d->gcs;
