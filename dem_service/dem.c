@@ -887,10 +887,11 @@ void dem_free(dem *d)
     void *ptrs[] = {d->pi, d->pj, d->ph, d->pout, d->ptouch, d->adj_start, d->adj, d->pgi, d->pgj,
                     d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint, d->pconst, d->nbuild, d->hmove, d->qhead,
                     d->pa_near, d->pa_far, d->pa_low, d->tri, d->gstart, d->gitem, d->gzmax, d->gzmax_s, d->gplane, d->bpl,
+                    d->sstart, d->sitem, d->szmax_s,
                     d->sx, d->sec_drag, d->pore_v, d->pier_zbase, d->win_pier_imp, d->win_pier_mom,
                     d->diag.pier_force, d->diag.pier_moment, d->qcos, d->qsin, d->qrim_x, d->qrim_w,
                     d->P.piers, d->size_r1, d->size_r2, d->blk, d->drag_sec, d->drag_x,
-                    d->blk_closed, d->bnd};
+                    d->blk_closed, d->bnd, d->blk_cost};
     for (size_t k = 0; k < sizeof ptrs / sizeof ptrs[0]; k++) free(ptrs[k]);
     ij_flow_sections_free(&d->flow);
     ij_ice_sections_free(&d->ice_out);
@@ -2150,7 +2151,12 @@ static int blocks_reserve(dem *d, int n)
     if (s) d->drag_sec = s;
     double *x = realloc(d->drag_x, (size_t)nc * DEM_BLOCK * sizeof *x);
     if (x) d->drag_x = x;
-    if (!b || !s || !x) {
+    double *c = realloc(d->blk_cost, (size_t)nc * sizeof *c);
+    if (c) {
+        d->blk_cost = c;
+        d->cost_valid = 0;
+    }
+    if (!b || !s || !x || !c) {
         ij_error("dem: out of memory for %d floes", n);
         return -1;
     }
@@ -2249,23 +2255,47 @@ static void moved_block(dem *d, int bi)
 #ifndef DEM_PIPE_GROUP
 #define DEM_PIPE_GROUP 4 /* pass blocks a group of the fused step */
 #endif
-#define DEM_PIPE_PAIRW 2 /* the split's cost of a floe, in near pairs */
-/* the first block of thread t of T: the blocks' cost (floes and near
- * pairs by first floe) split evenly */
-static int pipe_split(const dem *d, int t, int T)
+#define DEM_PIPE_PAIRW 2 /* the static split's cost of a floe, in near pairs */
+/* Block b's cost for the split: its measured time (blk_cost) once every
+ * block has been timed, else its floes and near pairs by first floe. */
+static inline double block_cost(const dem *d, int b, int measured)
 {
-    const int n = d->n, nb = (n + DEM_BLOCK - 1) / DEM_BLOCK;
-    if (t <= 0) return 0;
-    if (t >= T) return nb;
-    const double total = (double)d->pa_near[n] + (double)DEM_PIPE_PAIRW * n, want = total * t / T;
-    int b = 0;
-    while (b < nb) {
-        const int m = (b + 1) * DEM_BLOCK < n ? (b + 1) * DEM_BLOCK : n;
-        if ((double)d->pa_near[m] + (double)DEM_PIPE_PAIRW * m > want) break;
-        b++;
-    }
-    return b;
+    if (measured) return d->blk_cost[b];
+    const int n = d->n, m0 = b * DEM_BLOCK, m1 = m0 + DEM_BLOCK < n ? m0 + DEM_BLOCK : n;
+    return (double)(d->pa_near[m1] - d->pa_near[m0]) + (double)DEM_PIPE_PAIRW * (m1 - m0);
 }
+/* The first blocks of the T threads' shares (first[0] = 0 .. first[T] =
+ * nb): the blocks' costs split evenly. The measured costs balance the
+ * threads where the static ones do not (tilted, piled and grounded floes
+ * cost several times a floating one); both threads compute the same split
+ * from the same costs, which no thread writes before the barrier. */
+static void pipe_split(const dem *d, int T, int measured, int *first)
+{
+    const int nb = (d->n + DEM_BLOCK - 1) / DEM_BLOCK;
+    double total = 0;
+    for (int b = 0; b < nb; b++) total += block_cost(d, b, measured);
+    first[0] = 0;
+    double acc = 0;
+    int b = 0;
+    for (int t = 1; t < T; t++) {
+        const double want = total * t / T;
+        while (b < nb && acc + block_cost(d, b, measured) <= want) acc += block_cost(d, b++, measured);
+        first[t] = b;
+    }
+    first[T] = nb;
+}
+/* a split is degenerate when a halo reaches below the first floe of the
+ * thread before */
+static int split_ok(const dem *d, int T, const int *first)
+{
+    const int n = d->n;
+    for (int u = 1; u < T; u++) {
+        const int mu = first[u] * DEM_BLOCK, mp = first[u - 1] * DEM_BLOCK;
+        if (mu < n && d->pa_low[mu] < mp) return 0;
+    }
+    return 1;
+}
+#define DEM_PIPE_MAXT 64
 static int step_fused(dem *d, double *t1)
 {
     const int n = d->n;
@@ -2275,13 +2305,18 @@ static int step_fused(dem *d, double *t1)
     const int T = 1, t = 0;
 #endif
     const int *const pa = d->pa_near, *const pf = d->pa_far, *const low = d->pa_low;
-    /* the split: thread u's floes from m(u) = DEM_BLOCK pipe_split(u);
-     * degenerate when a halo reaches below its thread's first floe */
-    for (int u = 1; u < T; u++) {
-        const int mu = pipe_split(d, u, T) * DEM_BLOCK, mp = pipe_split(d, u - 1, T) * DEM_BLOCK;
-        if (mu < n && low[mu] < mp) return 0;
+    /* the split: thread u's floes from DEM_BLOCK first[u]: by the measured
+     * costs, or the static ones when those are degenerate or not yet known */
+    if (T > DEM_PIPE_MAXT) return 0;
+    int first[DEM_PIPE_MAXT + 1];
+    const int measured = d->cost_valid && d->cost_n == n;
+    pipe_split(d, T, measured, first);
+    if (!split_ok(d, T, first)) {
+        if (!measured) return 0;
+        pipe_split(d, T, 0, first);
+        if (!split_ok(d, T, first)) return 0;
     }
-    const int b0 = pipe_split(d, t, T), b1 = pipe_split(d, t + 1, T);
+    const int b0 = first[t], b1 = first[t + 1];
     const int i0 = b0 * DEM_BLOCK < n ? b0 * DEM_BLOCK : n, i1 = b1 * DEM_BLOCK < n ? b1 * DEM_BLOCK : n;
     /* this thread's halo: first floes h .. i1-1 (none for the last) */
     const int h = i1 < n && low[i1] < i1 ? low[i1] : i1;
@@ -2316,6 +2351,7 @@ static int step_fused(dem *d, double *t1)
     *t1 = ij_wtime();
     for (int g = b0; g < b1; g += DEM_PIPE_GROUP) {
         const int ge = g + DEM_PIPE_GROUP < b1 ? g + DEM_PIPE_GROUP : b1;
+        const double tg = ij_wtime();
         /* the group's pairs, those of closed blocks left out (dem_sleep.c:
          * they would give what they gave); runs of open blocks one call */
         for (int bs = g; bs < ge;) {
@@ -2339,6 +2375,14 @@ static int step_fused(dem *d, double *t1)
             }
             pass_block(d, bi, NULL);
             moved_block(d, bi);
+        }
+        /* the group's time to its blocks by their static costs, smoothed */
+        const double dt = ij_wtime() - tg;
+        double w = 0;
+        for (int bi = g; bi < ge; bi++) w += block_cost(d, bi, 0);
+        for (int bi = g; bi < ge; bi++) {
+            const double c = w > 0 ? dt * block_cost(d, bi, 0) / w : dt / (ge - g);
+            d->blk_cost[bi] = measured ? 0.8 * d->blk_cost[bi] + 0.2 * c : c;
         }
     }
     return 1;
@@ -2374,9 +2418,13 @@ int dem_step(dem *d)
      * cost little, a static split would leave the second thread idle); then
      * the floe pass. Or the fused pipeline (step_fused). */
     const int nblk = (np + 3) / 4;
+    int ran_fused = 0;
 #pragma omp parallel if (n > 512)
     {
-        if (!fused || !step_fused(d, &t1)) {
+        const int ran = fused && step_fused(d, &t1);
+#pragma omp master
+        ran_fused = ran;
+        if (!ran) {
             const shadow_lists S = {d->geo, d->nbr_start, d->nbr_g, d->nbr_lim2, d->nbr_hint};
             unsigned char *const ex = d->exposed;
 #pragma omp for schedule(static) nowait
@@ -2429,6 +2477,10 @@ int dem_step(dem *d)
         }
         free(pre);
         for (int p = 0; p < np; p++) d->blk[0].touch += d->ptouch[p] & DEM_PAIR_TOUCH;
+    }
+    if (ran_fused) { /* every block timed: the next split by the measured costs */
+        d->cost_valid = 1;
+        d->cost_n = n;
     }
     double t2 = ij_wtime(), t3 = t2; /* (no separate integration phase any more) */
 
@@ -2642,10 +2694,12 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
     double *sw = calloc((size_t)n, sizeof(double)), *sb = calloc((size_t)n, sizeof(double));
     double *smv = calloc((size_t)n, sizeof(double));
     int *bin = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(int));
+    double *fhz = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(double));
+    double *fcl = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(double));
     double *yr_s = malloc((size_t)n * sizeof(double)), *dy_s = malloc((size_t)n * sizeof(double));
     int rc = 0;
     if (!cnt || !vol || !zmax || !zmin || !zbj || !clr || !wcnt || !sv || !sg || !sw || !sb || !smv ||
-        !bin || !yr_s || !dy_s) {
+        !bin || !fhz || !fcl || !yr_s || !dy_s) {
         ij_error("dem_get_ice: out of memory");
         rc = -1;
         goto done;
@@ -2656,6 +2710,10 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
         clr[b] = INFINITY;
     }
     const double sdx = n > 1 ? (d->sx[n - 1] - d->sx[0]) / (n - 1) : 1.0;
+    /* (the loops over sections, bins and floes that write only their own
+     * entries run on the DEM's threads; every sum and extreme over floes is
+     * taken serially in floe order: the same bits on any thread count) */
+#pragma omp parallel for schedule(static) if (n > 64)
     for (int s = 0; s < n; s++) {
         double yr, yl, zb_sec;
         if (d->ch) {
@@ -2677,8 +2735,11 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
             zbj[(size_t)s * J + j] = z;
         }
     }
-    /* pass 1: bins by centre (eqs 7-9 per bin) */
-    for (int i = 0; i < d->n; i++) {
+    /* pass 1: bins by centre (eqs 7-9 per bin); each floe's half height and
+     * clearance first (fcl: the floe's own), then the bins' sums */
+    const int nf = d->n;
+#pragma omp parallel for schedule(static) if (nf > 512)
+    for (int i = 0; i < nf; i++) {
         ij_vec3 c = d->x[i];
         bin[i] = -1;
         int s = n > 1 ? (int)floor((c.x - d->sx[0]) / sdx + 0.5) : 0;
@@ -2690,10 +2751,7 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
         double hz = d->r1[i] * sqrt(fmax(0.0, 1 - d->ez[i].z * d->ez[i].z)) + d->r2[i];
         size_t b = (size_t)s * J + j;
         bin[i] = (int)b;
-        cnt[b]++;
-        vol[b] += d->vol[i];
-        zmax[b] = fmax(zmax[b], c.z + hz);
-        zmin[b] = fmin(zmin[b], c.z - hz);
+        fhz[i] = hz;
         /* eq 10 against the bed under the floe: the floe's underside on the
          * vertical through its centre (R2/|n_z|, at most its half height:
          * 0 for a floe lying on a plane bed of any slope) above the bed
@@ -2702,7 +2760,17 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
         if (d->ch) zbk = ij_channel_bed_z(d->ch, c.x, c.y);
         else dem_bed_height(d, c.x, c.y, &zbk);
         double nz = fabs(d->ez[i].z), under = nz * hz > d->r2[i] ? d->r2[i] / nz : hz;
-        clr[b] = fmin(clr[b], c.z - under - zbk);
+        fcl[i] = c.z - under - zbk;
+    }
+    for (int i = 0; i < nf; i++) {
+        if (bin[i] < 0) continue;
+        const size_t b = (size_t)bin[i];
+        const double cz = d->x[i].z, hz = fhz[i];
+        cnt[b]++;
+        vol[b] += d->vol[i];
+        zmax[b] = fmax(zmax[b], cz + hz);
+        zmin[b] = fmin(zmin[b], cz - hz);
+        clr[b] = fmin(clr[b], fcl[i]);
     }
     /* eq 7's mean top and bottom surfaces of each bin: the mean of the floe
      * tops weighted by how little of each floe is covered by higher floes
@@ -2727,9 +2795,10 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
         for (size_t b = 0; b < nb; b++) off[b + 1] = off[b] + cnt[b];
         for (int i = 0; i < d->n; i++) /* (in floe order: deterministic) */
             if (bin[i] >= 0) lst[off[bin[i]] + --cnt[bin[i]]] = i;
+        for (size_t b = 0; b < nb; b++) cnt[b] = off[b + 1] - off[b];
+#pragma omp parallel for schedule(dynamic, 16) if (nb > 256)
         for (size_t b = 0; b < nb; b++) {
             const int m = off[b + 1] - off[b];
-            cnt[b] = m;
             if (m < 2 || !d->mean_surfaces) continue; /* one floe: its own top and bottom */
             const int *L = lst + off[b];
             double st = 0, swt = 0, sbt = 0, swb = 0;
@@ -2791,6 +2860,7 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
             wcnt[(size_t)s * J + jj] += w;
         }
     }
+#pragma omp parallel for schedule(dynamic, 4) if (n > 64)
     for (int s = 0; s < n; s++) {
         out->drag[s] = d->sec_drag[s];
         if (!(sw[s] > 0) || !(sv[s] > 0)) {
@@ -2827,7 +2897,7 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
     }
 done:
     free(cnt), free(vol), free(zmax), free(zmin), free(zbj), free(clr), free(wcnt);
-    free(sv), free(sg), free(sw), free(sb), free(smv), free(bin), free(yr_s), free(dy_s);
+    free(sv), free(sg), free(sw), free(sb), free(smv), free(bin), free(fhz), free(fcl), free(yr_s), free(dy_s);
     return rc;
 }
 

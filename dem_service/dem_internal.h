@@ -280,6 +280,14 @@ struct dem {
     int *gstart, *gitem;           /* CSR triangle lists per cell */
     double *gzmax;                 /* highest bed point within reach of the cell (grown by a floe radius) */
     double *gzmax_s;               /* highest vertex of the triangles listed in the cell (grown by a sample radius) */
+    /* the sample grid: gsub x gsub sub-cells a cell (same origin), each
+     * listing the triangles within a sample's reach of it (the cell's list
+     * restricted, in the same order): the nearest-point search of a sample
+     * (bed_nearest_in) and its height bound */
+    int gsub, snx, sny;
+    double sinv;                   /* 1 / sub-cell size */
+    int *sstart, *sitem;           /* CSR triangle lists per sub-cell */
+    double *szmax_s;               /* highest vertex of the triangles listed in the sub-cell */
     int *gplane;                   /* per cell: index into bpl of the plane under every floe
                                       centred in the cell (docs/model.md part 3, "Planar bed");
                                       -2 - index: the cell alone is planar; -1: not planar */
@@ -353,6 +361,13 @@ struct dem {
 
     /* timing */
     double tph[5];
+
+    /* the threads' split of the fused step (step_fused, pipe_split): each
+     * pass block's wall time in the pipeline (its pairs and its floe pass),
+     * smoothed over steps; valid once every block of cost_n floes has been
+     * timed. The split changes no result, only which thread does what. */
+    double *blk_cost;              /* [blk_cap] s */
+    int cost_n, cost_valid;
 
     /* sleeping floes (dem_sleep.c): derived from the held bits and the list
      * (dem_sleep_refresh, when sleep_dirty) */

@@ -307,6 +307,89 @@ static int bed_planes_build(dem *d, double m, double rmax)
     return 0;
 }
 
+/* The plan box of triangle T. */
+static void tri_box(const dem_tri *T, double *bx0, double *bx1, double *by0, double *by1)
+{
+    *bx0 = fmin(T->a.x, fmin(T->b.x, T->c.x));
+    *bx1 = fmax(T->a.x, fmax(T->b.x, T->c.x));
+    *by0 = fmin(T->a.y, fmin(T->b.y, T->c.y));
+    *by1 = fmax(T->a.y, fmax(T->b.y, T->c.y));
+}
+
+/* The sample grid (dem_internal.h): sub-cells of gcs / gsub listing, in
+ * triangle order, the triangles whose box grown by reach_s meets the
+ * sub-cell: the test that made the cells' lists, on a finer grid, so a
+ * sub-cell lists a subset of its cell's list holding every triangle within
+ * reach_s of any of its points. A sample's nearest bed point within its
+ * radius is on such a triangle, so the search over the sub-cell finds the
+ * same point (the same triangle first in the same order) whenever the
+ * sample can touch; when it cannot, it is apart either way and adds
+ * nothing. gsub is 4 (0.5 m sub-cells), halved while the lists would hold
+ * more than 64 entries a triangle on average. */
+static int sample_grid_build(dem *d, double reach_s)
+{
+    for (int g = 4; g >= 1; g /= 2) {
+        const double scs = d->gcs / g;
+        const int snx = d->gnx * g, sny = d->gny * g;
+        const size_t ns = (size_t)snx * sny;
+        long long items = 0;
+        for (int t = 0; t < d->ntri; t++) {
+            const dem_tri *T = &d->tri[t];
+            double bx0, bx1, by0, by1;
+            tri_box(T, &bx0, &bx1, &by0, &by1);
+            long nx = (long)floor((bx1 + reach_s - d->gx0) / scs) - (long)floor((bx0 - reach_s - d->gx0) / scs) + 1;
+            long ny = (long)floor((by1 + reach_s - d->gy0) / scs) - (long)floor((by0 - reach_s - d->gy0) / scs) + 1;
+            items += (long long)nx * ny;
+        }
+        if (g > 1 && (items > 64LL * d->ntri || ns > (size_t)1 << 26)) continue;
+        d->gsub = g;
+        d->snx = snx;
+        d->sny = sny;
+        d->sinv = 1.0 / scs;
+        d->sstart = calloc(ns + 1, sizeof(int));
+        d->szmax_s = malloc(ns * sizeof(double));
+        if (!d->sstart || !d->szmax_s) return -1;
+        for (size_t c = 0; c < ns; c++) d->szmax_s[c] = -INFINITY;
+        for (int pass = 0; pass < 2; pass++) {
+            int *fill = NULL;
+            if (pass == 1) {
+                for (size_t c = 0; c < ns; c++) d->sstart[c + 1] += d->sstart[c];
+                d->sitem = malloc((size_t)(d->sstart[ns] ? d->sstart[ns] : 1) * sizeof(int));
+                fill = calloc(ns, sizeof(int));
+                if (!d->sitem || !fill) {
+                    free(fill);
+                    return -1;
+                }
+            }
+            for (int t = 0; t < d->ntri; t++) {
+                const dem_tri *T = &d->tri[t];
+                double bx0, bx1, by0, by1;
+                tri_box(T, &bx0, &bx1, &by0, &by1);
+                double zt = fmax(T->a.z, fmax(T->b.z, T->c.z));
+                int ix0 = (int)floor((bx0 - reach_s - d->gx0) / scs), ix1 = (int)floor((bx1 + reach_s - d->gx0) / scs);
+                int iy0 = (int)floor((by0 - reach_s - d->gy0) / scs), iy1 = (int)floor((by1 + reach_s - d->gy0) / scs);
+                if (ix0 < 0) ix0 = 0;
+                if (iy0 < 0) iy0 = 0;
+                if (ix1 >= snx) ix1 = snx - 1;
+                if (iy1 >= sny) iy1 = sny - 1;
+                for (int ix = ix0; ix <= ix1; ix++)
+                    for (int iy = iy0; iy <= iy1; iy++) {
+                        size_t c = (size_t)ix * sny + iy;
+                        if (pass == 0) {
+                            d->sstart[c + 1]++;
+                            if (zt > d->szmax_s[c]) d->szmax_s[c] = zt;
+                        } else {
+                            d->sitem[d->sstart[c] + fill[c]++] = t;
+                        }
+                    }
+            }
+            free(fill);
+        }
+        return 0;
+    }
+    return -1;
+}
+
 int dem_bed_build(dem *d, const double *tri, int ntri)
 {
     /* box of the pier axes grown by the largest pier radius (the quick
@@ -397,8 +480,8 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         }
         for (int t = 0; t < ntri; t++) {
             const dem_tri *T = &d->tri[t];
-            double bx0 = fmin(T->a.x, fmin(T->b.x, T->c.x)), bx1 = fmax(T->a.x, fmax(T->b.x, T->c.x));
-            double by0 = fmin(T->a.y, fmin(T->b.y, T->c.y)), by1 = fmax(T->a.y, fmax(T->b.y, T->c.y));
+            double bx0, bx1, by0, by1;
+            tri_box(T, &bx0, &bx1, &by0, &by1);
             double zt = fmax(T->a.z, fmax(T->b.z, T->c.z));
             for (int pass2 = 0; pass2 < 2; pass2++) {
                 double r = pass2 == 0 ? reach_s : reach_f;
@@ -426,6 +509,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         }
         free(fill);
     }
+    if (sample_grid_build(d, reach_s) != 0) return -1;
     for (size_t c = 0; c < nc; c++) d->bed_zmax = fmax(d->bed_zmax, d->gzmax[c]);
     d->bed_zreach = d->bed_zmax + d->P.skin; /* (the scene's skin: set before, not changed) */
     return bed_planes_build(d, reach_s, rmax);
@@ -441,7 +525,16 @@ static inline long bed_cell(const dem *d, double x, double y)
     return (long)(int)fx * d->gny + (int)fy;
 }
 
-/* Nearest bed point to p among the triangles binned at p. Returns 0 if none.
+/* The sample grid's sub-cell of (x, y), or -1 outside (bed_cell's way). */
+static inline long bed_subcell(const dem *d, double x, double y)
+{
+    double fx = (x - d->gx0) * d->sinv, fy = (y - d->gy0) * d->sinv;
+    if (!(fx >= 0 && fy >= 0 && fx < d->snx && fy < d->sny)) return -1;
+    return (long)(int)fx * d->sny + (int)fy;
+}
+
+/* Nearest bed point to p among the triangles binned at p (sub-cell c of
+ * the sample grid). Returns 0 if none.
  * Pass 1: triangles under which p projects inside (barycentric coordinates
  * from the precomputed Gram matrix): their nearest point is the projection,
  * at the plane distance. Pass 2: Ericson's closest-point test for the
@@ -449,17 +542,18 @@ static inline long bed_cell(const dem *d, double x, double y)
  * far (no point of a triangle is closer than its plane). On a piecewise
  * planar bed pass 1 finds the triangle under p and pass 2 skips all the
  * rest: one barycentric test per listed triangle instead of Ericson's test. */
-static int bed_nearest_in(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
+static inline __attribute__((always_inline)) int bed_nearest_list(const dem *d, const int *start, const int *item, long c,
+                                                                   ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
 {
     double best = INFINITY;
-    const int k0 = d->gstart[c], k1 = d->gstart[c + 1];
+    const int k0 = start[c], k1 = start[c + 1];
     /* plane distances^2 of pass 1, kept for pass 2 (same expression, so the
      * same values: pass 2 need not recompute them); cells listing more
      * triangles than the buffer recompute them */
     double h2[16];
     const int keep = k1 - k0 <= 16;
     for (int k = k0; k < k1; k++) {
-        const dem_tri *T = &d->tri[d->gitem[k]];
+        const dem_tri *T = &d->tri[item[k]];
         ij_vec3 ap = v3_sub(p, T->a);
         double hp = v3_dot(ap, T->n);
         if (keep) h2[k - k0] = hp * hp;
@@ -473,7 +567,7 @@ static int bed_nearest_in(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *
         }
     }
     for (int k = k0; k < k1; k++) {
-        const dem_tri *T = &d->tri[d->gitem[k]];
+        const dem_tri *T = &d->tri[item[k]];
         double hp2;
         if (keep) {
             hp2 = h2[k - k0];
@@ -491,6 +585,17 @@ static int bed_nearest_in(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *
         }
     }
     return best < INFINITY;
+}
+/* ... in sub-cell c of the sample grid (a sample: what it can touch), or
+ * in cell c of the grid (a floe's centre: its nearest point sets the
+ * direction of the floe's lowest sample, however far the bed) */
+static int bed_nearest_in(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
+{
+    return bed_nearest_list(d, d->sstart, d->sitem, c, p, q, ntri);
+}
+static int bed_nearest_cell(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *ntri)
+{
+    return bed_nearest_list(d, d->gstart, d->gitem, c, p, q, ntri);
 }
 
 /* Plane wall, within reach (wall_contact below decides that): o on the
@@ -545,8 +650,9 @@ static inline void add_out(dem_floe_acc *a, const dem_contact_out *o, int kind)
  * on the cell's plane when the cell is planar and |h| <= hlim (gplane != -1,
  * see bed_planes_build: the projection then lies on the covered part of the
  * cell's triangles, all in the plane), else the triangle search. */
-static inline int bed_nearest_at(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij_vec3 *nt, int planes)
+static inline int bed_nearest_at(const dem *d, long c, long sc, ij_vec3 p, ij_vec3 *q, ij_vec3 *nt, int planes)
 {
+    /* sc < 0: the centre's search, over the cell */
     int g = d->gplane[c];
     if (planes && g != -1) {
         const dem_bed_plane *P = &d->bpl[g >= 0 ? g : -2 - g];
@@ -557,7 +663,7 @@ static inline int bed_nearest_at(const dem *d, long c, ij_vec3 p, ij_vec3 *q, ij
             return 1;
         }
     }
-    return bed_nearest_in(d, c, p, q, nt);
+    return sc < 0 ? bed_nearest_cell(d, c, p, q, nt) : bed_nearest_in(d, sc, p, q, nt);
 }
 
 /* Floe i against the bed, each sample against its nearest bed point (any
@@ -574,10 +680,11 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
     cand[nc++] = c;
     for (int k = 0; k < 6; k++)
         cand[nc++] = v3_axpy(v3_axpy(c, R * d->rim6_cos[k], d->ex[i]), R * d->rim6_sin[k], d->ey[i]);
-    ij_vec3 q0, n0;
+    ij_vec3 q0 = c, n0 = n;
     /* the centre is also sample 0 below: its nearest bed point is
      * found once and reused there (same call, same result) */
-    const int have0 = bed_nearest_at(d, cell, c, &q0, &n0, planes);
+    const long sc0 = bed_subcell(d, c.x, c.y);
+    const int have0 = bed_nearest_at(d, cell, -1, c, &q0, &n0, planes);
     if (have0) {
         ij_vec3 u = v3_perp(v3_neg(n0), n);
         double um = v3_norm(u);
@@ -585,20 +692,21 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
     }
     int ns = 0;
     for (int k = 0; k < nc; k++) {
-        ij_vec3 q, nt;
+        ij_vec3 q = q0, nt = n0;
         /* a sample higher than R2 above every bed point within reach of its
-         * cell cannot touch: a touching bed point q has |q - p| <= R2, so
-         * its (x, y) lies in the cell grown by R2 <= reach_s and q.z >=
-         * p.z - R2 > gzmax_s (the highest vertex of the triangles listed
+         * sub-cell cannot touch: a touching bed point q has |q - p| <= R2, so
+         * its (x, y) lies in the sub-cell grown by R2 <= reach_s and q.z >=
+         * p.z - R2 > szmax_s (the highest vertex of the triangles listed
          * there). A sample so skipped is apart, and an apart sample adds
          * nothing in combine_static: the same bits as without the test. */
         long ck = k == 0 ? cell : bed_cell(d, cand[k].x, cand[k].y);
-        if (ck < 0 || cand[k].z - s > d->gzmax_s[ck]) continue;
+        long sk = k == 0 ? sc0 : bed_subcell(d, cand[k].x, cand[k].y);
+        if (ck < 0 || sk < 0 || cand[k].z - s > d->szmax_s[sk]) continue;
         if (k == 0) {
             if (!have0) continue;
             q = q0;
             nt = n0;
-        } else if (!bed_nearest_at(d, ck, cand[k], &q, &nt, planes)) {
+        } else if (!bed_nearest_at(d, ck, sk, cand[k], &q, &nt, planes)) {
             continue;
         }
         ij_vec3 r = v3_sub(cand[k], q);
