@@ -53,6 +53,12 @@ typedef struct {
     double max_overlap;            /* m, largest overlap seen in the window */
 } dem_diag;
 
+/* Tests: the bed's sample grid rebuilt with at most g sub-cells a cell
+ * (g = 1: each sample searches its cell's list; docs/model.md part 3,
+ * "Contacts"). Returns the mean number of triangles a sub-cell lists
+ * (over those listing any), -1 without a bed. */
+double dem_bed_sample_grid(dem *d, int g);
+
 /* Physics and geometry for dem_create_config (tests, benchmark). */
 typedef struct {
     const ij_ice_scene *ice;   /* parameters (required) */

@@ -285,6 +285,7 @@ struct dem {
      * restricted, in the same order): the nearest-point search of a sample
      * (bed_nearest_in) and its height bound */
     int gsub, snx, sny;
+    double bed_reach_s;            /* m, a sample's listing reach: R2max + skin */
     double sinv;                   /* 1 / sub-cell size */
     int *sstart, *sitem;           /* CSR triangle lists per sub-cell */
     double *szmax_s;               /* highest vertex of the triangles listed in the sub-cell */

@@ -324,11 +324,14 @@ static void tri_box(const dem_tri *T, double *bx0, double *bx1, double *by0, dou
  * radius is on such a triangle, so the search over the sub-cell finds the
  * same point (the same triangle first in the same order) whenever the
  * sample can touch; when it cannot, it is apart either way and adds
- * nothing. gsub is 4 (0.5 m sub-cells), halved while the lists would hold
- * more than 64 entries a triangle on average. */
-static int sample_grid_build(dem *d, double reach_s)
+ * nothing. gsub is gmax (4 in a run: 0.5 m sub-cells), halved while the
+ * lists would hold more than 64 entries a triangle on average. */
+static int sample_grid_build(dem *d, double reach_s, int gmax)
 {
-    for (int g = 4; g >= 1; g /= 2) {
+    free(d->sstart), free(d->sitem), free(d->szmax_s);
+    d->sstart = d->sitem = NULL;
+    d->szmax_s = NULL;
+    for (int g = gmax; g >= 1; g /= 2) {
         const double scs = d->gcs / g;
         const int snx = d->gnx * g, sny = d->gny * g;
         const size_t ns = (size_t)snx * sny;
@@ -388,6 +391,16 @@ static int sample_grid_build(dem *d, double reach_s)
         return 0;
     }
     return -1;
+}
+
+double dem_bed_sample_grid(dem *d, int g)
+{
+    if (d->ntri <= 0 || g < 1) return -1;
+    if (sample_grid_build(d, d->bed_reach_s, g) != 0) return -1;
+    const size_t ns = (size_t)d->snx * d->sny;
+    long long cells = 0;
+    for (size_t c = 0; c < ns; c++) cells += d->sstart[c + 1] > d->sstart[c];
+    return cells ? (double)d->sstart[ns] / (double)cells : 0.0;
 }
 
 int dem_bed_build(dem *d, const double *tri, int ntri)
@@ -509,7 +522,8 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
         }
         free(fill);
     }
-    if (sample_grid_build(d, reach_s) != 0) return -1;
+    d->bed_reach_s = reach_s;
+    if (sample_grid_build(d, reach_s, 4) != 0) return -1;
     for (size_t c = 0; c < nc; c++) d->bed_zmax = fmax(d->bed_zmax, d->gzmax[c]);
     d->bed_zreach = d->bed_zmax + d->P.skin; /* (the scene's skin: set before, not changed) */
     return bed_planes_build(d, reach_s, rmax);
