@@ -5,8 +5,11 @@
 # The accumulation is placed at rest behind the barrier and settles there
 # (ice.pack.prepare: rest); the barrier goes when the flow through the toe is
 # within 2 % of the inflow and its force has settled (structure.barrier.release:
-# equilibrium; about 150 s), or the run stops at max_wait (300 s) saying what
-# it measured; the run goes on to 600 s. Gauges at
+# equilibrium; about 45 s), or the run stops at max_wait (300 s) saying what
+# it measured; the run goes on to 600 s. The state at the release is saved
+# (checkpoint.at_release): release runs restart there (--restart
+# OUT/checkpoints/step_KKKKKK). The DEM step is 1/21 of the window, the
+# largest whole fraction the stiffness allows (docs/speed-cazenovia.md). Gauges at
 # -90, +3, +330 and +388 m from the ICS as in Fig. 4. docs/cazenovia.md.
 #   launch/run.sh launch/scenes/cazenovia.yaml
 name: cazenovia
@@ -34,8 +37,9 @@ ice:
   floe: {diameter: 2.6, thickness: 0.6}
   contact: {kn: 1.0e6, restitution: 0.3, mu_ice: 0.3, mu_bed: 0.6, mu_pier: 0.3}
   pack: {count: 8000, x_min: 40, x_max: 385, gap: 0.05, margin: 0.5, prepare: rest}
-  numerics: {dt: 0.004}
+  numerics: {dt: 0.004761904761904762}   # 0.1 s / 21 (ice.numerics.dt_fraction 0.3 allows 0.0048)
 structure:
   pier_row: {count: 9, chainage: 720, spacing: 5.2, diameter: 1.5, height: 8}
   barrier: {chainage: 385, release: equilibrium, flow_tolerance: 0.02, force_tolerance: 0.02,
             settle_time: 10, max_wait: 300}
+checkpoint: {at_release: true}
