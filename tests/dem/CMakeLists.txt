@@ -30,4 +30,27 @@ target_include_directories(test_dem_rollback PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_dem_rollback PRIVATE icejam_dem_lib icejam_flow_lib)
 add_test(NAME dem_rollback COMMAND test_dem_rollback)
 set_tests_properties(dem_rollback PROPERTIES TIMEOUT 120)
+# The lanes against the scalar reference: with AVX (x86-64-v3) the pair
+# kernels of dem_contact.c run four pairs in the lanes of a 4-double vector;
+# without AVX the same file compiles its scalar paths. A second copy of the
+# DEM library built with -mno-avx (which wins over -march whatever the order)
+# gives the scalar reference within this build: dem_pairs_scalar writes the
+# records' hashes, dem_pairs (the lanes) must give the same ones.
+if(ICEJAM_ARCH STREQUAL "x86-64-v3" OR (ICEJAM_ARCH STREQUAL "auto" AND ICEJAM_HOST_X86_64_V3))
+  get_target_property(dem_srcs icejam_dem_lib SOURCES)
+  get_target_property(dem_dir icejam_dem_lib SOURCE_DIR)
+  list(TRANSFORM dem_srcs PREPEND ${dem_dir}/)
+  add_library(icejam_dem_lib_scalar STATIC ${dem_srcs})
+  target_include_directories(icejam_dem_lib_scalar PUBLIC ${dem_dir})
+  target_link_libraries(icejam_dem_lib_scalar PUBLIC icejam_common icejam_options OpenMP::OpenMP_C)
+  target_compile_options(icejam_dem_lib_scalar PUBLIC -mno-avx)
+  add_executable(test_dem_pairs_scalar test_pairs.c)
+  target_include_directories(test_dem_pairs_scalar PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(test_dem_pairs_scalar PRIVATE icejam_dem_lib_scalar)
+  set(pairs_ref ${CMAKE_CURRENT_BINARY_DIR}/dem_pairs_scalar.txt)
+  add_test(NAME dem_pairs_scalar COMMAND test_dem_pairs_scalar --write ${pairs_ref})
+  set_tests_properties(dem_pairs_scalar PROPERTIES TIMEOUT 120 FIXTURES_SETUP dem_pairs_ref)
+  add_test(NAME dem_pairs_lanes COMMAND test_dem_pairs --expect ${pairs_ref})
+  set_tests_properties(dem_pairs_lanes PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED dem_pairs_ref)
+endif()
 icejam_scale_timeouts()

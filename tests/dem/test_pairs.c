@@ -13,7 +13,14 @@
  * 2.9 deg, the others up to 20 deg where the rim points nearest the other
  * plane project inside the other disk); the forces, torques (on both
  * floes) and elastic energy must agree to 1e-8 of their scale (the code's
- * corners: Newton to a residual of 1e-9 m^2). */
+ * corners: Newton to a residual of 1e-9 m^2).
+ * The same bits, asserted by hashes (FNV-1a of the records):
+ *  - each set of 8 pairs through dem_pair_contact_batch in 6 orders and
+ *    splits: the hash of each equals the hash of the pairs one at a time;
+ *  - the lanes (AVX) against the scalar paths (without AVX): the hashes of
+ *    all records, written by this test linked with the DEM library built
+ *    with -mno-avx (--write FILE, ctest dem_pairs_scalar), must equal this
+ *    build's (--expect FILE, ctest dem_pairs_lanes; tests/dem/CMakeLists.txt). */
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
@@ -64,7 +71,6 @@ static void sample(ij_vec3 P, int ona, ij_vec3 cy, ij_vec3 ny, double Ry, double
     *pt = v3_add(v3_scale(v3_add(P, Q), 0.5), v3_scale(*nr, 0.5 * (sb - sa)));
 }
 
-/* FNV-1a of n bytes (the records, to compare builds) */
 /* floes 0 and 1 of d as two disks (centre, normal, R1, R2) with their
  * velocities and spins, for a direct call of the contact code */
 static void set_pair(dem *d, ij_vec3 ca, ij_vec3 na, double Ra, double sa, ij_vec3 va, ij_vec3 wa, ij_vec3 cb,
@@ -87,6 +93,7 @@ static void set_pair(dem *d, ij_vec3 ca, ij_vec3 na, double Ra, double sa, ij_ve
     d->ww[1] = wb;
 }
 
+/* FNV-1a of n bytes (the records, to compare orders and builds) */
 static unsigned long long fnv(unsigned long long h, const void *p, size_t n)
 {
     const unsigned char *b = p;
@@ -125,13 +132,34 @@ static void batch_keep(dem *d, batch_set *bs, int t, const ij_vec3 *h, const dem
     bs->n++;
 }
 
-/* returns 1 (a set checked) */
+/* FNV-1a of a pair's result in a batch: its touch flag, its spring and its
+ * record (the 30 doubles before the spare; an apart pair's record is left
+ * as it was: zero here, the buffers are cleared) */
+static unsigned long long rec_hash(unsigned long long hv, int touching, const ij_vec3 *h, const dem_pair_rec *o)
+{
+    const unsigned char t = touching != 0;
+    hv = fnv(hv, &t, 1);
+    hv = fnv(hv, h, sizeof *h);
+    return fnv(hv, o, offsetof(dem_pair_rec, spare));
+}
+
+/* The set bs through dem_pair_contact_batch in NORDERS orders and splits:
+ * the hash of each order's results (pairs in the set's order) must equal
+ * the hash of dem_pair_contact's, one pair at a time; the flags are also
+ * checked pair by pair (to name the pair). Returns 1 (a set checked). */
 static int batch_check(dem *d, const batch_set *bs)
 {
     int pi[NBATCH], pj[NBATCH];
     for (int m = 0; m < NBATCH; m++) {
         pi[m] = 2 + 2 * m;
         pj[m] = 3 + 2 * m;
+    }
+    unsigned long long want = 14695981039346656037ULL;
+    for (int m = 0; m < NBATCH; m++) {
+        dem_pair_rec ref;
+        memset(&ref, 0, sizeof ref);
+        if (bs->touch[m]) dem_pair_rec_put(&ref, &bs->o[m]);
+        want = rec_hash(want, bs->touch[m], &bs->h[m], &ref);
     }
     for (int r = 0; r < NORDERS; r++) {
         int idx[NBATCH];
@@ -144,20 +172,15 @@ static int batch_check(dem *d, const batch_set *bs)
         memset(t, 0, sizeof t);
         for (int m = 0; m < NBATCH; m++) h[m] = v3(0, 0, 0);
         /* split into batches of 1 + r % 3 pairs and the rest */
-        int k0 = 0, first = 1 + r % 3;
+        const int first = 1 + r % 3;
         dem_pair_contact_batch(d, first, pi, pj, idx, h, o, t);
-        k0 = first;
-        dem_pair_contact_batch(d, NBATCH - k0, pi, pj, idx + k0, h, o, t);
+        dem_pair_contact_batch(d, NBATCH - first, pi, pj, idx + first, h, o, t);
+        unsigned long long got = 14695981039346656037ULL;
         for (int m = 0; m < NBATCH; m++) {
             IJ_CHECK(((t[m] & DEM_PAIR_TOUCH) != 0) == (bs->touch[m] != 0));
-            IJ_CHECK(memcmp(&h[m], &bs->h[m], sizeof h[m]) == 0);
-            /* the record of a touching pair (all its 30 doubles) as
-             * dem_pair_contact's result; an apart pair's is not written */
-            dem_pair_rec ref;
-            memset(&ref, 0, sizeof ref);
-            if (bs->touch[m]) dem_pair_rec_put(&ref, &bs->o[m]);
-            IJ_CHECK(memcmp(&o[m], &ref, offsetof(dem_pair_rec, spare)) == 0);
+            got = rec_hash(got, t[m] & DEM_PAIR_TOUCH, &h[m], &o[m]);
         }
+        IJ_CHECK(got == want);
     }
     return 1;
 }
@@ -446,7 +469,49 @@ static int tilted_batch_far(dem *d, batch_set *bs, int *nbatch, unsigned long lo
     return nfar;
 }
 
-int main(void)
+/* The records' hashes of the three families (stacked, edge-to-edge,
+ * tilted edge-to-edge) and their pair counts as one line */
+static void hash_line(char *buf, size_t n, int ns, unsigned long long hs, int ne, unsigned long long he, int nt,
+                      unsigned long long ht)
+{
+    snprintf(buf, n, "stacked %d %016llx edge %d %016llx tilted %d %016llx", ns, hs, ne, he, nt, ht);
+}
+
+/* "--write FILE": the hash line into FILE (the scalar build's run, the
+ * reference); "--expect FILE": the hash line must equal FILE's (the lane
+ * build's run against the scalar reference's: the same pairs, the same
+ * operations per pair, the same bits) */
+static void hash_compare(int argc, char **argv, const char *line)
+{
+    printf("hashes of the records: %s\n", line);
+    if (argc < 3) return;
+    if (strcmp(argv[1], "--write") == 0) {
+        FILE *fp = fopen(argv[2], "w");
+        IJ_CHECK(fp != NULL);
+        if (fp) {
+            IJ_CHECK(fprintf(fp, "%s\n", line) > 0);
+            IJ_CHECK(fclose(fp) == 0);
+        }
+    } else if (strcmp(argv[1], "--expect") == 0) {
+        char want[256] = "";
+        FILE *fp = fopen(argv[2], "r");
+        IJ_CHECK(fp != NULL);
+        if (fp) {
+            if (!fgets(want, sizeof want, fp)) want[0] = 0;
+            fclose(fp);
+        }
+        want[strcspn(want, "\n")] = 0;
+        if (strcmp(want, line) != 0)
+            fprintf(stderr, "dem_pairs: the lanes' records differ from the scalar reference's (%s):\n  lanes:  %s\n"
+                            "  scalar: %s\n", argv[2], line, want);
+        IJ_CHECK(strcmp(want, line) == 0);
+    } else {
+        fprintf(stderr, "dem_pairs: unknown option '%s' (--write FILE or --expect FILE)\n", argv[1]);
+        IJ_CHECK(0);
+    }
+}
+
+int main(int argc, char **argv)
 {
     ij_test_seed(777);
     dem_fixture f;
@@ -589,9 +654,6 @@ int main(void)
            used, tried, withtilt, worst_f, worst_t, worst_e);
     printf("batches: %d sets of %d pairs, each evaluated in %d orders and splits, bit-identical to one at a time\n",
            nbatch, NBATCH, NORDERS);
-    /* the lane code (AVX) and the scalar path (baseline build) do the same
-     * operations per pair: the same hash in both builds */
-    printf("hash of the records: %016llx\n", hash);
     IJ_CHECK(nbatch > 100);
     IJ_CHECK(used > 1000);
     IJ_CHECK(withtilt > 300);
@@ -609,8 +671,8 @@ int main(void)
     printf("edge-to-edge pairs stopped on the first round trip: %d, with the Newton start: %d\n", edge_trips[1],
            edge_trips[0]);
     printf("edge batches: %d sets of %d pairs (7 edge-to-edge, 1 stacked), each in %d orders and splits, "
-           "bit-identical to one at a time; hash of the edge records: %016llx\n",
-           nebatch, NBATCH, NORDERS, ehash);
+           "bit-identical to one at a time\n",
+           nebatch, NBATCH, NORDERS);
     IJ_CHECK(nebatch > 100);
     IJ_CHECK(nedge > 1000);
     IJ_CHECK(edge_trips[0] > 20 && edge_trips[1] > 20);
@@ -628,13 +690,16 @@ int main(void)
     printf("tilted edge-to-edge pairs (2.6-24 deg): %d compared; worst relative difference against one sample at "
            "the converged pair: %.3g\n", ntilt, tw);
     printf("tilted edge batches: %d sets of %d pairs (%d touching; of %d pairs, half with heights up to sa + sb + 0.5, "
-           "%d with the closest pair > 0.1 rad off the line of centres or on a face), each in %d orders and splits, bit-identical to one at a time; hash of the tilted "
-           "records: %016llx\n",
-           ntbatch, NBATCH, nttouch, ntdrawn, ntfar, NORDERS, thash);
+           "%d with the closest pair > 0.1 rad off the line of centres or on a face), each in %d orders and splits, "
+           "bit-identical to one at a time\n",
+           ntbatch, NBATCH, nttouch, ntdrawn, ntfar, NORDERS);
     IJ_CHECK(ntbatch > 100);
     IJ_CHECK(ntfar > 500 && ntdrawn - ntfar > 500); /* lanes of both kinds, mixed in the blocks */
     IJ_CHECK(ntilt > 500);
     IJ_CHECK(tw < 1e-5);
+    char line[256];
+    hash_line(line, sizeof line, tried, hash, nedge, ehash, ntdrawn + ntilt, thash);
+    hash_compare(argc, argv, line);
     fixture_close(&f);
     return ij_test_finish("dem_pairs");
 }
