@@ -1,7 +1,13 @@
 # Tools: the log exporter, the launcher's progress monitor, the coupling
 # benchmark, and the figures script (Python, run with /usr/bin/python3).
-add_executable(icejam-export export.c tables.c paraview.c)
-target_link_libraries(icejam-export PRIVATE icejam_common)
+# icejam-export: the options and main (export.c) on the library of its
+# stages (the log's two passes and checks, the verdict, results.h5, the CSV
+# tables, ParaView), which tests/fuzz links with export.c too.
+add_library(icejam_export_lib STATIC export_log.c export_report.c export_h5.c tables.c paraview.c)
+target_include_directories(icejam_export_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(icejam_export_lib PUBLIC icejam_common)
+add_executable(icejam-export export.c)
+target_link_libraries(icejam-export PRIVATE icejam_export_lib)
 
 add_executable(icejam-monitor monitor.c)
 target_link_libraries(icejam-monitor PRIVATE icejam_common)

@@ -1,6 +1,6 @@
 """Every results.h5 name the package reads, with its unit: the one table.
 
-A dataset renamed in the writer (common/ij_h5.h, tools/export.c) is one line
+A dataset renamed in the writer (common/ij_h5.h, tools/export_h5.c) is one line
 here. Keys are the package's names (group.field); values the HDF5 path and the
 SI unit of docs/outputs.md. A unit attribute on the dataset, when the file has
 one, takes precedence over the table (Results.units says which was used).

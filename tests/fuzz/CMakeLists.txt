@@ -9,11 +9,9 @@ foreach(t fuzz_scene fuzz_survey fuzz_msg fuzz_log)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
 # icejam-export's main under another name, with the fuzzer's main.
-add_executable(fuzz_export fuzz_export.c ${PROJECT_SOURCE_DIR}/tools/export.c
-  ${PROJECT_SOURCE_DIR}/tools/tables.c ${PROJECT_SOURCE_DIR}/tools/paraview.c)
-target_include_directories(fuzz_export PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+add_executable(fuzz_export fuzz_export.c ${PROJECT_SOURCE_DIR}/tools/export.c)
 target_compile_definitions(fuzz_export PRIVATE main=icejam_export_main)
-target_link_libraries(fuzz_export PRIVATE icejam_common)
+target_link_libraries(fuzz_export PRIVATE icejam_export_lib)
 target_compile_options(fuzz_export PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_export PRIVATE -fsanitize=fuzzer)
 add_executable(fuzz_seeds fuzz_seeds.c)
