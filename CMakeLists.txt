@@ -13,9 +13,10 @@ option(ICEJAM_WERROR "Treat warnings as errors" OFF)
 option(ICEJAM_VALIDATE "Heavy invariant checks (slow)" OFF)
 # Instruction set: "auto" uses x86-64-v3 (AVX2, BMI2) when the build machine
 # has it, "x86-64-v3" forces it, "baseline" keeps plain x86-64. With
-# -ffp-contract=off the results are the same bits either way (no FMA is
-# formed); the wider instructions only make the DEM ~14 % cheaper
-# (docs/bench-dem.md). A binary built with v3 does not run on an older CPU.
+# -ffp-contract=off no FMA is formed: the DEM's pair kernels give the same
+# bits either way (dem_pairs_lanes), the whole DEM step differs by round-off
+# (docs/bench-dem.md); the wider instructions make the DEM ~14 % cheaper. A
+# binary built with v3 does not run on an older CPU.
 set(ICEJAM_ARCH "auto" CACHE STRING "auto | x86-64-v3 | baseline")
 
 set(CMAKE_C_STANDARD 11)

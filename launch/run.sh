@@ -250,8 +250,7 @@ for s in "${RUN_HERE[@]}"; do
     # the recorder must keep up (LCM drops silently when its ring is full).
     # OMP_WAIT_POLICY=passive: the DEM's OpenMP threads sleep instead of
     # spinning between parallel regions, so they do not take the core the flow
-    # (or any other process) needs; measured: 2 threads on a shared machine
-    # fall from 9.2e5 to 3.2e5 floe-steps/s with spinning (docs/bench-dem.md).
+    # (or any other process) needs (docs/bench-dem.md, "Build and environment").
     if [ -n "$user_cmd" ]; then
         OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive} "${PDEATH_TERM[@]}" bash -c "exec nice -n 5 $user_cmd" \
             > >(tee "$OUT/$s.log") 2>&1 &
