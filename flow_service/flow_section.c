@@ -141,8 +141,8 @@ double flow_composite_n(double n_b, double n_i, double w)
  * the algorithm of FreeBSD/musl libm (s_cbrt.c, Bruce D. Evans; MIT/BSD
  * licence). An estimate to 5 bits from the exponent bits divided by 3, a
  * polynomial to 23 bits, rounding to 32 bits, then one Newton step in
- * double. glibc's cbrt goes through frexp and scalbn calls and was 15 % of a
- * step (perf); this is inline and branch-light. Tested against libm's cbrt
+ * double. glibc's cbrt goes through frexp and scalbn calls (perf: 15 % of a
+ * step with it); this is inline and branch-light. Tested against libm's cbrt
  * and against t^3 = x (tests/flow/test_flow_section.c). */
 static inline double fast_cbrt(double x)
 {
@@ -285,9 +285,10 @@ void flow_section_hyd(const flow_geom *g, int i, double z_bed, double n_b,
      * over du of water speed, as at rest, not at once. Otherwise it jumps by
      * 2 u_i where the water reverses under moving ice (from "ice faster than
      * the water", weight 0, to "water against the ice", weight 1), and K
-     * with it, which no Newton iteration converges across; now the weight
-     * goes continuously through 0 there. Ice moving with the water, and
-     * water faster than du against the ice, get the same numbers as before. */
+     * with it, which no Newton iteration converges across; this way the
+     * weight goes continuously through 0 there. Ice moving with the water,
+     * and water faster than du against the ice, take the weight of the
+     * excess speed itself. */
     const double ui = sg * ice->ui < 0 ? 0 : ice->ui;
     double dws, w = smoothstep(sg * (Uw - ui) * idu, &dws);
     double dw_dQ = dws * sg * idu * iAw;

@@ -7,7 +7,7 @@
  *      negative string length, and an event header claiming 2 GB of data;
  *   2. a hello claiming 2e9 windows (the tables it would size: hundreds of GB);
  *   3. only a hello whose type-name array count is crafted (the half-decoded
- *      hello the exporter used to free);
+ *      hello, which the exporter must not free as if whole);
  *   4. a whole run's log (hello, flow states 0..10, end) with one stage of
  *      step 5 changed to 1e6 after it was written: exit 4 (TAMPERED), the
  *      event named; the same log unchanged is complete (exit 0); the log

@@ -5,7 +5,7 @@
  * distance 1.25 (R_out,i + R_out,j) = 3.25 m of Table 1 floes; a Verlet list
  * reaches R_out,i + R_out,j + skin = 2.602 m with the thin skin and 3.4 m with
  * the thick one, so a rule read off that list would shadow floes in one run
- * and not in the other (the code before the fifth round failed here).
+ * and not in the other (an exposure read off the contact list fails here).
  *
  * The floes start at rest in still water; the current is then switched on,
  * so every floe starts with the same relative velocity -U. For the 200 steps

@@ -52,8 +52,8 @@ int main(void)
      * Flat: against the Simpson integral of the cross-section (the quadrature
      * splits at the waterline kinks and integrates the rim pieces in closed
      * form: exact up to round-off; 1e-9 m^3 covers the Simpson reference
-     * (2e4 intervals). The Gauss rule on the rim it replaced was 1.1e-5 m^3
-     * off here, the old tolerance 2e-5).
+     * (2e4 intervals); a Gauss rule on the rim would be 1.1e-5 m^3 off
+     * here, so the check tells the closed form from it).
      * Tilted 20 deg: against a 3-D midpoint count of the shape below the
      * water plane (200^3 cells: the count moves by < 1e-4 rel and < 0.1 mm
      * from 160^3 to 240^3) for force and righting moment. The scene uses 32

@@ -373,7 +373,7 @@ static void tilted_batch(dem *d, const edge_case *e, batch_set *bs, int *nbatch,
 }
 
 /* Tilted neighbours edge to edge (0.9 < |na.nb| < 0.999, the projections
- * apart: pair_general's Newton path, ninth round): the cores are disjoint
+ * apart: pair_general's Newton path, edge_newton): the cores are disjoint
  * convex disks with a unique closest pair, and the contact is one sample
  * there. Against dem_combine on the closest pair converged by alternating
  * projections (1e-13 m), for pairs whose closest pair lies within 0.1 rad

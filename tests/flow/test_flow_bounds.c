@@ -187,8 +187,9 @@ static void gate_closure(const char *model)
            Q0 / (W * h) / sqrt(g * h), rc, rc ? ": " : "", rc ? r.ops->message(r.m) : "");
     if (strcmp(model, "diffusive") == 0) {
         /* the surge of a closing gate is local acceleration, which the
-         * diffusive wave drops: it must stop, saying where and when (its
-         * answer was wrong, tests/flow/test_flow_hard.c "gate") */
+         * diffusive wave drops: it must stop, saying where and when (a
+         * diffusive answer there is wrong, tests/flow/test_flow_hard.c
+         * "gate") */
         const char *msg = r.ops->message(r.m);
         IJ_CHECK(rc != 0 && strstr(msg, "section") && strstr(msg, "chainage") &&
                  strstr(msg, "acceleration"));

@@ -3,8 +3,8 @@
  * model places floating ice hydrostatically on its own stage (draft
  * rho_i/rho_w of the layer thickness), so the result must not depend on
  * which stage the ice was positioned on. (Taking the draft as stage -
- * bottom re-anchored the ice to the lagged elevation every window and went
- * unstable within 60 s of a flood hydrograph: Q reversed, Newton failed.)
+ * bottom would re-anchor the ice to the lagged elevation every window and
+ * go unstable within 60 s of a flood hydrograph: Q reversed, Newton failing.)
  * Check: a run with the ice placed on the previous window's stage equals, bit
  * for bit, a run with the ice placed on the current stage, and stays
  * physical (discharge between 0.9 x 44 and 1.05 x 120 m^3/s everywhere). */

@@ -71,7 +71,7 @@ bases:
       downstream: {type: free_outfall}
 
 cases:
-# ---- nonsense the models would run (issue 15, item 13) ------------------------
+# ---- nonsense the models would run ------------------------------------------------
 - {name: ice denser than water, set: {ice.density: 1500},
    expect: {exit: 1, key: ice.density, words: [does not float]}}
 - {name: ice as dense as water, set: {ice.density: 1000},
