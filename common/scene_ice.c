@@ -538,6 +538,22 @@ int ij_scene_ice_parse(ij_scene *s, const ij_node *root)
                                same[k].unit);
         }
     }
+    if (ice_node && !c->failed) {
+        /* The overlap guard must be able to fire: a floe's overlap with
+         * another floe is at most 2 R2 = h, with a pier of diameter D at most
+         * R2 + D/2 (its core on the pier's axis); past that it shrinks again
+         * as the floe crosses (dem.c step_reach_bound). */
+        double bound = 1.0, dp = INFINITY;
+        for (int k = 0; k < ice->npiers; k++) dp = fmin(dp, ice->piers[k].diameter);
+        if (ice->npiers > 0) bound = fmin(bound, 0.5 + 0.5 * dp / ice->thickness);
+        if (ice->max_overlap >= bound)
+            return ij_cfg_fail(c, ij_cfg_map(c, ice_node, "numerics", 0), "max_overlap",
+                               "%g x the thickness %g m is not below the deepest overlap a floe can "
+                               "reach (%s %g m): the guard would never fire; give a value below %.4g",
+                               ice->max_overlap, ice->thickness,
+                               bound < 1.0 ? "R2 + pier radius =" : "against a floe, 2 R2 =",
+                               bound * ice->thickness, bound);
+    }
     if (ice_node) {
         /* The snapshot capacity (ids): given, or the pack and the floes the
          * feed brings over the run (counted in double: no overflow). */

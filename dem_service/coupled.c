@@ -31,44 +31,6 @@
 #include "ij_couple_window.h"
 #include "ij_log.h"
 
-/* Water from the scene's prescribed_flow table, linear in chainage (constant
- * outside); slope by central differences of the interpolated stage. */
-static void prescribed_flow(const ij_scene *s, const ij_channel *ch, ij_flow_sections *f)
-{
-    const ij_ice_scene *ice = &s->ice;
-    const int n = ch->n;
-    for (int i = 0; i < n; i++) {
-        double x = ch->x[i], H, V, P;
-        if (ice->pf_n <= 1 || x <= ice->pf_x[0]) {
-            H = ice->pf_stage[0];
-            V = ice->pf_velocity[0];
-            P = ice->pf_porous[0];
-        } else if (x >= ice->pf_x[ice->pf_n - 1]) {
-            int k = ice->pf_n - 1;
-            H = ice->pf_stage[k];
-            V = ice->pf_velocity[k];
-            P = ice->pf_porous[k];
-        } else {
-            int k = 0;
-            while (k + 1 < ice->pf_n - 1 && ice->pf_x[k + 1] < x)
-                k++;
-            double w = (x - ice->pf_x[k]) / (ice->pf_x[k + 1] - ice->pf_x[k]);
-            H = (1 - w) * ice->pf_stage[k] + w * ice->pf_stage[k + 1];
-            V = (1 - w) * ice->pf_velocity[k] + w * ice->pf_velocity[k + 1];
-            P = (1 - w) * ice->pf_porous[k] + w * ice->pf_porous[k + 1];
-        }
-        f->stage[i] = H;
-        f->velocity[i] = V;
-        f->porous_force[i] = P;
-        f->shear_force[i] = 0;
-        f->discharge[i] = NAN; /* not prescribed, not used by the DEM */
-    }
-    for (int i = 0; i < n; i++) {
-        int a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i;
-        f->slope[i] = b > a ? (f->stage[b] - f->stage[a]) / (ch->x[b] - ch->x[a]) : 0.0;
-    }
-}
-
 /* Message buffers. lcm-gen represents double a[n][3] as double ** (row
  * pointers), so every 2-D field is a flat array plus its row pointers. */
 typedef struct {
@@ -591,7 +553,7 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
             if (rc == 0)
                 rc = flow_finite(&fl, ch, -1, 0.0, why, sizeof why);
         } else
-            prescribed_flow(s, ch, &fl);
+            dem_prescribed_flow_at(s, ch, &fl);
         if (rc == 0 && (dem_set_flow(d, &fl) != 0 || dem_prepare(d) != 0)) {
             rc = -1;
             snprintf(why, sizeof why, "dem: the initial pack could not be placed: %s",
@@ -641,7 +603,7 @@ int dem_run_coupled(const ij_scene *s, const ij_channel *ch, const char *ckpt_di
                 break;
             }
         } else {
-            prescribed_flow(s, ch, &fl);
+            dem_prescribed_flow_at(s, ch, &fl);
         }
         const double tk1 = (k + W) * dtc, wlen = W * dtc;
         nwindows++;

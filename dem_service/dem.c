@@ -17,6 +17,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 /* the list tests 4 at a time with AVX2 gathers (DEM_LIST_SCALAR: the scalar
  * code, which gives the same bits) */
@@ -714,6 +715,59 @@ static int sort_floes(dem *d)
 
 /* ---- creation ---------------------------------------------------------------- */
 
+/* The largest stable step of one contact, the linear spring-dashpot on a
+ * mode of mass m_mode whose dashpot c = 2 zeta sqrt(m_trans k_n) is set
+ * from the translational pair mass m_trans (dem_force.h acc_init): the
+ * mode's damping ratio is z = zeta sqrt(m_trans / m_mode). The DEM's step
+ * (integrate_floe) is central differences with the dashpot on the velocity
+ * of the half step before, v+ = v- + dt (-k x - c v-)/m, x+ = x + dt v+;
+ * its amplification matrix has trace 2 - W^2 - 2 z W and determinant
+ * 1 - 2 z W (W = w0 dt, w0 = sqrt(k_n / m_mode)), and the Jury conditions
+ * give W < 2 (sqrt(1 + z^2) - z) (Belytschko, Liu & Moran 2000, Nonlinear
+ * Finite Elements for Continua and Structures, sec. 6.3, the central
+ * difference method with damping): 2/w0 without damping, less with it. */
+double dem_stable_step(double kn, double zeta, double m_trans, double m_mode)
+{
+    const double z = zeta * sqrt(m_trans / m_mode);
+    return 2.0 / sqrt(kn / m_mode) * (sqrt(1.0 + z * z) - z);
+}
+
+/* The tunnelling guard. The overlap of a floe with a pier of radius r_p is
+ * R2 + r_p - |core - axis| and with a floe j R2 + R2_j - |core - core_j|: it
+ * grows from 0 to its largest value, R2 + r_p (R2 + R2_j), as the cores
+ * cross, and changes by no more than the floes' points move. If a floe's
+ * point moves at most s in one step, two samples astride a crossing differ
+ * from that largest value by at most s together, so one of them is within
+ * s/2 of it: while s <= (largest - limit), with the limit L =
+ * max_overlap x thickness, no floe crosses a pier or a floe between two
+ * steps without an overlap above L, which stops the run. Floe pairs share
+ * the bound (both move): s <= (2 R2 - L)/2 each. The thinnest floe (R2,
+ * the time-step check's) and the thinnest pier set the bound; the barrier,
+ * the banks and the bed are half-spaces, whose overlap only grows. */
+static int step_reach_bound(dem *d, double R2)
+{
+    const double L = d->P.max_overlap * d->P.thickness;
+    double reach = 0.5 * (2 * R2 - L);
+    const char *what = "floe against floe";
+    int kp = -1;
+    for (int k = 0; k < d->P.npiers; k++) {
+        const double s = R2 + 0.5 * d->P.piers[k].diameter - L;
+        if (s < reach) reach = s, kp = k, what = "floe against pier";
+    }
+    if (!(reach > 0)) {
+        const double deep = kp >= 0 ? R2 + 0.5 * d->P.piers[kp].diameter : 2 * R2;
+        char at[48] = "";
+        if (kp >= 0) snprintf(at, sizeof at, ", pier %d at chainage %g m", kp + 1, d->P.piers[kp].chainage);
+        ij_error("dem: the overlap limit ice.numerics.max_overlap x thickness = %.3g m is not below "
+                 "the deepest overlap of the thinnest floe (thickness %.3g m) %s (%.3g m%s): a floe "
+                 "could cross it unseen; lower ice.numerics.max_overlap below %.3g",
+                 L, 2 * R2, what, deep, at, deep / d->P.thickness);
+        return -1;
+    }
+    d->step_reach = reach;
+    return 0;
+}
+
 static int setup_common(dem *d, const dem_config *c)
 {
     d->P = *c->ice;
@@ -814,12 +868,26 @@ static int setup_common(dem *d, const dem_config *c)
         double mrk = mk / (1 + mk * (r1 + r2) * (r1 + r2) / (d->rho_i * j1));
         if (mrk < mr) m = mk, mr = mrk;
     }
+    double R2_thin = R2;
+    for (int k = 0; d->P.pack_floes && k < d->P.pack_count; k++)
+        R2_thin = fmin(R2_thin, 0.5 * d->P.pack_floes[(size_t)k * IJ_PACK_NCOL + IJ_PACK_THICKNESS]);
+    if (step_reach_bound(d, R2_thin) != 0) return -1;
     double dt_max = d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn);
     if (d->dt > dt_max) {
         ij_error("dem: time step ice.numerics.dt = %g s is too large for the stiffness k_n = %g N/m "
                  "(lightest floe %.0f kg, rim-struck pair mass %.0f kg): use dt <= %.4g s "
                  "(= %.2f sqrt(m_eff/k_n)) or a softer ice.contact.kn",
                  d->dt, d->P.kn, m, 0.5 * mr, dt_max, d->P.dt_fraction);
+        return -1;
+    }
+    /* the step must be stable on the damped rim-struck pair (dem_stable_step) */
+    const double dt_stab = dem_stable_step(d->P.kn, d->zeta, 0.5 * m, 0.5 * mr);
+    if (!(d->dt < dt_stab)) {
+        ij_error("dem: time step ice.numerics.dt = %g s is not below the stable step %.4g s of the damped "
+                 "contact (k_n = %g N/m, lightest floe %.0f kg, rim-struck pair mass %.0f kg, damping ratio "
+                 "%.3f of that mode from ice.contact.restitution = %g): use dt < %.4g s, a softer "
+                 "ice.contact.kn or a higher restitution",
+                 d->dt, dt_stab, d->P.kn, m, 0.5 * mr, d->zeta * sqrt(m / mr), d->P.restitution, dt_stab);
         return -1;
     }
     return 0;
@@ -1527,6 +1595,7 @@ static void integrate_floe(dem *d, int i, const dem_floe_acc *a, dem_block *b)
 /* What the pass's per-floe checks need, once a block */
 typedef struct {
     double lim, skin2;  /* m: largest overlap allowed; (skin/2)^2, m^2 */
+    double reach;       /* m, the farthest a floe's point may move in a step (step_reach_bound) */
     int xcheck;         /* integrate4 tests the list age itself (else moved_block does) */
     double sx0, sdx;    /* m: first section, section spacing (nsec > 1) */
     int nsec, piers;
@@ -1545,6 +1614,14 @@ static void floe_post(dem *d, int i, const dem_floe_acc *a, dem_block *b, const 
         (a->ovl > c->lim || (!(r2 <= c->skin2) && !(isfinite(x.x) && isfinite(x.y) && isfinite(x.z))))) {
         b->fail = i;
         b->fail_ovl = a->ovl;
+        b->fail_disp = 0;
+    }
+    /* the step's reach of the floe's farthest point (its centre moved dt v) */
+    const double reach = d->dt * (v3_norm(d->v[i]) + v3_norm(d->wb[i]) * d->rout[i]);
+    if (b->fail < 0 && reach > c->reach) {
+        b->fail = i;
+        b->fail_ovl = a->ovl;
+        b->fail_disp = reach;
     }
     if (c->piers)
         for (int s = 0; s < DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
@@ -1708,6 +1785,7 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
             const int l = __builtin_ctz((unsigned)bad);
             b->fail = i + l;
             b->fail_ovl = ov[l];
+            b->fail_disp = 0;
         }
         /* the sections' drag: the floes with one, in order */
         const v4d fx = gat4(fk + 3 * DEM_F_DRAG, SK);
@@ -1770,6 +1848,18 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         /* q4_exp_half(w1 dt), its series branch */
         const v4d3 hv = scale43(w1, dt);
         const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
+        { /* the step's reach of each floe's farthest point (floe_post's) */
+            const v4d3 v1 = ld43(&d->v[i]);
+            const v4d reach = (v4d)_mm256_sqrt_pd((__m256d)dot43(v1, v1)) * dt +
+                              (v4d)_mm256_sqrt_pd((__m256d)a2) * ld4(&d->rout[i]);
+            const int far = _mm256_movemask_pd(_mm256_cmp_pd((__m256d)reach, _mm256_set1_pd(c->reach), _CMP_GT_OQ));
+            if (__builtin_expect(far != 0, 0) && b->fail < 0) {
+                const int l = __builtin_ctz((unsigned)far);
+                b->fail = i + l;
+                b->fail_ovl = 0;
+                b->fail_disp = reach[l];
+            }
+        }
         v4d sn = bc4(1.0 / 362880.0);
         sn = bc4(-1.0 / 5040.0) + x2 * sn;
         sn = bc4(1.0 / 120.0) + x2 * sn;
@@ -1874,6 +1964,7 @@ static pass_ctx pass_ctx_of(const dem *d, int xcheck)
 {
     const int nsec = d->nsec;
     return (pass_ctx){.lim = d->P.max_overlap * d->P.thickness,
+                      .reach = d->step_reach,
                       .skin2 = 0.25 * d->P.skin * d->P.skin,
                       .xcheck = xcheck,
                       .sx0 = d->sx[0],
@@ -2491,17 +2582,31 @@ int dem_step(dem *d)
     int touch = 0;
     for (int bi = 0; bi < nb; bi++) {
         const dem_block *b = &d->blk[bi];
+        if (b->fail >= 0 && b->fail_disp > 0) {
+            const int i = b->fail;
+            const double sp = b->fail_disp / d->dt;
+            ij_error("dem: floe %d at chainage %.2f m (y %.2f m, z %.2f m), t = %.4f s: its speed %.3g m/s "
+                     "(|v| %.3g m/s, |w| R_out %.3g m/s) moves it %.3g m in one step of %g s, more than "
+                     "%.3g m, the margin between the overlap limit (ice.numerics.max_overlap x thickness) and "
+                     "the deepest overlap of a pier or floe: it could cross one unseen. A step dt <= %.3g s "
+                     "would hold it; or check the forcing that drives it",
+                     d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t, sp, v3_norm(d->v[i]),
+                     v3_norm(d->wb[i]) * d->rout[i], b->fail_disp, d->dt, d->step_reach,
+                     d->step_reach / sp);
+            d->failed = 1;
+            return -1;
+        }
         if (b->fail >= 0) {
             int i = b->fail;
             double lim = d->P.max_overlap * d->P.thickness;
-            double mr = d->mass[i] / (1 + d->mass[i] * d->rout[i] * d->rout[i] / d->i1[i]);
+            const double mr = d->mass[i] / (1 + d->mass[i] * d->rout[i] * d->rout[i] / d->i1[i]);
             const double ovl = b->fail_ovl;
             ij_error("dem: floe %d at (%.2f, %.2f, %.2f) m, t = %.4f s: %s (overlap %.3f m, limit %.3f m "
                      "= ice.numerics.max_overlap x thickness). Largest stable step for this floe ~ %.4g s "
                      "(dt now %g s); lower ice.numerics.dt or check the forcing/stiffness",
                      d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t,
                      isfinite(d->x[i].x) ? "overlap too large" : "position not finite", ovl, lim,
-                     d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn), d->dt);
+                     dem_stable_step(d->P.kn, d->zeta, 0.5 * d->mass[i], 0.5 * mr), d->dt);
             d->failed = 1;
             return -1;
         }

@@ -139,7 +139,12 @@ int dem_capacity(const dem *d);   /* ids handed out so far + planned (max_floes)
  * either pointer may be NULL. */
 void dem_id_sizes(const dem *d, int cap, double *diameter, double *thickness);
 
-/* Flow arrays for the sections of ch from the scene's prescribed_flow. */
+/* The scene's prescribed_flow at the sections of ch, for the standalone and
+ * the coupled runs alike (dem_output.c): the table's stage, velocity and
+ * seepage force linear in chainage (constant beyond its ends), the discharge
+ * U A, the slope by central differences of the sections' stages (one-sided
+ * at the channel's ends). dem_prescribed_flow allocates f first. */
+void dem_prescribed_flow_at(const ij_scene *s, const ij_channel *ch, ij_flow_sections *f);
 int dem_prescribed_flow(const ij_scene *s, const ij_channel *ch, ij_flow_sections *f);
 
 /* Introspection (tests, benchmark). Floe indices (idx) are positions in the
@@ -171,6 +176,10 @@ void dem_throw_floe(dem *d, int idx, ij_vec3 v);
 double dem_shape_volume(double R1, double R2);
 double dem_shape_surface(double R1, double R2);
 void dem_shape_inertia(double R1, double R2, double *I1_per_rho, double *I3_per_rho);
+/* The largest stable DEM step of a contact mode of mass m_mode whose dashpot
+ * is set from the pair mass m_trans, damping ratio zeta (docs/model.md
+ * part 3, "Time step"). */
+double dem_stable_step(double kn, double zeta, double m_trans, double m_mode);
 
 /* Add to every floe's velocity a perturbation, each component uniform in
  * [-amplitude, amplitude] m/s, drawn from the random stream in floe order (an

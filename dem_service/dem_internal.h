@@ -155,6 +155,8 @@ typedef struct {
     double e_el, e_t, w_damp, w_tan, w_fluid; /* J */
     double ovl;                     /* m, largest overlap */
     double fail_ovl;                /* m, the failing floe's overlap */
+    double fail_disp;               /* m, the failing floe's reach in its step (0: it failed
+                                       on its overlap or a non-finite position) */
     int touch;                      /* touching pairs of the block's floes as first floe */
     int rebuild;                    /* a floe moved more than skin/2 since the list build */
     int fail;                       /* first floe overlapping too much or not finite, or -1 */
@@ -348,6 +350,8 @@ struct dem {
     double *win_pier_imp;          /* [npier*3] N s */
     double *win_pier_mom;          /* [npier] N m s */
     double win_maxovl;
+    double step_reach;             /* m, the farthest a floe's point may move in one step
+                                      (dem.c step_reach_bound) */
     ij_vec3 win_imp[DEM_F_NKIND];  /* N s, impulse of each kind on all floes in the window */
     dem_diag diag;
     ij_ice_sections ice_out;       /* last aggregation */

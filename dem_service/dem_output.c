@@ -12,45 +12,44 @@
 #include "ij_h5.h"
 #include "ij_log.h"
 
-/* Piecewise-linear table value and slope at x (clamped at the ends). */
-static void table_at(const double *tx, const double *ty, int n, double x, double *y, double *dy)
+/* Piecewise-linear table value at x, constant beyond the table's ends */
+static double table_at(const double *tx, const double *ty, int n, double x)
 {
-    if (n == 1 || x <= tx[0]) {
-        *y = ty[0];
-        *dy = n > 1 && x > tx[0] ? 0 : (n > 1 ? 0 : 0);
-        if (n > 1 && x <= tx[0]) *dy = 0;
-        return;
-    }
-    if (x >= tx[n - 1]) {
-        *y = ty[n - 1];
-        *dy = 0;
-        return;
-    }
+    if (n == 1 || x <= tx[0]) return ty[0];
+    if (x >= tx[n - 1]) return ty[n - 1];
     int k = 0;
     while (k < n - 2 && tx[k + 1] <= x) k++;
-    double w = (x - tx[k]) / (tx[k + 1] - tx[k]);
-    *y = (1 - w) * ty[k] + w * ty[k + 1];
-    *dy = (ty[k + 1] - ty[k]) / (tx[k + 1] - tx[k]);
+    const double w = (x - tx[k]) / (tx[k + 1] - tx[k]);
+    return (1 - w) * ty[k] + w * ty[k + 1];
+}
+
+void dem_prescribed_flow_at(const ij_scene *s, const ij_channel *ch, ij_flow_sections *f)
+{
+    const ij_ice_scene *ice = &s->ice;
+    const int n = ch->n;
+    for (int i = 0; i < n; i++) {
+        const double H = table_at(ice->pf_x, ice->pf_stage, ice->pf_n, ch->x[i]);
+        const double U = table_at(ice->pf_x, ice->pf_velocity, ice->pf_n, ch->x[i]);
+        ij_wet w;
+        ij_section_wet(ch, i, H, &w);
+        f->stage[i] = H;
+        f->velocity[i] = U;
+        f->porous_force[i] = table_at(ice->pf_x, ice->pf_porous, ice->pf_n, ch->x[i]);
+        f->shear_force[i] = 0;
+        f->discharge[i] = U * w.area;
+    }
+    /* the water surface's slope at the sections: central differences of the
+     * sections' stages, one-sided at the channel's two ends */
+    for (int i = 0; i < n; i++) {
+        const int a = i > 0 ? i - 1 : i, b = i + 1 < n ? i + 1 : i;
+        f->slope[i] = b > a ? (f->stage[b] - f->stage[a]) / (ch->x[b] - ch->x[a]) : 0.0;
+    }
 }
 
 int dem_prescribed_flow(const ij_scene *s, const ij_channel *ch, ij_flow_sections *f)
 {
-    const ij_ice_scene *ice = &s->ice;
     if (ij_flow_sections_alloc(f, ch->n) != 0) return -1;
-    for (int i = 0; i < ch->n; i++) {
-        double H, dH, U, dU, P, dP;
-        table_at(ice->pf_x, ice->pf_stage, ice->pf_n, ch->x[i], &H, &dH);
-        table_at(ice->pf_x, ice->pf_velocity, ice->pf_n, ch->x[i], &U, &dU);
-        table_at(ice->pf_x, ice->pf_porous, ice->pf_n, ch->x[i], &P, &dP);
-        ij_wet w;
-        ij_section_wet(ch, i, H, &w);
-        f->stage[i] = H;
-        f->slope[i] = dH;
-        f->velocity[i] = U;
-        f->porous_force[i] = P;
-        f->shear_force[i] = 0;
-        f->discharge[i] = U * w.area;
-    }
+    dem_prescribed_flow_at(s, ch, f);
     return 0;
 }
 

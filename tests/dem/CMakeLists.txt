@@ -1,5 +1,5 @@
 # DEM verification tests: answers computed independently in each test.
-set(DEM_TESTS bank float buoyancy impact incline rotation pier_drag sections survey settle threads scene_errors numerics pairs bedplane exposure listskip release packfile sleep bedgrid)
+set(DEM_TESTS bank float buoyancy impact incline rotation pier_drag sections survey settle threads scene_errors numerics pairs bedplane exposure listskip release packfile sleep bedgrid tunnel damped_step pflow)
 foreach(t ${DEM_TESTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.c)
     add_executable(test_dem_${t} test_${t}.c)

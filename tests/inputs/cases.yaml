@@ -297,8 +297,11 @@ cases:
 - {name: shadow angle above 90, set: {ice.drag: {shadow_angle: 120}}, expect: {exit: 1, key: ice.drag.shadow_angle, words: [out of range]}}
 - {name: dem dt zero, set: {ice.numerics.dt: 0}, expect: {exit: 1, key: ice.numerics.dt, words: [out of range]}}
 - {name: dem dt too large for the stiffness, set: {ice.numerics.dt: 0.5}, expect: {exit: 1, words: [too large for the stiffness, use dt <=]}}
+- {name: dem dt above the damped stable step, set: {ice.contact: {restitution: 0.05}, ice.numerics.dt_fraction: 1.0, ice.numerics.dt: 0.01}, expect: {exit: 1, words: [not below the stable step, damped, use dt <]}}
 - {name: dt fraction zero, set: {ice.numerics.dt_fraction: 0}, expect: {exit: 1, key: ice.numerics.dt_fraction, words: [out of range]}}
 - {name: max overlap two, set: {ice.numerics.max_overlap: 2}, expect: {exit: 1, key: ice.numerics.max_overlap, words: [out of range]}}
+- {name: max overlap the floes cannot reach, set: {ice.numerics.max_overlap: 1.0}, expect: {exit: 1, key: ice.numerics.max_overlap, words: [deepest overlap, against a floe, below 1]}}
+- {name: max overlap a thin pier cannot reach, base: feed, set: {structure.pier_row.diameter: 0.2, ice.numerics.max_overlap: 0.8}, expect: {exit: 1, key: ice.numerics.max_overlap, words: [deepest overlap, pier radius, below 0.6667]}}
 - {name: threads negative, set: {ice.numerics.threads: -1}, expect: {exit: 1, key: ice.numerics.threads, words: [out of range]}}
 - {name: threads 5000, set: {ice.numerics.threads: 5000}, expect: {exit: 1, key: ice.numerics.threads, words: [out of range]}}
 - {name: buoyancy azimuth two, set: {ice.numerics.buoyancy_azimuth: 2}, expect: {exit: 1, key: ice.numerics.buoyancy_azimuth, words: [out of range]}}
