@@ -10,7 +10,7 @@ option(ICEJAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 # libFuzzer targets (tests/fuzz/): needs clang; implies ICEJAM_SANITIZE.
 option(ICEJAM_FUZZ "Build the libFuzzer targets and their bounded runs (clang)" OFF)
 option(ICEJAM_WERROR "Treat warnings as errors" OFF)
-option(ICEJAM_VALIDATE "Heavy invariant checks (slow)" OFF)
+option(ICEJAM_VALIDATE "Runtime assertions in the numerics (docs/verification.md, \"Validate build\")" OFF)
 # Instruction set: "auto" uses x86-64-v3 (AVX2, BMI2) when the build machine
 # has it, "x86-64-v3" forces it, "baseline" keeps plain x86-64. With
 # -ffp-contract=off the results are the same bits either way (no FMA is

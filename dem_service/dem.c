@@ -2479,6 +2479,48 @@ static int step_fused(dem *d, double *t1)
     return 1;
 }
 
+#ifdef ICEJAM_VALIDATE
+/* A validate build's assertions (cmake -DICEJAM_VALIDATE=ON): a broken
+ * invariant aborts with what, which floe and when. */
+#define DEM_ASSERT(cond, ...)                                                                           \
+    do {                                                                                                \
+        if (!(cond)) {                                                                                  \
+            ij_error("dem validate: " __VA_ARGS__);                                                     \
+            abort();                                                                                    \
+        }                                                                                               \
+    } while (0)
+
+/* After a good step: every floe's state finite, its orientation a unit
+ * quaternion to round-off, a held floe still, no overlap beyond the limit
+ * (the guard's consistency), the energy book's terms finite and the stored
+ * energies not negative. */
+static void validate_step(dem *d)
+{
+    for (int i = 0; i < d->n; i++) {
+        const ij_vec3 x = d->x[i], v = d->v[i], w = d->wb[i];
+        const ij_quat q = d->q[i];
+        DEM_ASSERT(isfinite(x.x) && isfinite(x.y) && isfinite(x.z) && isfinite(v.x) && isfinite(v.y) &&
+                       isfinite(v.z) && isfinite(w.x) && isfinite(w.y) && isfinite(w.z),
+                   "floe %d at t = %.6f s: a state is not finite", d->id[i], d->t);
+        DEM_ASSERT(fabs(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z - 1) < 1e-12,
+                   "floe %d at t = %.6f s: |q|^2 - 1 = %.3g", d->id[i], d->t,
+                   q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z - 1);
+        DEM_ASSERT(!d->held[i] || (v.x == 0 && v.y == 0 && v.z == 0), "held floe %d moves at t = %.6f s",
+                   d->id[i], d->t);
+    }
+    DEM_ASSERT(d->win_maxovl <= d->P.max_overlap * d->P.thickness,
+               "t = %.6f s: overlap %.6g m past the limit %.6g m, the guard did not stop the run", d->t,
+               d->win_maxovl, d->P.max_overlap * d->P.thickness);
+    dem_energy e;
+    sum_energy(d, &e);
+    DEM_ASSERT(isfinite(e.kinetic) && isfinite(e.potential) && isfinite(e.elastic) &&
+                   isfinite(e.dissipated_normal) && isfinite(e.dissipated_friction) && isfinite(e.fluid_work),
+               "t = %.6f s: an energy term is not finite", d->t);
+    DEM_ASSERT(d->e_el >= 0 && d->e_t >= 0, "t = %.6f s: stored energy negative (normal %.6g J, tangential %.6g J)",
+               d->t, d->e_el, d->e_t);
+}
+#endif
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
@@ -2650,6 +2692,9 @@ int dem_step(dem *d)
     d->t += d->dt;
     d->step++;
     dem_sleep_step(d);
+#ifdef ICEJAM_VALIDATE
+    validate_step(d);
+#endif
     double t4 = ij_wtime();
     d->tph[1] += t1 - t0;
     d->tph[2] += t2 - t1;
@@ -2965,6 +3010,15 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
             wcnt[(size_t)s * J + jj] += w;
         }
     }
+#ifdef ICEJAM_VALIDATE
+    { /* eq 8: the cloud-in-cell shares carry every binned floe's volume whole */
+        double vs = 0, vf = 0;
+        for (int s = 0; s < n; s++) vs += sv[s];
+        for (int i = 0; i < d->n; i++) vf += bin[i] >= 0 ? d->vol[i] : 0;
+        DEM_ASSERT(fabs(vs - vf) <= 1e-12 * vf, "t = %.6f s: the sections' solid volume %.12g m^3, the "
+                   "floes' %.12g m^3 (eq 8)", d->t, vs, vf);
+    }
+#endif
 #pragma omp parallel for schedule(dynamic, 4) if (n > 64)
     for (int s = 0; s < n; s++) {
         out->drag[s] = d->sec_drag[s];

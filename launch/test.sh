@@ -8,6 +8,9 @@
 # there; ICEJAM_SANITIZE=clang builds into build-clang/ with clang's (the
 # fuzz build: float-cast-overflow included, as in every sanitizer build) and
 # runs the whole suite there, the fuzz tests included.
+# ICEJAM_VALIDATE=1 builds into build-validate/ with the numerics' runtime
+# assertions (-DICEJAM_VALIDATE=ON, docs/verification.md "Validate build")
+# and runs the tests chosen by the arguments there (CI: the DEM's).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
@@ -20,6 +23,11 @@ clang_build() {
     ICEJAM_BUILD_DIR=$IJ_ROOT/build-clang ICEJAM_BUILD_TYPE=RelWithDebInfo CC=clang \
         ij_build -DICEJAM_FUZZ=ON -DICEJAM_FUZZ_SECONDS="$fuzz_seconds"
 }
+if [ "${ICEJAM_VALIDATE:-0}" = 1 ]; then
+    ICEJAM_BUILD_DIR=$IJ_ROOT/build-validate ij_build -DICEJAM_VALIDATE=ON
+    cd "$IJ_ROOT/build-validate"
+    exec ctest --output-on-failure -j 2 --timeout 600 "$@"
+fi
 case "${ICEJAM_SANITIZE:-0}" in
 clang)
     clang_build
