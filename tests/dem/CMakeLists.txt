@@ -10,6 +10,15 @@ foreach(t ${DEM_TESTS})
   endif()
 endforeach()
 
+# the validate build's assertions fire (dem.c validate_step): only there
+if(ICEJAM_VALIDATE)
+  add_executable(test_dem_validate test_validate.c)
+  target_include_directories(test_dem_validate PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(test_dem_validate PRIVATE icejam_dem_lib)
+  add_test(NAME dem_validate COMMAND test_dem_validate)
+  set_tests_properties(dem_validate PROPERTIES TIMEOUT 60)
+endif()
+
 add_test(NAME dem_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(dem_cli PROPERTIES TIMEOUT 60)
 
