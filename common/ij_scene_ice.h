@@ -3,6 +3,10 @@
 #ifndef IJ_SCENE_ICE_H
 #define IJ_SCENE_ICE_H
 
+/* ice.contact.law: the contact force law (names in ij_contact_law_names) */
+enum { IJ_LAW_LINEAR = 0, IJ_LAW_HERTZ_MINDLIN = 1 };
+extern const char *const ij_contact_law_names[];
+
 typedef struct {
     double chainage;      /* m, axis position along x */
     double y;             /* m, axis position across (left positive) */
@@ -48,6 +52,10 @@ typedef struct {
     double mu_bed;        /* ice/bed friction */
     double mu_pier;       /* ice/pier friction */
     double mu_barrier;    /* ice/barrier friction */
+    int contact_law;      /* IJ_LAW_LINEAR | IJ_LAW_HERTZ_MINDLIN (dem_service/dem_law.h) */
+    double youngs_modulus; /* E of the ice, Pa (Hertz-Mindlin) */
+    double poisson_ratio;  /* nu of the ice (Hertz-Mindlin) */
+    double hertz_radius;   /* R of a floe's contact curvature, m (Hertz-Mindlin; 0: diameter / 2) */
 
     /* water drag (eq 6) and exposure rule */
     double cd_normal, cd_tangential;

@@ -17,6 +17,8 @@
 #define IJ_PF_STAGE_MAX 1e5
 #define IJ_PF_VELOCITY_MAX 100.0
 
+const char *const ij_contact_law_names[] = {"linear", "hertz_mindlin", NULL};
+
 static void ice_defaults(ij_ice_scene *ice, const ij_scene *s)
 {
     ice->density = 900.0;
@@ -35,6 +37,10 @@ static void ice_defaults(ij_ice_scene *ice, const ij_scene *s)
     ice->mu_bed = 0.6;
     ice->mu_pier = 0.3;
     ice->mu_barrier = 0.3;
+    ice->contact_law = IJ_LAW_LINEAR;
+    ice->youngs_modulus = 1.0e6;
+    ice->poisson_ratio = 0.33;
+    ice->hertz_radius = 0.0;
     ice->cd_normal = 1.17;
     ice->cd_tangential = 0.1;
     ice->shadow_angle = 45.0;
@@ -264,6 +270,10 @@ static int parse_ice(ij_scene *s, const ij_node *ice_node)
         ij_cfg_double(c, k, "mu_bed", 0, 0.0, 10.0, &ice->mu_bed);
         ij_cfg_double(c, k, "mu_pier", 0, 0.0, 10.0, &ice->mu_pier);
         ij_cfg_double(c, k, "mu_barrier", 0, 0.0, 10.0, &ice->mu_barrier);
+        ij_cfg_choice(c, k, "law", 0, ij_contact_law_names, &ice->contact_law);
+        ij_cfg_double(c, k, "youngs_modulus", 0, 1e3, 1e12, &ice->youngs_modulus);
+        ij_cfg_double(c, k, "poisson_ratio", 0, 0.0, 0.49, &ice->poisson_ratio);
+        ij_cfg_double(c, k, "hertz_radius", 0, 0.0, 1e3, &ice->hertz_radius);
     }
     const ij_node *d = ij_cfg_map(c, ice_node, "drag", 0);
     if (d) {

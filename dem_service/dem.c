@@ -11,6 +11,7 @@
  * No reduction depends on the thread count: every sum over floes or pairs is
  * done serially in index order or per floe in CSR order. */
 #include "dem_internal.h"
+#include "dem_law.h"
 #include "ij_seepage.h"
 
 #include <math.h>
@@ -724,6 +725,7 @@ static int setup_common(dem *d, const dem_config *c)
     double le = log(d->P.restitution);
     d->zeta = -le / sqrt(M_PI * M_PI + le * le);
     d->sqrt_kt_ratio = sqrt(d->P.kt_ratio);
+    dem_law_setup(d);
     d->shadow_cos = cos(d->P.shadow_angle * (M_PI / 180.0));
     for (int k = 0; k < 6; k++) { /* bed samples: rim directions at 60 deg */
         d->rim6_cos[k] = cos(k * (M_PI / 3.0));
@@ -814,12 +816,16 @@ static int setup_common(dem *d, const dem_config *c)
         double mrk = mk / (1 + mk * (r1 + r2) * (r1 + r2) / (d->rho_i * j1));
         if (mrk < mr) m = mk, mr = mrk;
     }
-    double dt_max = d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn);
+    double dt_max = d->P.dt_fraction * sqrt(0.5 * mr / law_k_stable(d));
     if (d->dt > dt_max) {
-        ij_error("dem: time step ice.numerics.dt = %g s is too large for the stiffness k_n = %g N/m "
+        const int lin = DEM_LAW_IS_LINEAR(d);
+        ij_error("dem: time step ice.numerics.dt = %g s is too large for the stiffness k_n = %g N/m%s "
                  "(lightest floe %.0f kg, rim-struck pair mass %.0f kg): use dt <= %.4g s "
-                 "(= %.2f sqrt(m_eff/k_n)) or a softer ice.contact.kn",
-                 d->dt, d->P.kn, m, 0.5 * mr, dt_max, d->P.dt_fraction);
+                 "(= %.2f sqrt(m_eff/k_n)) or a softer %s",
+                 d->dt, law_k_stable(d),
+                 lin ? "" : " (Hertz-Mindlin against a rigid body at the overlap ice.numerics.max_overlap x "
+                            "thickness)",
+                 m, 0.5 * mr, dt_max, d->P.dt_fraction, lin ? "ice.contact.kn" : "ice.contact.youngs_modulus");
         return -1;
     }
     return 0;
@@ -2501,7 +2507,7 @@ int dem_step(dem *d)
                      "(dt now %g s); lower ice.numerics.dt or check the forcing/stiffness",
                      d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t,
                      isfinite(d->x[i].x) ? "overlap too large" : "position not finite", ovl, lim,
-                     d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn), d->dt);
+                     d->P.dt_fraction * sqrt(0.5 * mr / law_k_stable(d)), d->dt);
             d->failed = 1;
             return -1;
         }

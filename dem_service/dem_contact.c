@@ -224,32 +224,7 @@ static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, g
  * bit for bit). Only with AVX (a dem_v4 is one register there); the
  * baseline (SSE2) build uses the scalar stacked_fast below, which does the
  * same operations per pair (on register pairs the lane code was slower). */
-typedef long long dem_m4 __attribute__((vector_size(32)));
-#define DEM_M4B(x) ((dem_m4){(x), (x), (x), (x)})
-#define DEM_ABS4(v) ((dem_v4)((dem_m4)(v) & DEM_M4B(0x7fffffffffffffffLL)))
-
-/* m ? a : b, lane-wise (exact) */
-static inline __attribute__((always_inline)) dem_v4 v4_sel(dem_m4 m, dem_v4 a, dem_v4 b)
-{
-    return (dem_v4)(((dem_m4)a & m) | ((dem_m4)b & ~m));
-}
-/* lane-wise square root (the correctly rounded IEEE sqrt of each lane) */
-static inline __attribute__((always_inline)) dem_v4 v4_sqrt(dem_v4 a)
-{
-#ifdef __AVX__
-    return (dem_v4)_mm256_sqrt_pd((__m256d)a);
-#else
-    return (dem_v4){sqrt(a[0]), sqrt(a[1]), sqrt(a[2]), sqrt(a[3])};
-#endif
-}
-/* c clamped to [-1, 1]: c > 1 ? 1 : (c < -1 ? -1 : c) (for c not NaN) */
-static inline __attribute__((always_inline)) dem_v4 v4_clamp1(dem_v4 c)
-{
-    return (dem_v4)_mm256_max_pd(_mm256_min_pd((__m256d)c, _mm256_set1_pd(1.0)), _mm256_set1_pd(-1.0));
-}
-/* the sign bits of the lanes of m as bits 0-3 (lanes all-ones or zero) */
-static inline __attribute__((always_inline)) int m4_bits(dem_m4 m) { return _mm256_movemask_pd((__m256d)m); }
-static inline __attribute__((always_inline)) int m4_any(dem_m4 m) { return m4_bits(m) != 0; }
+/* (the lane type and its operations: dem_v4.h) */
 
 /* 3-D vectors of four pairs: each component a lane vector; the operations
  * those of ij_vec.h in the same order (dot: (x x' + y y') + z z') */
@@ -336,7 +311,7 @@ typedef struct {
  * (first: T set, not added to). A lane not sampled has del = +0 and adds +0
  * to each total, which leaves it unchanged (the totals are >= +0). rim0:
  * the point (1, 0), whose terms in s are +-0. */
-static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot4 *T, dem_m4 *off, dem_m4 m,
+static inline __attribute__((always_inline)) samp4 side4_add(const dem *d, const side4 *L, tot4 *T, dem_m4 *off, dem_m4 m,
                                                              dem_v4 c, dem_v4 s, dem_v4 lim, dem_v4 ssum,
                                                              dem_v4 hds, dem_v4 kn, dem_v4 cn, const double sgn,
                                                              const int rim0, const int first, const int pre,
@@ -347,9 +322,8 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
     const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = STK_ABS4(K, h);
     const dem_v4 res = pre ? rpre : rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
     /* m and not apart: !(|h| >= ssum); inside: !(res > lim) and |h| > 1e-12 */
-    const dem_m4 near = m & (dem_m4)_mm256_cmp_pd((__m256d)ah, (__m256d)ssum, _CMP_NGE_UQ);
-    const dem_m4 inside =
-        (dem_m4)_mm256_cmp_pd((__m256d)res, (__m256d)lim, _CMP_NGT_UQ) & (ah > K->e12);
+    const dem_m4 near = m & v4_nge(ah, ssum);
+    const dem_m4 inside = v4_ngt(res, lim) & (ah > K->e12);
     const dem_m4 on = near & inside;
     *off = near & ~inside;
     samp4 r;
@@ -362,15 +336,10 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
     r.ce = STK_SIG(sb, hds) - DEM_B4(0.5) * h;
     r.h = h;
     const dem_v4 vapp = rim0 ? STK_SIG(nsb, L->k0 + L->g1) : STK_SIG(nsb, L->k0 + L->g1 * c + L->g2 * s);
-    const dem_v4 fe = kn * del * del;
-    dem_v4 fd = cn * del * vapp;
-    const dem_v4 F0 = fe + fd;
-    /* no tension: F0 < 0 ? -fe : fd, as max(-fe, fd) (F0 = fe + fd < 0 iff fd <
-     * -fe exactly, a rounded sum being 0 only when the exact one is; equal
-     * or NaN: vmaxpd returns its second operand, fd, as the test did) */
-    fd = (dem_v4)_mm256_max_pd((__m256d)-fe, (__m256d)fd);
-    /* F' = fe + fd: +0 when clipped (fe - fe), else F0 (never -0: fe >= +0) */
-    const dem_v4 Ft = (dem_v4)_mm256_max_pd((__m256d)F0, _mm256_setzero_pd()); /* F0 > 0 ? F0 : +0 */
+    dem_v4 fe, fd;
+    law_w4(d, kn, cn, del, vapp, &fe, &fd); /* (clipped: no tension) */
+    /* F' = fe + fd: +0 when clipped (fe - fe), else fe + fd (never -0: fe >= +0) */
+    const dem_v4 Ft = v4_max(fe + fd, DEM_B4(0.0)); /* F' > 0 ? F' : +0 */
     r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, K->e30 * del);
     r.ue = STK_SIG(sb, fe);
     r.ud = STK_SIG(sb, fd);
@@ -387,7 +356,7 @@ static inline __attribute__((always_inline)) samp4 side4_add(const side4 *L, tot
         T->e3 += fe * del;
         T->N += Ft;
         T->wtot += r.wt;
-        T->dmax = (dem_v4)_mm256_max_pd((__m256d)del, (__m256d)T->dmax); /* del > dmax ? del : dmax */
+        T->dmax = v4_max(del, T->dmax); /* del > dmax ? del : dmax */
     }
     return r;
 }
@@ -474,7 +443,7 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
     const dem_v4 c = v4_sel(tilt, L->h1 * ih, one), s = v4_sel(tilt, L->h2 * ih, zero);
     dem_m4 off;
     const samp4 u =
-        side4_add(L, T, &off, tilt, c, s, L->Ro2 + zero, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0, 0, zero, zero);
+        side4_add(d, L, T, &off, tilt, c, s, L->Ro2 + zero, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0, 0, zero, zero);
     w3 r = w3_add(w3_scale(p1, c), w3_scale(p2, s));
     if (!ona) r = w3_add(dab, r);
     sum4_add(Z, tilt, &u, r, w3_cross(r, e), e);
@@ -577,7 +546,7 @@ static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h)
  * length, advanced by the sliding velocity of vrel, capped by Coulomb (cap)
  * with the damping ct; the new spring, the tangential force and its stored
  * energy. Shared by stacked_fast4 and the edge lanes (edge_tail4). */
-static inline __attribute__((always_inline)) void tangential4(const dem_qpair *const q[4], double kt, double dt, w3 n,
+static inline __attribute__((always_inline)) void tangential4(const dem_qpair *const q[4], dem_v4 kt, double dt, w3 n,
                                                               w3 vrel, dem_v4 cap, dem_v4 ct, w3 *hout, w3 *Ftout,
                                                               dem_v4 *e_t)
 {
@@ -590,7 +559,7 @@ static inline __attribute__((always_inline)) void tangential4(const dem_qpair *c
     const dem_v4 hpm2 = w3_dot(hp, hp);
     /* rotate the stored spring into the current tangent plane, keeping its length */
     w3 h = w3_sel(hpm2 > DEM_B4(1e-300), w3_scale(hp, v4_sqrt(hm2 / hpm2)), (w3){zero, zero, zero});
-    h = w3_subs(h, DEM_B4(kt * dt), vt);
+    h = w3_subs(h, kt * DEM_B4(dt), vt);
     const dem_v4 h2 = w3_dot(h, h);
     const dem_v4 cap2 = cap * cap;
     const dem_m4 slide = h2 > cap2; /* sliding: Coulomb */
@@ -605,7 +574,7 @@ static inline __attribute__((always_inline)) void tangential4(const dem_qpair *c
         h = w3_sel(slide, hs, h);
         Ft = w3_sel(slide, hs, Ft);
     }
-    *e_t = kt > 0 ? DEM_B4(0.5) * w3_dot(h, h) / DEM_B4(kt) : zero;
+    *e_t = v4_sel(kt > zero, DEM_B4(0.5) * w3_dot(h, h) / kt, zero);
     *hout = h;
     *Ftout = Ft;
 #undef GQ
@@ -717,8 +686,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.T = DEM_B4(2.0) * Rb * umb;
     LB.Ro2 = Ra * Ra;
     /* the normal law's constants (the masses die here) */
-    const dem_v4 kn = DEM_B4(d->P.kn);
-    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(ma * mb / (ma + mb) * kn);
+    dem_v4 kn, cn;
+    law_pair4(d, ma * mb / (ma + mb), &kn, &cn);
     /* (first: they need only a's frame; their samples are taken after the
      * rim samples, the sums in the same order) the two corners of the face region: where a's rim crosses the
      * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
@@ -798,7 +767,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     face4 F; /* the face sums of the samples on a */
     /* each rim point towards the other centre, (c, s) = (1, 0) */
     {
-        const samp4 u = side4_add(&LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, zero, zero);
+        const samp4 u = side4_add(d, &LA, &T, &off, live, one, zero, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, zero, zero);
         F.s0e = F.sce = u.ue;
         F.s0d = F.scd = u.ud;
         F.s0n = u.sw;
@@ -806,7 +775,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         F.ax = u.wt * u.h;
     }
     if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
-    const samp4 sB = side4_add(&LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
+    const samp4 sB = side4_add(d, &LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
     if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
     {
         for (int it = 1; it <= 8 && m4_any(act[0] | act[1]); it++) {
@@ -828,7 +797,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     }
     for (int k = 0; k < 2; k++) {
         const samp4 u =
-            side4_add(&LA, &T, &off, live, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
+            side4_add(d, &LA, &T, &off, live, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
         F.s0e += u.ue;
         F.s0d += u.ud;
         F.s0n += u.sw;
@@ -916,8 +885,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const w3 ra = w3_scale(xw, one / wtot);
     const w3 vrel = w3_add(v0, w3_cross(om, ra));
     /* dem_tangential (dem_force.h), each branch a lane select */
-    const double kt = d->P.kn * d->P.kt_ratio;
-    const dem_v4 cap = DEM_B4(d->P.mu_ice) * N * iS, ct = cn * DEM_B4(d->sqrt_kt_ratio);
+    const dem_v4 kt = law_kt4(d, kn, dmax), ct = law_ct4(d, cn, dmax);
+    const dem_v4 cap = DEM_B4(d->P.mu_ice) * N * iS;
     w3 h, Ft;
     dem_v4 e_t;
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
@@ -926,7 +895,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     rec4_grp(&R, 1, Bd.y, Bd.z, Bt.x, Bt.y);
     rec4_grp(&R, 2, Bt.z, Fel.x, Fel.y, Fel.z);
     rec4_grp(&R, 3, Fd.x, Fd.y, Fd.z, Ft.x);
-    rec4_grp(&R, 4, Ft.y, Ft.z, DEM_B4(0.5) * e3 * iS, e_t);
+    rec4_grp(&R, 4, Ft.y, Ft.z, DEM_B4(law_efac(d)) * e3 * iS, e_t);
     rec4_grp(&R, 6, Td.x, Td.y, Td.z, Tt.x);
     rec4_grp(&R, 7, Tt.y, Tt.z, zero, zero);
     rec4_tail(&R, h);
@@ -963,7 +932,7 @@ typedef struct {
 } sum1;
 
 /* side4_add for one lane (m: the lane is sampled) */
-static inline __attribute__((always_inline)) samp1 side1_add(const side1 *L, tot1 *T, int *off, int m, double c,
+static inline __attribute__((always_inline)) samp1 side1_add(const dem *d, const side1 *L, tot1 *T, int *off, int m, double c,
                                                              double s, double lim, double ssum, double hds,
                                                              double kn, double cn, const double sgn, const int rim0,
                                                              const int first, const int pre, double hpre, double rpre)
@@ -980,11 +949,9 @@ static inline __attribute__((always_inline)) samp1 side1_add(const side1 *L, tot
     r.ce = hds * sig - 0.5 * h;
     r.h = h;
     const double vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
-    const double fe = kn * del * del;
-    double fd = cn * del * vapp;
-    const double F0 = fe + fd;
-    if (F0 < 0.0) fd = -fe; /* no tension */
-    const double Ft = F0 > 0.0 ? F0 : 0.0;
+    double fe, fd;
+    law_w(d, kn, cn, del, vapp, &fe, &fd); /* (clipped: no tension) */
+    const double Ft = fe + fd > 0.0 ? fe + fd : 0.0;
     r.wt = Ft > 0.0 ? Ft : 1e-30 * del;
     r.ue = sig * fe;
     r.ud = sig * fd;
@@ -1025,7 +992,7 @@ static inline __attribute__((always_inline)) void tilt1_add(const dem *d, int i,
     const double ih = (L->h0 > 0.0 ? -1.0 : 1.0) / sqrt(L->h1 * L->h1 + L->h2 * L->h2);
     const double c = L->h1 * ih, s = L->h2 * ih;
     int off;
-    const samp1 u = side1_add(L, T, &off, 1, c, s, L->Ro2 + 0.0, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0, 0, 0, 0);
+    const samp1 u = side1_add(d, L, T, &off, 1, c, s, L->Ro2 + 0.0, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0, 0, 0, 0);
     ij_vec3 r = v3_add(v3_scale(p1, c), v3_scale(p2, s));
     if (!ona) r = v3_add(dab, r);
     sum1_add(Z, &u, r, v3_cross(r, e), e);
@@ -1064,8 +1031,9 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     LB.Q = D2 + Rb * Rb;
     LB.T = 2.0 * Rb * umb;
     LB.Ro2 = Ra * Ra;
-    const double kn = d->P.kn, ma = gi->mass, mb = gj->mass;
-    const double cn = (2.0 * d->zeta) * sqrt(ma * mb / (ma + mb) * kn);
+    const double ma = gi->mass, mb = gj->mass;
+    double kn, cn;
+    law_pair(d, ma * mb / (ma + mb), 0, &kn, &cn);
     const ij_vec3 wb = d->ww[j], om = v3_sub(d->ww[i], wb);
     const ij_vec3 v0 = v3_add(v3_sub(d->v[i], d->v[j]), v3_cross(wb, dab));
     {
@@ -1083,7 +1051,7 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     tot1 T;
     double s0e, s0d, s0n, sce, scd, scw, sse = 0, ssd = 0, ssw = 0, ax; /* face4 */
     {
-        const samp1 u = side1_add(&LA, &T, &off, 1, 1.0, 0.0, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, 0, 0);
+        const samp1 u = side1_add(d, &LA, &T, &off, 1, 1.0, 0.0, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, 0, 0);
         s0e = sce = u.ue;
         s0d = scd = u.ud;
         s0n = u.sw;
@@ -1091,7 +1059,7 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         ax = u.wt * u.h;
     }
     if (off) stacked_rare(d, i, j, &G, 1, 0, p1a, p2a, 1.0, 0.0);
-    const samp1 sB = side1_add(&LB, &T, &off, 1, 1.0, 0.0, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, 0, 0);
+    const samp1 sB = side1_add(d, &LB, &T, &off, 1, 1.0, 0.0, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, 0, 0);
     if (off) stacked_rare(d, i, j, &G, 0, 0, p1b, v3_cross(nb, p1b), 1.0, 0.0);
     /* the corners (stacked_fast4: the same iteration, a converged corner frozen) */
     double C[2], Sn[2], TOL[2], Hc[2], Rc[2];
@@ -1133,7 +1101,7 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
         for (int k = 0; k < 2; k++) TOL[k] = act[k] ? 0.0 : 1e-9;
     }
     for (int k = 0; k < 2; k++) {
-        const samp1 u = side1_add(&LA, &T, &off, 1, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
+        const samp1 u = side1_add(d, &LA, &T, &off, 1, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
         s0e += u.ue;
         s0d += u.ud;
         s0n += u.sw;
@@ -1206,13 +1174,13 @@ static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, do
     const ij_vec3 n = nwm > 1e-300 ? v3_scale(Z.nw, 1.0 / nwm) : v3_scale(nb, hnb > 0.0 ? -1.0 : 1.0);
     const ij_vec3 ra = v3_scale(Z.xw, 1.0 / T.wtot);
     const ij_vec3 vrel = v3_add(v0, v3_cross(om, ra));
-    const double cap = d->P.mu_ice * T.N * iS, ct = cn * d->sqrt_kt_ratio;
-    const ij_vec3 Ft = dem_tangential(d, vrel, n, cap, ct, hist, &o->e_t);
+    const double cap = d->P.mu_ice * T.N * iS, kt = law_kt(d, kn, T.dmax), ct = law_ct(d, cn, T.dmax);
+    const ij_vec3 Ft = dem_tangential(d, vrel, n, cap, kt, ct, hist, &o->e_t);
     o->f_t = Ft;
     o->t_t = v3_cross(ra, Ft);
     o->tb_t = v3_sub(v3_cross(dab, Ft), o->t_t);
     o->point = v3(0, 0, 0); /* (written as the lanes write it) */
-    o->e_el = 0.5 * T.e3 * iS;
+    o->e_el = law_efac(d) * T.e3 * iS;
     o->overlap = T.dmax;
     o->touching = 1;
     return 1;
@@ -1516,14 +1484,13 @@ static inline __attribute__((always_inline)) void edge_law(const dem *d, double 
                                                            ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb,
                                                            ij_vec3 *hist, dem_contact_out *o)
 {
-    const double kn = d->P.kn;
-    const double meff = ma * mb / (ma + mb);
-    const double cn = 2.0 * d->zeta * sqrt(meff * kn);
+    double kn, cn;
+    law_pair(d, ma * mb / (ma + mb), 0, &kn, &cn);
     const ij_vec3 ra = v3_sub(x, ca), rb = v3_sub(x, cb);
     const ij_vec3 vrel = v3_sub(v3_add(v3_sub(va, vb), v3_cross(wa, ra)), v3_cross(wb, rb));
     const double vapp = -v3_dot(vrel, n);
-    double fe = kn * del, fd = cn * vapp;
-    if (fe + fd < 0) fd = -fe; /* no tension */
+    double fe, fd;
+    law_1(d, kn, cn, del, vapp, &fe, &fd);
     const ij_vec3 rn = v3_cross(ra, n), rbn = v3_cross(rb, n);
     o->touching = 1;
     o->overlap = del;
@@ -1531,11 +1498,11 @@ static inline __attribute__((always_inline)) void edge_law(const dem *d, double 
     o->f_damp = v3_scale(n, fd);
     o->t_el = v3_scale(rn, fe);
     o->t_damp = v3_scale(rn, fd);
-    o->e_el = 0.5 * fe * del;
+    o->e_el = law_efac(d) * fe * del;
     o->tb_el = v3_scale(rbn, -fe);
     o->tb_damp = v3_scale(rbn, -fd);
-    const double ct = cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
-    const ij_vec3 F = dem_tangential(d, vrel, n, d->P.mu_ice * (fe + fd), ct, hist, &o->e_t);
+    const double kt = law_kt(d, kn, del), ct = law_ct(d, cn, del);
+    const ij_vec3 F = dem_tangential(d, vrel, n, d->P.mu_ice * (fe + fd), kt, ct, hist, &o->e_t);
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
     o->tb_t = v3_cross(F, rb);
@@ -1694,7 +1661,7 @@ typedef struct {
     int tb;                   /* the lanes that touch */
     w3 r0, n, ra, rb, vrel;   /* pa - pb, the normal, the sample's arms, the relative velocity */
     dem_v4 dist0, gap0, hds;  /* |r0|, the gap, (r2_b - r2_a) / 2 */
-    dem_v4 del, fe, fd, cn;   /* the overlap, the normal forces, the damping constant */
+    dem_v4 del, fe, fd, kn, cn; /* the overlap, the normal forces, the law's pair constants */
 } edge_smp4;
 static inline __attribute__((always_inline)) int edge_gap4(const dem *d, const dem_qpair *const q[4],
                                                            const edge_idx *X, int used, w3 pa, w3 pb, int res[4],
@@ -1727,7 +1694,7 @@ static inline __attribute__((always_inline)) int edge_gap4(const dem *d, const d
 static inline __attribute__((always_inline)) void edge_law4(const dem *d, const edge_idx *X, w3 ca, w3 cb, w3 pa,
                                                             w3 pb, edge_smp4 *S)
 {
-    const dem_v4 zero = DEM_B4(0), one = DEM_B4(1);
+    const dem_v4 one = DEM_B4(1);
     const w3 n = w3_scale(S->r0, one / S->dist0);
     const w3 pm = w3_add(pa, pb);
     const dem_v4 hds = S->hds;
@@ -1735,17 +1702,16 @@ static inline __attribute__((always_inline)) void edge_law4(const dem *d, const 
     /* edge_law */
     const dem_v4 del = -S->gap0;
     const w3 ra = w3_sub(x, ca), rb = w3_sub(x, cb);
-    const dem_v4 kn = DEM_B4(d->P.kn), ma = EGA(*X, mass), mb = EGB(*X, mass);
-    const dem_v4 meff = ma * mb / (ma + mb);
-    const dem_v4 cn = DEM_B4(2.0 * d->zeta) * v4_sqrt(meff * kn);
+    const dem_v4 ma = EGA(*X, mass), mb = EGB(*X, mass);
+    dem_v4 kn, cn;
+    law_pair4(d, ma * mb / (ma + mb), &kn, &cn);
     const w3 va = EGV3(*X, v, a), wa = EGV3(*X, ww, a), vb = EGV3(*X, v, b), wb = EGV3(*X, ww, b);
     const w3 vrel = w3_sub(w3_add(w3_sub(va, vb), w3_cross(wa, ra)), w3_cross(wb, rb));
     const dem_v4 vapp = -w3_dot(vrel, n);
-    const dem_v4 fe = kn * del;
-    dem_v4 fd = cn * vapp;
-    fd = v4_sel(fe + fd < zero, -fe, fd); /* no tension */
+    dem_v4 fe, fd;
+    law_1_4(d, kn, cn, del, vapp, &fe, &fd); /* (clipped: no tension) */
     S->n = n, S->ra = ra, S->rb = rb, S->vrel = vrel;
-    S->del = del, S->fe = fe, S->fd = fd, S->cn = cn;
+    S->del = del, S->fe = fe, S->fd = fd, S->kn = kn, S->cn = cn;
 }
 static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const dem_qpair *const q[4],
                                                              const edge_smp4 *S)
@@ -1779,10 +1745,9 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     edge_rows2(o, 4, Bd.y, Bd.z);
     const dem_v4 fel_x = Fel.x;
     __asm__("" ::: "memory");
-    const dem_v4 e_el = DEM_B4(0.5) * fe * del;
-    const dem_v4 ct = cn * DEM_B4(d->sqrt_kt_ratio), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
+    const dem_v4 e_el = DEM_B4(law_efac(d)) * fe * del;
+    const dem_v4 kt = law_kt4(d, S->kn, del), ct = law_ct4(d, cn, del), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
     /* dem_tangential */
-    const double kt = d->P.kn * d->P.kt_ratio;
     w3 h, Ft;
     dem_v4 e_t;
     tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);

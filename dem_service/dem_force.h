@@ -1,9 +1,12 @@
-/* The contact force law shared by the floe-floe pairs (dem_contact.c) and the
- * fixed bodies (dem_walls.c): docs/model.md (part 3) "Force laws". */
+/* The sums of a contact's samples shared by the floe-floe pairs
+ * (dem_contact.c) and the fixed bodies (dem_walls.c), the forces of each
+ * sample from the scene's contact law (dem_law.h): docs/model.md (part 3)
+ * "Force laws". */
 #ifndef DEM_FORCE_H
 #define DEM_FORCE_H
 
 #include "dem_internal.h"
+#include "dem_law.h"
 
 #include <math.h>
 
@@ -15,15 +18,17 @@ static inline ij_vec3 disk_closest(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
     return v3_add(c, d);
 }
 
-/* Combine samples into one contact: normal spring + dashpot per sample,
- * weighted by delta_s / sum(delta); one tangential spring with history and a
- * Coulomb cap at the force-weighted contact point. b may be static (mb = INF).
+/* Combine samples into one contact: the law's normal force per sample
+ * (elastic + damping, dem_law.h), weighted by delta_s / sum(delta); one
+ * tangential spring with history and a Coulomb cap at the force-weighted
+ * contact point. b may be static (mb = INF).
  *
  * One pass: with w_s = delta_s / S the sample forces are
- *   fe_s = w_s kn delta_s = (kn delta_s^2) / S,  fd_s = (cn delta_s v_s) / S,
- * and the no-tension test fe_s + fd_s < 0 does not depend on S (S > 0), so
- * the sums are taken over kn delta^2, cn delta v (clipped) and divided by S
- * once at the end (docs/model.md (part 3) "Force laws"). The relative
+ *   fe_s = w_s f_e(delta_s) = (delta_s f_e) / S,  fd_s = (delta_s f_d) / S
+ * (linear law: kn delta_s^2 / S, cn delta_s v_s / S), and the no-tension
+ * test fe_s + fd_s < 0 does not depend on S (S > 0), so the sums are taken
+ * over delta f_e, delta f_d (clipped: law_w) and divided by S once at the
+ * end (docs/model.md (part 3) "Force laws"). The relative
  * velocity of a's point x against b's is linear in x:
  *   v(x) = v0 + om x (x - ca),  v0 = va - vb - wb x (ca - cb),  om = wa - wb.
  * Samples that share an axis e (face contacts: n = +-e for every sample on
@@ -31,9 +36,10 @@ static inline ij_vec3 disk_closest(ij_vec3 c, ij_vec3 n, double R, ij_vec3 p)
  * their torques as (sum sig f (x - ca)) x e: one cross product per axis
  * instead of one per sample. */
 typedef struct {
+    const dem *d;             /* (its contact law: dem_law.h) */
     ij_vec3 v0, om;           /* relative velocity of a's point x: v0 + om x (x - ca) */
-    double kn, cn;
-    double S, dmax, e3, N, wtot; /* sums of delta, kn delta^3, F' = S F_s, wt'; max delta */
+    double kn, cn;            /* the law's pair constants K = {k, c} */
+    double S, dmax, e3, N, wtot; /* sums of delta, delta fe' (kn delta^3), F' = S F_s, wt'; max delta */
     ij_vec3 fe, fd, te, td;   /* sums of fe' n, fd' n and (x - ca) x (fe' n), (x - ca) x (fd' n) */
     ij_vec3 xw, nw;           /* sums of wt' (x - ca), wt' n */
     int ngen;                 /* samples added by acc_add (general normals) */
@@ -52,9 +58,9 @@ static inline __attribute__((always_inline)) void acc_init(dem_acc *A, const dem
                                                            ij_vec3 wb, double mb, const int bstatic)
 {
     const ij_vec3 zero = v3(0, 0, 0);
-    A->kn = d->P.kn;
+    A->d = d;
     double meff = isinf(mb) ? ma : ma * mb / (ma + mb);
-    A->cn = 2.0 * d->zeta * sqrt(meff * A->kn);
+    law_pair(d, meff, bstatic, &A->kn, &A->cn);
     if (bstatic) {
         A->v0 = va;
         A->om = wa;
@@ -97,8 +103,8 @@ static inline __attribute__((always_inline)) void acc_add(dem_acc *A, double del
     ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, r));
     double vapp = -v3_dot(vrel, n);
     A->ngen = 1;
-    double fe = A->kn * del * del, fd = A->cn * del * vapp;
-    if (fe + fd < 0) fd = -fe; /* no tension */
+    double fe, fd;
+    law_w(A->d, A->kn, A->cn, del, vapp, &fe, &fd);
     /* both forces act along n at x: one lever arm r x n for both torques */
     ij_vec3 rn = v3_cross(r, n);
     A->fe = v3_axpy(A->fe, fe, n);
@@ -118,8 +124,8 @@ static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis 
                                                            double sig)
 {
     double vapp = -sig * (X->c0 + v3_dot(r, X->g));
-    double fe = A->kn * del * del, fd = A->cn * del * vapp;
-    if (fe + fd < 0) fd = -fe; /* no tension */
+    double fe, fd;
+    law_w(A->d, A->kn, A->cn, del, vapp, &fe, &fd);
     double F = fe + fd;
     double wt = F > 0 ? F : 1e-30 * del;
     double sfe = sig * fe, sfd = sig * fd;
@@ -130,10 +136,6 @@ static inline __attribute__((always_inline)) void axis_add(dem_acc *A, dem_axis 
     X->nw += sig * wt;
     acc_sums(A, fe, F, del, wt, r);
 }
-
-/* 4-lane double vectors (the stacked and edge lanes of dem_contact.c) */
-typedef double dem_v4 __attribute__((vector_size(32)));
-#define DEM_B4(x) ((dem_v4){(x), (x), (x), (x)})
 
 /* Totals of the samples -> the contact record, with the tangential spring
  * at the force-weighted point. fe ... nw, wtot: the sums (of A's samples
@@ -155,15 +157,16 @@ static inline void dem_contact_apart(ij_vec3 *hist, dem_contact_out *o)
 
 /* The tangential spring of one contact (docs/model.md part 3, "Force laws"):
  * the stored spring *hist is turned into the tangent plane of n keeping its
- * length, loaded by -k_t dt v_t, capped at cap = mu N (sliding: Coulomb);
+ * length, loaded by -k_t dt v_t (k_t = kt, the law's: dem_law.h), capped at
+ * cap = mu N (sliding: Coulomb);
  * the force is the spring plus the dashpot -c_t v_t, capped the same way.
  * Returns the force on a; *e_t gets the stored energy |h|^2 / (2 k_t). Used by
  * the floe-floe pairs (acc_finish_t) and the planar bed (dem_walls.c). */
 static inline __attribute__((always_inline)) ij_vec3 dem_tangential(const dem *d, ij_vec3 vrel, ij_vec3 n,
-                                                                    double cap, double ct, ij_vec3 *hist,
-                                                                    double *e_t)
+                                                                    double cap, double kt, double ct,
+                                                                    ij_vec3 *hist, double *e_t)
 {
-    const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt;
+    const double dt = d->dt;
     ij_vec3 vt = v3_perp(vrel, n);
     ij_vec3 h = *hist;
     double hm2 = v3_norm2(h);
@@ -197,9 +200,9 @@ static inline __attribute__((always_inline)) void acc_finish_t(const dem *d, con
     if (rec & DEM_REC_POINT) o->point = v3_add(ca, ra);
 
     /* tangential spring at x, normal n */
-    const double ct = A->cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
+    const double kt = law_kt(d, A->kn, A->dmax), ct = law_ct(d, A->cn, A->dmax);
     ij_vec3 vrel = v3_add(A->v0, v3_cross(A->om, ra));
-    ij_vec3 F = dem_tangential(d, vrel, n, mu * A->N * iS, ct, hist, &o->e_t);
+    ij_vec3 F = dem_tangential(d, vrel, n, mu * A->N * iS, kt, ct, hist, &o->e_t);
     o->f_t = F;
     o->t_t = v3_cross(ra, F);
     if (rec & DEM_REC_TB) o->tb_t = v3_neg(v3_add(o->t_t, v3_cross(dcab, F)));
@@ -223,7 +226,7 @@ acc_finish(const dem *d, const dem_acc *A, ij_vec3 fe, ij_vec3 fd, ij_vec3 te, i
     o->f_damp = f_damp;
     o->t_el = t_el;
     o->t_damp = t_damp;
-    o->e_el = 0.5 * A->e3 * iS;
+    o->e_el = law_efac(d) * A->e3 * iS;
     /* torques on b about cb from -F at the same points:
      * -sum (x - cb) x F = -(sum (x - ca) x F + (ca - cb) x sum F) */
     const ij_vec3 dcab = v3_sub(ca, cb);
@@ -273,8 +276,9 @@ combine_impl(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const 
 /* combine_impl for ONE touching sample of a floe-floe pair (del > 0 at
  * r = x - ca, unit normal n; floe b, finite masses; record as DEM_REC_TB).
  * With a single sample the weights are 1 and the law reduces exactly:
- * S = del, so f_el = kn del n, f_damp = cn v_app n (no tension: clipped to
- * -f_el, the same test since del > 0), e_el = kn del^2 / 2, the tangential
+ * S = del, so f_el = f_e n, f_damp = f_d n (law_1; linear: kn del, cn v_app;
+ * no tension: clipped to -f_el, the same test since del > 0), e_el =
+ * efac f_e del (linear: kn del^2 / 2), the tangential
  * point is x itself (xw / wtot = r), its normal n (nw / |nw| = n) and its cap
  * mu (f_el + f_damp).n (mu N / S). The same force as combine_impl to
  * rounding; no sums, no divisions by S, one relative velocity for both
@@ -283,15 +287,14 @@ static inline __attribute__((always_inline)) void
 combine_one(const dem *d, double del, ij_vec3 r, ij_vec3 n, ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma,
             ij_vec3 cb, ij_vec3 vb, ij_vec3 wb, double mb, double mu, ij_vec3 *hist, dem_contact_out *o)
 {
-    const double kn = d->P.kn;
-    const double meff = ma * mb / (ma + mb);
-    const double cn = 2.0 * d->zeta * sqrt(meff * kn);
+    double kn, cn;
+    law_pair(d, ma * mb / (ma + mb), 0, &kn, &cn);
     const ij_vec3 dcab = v3_sub(ca, cb);
     const ij_vec3 v0 = v3_sub(va, v3_add(vb, v3_cross(wb, dcab)));
     const ij_vec3 vrel = v3_add(v0, v3_cross(v3_sub(wa, wb), r));
     const double vapp = -v3_dot(vrel, n);
-    double fe = kn * del, fd = cn * vapp;
-    if (fe + fd < 0) fd = -fe; /* no tension */
+    double fe, fd;
+    law_1(d, kn, cn, del, vapp, &fe, &fd);
     const ij_vec3 rn = v3_cross(r, n);
     const ij_vec3 f_el = v3_scale(n, fe), f_damp = v3_scale(n, fd);
     const ij_vec3 t_el = v3_scale(rn, fe), t_damp = v3_scale(rn, fd);
@@ -301,11 +304,11 @@ combine_one(const dem *d, double del, ij_vec3 r, ij_vec3 n, ij_vec3 ca, ij_vec3 
     o->f_damp = f_damp;
     o->t_el = t_el;
     o->t_damp = t_damp;
-    o->e_el = 0.5 * fe * del;
+    o->e_el = law_efac(d) * fe * del;
     o->tb_el = v3_neg(v3_add(t_el, v3_cross(dcab, f_el)));
     o->tb_damp = v3_neg(v3_add(t_damp, v3_cross(dcab, f_damp)));
-    const double ct = cn * d->sqrt_kt_ratio; /* 2 zeta sqrt(meff kt) */
-    const ij_vec3 F = dem_tangential(d, vrel, n, mu * (fe + fd), ct, hist, &o->e_t);
+    const double kt = law_kt(d, kn, del), ct = law_ct(d, cn, del);
+    const ij_vec3 F = dem_tangential(d, vrel, n, mu * (fe + fd), kt, ct, hist, &o->e_t);
     o->f_t = F;
     o->t_t = v3_cross(r, F);
     o->tb_t = v3_neg(v3_add(o->t_t, v3_cross(dcab, F)));

@@ -187,6 +187,7 @@ struct dem {
     long long step;
     double zeta;              /* damping ratio from the restitution */
     double sqrt_kt_ratio;     /* sqrt(k_t / k_n) */
+    double hz_k[2], hz_cc[2], hz_ktr, hz_ctr; /* Hertz-Mindlin constants (dem_law_hertz.h) */
     double shadow_cos;        /* cos(shadow_angle) of the exposure cone */
     double rim6_cos[6], rim6_sin[6]; /* bed sample directions (k 60 deg) */
     int nthreads;

@@ -411,7 +411,7 @@ int dem_bed_build(dem *d, const double *tri, int ntri)
     d->pier_box[1] = d->pier_box[3] = -INFINITY;
     /* the bed spring's energy |h|^2 / (2 k_t) as one product (k_n, kt_ratio
      * are set before and not changed) */
-    const double kt = d->P.kn * d->P.kt_ratio;
+    const double kt = lin_kt(d, d->P.kn, 0.0); /* (only the planar bed reads it: linear law) */
     d->bed_ekt = kt > 0 ? 0.5 / kt : 0.0;
     for (int k = 0; k < d->P.npiers; k++) {
         const ij_pier *P = &d->P.piers[k];
@@ -810,7 +810,8 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
         BED_YZX(a_) * BED_ZXY(b_) - BED_ZXY(a_) * BED_YZX(b_);                                            \
     })
 
-/* The end of the planar force law (plane_law, plane_closed): from the
+/* The end of the planar force law (plane_law, plane_closed: the linear
+ * law's specialisation, dem_law_linear.h): from the
  * sums over the samples (S = sum del; in 4-lane vectors U = (D2, D2a, D2b,
  * D3): D2 = sum del^2, D2a, D2b = sum del^2 (a, b), D3 = sum del^3; W = (Q,
  * Qa, Qb, Qh): Q = sum del max(q, 0), Qa, Qb = the same times (a, b), Qh =
@@ -826,13 +827,13 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
 {
     const bed_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i], kn = d->P.kn, mu = d->P.mu_bed;
-    const double ct = cn * d->sqrt_kt_ratio;
+    const double ct = lin_ct(d, cn, dmax);
     const double iS = 1.0 / S;
     /* lanes: M = k_n (D2, D2a, D2b, D3) / S = (Fe, Ae, Be, 2 e_el),
      * Wq = (Q, Qa, Qb, .) / S, Dd = Wq - M = (Fd, Ad, Bd, .): per lane the
      * operations of the scalar form (kn * D2 * iS, Qa * iS - Ae, ...) */
     const bed_v4 M = (*Up * BED_B4(kn)) * BED_B4(iS), Wq = *Wp * BED_B4(iS), Dd = Wq - M;
-    const double Nsum = Wq[0], e_el = 0.5 * M[3];
+    const double Nsum = Wq[0], e_el = LIN_EFAC * M[3];
     const bed_v4 f_el = N * M[0], f_damp = N * Dd[0];
     const bed_v4 RM = M * BED_B4(R), RD = Dd * BED_B4(R); /* R Ae, R Be; R Ad, R Bd */
     const bed_v4 t_el = BED_CROSS(ex * RM[1] + ey * RM[2], N);
@@ -844,7 +845,7 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
     const bed_v4 r = (ex * RX[1] + ey * RX[2]) + N * (-0.5 * (s + RX[3]));
 
     /* tangential spring at the point, normal N (dem_tangential: the law of the pairs) */
-    const double kt = d->P.kn * d->P.kt_ratio, dt = d->dt, cap = mu * Nsum;
+    const double kt = lin_kt(d, kn, dmax), dt = d->dt, cap = mu * Nsum;
     const bed_v4 vrel = BED_LD3(d->v[i]) + BED_CROSS(BED_LD3(d->ww[i]), r);
     const bed_v4 vt = vrel + N * (-BED_DOT(vrel, N));
     bed_v4 h = BED_LD3(d->hbed[i]);
@@ -901,7 +902,11 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
     }
 }
 
-/* The force law of bed_plane_contact on samples that share the normal N:
+/* The force law of bed_plane_contact on samples that share the normal N: a
+ * specialisation of the linear law (dem_law_linear.h: k_n factored out of
+ * the sums), used only with ice.contact.law: linear (bed_plane_contact and
+ * bed_cells_contact decline for another law: then the search, whose
+ * combine_static takes the law's forces);
  * overlaps del0 (the centre and the rim points at 0, 60, 120 deg), del1
  * (180, 240, 300 deg and the lowest rim point (ua, ub), lane 3); a lane
  * with overlap <= 0 adds exact zeros. Fills the record as
@@ -925,8 +930,8 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
      * (q = k_n del + c_n vapp), or 0 when q < 0 (no tension): the sums below
      * are over del^2 and del max(q, 0) and are divided by S once */
     const ij_vec3 va = d->v[i], wa = d->ww[i];
-    const double kn = d->P.kn;
-    const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
+    double kn, cn;
+    lin_pair(d, d->mass[i], &kn, &cn);
     const double vn = v3_dot(va, N);
     const ij_vec3 nw = v3_cross(N, wa);
     const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
@@ -954,7 +959,10 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
     return 1;
 }
 
-/* The planar law in closed form (docs/model.md part 3, "Planar bed"), for
+/* The planar law in closed form (docs/model.md part 3, "Planar bed"), a
+ * specialisation of the linear law (the hexagon's sums are polynomials only
+ * because the force is linear in the overlap; used only with the linear
+ * law, as plane_law), for
  * the common resting floe: every sample touching (sc > rho: the overlap
  * sc - t, t = a ax + b ay, is >= sc - rho on the rim) and every hexagon
  * sample pushing (q = q0 - (a qx + b qy) > 0 on the rim: q0 > |(qx, qy)|).
@@ -973,8 +981,9 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, con
     /* (the vec3 as 4-lane vectors: the operations of v3_cross and v3_dot per
      * lane, the same bits, with fewer registers) */
     const bed_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
-    const double R = d->r1[i], s = d->r2[i], kn = d->P.kn;
-    const double cn = 2.0 * d->zeta * sqrt(d->mass[i] * kn);
+    const double R = d->r1[i], s = d->r2[i];
+    double kn, cn;
+    lin_pair(d, d->mass[i], &kn, &cn);
     const bed_v4 nw = BED_CROSS(N, BED_LD3(d->ww[i]));
     const double pa = R * BED_DOT(ex, nw), pb = R * BED_DOT(ey, nw);
     /* q at (a, b): k_n (sc - a ax - b ay) - c_n (vn + a pa + b pb) */
@@ -1041,6 +1050,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
                                                                    dem_contact_out *o, dem_floe_acc *a,
                                                                    const int vec)
 {
+    if (!DEM_LAW_IS_LINEAR(d)) return 0; /* (a specialisation of the linear law: else the search) */
     const bed_v4 N4 = BED_LD3(P->n), ex4 = BED_LD3(d->ex[i]), ey4 = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i];
     const double hc = BED_DOT(BED_LD3(d->x[i]) - BED_LD3(P->o), N4); /* v3_dot(v3_sub(c, P->o), N) */
@@ -1085,6 +1095,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
  * planes of one normal through coplanar triangles differ by round-off). */
 __attribute__((noinline)) static int bed_cells_contact(dem *d, int i, const dem_bed_plane *P, dem_contact_out *o)
 {
+    if (!DEM_LAW_IS_LINEAR(d)) return 0; /* (plane_law: the linear law's specialisation) */
     const ij_vec3 c = d->x[i], ex = d->ex[i], ey = d->ey[i], N = P->n;
     const double R = d->r1[i], s = d->r2[i], s3 = 0.86602540378443865;
     const double ax = R * v3_dot(ex, N), ay = R * v3_dot(ey, N), rho = sqrt(ax * ax + ay * ay);

@@ -1,5 +1,5 @@
 # DEM verification tests: answers computed independently in each test.
-set(DEM_TESTS bank float buoyancy impact incline rotation pier_drag sections survey settle threads scene_errors numerics pairs bedplane exposure listskip release packfile sleep bedgrid)
+set(DEM_TESTS bank float buoyancy impact hertz incline rotation pier_drag sections survey settle threads scene_errors numerics pairs bedplane exposure listskip release packfile sleep bedgrid)
 foreach(t ${DEM_TESTS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.c)
     add_executable(test_dem_${t} test_${t}.c)
@@ -31,3 +31,25 @@ target_link_libraries(test_dem_rollback PRIVATE icejam_dem_lib icejam_flow_lib)
 add_test(NAME dem_rollback COMMAND test_dem_rollback)
 set_tests_properties(dem_rollback PROPERTIES TIMEOUT 120)
 icejam_scale_timeouts()
+# the same incline and energy-balance tests on the Hertz-Mindlin law
+add_test(NAME dem_incline_hertz COMMAND test_dem_incline hertz_mindlin)
+add_test(NAME dem_settle_hertz COMMAND test_dem_settle hertz_mindlin)
+set_tests_properties(dem_incline_hertz dem_settle_hertz PROPERTIES TIMEOUT 120)
+# The planar bed's closed forms (plane_closed, plane_law in dem_walls.c: the
+# linear law's specialisation) against the general path: the DEM built with
+# DEM_BED_CHECK evaluates every bed contact both ways, on the plane and by
+# the triangle search with combine_static, and aborts (bed_check) when the
+# overlaps differ by > 1e-10 m or the forces, torques, energies or the
+# spring by more than 1e-7 of their size (+ k_n 1e-12): the settling pack
+# of dem_settle, every bed contact of every step.
+get_target_property(DEM_LIB_SOURCES icejam_dem_lib SOURCES)
+list(TRANSFORM DEM_LIB_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/dem_service/)
+add_library(icejam_dem_bedcheck STATIC EXCLUDE_FROM_ALL ${DEM_LIB_SOURCES})
+target_include_directories(icejam_dem_bedcheck PUBLIC ${PROJECT_SOURCE_DIR}/dem_service)
+target_link_libraries(icejam_dem_bedcheck PUBLIC icejam_common icejam_options OpenMP::OpenMP_C)
+target_compile_definitions(icejam_dem_bedcheck PRIVATE DEM_BED_CHECK=1)
+add_executable(test_dem_settle_bedcheck test_settle.c)
+target_include_directories(test_dem_settle_bedcheck PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_dem_settle_bedcheck PRIVATE icejam_dem_bedcheck)
+add_test(NAME dem_settle_bedcheck COMMAND test_dem_settle_bedcheck)
+set_tests_properties(dem_settle_bedcheck PROPERTIES TIMEOUT 120)

@@ -70,6 +70,49 @@ static inline void spring_dashpot_exit(double k, double e_n, double meff, double
 #define T1_R1 1.0
 #define T1_R2 0.3
 
+/* A head-on impact of Table 1 floes in the scene `yaml` (no gravity, water
+ * at stage 90, a barrier at chainage 30): wall = 0: floe A at 1 m/s hits
+ * floe B at rest; wall = 1: floe A hits the barrier. The contact time (from
+ * the first step with a contact force to the first without), the exit-speed
+ * ratio and the largest overlap. */
+static inline void impact_run(const char *yaml, int wall, double *tc, double *e, double *dmax)
+{
+    dem_fixture f;
+    if (fixture_open(&f, yaml) != 0) exit(1);
+    dem_set_uniform_water(f.d, 90, 0, 0, 0);
+    double v0 = 1.0, xa = wall ? 30 - 1.3 - 1e-6 : 10.0;
+    int ida = dem_add_floe(f.d, T1_D, T1_H, v3(xa, 0, 110), v3(v0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0)), idb = -1;
+    if (!wall)
+        idb = dem_add_floe(f.d, T1_D, T1_H, v3(xa + 2.6 + 1e-6, 0, 110), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
+    double t_on = -1, t_off = -1, dm = 0;
+    for (int s = 0; s < 400000 && t_off < 0; s++) {
+        double t0 = dem_time(f.d);
+        dem_step(f.d);
+        ij_vec3 x0, x1;
+        int ia = dem_find(f.d, ida), ib = wall ? -1 : dem_find(f.d, idb); /* indices may change */
+        dem_floe_state(f.d, ia, &x0, NULL, NULL, NULL);
+        double gap;
+        if (wall) {
+            gap = 30 - (x0.x + 1.3);
+        } else {
+            dem_floe_state(f.d, ib, &x1, NULL, NULL, NULL);
+            gap = x1.x - x0.x - 2.6;
+        }
+        /* forces of step s act from positions at t0; contact while gap < 0 */
+        ij_vec3 F = dem_floe_force(f.d, ia, wall ? DEM_F_BARRIER : DEM_F_CONTACTS);
+        if (F.x != 0 && t_on < 0) t_on = t0;
+        if (t_on >= 0 && F.x == 0 && t_off < 0) t_off = t0;
+        if (-gap > dm) dm = -gap;
+    }
+    ij_vec3 va, vb = v3(0, 0, 0);
+    dem_floe_state(f.d, dem_find(f.d, ida), NULL, &va, NULL, NULL);
+    if (!wall) dem_floe_state(f.d, dem_find(f.d, idb), NULL, &vb, NULL, NULL);
+    *tc = t_off - t_on;
+    *e = (vb.x - va.x) / v0;
+    *dmax = dm;
+    fixture_close(&f);
+}
+
 /* Cross-section area of the floe (axis vertical) at height z from its centre:
  * a disk of radius R1 + sqrt(R2^2 - z^2). Independent of the code. */
 static inline double floe_area_at(double R1, double R2, double z)

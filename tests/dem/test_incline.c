@@ -1,15 +1,21 @@
 /* A floe lying on an inclined bed triangle: sticks below tan(theta) = mu,
- * slides with a = g (sin(theta) - mu cos(theta)) above (Coulomb). */
+ * slides with a = g (sin(theta) - mu cos(theta)) above (Coulomb). The
+ * contact law from the command line (ice.contact.law; default linear; the
+ * Hertz-Mindlin run with E = 5 MPa: a static overlap of 2 cm at 25 deg, as
+ * the linear law's k_n = 1e6 N/m gives). */
 #include "dem_test_util.h"
 #include "ij_test.h"
 
-static const char *yaml =
+static char yaml[1024];
+static const char *yaml_head =
     "name: incline\n"
     "time: {duration: 10, dt_couple: 0.1}\n"
     "channel: {shape: rectangular, length: 40, spacing: 4, slope: 0, z_downstream: 100,"
     " manning_n: 0.03, bottom_width: 40, bank_height: 20}\n"
     "ice:\n"
-    "  contact: {mu_bed: 0.6}\n"
+    "  contact: {mu_bed: 0.6, youngs_modulus: 5.0e6, law: ";
+static const char *yaml_tail =
+    "}\n"
     "  numerics: {dt: 0.001}\n"
     "prescribed_flow: {stage: -1000}\n";
 
@@ -54,9 +60,10 @@ static void run(double theta, double *disp, double *acc)
     ij_scene_free(&s);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
     ij_log_set_level(IJ_LOG_WARN);
+    snprintf(yaml, sizeof yaml, "%s%s%s", yaml_head, argc > 1 ? argv[1] : "linear", yaml_tail);
     double g = 9.81, mu = 0.6, disp, acc;
     /* below the friction angle (31.0 deg): 25 deg sticks. The tangential spring
      * (k_t = k_n/2) deflects by m g sin / k_t ~ 2 cm and then holds: over 2 s

@@ -27,6 +27,8 @@ int main(void)
 {
     ij_log_set_level(-1);
     expect_error("ice: {contact: {kn: -5}}\n", "ice.contact.kn");
+    expect_error("ice: {contact: {law: hooke}}\n", "ice.contact.law"); /* not in the table of laws */
+    expect_error("ice: {contact: {law: hertz_mindlin, poisson_ratio: 0.6}}\n", "ice.contact.poisson_ratio");
     expect_error("ice: {floe: {diamter: 2.6}}\n", "diamter");
     expect_error("ice: {floe: {diameter: 0.5, thickness: 0.6}}\n", "thickness");
     expect_error("ice: {numerics: {dt: zero}}\n", "ice.numerics.dt");

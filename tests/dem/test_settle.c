@@ -3,11 +3,15 @@
  * Checks: the energy balance (kinetic + potential + elastic = initial + fluid
  * work - dissipation) closes within 1 %, and no floe passes through the bed
  * or leaves the channel (upstream wall, side walls; the downstream end
- * removes floes past 58.5 m, which the balance books as outflow). */
+ * removes floes past 58.5 m, which the balance books as outflow). The
+ * contact law from the command line (ice.contact.law; default linear). */
+#include <string.h>
+
 #include "dem_test_util.h"
 #include "ij_test.h"
 
-static const char *yaml =
+static char yaml[2048];
+static const char *yaml_head =
     "name: settle\nseed: 7\n"
     "time: {duration: 20, dt_couple: 0.1}\n"
     "channel: {shape: trapezoidal, length: 60, spacing: 3, slope: 0.001, z_downstream: 100,"
@@ -16,12 +20,23 @@ static const char *yaml =
     "  floe: {diameter: 2.6, thickness: 0.6, diameter_sd: 0.2, diameter_min: 2.0, diameter_max: 3.2}\n"
     "  pack: {count: 300, x_min: 3, x_max: 57, gap: 0.05, margin: 0.3}\n"
     "  outflow_chainage: 58.5\n"
+    "  contact: {law: ";
+static const char *yaml_tail =
+    "}\n"
     "  numerics: {dt: 0.003}\n"
     "prescribed_flow: {stage: 101.2}\n";
+/* (Hertz-Mindlin: E = 5 MPa, whose largest overlap in the fall stays
+ * below max_overlap, and the step its stable-step check allows) */
+static const char *yaml_tail_hertz =
+    ", youngs_modulus: 5.0e6}\n"
+    "  numerics: {dt: 0.00125}\n"
+    "prescribed_flow: {stage: 101.2}\n";
 
-int main(void)
+int main(int argc, char **argv)
 {
     ij_log_set_level(IJ_LOG_WARN);
+    const char *law = argc > 1 ? argv[1] : "linear";
+    snprintf(yaml, sizeof yaml, "%s%s%s", yaml_head, law, strcmp(law, "linear") ? yaml_tail_hertz : yaml_tail);
     dem_fixture f;
     if (fixture_open(&f, yaml) != 0) return 1;
     ij_flow_sections fl;
