@@ -3,9 +3,12 @@
  * and gives each lane the bits of the scalar operation (IEEE add, mul, div,
  * sqrt; selects exact), so a lane's result does not depend on its block. The
  * type is a GCC vector: with AVX it is one register, without it GCC splits
- * it into SSE2 halves or scalars, the same bits. Target intrinsics, where a
- * lane operation is not expressible as a vector expression, are only in this
- * header, each with its plain-C form. */
+ * it into SSE2 halves or scalars. Where a lane operation is not a vector
+ * expression (sqrt, max, min, unordered compares, movemask) its intrinsic is
+ * here beside its plain-C form, which every build compiles. (The lanes'
+ * transposes, gathers and masked stores in dem_contact.c, the integrator's
+ * lanes in dem.c, the bed's bed_v4 in dem_walls.c and dem_fluid.c's lanes
+ * still use their own intrinsics and vector typedefs.) */
 #ifndef DEM_V4_H
 #define DEM_V4_H
 
