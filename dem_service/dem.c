@@ -11,6 +11,7 @@
  * No reduction depends on the thread count: every sum over floes or pairs is
  * done serially in index order or per floe in CSR order. */
 #include "dem_internal.h"
+#include "dem_law.h"
 #include "ij_seepage.h"
 
 #include <math.h>
@@ -778,6 +779,7 @@ static int setup_common(dem *d, const dem_config *c)
     double le = log(d->P.restitution);
     d->zeta = -le / sqrt(M_PI * M_PI + le * le);
     d->sqrt_kt_ratio = sqrt(d->P.kt_ratio);
+    dem_law_setup(d);
     d->shadow_cos = cos(d->P.shadow_angle * (M_PI / 180.0));
     for (int k = 0; k < 6; k++) { /* bed samples: rim directions at 60 deg */
         d->rim6_cos[k] = cos(k * (M_PI / 3.0));
@@ -872,22 +874,26 @@ static int setup_common(dem *d, const dem_config *c)
     for (int k = 0; d->P.pack_floes && k < d->P.pack_count; k++)
         R2_thin = fmin(R2_thin, 0.5 * d->P.pack_floes[(size_t)k * IJ_PACK_NCOL + IJ_PACK_THICKNESS]);
     if (step_reach_bound(d, R2_thin) != 0) return -1;
-    double dt_max = d->P.dt_fraction * sqrt(0.5 * mr / d->P.kn);
+    double dt_max = d->P.dt_fraction * sqrt(0.5 * mr / law_k_stable(d));
     if (d->dt > dt_max) {
-        ij_error("dem: time step ice.numerics.dt = %g s is too large for the stiffness k_n = %g N/m "
+        const int lin = DEM_LAW_IS_LINEAR(d);
+        ij_error("dem: time step ice.numerics.dt = %g s is too large for the stiffness k_n = %g N/m%s "
                  "(lightest floe %.0f kg, rim-struck pair mass %.0f kg): use dt <= %.4g s "
-                 "(= %.2f sqrt(m_eff/k_n)) or a softer ice.contact.kn",
-                 d->dt, d->P.kn, m, 0.5 * mr, dt_max, d->P.dt_fraction);
+                 "(= %.2f sqrt(m_eff/k_n)) or a softer %s",
+                 d->dt, law_k_stable(d),
+                 lin ? "" : " (Hertz-Mindlin against a rigid body at the overlap ice.numerics.max_overlap x "
+                            "thickness)",
+                 m, 0.5 * mr, dt_max, d->P.dt_fraction, lin ? "ice.contact.kn" : "ice.contact.youngs_modulus");
         return -1;
     }
     /* the step must be stable on the damped rim-struck pair (dem_stable_step) */
-    const double dt_stab = dem_stable_step(d->P.kn, d->zeta, 0.5 * m, 0.5 * mr);
+    const double dt_stab = dem_stable_step(law_k_stable(d), d->zeta, 0.5 * m, 0.5 * mr);
     if (!(d->dt < dt_stab)) {
         ij_error("dem: time step ice.numerics.dt = %g s is not below the stable step %.4g s of the damped "
                  "contact (k_n = %g N/m, lightest floe %.0f kg, rim-struck pair mass %.0f kg, damping ratio "
                  "%.3f of that mode from ice.contact.restitution = %g): use dt < %.4g s, a softer "
                  "ice.contact.kn or a higher restitution",
-                 d->dt, dt_stab, d->P.kn, m, 0.5 * mr, d->zeta * sqrt(m / mr), d->P.restitution, dt_stab);
+                 d->dt, dt_stab, law_k_stable(d), m, 0.5 * mr, d->zeta * sqrt(m / mr), d->P.restitution, dt_stab);
         return -1;
     }
     return 0;
@@ -2648,7 +2654,7 @@ int dem_step(dem *d)
                      "(dt now %g s); lower ice.numerics.dt or check the forcing/stiffness",
                      d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t,
                      isfinite(d->x[i].x) ? "overlap too large" : "position not finite", ovl, lim,
-                     dem_stable_step(d->P.kn, d->zeta, 0.5 * d->mass[i], 0.5 * mr), d->dt);
+                     dem_stable_step(law_k_stable(d), d->zeta, 0.5 * d->mass[i], 0.5 * mr), d->dt);
             d->failed = 1;
             return -1;
         }
