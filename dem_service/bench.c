@@ -14,8 +14,8 @@
  * hexagonal lattice (spacing 2.6 m + gap: with gap 0 each floe starts
  * touching its 6 neighbours in the layer) against it and pushed by a porous
  * force of `push` N/m^3 so the jam stays compact. The default (gap 0, push
- * 30) settles to about 6.3 floe-floe contacts a floe, the dense jam of the
- * issue; `--gap 0.05` gives the lighter jam of the earlier rounds (2.8). After settling, the jam
+ * 30) settles to about 6.3 floe-floe contacts a floe, the dense jam;
+ * `--gap 0.05` gives a lighter jam (2.8). After settling, the jam
  * is timed on each thread count in turn (each run goes on from the state the
  * one before left: the settled jam changes little); figures and phase shares are printed
  * (docs/bench-dem.md). */
@@ -213,7 +213,7 @@ int main(int argc, char **argv)
                "per CPU-second %.3g floe-steps (robust to a loaded machine)\n", nt, el, steps, rate, rate / nt,
                rate / base, (double)dem_nfloes(d) * steps / cpu);
         /* the floes phase advances each floe right after its forces (gather,
-         * bed/walls/piers, fluid, integration); phase 3 is no longer used */
+         * bed/walls/piers, fluid, integration): phase 3 is empty */
         const char *names[5] = {"list", "pairs", "floes (forces + integration)", "-", "serial sums"};
         for (int k = 0; k < 5; k++)
             if (ph1[k] > ph0[k]) printf("    %-28s %5.1f %%\n", names[k], 100.0 * (ph1[k] - ph0[k]) / el);

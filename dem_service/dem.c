@@ -1360,8 +1360,8 @@ static inline gather_v2 load2(const double *p)
 /* The forces on floe i into a: its pair records (in the order of its
  * CSR list), bed, walls, piers, water. Returns the number of touching
  * pairs with i as first floe (each touching pair is counted by one floe).
- * Inlined into the pass (34 instructions per floe-step of call, stack
- * realignment and spills less). The records' halves of the stored energies
+ * Inlined into the pass (a call would cost 34 instructions a floe-step in
+ * stack realignment and spills). The records' halves of the stored energies
  * are summed whole and halved once (the same bits: halving is exact). */
 _Static_assert(sizeof(dem_pair_rec) % sizeof(double) == 0 && offsetof(dem_pair_rec, e_t) ==
                    offsetof(dem_pair_rec, e_el) + sizeof(double),
@@ -1607,8 +1607,8 @@ typedef struct {
     int nsec, piers;
 } pass_ctx;
 
-/* After floe i's step (a: its forces), what used to be the serial pass
- * over the floes (checks, list age, piers; the sections' drag noted) */
+/* After floe i's step (a: its forces), its checks, list age and piers, and
+ * the sections' drag noted (summed in floe order by dem_step) */
 static void floe_post(dem *d, int i, const dem_floe_acc *a, dem_block *b, const pass_ctx *c)
 {
     const ij_vec3 x = d->x[i];
@@ -2021,8 +2021,8 @@ static inline void block_kind_sums(const dem *d, dem_block *b, int i0, int i1)
 }
 
 /* Forces on the floes of block b, then their integration (pre: their
- * forces, evaluated already, or NULL), and what used to be the serial
- * pass over the floes (checks, list age; piers and the sections' drag
+ * forces, evaluated already, or NULL), and each floe's checks and list
+ * age (floe_post; piers and the sections' drag
  * are only noted here, and summed in order by dem_step): the pair records
  * were all made from the state before the step, and the rest reads floe i
  * only, so floes can be advanced one by one, in any order (docs/model.md

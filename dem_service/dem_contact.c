@@ -223,7 +223,7 @@ static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, g
  * formulas are lane selects (both sides computed, the scalar's side kept
  * bit for bit). Only with AVX (a dem_v4 is one register there); the
  * baseline (SSE2) build uses the scalar stacked_fast below, which does the
- * same operations per pair (on register pairs the lane code was slower). */
+ * same operations per pair (on SSE2 register pairs the lanes are slower). */
 /* (the lane type and its operations: dem_v4.h) */
 
 /* 3-D vectors of four pairs: each component a lane vector; the operations
@@ -1300,7 +1300,7 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
             /* tilted by more than ~2.9 deg (|na x nb| > 0.05): each rim point
              * nearest the other plane. Projecting inside the other disk it is
              * the closest pair already (a fixed point of the projections);
-             * otherwise it is refined as before. */
+             * otherwise it is refined by the alternating projections. */
             if (1.0 - cab * cab > 0.0025) {
                 ij_vec3 w = v3_perp(nb, na);
                 double wm = v3_norm(w);
@@ -1367,7 +1367,7 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
          * At the closest pair the force k delta n is the exact gradient of the
          * contact energy (envelope theorem), so the contact is conservative;
          * a rim point only "towards the other centre" is not, once floes tilt
-         * or raft (this was the dominant energy-balance error). */
+         * or raft (it would dominate the energy-balance error). */
         /* Stacked with the projections apart (0.9 < |na.nb| < 0.999: the
          * near-coplanar ones are pair_edge's): tilted neighbours edge to
          * edge. The cores are disjoint convex disks, their closest pair is
@@ -1392,7 +1392,7 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
         const ij_vec3 r0 = v3_sub(pa[0], pb[0]);
         const double dist0 = v3_norm(r0), gap0 = dist0 - ssum;
         /* Apart: the refined pair bounds the distance from above and is the
-         * minimum once converged (or after DEM_PROJ_ITERS, as before) */
+         * minimum once converged (or after DEM_PROJ_ITERS iterations) */
         if (gap0 > 0) {
             *hist = v3(0, 0, 0); /* apart: no further samples needed */
             return 0;
@@ -1462,7 +1462,7 @@ static __attribute__((noinline)) int pair_general(const dem *d, int i, int j, ij
 
 /* Near-coplanar in-layer neighbours edge to edge, straight from the entry:
  * |na.nb| >= 0.999 and the projections apart in a's plane (|uA| >= Ra + Rb,
- * uA = dab in a's plane (a pointer: by value it was copied on the stack),
+ * uA = dab in a's plane (a pointer: by value it would be copied on the stack),
  * um2 = |uA|^2). The closest pair of the two disks (the first round trip
  * of the refinement from the rim point towards b's centre; when it moved
  * the point 1 um or more, rim_newton's start and refine_pair, as
@@ -1722,7 +1722,8 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     /* the records (dem_pair_rec: [tb | f | e_el e_t overlap | t | spare]):
      * each group of doubles transposed and stored as soon as it is made
      * (the normal parts before dem_tangential, so that they do not wait in
-     * spill slots: the empty asm keeps them there; double 9 (f_el.x)
+     * spill slots: the empty asm keeps the compiler from sinking the stores
+     * past it; double 9 (f_el.x)
      * stored twice, the same value; spare double 30 gets t_t.z); lanes that
      * do not touch (and the lanes not used) write into a scratch record
      * instead (no branch per lane) */

@@ -330,8 +330,8 @@ static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
 
 /* The rim along four rays at once, one a lane (pa[l], pb[l]: ray l's water
  * line; v, mr, mn: its integrals, written). Each lane does the IEEE
- * operations of the one-ray code of the rounds before (docs/model.md part
- * 3, "Rim, along rays"), so the same bits: the kinks are computed for both
+ * operations of the scalar one-ray integral (docs/model.md part 3, "Rim,
+ * along rays"), so the same bits: the kinks are computed for both
  * roots and sorted by selects; a missing kink is the end of the rim (u, v,
  * th = 1, 0, pi/2, Q = qv1, qm1), so every ray has three pieces, the
  * missing ones of zero length (their regime is full or dry and they add

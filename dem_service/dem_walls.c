@@ -774,7 +774,7 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
  * operation per component as ij_vec.h, so the same bits (dot products
  * summed (x + y) + z as v3_dot). Lane 3 is never read back: the products,
  * sums and BED_CROSS keep it apart from lanes 0-2 (a 0 there would be built
- * by a vmovq register move, which valgrind 3.19 cannot decode). */
+ * by a vmovq register move, which Debian 12's valgrind cannot decode). */
 #define BED_L3(p) ((bed_v4){(p).x, (p).y, (p).z, (p).z})
 /* the same from memory in one masked load with AVX (lane 3 then 0; it is
  * never read back either way: the same bits in lanes 0-2); p an lvalue */
@@ -1127,9 +1127,8 @@ __attribute__((noinline)) static int bed_cells_contact(dem *d, int i, const dem_
 /* Plane wall (side wall, upstream end, barrier) at distance dist (along
  * its normal nw, from o on the plane to the floe centre): out of reach of
  * the floe's outer radius it touches nothing (nearly every floe, every
- * wall: the test is inlined, the sampling is not). Same test and samples
- * as before: dist is the value the dot product with the axis-aligned
- * normal gave. */
+ * wall: the test is inlined, the sampling is not). dist is the value the
+ * dot product with the axis-aligned normal gives. */
 static inline void wall_contact(dem *d, int i, double dist, double rout, ij_vec3 o, ij_vec3 nw, double mu,
                                 ij_vec3 *hist, int kind, dem_floe_acc *a)
 {
