@@ -4,7 +4,8 @@
 # reach; the barrier goes when the flow through the toe is within 2 % of the
 # inflow and its force has settled (structure.barrier.release: equilibrium);
 # the accumulation then runs downstream. Output every window, so the test can
-# recompute the criterion from the flow output.
+# recompute the criterion from the flow output. A checkpoint at the release
+# (checkpoint.at_release) is what the test restarts the release from.
 name: release_short
 seed: 4
 time: {duration: 130, dt_couple: 0.1, output_interval: 0.1, snapshot_interval: 1.0}
@@ -33,3 +34,4 @@ ice:
 structure:
   barrier: {chainage: 60, release: equilibrium, flow_tolerance: 0.02, force_tolerance: 0.02,
             settle_time: 4, max_wait: 110}
+checkpoint: {at_release: true}

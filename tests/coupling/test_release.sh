@@ -7,7 +7,13 @@
 #      the DEM's log says when and why;
 #   3. check_run.py release recomputes the criterion from the flow and force
 #      output at the removal time (and one window earlier, when it must not
-#      hold) and sees the accumulation run downstream after it.
+#      hold) and sees the accumulation run downstream after it;
+#   4. the run's checkpoint at the release (checkpoint.at_release) restarts
+#      the release (launch/run.sh --restart): from the release on every
+#      exported series has the same bytes as the run that never stopped
+#      (check_restart.py: no tolerance, the same computation), so the whole
+#      chain of the paper's case (preparation, release on the criterion,
+#      checkpoint, release runs restarted from it) holds reduced.
 B=$1
 source "$(dirname "$0")/runsh_env.sh"
 S=$HERE/release_short.yaml
@@ -26,5 +32,14 @@ print("summary.json: released at", s["barrier_removed_at_s"], "s,", s["barrier_r
 PY
 # barrier chainage, flow and force tolerances, settle time: as in the scene
 /usr/bin/python3 "$HERE/check_run.py" release "$T/r/results.h5" 60 0.02 0.02 4 || fail "release checks"
+# 4. the release restarted from its checkpoint
+ck=$(ls -d "$T"/r/checkpoints/step_* 2>/dev/null)
+[ "$(echo "$ck" | wc -w)" = 1 ] || fail "expected one checkpoint (at the release) in $T/r/checkpoints, found: $ck"
+nice -n 5 "$ROOT/launch/run.sh" "$S" --out "$T/rr" --restart "$ck" > "$T/rr.out" 2>&1 ||
+    { tail -n 20 "$T/rr.out"; fail "the restart from the release checkpoint failed"; }
+# the checkpoint's time: the end of the window of the release, window K of step_K
+k=$(basename "$ck"); k=$((10#${k#step_}))
+t0=$(/usr/bin/python3 -c "import sys; print(int(sys.argv[1]) * 0.1)" "$k") # dt_couple 0.1 s
+/usr/bin/python3 "$HERE/check_restart.py" "$T/r" "$T/rr" "$t0" || fail "the restarted release differs"
 rm -rf "$T"
 echo PASS
