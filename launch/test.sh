@@ -34,6 +34,12 @@ case "${ICEJAM_SANITIZE:-0}" in
 clang)
     clang_build
     cd "$IJ_ROOT/build-clang"
+    # One OpenMP thread a process unless a test sets its own count (the
+    # thread tests do): clang 14's LeakSanitizer tracer crashes (signal 11,
+    # "Tracer caught signal 11") at the exit of a service whose libomp worker
+    # threads are alive, now and then under load, which fails the run with
+    # nothing found. No result depends on the thread count.
+    export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
     exec ctest --output-on-failure -j 2 --timeout 900 "$@"
     ;;
 1)

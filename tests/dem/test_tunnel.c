@@ -34,7 +34,10 @@ static int shoot(double dt, double max_overlap, double y0, int edge, double gap)
              "prescribed_flow: {stage: 90}\n",
              dt, max_overlap, XP);
     dem_fixture f;
-    if (ij_scene_load_string(&f.s, "tunnel.yaml", yaml, ".") != 0) return -1;
+    if (ij_scene_load_string(&f.s, "tunnel.yaml", yaml, ".") != 0) {
+        ij_scene_free(&f.s); /* what the parse built before the refusal */
+        return -1;
+    }
     if (ij_channel_build(&f.s, &f.ch) != 0) exit(1);
     f.d = dem_create(&f.s, &f.ch);
     if (!f.d) exit(1);
