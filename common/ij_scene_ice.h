@@ -62,6 +62,10 @@ typedef struct {
     double shadow_angle;      /* deg, half angle of the upstream cone */
     double shadow_distance;   /* x (outer radius_i + outer radius_j) */
 
+    /* heave of a floating floe (dem_fluid.c heave_water) */
+    double heave_added_mass;  /* C_a: added mass C_a (4/3) rho_w a^3 */
+    double heave_radiation;   /* C_r: radiation damping C_r x the Haskind / Froude-Krylov estimate */
+
     /* numerics */
     double dt;            /* s, DEM step */
     double dt_fraction;   /* dt must be <= dt_fraction sqrt(m_eff/k_n) */

@@ -45,6 +45,8 @@ static void ice_defaults(ij_ice_scene *ice, const ij_scene *s)
     ice->cd_tangential = 0.1;
     ice->shadow_angle = 45.0;
     ice->shadow_distance = 1.25;
+    ice->heave_added_mass = 1.0;
+    ice->heave_radiation = 1.0;
     ice->dt = 0.004;
     ice->dt_fraction = 0.3;
     ice->max_overlap = 0.5;
@@ -281,6 +283,11 @@ static int parse_ice(ij_scene *s, const ij_node *ice_node)
         ij_cfg_double(c, d, "cd_tangential", 0, 0.0, 100.0, &ice->cd_tangential);
         ij_cfg_double(c, d, "shadow_angle", 0, 0.0, 90.0, &ice->shadow_angle);
         ij_cfg_double(c, d, "shadow_distance", 0, 0.0, 10.0, &ice->shadow_distance);
+    }
+    const ij_node *hv = ij_cfg_map(c, ice_node, "heave", 0);
+    if (hv) {
+        ij_cfg_double(c, hv, "added_mass", 0, 0.0, 10.0, &ice->heave_added_mass);
+        ij_cfg_double(c, hv, "radiation", 0, 0.0, 10.0, &ice->heave_radiation);
     }
     const ij_node *n = ij_cfg_map(c, ice_node, "numerics", 0);
     if (n) {

@@ -762,6 +762,43 @@ static inline void fluid_forces(dem *d, int i, double Vs, double vp, double S, d
     *fz = fb;
 }
 
+/* The heave of floe i, cut by the waterline: added mass and radiation
+ * damping of a floating disc of the floe's outer radius a (docs/model.md
+ * (part 3) "Heave"). Of waterplane A = pi a^2, mass m, heave velocity w:
+ *   added mass    m_a = C_a (4/3) rho_w a^3
+ *                 (a disc normal to itself in unbounded fluid has (8/3)
+ *                 rho_w a^3, Newman 1977 sec. 4.13; the free surface at the
+ *                 heave frequencies of floes, ka ~ 1, is taken as its high-
+ *                 frequency limit phi = 0, which halves it)
+ *   natural frequency w0^2 = rho_w g A / (m + m_a), k = w0^2 / g (deep water)
+ *   damping       F = -B w, B = C_r rho_w w0^3 A^2 / (2 g) [2 J1(ka) / (ka)]^2 e^(-2 k d)
+ *                 (Haskind's relation B = k |X|^2 omega / (2 rho_w g^2) with
+ *                 the Froude-Krylov heave force X = rho_w g A e^(-kd) 2 J1(ka)/(ka)
+ *                 of a flat-bottomed body of draft d = (rho_i/rho_w) 2 R2;
+ *                 Newman 1962, Newman 1977 sec. 6.19-6.20)
+ * The added mass is implicit: the floe's whole vertical force F_z (contacts,
+ * fluid, gravity, damping: dem_fluid runs last) becomes F_z m / (m + m_a),
+ * the reaction -m_a F_z / (m + m_a) of the water accelerated with it, so
+ * that the step's dv_z = dt F_z / (m + m_a) in every integrator path. Both
+ * terms go into the drag's z (the water's force on the ice) and ff, so the
+ * energy book counts them as fluid work: the damping's dissipation and the
+ * kinetic energy handed to and taken back from the water. */
+static __attribute__((noinline)) void heave_water(dem *d, int i, dem_floe_acc *a)
+{
+    const double ca = d->P.heave_added_mass, cr = d->P.heave_radiation;
+    if (d->held[i] || (ca == 0 && cr == 0)) return;
+    const double rw = d->rho_w, g = d->g, ra = d->rout[i], m = d->mass[i];
+    const double A = M_PI * ra * ra, ma = ca * (4.0 / 3.0) * rw * ra * ra * ra, mt = m + ma;
+    const double w02 = rw * g * A / mt, w0 = sqrt(w02), k = w02 / g, ka = k * ra;
+    const double fk = 2.0 * j1(ka) / ka, dr = d->rho_i / rw * 2.0 * d->r2[i];
+    const double B = cr * rw * w02 * w0 * A * A / (2.0 * g) * fk * fk * exp(-2.0 * k * dr);
+    const double fb = -B * d->v[i].z;
+    const double fz = a->fe.z + a->fd.z + a->ft.z + a->ff.z + a->fk[DEM_F_GRAVITY].z + fb;
+    const double fh = fb - ma / mt * fz;
+    a->fk[DEM_F_DRAG].z += fh;
+    a->ff.z += fh;
+}
+
 /* Forces and moment of a partly submerged floe (Vs at the arm) */
 static inline __attribute__((always_inline)) void fluid_forces_arm(dem *d, int i, double Vs, ij_vec3 arm, double U,
                                                                    double vp, double S, dem_floe_acc *a)
@@ -770,6 +807,7 @@ static inline __attribute__((always_inline)) void fluid_forces_arm(dem *d, int i
     fluid_forces(d, i, Vs, vp, S, &fx, &fz, a);
     d->tf[i] = v3(arm.y * fz, arm.z * fx - arm.x * fz, -arm.y * fx); /* arm x (fx, 0, fz) */
     if (Vs > 0 && d->exposed[i]) water_drag(d, i, Vs / d->vol[i], U, a);
+    heave_water(d, i, a);
 }
 
 /* The partly submerged floes that are not nearly level (out of line) */

@@ -63,6 +63,11 @@ int main(void)
     expect_error("slope: 0.001", "slope: steep", "bad.yaml:8: key 'channel.slope'", "not a number");
     /* out of range */
     expect_error("manning_n: 0.03", "manning_n: 3", "key 'channel.manning_n'", "out of range");
+    /* the heave's coefficients: [0, 10] (docs/scene-ice.md) */
+    expect_error("gauges:\n", "ice:\n  heave: {added_mass: 11}\ngauges:\n", "bad.yaml:13: key 'ice.heave.added_mass'",
+                 "out of range");
+    expect_error("gauges:\n", "ice:\n  heave:\n    radiation: -1\ngauges:\n", "bad.yaml:14: key 'ice.heave.radiation'",
+                 "out of range");
     /* wrong choice */
     expect_error("shape: rectangular", "shape: round", "key 'channel.shape'", "not one of");
     /* fewer than two sections */

@@ -1,4 +1,4 @@
-/* Shape, mass, inertia; floating draft; heave period (docs/model.md (part 3)). */
+/* Shape, mass, inertia; floating draft; the damped free heave (docs/model.md (part 3)). */
 #include "dem_test_util.h"
 #include "ij_test.h"
 
@@ -153,31 +153,67 @@ int main(void)
     IJ_CHECK_ABS(x.z, 105.0 - zw, 2e-4);
     fixture_close(&f);
 
-    /* --- heave period without drag: T = 2 pi sqrt(m / (rho_w g A_wl)) --------
-     * No added mass: the model has none (DESIGN: drag + buoyancy only), so
-     * m_eff = m. 1 cm amplitude: A_wl changes by < 0.3 % over the stroke. */
+    /* --- free heave without drag: the damped oscillator of the heave model -----
+     * (docs/model.md (part 3) "Heave"), its constants computed here from
+     * the formulas of the docs: added mass m_a = (4/3) rho_w a^3 (C_a = 1),
+     * radiation damping B = rho_w w0^3 A^2 / (2 g) [2 J1(ka)/(ka)]^2 e^(-2 k d)
+     * (C_r = 1) with a = R1 + R2, A = pi a^2, w0^2 = rho_w g A / (m + m_a),
+     * k = w0^2 / g, d = 0.9 x thickness; J1 by its power series (not libm's
+     * j1). The restoring stiffness is the true waterplane's, rho_w g A_wl.
+     * Released at rest 1 cm above its draft:
+     *   z(t) = z0 e^(-zeta wn t) (cos wd t + zeta wn / wd sin wd t),
+     *   wn^2 = rho_w g A_wl / (m + m_a), zeta = B / (2 sqrt(rho_w g A_wl (m + m_a))),
+     *   wd = wn sqrt(1 - zeta^2): extrema at t = n pi / wd, of ratio
+     *   exp(-pi zeta / sqrt(1 - zeta^2)) one to the next. */
     snprintf(yaml, sizeof yaml, SCENE_YAML, "0", "0");
     if (fixture_open(&f, yaml) != 0) return 1;
     dem_set_uniform_water(f.d, 105.0, 0.0, 0.0, 0.0);
     double zeq = 105.0 - zw;
     dem_add_floe(f.d, T1_D, T1_H, v3(15, 0, zeq + 0.01), v3(0, 0, 0), q4(1, 0, 0, 0), v3(0, 0, 0));
-    double m = 900 * V, T = 2 * M_PI * sqrt(m / (1000 * 9.81 * Awl));
-    double prev = 0.01, tcross[16];
-    int nc = 0;
-    while (dem_time(f.d) < 6 * T && nc < 16) {
+    double m = 900 * V, ra = T1_R1 + T1_R2, Ad = M_PI * ra * ra, ma = 4.0 / 3.0 * 1000 * ra * ra * ra;
+    double w02 = 1000 * 9.81 * Ad / (m + ma), ka = w02 / 9.81 * ra, j1s = 0, term = 0.5 * ka;
+    for (int n = 0; n < 30; n++) { /* J1(x) = sum (-1)^n (x/2)^(2n+1) / (n! (n+1)!) */
+        j1s += term;
+        term *= -(0.25 * ka * ka) / ((n + 1.0) * (n + 2.0));
+    }
+    double fkr = 2 * j1s / ka, B = 1000 * w02 * sqrt(w02) * Ad * Ad / (2 * 9.81) * fkr * fkr *
+                                   exp(-2 * w02 / 9.81 * 0.9 * T1_H);
+    double kh = 1000 * 9.81 * Awl, wn = sqrt(kh / (m + ma)), zeta = B / (2 * sqrt(kh * (m + ma)));
+    double wd = wn * sqrt(1 - zeta * zeta), ratio = exp(-M_PI * zeta / sqrt(1 - zeta * zeta));
+    printf("heave: m %.1f kg, m_a %.1f kg, B %.1f N s/m, zeta %.4f, T_d %.4f s (no added mass: %.4f s)\n", m, ma, B,
+           zeta, 2 * M_PI / wd, 2 * M_PI * sqrt(m / kh));
+    double prev = 0.01, tcross[16], ext[8];
+    int nc = 0, ne = 0, sgn = 1;
+    double best = 0.01;
+    while (dem_time(f.d) < 4 * M_PI / wd * 2 && nc < 16) {
         double t0 = dem_time(f.d);
         dem_step(f.d);
         dem_floe_state(f.d, 0, &x, NULL, NULL, NULL);
         double y = x.z - zeq;
-        if (prev > 0 && y <= 0) /* downward crossing, linear interpolation */
+        if ((prev > 0) != (y > 0)) { /* a crossing, linear interpolation; the extremum before it is done */
             tcross[nc++] = t0 + dem_dt(f.d) * prev / (prev - y);
+            if (ne < 8) ext[ne++] = best;
+            sgn = -sgn;
+            best = 0;
+        }
+        if (sgn * y > sgn * best) best = y;
         prev = y;
     }
-    IJ_CHECK(nc >= 4);
-    if (nc >= 4) {
-        double Tm = (tcross[nc - 1] - tcross[0]) / (nc - 1);
-        /* 1 %: amplitude nonlinearity (< 0.3 %) + quadrature (< 0.2 %) */
-        IJ_CHECK_REL(Tm, T, 0.01);
+    IJ_CHECK(nc >= 4 && ne >= 3);
+    if (nc >= 4 && ne >= 3) {
+        /* the half period from crossings 1 to 3 (two half periods): 1 %
+         * (the waterplane changes < 0.3 % over the 1 cm stroke; the damping
+         * reads the velocity half a step old: phase 0.5 w dt ~ 3e-3 rad) */
+        double Tm = tcross[2] - tcross[0];
+        printf("heave: period %.4f s (closed form %.4f s); extrema %.5f %.5f %.5f m: ratios %.4f %.4f (closed "
+               "form %.4f)\n", Tm, 2 * M_PI / wd, ext[0], ext[1], ext[2], -ext[1] / ext[0], -ext[2] / ext[1], ratio);
+        IJ_CHECK_REL(Tm, 2 * M_PI / wd, 0.01);
+        /* the decay of successive extrema: 3 % of the ratio (the sampled
+         * extremum is within (w dt)^2 / 8 < 1e-5 of the true one; the
+         * waterplane's change over the stroke and the buoyancy quadrature,
+         * < 0.01 mm on an extremum of 1.5 mm) */
+        IJ_CHECK_REL(-ext[1] / ext[0], ratio, 0.03);
+        IJ_CHECK_REL(-ext[2] / ext[1], ratio, 0.03);
     }
     fixture_close(&f);
     return ij_test_finish("dem_float");
