@@ -45,8 +45,8 @@ static void ice_defaults(ij_ice_scene *ice, const ij_scene *s)
     ice->cd_tangential = 0.1;
     ice->shadow_angle = 45.0;
     ice->shadow_distance = 1.25;
-    ice->heave_added_mass = 1.0;
-    ice->heave_radiation = 1.0;
+    ice->heave_added_mass = 0.0;
+    ice->heave_radiation = 0.0;
     ice->dt = 0.004;
     ice->dt_fraction = 0.3;
     ice->max_overlap = 0.5;

@@ -60,7 +60,7 @@ static dem *make_jam(int nfloes, double skin, double push, double gap, double *l
     ice.kn = 1e6; ice.kt_ratio = 0.5; ice.restitution = 0.3;
     ice.mu_ice = 0.3; ice.mu_bed = 0.6; ice.mu_pier = 0.3; ice.mu_barrier = 0.3;
     ice.cd_normal = 1.17; ice.cd_tangential = 0.1; ice.shadow_angle = 45; ice.shadow_distance = 1.25;
-    ice.heave_added_mass = 1.0; ice.heave_radiation = 1.0;
+    ice.heave_added_mass = 0.0; ice.heave_radiation = 0.0; /* the scene's defaults (off) */
     ice.dt = 0.004; ice.dt_fraction = 0.3; ice.max_overlap = 0.5; ice.skin = skin;
     ice.buoyancy_azimuth = 8; ice.buoyancy_rim = 4; ice.barrier_remove = -1;
     ice.outflow_chainage = 1e9;

@@ -22,7 +22,7 @@ enum {
     DEM_F_BARRIER,       /* temporary barrier on ice */
     DEM_F_DRAG,          /* water drag, eq 6 */
     DEM_F_POROUS,        /* seepage force (flow's porous_force x submerged volume) */
-    DEM_F_PRESSURE,      /* -rho_w g V_sub dH/dx along x */
+    DEM_F_PRESSURE,      /* -rho_w g V_sub dH/dx along x; z: the heave's added mass and damping */
     DEM_F_BUOYANCY,      /* rho_w g V_sub, up */
     DEM_F_GRAVITY,       /* -m g, up */
     DEM_F_CONTACTS,      /* floe-floe (sums to ~0: internal) */

@@ -780,7 +780,9 @@ static inline void fluid_forces(dem *d, int i, double Vs, double vp, double S, d
  * fluid, gravity, damping: dem_fluid runs last) becomes F_z m / (m + m_a),
  * the reaction -m_a F_z / (m + m_a) of the water accelerated with it, so
  * that the step's dv_z = dt F_z / (m + m_a) in every integrator path. Both
- * terms go into the drag's z (the water's force on the ice) and ff, so the
+ * terms are the water's dynamic pressure on the floe: they go into the
+ * pressure kind's z (its x is the slope pressure; the drag kind stays eq 6's
+ * alone, which the sections' drag and the exposure read) and ff, so the
  * energy book counts them as fluid work: the damping's dissipation and the
  * kinetic energy handed to and taken back from the water. */
 static __attribute__((noinline)) void heave_water(dem *d, int i, dem_floe_acc *a)
@@ -795,7 +797,7 @@ static __attribute__((noinline)) void heave_water(dem *d, int i, dem_floe_acc *a
     const double fb = -B * d->v[i].z;
     const double fz = a->fe.z + a->fd.z + a->ft.z + a->ff.z + a->fk[DEM_F_GRAVITY].z + fb;
     const double fh = fb - ma / mt * fz;
-    a->fk[DEM_F_DRAG].z += fh;
+    a->fk[DEM_F_PRESSURE].z += fh;
     a->ff.z += fh;
 }
 

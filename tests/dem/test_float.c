@@ -10,6 +10,7 @@
     "ice:\n"                                                                               \
     "  numerics: {dt: 0.002, buoyancy_azimuth: 32}\n"                                                          \
     "  drag: {cd_normal: %s, cd_tangential: %s}\n"                                         \
+    "  heave: {added_mass: 1, radiation: 1}\n"                                                \
     "prescribed_flow: {stage: 105.0}\n"
 
 int main(void)
@@ -155,7 +156,8 @@ int main(void)
 
     /* --- free heave without drag: the damped oscillator of the heave model -----
      * (docs/model.md (part 3) "Heave"), its constants computed here from
-     * the formulas of the docs: added mass m_a = (4/3) rho_w a^3 (C_a = 1),
+     * the formulas of the docs: added mass m_a = (4/3) rho_w a^3 (C_a = 1 in
+     * the scene),
      * radiation damping B = rho_w w0^3 A^2 / (2 g) [2 J1(ka)/(ka)]^2 e^(-2 k d)
      * (C_r = 1) with a = R1 + R2, A = pi a^2, w0^2 = rho_w g A / (m + m_a),
      * k = w0^2 / g, d = 0.9 x thickness; J1 by its power series (not libm's
