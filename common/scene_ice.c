@@ -252,7 +252,7 @@ static int parse_ice(ij_scene *s, const ij_node *ice_node)
             ij_cfg_fail(c, f, "diameter_max", "%g m is below diameter_min %g m: no floe size is "
                         "left", ice->diameter_max, ice->diameter_min);
         /* Sizes are drawn around the mean and redrawn outside [min, max]
-         * (dem.c, draw_size_rng): the mean itself must be a size allowed. */
+         * (dem_place.c, draw_size_rng): the mean itself must be a size allowed. */
         if (!c->failed && !(ice->diameter >= ice->diameter_min && ice->diameter <= ice->diameter_max))
             ij_cfg_fail(c, f, ice->diameter < ice->diameter_min ? "diameter_min" : "diameter_max",
                         "the mean diameter %g m is outside [diameter_min, diameter_max] = "
@@ -629,7 +629,7 @@ static double feed_rate_max(const ij_scene *s, const ij_channel *ch, char *why, 
     bank_tops(ch, ice->feed_chainage, &yr, &yl);
     const double W = fmax(0.0, yl - yr - 2 * ice->pack_margin);
     double dmin = fmax(ice->diameter_min, ice->diameter - 3 * ice->diameter_sd);
-    dmin = fmax(dmin, 1.2 * ice->thickness); /* dem.c draw_size_rng: d > 1.2 h */
+    dmin = fmax(dmin, 1.2 * ice->thickness); /* dem_place.c draw_size_rng: d > 1.2 h */
     const double pitch = dmin + ice->pack_gap;
     const double by_step = 1.0 / ice->dt;
     const double by_room = v >= 0 ? 2 * W * v / (sqrt(3.0) * pitch * pitch) : INFINITY;

@@ -116,7 +116,7 @@ int dem_advance(dem *d, double t_end);
 int dem_step(dem *d);
 
 /* Ice per section (eqs 7-10 on a cloud-in-cell share of each floe, see
- * dem.c) at the end of the last window, with the equivalent layer (top) and
+ * dem_sections.c) at the end of the last window, with the equivalent layer (top) and
  * the covered fraction; drag is the window mean of the ice on the water (minus
  * the eq 6 drag on the floes). out must be allocated with nsec. */
 int dem_get_ice(dem *d, ij_ice_sections *out);

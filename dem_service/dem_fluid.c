@@ -749,7 +749,7 @@ static inline void fluid_forces(dem *d, int i, double Vs, double vp, double S, d
     const double sh = d->water_uniform ? d->water0[4] : d->wat[i].sh;
     double fb = d->rho_w_g * Vs, fpr = -fb * S, fs = (ij_porous_force(d->porous_c, vp, d->v[i].x) + sh) * Vs;
     /* only the components that are not zero: the caller (gather_floe in
-     * dem.c) has zeroed the floe's fk entries of every kind but the
+     * dem_integrate.c) has zeroed the floe's fk entries of every kind but the
      * contacts before dem_floe_walls and dem_fluid, and no one else writes
      * these kinds (the drag: water_drag, after this) */
     fk[DEM_F_BUOYANCY].z = fb;
@@ -799,7 +799,7 @@ static __attribute__((noinline)) void fluid_partial(dem *d, int i, double C0, do
 /* Buoyancy, gravity, slope pressure, porous drag on every submerged floe;
  * water drag (eq 6) on exposed ones. Writes floe i only. Buoyancy, slope
  * pressure and seepage act at the centre of buoyancy, drag at the centre.
- * Called by gather_floe (dem.c) right after dem_floe_walls, which leaves
+ * Called by gather_floe (dem_integrate.c) right after dem_floe_walls, which leaves
  * the floe's half height in a->zext, and with a->fk's entries of the
  * water's kinds zeroed (fluid_forces writes only the nonzero parts). */
 void dem_fluid(dem *d, int i, double H, double U, double vp, double S, dem_floe_acc *a)

@@ -1,4 +1,6 @@
-/* Private layout of the DEM context (dem.c, dem_contact.c, dem_sections.c). */
+/* Private layout of the DEM context, shared by the DEM's files (dem.c, dem_floes.c,
+ * dem_place.c, dem_list.c, dem_exposure.c, dem_integrate.c, dem_step.c,
+ * dem_sections.c, dem_contact.c, dem_walls.c, dem_fluid.c, ...). */
 #ifndef DEM_INTERNAL_H
 #define DEM_INTERNAL_H
 
@@ -306,7 +308,7 @@ struct dem {
                                       per |h|^2, 1/(N/m) */
     double bed_zreach;             /* m, bed_zmax + skin (dem_bed_build): dem_floe_walls' first bed test */
     double wall_xbar;              /* m, the barrier's chainage while barrier_on, else +inf (set with
-                                      barrier_on, dem.c): dem_floe_walls' barrier distance */
+                                      barrier_on, dem_place.c): dem_floe_walls' barrier distance */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;
@@ -429,14 +431,14 @@ void dem_combine(const dem *d, int na, const ij_vec3 *pt, const ij_vec3 *nrm, co
                  ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
                  double mb, double mu, ij_vec3 *hist, dem_contact_out *o);
 
-/* dem.c: a new random stream from `seed` for what comes next (a restart with
+/* dem_place.c: a new random stream from `seed` for what comes next (a restart with
  * another seed, dem_checkpoint.c): the generator, and the sizes drawn up front
  * of the ids not handed out yet */
 void dem_reseed(dem *d, unsigned long long seed);
-/* dem.c: room for cap floes in every per-floe array (dem_checkpoint.c) */
+/* dem_floes.c: room for cap floes in every per-floe array (dem_checkpoint.c) */
 int dem_floes_reserve(dem *d, int cap);
 
-/* dem.c: the water at floe i's centre, as after its integration (floe_water) */
+/* dem_integrate.c: the water at floe i's centre, as after its integration (floe_water) */
 void dem_floe_water(dem *d, int i);
 
 /* dem_sleep.c (docs/model.md part 3, "Sleeping floes"; off unless
@@ -474,5 +476,66 @@ void dem_water_prepare(dem *d);
     FK(pslot_k, DEM_NPSLOT); FK(pslot_h, DEM_NPSLOT); FK(pslot_f, DEM_NPSLOT);                \
     FK(pslot_x, DEM_NPSLOT);                                                                  \
     F(xbuild); F(wat); F(held); F(exposed); F(wnear); F(slp);
+
+
+/* ---- shared between the DEM's files ---------------------------------------- */
+
+/* the list and the exposure test 4 at a time with AVX2 gathers
+ * (DEM_LIST_SCALAR: the scalar code, which gives the same bits) */
+#if defined(__AVX2__) && !defined(DEM_LIST_SCALAR)
+#define DEM_LIST_AVX2 1
+#endif
+
+/* p grown to n elements (NULL when out of memory; the caller checks) */
+#define GROW(p, n) ((p) = realloc((p), (size_t)(n) * sizeof *(p)))
+
+/* floe i's axes, world angular velocity and pair-loop record from q, wb, x;
+ * after its orientation or position changes */
+static inline void refresh_axes(dem *d, int i)
+{
+    ij_vec3 ex, ey, ez;
+    q4_axes(d->q[i], &ex, &ey, &ez);
+    d->ex[i] = ex;
+    d->ey[i] = ey;
+    d->ez[i] = ez;
+    ij_vec3 w = d->wb[i]; /* body -> world with the axes just computed */
+    d->ww[i] = v3_axpy(v3_axpy(v3_scale(ex, w.x), w.y, ey), w.z, ez);
+    dem_geo *g = &d->geo[i];
+    g->x = d->x[i];
+    g->n = ez;
+}
+
+#ifdef ICEJAM_VALIDATE
+#include <stdlib.h>
+#include "ij_log.h"
+/* A validate build's assertions (cmake -DICEJAM_VALIDATE=ON): a broken
+ * invariant aborts with what, which floe and when. */
+#define DEM_ASSERT(cond, ...)                                                                           \
+    do {                                                                                                \
+        if (!(cond)) {                                                                                  \
+            ij_error("dem validate: " __VA_ARGS__);                                                     \
+            abort();                                                                                    \
+        }                                                                                               \
+    } while (0)
+#endif
+
+/* dem_floes.c */
+int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_quat q, ij_vec3 wb);
+void remove_floes(dem *d, const unsigned char *gone);
+/* dem_place.c */
+void feed(dem *d);
+int place_pack(dem *d);
+int world_changes(dem *d);
+/* dem_list.c */
+int build_list(dem *d);
+int sort_floes(dem *d);
+void moved_block(dem *d, int bi);
+/* dem_exposure.c: exposed[i] of the floes i0 .. i1-1 */
+void dem_exposure_range(dem *d, int i0, int i1);
+/* dem_integrate.c */
+/* floe i's forces into a (gather_floe, not inlined: the first step) */
+int dem_gather_floe(dem *d, int i, dem_floe_acc *a);
+void pass_block(dem *d, int bi, const dem_floe_acc *pre);
+void closed_block(dem *d, int bi);
 
 #endif

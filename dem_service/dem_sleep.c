@@ -25,7 +25,7 @@
  *   - when the barrier goes (dem_wake_all).
  * A pass block whose floes all sleep and that no list pair links to an
  * awake floe is closed: its pairs are not evaluated and its pass sums are
- * made from its floes' last evaluation (closed_block, dem.c); evaluating
+ * made from its floes' last evaluation (closed_block, dem_integrate.c); evaluating
  * them again would move nothing (the only thing that could differ is the
  * drag on a sleeper whose exposure an awake floe's velocity changed, which
  * enters the books of the forces, not the motion). Every decision is made

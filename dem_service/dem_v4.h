@@ -7,7 +7,7 @@
  * expression (sqrt, max, min, unordered compares, movemask) its intrinsic is
  * here beside its plain-C form, which every build compiles. (The lanes'
  * transposes, gathers and masked stores in dem_contact.c, the integrator's
- * lanes in dem.c, the bed's bed_v4 in dem_walls.c and dem_fluid.c's lanes
+ * lanes in dem_integrate.c, the bed's bed_v4 in dem_walls.c and dem_fluid.c's lanes
  * still use their own intrinsics and vector typedefs.) */
 #ifndef DEM_V4_H
 #define DEM_V4_H

@@ -10,7 +10,7 @@ foreach(t ${DEM_TESTS})
   endif()
 endforeach()
 
-# the validate build's assertions fire (dem.c validate_step): only there
+# the validate build's assertions fire (dem_step.c validate_step): only there
 if(ICEJAM_VALIDATE)
   add_executable(test_dem_validate test_validate.c)
   target_include_directories(test_dem_validate PRIVATE ${CMAKE_SOURCE_DIR}/tests)

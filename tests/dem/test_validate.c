@@ -1,4 +1,4 @@
-/* The validate build's assertions (cmake -DICEJAM_VALIDATE=ON, dem.c
+/* The validate build's assertions (cmake -DICEJAM_VALIDATE=ON, dem_step.c
  * validate_step) fire: a run whose window records an overlap beyond the
  * limit without the guard stopping it (set by hand here, as a broken guard
  * would leave it) aborts at the next step with a message; the same run
