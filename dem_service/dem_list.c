@@ -36,29 +36,24 @@ static void sort_small(int *a, int m)
 
 static int list_order(int *pi, int *pj, ij_vec3 *ph, int np);
 
-/* Two lists from one cell-grid search (docs/model.md part 3, "Neighbour
- * search"), both valid while no centre has moved more than skin/2 since the
- * build (so that no centre distance has shrunk by more than skin):
- *   contact pairs: |x_i - x_j| < R_out,i + R_out,j + skin (every pair whose
- *     bounding spheres can meet), sorted by (i, j), springs carried over;
- *   shadow neighbours: |x_i - x_j| < L_ij + skin, L_ij = shadow_distance
- *     (R_out,i + R_out,j), per floe in both directions (every floe that can
- *     lie within L_ij before the next build). */
-int build_list(dem *d)
+/* One build in the making: the contact pairs (first and second floe,
+ * carried spring, gap bound at the build) and the shadow pairs (i < j,
+ * L_ij^2) of one search. */
+typedef struct {
+    int *ni, *nj, np, cap, nnear;
+    ij_vec3 *nh;
+    double *ng;
+    int *si, *sj, ns, scap;
+    double *sl;
+} list_build;
+
+/* The cell-grid search: every pair (i < j) whose bounding spheres can meet
+ * before the next build, with its spring carried from the old list (oi, oj,
+ * oh, in (i, j) order), and every pair within the shadow reach, both in
+ * (i, j) order. 0 when out of memory (out holds what was allocated). */
+static int list_search(dem *d, const int *oi, const int *oj, const ij_vec3 *oh, int onp, list_build *out)
 {
-    double t0 = ij_wtime();
-    int n = d->n;
-    int *oi = d->pi, *oj = d->pj;
-    ij_vec3 *oh = d->ph;
-    int onp = d->np;
-    d->pi = d->pj = NULL;
-    d->ph = NULL;
-    if (list_order(oi, oj, oh, onp) != 0) {
-        free(oi), free(oj), free(oh);
-        d->np = 0;
-        ij_error("dem: out of memory for the pair list (%d pairs)", onp);
-        return -1;
-    }
+    const int n = d->n;
     const double skin = d->P.skin, sdist = d->P.shadow_distance;
     const double sfac = sdist > 1.0 ? sdist : 1.0; /* the longer of the two reaches */
     int cap = d->pcap > 8 * n ? d->pcap : 8 * n + 16, np = 0; /* ~6 a floe in a jam */
@@ -162,12 +157,19 @@ int build_list(dem *d)
         free(items);
         free(fill);
     }
-    free(oi);
-    free(oj);
-    free(oh);
-    /* the far pairs (gap >= DEM_FAR_GAP at the build, no spring) after the
-     * others, each part in (i, j) order; 4 entries of room past np for the
-     * pair loop's loads of the last block */
+    *out = (list_build){.ni = ni, .nj = nj, .np = np, .cap = cap, .nh = nh, .ng = ng,
+                        .si = si, .sj = sj, .ns = ns, .scap = scap, .sl = sl};
+    return ok;
+}
+
+/* The far pairs (gap >= DEM_FAR_GAP at the build, no spring) after the
+ * others, each part in (i, j) order; 4 entries of room past np for the
+ * pair loop's loads of the last block */
+static int list_far_last(list_build *L, int ok)
+{
+    int *ni = L->ni, *nj = L->nj, np = L->np, cap = L->cap;
+    ij_vec3 *nh = L->nh;
+    double *ng = L->ng;
     int nnear = 0;
     if (ok && cap < np + 4) {
         cap = np + 4;
@@ -204,12 +206,15 @@ int build_list(dem *d)
             free(ti), free(tj), free(th), free(tg);
         }
     }
-    d->pnear = nnear;
-    d->pi = ni;
-    d->pj = nj;
-    d->ph = nh;
-    d->np = np;
-    d->pcap = cap;
+    L->ni = ni, L->nj = nj, L->nh = nh, L->ng = ng, L->cap = cap, L->nnear = nnear;
+    return ok;
+}
+
+/* The list's arrays for L's pairs, the old ones freed; 0 when one could
+ * not be had. */
+static int list_arrays(dem *d, const list_build *L)
+{
+    const int n = d->n, np = L->np, ns = L->ns, cap = L->cap;
     free(d->pout);
     /* 128-byte aligned (64 would do): each 256-byte record on 4 cache lines
      * of its own, two whole 128-byte pairs of lines (the L2's adjacent-line
@@ -255,15 +260,20 @@ int build_list(dem *d)
     d->qhead = malloc((size_t)(np ? np : 1) * sizeof *d->qhead);
     d->hmove = calloc(((size_t)n + 3) / 4 * 4 + 4, sizeof(double)); /* zero: at the build */
     d->nbuild = malloc(((size_t)n + 3) / 4 * 32 * sizeof(double) + sizeof(double));
-    int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
-    if (!ok || !d->pout || !d->ptouch || !d->adj_start || !d->adj || !d->pgi || !d->pgj || !d->nbr_start ||
-        !d->nbr_g || !d->nbr_lim2 || !d->nbr_hint || !d->pconst || !d->nbuild || !d->hmove || !d->qhead || !pos ||
-        !d->pa_near || !d->pa_far || !d->pa_low) {
-        ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", np, ns);
-        free(si), free(sj), free(sl), free(pos), free(ng);
-        d->np = 0;
-        return -1;
-    }
+    return d->pout && d->ptouch && d->adj_start && d->adj && d->pgi && d->pgj && d->nbr_start && d->nbr_g &&
+           d->nbr_lim2 && d->nbr_hint && d->pconst && d->nbuild && d->hmove && d->qhead && d->pa_near &&
+           d->pa_far && d->pa_low;
+}
+
+/* The contact pairs' indices: touch flags of the carried springs, the
+ * floes' CSR adjacency, the pair loop's geometry offsets and constants, the
+ * queue heads and the fused step's group ranges (pos: n ints of room). */
+static void list_pair_index(dem *d, const list_build *L, int *pos)
+{
+    const int n = d->n, np = L->np, nnear = L->nnear;
+    const int *ni = L->ni, *nj = L->nj;
+    ij_vec3 *nh = L->nh;
+    const double *ng = L->ng;
     /* a carried spring is non-zero only if its pair touched: the flag says so
      * until the pair loop evaluates the pair again (an apart pair is reset
      * only when its flag is set) */
@@ -302,7 +312,15 @@ int build_list(dem *d)
         d->adj[pos[ni[p]]++] = p;
         d->adj[pos[nj[p]]++] = p;
     }
-    /* shadow lists: each floe's neighbours in ascending order */
+}
+
+/* The shadow lists' CSR, each floe's neighbours in blocks of 4 (pos: n
+ * ints of room). */
+static void list_shadow_index(dem *d, const list_build *L, int *pos)
+{
+    const int n = d->n, ns = L->ns;
+    const int *si = L->si, *sj = L->sj;
+    const double *sl = L->sl;
     for (int s = 0; s < ns; s++) {
         d->nbr_start[si[s] + 1]++;
         d->nbr_start[sj[s] + 1]++;
@@ -321,8 +339,14 @@ int build_list(dem *d)
             d->nbr_g[k] = DEM_GEO_STRIDE * i;
             d->nbr_lim2[k] = 0;
         }
-    free(pos);
-    free(si), free(sj), free(sl), free(ng);
+}
+
+/* The floes' positions and axes at the build, which the list's age is
+ * measured from (moved_block, the floe pass). */
+static void list_snapshot(dem *d)
+{
+    const int n = d->n;
+    const double skin = d->P.skin;
     for (int i = 0; i < n; i++) d->xbuild[i] = d->x[i];
     for (int i = 0; i < (n + 3) / 4 * 4; i++) {
         double *b = &d->nbuild[(size_t)(i / 4) * 32 + i % 4];
@@ -332,6 +356,56 @@ int build_list(dem *d)
         b[16] = xb.x, b[20] = xb.y, b[24] = xb.z;
         b[28] = i < n ? d->r1[i] : 0;
     }
+}
+
+/* Two lists from one cell-grid search (docs/model.md part 3, "Neighbour
+ * search"), both valid while no centre has moved more than skin/2 since the
+ * build (so that no centre distance has shrunk by more than skin):
+ *   contact pairs: |x_i - x_j| < R_out,i + R_out,j + skin (every pair whose
+ *     bounding spheres can meet), sorted by (i, j), springs carried over;
+ *   shadow neighbours: |x_i - x_j| < L_ij + skin, L_ij = shadow_distance
+ *     (R_out,i + R_out,j), per floe in both directions (every floe that can
+ *     lie within L_ij before the next build). */
+int build_list(dem *d)
+{
+    double t0 = ij_wtime();
+    const int n = d->n;
+    int *oi = d->pi, *oj = d->pj;
+    ij_vec3 *oh = d->ph;
+    int onp = d->np;
+    d->pi = d->pj = NULL;
+    d->ph = NULL;
+    if (list_order(oi, oj, oh, onp) != 0) {
+        free(oi), free(oj), free(oh);
+        d->np = 0;
+        ij_error("dem: out of memory for the pair list (%d pairs)", onp);
+        return -1;
+    }
+    list_build L;
+    int ok = list_search(d, oi, oj, oh, onp, &L);
+    free(oi);
+    free(oj);
+    free(oh);
+    ok = list_far_last(&L, ok);
+    d->pnear = L.nnear;
+    d->pi = L.ni;
+    d->pj = L.nj;
+    d->ph = L.nh;
+    d->np = L.np;
+    d->pcap = L.cap;
+    const int arrays = list_arrays(d, &L);
+    int *pos = malloc((size_t)(n ? n : 1) * sizeof(int));
+    if (!ok || !arrays || !pos) {
+        ij_error("dem: out of memory for the pair list (%d pairs, %d shadow pairs)", L.np, L.ns);
+        free(L.si), free(L.sj), free(L.sl), free(pos), free(L.ng);
+        d->np = 0;
+        return -1;
+    }
+    list_pair_index(d, &L, pos);
+    list_shadow_index(d, &L, pos);
+    free(pos);
+    free(L.si), free(L.sj), free(L.sl), free(L.ng);
+    list_snapshot(d);
     d->nbuild_n = n;
     d->need_rebuild = 0;
     d->sleep_dirty = 1;
