@@ -184,8 +184,8 @@ typedef struct {
 } dem_bed_plane;
 
 struct dem {
-    /* parameters */
-    ij_ice_scene P;
+    /* ---- hot: what every step reads or writes ---- */
+    /* the step's constants */
     double rho_i, rho_w, g;
     double dt, t;
     long long step;
@@ -232,7 +232,6 @@ struct dem {
     double e_tan0;                 /* tangential stored energy at start (0) */
     double e0;                     /* K + U + E_el at the start (set at the first step) */
     int e0_set;
-    int next_id, entered, left;
 
     /* pair list (Verlet list with skin: the contact candidates), sorted by (i, j) */
     int np, pcap;
@@ -333,18 +332,8 @@ struct dem {
 
     /* structure */
     int barrier_on;
-    double barrier_off_t;          /* s, when the barrier was removed (NaN while it stands or
-                                      without one) */
-    int barrier_reason;            /* why it was removed: a DEM_RELEASE_* (dem_release.h), kept
-                                      here so a checkpoint carries it */
     double *pier_zbase;            /* [npier] m, bed under each pier axis */
 
-    /* pack / feed */
-    int pack_pending;
-    int nsize;                     /* sizes drawn per id up front */
-    double *size_r1, *size_r2;
-    double feed_credit;
-    unsigned long long rng;
 
     /* window diagnostics */
     double win_t0;
@@ -356,19 +345,12 @@ struct dem {
     double step_reach;             /* m, the farthest a floe's point may move in one step
                                       (dem.c step_reach_bound) */
     ij_vec3 win_imp[DEM_F_NKIND];  /* N s, impulse of each kind on all floes in the window */
-    dem_diag diag;
-    ij_ice_sections ice_out;       /* last aggregation */
 
     /* buoyancy quadrature */
     double *qcos, *qsin;           /* [azimuth] */
     double qcore_x[2], qcore_w[2]; /* Gauss on [0,1] in u = (r/R1)^2 */
     double *qrim_x, *qrim_w;       /* Gauss on [0,1] in theta/(pi/2) */
 
-    /* error reporting */
-    int failed;
-
-    /* timing */
-    double tph[5];
 
     /* the threads' split of the fused step (step_fused, pipe_split): each
      * pass block's wall time in the pipeline (its pairs and its floe pass),
@@ -386,6 +368,27 @@ struct dem {
     int blk_closed_cap;
     int *bnd;                      /* list pairs linking a sleeping and an awake floe */
     int nbnd, bnd_cap;
+
+    /* ---- cold: the scene, preparation and feeding, and what the services
+     * read between windows ---- */
+    ij_ice_scene P;                /* the scene's ice keys (the step reads a few of them:
+                                      skin, max_overlap, shadow and sleep keys) */
+    int next_id, entered, left;    /* the next floe's id; floes fed and gone since the start */
+    double barrier_off_t;          /* s, when the barrier was removed (NaN while it stands or
+                                      without one) */
+    int barrier_reason;            /* why it was removed: a DEM_RELEASE_* (dem_release.h), kept
+                                      here so a checkpoint carries it */
+    /* the initial pack and the feed */
+    int pack_pending;
+    int nsize;                     /* sizes drawn per id up front */
+    double *size_r1, *size_r2;
+    double feed_credit;
+    unsigned long long rng;
+    /* the window's diagnostics and the last aggregation (dem_get_ice) */
+    dem_diag diag;
+    ij_ice_sections ice_out;       /* last aggregation */
+    int failed;                    /* a step failed: every later call refuses */
+    double tph[5];                 /* s, wall time of the step's phases */
     long long slept, woken;        /* floes put to sleep and woken since the start (log) */
 };
 

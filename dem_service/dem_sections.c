@@ -76,42 +76,29 @@ static double layer_top(const ij_channel *ch, int s, double z0, double a)
     return 0.5 * (lo + hi);
 }
 
-int dem_get_ice(dem *d, ij_ice_sections *out)
+/* The aggregation's work arrays: per bin (section s, strip j: s J + j),
+ * per section and per floe. */
+typedef struct {
+    int n, J;                          /* sections, strips a section */
+    size_t nb;                         /* bins, n J */
+    double sdx;                        /* m, section spacing */
+    int *cnt;                          /* floes binned by centre */
+    double *vol, *zmax, *zmin;         /* their volume; the bin's top and bottom (eq 7) */
+    double *zbj;                       /* the bed at the strip's centre */
+    double *clr;                       /* eq 10: lowest floe bottom above its own bed */
+    double *wcnt;                      /* pass 2: CIC weight per bin */
+    double *sv, *sg, *sw, *sb, *smv;   /* per section: eq 8, eq 7 share, n_j and eq 10's sums, momentum */
+    double *yr_s, *dy_s;               /* per section: right bank, strip width */
+    int *bin;                          /* per floe: its bin (-1: outside) */
+    double *fhz, *fcl;                 /* per floe: half height, clearance above its bed */
+} sec_work;
+
+/* The sections' strips: right bank, width and the bed at each strip's
+ * centre. */
+static void sec_strips(const dem *d, sec_work *W)
 {
-    int n = d->nsec, J = d->nsub;
-    if (out->n != n) {
-        ij_error("dem_get_ice: output has %d sections, the DEM %d", out->n, n);
-        return -1;
-    }
-    size_t nb = (size_t)n * J;
-    int *cnt = calloc(nb, sizeof(int));
-    double *vol = calloc(nb, sizeof(double)), *zmax = malloc(nb * sizeof(double));
-    double *zmin = malloc(nb * sizeof(double)), *zbj = malloc(nb * sizeof(double));
-    double *clr = malloc(nb * sizeof(double)); /* eq 10: lowest floe bottom above its own bed */
-    double *wcnt = calloc(nb, sizeof(double));     /* pass 2: CIC weight per bin */
-    double *sv = calloc((size_t)n, sizeof(double)), *sg = calloc((size_t)n, sizeof(double));
-    double *sw = calloc((size_t)n, sizeof(double)), *sb = calloc((size_t)n, sizeof(double));
-    double *smv = calloc((size_t)n, sizeof(double));
-    int *bin = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(int));
-    double *fhz = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(double));
-    double *fcl = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(double));
-    double *yr_s = malloc((size_t)n * sizeof(double)), *dy_s = malloc((size_t)n * sizeof(double));
-    int rc = 0;
-    if (!cnt || !vol || !zmax || !zmin || !zbj || !clr || !wcnt || !sv || !sg || !sw || !sb || !smv ||
-        !bin || !fhz || !fcl || !yr_s || !dy_s) {
-        ij_error("dem_get_ice: out of memory");
-        rc = -1;
-        goto done;
-    }
-    for (size_t b = 0; b < nb; b++) {
-        zmax[b] = -INFINITY;
-        zmin[b] = INFINITY;
-        clr[b] = INFINITY;
-    }
-    const double sdx = n > 1 ? (d->sx[n - 1] - d->sx[0]) / (n - 1) : 1.0;
-    /* (the loops over sections, bins and floes that write only their own
-     * entries run on the DEM's threads; every sum and extreme over floes is
-     * taken serially in floe order: the same bits on any thread count) */
+    const int n = W->n, J = W->J;
+    double *const yr_s = W->yr_s, *const dy_s = W->dy_s, *const zbj = W->zbj;
 #pragma omp parallel for schedule(static) if (n > 64)
     for (int s = 0; s < n; s++) {
         double yr, yl, zb_sec;
@@ -134,8 +121,18 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
             zbj[(size_t)s * J + j] = z;
         }
     }
-    /* pass 1: bins by centre (eqs 7-9 per bin); each floe's half height and
-     * clearance first (fcl: the floe's own), then the bins' sums */
+}
+
+/* Pass 1: bins by centre (eqs 7-9 per bin); each floe's half height and
+ * clearance first (fcl: the floe's own), then the bins' sums */
+static void sec_bin_floes(const dem *d, sec_work *W)
+{
+    const int n = W->n, J = W->J;
+    const double sdx = W->sdx;
+    const double *const yr_s = W->yr_s, *const dy_s = W->dy_s, *const zbj = W->zbj;
+    int *const bin = W->bin, *const cnt = W->cnt;
+    double *const fhz = W->fhz, *const fcl = W->fcl;
+    double *const vol = W->vol, *const zmax = W->zmax, *const zmin = W->zmin, *const clr = W->clr;
     const int nf = d->n;
 #pragma omp parallel for schedule(static) if (nf > 512)
     for (int i = 0; i < nf; i++) {
@@ -171,62 +168,80 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
         zmin[b] = fmin(zmin[b], cz - hz);
         clr[b] = fmin(clr[b], fcl[i]);
     }
-    /* eq 7's mean top and bottom surfaces of each bin: the mean of the floe
-     * tops weighted by how little of each floe is covered by higher floes
-     * of the bin, and of the bottoms by how little lies under lower ones.
-     * Floe q covers floe k by P(d) Z(z_q - z_k): P = 1 when q's centre is
-     * within half of k's outer radius R of k's (plan distance d), 0 beyond
-     * R; Z = 0 when q is not higher, 1 when it is higher by k's thickness h
-     * (smoothsteps between, so the surfaces move continuously with the
-     * floes); k's top weight is the product of (1 - P Z) over the bin.
-     * Exact for one layer of floes at any heights (no plan overlap: weights
-     * 1) and for stacks (the covered floes weigh 0), where the envelope
-     * (highest top, lowest bottom) counts every step of the surface as ice
-     * thickness. */
-    {
-        int *off = calloc(nb + 1, sizeof(int)), *lst = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(int));
-        if (!off || !lst) {
-            free(off), free(lst);
-            ij_error("dem_get_ice: out of memory");
-            rc = -1;
-            goto done;
-        }
-        for (size_t b = 0; b < nb; b++) off[b + 1] = off[b] + cnt[b];
-        for (int i = 0; i < d->n; i++) /* (in floe order: deterministic) */
-            if (bin[i] >= 0) lst[off[bin[i]] + --cnt[bin[i]]] = i;
-        for (size_t b = 0; b < nb; b++) cnt[b] = off[b + 1] - off[b];
-#pragma omp parallel for schedule(dynamic, 16) if (nb > 256)
-        for (size_t b = 0; b < nb; b++) {
-            const int m = off[b + 1] - off[b];
-            if (m < 2 || !d->mean_surfaces) continue; /* one floe: its own top and bottom */
-            const int *L = lst + off[b];
-            double st = 0, swt = 0, sbt = 0, swb = 0;
-            for (int p = 0; p < m; p++) {
-                const int k = L[p];
-                const ij_vec3 ck = d->x[k];
-                const double R = d->rout[k], ih = 0.5 / d->r2[k];
-                double wt = 1, wb = 1;
-                for (int q = 0; q < m; q++) {
-                    if (q == p) continue;
-                    const ij_vec3 cq = d->x[L[q]];
-                    double dxh = cq.x - ck.x, dyh = cq.y - ck.y, d2 = dxh * dxh + dyh * dyh;
-                    if (d2 >= R * R) continue;
-                    double ds, P = smoothstep01(2 * (R - sqrt(d2)) / R, &ds);
-                    double dz = (cq.z - ck.z) * ih;
-                    if (dz > 0) wt *= 1 - P * smoothstep01(dz, &ds);
-                    else wb *= 1 - P * smoothstep01(-dz, &ds);
-                }
-                double hz = d->r1[k] * sqrt(fmax(0.0, 1 - d->ez[k].z * d->ez[k].z)) + d->r2[k];
-                st += wt * (ck.z + hz), swt += wt;
-                sbt += wb * (ck.z - hz), swb += wb;
-            }
-            /* (the highest floe has top weight 1, the lowest bottom weight 1) */
-            zmax[b] = st / swt;
-            zmin[b] = sbt / swb;
-        }
+}
+
+/* Eq 7's mean top and bottom surfaces of each bin: the mean of the floe
+ * tops weighted by how little of each floe is covered by higher floes
+ * of the bin, and of the bottoms by how little lies under lower ones.
+ * Floe q covers floe k by P(d) Z(z_q - z_k): P = 1 when q's centre is
+ * within half of k's outer radius R of k's (plan distance d), 0 beyond
+ * R; Z = 0 when q is not higher, 1 when it is higher by k's thickness h
+ * (smoothsteps between, so the surfaces move continuously with the
+ * floes); k's top weight is the product of (1 - P Z) over the bin.
+ * Exact for one layer of floes at any heights (no plan overlap: weights
+ * 1) and for stacks (the covered floes weigh 0), where the envelope
+ * (highest top, lowest bottom) counts every step of the surface as ice
+ * thickness. */
+static int sec_mean_surfaces(const dem *d, sec_work *W)
+{
+    const size_t nb = W->nb;
+    int *const cnt = W->cnt;
+    const int *const bin = W->bin;
+    double *const zmax = W->zmax, *const zmin = W->zmin;
+    int *off = calloc(nb + 1, sizeof(int)), *lst = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(int));
+    if (!off || !lst) {
         free(off), free(lst);
+        ij_error("dem_get_ice: out of memory");
+        return -1;
     }
-    /* pass 2: cloud-in-cell shares of every floe (floe order: deterministic) */
+    for (size_t b = 0; b < nb; b++) off[b + 1] = off[b] + cnt[b];
+    for (int i = 0; i < d->n; i++) /* (in floe order: deterministic) */
+        if (bin[i] >= 0) lst[off[bin[i]] + --cnt[bin[i]]] = i;
+    for (size_t b = 0; b < nb; b++) cnt[b] = off[b + 1] - off[b];
+#pragma omp parallel for schedule(dynamic, 16) if (nb > 256)
+    for (size_t b = 0; b < nb; b++) {
+        const int m = off[b + 1] - off[b];
+        if (m < 2 || !d->mean_surfaces) continue; /* one floe: its own top and bottom */
+        const int *L = lst + off[b];
+        double st = 0, swt = 0, sbt = 0, swb = 0;
+        for (int p = 0; p < m; p++) {
+            const int k = L[p];
+            const ij_vec3 ck = d->x[k];
+            const double R = d->rout[k], ih = 0.5 / d->r2[k];
+            double wt = 1, wb = 1;
+            for (int q = 0; q < m; q++) {
+                if (q == p) continue;
+                const ij_vec3 cq = d->x[L[q]];
+                double dxh = cq.x - ck.x, dyh = cq.y - ck.y, d2 = dxh * dxh + dyh * dyh;
+                if (d2 >= R * R) continue;
+                double ds, P = smoothstep01(2 * (R - sqrt(d2)) / R, &ds);
+                double dz = (cq.z - ck.z) * ih;
+                if (dz > 0) wt *= 1 - P * smoothstep01(dz, &ds);
+                else wb *= 1 - P * smoothstep01(-dz, &ds);
+            }
+            double hz = d->r1[k] * sqrt(fmax(0.0, 1 - d->ez[k].z * d->ez[k].z)) + d->r2[k];
+            st += wt * (ck.z + hz), swt += wt;
+            sbt += wb * (ck.z - hz), swb += wb;
+        }
+        /* (the highest floe has top weight 1, the lowest bottom weight 1) */
+        zmax[b] = st / swt;
+        zmin[b] = sbt / swb;
+    }
+    free(off), free(lst);
+    return 0;
+}
+
+/* Pass 2: the cloud-in-cell shares of every floe in the sections
+ * (eqs 7-10 sums; floe order: deterministic). */
+static void sec_shares(const dem *d, sec_work *W)
+{
+    const int n = W->n, J = W->J;
+    const double sdx = W->sdx;
+    const int *const bin = W->bin;
+    const double *const yr_s = W->yr_s, *const dy_s = W->dy_s;
+    const double *const zmax = W->zmax, *const zmin = W->zmin, *const vol = W->vol, *const clr = W->clr;
+    double *const sv = W->sv, *const sg = W->sg, *const sw = W->sw, *const sb = W->sb, *const smv = W->smv;
+    double *const wcnt = W->wcnt;
     for (int i = 0; i < d->n; i++) {
         if (bin[i] < 0) continue;
         const size_t b = (size_t)bin[i];
@@ -268,6 +283,17 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
                    "floes' %.12g m^3 (eq 8)", d->t, vs, vf);
     }
 #endif
+}
+
+/* Each section's ice from its sums: porosity (eq 9), bottom (eq 10), the
+ * equivalent layer's top over the water-surface width, coverage, volume,
+ * velocity; drag is the window's impulse. */
+static void sec_layer(const dem *d, const sec_work *W, ij_ice_sections *out)
+{
+    const int n = W->n, J = W->J;
+    const double sdx = W->sdx;
+    const double *const zbj = W->zbj, *const yr_s = W->yr_s, *const dy_s = W->dy_s, *const wcnt = W->wcnt;
+    const double *const sv = W->sv, *const sg = W->sg, *const sw = W->sw, *const sb = W->sb, *const smv = W->smv;
 #pragma omp parallel for schedule(dynamic, 4) if (n > 64)
     for (int s = 0; s < n; s++) {
         out->drag[s] = d->sec_drag[s];
@@ -303,6 +329,53 @@ int dem_get_ice(dem *d, ij_ice_sections *out)
         out->volume[s] = sv[s];
         out->velocity[s] = smv[s] / sv[s];
     }
+}
+
+int dem_get_ice(dem *d, ij_ice_sections *out)
+{
+    int n = d->nsec, J = d->nsub;
+    if (out->n != n) {
+        ij_error("dem_get_ice: output has %d sections, the DEM %d", out->n, n);
+        return -1;
+    }
+    size_t nb = (size_t)n * J;
+    int *cnt = calloc(nb, sizeof(int));
+    double *vol = calloc(nb, sizeof(double)), *zmax = malloc(nb * sizeof(double));
+    double *zmin = malloc(nb * sizeof(double)), *zbj = malloc(nb * sizeof(double));
+    double *clr = malloc(nb * sizeof(double)); /* eq 10: lowest floe bottom above its own bed */
+    double *wcnt = calloc(nb, sizeof(double));     /* pass 2: CIC weight per bin */
+    double *sv = calloc((size_t)n, sizeof(double)), *sg = calloc((size_t)n, sizeof(double));
+    double *sw = calloc((size_t)n, sizeof(double)), *sb = calloc((size_t)n, sizeof(double));
+    double *smv = calloc((size_t)n, sizeof(double));
+    int *bin = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(int));
+    double *fhz = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(double));
+    double *fcl = malloc((size_t)(d->n > 0 ? d->n : 1) * sizeof(double));
+    double *yr_s = malloc((size_t)n * sizeof(double)), *dy_s = malloc((size_t)n * sizeof(double));
+    int rc = 0;
+    if (!cnt || !vol || !zmax || !zmin || !zbj || !clr || !wcnt || !sv || !sg || !sw || !sb || !smv ||
+        !bin || !fhz || !fcl || !yr_s || !dy_s) {
+        ij_error("dem_get_ice: out of memory");
+        rc = -1;
+        goto done;
+    }
+    for (size_t b = 0; b < nb; b++) {
+        zmax[b] = -INFINITY;
+        zmin[b] = INFINITY;
+        clr[b] = INFINITY;
+    }
+    const double sdx = n > 1 ? (d->sx[n - 1] - d->sx[0]) / (n - 1) : 1.0;
+    /* (the loops over sections, bins and floes that write only their own
+     * entries run on the DEM's threads; every sum and extreme over floes is
+     * taken serially in floe order: the same bits on any thread count) */
+    sec_work W = {n, J, nb, sdx, cnt, vol, zmax, zmin, zbj, clr, wcnt, sv, sg, sw, sb, smv, yr_s, dy_s, bin, fhz, fcl};
+    sec_strips(d, &W);
+    sec_bin_floes(d, &W);
+    if (sec_mean_surfaces(d, &W) != 0) {
+        rc = -1;
+        goto done;
+    }
+    sec_shares(d, &W);
+    sec_layer(d, &W, out);
 done:
     free(cnt), free(vol), free(zmax), free(zmin), free(zbj), free(clr), free(wcnt);
     free(sv), free(sg), free(sw), free(sb), free(smv), free(bin), free(fhz), free(fcl), free(yr_s), free(dy_s);
