@@ -261,6 +261,135 @@ static void validate_step(dem *d)
 }
 #endif
 
+/* The first step: the energy at the start needs every floe's forces, so
+ * they are gathered before any floe moves; then the pass, from them. */
+static int first_step(dem *d, int nb)
+{
+    const int n = d->n, np = d->np;
+    dem_floe_acc *pre = malloc((size_t)(n ? n : 1) * sizeof *pre);
+    if (!pre) {
+        ij_error("dem: out of memory for %d floes", n);
+        return -1;
+    }
+#pragma omp parallel for schedule(static) if (n > 512)
+    for (int i = 0; i < n; i++) dem_gather_floe(d, i, &pre[i]);
+    /* the stored energies summed as the blocks below sum them */
+    d->e_el = d->e_t = 0;
+    for (int bi = 0; bi < nb; bi++) {
+        double e = 0, et = 0;
+        for (int i = bi * DEM_BLOCK; i < n && i < (bi + 1) * DEM_BLOCK; i++) {
+            e += pre[i].eel;
+            et += pre[i].eelt;
+        }
+        d->e_el += e;
+        d->e_t += et;
+    }
+    dem_energy e;
+    d->e_tan0 = d->e_t;
+    d->e0 = sum_energy(d, &e);
+    d->e0_set = 1;
+#pragma omp parallel for schedule(static) if (n > 512)
+    for (int bi = 0; bi < nb; bi++) {
+        pass_block(d, bi, pre);
+        moved_block(d, bi);
+    }
+    free(pre);
+    for (int p = 0; p < np; p++) d->blk[0].touch += d->ptouch[p] & DEM_PAIR_TOUCH;
+    return 0;
+}
+
+/* A block's refusal: a floe that could cross a pier or floe unseen in one
+ * step, or an overlap past the limit (or a state not finite). -1 when the
+ * block refuses (d->failed set), else 0. */
+static int block_refuse(dem *d, const dem_block *b)
+{
+    if (b->fail >= 0 && b->fail_disp > 0) {
+        const int i = b->fail;
+        const double sp = b->fail_disp / d->dt;
+        ij_error("dem: floe %d at chainage %.2f m (y %.2f m, z %.2f m), t = %.4f s: its speed %.3g m/s "
+                 "(|v| %.3g m/s, |w| R_out %.3g m/s) moves it %.3g m in one step of %g s, more than "
+                 "%.3g m, the margin between the overlap limit (ice.numerics.max_overlap x thickness) and "
+                 "the deepest overlap of a pier or floe: it could cross one unseen. A step dt <= %.3g s "
+                 "would hold it; or check the forcing that drives it",
+                 d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t, sp, v3_norm(d->v[i]),
+                 v3_norm(d->wb[i]) * d->rout[i], b->fail_disp, d->dt, d->step_reach,
+                 d->step_reach / sp);
+        d->failed = 1;
+        return -1;
+    }
+    if (b->fail >= 0) {
+        int i = b->fail;
+        double lim = d->P.max_overlap * d->P.thickness;
+        const double mr = d->mass[i] / (1 + d->mass[i] * d->rout[i] * d->rout[i] / d->i1[i]);
+        const double ovl = b->fail_ovl;
+        ij_error("dem: floe %d at (%.2f, %.2f, %.2f) m, t = %.4f s: %s (overlap %.3f m, limit %.3f m "
+                 "= ice.numerics.max_overlap x thickness). Largest stable step for this floe ~ %.4g s "
+                 "(dt now %g s); lower ice.numerics.dt or check the forcing/stiffness",
+                 d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t,
+                 isfinite(d->x[i].x) ? "overlap too large" : "position not finite", ovl, lim,
+                 dem_stable_step(law_k_stable(d), d->zeta, 0.5 * d->mass[i], 0.5 * mr), d->dt);
+        d->failed = 1;
+        return -1;
+    }
+    return 0;
+}
+
+/* The pier impulses and moments of block bi's floes into the window's. */
+static void block_piers(dem *d, int bi)
+{
+    const int n = d->n;
+    const int i1 = (bi + 1) * DEM_BLOCK < n ? (bi + 1) * DEM_BLOCK : n;
+    for (int i = bi * DEM_BLOCK; i < i1; i++)
+        for (int s = 0; s < DEM_NPSLOT; s++) {
+            size_t si = (size_t)i * DEM_NPSLOT + s;
+            int k = d->pslot_k[si];
+            if (k < 0) continue;
+            ij_vec3 F = d->pslot_f[si]; /* on the ice; the pier gets -F */
+            d->win_pier_imp[3 * k] -= F.x * d->dt;
+            d->win_pier_imp[3 * k + 1] -= F.y * d->dt;
+            d->win_pier_imp[3 * k + 2] -= F.z * d->dt;
+            d->win_pier_mom[k] += -F.x * (d->pslot_x[si].z - d->pier_zbase[k]) * d->dt;
+        }
+}
+
+/* The blocks' sums in block order (deterministic): refusals, impulses,
+ * stored energies and works, touches, overlap, list age, piers and the
+ * water drag of each section. -1 when a block refuses. */
+static int step_sums(dem *d, int nb)
+{
+    double imp[3 * DEM_F_NKIND] = {0};
+    double e_el = 0, e_t = 0;
+    int touch = 0;
+    for (int bi = 0; bi < nb; bi++) {
+        const dem_block *b = &d->blk[bi];
+        if (block_refuse(d, b) != 0) return -1;
+        for (int k = 0; k < 3 * DEM_F_NKIND; k++) imp[k] += b->imp[k];
+        e_el += b->e_el;
+        e_t += b->e_t;
+        d->w_damp += b->w_damp;
+        d->w_tan += b->w_tan;
+        d->w_fluid += b->w_fluid;
+        touch += b->touch;
+        if (b->ovl > d->win_maxovl) d->win_maxovl = b->ovl;
+        d->need_rebuild |= b->rebuild;
+        if (b->pier) block_piers(d, bi);
+        /* Only the water drag of eq 6 goes back to the flow as a momentum
+         * source: the porous force comes from the flow's own seepage
+         * friction (ij_flow_sections.porous_force = rho g Sf e/(1-e)), which
+         * the flow's friction term already takes from the water; sending it
+         * back as well would count it twice. */
+        const int *dsec = &d->drag_sec[(size_t)bi * DEM_BLOCK];
+        const double *dx = &d->drag_x[(size_t)bi * DEM_BLOCK];
+        for (int m = 0; m < b->ndrag; m++) d->sec_drag[dsec[m]] -= dx[m] * d->dt;
+    }
+    d->e_el = e_el;
+    d->e_t = e_t;
+    d->ntouch = touch;
+    for (int k = 0; k < DEM_F_NKIND; k++)
+        d->win_imp[k] = v3_axpy(d->win_imp[k], d->dt, v3(imp[3 * k], imp[3 * k + 1], imp[3 * k + 2]));
+    return 0;
+}
+
 int dem_step(dem *d)
 {
     if (d->failed) return -1;
@@ -318,115 +447,14 @@ int dem_step(dem *d)
             }
         }
     }
-    if (!d->e0_set) { /* the first step: the energy at the start needs every floe's forces */
-        dem_floe_acc *pre = malloc((size_t)(n ? n : 1) * sizeof *pre);
-        if (!pre) {
-            ij_error("dem: out of memory for %d floes", n);
-            return -1;
-        }
-#pragma omp parallel for schedule(static) if (n > 512)
-        for (int i = 0; i < n; i++) dem_gather_floe(d, i, &pre[i]);
-        /* the stored energies summed as the blocks below sum them */
-        d->e_el = d->e_t = 0;
-        for (int bi = 0; bi < nb; bi++) {
-            double e = 0, et = 0;
-            for (int i = bi * DEM_BLOCK; i < n && i < (bi + 1) * DEM_BLOCK; i++) {
-                e += pre[i].eel;
-                et += pre[i].eelt;
-            }
-            d->e_el += e;
-            d->e_t += et;
-        }
-        dem_energy e;
-        d->e_tan0 = d->e_t;
-        d->e0 = sum_energy(d, &e);
-        d->e0_set = 1;
-#pragma omp parallel for schedule(static) if (n > 512)
-        for (int bi = 0; bi < nb; bi++) {
-            pass_block(d, bi, pre);
-            moved_block(d, bi);
-        }
-        free(pre);
-        for (int p = 0; p < np; p++) d->blk[0].touch += d->ptouch[p] & DEM_PAIR_TOUCH;
-    }
+    if (!d->e0_set && first_step(d, nb) != 0) return -1;
     if (ran_fused) { /* every block timed: the next split by the measured costs */
         d->cost_valid = 1;
         d->cost_n = n;
     }
-    double t2 = ij_wtime(), t3 = t2; /* (no separate integration phase any more) */
+    double t2 = ij_wtime(), t3 = t2; /* (the integration is part of the floe pass: phase 3 takes no time) */
 
-    /* the blocks' sums in block order (deterministic); checks, piers,
-     * sections, list age */
-    double imp[3 * DEM_F_NKIND] = {0};
-    double e_el = 0, e_t = 0;
-    int touch = 0;
-    for (int bi = 0; bi < nb; bi++) {
-        const dem_block *b = &d->blk[bi];
-        if (b->fail >= 0 && b->fail_disp > 0) {
-            const int i = b->fail;
-            const double sp = b->fail_disp / d->dt;
-            ij_error("dem: floe %d at chainage %.2f m (y %.2f m, z %.2f m), t = %.4f s: its speed %.3g m/s "
-                     "(|v| %.3g m/s, |w| R_out %.3g m/s) moves it %.3g m in one step of %g s, more than "
-                     "%.3g m, the margin between the overlap limit (ice.numerics.max_overlap x thickness) and "
-                     "the deepest overlap of a pier or floe: it could cross one unseen. A step dt <= %.3g s "
-                     "would hold it; or check the forcing that drives it",
-                     d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t, sp, v3_norm(d->v[i]),
-                     v3_norm(d->wb[i]) * d->rout[i], b->fail_disp, d->dt, d->step_reach,
-                     d->step_reach / sp);
-            d->failed = 1;
-            return -1;
-        }
-        if (b->fail >= 0) {
-            int i = b->fail;
-            double lim = d->P.max_overlap * d->P.thickness;
-            const double mr = d->mass[i] / (1 + d->mass[i] * d->rout[i] * d->rout[i] / d->i1[i]);
-            const double ovl = b->fail_ovl;
-            ij_error("dem: floe %d at (%.2f, %.2f, %.2f) m, t = %.4f s: %s (overlap %.3f m, limit %.3f m "
-                     "= ice.numerics.max_overlap x thickness). Largest stable step for this floe ~ %.4g s "
-                     "(dt now %g s); lower ice.numerics.dt or check the forcing/stiffness",
-                     d->id[i], d->x[i].x, d->x[i].y, d->x[i].z, d->t,
-                     isfinite(d->x[i].x) ? "overlap too large" : "position not finite", ovl, lim,
-                     dem_stable_step(law_k_stable(d), d->zeta, 0.5 * d->mass[i], 0.5 * mr), d->dt);
-            d->failed = 1;
-            return -1;
-        }
-        for (int k = 0; k < 3 * DEM_F_NKIND; k++) imp[k] += b->imp[k];
-        e_el += b->e_el;
-        e_t += b->e_t;
-        d->w_damp += b->w_damp;
-        d->w_tan += b->w_tan;
-        d->w_fluid += b->w_fluid;
-        touch += b->touch;
-        if (b->ovl > d->win_maxovl) d->win_maxovl = b->ovl;
-        d->need_rebuild |= b->rebuild;
-        if (b->pier) {
-            const int i1 = (bi + 1) * DEM_BLOCK < n ? (bi + 1) * DEM_BLOCK : n;
-            for (int i = bi * DEM_BLOCK; i < i1; i++)
-                for (int s = 0; s < DEM_NPSLOT; s++) {
-                    size_t si = (size_t)i * DEM_NPSLOT + s;
-                    int k = d->pslot_k[si];
-                    if (k < 0) continue;
-                    ij_vec3 F = d->pslot_f[si]; /* on the ice; the pier gets -F */
-                    d->win_pier_imp[3 * k] -= F.x * d->dt;
-                    d->win_pier_imp[3 * k + 1] -= F.y * d->dt;
-                    d->win_pier_imp[3 * k + 2] -= F.z * d->dt;
-                    d->win_pier_mom[k] += -F.x * (d->pslot_x[si].z - d->pier_zbase[k]) * d->dt;
-                }
-        }
-        /* Only the water drag of eq 6 goes back to the flow as a momentum
-         * source: the porous force comes from the flow's own seepage
-         * friction (ij_flow_sections.porous_force = rho g Sf e/(1-e)), which
-         * the flow's friction term already takes from the water; sending it
-         * back as well would count it twice. */
-        const int *dsec = &d->drag_sec[(size_t)bi * DEM_BLOCK];
-        const double *dx = &d->drag_x[(size_t)bi * DEM_BLOCK];
-        for (int m = 0; m < b->ndrag; m++) d->sec_drag[dsec[m]] -= dx[m] * d->dt;
-    }
-    d->e_el = e_el;
-    d->e_t = e_t;
-    d->ntouch = touch;
-    for (int k = 0; k < DEM_F_NKIND; k++)
-        d->win_imp[k] = v3_axpy(d->win_imp[k], d->dt, v3(imp[3 * k], imp[3 * k + 1], imp[3 * k + 2]));
+    if (step_sums(d, nb) != 0) return -1;
     d->t += d->dt;
     d->step++;
     dem_sleep_step(d);
