@@ -17,7 +17,10 @@ channel:
   bank_height: 4.0
 gauges: [{name: upstream_of_piers, chainage: 114}, {name: downstream_of_piers, chainage: 132}]
 flow:
-  model: preissmann
+  # the finite-volume model: the ice run over the piers' approach reaches
+  # Froude 1 in places (the floes carry most of the flow in their voids at
+  # 2.2 m/s over 1.3 m of water), which the four-point scheme refuses
+  model: fv
   upstream: {hydrograph: [[0, 25]]}
   downstream: {type: normal_depth}
 ice:

@@ -24,6 +24,9 @@ set_tests_properties(coupling_real PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77 LA
 # The same jam with the finite-volume flow model: completes, balances, replay.
 add_test(NAME coupling_real_fv COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_real_fv.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(coupling_real_fv PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS coupling)
+# The README's quick coupled scene (launch/scenes/coupled_short.yaml) runs whole.
+add_test(NAME coupling_scenes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_scenes.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(coupling_scenes PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS coupling)
 # coupling.scheme implicit: iterations logged and within the tolerance,
 # balances, reruns and loss bit-identical, the replay, a window that cannot converge.
 add_test(NAME coupling_implicit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_implicit.sh ${CMAKE_BINARY_DIR})

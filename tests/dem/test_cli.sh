@@ -18,8 +18,8 @@ grep -v '^time:' "$ROOT/launch/scenes/dem_still.yaml" > "$T/notime.yaml"
 [ $rc = 1 ] && grep -q "key 'time': required key is missing" "$T/err" || { cat "$T/err"; fail "missing time: exit $rc"; }
 # a misspelt flow.model fails the DEM's check too (the launcher runs it before
 # starting anything), with its line, the key and the list of models
-grep -q '^  model: preissmann' "$ROOT/launch/scenes/coupled_short.yaml" || fail "coupled_short.yaml no longer names its flow model"
-sed 's/^  model: preissmann/  model: preisman/' "$ROOT/launch/scenes/coupled_short.yaml" > "$T/badmodel.yaml"
+grep -q '^  model: [a-z]' "$ROOT/launch/scenes/coupled_short.yaml" || fail "coupled_short.yaml no longer names its flow model"
+sed 's/^  model: [a-z]*/  model: preisman/' "$ROOT/launch/scenes/coupled_short.yaml" > "$T/badmodel.yaml"
 line=$(grep -n '^  model: preisman' "$T/badmodel.yaml" | cut -d: -f1)
 "$D" --scene "$T/badmodel.yaml" --check 2> "$T/err"; rc=$?
 [ $rc = 1 ] && grep -q "badmodel.yaml:$line: key 'flow.model': 'preisman' is not one of: preissmann, diffusive, fv" "$T/err" ||
