@@ -1,4 +1,6 @@
-/* Private layout of the DEM context (dem.c, dem_contact.c, dem_sections.c). */
+/* Private layout of the DEM context, shared by the DEM's files (dem.c, dem_floes.c,
+ * dem_place.c, dem_list.c, dem_exposure.c, dem_integrate.c, dem_step.c,
+ * dem_sections.c, dem_contact.c, dem_walls.c, dem_fluid.c, ...). */
 #ifndef DEM_INTERNAL_H
 #define DEM_INTERNAL_H
 
@@ -182,8 +184,8 @@ typedef struct {
 } dem_bed_plane;
 
 struct dem {
-    /* parameters */
-    ij_ice_scene P;
+    /* ---- hot: what every step reads or writes ---- */
+    /* the step's constants */
     double rho_i, rho_w, g;
     double dt, t;
     long long step;
@@ -230,7 +232,6 @@ struct dem {
     double e_tan0;                 /* tangential stored energy at start (0) */
     double e0;                     /* K + U + E_el at the start (set at the first step) */
     int e0_set;
-    int next_id, entered, left;
 
     /* pair list (Verlet list with skin: the contact candidates), sorted by (i, j) */
     int np, pcap;
@@ -306,7 +307,7 @@ struct dem {
                                       per |h|^2, 1/(N/m) */
     double bed_zreach;             /* m, bed_zmax + skin (dem_bed_build): dem_floe_walls' first bed test */
     double wall_xbar;              /* m, the barrier's chainage while barrier_on, else +inf (set with
-                                      barrier_on, dem.c): dem_floe_walls' barrier distance */
+                                      barrier_on, dem_place.c): dem_floe_walls' barrier distance */
 
     /* side walls (glass walls at the bank tops) */
     const ij_channel *ch;
@@ -331,18 +332,8 @@ struct dem {
 
     /* structure */
     int barrier_on;
-    double barrier_off_t;          /* s, when the barrier was removed (NaN while it stands or
-                                      without one) */
-    int barrier_reason;            /* why it was removed: a DEM_RELEASE_* (dem_release.h), kept
-                                      here so a checkpoint carries it */
     double *pier_zbase;            /* [npier] m, bed under each pier axis */
 
-    /* pack / feed */
-    int pack_pending;
-    int nsize;                     /* sizes drawn per id up front */
-    double *size_r1, *size_r2;
-    double feed_credit;
-    unsigned long long rng;
 
     /* window diagnostics */
     double win_t0;
@@ -354,19 +345,12 @@ struct dem {
     double step_reach;             /* m, the farthest a floe's point may move in one step
                                       (dem.c step_reach_bound) */
     ij_vec3 win_imp[DEM_F_NKIND];  /* N s, impulse of each kind on all floes in the window */
-    dem_diag diag;
-    ij_ice_sections ice_out;       /* last aggregation */
 
     /* buoyancy quadrature */
     double *qcos, *qsin;           /* [azimuth] */
     double qcore_x[2], qcore_w[2]; /* Gauss on [0,1] in u = (r/R1)^2 */
     double *qrim_x, *qrim_w;       /* Gauss on [0,1] in theta/(pi/2) */
 
-    /* error reporting */
-    int failed;
-
-    /* timing */
-    double tph[5];
 
     /* the threads' split of the fused step (step_fused, pipe_split): each
      * pass block's wall time in the pipeline (its pairs and its floe pass),
@@ -384,6 +368,27 @@ struct dem {
     int blk_closed_cap;
     int *bnd;                      /* list pairs linking a sleeping and an awake floe */
     int nbnd, bnd_cap;
+
+    /* ---- cold: the scene, preparation and feeding, and what the services
+     * read between windows ---- */
+    ij_ice_scene P;                /* the scene's ice keys (the step reads a few of them:
+                                      skin, max_overlap, shadow and sleep keys) */
+    int next_id, entered, left;    /* the next floe's id; floes fed and gone since the start */
+    double barrier_off_t;          /* s, when the barrier was removed (NaN while it stands or
+                                      without one) */
+    int barrier_reason;            /* why it was removed: a DEM_RELEASE_* (dem_release.h), kept
+                                      here so a checkpoint carries it */
+    /* the initial pack and the feed */
+    int pack_pending;
+    int nsize;                     /* sizes drawn per id up front */
+    double *size_r1, *size_r2;
+    double feed_credit;
+    unsigned long long rng;
+    /* the window's diagnostics and the last aggregation (dem_get_ice) */
+    dem_diag diag;
+    ij_ice_sections ice_out;       /* last aggregation */
+    int failed;                    /* a step failed: every later call refuses */
+    double tph[5];                 /* s, wall time of the step's phases */
     long long slept, woken;        /* floes put to sleep and woken since the start (log) */
 };
 
@@ -429,14 +434,14 @@ void dem_combine(const dem *d, int na, const ij_vec3 *pt, const ij_vec3 *nrm, co
                  ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
                  double mb, double mu, ij_vec3 *hist, dem_contact_out *o);
 
-/* dem.c: a new random stream from `seed` for what comes next (a restart with
+/* dem_place.c: a new random stream from `seed` for what comes next (a restart with
  * another seed, dem_checkpoint.c): the generator, and the sizes drawn up front
  * of the ids not handed out yet */
 void dem_reseed(dem *d, unsigned long long seed);
-/* dem.c: room for cap floes in every per-floe array (dem_checkpoint.c) */
+/* dem_floes.c: room for cap floes in every per-floe array (dem_checkpoint.c) */
 int dem_floes_reserve(dem *d, int cap);
 
-/* dem.c: the water at floe i's centre, as after its integration (floe_water) */
+/* dem_integrate.c: the water at floe i's centre, as after its integration (floe_water) */
 void dem_floe_water(dem *d, int i);
 
 /* dem_sleep.c (docs/model.md part 3, "Sleeping floes"; off unless
@@ -474,5 +479,66 @@ void dem_water_prepare(dem *d);
     FK(pslot_k, DEM_NPSLOT); FK(pslot_h, DEM_NPSLOT); FK(pslot_f, DEM_NPSLOT);                \
     FK(pslot_x, DEM_NPSLOT);                                                                  \
     F(xbuild); F(wat); F(held); F(exposed); F(wnear); F(slp);
+
+
+/* ---- shared between the DEM's files ---------------------------------------- */
+
+/* the list and the exposure test 4 at a time with AVX2 gathers
+ * (DEM_LIST_SCALAR: the scalar code, which gives the same bits) */
+#if defined(__AVX2__) && !defined(DEM_LIST_SCALAR)
+#define DEM_LIST_AVX2 1
+#endif
+
+/* p grown to n elements (NULL when out of memory; the caller checks) */
+#define GROW(p, n) ((p) = realloc((p), (size_t)(n) * sizeof *(p)))
+
+/* floe i's axes, world angular velocity and pair-loop record from q, wb, x;
+ * after its orientation or position changes */
+static inline void refresh_axes(dem *d, int i)
+{
+    ij_vec3 ex, ey, ez;
+    q4_axes(d->q[i], &ex, &ey, &ez);
+    d->ex[i] = ex;
+    d->ey[i] = ey;
+    d->ez[i] = ez;
+    ij_vec3 w = d->wb[i]; /* body -> world with the axes just computed */
+    d->ww[i] = v3_axpy(v3_axpy(v3_scale(ex, w.x), w.y, ey), w.z, ez);
+    dem_geo *g = &d->geo[i];
+    g->x = d->x[i];
+    g->n = ez;
+}
+
+#ifdef ICEJAM_VALIDATE
+#include <stdlib.h>
+#include "ij_log.h"
+/* A validate build's assertions (cmake -DICEJAM_VALIDATE=ON): a broken
+ * invariant aborts with what, which floe and when. */
+#define DEM_ASSERT(cond, ...)                                                                           \
+    do {                                                                                                \
+        if (!(cond)) {                                                                                  \
+            ij_error("dem validate: " __VA_ARGS__);                                                     \
+            abort();                                                                                    \
+        }                                                                                               \
+    } while (0)
+#endif
+
+/* dem_floes.c */
+int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_quat q, ij_vec3 wb);
+void remove_floes(dem *d, const unsigned char *gone);
+/* dem_place.c */
+void feed(dem *d);
+int place_pack(dem *d);
+int world_changes(dem *d);
+/* dem_list.c */
+int build_list(dem *d);
+int sort_floes(dem *d);
+void moved_block(dem *d, int bi);
+/* dem_exposure.c: exposed[i] of the floes i0 .. i1-1 */
+void dem_exposure_range(dem *d, int i0, int i1);
+/* dem_integrate.c */
+/* floe i's forces into a (gather_floe, not inlined: the first step) */
+int dem_gather_floe(dem *d, int i, dem_floe_acc *a);
+void pass_block(dem *d, int bi, const dem_floe_acc *pre);
+void closed_block(dem *d, int bi);
 
 #endif
