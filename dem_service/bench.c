@@ -51,7 +51,7 @@ static double cpu_seconds(void)
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static dem *make_jam(int nfloes, double skin, double push, double gap, double *len, int place)
+static dem *make_jam(int nfloes, double skin, double push, double gap, double *len, int place, int law)
 {
     static ij_ice_scene ice;
     memset(&ice, 0, sizeof ice);
@@ -64,6 +64,10 @@ static dem *make_jam(int nfloes, double skin, double push, double gap, double *l
     ice.buoyancy_azimuth = 8; ice.buoyancy_rim = 4; ice.barrier_remove = -1;
     ice.outflow_chainage = 1e9;
     ice.has_barrier = 1;
+    /* the contact law (--law): Hertz-Mindlin with the scene defaults' E, nu
+     * and contact radius (diameter / 2) */
+    ice.contact_law = law;
+    ice.youngs_modulus = 1.0e6; ice.poisson_ratio = 0.33; ice.hertz_radius = 0.0;
     double W = 46.8;                 /* Table 1 channel: 9 x 5.2 m */
     double a = 2.6 + gap;            /* lattice spacing */
     int per_row = (int)((W - 1.0) / a);
@@ -140,6 +144,7 @@ int main(int argc, char **argv)
     ij_log_set_program("icejam-bench-dem");
     int nf = 8000, steps = 500, settle = 1500;
     double skin = 0.3, push = 30.0, gap = 0.0;
+    int law = IJ_LAW_LINEAR;
     const char *threads = "1 2", *save = NULL, *load = NULL, *save_end = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--floes") && i + 1 < argc) nf = atoi(argv[++i]);
@@ -152,8 +157,18 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--save-end") && i + 1 < argc) save_end = argv[++i];
         else if (!strcmp(argv[i], "--push") && i + 1 < argc) push = atof(argv[++i]);
         else if (!strcmp(argv[i], "--gap") && i + 1 < argc) gap = atof(argv[++i]);
+        else if (!strcmp(argv[i], "--law") && i + 1 < argc) {
+            const char *name = argv[++i];
+            law = -1;
+            for (int k = 0; ij_contact_law_names[k]; k++)
+                if (!strcmp(name, ij_contact_law_names[k])) law = k;
+            if (law < 0) {
+                fprintf(stderr, "icejam-bench-dem: --law '%s' is not one of: linear, hertz_mindlin\n", name);
+                return 2;
+            }
+        }
         else {
-            fprintf(stderr, "usage: icejam-bench-dem [--floes N] [--steps N] [--settle N] [--threads \"1 2\"] "
+            fprintf(stderr, "usage: icejam-bench-dem [--law linear|hertz_mindlin] [--floes N] [--steps N] [--settle N] [--threads \"1 2\"] "
                             "[--skin M] [--gap M] [--push N/m3] [--save FILE | --load FILE] [--save-end FILE]\n");
             return 2;
         }
@@ -168,7 +183,7 @@ int main(int argc, char **argv)
         }
         settle = 0;
     }
-    dem *d = make_jam(nf, skin, push, gap, &L, !load);
+    dem *d = make_jam(nf, skin, push, gap, &L, !load, law);
     if (!d) return 1;
     if (lf) { /* x, v, q, w_body per floe, as written by --save */
         for (int k = 0; k < nf; k++) {
