@@ -1,9 +1,13 @@
 # Each part keeps its tests in its own folder. tests/ij_test.h is the tiny
 # harness: checks with explicit tolerances, a non-zero exit on failure.
 # Under the sanitizers every program runs several times slower: each test's
-# TIMEOUT is scaled (icejam_scale_timeouts, called at the end of each part).
+# TIMEOUT is scaled (icejam_scale_timeouts, called at the end of each part);
+# the baseline build's DEM (no AVX: the lanes' operations one at a time) runs
+# up to twice as long as the native one.
 if(ICEJAM_SANITIZE)
   set(ICEJAM_TIMEOUT_SCALE 4)
+elseif(ICEJAM_ARCH STREQUAL "baseline")
+  set(ICEJAM_TIMEOUT_SCALE 2)
 else()
   set(ICEJAM_TIMEOUT_SCALE 1)
 endif()
