@@ -718,7 +718,7 @@ static int sort_floes(dem *d)
 
 /* The largest stable step of one contact, the linear spring-dashpot on a
  * mode of mass m_mode whose dashpot c = 2 zeta sqrt(m_trans k_n) is set
- * from the translational pair mass m_trans (dem_force.h acc_init): the
+ * from the translational pair mass m_trans (lin_pair, called by acc_init in dem_force.h): the
  * mode's damping ratio is z = zeta sqrt(m_trans / m_mode). The DEM's step
  * (integrate_floe) is central differences with the dashpot on the velocity
  * of the half step before, v+ = v- + dt (-k x - c v-)/m, x+ = x + dt v+;
@@ -2621,7 +2621,7 @@ int dem_step(dem *d)
         d->cost_valid = 1;
         d->cost_n = n;
     }
-    double t2 = ij_wtime(), t3 = t2; /* (no separate integration phase any more) */
+    double t2 = ij_wtime(), t3 = t2; /* (the integration runs in the fused pass: no phase of its own) */
 
     /* the blocks' sums in block order (deterministic); checks, piers,
      * sections, list age */

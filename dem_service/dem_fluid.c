@@ -743,9 +743,10 @@ static inline void fluid_forces(dem *d, int i, double Vs, double vp, double S, d
     ij_vec3 *fk = a->fk;
     const double g = d->g;
     /* seepage: c (v_p - u)|v_p - u| per m^3 of solid ice, u the floe's
-     * velocity along x (ij_seepage.h; docs/model.md part 4) */
+     * velocity along x (ij_seepage.h; docs/model.md part 3 section 4,
+     * "Porous drag", and part 2 section 11) */
     /* plus the flow's under-ice shear on the ice, per m^3 of solid ice
-     * (part 4: spread over the section's submerged ice) */
+     * (part 2 section 11: spread over the section's submerged ice) */
     const double sh = d->water_uniform ? d->water0[4] : d->wat[i].sh;
     double fb = d->rho_w_g * Vs, fpr = -fb * S, fs = (ij_porous_force(d->porous_c, vp, d->v[i].x) + sh) * Vs;
     /* only the components that are not zero: the caller (gather_floe in

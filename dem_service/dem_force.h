@@ -161,7 +161,10 @@ static inline void dem_contact_apart(ij_vec3 *hist, dem_contact_out *o)
  * cap = mu N (sliding: Coulomb);
  * the force is the spring plus the dashpot -c_t v_t, capped the same way.
  * Returns the force on a; *e_t gets the stored energy |h|^2 / (2 k_t). Used by
- * the floe-floe pairs (acc_finish_t) and the planar bed (dem_walls.c). */
+ * the floe-floe pairs (acc_finish_t) and every static body through
+ * combine_static. The same operations are written twice more for their
+ * vectors: tangential4 (dem_contact.c, the stacked and edge lanes) and
+ * plane_finish (dem_walls.c, the planar bed's 4-lane form). */
 static inline __attribute__((always_inline)) ij_vec3 dem_tangential(const dem *d, ij_vec3 vrel, ij_vec3 n,
                                                                     double cap, double kt, double ct,
                                                                     ij_vec3 *hist, double *e_t)

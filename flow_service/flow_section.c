@@ -135,7 +135,7 @@ double flow_composite_n(double n_b, double n_i, double w)
 
 /* Fractional powers: K = A^(5/3) P^(-2/3) / n is computed as
  * A (A / (P n^1.5))^(2/3), one cbrt, several times cheaper than two pow
- * calls (perf: pow was the largest single cost of a step). */
+ * calls (perf: two pow calls would be the largest single cost of a step). */
 
 /* Cube root, correctly rounded in all but rare cases (error < 0.667 ulp):
  * the algorithm of FreeBSD/musl libm (s_cbrt.c, Bruce D. Evans; MIT/BSD
