@@ -1,4 +1,4 @@
-/* The stable step with the damping (dem.c dem_stable_step). The DEM's step
+/* The stable step with the damping (dem_stable_step, dem.c). The DEM's step
  * is central differences with the dashpot on the half step before:
  *   v+ = v- + dt (-k x - c v-)/m,  x+ = x + dt v+.
  * On (x, v-) its matrix [[1 - W^2, dt (1 - a)], [-w0^2 dt, 1 - a]]
