@@ -23,7 +23,7 @@
 
 /* The largest stable step of one contact, the linear spring-dashpot on a
  * mode of mass m_mode whose dashpot c = 2 zeta sqrt(m_trans k_n) is set
- * from the translational pair mass m_trans (dem_force.h acc_init): the
+ * from the translational pair mass m_trans (lin_pair, called by acc_init in dem_force.h): the
  * mode's damping ratio is z = zeta sqrt(m_trans / m_mode). The DEM's step
  * (integrate_floe) is central differences with the dashpot on the velocity
  * of the half step before, v+ = v- + dt (-k x - c v-)/m, x+ = x + dt v+;
