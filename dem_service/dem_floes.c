@@ -78,12 +78,7 @@ int dem_floes_reserve(dem *d, int cap) { return floes_reserve(d, cap); }
 /* The pose-dependent caches of floe i: body axes, world angular velocity
  * and the pair loop's record (its sizes and mass are set once, in add_floe_raw). */
 
-static double floe_energy(const dem *d, int i)
-{
-    ij_vec3 w = d->wb[i];
-    return 0.5 * d->mass[i] * v3_norm2(d->v[i]) +
-           0.5 * (d->i1[i] * (w.x * w.x + w.y * w.y) + d->i3[i] * w.z * w.z) + d->mass[i] * d->g * d->x[i].z;
-}
+static double floe_energy(const dem *d, int i) { return dem_floe_kinetic(d, i) + dem_floe_potential(d, i); }
 
 int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_quat q, ij_vec3 wb)
 {

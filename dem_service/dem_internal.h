@@ -522,6 +522,17 @@ static inline void refresh_axes(dem *d, int i)
     } while (0)
 #endif
 
+/* floe i's kinetic energy, translation and rotation (body frame: I1 about
+ * the in-plane axes, I3 about the axis), J; and its potential energy m g z,
+ * J: the energy book's (sum_energy) and the feed's and outflow's
+ * (floe_energy) */
+static inline double dem_floe_kinetic(const dem *d, int i)
+{
+    const ij_vec3 w = d->wb[i];
+    return 0.5 * d->mass[i] * v3_norm2(d->v[i]) + 0.5 * (d->i1[i] * (w.x * w.x + w.y * w.y) + d->i3[i] * w.z * w.z);
+}
+static inline double dem_floe_potential(const dem *d, int i) { return d->mass[i] * d->g * d->x[i].z; }
+
 /* dem_floes.c */
 int add_floe_raw(dem *d, double R1, double R2, ij_vec3 x, ij_vec3 v, ij_quat q, ij_vec3 wb);
 void remove_floes(dem *d, const unsigned char *gone);

@@ -26,10 +26,8 @@ static double sum_energy(const dem *d, dem_energy *e)
 {
     double K = 0, U = 0, E = d->e_el, Et = d->e_t, wd = d->w_damp, wt = d->w_tan, wf = d->w_fluid;
     for (int i = 0; i < d->n; i++) {
-        ij_vec3 w = d->wb[i];
-        K += 0.5 * d->mass[i] * v3_norm2(d->v[i]) +
-             0.5 * (d->i1[i] * (w.x * w.x + w.y * w.y) + d->i3[i] * w.z * w.z);
-        U += d->mass[i] * d->g * d->x[i].z;
+        K += dem_floe_kinetic(d, i);
+        U += dem_floe_potential(d, i);
     }
     e->kinetic = K;
     e->potential = U;
