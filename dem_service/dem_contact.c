@@ -8,6 +8,7 @@
  * the overlap give a continuous force with the right limits: one touching
  * sample -> k_n delta, n equal samples -> k_n delta in total. */
 #include "dem_force.h"
+#include "dem_v4.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -15,9 +16,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef __AVX__
-#include <immintrin.h>
-#endif
 
 void dem_combine(const dem *d, int ns, const ij_vec3 *pt, const ij_vec3 *nrm, const double *gap,
                  ij_vec3 ca, ij_vec3 va, ij_vec3 wa, double ma, ij_vec3 cb, ij_vec3 vb, ij_vec3 wb,
@@ -213,7 +211,6 @@ static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, g
     pair_add_to(NULL, G, pa, pb, ca, ssum, hds, dab, nb);
 }
 
-#ifdef __AVX__
 /* ---- the stacked fast path, four pairs in the four lanes ------------------- */
 
 /* Lane vectors across pairs (structure of arrays): lane l of every dem_v4
@@ -221,10 +218,8 @@ static __attribute__((noinline)) void stacked_rare(const dem *d, int i, int j, g
  * lane-wise (no lane permutations), so a pair's result does not depend on
  * its lane or on the other pairs of the block; branches of the scalar
  * formulas are lane selects (both sides computed, the scalar's side kept
- * bit for bit). Only with AVX (a dem_v4 is one register there); the
- * baseline (SSE2) build uses the scalar stacked_fast below, which does the
- * same operations per pair (on SSE2 register pairs the lanes are slower). */
-/* (the lane type and its operations: dem_v4.h) */
+ * bit for bit). Every build runs these lanes (the lane type and its
+ * operations: dem_v4.h). */
 
 /* 3-D vectors of four pairs: each component a lane vector; the operations
  * those of ij_vec.h in the same order (dot: (x x' + y y') + z z') */
@@ -273,28 +268,6 @@ typedef struct {
     dem_v4 del, ue, ud, wt, sw, ce, h;
 } samp4;
 
-/* Constants of the stacked lanes, read from memory (an operand of the
- * instruction that uses them) instead of rebuilt in a register at each use
- * (movabs, vmovq, vpbroadcastq: the block runs out of registers): the
- * table's address passes through an empty asm, so the compiler cannot see
- * the values and fold them back into immediates. The same values. */
-typedef struct {
-    dem_v4 one, mone, e9, e12, e30;
-    dem_m4 abs, sgn;
-} stk_k4;
-static const stk_k4 stk_k4_tab = {
-    {1.0, 1.0, 1.0, 1.0},     {-1.0, -1.0, -1.0, -1.0}, {1e-9, 1e-9, 1e-9, 1e-9},
-    {1e-12, 1e-12, 1e-12, 1e-12}, {1e-30, 1e-30, 1e-30, 1e-30},
-    {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL},
-    {(long long)0x8000000000000000ULL, (long long)0x8000000000000000ULL, (long long)0x8000000000000000ULL,
-     (long long)0x8000000000000000ULL}};
-static inline __attribute__((always_inline)) const stk_k4 *stk_k(void)
-{
-    const stk_k4 *K = &stk_k4_tab;
-    __asm__("" : "+r"(K));
-    return K;
-}
-#define STK_ABS4(K, v) ((dem_v4)((dem_m4)(v) & (K)->abs))
 typedef struct {
     dem_v4 S, e3, N, wtot, dmax;
 } tot4;
@@ -318,18 +291,18 @@ static inline __attribute__((always_inline)) samp4 side4_add(const dem *d, const
                                                              dem_v4 hpre, dem_v4 rpre)
 {
     /* pre: h and res - Ro2 (for lim - Ro2) given (the corners' last Newton evaluation) */
-    const stk_k4 *const K = stk_k();
-    const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = STK_ABS4(K, h);
+    const dem_m4 sgnbit = DEM_M4B((long long)0x8000000000000000ULL);
+    const dem_v4 h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = DEM_ABS4(h);
     const dem_v4 res = pre ? rpre : rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
     /* m and not apart: !(|h| >= ssum); inside: !(res > lim) and |h| > 1e-12 */
     const dem_m4 near = m & v4_nge(ah, ssum);
-    const dem_m4 inside = v4_ngt(res, lim) & (ah > K->e12);
+    const dem_m4 inside = v4_ngt(res, lim) & (ah > DEM_B4(1e-12));
     const dem_m4 on = near & inside;
     *off = near & ~inside;
     samp4 r;
     /* sig: the sign of sgn h, +-1; a product by sig (or -sig) is exact, its
      * operand with the sign bit sb (nsb) flipped: done so */
-    const dem_m4 sb = (dem_m4)(h * DEM_B4(sgn)) & K->sgn, nsb = sb ^ K->sgn;
+    const dem_m4 sb = (dem_m4)(h * DEM_B4(sgn)) & sgnbit, nsb = sb ^ sgnbit;
 #define STK_SIG(sbit, v) ((dem_v4)((dem_m4)(v) ^ (sbit)))
     const dem_v4 del = (dem_v4)((dem_m4)(ssum - ah) & on); /* +0 in lanes not touching */
     r.del = del;
@@ -340,7 +313,7 @@ static inline __attribute__((always_inline)) samp4 side4_add(const dem *d, const
     law_w4(d, kn, cn, del, vapp, &fe, &fd); /* (clipped: no tension) */
     /* F' = fe + fd: +0 when clipped (fe - fe), else fe + fd (never -0: fe >= +0) */
     const dem_v4 Ft = v4_max(fe + fd, DEM_B4(0.0)); /* F' > 0 ? F' : +0 */
-    r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, K->e30 * del);
+    r.wt = v4_sel(Ft > DEM_B4(0.0), Ft, DEM_B4(1e-30) * del);
     r.ue = STK_SIG(sb, fe);
     r.ud = STK_SIG(sb, fd);
     r.sw = STK_SIG(sb, r.wt);
@@ -450,37 +423,22 @@ static inline __attribute__((always_inline)) void tilt_add(const dem *d, const d
     if (m4_any(off)) stacked_rare4(d, q, G, off, ona, 1, p1, p2, c, s);
 }
 
-/* The four rows r0..r3 (lane vectors) as four columns c[l] = (r0[l], r1[l],
- * r2[l], r3[l]): a 4x4 transpose (exact) */
-static inline __attribute__((always_inline)) void tr4(dem_v4 r0, dem_v4 r1, dem_v4 r2, dem_v4 r3, __m256d c[4])
-{
-    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
-    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r3), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r3);
-    c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
-    c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
-    c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
-    c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
-
 /* Lane vectors of three consecutive doubles at p[0..3] (the x, y, z of an
- * ij_vec3 of each lane): two 2-double loads per pair of lanes, unpacked */
+ * ij_vec3 of each lane) */
 static inline __attribute__((always_inline)) w3 gather3(const double *p0, const double *p1, const double *p2,
                                                         const double *p3)
 {
-    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p0)), _mm_loadu_pd(p2), 1);
-    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p1)), _mm_loadu_pd(p3), 1);
-    return (w3){(dem_v4)_mm256_unpacklo_pd(a, b), (dem_v4)_mm256_unpackhi_pd(a, b),
-                (dem_v4){p0[2], p1[2], p2[2], p3[2]}};
+    w3 r;
+    v4_cols2(p0, p1, p2, p3, &r.x, &r.y);
+    r.z = (dem_v4){p0[2], p1[2], p2[2], p3[2]};
+    return r;
 }
 
 /* Lane vectors of four consecutive doubles at p[0..3]: a 4x4 transpose */
 static inline __attribute__((always_inline)) void gather4(const double *p0, const double *p1, const double *p2,
                                                           const double *p3, dem_v4 v[4])
 {
-    __m256d c[4];
-    tr4((dem_v4)_mm256_loadu_pd(p0), (dem_v4)_mm256_loadu_pd(p1), (dem_v4)_mm256_loadu_pd(p2),
-        (dem_v4)_mm256_loadu_pd(p3), c);
-    for (int k = 0; k < 4; k++) v[k] = (dem_v4)c[k];
+    v4_tr4(v4_load(p0), v4_load(p1), v4_load(p2), v4_load(p3), v);
 }
 
 /* Where the lanes' records go: lane l's own record and spring when bit l
@@ -515,30 +473,13 @@ static inline __attribute__((always_inline)) rec4 rec4_dst(const dem_qpair *cons
 static inline __attribute__((always_inline)) void rec4_grp(const rec4 *R, int g, dem_v4 r0, dem_v4 r1, dem_v4 r2,
                                                            dem_v4 r3)
 {
-    /* half a transpose (the in-lane unpacks), each lane's row stored as two
-     * 16-byte halves: the high halves by vextractf128 to memory (a store,
-     * no shuffle), instead of the cross-lane vperm2f128 of a full
-     * transpose (one shuffle port) and 32-byte stores */
-    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
-    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r3), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r3);
-    double *const o0 = R->o[0] + 4 * g, *const o1 = R->o[1] + 4 * g, *const o2 = R->o[2] + 4 * g,
-                 *const o3 = R->o[3] + 4 * g;
-    _mm_storeu_pd(o0, _mm256_castpd256_pd128(t0));
-    _mm_storeu_pd(o0 + 2, _mm256_castpd256_pd128(t2));
-    _mm_storeu_pd(o1, _mm256_castpd256_pd128(t1));
-    _mm_storeu_pd(o1 + 2, _mm256_castpd256_pd128(t3));
-    _mm_storeu_pd(o2, _mm256_extractf128_pd(t0, 1));
-    _mm_storeu_pd(o2 + 2, _mm256_extractf128_pd(t2, 1));
-    _mm_storeu_pd(o3, _mm256_extractf128_pd(t1, 1));
-    _mm_storeu_pd(o3 + 2, _mm256_extractf128_pd(t3, 1));
+    double *const o[4] = {R->o[0] + 4 * g, R->o[1] + 4 * g, R->o[2] + 4 * g, R->o[3] + 4 * g};
+    v4_store_cols(o, r0, r1, r2, r3);
 }
 /* the spring h (three doubles each) */
 static inline __attribute__((always_inline)) void rec4_tail(const rec4 *R, w3 h)
 {
-    __m256d hc[4];
-    tr4(h.x, h.y, h.z, h.z, hc);
-    const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0); /* the spring: 3 doubles */
-    for (int l = 0; l < 4; l++) _mm256_maskstore_pd(R->h[l], m3, hc[l]);
+    v4_store_cols3(R->h, h.x, h.y, h.z);
 }
 
 /* dem_tangential (dem_force.h) in the lanes, each branch a lane select:
@@ -597,14 +538,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
 {
     const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
     const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
-    /* the floes' records: one multiply per index (the stride hidden from the
-     * compiler, which would build each product of 112 from four shifts and adds) */
-    ptrdiff_t gs = (ptrdiff_t)sizeof(dem_geo);
-    __asm__("" : "+r"(gs));
-#define DEM_GEO(k) ((const dem_geo *)(const void *)((const char *)d->geo + (ptrdiff_t)(k) * gs))
-    const dem_geo *a0 = DEM_GEO(i0), *a1 = DEM_GEO(i1), *a2 = DEM_GEO(i2), *a3 = DEM_GEO(i3);
-    const dem_geo *b0 = DEM_GEO(j0), *b1 = DEM_GEO(j1), *b2 = DEM_GEO(j2), *b3 = DEM_GEO(j3);
-#undef DEM_GEO
+    const dem_geo *a0 = &d->geo[i0], *a1 = &d->geo[i1], *a2 = &d->geo[i2], *a3 = &d->geo[i3];
+    const dem_geo *b0 = &d->geo[j0], *b1 = &d->geo[j1], *b2 = &d->geo[j2], *b3 = &d->geo[j3];
     /* the fields by 4x4 transposes of consecutive doubles: (dx, dy, dz, D2)
      * and (hn, cab) of the queue, (n, r1) and (r2, rout, mass) of the floes */
     _Static_assert(offsetof(dem_qpair, dy) == offsetof(dem_qpair, dx) + 8 &&
@@ -621,17 +556,9 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     gather4(DEM_QF(0, dx), DEM_QF(1, dx), DEM_QF(2, dx), DEM_QF(3, dx), t4);
     const w3 dab = {t4[0], t4[1], t4[2]};
     const dem_v4 D2 = t4[3];
-    const stk_k4 *const K = stk_k();
-    const dem_v4 one = K->one, zero = DEM_B4(0.0);
+    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
     dem_v4 hn, cab;
-    {
-        const __m256d x = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(DEM_QF(0, hn))),
-                                               _mm_loadu_pd(DEM_QF(2, hn)), 1);
-        const __m256d y = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(DEM_QF(1, hn))),
-                                               _mm_loadu_pd(DEM_QF(3, hn)), 1);
-        hn = (dem_v4)_mm256_unpacklo_pd(x, y);
-        cab = (dem_v4)_mm256_unpackhi_pd(x, y);
-    }
+    v4_cols2(DEM_QF(0, hn), DEM_QF(1, hn), DEM_QF(2, hn), DEM_QF(3, hn), &hn, &cab);
     gather4(DEM_GF(a0, n), DEM_GF(a1, n), DEM_GF(a2, n), DEM_GF(a3, n), t4);
     const w3 na = {t4[0], t4[1], t4[2]};
     const dem_v4 Ra = t4[3];
@@ -639,18 +566,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     const w3 nb = {t4[0], t4[1], t4[2]};
     const dem_v4 Rb = t4[3];
     dem_v4 sa, sb, ma, mb; /* (r2, mass) of a and b: half transposes */
-    {
-        const __m256d l0 = _mm256_loadu_pd(DEM_GF(a0, r2)), l1 = _mm256_loadu_pd(DEM_GF(a1, r2));
-        const __m256d l2 = _mm256_loadu_pd(DEM_GF(a2, r2)), l3 = _mm256_loadu_pd(DEM_GF(a3, r2));
-        const __m256d t0 = _mm256_unpacklo_pd(l0, l1), t2 = _mm256_unpacklo_pd(l2, l3);
-        sa = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x20);
-        ma = (dem_v4)_mm256_permute2f128_pd(t0, t2, 0x31);
-        const __m256d m0 = _mm256_loadu_pd(DEM_GF(b0, r2)), m1 = _mm256_loadu_pd(DEM_GF(b1, r2));
-        const __m256d m2 = _mm256_loadu_pd(DEM_GF(b2, r2)), m3 = _mm256_loadu_pd(DEM_GF(b3, r2));
-        const __m256d u0 = _mm256_unpacklo_pd(m0, m1), u2 = _mm256_unpacklo_pd(m2, m3);
-        sb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x20);
-        mb = (dem_v4)_mm256_permute2f128_pd(u0, u2, 0x31);
-    }
+    v4_cols02(DEM_GF(a0, r2), DEM_GF(a1, r2), DEM_GF(a2, r2), DEM_GF(a3, r2), &sa, &ma);
+    v4_cols02(DEM_GF(b0, r2), DEM_GF(b1, r2), DEM_GF(b2, r2), DEM_GF(b3, r2), &sb, &mb);
     /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
     const dem_v4 hnb = w3_dot(dab, nb);
     const w3 uA = w3_subs(dab, hn, na), uB = w3_subs(dab, hnb, nb);
@@ -659,9 +576,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* the projections overlap (in a's plane), neither inside the other, the
      * centres not on one axis: else pair_general (the same tests) */
     const dem_m4 ok = (um2 < (Ra + Rb) * (Ra + Rb)) & (um2 > dmin * dmin) & (umb2 > DEM_B4(1e-12) * Rb * Rb);
-    static const long long lanes_of[5][4] = {
-        {0, 0, 0, 0}, {-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}, {-1, -1, -1, -1}};
-    const dem_m4 live = ok & (dem_m4)_mm256_loadu_si256((const __m256i *)(const void *)lanes_of[nl]);
+    const dem_m4 live = ok & m4_first(nl);
     const int okb = m4_bits(ok);
     if ((okb & ((1 << nl) - 1)) != (1 << nl) - 1)
         for (int l = 0; l < nl; l++)
@@ -720,7 +635,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     do {                                                                                                         \
         Hc[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];                                                            \
         Rc[k] = QR - LA.T * C[k] - Hc[k] * Hc[k];                                                                \
-        act[k] &= ~(STK_ABS4(K, Rc[k]) < K->e9); /* converged */                                                \
+        act[k] &= ~(DEM_ABS4(Rc[k]) < DEM_B4(1e-9)); /* converged */                                                \
     } while (0)
         STK_EVAL(0);
         STK_EVAL(1);
@@ -735,18 +650,16 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
      * subtractions), then transposed into lane vectors */
     w3 wb, om, v0;
     {
-        const __m256i m3 = _mm256_setr_epi64x(-1, -1, -1, 0);
-#define DEM_ROW(arr, k) _mm256_maskload_pd(&d->arr[k].x, m3)
-        __m256d c[4];
-        const __m256d wr0 = DEM_ROW(ww, j0), wr1 = DEM_ROW(ww, j1), wr2 = DEM_ROW(ww, j2), wr3 = DEM_ROW(ww, j3);
-        tr4((dem_v4)wr0, (dem_v4)wr1, (dem_v4)wr2, (dem_v4)wr3, c);
-        wb = (w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]};
-        tr4((dem_v4)_mm256_sub_pd(DEM_ROW(ww, i0), wr0), (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i1), wr1),
-            (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i2), wr2), (dem_v4)_mm256_sub_pd(DEM_ROW(ww, i3), wr3), c);
-        om = (w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]};
-        tr4((dem_v4)_mm256_sub_pd(DEM_ROW(v, i0), DEM_ROW(v, j0)), (dem_v4)_mm256_sub_pd(DEM_ROW(v, i1), DEM_ROW(v, j1)),
-            (dem_v4)_mm256_sub_pd(DEM_ROW(v, i2), DEM_ROW(v, j2)), (dem_v4)_mm256_sub_pd(DEM_ROW(v, i3), DEM_ROW(v, j3)), c);
-        v0 = w3_add((w3){(dem_v4)c[0], (dem_v4)c[1], (dem_v4)c[2]}, w3_cross(wb, dab));
+#define DEM_ROW(arr, k) v4_load3(&d->arr[k].x)
+        dem_v4 c[4];
+        const dem_v4 wr0 = DEM_ROW(ww, j0), wr1 = DEM_ROW(ww, j1), wr2 = DEM_ROW(ww, j2), wr3 = DEM_ROW(ww, j3);
+        v4_tr4(wr0, wr1, wr2, wr3, c);
+        wb = (w3){c[0], c[1], c[2]};
+        v4_tr4(DEM_ROW(ww, i0) - wr0, DEM_ROW(ww, i1) - wr1, DEM_ROW(ww, i2) - wr2, DEM_ROW(ww, i3) - wr3, c);
+        om = (w3){c[0], c[1], c[2]};
+        v4_tr4(DEM_ROW(v, i0) - DEM_ROW(v, j0), DEM_ROW(v, i1) - DEM_ROW(v, j1), DEM_ROW(v, i2) - DEM_ROW(v, j2),
+               DEM_ROW(v, i3) - DEM_ROW(v, j3), c);
+        v0 = w3_add((w3){c[0], c[1], c[2]}, w3_cross(wb, dab));
 #undef DEM_ROW
     }
     {
@@ -781,7 +694,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         for (int it = 1; it <= 8 && m4_any(act[0] | act[1]); it++) {
             for (int k = 0; k < 2; k++) {
                 /* dh/dc = h1 - h2 c / s (s != 0) */
-                const dem_v4 dh = v4_sel(STK_ABS4(K, Sn[k]) > K->e9, LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
+                const dem_v4 dh = v4_sel(DEM_ABS4(Sn[k]) > DEM_B4(1e-9), LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
                 C[k] = v4_sel(act[k], C[k] + Rc[k] / (LA.T + DEM_B4(2.0) * Hc[k] * dh), C[k]);
                 /* (a converged lane: c already clamped, c and s unchanged by this) */
                 C[k] = v4_clamp1(C[k]); /* on a's rim */
@@ -793,7 +706,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
 #undef STK_EVAL
 #undef STK_SN
         /* the lanes that converged: on b's rim to 1e-9 m^2 */
-        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)K->e9);
+        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)DEM_B4(1e-9));
     }
     for (int k = 0; k < 2; k++) {
         const samp4 u =
@@ -881,7 +794,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* tangential spring at the force-weighted point, normal nw / |nw| (the
      * normal of b's face when the weighted normals cancel) */
     const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
-    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, K->mone, one)));
+    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, DEM_B4(-1.0), one)));
     const w3 ra = w3_scale(xw, one / wtot);
     const w3 vrel = w3_add(v0, w3_cross(om, ra));
     /* dem_tangential (dem_force.h), each branch a lane select */
@@ -910,282 +823,6 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     }
 }
 
-#else /* !__AVX__ */
-
-/* The stacked fast path without AVX, one pair at a time: each lane of
- * stacked_fast4 above as scalars, the same operations in the same order
- * (a sample not taken adds nothing: +0 to the totals, as in the lanes),
- * so both builds give the same records. The names are those of the lane
- * code (side4, samp4, tot4, face4, sum4 of one lane). */
-typedef struct {
-    double h0, h1, h2, Q, T, Ro2;
-    double k0, g1, g2;
-} side1;
-typedef struct {
-    double del, ue, ud, wt, sw, ce, h;
-} samp1;
-typedef struct {
-    double S, e3, N, wtot, dmax;
-} tot1;
-typedef struct {
-    ij_vec3 Fel, Fd, nw, Tel, Td, xw;
-} sum1;
-
-/* side4_add for one lane (m: the lane is sampled) */
-static inline __attribute__((always_inline)) samp1 side1_add(const dem *d, const side1 *L, tot1 *T, int *off, int m, double c,
-                                                             double s, double lim, double ssum, double hds,
-                                                             double kn, double cn, const double sgn, const int rim0,
-                                                             const int first, const int pre, double hpre, double rpre)
-{
-    const double h = pre ? hpre : rim0 ? L->h0 + L->h1 : L->h0 + L->h1 * c + L->h2 * s, ah = fabs(h);
-    const double res = pre ? rpre : rim0 ? L->Q - L->T - h * h : L->Q - L->T * c - h * h;
-    const int near = m && !(ah >= ssum), inside = !(res > lim) && ah > 1e-12;
-    const int on = near && inside;
-    *off = near && !inside;
-    samp1 r;
-    const double sig = copysign(1.0, h * sgn); /* the sign bit of sgn h */
-    const double del = on ? ssum - ah : 0.0;
-    r.del = del;
-    r.ce = hds * sig - 0.5 * h;
-    r.h = h;
-    const double vapp = rim0 ? -sig * (L->k0 + L->g1) : -sig * (L->k0 + L->g1 * c + L->g2 * s);
-    double fe, fd;
-    law_w(d, kn, cn, del, vapp, &fe, &fd); /* (clipped: no tension) */
-    const double Ft = fe + fd > 0.0 ? fe + fd : 0.0;
-    r.wt = Ft > 0.0 ? Ft : 1e-30 * del;
-    r.ue = sig * fe;
-    r.ud = sig * fd;
-    r.sw = sig * r.wt;
-    if (first) {
-        T->S = del;
-        T->e3 = fe * del;
-        T->N = Ft;
-        T->wtot = r.wt;
-        T->dmax = del;
-    } else {
-        T->S += del;
-        T->e3 += fe * del;
-        T->N += Ft;
-        T->wtot += r.wt;
-        T->dmax = del > T->dmax ? del : T->dmax;
-    }
-    return r;
-}
-
-/* sum4_add for one lane */
-static inline __attribute__((always_inline)) void sum1_add(sum1 *Z, const samp1 *u, ij_vec3 r, ij_vec3 rxe, ij_vec3 e)
-{
-    Z->Fel = v3_add(Z->Fel, v3_scale(e, u->ue));
-    Z->Fd = v3_add(Z->Fd, v3_scale(e, u->ud));
-    Z->nw = v3_add(Z->nw, v3_scale(e, u->sw));
-    Z->Tel = v3_add(Z->Tel, v3_scale(rxe, u->ue));
-    Z->Td = v3_add(Z->Td, v3_scale(rxe, u->ud));
-    Z->xw = v3_add(Z->xw, v3_add(v3_scale(r, u->wt), v3_scale(e, u->wt * u->ce)));
-}
-
-/* tilt_add for one (tilted) pair */
-static inline __attribute__((always_inline)) void tilt1_add(const dem *d, int i, int j, gen_buf *G, const side1 *L,
-                                                            tot1 *T, sum1 *Z, double ssum, double hds, double kn,
-                                                            double cn, const int ona, ij_vec3 p1, ij_vec3 p2,
-                                                            ij_vec3 e, ij_vec3 dab)
-{
-    const double ih = (L->h0 > 0.0 ? -1.0 : 1.0) / sqrt(L->h1 * L->h1 + L->h2 * L->h2);
-    const double c = L->h1 * ih, s = L->h2 * ih;
-    int off;
-    const samp1 u = side1_add(d, L, T, &off, 1, c, s, L->Ro2 + 0.0, ssum, hds, kn, cn, ona ? 1.0 : -1.0, 0, 0, 0, 0, 0);
-    ij_vec3 r = v3_add(v3_scale(p1, c), v3_scale(p2, s));
-    if (!ona) r = v3_add(dab, r);
-    sum1_add(Z, &u, r, v3_cross(r, e), e);
-    if (off) stacked_rare(d, i, j, G, ona, 1, p1, p2, c, s);
-}
-
-static __attribute__((noinline)) int stacked_fast(const dem *d, int i, int j, double dx, double dy, double dz,
-                                                  double D2, double hn, double cab, ij_vec3 *hist,
-                                                  dem_contact_out *o)
-{
-    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 dab = v3(dx, dy, dz), na = gi->n, nb = gj->n;
-    const double Ra = gi->r1, Rb = gj->r1;
-    /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
-    const double hnb = v3_dot(dab, nb);
-    const ij_vec3 uA = v3_axpy(dab, -hn, na), uB = v3_axpy(dab, -hnb, nb);
-    const double um2 = v3_norm2(uA), umb2 = v3_norm2(uB);
-    const double dmin = fabs(Ra - Rb) + 1e-6 * Ra;
-    /* the projections overlap (in a's plane), neither inside the other, the
-     * centres not on one axis: else pair_general (the same tests) */
-    if (!(um2 < (Ra + Rb) * (Ra + Rb) && um2 > dmin * dmin && umb2 > 1e-12 * Rb * Rb))
-        return pair_general(d, i, j, hist, o);
-    const double sa = gi->r2, sb = gj->r2, ssum = sa + sb, hds = 0.5 * (sb - sa);
-    const double um = sqrt(um2), umb = sqrt(umb2);
-    const ij_vec3 p1a = v3_scale(uA, Ra / um), p2a = v3_cross(na, p1a);
-    const ij_vec3 p1b = v3_scale(uB, -Rb / umb);
-    side1 LA, LB;
-    LA.h0 = -hnb;
-    LA.h1 = v3_dot(p1a, nb);
-    LA.h2 = v3_dot(p2a, nb);
-    LA.Q = D2 + Ra * Ra;
-    LA.T = 2.0 * Ra * um;
-    LA.Ro2 = Rb * Rb;
-    LB.h0 = hn;
-    LB.h1 = v3_dot(p1b, na);
-    LB.Q = D2 + Rb * Rb;
-    LB.T = 2.0 * Rb * umb;
-    LB.Ro2 = Ra * Ra;
-    const double ma = gi->mass, mb = gj->mass;
-    double kn, cn;
-    law_pair(d, ma * mb / (ma + mb), 0, &kn, &cn);
-    const ij_vec3 wb = d->ww[j], om = v3_sub(d->ww[i], wb);
-    const ij_vec3 v0 = v3_add(v3_sub(d->v[i], d->v[j]), v3_cross(wb, dab));
-    {
-        const ij_vec3 gb = v3_cross(nb, om);
-        LA.k0 = v3_dot(v0, nb);
-        LA.g1 = v3_dot(p1a, gb);
-        LA.g2 = v3_dot(p2a, gb);
-    }
-    const ij_vec3 rB = v3_add(dab, p1b), xB = v3_cross(rB, na);
-    LB.k0 = v3_dot(v0, na) + v3_dot(om, xB);
-    LB.g1 = 0.0;
-    gen_buf G;
-    G.n = 0;
-    int off;
-    tot1 T;
-    double s0e, s0d, s0n, sce, scd, scw, sse = 0, ssd = 0, ssw = 0, ax; /* face4 */
-    {
-        const samp1 u = side1_add(d, &LA, &T, &off, 1, 1.0, 0.0, LA.Ro2, ssum, hds, kn, cn, 1.0, 1, 1, 0, 0, 0);
-        s0e = sce = u.ue;
-        s0d = scd = u.ud;
-        s0n = u.sw;
-        scw = u.wt;
-        ax = u.wt * u.h;
-    }
-    if (off) stacked_rare(d, i, j, &G, 1, 0, p1a, p2a, 1.0, 0.0);
-    const samp1 sB = side1_add(d, &LB, &T, &off, 1, 1.0, 0.0, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, 0, 0);
-    if (off) stacked_rare(d, i, j, &G, 0, 0, p1b, v3_cross(nb, p1b), 1.0, 0.0);
-    /* the corners (stacked_fast4: the same iteration, a converged corner frozen) */
-    double C[2], Sn[2], TOL[2], Hc[2], Rc[2];
-    {
-        const double iT = 1.0 / LA.T, QR = LA.Q - LA.Ro2;
-        double c00 = (QR - LA.h0 * LA.h0) * iT;
-        c00 = c00 < 1.0 ? c00 : 1.0; /* (v4_clamp1) */
-        c00 = c00 > -1.0 ? c00 : -1.0;
-        const double s00 = sqrt(1.0 - c00 * c00);
-        const double sgs[2] = {-1.0, 1.0};
-        int act[2] = {1, 1};
-        for (int k = 0; k < 2; k++) {
-            C[k] = c00;
-            Sn[k] = sgs[k] * s00;
-        }
-        for (int it = 0;; it++) {
-            if (it) {
-                for (int k = 0; k < 2; k++) {
-                    if (!act[k]) continue;
-                    double cl = C[k] < 1.0 ? C[k] : 1.0;
-                    cl = cl > -1.0 ? cl : -1.0;
-                    C[k] = cl;
-                    Sn[k] = sgs[k] * sqrt(1.0 - cl * cl);
-                }
-            }
-            double *const h = Hc, *const r = Rc;
-            for (int k = 0; k < 2; k++) {
-                h[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];
-                r[k] = QR - LA.T * C[k] - h[k] * h[k];
-                if (fabs(r[k]) < 1e-9) act[k] = 0; /* converged */
-            }
-            if (it == 8 || (!act[0] && !act[1])) break;
-            for (int k = 0; k < 2; k++) {
-                if (!act[k]) continue;
-                const double dh = fabs(Sn[k]) > 1e-9 ? LA.h1 - LA.h2 * C[k] / Sn[k] : LA.h1;
-                C[k] = C[k] + r[k] / (LA.T + 2.0 * h[k] * dh);
-            }
-        }
-        for (int k = 0; k < 2; k++) TOL[k] = act[k] ? 0.0 : 1e-9;
-    }
-    for (int k = 0; k < 2; k++) {
-        const samp1 u = side1_add(d, &LA, &T, &off, 1, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
-        s0e += u.ue;
-        s0d += u.ud;
-        s0n += u.sw;
-        sce += u.ue * C[k];
-        scd += u.ud * C[k];
-        scw += u.wt * C[k];
-        if (k == 0) {
-            sse = u.ue * Sn[k];
-            ssd = u.ud * Sn[k];
-            ssw = u.wt * Sn[k];
-        } else {
-            sse += u.ue * Sn[k];
-            ssd += u.ud * Sn[k];
-            ssw += u.wt * Sn[k];
-        }
-        ax += u.wt * u.h;
-        if (off) stacked_rare(d, i, j, &G, 1, 0, p1a, p2a, C[k], Sn[k]);
-    }
-    sum1 Z;
-    {
-        const ij_vec3 RAe = v3_add(v3_scale(p1a, sce), v3_scale(p2a, sse));
-        const ij_vec3 RAd = v3_add(v3_scale(p1a, scd), v3_scale(p2a, ssd));
-        const ij_vec3 RAw = v3_add(v3_scale(p1a, scw), v3_scale(p2a, ssw));
-        Z.Fel = v3_add(v3_scale(nb, s0e), v3_scale(na, sB.ue));
-        Z.Fd = v3_add(v3_scale(nb, s0d), v3_scale(na, sB.ud));
-        Z.nw = v3_add(v3_scale(nb, s0n), v3_scale(na, sB.sw));
-        Z.Tel = v3_add(v3_cross(RAe, nb), v3_scale(xB, sB.ue));
-        Z.Td = v3_add(v3_cross(RAd, nb), v3_scale(xB, sB.ud));
-        const double axA = hds * s0n - 0.5 * ax;
-        Z.xw = v3_add(v3_add(RAw, v3_scale(nb, axA)), v3_add(v3_scale(rB, sB.wt), v3_scale(na, sB.wt * sB.ce)));
-    }
-    if (1.0 - cab * cab > 0.0025) {
-        tilt1_add(d, i, j, &G, &LA, &T, &Z, ssum, hds, kn, cn, 1, p1a, p2a, nb, dab);
-        const ij_vec3 p2b = v3_cross(nb, p1b), ga = v3_cross(na, om);
-        LB.h2 = v3_dot(p2b, na);
-        LB.k0 = v3_dot(v0, na) + v3_dot(dab, ga);
-        LB.g1 = v3_dot(p1b, ga);
-        LB.g2 = v3_dot(p2b, ga);
-        tilt1_add(d, i, j, &G, &LB, &T, &Z, ssum, hds, kn, cn, 0, p1b, p2b, na, dab);
-    }
-    if (G.n) { /* samples with general normals (rare): stacked_gen_sums */
-        dem_acc A;
-        acc_init(&A, d, gi->x, d->v[i], d->ww[i], gi->mass, gj->x, d->v[j], d->ww[j], gj->mass, 0);
-        for (int k = 0; k < G.n; k++) acc_add(&A, G.del[k], G.r[k], G.nrm[k]);
-        Z.Fel = v3_add(Z.Fel, A.fe);
-        Z.Fd = v3_add(Z.Fd, A.fd);
-        Z.nw = v3_add(Z.nw, A.nw);
-        Z.Tel = v3_add(Z.Tel, A.te);
-        Z.Td = v3_add(Z.Td, A.td);
-        Z.xw = v3_add(Z.xw, A.xw);
-        T.S += A.S;
-        T.e3 += A.e3;
-        T.N += A.N;
-        T.wtot += A.wtot;
-        if (A.dmax > T.dmax) T.dmax = A.dmax;
-    }
-    if (!(T.S > 0.0)) { /* apart */
-        dem_contact_apart(hist, o);
-        return 0;
-    }
-    /* the record (stacked_fast4's) */
-    const double iS = 1.0 / T.S;
-    o->f_el = v3_scale(Z.Fel, iS);
-    o->f_damp = v3_scale(Z.Fd, iS);
-    o->t_el = v3_scale(Z.Tel, iS);
-    o->t_damp = v3_scale(Z.Td, iS);
-    o->tb_el = v3_sub(v3_cross(dab, o->f_el), o->t_el);
-    o->tb_damp = v3_sub(v3_cross(dab, o->f_damp), o->t_damp);
-    const double nwm = sqrt(v3_dot(Z.nw, Z.nw));
-    const ij_vec3 n = nwm > 1e-300 ? v3_scale(Z.nw, 1.0 / nwm) : v3_scale(nb, hnb > 0.0 ? -1.0 : 1.0);
-    const ij_vec3 ra = v3_scale(Z.xw, 1.0 / T.wtot);
-    const ij_vec3 vrel = v3_add(v0, v3_cross(om, ra));
-    const double cap = d->P.mu_ice * T.N * iS, kt = law_kt(d, kn, T.dmax), ct = law_ct(d, cn, T.dmax);
-    const ij_vec3 Ft = dem_tangential(d, vrel, n, cap, kt, ct, hist, &o->e_t);
-    o->f_t = Ft;
-    o->t_t = v3_cross(ra, Ft);
-    o->tb_t = v3_sub(v3_cross(dab, Ft), o->t_t);
-    o->point = v3(0, 0, 0); /* (written as the lanes write it) */
-    o->e_el = law_efac(d) * T.e3 * iS;
-    o->overlap = T.dmax;
-    o->touching = 1;
-    return 1;
-}
-#endif /* __AVX__ */
 
 
 /* The closest pair of two disks rim against rim by Newton's method on the
@@ -1212,7 +849,7 @@ static int edge_newton(ij_vec3 ca, ij_vec3 na, double Ra, ij_vec3 cb, ij_vec3 nb
     const ij_vec3 va0 = v3_cross(na, ua0), vb0 = v3_cross(nb, ub0);
     /* the two rims side by side in two-lane vectors (lane 0 a's, lane 1
      * b's): frames U, V, radii, centres */
-    typedef double v2 __attribute__((vector_size(16)));
+    typedef dem_v2 v2;
     v2 Ux = {ua0.x, ub0.x}, Uy = {ua0.y, ub0.y}, Uz = {ua0.z, ub0.z};
     v2 Vx = {va0.x, vb0.x}, Vy = {va0.y, vb0.y}, Vz = {va0.z, vb0.z};
     const v2 Rv = {Ra, Rb}, sg = {1.0, -1.0};
@@ -1531,28 +1168,6 @@ static inline __attribute__((always_inline)) int edge_tail(const dem *d, int i, 
     return 1;
 }
 
-#ifndef __AVX__
-static __attribute__((noinline)) int pair_edge(const dem *d, int i, int j, const ij_vec3 *uAp, double um2,
-                                               ij_vec3 *hist, dem_contact_out *o)
-{
-    const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
-    const ij_vec3 ca = gi->x, cb = gj->x, na = gi->n, nb = gj->n, dab = v3_sub(cb, ca), uA = *uAp;
-    const double Ra = gi->r1, Rb = gj->r1;
-    const double um = sqrt(um2); /* >= Ra + Rb > 0 */
-    /* the round trip from the rim point towards b's centre; when it moved
-     * the point by 1 um or more, rim_newton's start and refine_pair (as
-     * the edge lanes, edge_refine4) */
-    const ij_vec3 pa0 = v3_axpy(ca, Ra / um, uA);
-    ij_vec3 pb = disk_closest(cb, nb, Rb, pa0), pa = disk_closest(ca, na, Ra, pb);
-    if (!(v3_norm2(v3_sub(pa, pa0)) < 1e-12)) {
-        pa = pa0;
-        rim_newton(ca, na, Ra, cb, nb, Rb, dab, v3_scale(uA, 1.0 / um), &pa);
-        pb = disk_closest(cb, nb, Rb, pa);
-        refine_pair(ca, na, Ra, cb, nb, Rb, DEM_PROJ_ITERS, &pa, &pb);
-    }
-    return edge_tail(d, i, j, pa, pb, hist, o);
-}
-#else
 /* disk_closest in the lanes (the same operations) */
 static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4 R, w3 p)
 {
@@ -1574,77 +1189,42 @@ static inline __attribute__((always_inline)) w3 disk_closest4(w3 c, w3 n, dem_v4
 static inline __attribute__((always_inline)) void edge_rows4(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
                                                              dem_v4 r2, dem_v4 r3)
 {
-    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
-    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r3), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r3);
-    _mm256_storeu_pd(o[0] + off, _mm256_permute2f128_pd(t0, t2, 0x20));
-    _mm256_storeu_pd(o[1] + off, _mm256_permute2f128_pd(t1, t3, 0x20));
-    _mm256_storeu_pd(o[2] + off, _mm256_permute2f128_pd(t0, t2, 0x31));
-    _mm256_storeu_pd(o[3] + off, _mm256_permute2f128_pd(t1, t3, 0x31));
+    double *const p[4] = {o[0] + off, o[1] + off, o[2] + off, o[3] + off};
+    v4_store_cols(p, r0, r1, r2, r3);
 }
 static inline __attribute__((always_inline)) void edge_rows3(double *const o[4], int off, dem_v4 r0, dem_v4 r1,
                                                              dem_v4 r2)
 {
-    const __m256i m = _mm256_setr_epi64x(-1, -1, -1, 0);
-    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
-    const __m256d t2 = _mm256_unpacklo_pd((__m256d)r2, (__m256d)r2), t3 = _mm256_unpackhi_pd((__m256d)r2, (__m256d)r2);
-    _mm256_maskstore_pd(o[0] + off, m, _mm256_permute2f128_pd(t0, t2, 0x20));
-    _mm256_maskstore_pd(o[1] + off, m, _mm256_permute2f128_pd(t1, t3, 0x20));
-    _mm256_maskstore_pd(o[2] + off, m, _mm256_permute2f128_pd(t0, t2, 0x31));
-    _mm256_maskstore_pd(o[3] + off, m, _mm256_permute2f128_pd(t1, t3, 0x31));
+    double *const p[4] = {o[0] + off, o[1] + off, o[2] + off, o[3] + off};
+    v4_store_cols3(p, r0, r1, r2);
 }
 static inline __attribute__((always_inline)) void edge_rows2(double *const o[4], int off, dem_v4 r0, dem_v4 r1)
 {
-    const __m256d t0 = _mm256_unpacklo_pd((__m256d)r0, (__m256d)r1), t1 = _mm256_unpackhi_pd((__m256d)r0, (__m256d)r1);
-    _mm_storeu_pd(o[0] + off, _mm256_castpd256_pd128(t0));
-    _mm_storeu_pd(o[1] + off, _mm256_castpd256_pd128(t1));
-    _mm_storeu_pd(o[2] + off, _mm256_extractf128_pd(t0, 1));
-    _mm_storeu_pd(o[3] + off, _mm256_extractf128_pd(t1, 1));
+    double *const p[4] = {o[0] + off, o[1] + off, o[2] + off, o[3] + off};
+    v4_store_cols2(p, r0, r1);
 }
 
-/* The floes of four queued pairs for the gathers of the edge lanes (with
- * AVX2 the offsets in doubles for vgatherdpd: one instruction a field for
- * the four lanes; else the records, loaded lane by lane: the same bits) */
+/* The floes of four queued pairs for the gathers of the edge lanes: the
+ * offsets in doubles of their dem_geo records and of their ij_vec3 (v, ww) */
 typedef struct {
-#ifdef __AVX2__
-    __m128i gai, gbi, vai, vbi; /* dem_geo offsets of a, b; ij_vec3 offsets of a, b */
-#else
-    const dem_geo *a[4], *b[4];
-    const ij_vec3 *va[4], *wa[4], *vb[4], *wb[4];
-#endif
+    dem_i4 gai, gbi, vai, vbi; /* dem_geo offsets of a, b; ij_vec3 offsets of a, b */
 } edge_idx;
 static inline __attribute__((always_inline)) edge_idx edge_idx_set(const dem *d, const dem_qpair *const q[4])
 {
+    (void)d;
     edge_idx X;
-#ifdef __AVX2__
-    const __m128i ia = _mm_setr_epi32(q[0]->i, q[1]->i, q[2]->i, q[3]->i);
-    const __m128i jb = _mm_setr_epi32(q[0]->j, q[1]->j, q[2]->j, q[3]->j);
-    const __m128i gs = _mm_set1_epi32(DEM_GEO_STRIDE), v3s = _mm_set1_epi32(3);
-    X.gai = _mm_mullo_epi32(ia, gs);
-    X.gbi = _mm_mullo_epi32(jb, gs);
-    X.vai = _mm_mullo_epi32(ia, v3s);
-    X.vbi = _mm_mullo_epi32(jb, v3s);
-#else
-    for (int l = 0; l < 4; l++) {
-        X.a[l] = &d->geo[q[l]->i], X.b[l] = &d->geo[q[l]->j];
-        X.va[l] = &d->v[q[l]->i], X.wa[l] = &d->ww[q[l]->i], X.vb[l] = &d->v[q[l]->j], X.wb[l] = &d->ww[q[l]->j];
-    }
-#endif
+    const dem_i4 ia = {q[0]->i, q[1]->i, q[2]->i, q[3]->i}, jb = {q[0]->j, q[1]->j, q[2]->j, q[3]->j};
+    X.gai = ia * DEM_GEO_STRIDE;
+    X.gbi = jb * DEM_GEO_STRIDE;
+    X.vai = ia * 3;
+    X.vbi = jb * 3;
     return X;
 }
 #define EG_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
-#ifdef __AVX2__
-#define EGA(X, f) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->geo + EG_OFF(f), (X).gai, 8))
-#define EGB(X, f) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->geo + EG_OFF(f), (X).gbi, 8))
-#define EGV(arr, ix, k) ((dem_v4)_mm256_i32gather_pd((const double *)(const void *)d->arr + (k), (ix), 8))
+#define EGA(X, f) v4_gather((const double *)(const void *)d->geo + EG_OFF(f), (X).gai)
+#define EGB(X, f) v4_gather((const double *)(const void *)d->geo + EG_OFF(f), (X).gbi)
+#define EGV(arr, ix, k) v4_gather((const double *)(const void *)d->arr + (k), (ix))
 #define EGV3(X, arr, ab) ((w3){EGV(arr, (X).v##ab##i, 0), EGV(arr, (X).v##ab##i, 1), EGV(arr, (X).v##ab##i, 2)})
-#else
-#define EGA(X, f) ((dem_v4){(X).a[0]->f, (X).a[1]->f, (X).a[2]->f, (X).a[3]->f})
-#define EGB(X, f) ((dem_v4){(X).b[0]->f, (X).b[1]->f, (X).b[2]->f, (X).b[3]->f})
-#define EGVL(X, p, f) ((dem_v4){(X).p[0]->f, (X).p[1]->f, (X).p[2]->f, (X).p[3]->f})
-#define EGV3(X, arr, ab) EGV3_##arr(X, ab)
-#define EGV3_v(X, ab) ((w3){EGVL(X, v##ab, x), EGVL(X, v##ab, y), EGVL(X, v##ab, z)})
-#define EGV3_ww(X, ab) ((w3){EGVL(X, w##ab, x), EGVL(X, w##ab, y), EGVL(X, w##ab, z)})
-#endif
 
 /* edge_tail in the lanes of the queued pairs q, in three parts (so that
  * pair_edgen can take the gaps of its blocks of four one after the other,
@@ -1722,8 +1302,7 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     /* the records (dem_pair_rec: [tb | f | e_el e_t overlap | t | spare]):
      * each group of doubles transposed and stored as soon as it is made
      * (the normal parts before dem_tangential, so that they do not wait in
-     * spill slots: the empty asm keeps the compiler from sinking the stores
-     * past it; double 9 (f_el.x)
+     * spill slots; double 9 (f_el.x)
      * stored twice, the same value; spare double 30 gets t_t.z); lanes that
      * do not touch (and the lanes not used) write into a scratch record
      * instead (no branch per lane) */
@@ -1745,7 +1324,6 @@ static inline __attribute__((always_inline)) void edge_tail4(const dem *d, const
     edge_rows4(o, 0, Bel.x, Bel.y, Bel.z, Bd.x);
     edge_rows2(o, 4, Bd.y, Bd.z);
     const dem_v4 fel_x = Fel.x;
-    __asm__("" ::: "memory");
     const dem_v4 e_el = DEM_B4(law_efac(d)) * fe * del;
     const dem_v4 kt = law_kt4(d, S->kn, del), ct = law_ct4(d, cn, del), cap = DEM_B4(d->P.mu_ice) * (fe + fd);
     /* dem_tangential */
@@ -2000,13 +1578,10 @@ static __attribute__((noinline)) void pair_tilt4(const dem *d, const dem_qpair *
     for (int l = 0; l < nl; l++)
         if (!(conv >> l & 1)) res[l] = pair_general_rec(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
 }
-#endif
 
-#ifdef __AVX__
 /* nq (1-4) queued pairs in the lanes of eval (stacked_fast4 or pair_edge4;
  * a partial block padded with repeats of its first pair, whose results are
- * discarded). Without AVX (the baseline build) the entry calls the scalar
- * stacked_fast or pair_edge at once instead (the same operations per pair). */
+ * discarded). */
 typedef void lane_eval(const dem *d, const dem_qpair *const q[4], int nl, int res[4]);
 static inline __attribute__((always_inline)) void lane_block(const dem *d, const dem_qpair *qb, int nq,
                                                              unsigned char *touch, lane_eval *eval)
@@ -2017,9 +1592,7 @@ static inline __attribute__((always_inline)) void lane_block(const dem *d, const
     for (int l = 0; l < nq; l++)
         if (res[l]) touch[qb[l].p] |= DEM_PAIR_TOUCH;
 }
-#endif
 
-#ifdef __AVX__
 /* a queued pair of the batch (the fields both lane paths read) */
 static inline dem_qpair *qpair_set(dem_qpair *e, int i, int j, int p, ij_vec3 *ph, dem_pair_rec *pout, ij_vec3 dab,
                                    double hn)
@@ -2035,7 +1608,6 @@ static inline dem_qpair *qpair_set(dem_qpair *e, int i, int j, int p, ij_vec3 *p
     e->hn = hn;
     return e;
 }
-#endif
 
 /* Floe-floe pairs, n at a time (see the top and dem_internal.h): pair k is
  * p = pidx[k] (k itself when pidx is NULL), floes pi[p], pj[p], records
@@ -2052,10 +1624,8 @@ static inline dem_qpair *qpair_set(dem_qpair *e, int i, int j, int p, ij_vec3 *p
 void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, const int *pidx, ij_vec3 *ph,
                             dem_pair_rec *pout, unsigned char *touch)
 {
-#ifdef __AVX__
     dem_qpair qb[4], eb[4], tb[4];
     int nq = 0, ne = 0, nt = 0;
-#endif
     for (int k = 0; k < n; k++) {
         const int p = pidx ? pidx[k] : k, i = pi[p], j = pj[p];
         const dem_geo *gi = &d->geo[i], *gj = &d->geo[j];
@@ -2082,23 +1652,14 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
         /* near-coplanar, the projections apart (in-layer neighbours edge to
          * edge; most touching pairs of the dense jam): pair_edge */
         if (fabs(cab) >= 0.999 && um2 >= Rs * Rs) {
-#ifdef __AVX__
             /* queued, four at a time in the lanes of pair_edge4 */
             qpair_set(&eb[ne++], i, j, p, ph, pout, dab, hn);
             if (ne == 4) {
                 lane_block(d, eb, 4, touch, pair_edge4);
                 ne = 0;
             }
-#else
-            dem_contact_out o;
-            if (pair_edge(d, i, j, &uA, um2, &ph[p], &o)) {
-                dem_pair_rec_put(&pout[p], &o);
-                touch[p] |= DEM_PAIR_TOUCH;
-            }
-#endif
             continue;
         }
-#ifdef __AVX__
         /* tilted (0.9 < |cab| < 0.999), the projections apart (in-layer
          * neighbours edge to edge): queued for the lanes of pair_tilt4
          * (pair_general's edge_newton path; the others to pair_general) */
@@ -2115,19 +1676,6 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
             if (pair_general_rec(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
             continue;
         }
-#else
-        if (!(fabs(cab) > 0.9)) {
-            if (pair_general_rec(d, i, j, &ph[p], &pout[p])) touch[p] |= DEM_PAIR_TOUCH;
-            continue;
-        }
-        /* (the scalar fast path makes the projection test itself) */
-        dem_contact_out o;
-        if (stacked_fast(d, i, j, dab.x, dab.y, dab.z, D2, hn, cab, &ph[p], &o)) {
-            dem_pair_rec_put(&pout[p], &o);
-            touch[p] |= DEM_PAIR_TOUCH;
-        }
-#endif
-#ifdef __AVX__
         dem_qpair *e = qpair_set(&qb[nq++], i, j, p, ph, pout, dab, hn);
         e->D2 = D2;
         e->cab = cab;
@@ -2135,16 +1683,12 @@ void dem_pair_contact_batch(const dem *d, int n, const int *pi, const int *pj, c
             lane_block(d, qb, 4, touch, stacked_fast4);
             nq = 0;
         }
-#endif
     }
-#ifdef __AVX__
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
     if (ne) lane_block(d, eb, ne, touch, pair_edge4);
     if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
-#endif
 }
 
-#ifdef __AVX__
 /* byte l of dem_lane_bytes[m] is 0xff when bit l of m is set */
 static const uint32_t dem_lane_bytes[16] = {
     0x00000000u, 0x000000ffu, 0x0000ff00u, 0x0000ffffu, 0x00ff0000u, 0x00ff00ffu, 0x00ffff00u, 0x00ffffffu,
@@ -2152,15 +1696,7 @@ static const uint32_t dem_lane_bytes[16] = {
 
 /* field f (an offset in doubles) of the four dem_geo records at the offsets
  * (in doubles) of the lanes of idx */
-#ifdef __AVX2__
-typedef __m128i geo_idx;
-#define GEO_IDX(p) _mm_loadu_si128((const __m128i *)(p))
-#define GEO4(G, f, idx) ((dem_v4)_mm256_i32gather_pd((G) + (f), (idx), 8))
-#else
-typedef const int *geo_idx;
-#define GEO_IDX(p) (p)
-#define GEO4(G, f, idx) ((dem_v4){(G)[(idx)[0] + (f)], (G)[(idx)[1] + (f)], (G)[(idx)[2] + (f)], (G)[(idx)[3] + (f)]})
-#endif
+#define GEO4(G, f, idx) v4_gather((G) + (f), (idx))
 #define GEO_OFF(f) ((int)(offsetof(dem_geo, f) / sizeof(double)))
 
 /* What the entry computed for four list pairs, by lane: lane l's fields
@@ -2176,28 +1712,11 @@ typedef struct {
 /* The index vector of four list pairs (p[0 .. 3]) with the lanes outside the
  * mask lm set to the first lane of lm (a block at a bound of a range of
  * dem_pair_ranges: the floes of the lanes outside are not read, they may be
- * another thread's); s: scratch for the form without AVX2 */
-#ifdef __AVX2__
-static const int idx_fill_ctl[16][4] __attribute__((aligned(16))) = {
-    {0, 1, 2, 3}, {0, 0, 0, 0}, {1, 1, 1, 1}, {0, 1, 0, 0}, {2, 2, 2, 2}, {0, 0, 2, 0}, {1, 1, 2, 1}, {0, 1, 2, 0},
-    {3, 3, 3, 3}, {0, 0, 0, 3}, {1, 1, 1, 3}, {0, 1, 0, 3}, {2, 2, 2, 3}, {0, 0, 2, 3}, {1, 1, 2, 3}, {0, 1, 2, 3}};
-static inline __attribute__((always_inline)) geo_idx idx_fill(const int *p, unsigned lm, int *s)
+ * another thread's) */
+static inline __attribute__((always_inline)) dem_i4 idx_fill(const int *p, unsigned lm)
 {
-    (void)s;
-    const __m128i v = _mm_loadu_si128((const __m128i *)(const void *)p);
-    if (__builtin_expect(lm == 15u, 1)) return v;
-    return _mm_castps_si128(
-        _mm_permutevar_ps(_mm_castsi128_ps(v), _mm_load_si128((const __m128i *)(const void *)idx_fill_ctl[lm])));
+    return i4_fill(i4_load(p), lm);
 }
-#else
-static inline __attribute__((always_inline)) geo_idx idx_fill(const int *p, unsigned lm, int *s)
-{
-    if (__builtin_expect(lm == 15u, 1)) return p;
-    const int l0 = __builtin_ctz(lm);
-    for (int l = 0; l < 4; l++) s[l] = p[lm >> l & 1u ? l : l0];
-    return s;
-}
-#endif
 
 /* four queued pairs q[0 .. 3] in the lanes of eval */
 static inline __attribute__((always_inline)) void lane_group(const dem *d, const dem_qpair *const *q,
@@ -2245,18 +1764,17 @@ _Static_assert(offsetof(dem_qpair, i) == offsetof(dem_qhead, i) && offsetof(dem_
  * that pair_edge4 reads of it (it gathers the geometry itself) */
 static inline __attribute__((always_inline)) void qpair_head(const dem_qhead *qh, dem_qpair *e, int p)
 {
-    _mm256_storeu_si256((__m256i *)(void *)e, _mm256_loadu_si256((const __m256i *)(const void *)&qh[p]));
+    dem_copy32(e, &qh[p]);
 }
 /* lane l of g into the queue entry e of list pair p (its head from the build) */
 static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh, dem_qpair *e, int p,
                                                              const lane_geo *g, int l)
 {
     /* (explicit 32- and 16-byte moves: gcc copies with 16-byte ones) */
-    _mm256_storeu_si256((__m256i *)(void *)e, _mm256_loadu_si256((const __m256i *)(const void *)&qh[p]));
-    _mm256_storeu_pd(&e->dx, _mm256_load_pd(g->w[l]));
-    _mm_storeu_pd(&e->hn, _mm_load_pd(g->w[l] + 4));
+    dem_copy32(e, &qh[p]);
+    dem_copy32(&e->dx, g->w[l]);
+    dem_copy16(&e->hn, g->w[l] + 4);
 }
-#endif
 
 /* The pairs lo0 .. hi0-1 of the list, then lo1 .. hi1-1, each with the same
  * result as dem_pair_contact: ph, pout and ptouch of d written for those
@@ -2279,7 +1797,6 @@ static inline __attribute__((always_inline)) void qpair_lane(const dem_qhead *qh
 void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
 {
     unsigned char *touch = d->ptouch;
-#ifdef __AVX__
     const double *G = (const double *)d->geo;
     const list_ptrs L = {d->pi, d->pj, d->ph, d->pout};
     const int *const pgi = d->pgi, *const pgj = d->pgj;
@@ -2296,8 +1813,6 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
     const dem_qpair *ep[4 * DEM_LIST_SUB + 4 * EDGE_NB], *qp[4 * DEM_LIST_SUB + 4]; /* &eb[k], &qb[k] */
     for (int k = 0; k < 4 * DEM_LIST_SUB + 4 * EDGE_NB; k++) ep[k] = &eb[k];
     for (int k = 0; k < 4 * DEM_LIST_SUB + 4; k++) qp[k] = &qb[k];
-    int sc[4][4]; /* (idx_fill's scratch without AVX2) */
-    (void)sc;
     for (int seg = 0; seg < 2; seg++) {
         const int s0 = seg ? lo1 : lo0, s1 = seg ? hi1 : hi0;
         if (s0 >= s1) continue;
@@ -2322,16 +1837,16 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
                     /* four far pairs, none touching at its last evaluation: still
                      * apart if their floes' core disks have not moved since the
                      * build by as much as the gap there, hmove_i + hmove_j < gap */
-                    const geo_idx fi = idx_fill(&L.pi[p0], lm, sc[0]), fj = idx_fill(&L.pj[p0], lm, sc[1]);
+                    const dem_i4 fi = idx_fill(&L.pi[p0], lm), fj = idx_fill(&L.pj[p0], lm);
                     const dem_v4 hm = GEO4(hmv, 0, fi) + GEO4(hmv, 0, fj);
-                    const __m256d below = _mm256_cmp_pd((__m256d)hm, _mm256_loadu_pd(&pc[4 * DEM_PC_GAP]), _CMP_LT_OQ);
-                    if (((unsigned)_mm256_movemask_pd(below) | (~lm & 15u)) == 15u) continue;
+                    const dem_m4 below = hm < v4_load(&pc[4 * DEM_PC_GAP]);
+                    if (((unsigned)m4_bits(below) | (~lm & 15u)) == 15u) continue;
                 }
-                const geo_idx vi = idx_fill(&pgi[p0], lm, sc[2]), vj = idx_fill(&pgj[p0], lm, sc[3]);
+                const dem_i4 vi = idx_fill(&pgi[p0], lm), vj = idx_fill(&pgj[p0], lm);
                 const w3 dab = {GEO4(G, GEO_OFF(x.x), vj) - GEO4(G, GEO_OFF(x.x), vi),
                                 GEO4(G, GEO_OFF(x.y), vj) - GEO4(G, GEO_OFF(x.y), vi),
                                 GEO4(G, GEO_OFF(x.z), vj) - GEO4(G, GEO_OFF(x.z), vi)};
-                const dem_v4 Rs = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RS]), Rb = (dem_v4)_mm256_loadu_pd(&pc[4 * DEM_PC_RB]);
+                const dem_v4 Rs = v4_load(&pc[4 * DEM_PC_RS]), Rb = v4_load(&pc[4 * DEM_PC_RB]);
                 /* dem_disk_dist2_lower, lane-wise (the same operations); no
                  * bounding-sphere test first (pairs apart by the spheres are
                  * apart by the bound too, or else by the evaluation) */
@@ -2346,8 +1861,7 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
                 const dem_v4 lb = v4_sel(lv > zero, lv * lv, zero) + v4_sel(lh > zero, lh * lh, zero);
                 /* not (lb > ssum^2 (1 + 1e-9)): on to the evaluation */
                 /* (lanes past np: floe 0 with itself, lb = 0, threshold -INFINITY) */
-                const unsigned near = lm & (unsigned)_mm256_movemask_pd(
-                    _mm256_cmp_pd((__m256d)lb, _mm256_loadu_pd(&pc[4 * DEM_PC_THR]), _CMP_NGT_UQ));
+                const unsigned near = lm & (unsigned)m4_bits(v4_ngt(lb, v4_load(&pc[4 * DEM_PC_THR])));
                 unsigned edge = 0, stk = 0;
                 if (near) {
                     /* the classes of dem_pair_contact_batch (the same tests) */
@@ -2359,20 +1873,10 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
                         /* (the stacked entries' fields; the edge entries take
                          * their heads only) (dx, dy, dz, D2) of each lane: a 4 x 4 transpose;
                          * (hn, cab): unpacked in pairs */
-                        const __m256d t0 = _mm256_unpacklo_pd((__m256d)dab.x, (__m256d)dab.y);
-                        const __m256d t1 = _mm256_unpackhi_pd((__m256d)dab.x, (__m256d)dab.y);
-                        const __m256d t2 = _mm256_unpacklo_pd((__m256d)dab.z, (__m256d)D2);
-                        const __m256d t3 = _mm256_unpackhi_pd((__m256d)dab.z, (__m256d)D2);
-                        _mm256_storeu_pd(g.w[0], _mm256_permute2f128_pd(t0, t2, 0x20));
-                        _mm256_storeu_pd(g.w[1], _mm256_permute2f128_pd(t1, t3, 0x20));
-                        _mm256_storeu_pd(g.w[2], _mm256_permute2f128_pd(t0, t2, 0x31));
-                        _mm256_storeu_pd(g.w[3], _mm256_permute2f128_pd(t1, t3, 0x31));
-                        const __m256d u0 = _mm256_unpacklo_pd((__m256d)hn, (__m256d)cab);
-                        const __m256d u1 = _mm256_unpackhi_pd((__m256d)hn, (__m256d)cab);
-                        _mm_storeu_pd(g.w[0] + 4, _mm256_castpd256_pd128(u0));
-                        _mm_storeu_pd(g.w[1] + 4, _mm256_castpd256_pd128(u1));
-                        _mm_storeu_pd(g.w[2] + 4, _mm256_extractf128_pd(u0, 1));
-                        _mm_storeu_pd(g.w[3] + 4, _mm256_extractf128_pd(u1, 1));
+                        double *const w0[4] = {g.w[0], g.w[1], g.w[2], g.w[3]};
+                        double *const w4[4] = {g.w[0] + 4, g.w[1] + 4, g.w[2] + 4, g.w[3] + 4};
+                        v4_store_cols(w0, dab.x, dab.y, dab.z, D2);
+                        v4_store_cols2(w4, hn, cab);
                     }
                 }
                 if (t4) { /* (the flags past np and outside the range are zero) */
@@ -2428,26 +1932,6 @@ void dem_pair_ranges(const dem *d, int lo0, int hi0, int lo1, int hi1)
     if (nq) lane_block(d, qb, nq, touch, stacked_fast4);
     if (ne) lane_restn(d, eb, ne, touch);
     if (nt) lane_block(d, tb, nt, touch, pair_tilt4);
-#else
-    /* the bounding spheres, then the batch entry, up to 512 pairs a call */
-    int cand[512], nc = 0;
-    for (int seg = 0; seg < 2; seg++)
-        for (int p = seg ? lo1 : lo0, pe = seg ? hi1 : hi0; p < pe; p++) {
-            const dem_geo *gi = &d->geo[d->pi[p]], *gj = &d->geo[d->pj[p]];
-            const double reach = gi->rout + gj->rout;
-            if (v3_norm2(v3_sub(gj->x, gi->x)) >= reach * reach) { /* apart: reset if it touched */
-                if (touch[p]) d->ph[p] = v3(0, 0, 0), touch[p] = 0;
-                continue;
-            }
-            touch[p] = 0; /* the batch sets the flag again */
-            cand[nc++] = p;
-            if (nc == 512) {
-                dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
-                nc = 0;
-            }
-        }
-    if (nc) dem_pair_contact_batch(d, nc, d->pi, d->pj, cand, d->ph, d->pout, touch);
-#endif
 }
 
 /* The list's pairs in its blocks of four c0 .. c1-1 (pairs 4 c0 ..

@@ -17,15 +17,10 @@
 #include "dem_fluid.h"
 #include "ij_seepage.h"
 
+#include "dem_v4.h"
+
 #include <math.h>
 #include <stdlib.h>
-#ifdef __AVX__
-#include <immintrin.h>
-#endif
-
-/* 4-lane vectors (rim_ray4, water_drag) */
-typedef double fl_v4 __attribute__((vector_size(32)));
-typedef long long fl_m4 __attribute__((vector_size(32)));
 
 /* The section interval [sx[k], sx[k+1]) holding x (sx[0] < x < sx[n-1]),
  * from the guess k (out of line: the guess is right but for uneven
@@ -336,53 +331,35 @@ static inline void rim_consts_set(rim_consts *rc, double R1, double R2)
  * th = 1, 0, pi/2, Q = qv1, qm1), so every ray has three pieces, the
  * missing ones of zero length (their regime is full or dry and they add
  * exact zeros). */
-#define FL_B4(x) ((fl_v4){(x), (x), (x), (x)})
-/* a vec3 (an lvalue) as a 4-lane vector, lane 3 not read back (0 with AVX:
- * one masked load) */
-#ifdef __AVX__
-#define FL_LD3(p) ((fl_v4)_mm256_maskload_pd(&(p).x, (__m256i)(fl_m4){-1, -1, -1, 0}))
-#else
-#define FL_LD3(p) ((fl_v4){(p).x, (p).y, (p).z, (p).z})
-#endif
-#define FL_SEL(m, a, b) ((fl_v4)(((fl_m4)(a) & (m)) | ((fl_m4)(b) & ~(m))))
-#define FL_ABS(x) ((fl_v4)((fl_m4)(x) & (fl_m4){0x7fffffffffffffffLL, 0x7fffffffffffffffLL, \
-                                               0x7fffffffffffffffLL, 0x7fffffffffffffffLL}))
-#ifdef __AVX__
-#define FL_SQRT(x) ((fl_v4)_mm256_sqrt_pd((__m256d)(x)))
-#else
-#define FL_SQRT(x)                                                                                        \
-    __extension__({                                                                                       \
-        const fl_v4 t_ = (x);                                                                             \
-        (fl_v4){sqrt(t_[0]), sqrt(t_[1]), sqrt(t_[2]), sqrt(t_[3])};                                      \
-    })
-#endif
+/* a vec3 (an lvalue) as a 4-lane vector, lane 3 zero (not read back) */
+#define FL_LD3(p) v4_load3(&(p).x)
 /* dem_atan2_pos lane-wise (y, x >= 0) */
 #define FL_ATAN2(y, x)                                                                                    \
     __extension__({                                                                                       \
-        const fl_v4 y_ = (y), x_ = (x);                                                                   \
-        const fl_m4 sw_ = y_ > x_;                                                                        \
-        const fl_v4 lo_ = FL_SEL(sw_, x_, y_), hi_ = FL_SEL(sw_, y_, x_);                                 \
-        const fl_m4 big_ = lo_ > FL_B4(0.66) * hi_;                                                       \
-        const fl_v4 r_ = FL_SEL(big_, lo_ - hi_, lo_) / FL_SEL(big_, lo_ + hi_, hi_);                     \
-        const fl_v4 z_ = r_ * r_;                                                                         \
-        const fl_v4 p_ = (((FL_B4(-8.750608600031904122785E-1) * z_ - FL_B4(1.615753718733365076637E1)) * \
+        const dem_v4 y_ = (y), x_ = (x);                                                                   \
+        const dem_m4 sw_ = y_ > x_;                                                                        \
+        const dem_v4 lo_ = v4_sel(sw_, x_, y_), hi_ = v4_sel(sw_, y_, x_);                                 \
+        const dem_m4 big_ = lo_ > DEM_B4(0.66) * hi_;                                                       \
+        const dem_v4 r_ = v4_sel(big_, lo_ - hi_, lo_) / v4_sel(big_, lo_ + hi_, hi_);                     \
+        const dem_v4 z_ = r_ * r_;                                                                         \
+        const dem_v4 p_ = (((DEM_B4(-8.750608600031904122785E-1) * z_ - DEM_B4(1.615753718733365076637E1)) * \
                                z_ -                                                                       \
-                           FL_B4(7.500855792314704667340E1)) *                                            \
+                           DEM_B4(7.500855792314704667340E1)) *                                            \
                               z_ -                                                                        \
-                          FL_B4(1.228866684490136173410E2)) *                                             \
+                          DEM_B4(1.228866684490136173410E2)) *                                             \
                              z_ -                                                                         \
-                         FL_B4(6.485021904942025371773E1);                                                \
-        const fl_v4 q_ = ((((z_ + FL_B4(2.485846490142306297962E1)) * z_ +                                \
-                            FL_B4(1.650270098316988542046E2)) *                                           \
+                         DEM_B4(6.485021904942025371773E1);                                                \
+        const dem_v4 q_ = ((((z_ + DEM_B4(2.485846490142306297962E1)) * z_ +                                \
+                            DEM_B4(1.650270098316988542046E2)) *                                           \
                                z_ +                                                                       \
-                           FL_B4(4.328810604912902668951E2)) *                                            \
+                           DEM_B4(4.328810604912902668951E2)) *                                            \
                               z_ +                                                                        \
-                          FL_B4(4.853903996359136964868E2)) *                                             \
+                          DEM_B4(4.853903996359136964868E2)) *                                             \
                              z_ +                                                                         \
-                         FL_B4(1.945506571482613964425E2);                                                \
-        fl_v4 a_ = r_ + r_ * (z_ * p_ / q_);                                                              \
-        a_ = FL_SEL(big_, FL_B4(M_PI_4) + (a_ + FL_B4(3.061616997868383e-17)), a_);                       \
-        FL_SEL(sw_, FL_B4(M_PI_2) - (a_ - FL_B4(6.123233995736766e-17)), a_);                             \
+                         DEM_B4(1.945506571482613964425E2);                                                \
+        dem_v4 a_ = r_ + r_ * (z_ * p_ / q_);                                                              \
+        a_ = v4_sel(big_, DEM_B4(M_PI_4) + (a_ + DEM_B4(3.061616997868383e-17)), a_);                       \
+        v4_sel(sw_, DEM_B4(M_PI_2) - (a_ - DEM_B4(6.123233995736766e-17)), a_);                             \
     })
 
 static inline __attribute__((always_inline)) void rim_ray4(const double *pa4, const double *pb4,
@@ -390,72 +367,72 @@ static inline __attribute__((always_inline)) void rim_ray4(const double *pa4, co
                                                            double *mno)
 {
     const double R1 = rc->R1, R2 = rc->R2, R11 = rc->R11, R22 = rc->R22, third = 1.0 / 3.0;
-    const fl_v4 pa = {pa4[0], pa4[1], pa4[2], pa4[3]}, pb = {pb4[0], pb4[1], pb4[2], pb4[3]};
-    const fl_v4 vR2 = FL_B4(R2), one = FL_B4(1.0), zero = FL_B4(0.0);
+    const dem_v4 pa = {pa4[0], pa4[1], pa4[2], pa4[3]}, pb = {pb4[0], pb4[1], pb4[2], pb4[3]};
+    const dem_v4 vR2 = DEM_B4(R2), one = DEM_B4(1.0), zero = DEM_B4(0.0);
     /* the kinks, pa + pb u = +-R2 v on the circle u^2 + v^2 = 1:
      * (R2^2 + pb^2) u^2 + 2 pa pb u + pa^2 - R2^2 = 0, discriminant / 4 =
      * R2^2 (R2^2 + pb^2 - pa^2), roots in the cancellation-free form
      * (|qq| >= sq > 0) */
-    const fl_v4 w = (vR2 - pa) * (vR2 + pa) + pb * pb;
-    const fl_v4 qa = FL_B4(R22) + pb * pb, qb = pa * pb, sq = vR2 * FL_SQRT(FL_SEL(w > zero, w, zero));
-    const fl_v4 qq = -(qb + FL_SEL(qb >= zero, sq, -sq));
-    const fl_v4 ur[2] = {qq / qa, (pa - vR2) * (pa + vR2) / qq};
-    fl_v4 ku[2], kv[2], kt[2];
-    fl_m4 ok[2];
+    const dem_v4 w = (vR2 - pa) * (vR2 + pa) + pb * pb;
+    const dem_v4 qa = DEM_B4(R22) + pb * pb, qb = pa * pb, sq = vR2 * v4_sqrt(v4_sel(w > zero, w, zero));
+    const dem_v4 qq = -(qb + v4_sel(qb >= zero, sq, -sq));
+    const dem_v4 ur[2] = {qq / qa, (pa - vR2) * (pa + vR2) / qq};
+    dem_v4 ku[2], kv[2], kt[2];
+    dem_m4 ok[2];
     for (int m = 0; m < 2; m++) {
-        const fl_v4 u = ur[m];
+        const dem_v4 u = ur[m];
         ok[m] = (w > zero) & (u > zero) & (u < one);
         /* v from the line (accurate near the rim's equator, where
          * sqrt(1 - u^2) is not), then back onto the circle so that u, v
          * and th agree */
-        const fl_v4 v = FL_ABS(pa + pb * u) / vR2, sn = one / FL_SQRT(u * u + v * v);
-        const fl_v4 un = u * sn, vn = v * sn;
+        const dem_v4 v = DEM_ABS4(pa + pb * u) / vR2, sn = one / v4_sqrt(u * u + v * v);
+        const dem_v4 un = u * sn, vn = v * sn;
         /* a missing kink: the rim's end */
-        ku[m] = FL_SEL(ok[m], un, one);
-        kv[m] = FL_SEL(ok[m], vn, zero);
-        kt[m] = FL_SEL(ok[m], FL_ATAN2(un, vn), FL_B4(M_PI_2));
+        ku[m] = v4_sel(ok[m], un, one);
+        kv[m] = v4_sel(ok[m], vn, zero);
+        kt[m] = v4_sel(ok[m], FL_ATAN2(un, vn), DEM_B4(M_PI_2));
     }
     /* the kinks in order of th: the second root first when it is the only
      * one or its th is smaller (a missing kink is the end, at pi/2) */
-    const fl_m4 swp = ok[1] & (~ok[0] | (kt[1] < kt[0]));
-    const fl_v4 pu[3] = {FL_SEL(swp, ku[1], ku[0]), FL_SEL(swp, ku[0], ku[1]), one};
-    const fl_v4 pv[3] = {FL_SEL(swp, kv[1], kv[0]), FL_SEL(swp, kv[0], kv[1]), zero};
-    const fl_v4 pt[3] = {FL_SEL(swp, kt[1], kt[0]), FL_SEL(swp, kt[0], kt[1]), FL_B4(M_PI_2)};
-    const fl_m4 pk[3] = {(swp & ok[1]) | (~swp & ok[0]), (swp & ok[0]) | (~swp & ok[1]), (fl_m4){0, 0, 0, 0}};
+    const dem_m4 swp = ok[1] & (~ok[0] | (kt[1] < kt[0]));
+    const dem_v4 pu[3] = {v4_sel(swp, ku[1], ku[0]), v4_sel(swp, ku[0], ku[1]), one};
+    const dem_v4 pv[3] = {v4_sel(swp, kv[1], kv[0]), v4_sel(swp, kv[0], kv[1]), zero};
+    const dem_v4 pt[3] = {v4_sel(swp, kt[1], kt[0]), v4_sel(swp, kt[0], kt[1]), DEM_B4(M_PI_2)};
+    const dem_m4 pk[3] = {(swp & ok[1]) | (~swp & ok[0]), (swp & ok[0]) | (~swp & ok[1]), (dem_m4){0, 0, 0, 0}};
     /* P_V = R2 (pa + pb u)(R1 + R2 u) du, P_M = R2 (pa + pb u)(R1 + R2 u)^2 du,
      * P_N = R2/2 ((pa + pb u)^2 - R2^2 v^2)(R1 + R2 u) du, integrated: Horner
      * coefficients of u^1 .. u^4 */
-    const fl_v4 v1c = pa * FL_B4(R1), v2c = FL_B4(0.5) * (pa * vR2 + pb * FL_B4(R1)), v3c = FL_B4(third) * pb * vR2;
-    const fl_v4 m1c = pa * FL_B4(R11), m2c = FL_B4(0.5) * (FL_B4(2) * pa * FL_B4(R1) * vR2 + pb * FL_B4(R11)),
-                m3c = FL_B4(third) * (pa * FL_B4(R22) + FL_B4(2) * pb * FL_B4(R1) * vR2),
-                m4c = FL_B4(0.25) * pb * FL_B4(R22);
+    const dem_v4 v1c = pa * DEM_B4(R1), v2c = DEM_B4(0.5) * (pa * vR2 + pb * DEM_B4(R1)), v3c = DEM_B4(third) * pb * vR2;
+    const dem_v4 m1c = pa * DEM_B4(R11), m2c = DEM_B4(0.5) * (DEM_B4(2) * pa * DEM_B4(R1) * vR2 + pb * DEM_B4(R11)),
+                m3c = DEM_B4(third) * (pa * DEM_B4(R22) + DEM_B4(2) * pb * DEM_B4(R1) * vR2),
+                m4c = DEM_B4(0.25) * pb * DEM_B4(R22);
     /* (pa + pb u)^2 - R2^2 (1 - u^2) */
-    const fl_v4 aa = pa * pa - FL_B4(R22), bb = FL_B4(2) * pa * pb, cc = pb * pb + FL_B4(R22);
-    const fl_v4 n1c = FL_B4(0.5) * aa * FL_B4(R1), n2c = FL_B4(0.25) * (aa * vR2 + bb * FL_B4(R1)),
-                n3c = FL_B4(0.5 * third) * (bb * vR2 + cc * FL_B4(R1)), n4c = FL_B4(0.125) * cc * vR2;
+    const dem_v4 aa = pa * pa - DEM_B4(R22), bb = DEM_B4(2) * pa * pb, cc = pb * pb + DEM_B4(R22);
+    const dem_v4 n1c = DEM_B4(0.5) * aa * DEM_B4(R1), n2c = DEM_B4(0.25) * (aa * vR2 + bb * DEM_B4(R1)),
+                n3c = DEM_B4(0.5 * third) * (bb * vR2 + cc * DEM_B4(R1)), n4c = DEM_B4(0.125) * cc * vR2;
     /* primitives at the piece start */
-    fl_v4 sqv = FL_B4(rc->qv0), sqm = FL_B4(rc->qm0), spv = zero, spm = zero, spn = zero;
-    fl_v4 u0 = zero, v0 = one, v = zero, mr = zero, mn = zero;
+    dem_v4 sqv = DEM_B4(rc->qv0), sqm = DEM_B4(rc->qm0), spv = zero, spm = zero, spn = zero;
+    dem_v4 u0 = zero, v0 = one, v = zero, mr = zero, mn = zero;
     for (int b = 0; b < 3; b++) {
         /* Q at the piece's end (th, u, v) */
-        const fl_v4 u1 = pu[b], v1 = pv[b], th = pt[b], u2 = u1 * u1, uv = u1 * v1;
-        const fl_v4 Q0 = FL_B4(0.5) * (th + uv), Q1 = -(v1 * v1 * v1) * FL_B4(third),
-                    Q2 = FL_B4(0.125) * (th - uv * (one - FL_B4(2) * u2));
-        const fl_v4 eqv = FL_SEL(pk[b], FL_B4(R22) * (FL_B4(R1) * Q0 + vR2 * Q1), FL_B4(rc->qv1));
-        const fl_v4 eqm = FL_SEL(pk[b], FL_B4(R22) * (FL_B4(R11) * Q0 + FL_B4(2 * R1 * R2) * Q1 + FL_B4(R22) * Q2),
-                                 FL_B4(rc->qm1));
+        const dem_v4 u1 = pu[b], v1 = pv[b], th = pt[b], u2 = u1 * u1, uv = u1 * v1;
+        const dem_v4 Q0 = DEM_B4(0.5) * (th + uv), Q1 = -(v1 * v1 * v1) * DEM_B4(third),
+                    Q2 = DEM_B4(0.125) * (th - uv * (one - DEM_B4(2) * u2));
+        const dem_v4 eqv = v4_sel(pk[b], DEM_B4(R22) * (DEM_B4(R1) * Q0 + vR2 * Q1), DEM_B4(rc->qv1));
+        const dem_v4 eqm = v4_sel(pk[b], DEM_B4(R22) * (DEM_B4(R11) * Q0 + DEM_B4(2 * R1 * R2) * Q1 + DEM_B4(R22) * Q2),
+                                 DEM_B4(rc->qm1));
         /* regime at the mid-point of the arc: the chord's mid-point
          * direction (su, sv), scaled by its length nn (no division) */
-        const fl_v4 su = u0 + u1, sv = v0 + v1, nn = FL_SQRT(su * su + sv * sv);
-        const fl_v4 Lm = pa * nn + pb * su, tm = vR2 * sv;
-        const fl_m4 cut = (Lm > -tm) & (Lm < tm), full = ~cut & (Lm >= tm);
-        const fl_v4 epv = vR2 * u1 * (v1c + u1 * (v2c + u1 * v3c));
-        const fl_v4 epm = vR2 * u1 * (m1c + u1 * (m2c + u1 * (m3c + u1 * m4c)));
-        const fl_v4 epn = vR2 * u1 * (n1c + u1 * (n2c + u1 * (n3c + u1 * n4c)));
+        const dem_v4 su = u0 + u1, sv = v0 + v1, nn = v4_sqrt(su * su + sv * sv);
+        const dem_v4 Lm = pa * nn + pb * su, tm = vR2 * sv;
+        const dem_m4 cut = (Lm > -tm) & (Lm < tm), full = ~cut & (Lm >= tm);
+        const dem_v4 epv = vR2 * u1 * (v1c + u1 * (v2c + u1 * v3c));
+        const dem_v4 epm = vR2 * u1 * (m1c + u1 * (m2c + u1 * (m3c + u1 * m4c)));
+        const dem_v4 epn = vR2 * u1 * (n1c + u1 * (n2c + u1 * (n3c + u1 * n4c)));
         /* cut: Q + P; full: 2 Q; dry: nothing */
-        v = FL_SEL(cut, v + ((epv - spv) + (eqv - sqv)), FL_SEL(full, v + FL_B4(2) * (eqv - sqv), v));
-        mr = FL_SEL(cut, mr + ((epm - spm) + (eqm - sqm)), FL_SEL(full, mr + FL_B4(2) * (eqm - sqm), mr));
-        mn = FL_SEL(cut, mn + (epn - spn), mn);
+        v = v4_sel(cut, v + ((epv - spv) + (eqv - sqv)), v4_sel(full, v + DEM_B4(2) * (eqv - sqv), v));
+        mr = v4_sel(cut, mr + ((epm - spm) + (eqm - sqm)), v4_sel(full, mr + DEM_B4(2) * (eqm - sqm), mr));
+        mn = v4_sel(cut, mn + (epn - spn), mn);
         sqv = eqv;
         sqm = eqm;
         spv = epv;
@@ -628,8 +605,8 @@ static inline __attribute__((always_inline)) int submerged_level(const dem *d, i
     /* ex (su A) + ey (su B) + ez sn, the operations of v3_scale and v3_add
      * per lane (the same bits), the axes loaded again as vectors (not kept
      * in registers from frame_set) */
-    const fl_v4 am = (FL_LD3(d->ex[i]) * FL_B4(su * w.A) + FL_LD3(d->ey[i]) * FL_B4(su * w.B)) +
-                     FL_LD3(d->ez[i]) * FL_B4(sn);
+    const dem_v4 am = (FL_LD3(d->ex[i]) * DEM_B4(su * w.A) + FL_LD3(d->ey[i]) * DEM_B4(su * w.B)) +
+                     FL_LD3(d->ez[i]) * DEM_B4(sn);
     *arm = v3(am[0], am[1], am[2]);
     *Vs = V;
     return 1;
@@ -717,16 +694,16 @@ static __attribute__((noinline)) void water_drag(dem *d, int i, double frac, dou
     /* the vec3 as 4-lane vectors (x, y, z, z), the operations of ij_vec.h
      * per component (the same bits); lane 3 is not read back */
     const ij_vec3 v = d->v[i], ez = d->ez[i], ff = a->ff;
-    const fl_v4 V = {v.x - U, v.y, v.z, v.z}; /* floe relative to the water */
-    const fl_v4 n = {ez.x, ez.y, ez.z, ez.z};
-    const fl_v4 Vn = V * n;
+    const dem_v4 V = {v.x - U, v.y, v.z, v.z}; /* floe relative to the water */
+    const dem_v4 n = {ez.x, ez.y, ez.z, ez.z};
+    const dem_v4 Vn = V * n;
     const double vn = (Vn[0] + Vn[1]) + Vn[2];
-    const fl_v4 Vt = V + n * (-vn), Vt2 = Vt * Vt;
+    const dem_v4 Vt = V + n * (-vn), Vt2 = Vt * Vt;
     double R = d->r1[i] + d->r2[i];
     double A = M_PI * R * R;
     double kq = -0.5 * d->rho_w * A * frac;
     const double ct = kq * d->P.cd_tangential * sqrt((Vt2[0] + Vt2[1]) + Vt2[2]);
-    const fl_v4 Fd = n * (kq * d->P.cd_normal * fabs(vn) * vn) + Vt * ct;
+    const dem_v4 Fd = n * (kq * d->P.cd_normal * fabs(vn) * vn) + Vt * ct;
     a->fk[DEM_F_DRAG] = v3(Fd[0], Fd[1], Fd[2]);
     a->ff = v3(ff.x + Fd[0], ff.y + Fd[1], ff.z + Fd[2]);
 }

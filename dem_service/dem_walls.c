@@ -2,12 +2,10 @@
  * the side walls, the upstream end, the barrier and the piers
  * (docs/model.md (part 3) "Contacts"). */
 #include "dem_force.h"
+#include "dem_v4.h"
 
 #include <math.h>
 #include <stdlib.h>
-#ifdef __AVX__
-#include <immintrin.h>
-#endif
 #ifdef DEM_BED_CHECK
 #include <stdio.h>
 #endif
@@ -740,74 +738,46 @@ __attribute__((noinline)) static void bed_search_contact(dem *d, int i, long cel
     combine_static(d, ns, pt, nr, gp, c, d->v[i], d->ww[i], d->mass[i], c, d->P.mu_bed, &d->hbed[i], o);
 }
 
-/* 4-lane vectors for the samples of bed_plane_contact (one lane a sample;
- * each lane is the same IEEE operation as the scalar code, so the results
- * are the same with SSE2 as with AVX). The helpers are macros (GCC
- * statement expressions), and vectors are passed by pointer: no function
- * takes or returns a 32-byte vector, whose ABI differs without AVX. */
-typedef double bed_v4 __attribute__((vector_size(32)));
-typedef long long bed_m4 __attribute__((vector_size(32)));
-#define BED_B4(x) ((bed_v4){(x), (x), (x), (x)})
+/* 4-lane vectors (dem_v4.h) for the samples of bed_plane_contact (one lane
+ * a sample; each lane the same IEEE operation as the scalar code) and for
+ * the vec3 of plane_finish. The helpers are macros and vectors are passed
+ * by pointer. */
+#define BED_B4(x) DEM_B4(x)
 /* max(x, 0) per lane (0 for NaN) */
-#define BED_POS(x)                                                                                        \
-    __extension__({                                                                                       \
-        const bed_v4 t_ = (x);                                                                            \
-        (bed_v4)((bed_m4)t_ & (t_ > BED_B4(0.0)));                                                        \
-    })
+#define BED_POS(x) v4_pos(x)
 /* sum of the lanes */
-#define BED_HSUM(x)                                                                                       \
-    __extension__({                                                                                       \
-        const bed_v4 t_ = (x);                                                                            \
-        (t_[0] + t_[2]) + (t_[1] + t_[3]);                                                                \
-    })
+#define BED_HSUM(x) v4_hsum(x)
 /* largest lane of x and y */
 #define BED_HMAX2(x, y)                                                                                   \
     __extension__({                                                                                       \
-        const bed_v4 x_ = (x), y_ = (y);                                                                  \
-        const bed_m4 m_ = x_ > y_;                                                                        \
-        const bed_v4 t_ = (bed_v4)(((bed_m4)x_ & m_) | ((bed_m4)y_ & ~m_));                               \
+        const dem_v4 x_ = (x), y_ = (y);                                                                  \
+        const dem_v4 t_ = v4_sel(x_ > y_, x_, y_);                                                        \
         const double a_ = t_[0] > t_[2] ? t_[0] : t_[2], b_ = t_[1] > t_[3] ? t_[1] : t_[3];              \
         a_ > b_ ? a_ : b_;                                                                                \
     })
 
-/* vec3 as a 4-lane vector (x, y, z, z) for plane_finish: the same IEEE
+/* vec3 as a 4-lane vector (x, y, z, .) for plane_finish: the same IEEE
  * operation per component as ij_vec.h, so the same bits (dot products
  * summed (x + y) + z as v3_dot). Lane 3 is never read back: the products,
- * sums and BED_CROSS keep it apart from lanes 0-2 (a 0 there would be built
- * by a vmovq register move, which Debian 12's valgrind cannot decode). */
-#define BED_L3(p) ((bed_v4){(p).x, (p).y, (p).z, (p).z})
-/* the same from memory in one masked load with AVX (lane 3 then 0; it is
- * never read back either way: the same bits in lanes 0-2); p an lvalue */
-#ifdef __AVX__
-#define BED_LD3(p) ((bed_v4)_mm256_maskload_pd(&(p).x, (__m256i)(bed_m4){-1, -1, -1, 0}))
-#else
-#define BED_LD3(p) BED_L3(p)
-#endif
+ * sums and BED_CROSS keep it apart from lanes 0-2. BED_LD3 from memory, lane
+ * 3 zero; p an lvalue. */
+#define BED_LD3(p) v4_load3(&(p).x)
 #define BED_S3(p, v)                                                                                      \
     do {                                                                                                  \
-        const bed_v4 s_ = (v);                                                                            \
+        const dem_v4 s_ = (v);                                                                            \
         (p).x = s_[0];                                                                                    \
         (p).y = s_[1];                                                                                    \
         (p).z = s_[2];                                                                                    \
     } while (0)
 #define BED_DOT(a, b)                                                                                     \
     __extension__({                                                                                       \
-        const bed_v4 m_ = (a) * (b);                                                                      \
+        const dem_v4 m_ = (a) * (b);                                                                      \
         (m_[0] + m_[1]) + m_[2];                                                                          \
     })
-/* The lane permutations (1, 2, 0, 3) and (2, 0, 1, 3): GCC's and clang's
- * builtins spell them differently, the product is the same. */
-#if defined(__clang__)
-#define BED_YZX(v) __builtin_shufflevector((v), (v), 1, 2, 0, 3)
-#define BED_ZXY(v) __builtin_shufflevector((v), (v), 2, 0, 1, 3)
-#else
-#define BED_YZX(v) __builtin_shuffle((v), (bed_m4){1, 2, 0, 3})
-#define BED_ZXY(v) __builtin_shuffle((v), (bed_m4){2, 0, 1, 3})
-#endif
 #define BED_CROSS(a, b)                                                                                   \
     __extension__({                                                                                       \
-        const bed_v4 a_ = (a), b_ = (b);                                                                  \
-        BED_YZX(a_) * BED_ZXY(b_) - BED_ZXY(a_) * BED_YZX(b_);                                            \
+        const dem_v4 a_ = (a), b_ = (b);                                                                  \
+        v4_yzx(a_) * v4_zxy(b_) - v4_zxy(a_) * v4_yzx(b_);                                                \
     })
 
 /* The end of the planar force law (plane_law, plane_closed: the linear
@@ -821,46 +791,46 @@ typedef long long bed_m4 __attribute__((vector_size(32)));
  * (a not NULL); the tangential spring hbed[i] by the law of dem_tangential
  * (dem_force.h), written out with the vec3 as 4-lane vectors. */
 static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, const ij_vec3 *Np, double S,
-                                                               const bed_v4 *Up, const bed_v4 *Wp,
-                                                               const bed_v4 *Xp, double dmax, double cn,
+                                                               const dem_v4 *Up, const dem_v4 *Wp,
+                                                               const dem_v4 *Xp, double dmax, double cn,
                                                                dem_contact_out *o, dem_floe_acc *a)
 {
-    const bed_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
+    const dem_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i], kn = d->P.kn, mu = d->P.mu_bed;
     const double ct = lin_ct(d, cn, dmax);
     const double iS = 1.0 / S;
     /* lanes: M = k_n (D2, D2a, D2b, D3) / S = (Fe, Ae, Be, 2 e_el),
      * Wq = (Q, Qa, Qb, .) / S, Dd = Wq - M = (Fd, Ad, Bd, .): per lane the
      * operations of the scalar form (kn * D2 * iS, Qa * iS - Ae, ...) */
-    const bed_v4 M = (*Up * BED_B4(kn)) * BED_B4(iS), Wq = *Wp * BED_B4(iS), Dd = Wq - M;
+    const dem_v4 M = (*Up * BED_B4(kn)) * BED_B4(iS), Wq = *Wp * BED_B4(iS), Dd = Wq - M;
     const double Nsum = Wq[0], e_el = LIN_EFAC * M[3];
-    const bed_v4 f_el = N * M[0], f_damp = N * Dd[0];
-    const bed_v4 RM = M * BED_B4(R), RD = Dd * BED_B4(R); /* R Ae, R Be; R Ad, R Bd */
-    const bed_v4 t_el = BED_CROSS(ex * RM[1] + ey * RM[2], N);
-    const bed_v4 t_damp = BED_CROSS(ex * RD[1] + ey * RD[2], N);
+    const dem_v4 f_el = N * M[0], f_damp = N * Dd[0];
+    const dem_v4 RM = M * BED_B4(R), RD = Dd * BED_B4(R); /* R Ae, R Be; R Ad, R Bd */
+    const dem_v4 t_el = BED_CROSS(ex * RM[1] + ey * RM[2], N);
+    const dem_v4 t_damp = BED_CROSS(ex * RD[1] + ey * RD[2], N);
     /* force-weighted point - centre: R (a ex + b ey) - (R2 + h)/2 N, weighted
      * (X = wtot, Xa, Xb, Xn: RX = (R Xa, R Xb, Xn) / wtot in lanes 1-3) */
     const double iw = 1.0 / (*Xp)[0];
-    const bed_v4 RX = (*Xp * (bed_v4){R, R, R, 1.0}) * BED_B4(iw);
-    const bed_v4 r = (ex * RX[1] + ey * RX[2]) + N * (-0.5 * (s + RX[3]));
+    const dem_v4 RX = (*Xp * (dem_v4){R, R, R, 1.0}) * BED_B4(iw);
+    const dem_v4 r = (ex * RX[1] + ey * RX[2]) + N * (-0.5 * (s + RX[3]));
 
     /* tangential spring at the point, normal N (dem_tangential: the law of the pairs) */
     const double kt = lin_kt(d, kn, dmax), dt = d->dt, cap = mu * Nsum;
-    const bed_v4 vrel = BED_LD3(d->v[i]) + BED_CROSS(BED_LD3(d->ww[i]), r);
-    const bed_v4 vt = vrel + N * (-BED_DOT(vrel, N));
-    bed_v4 h = BED_LD3(d->hbed[i]);
+    const dem_v4 vrel = BED_LD3(d->v[i]) + BED_CROSS(BED_LD3(d->ww[i]), r);
+    const dem_v4 vt = vrel + N * (-BED_DOT(vrel, N));
+    dem_v4 h = BED_LD3(d->hbed[i]);
     const double hm2 = BED_DOT(h, h), hn = BED_DOT(h, N);
     /* rotate the stored spring into the current tangent plane, keeping its
      * length (nothing to do when it lies in the plane, hn = 0: h - 0 N
      * scaled by sqrt(hm2 / hm2) = 1 is h; on one plane the spring stays
      * there) */
     if (!(hn == 0.0 && hm2 > 1e-300)) {
-        const bed_v4 hp = h + N * (-hn);
+        const dem_v4 hp = h + N * (-hn);
         const double hpm2 = BED_DOT(hp, hp);
         h = hpm2 > 1e-300 ? hp * sqrt(hm2 / hpm2) : BED_B4(0.0);
     }
     h = h + vt * (-kt * dt);
-    bed_v4 F;
+    dem_v4 F;
     double h2 = BED_DOT(h, h);
     if (h2 > cap * cap) { /* sliding: Coulomb */
         h = h * (cap / sqrt(h2));
@@ -873,7 +843,7 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
     }
     BED_S3(d->hbed[i], h);
     const double e_t = h2 * d->bed_ekt; /* h2 / (2 k_t): (an energy only: no force reads it) */
-    const bed_v4 t_t = BED_CROSS(r, F);
+    const dem_v4 t_t = BED_CROSS(r, F);
     if (o) {
         o->touching = 1;
         o->overlap = dmax;
@@ -911,15 +881,15 @@ static inline __attribute__((always_inline)) void plane_finish(dem *d, int i, co
  * (180, 240, 300 deg and the lowest rim point (ua, ub), lane 3); a lane
  * with overlap <= 0 adds exact zeros. Fills the record as
  * bed_plane_contact says; returns 1. */
-static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec3 N, const bed_v4 *del0,
-                                                           const bed_v4 *del1, double ua, double ub,
+static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec3 N, const dem_v4 *del0,
+                                                           const dem_v4 *del1, double ua, double ub,
                                                            dem_contact_out *o)
 {
     const ij_vec3 ex = d->ex[i], ey = d->ey[i];
     const double R = d->r1[i], s = d->r2[i], s3 = 0.86602540378443865;
-    const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
-    const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
-    const bed_v4 dl0 = BED_POS(*del0), dl1 = BED_POS(*del1);
+    const dem_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
+    const dem_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
+    const dem_v4 dl0 = BED_POS(*del0), dl1 = BED_POS(*del1);
     const double dmax = BED_HMAX2(dl0, dl1);
     if (!(dmax > 0)) {
         dem_contact_apart(&d->hbed[i], o);
@@ -936,10 +906,10 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
     const ij_vec3 nw = v3_cross(N, wa);
     const double pa = R * v3_dot(ex, nw), pb = R * v3_dot(ey, nw);
     /* approach speeds vn + a pa + b pb, times c_n; q = k_n dl - c_n vapp */
-    const bed_v4 q0 = BED_B4(kn) * dl0 - BED_B4(cn) * (BED_B4(vn) + (A0 * BED_B4(pa) + B0 * BED_B4(pb)));
-    const bed_v4 q1 = BED_B4(kn) * dl1 - BED_B4(cn) * (BED_B4(vn) + (A1 * BED_B4(pa) + B1 * BED_B4(pb)));
-    const bed_v4 d20 = dl0 * dl0, d21 = dl1 * dl1;
-    const bed_v4 f0 = dl0 * BED_POS(q0), f1 = dl1 * BED_POS(q1); /* del max(q, 0) */
+    const dem_v4 q0 = BED_B4(kn) * dl0 - BED_B4(cn) * (BED_B4(vn) + (A0 * BED_B4(pa) + B0 * BED_B4(pb)));
+    const dem_v4 q1 = BED_B4(kn) * dl1 - BED_B4(cn) * (BED_B4(vn) + (A1 * BED_B4(pa) + B1 * BED_B4(pb)));
+    const dem_v4 d20 = dl0 * dl0, d21 = dl1 * dl1;
+    const dem_v4 f0 = dl0 * BED_POS(q0), f1 = dl1 * BED_POS(q1); /* del max(q, 0) */
     const double S = BED_HSUM(dl0 + dl1), D2 = BED_HSUM(d20 + d21), D3 = BED_HSUM(d20 * dl0 + d21 * dl1);
     const double D2a = BED_HSUM(d20 * A0 + d21 * A1), D2b = BED_HSUM(d20 * B0 + d21 * B1);
     const double Q = BED_HSUM(f0 + f1), Qa = BED_HSUM(f0 * A0 + f1 * A1), Qb = BED_HSUM(f0 * B0 + f1 * B1);
@@ -954,7 +924,7 @@ static inline __attribute__((always_inline)) int plane_law(dem *d, int i, ij_vec
         Xb = BED_HSUM(dl0 * B0 + dl1 * B1);
         Xn = BED_HSUM(dl0 * (BED_B4(s) - dl0) + dl1 * (BED_B4(s) - dl1));
     }
-    const bed_v4 U = {D2, D2a, D2b, D3}, W = {Q, Qa, Qb, Qh}, X = {wtot, Xa, Xb, Xn};
+    const dem_v4 U = {D2, D2a, D2b, D3}, W = {Q, Qa, Qb, Qh}, X = {wtot, Xa, Xb, Xn};
     plane_finish(d, i, &N, S, &U, &W, &X, dmax, cn, o, NULL);
     return 1;
 }
@@ -980,11 +950,11 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, con
     if (!(sc > rho)) return 0;
     /* (the vec3 as 4-lane vectors: the operations of v3_cross and v3_dot per
      * lane, the same bits, with fewer registers) */
-    const bed_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
+    const dem_v4 N = BED_LD3(*Np), ex = BED_LD3(d->ex[i]), ey = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i];
     double kn, cn;
     lin_pair(d, d->mass[i], &kn, &cn);
-    const bed_v4 nw = BED_CROSS(N, BED_LD3(d->ww[i]));
+    const dem_v4 nw = BED_CROSS(N, BED_LD3(d->ww[i]));
     const double pa = R * BED_DOT(ex, nw), pb = R * BED_DOT(ey, nw);
     /* q at (a, b): k_n (sc - a ax - b ay) - c_n (vn + a pa + b pb) */
     const double q0 = kn * sc - cn * BED_DOT(BED_LD3(d->v[i]), N), qx = kn * ax + cn * pa, qy = kn * ay + cn * pb;
@@ -1003,8 +973,8 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, con
      * Qa, Qb, Qh) (short-lived: not ten scalars live up to plane_finish) */
     const double c6 = -6 * sc;
     double S = 7 * sc, dmax;
-    bed_v4 U = {D2h, c6 * ax, c6 * ay, sc * (7 * sc * sc + 9 * r2)};
-    bed_v4 W = {Qh6, -3 * (sc * qx + q0 * ax), -3 * (sc * qy + q0 * ay), s * Qh6 - (q0 * D2h + 6 * sc * P)};
+    dem_v4 U = {D2h, c6 * ax, c6 * ay, sc * (7 * sc * sc + 9 * r2)};
+    dem_v4 W = {Qh6, -3 * (sc * qx + q0 * ax), -3 * (sc * qy + q0 * ay), s * Qh6 - (q0 * D2h + 6 * sc * P)};
     if (low) {
         const double irho = 1.0 / rho, ua = -ax * irho, ub = -ay * irho; /* (ua, ub) = -(ax, ay)/rho */
         const double d7 = sc + rho, d72 = d7 * d7;
@@ -1012,8 +982,8 @@ static inline __attribute__((always_inline)) int plane_closed(dem *d, int i, con
         S += d7;
         /* D2 += d72, D2a += d72 ua, D2b += d72 ub, D3 += d72 d7 (d72 1 = d72);
          * Q += f7, Qa += f7 ua, Qb += f7 ub, Qh += f7 (R2 - d7) */
-        U = U + BED_B4(d72) * (bed_v4){1.0, ua, ub, d7};
-        W = W + BED_B4(f7) * (bed_v4){1.0, ua, ub, s - d7};
+        U = U + BED_B4(d72) * (dem_v4){1.0, ua, ub, d7};
+        W = W + BED_B4(f7) * (dem_v4){1.0, ua, ub, s - d7};
         dmax = d7;
     } else {
         const double s3 = 0.86602540378443865, t1 = 0.5 * ax + s3 * ay, t2 = 0.5 * ax - s3 * ay;
@@ -1051,7 +1021,7 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
                                                                    const int vec)
 {
     if (!DEM_LAW_IS_LINEAR(d)) return 0; /* (a specialisation of the linear law: else the search) */
-    const bed_v4 N4 = BED_LD3(P->n), ex4 = BED_LD3(d->ex[i]), ey4 = BED_LD3(d->ey[i]);
+    const dem_v4 N4 = BED_LD3(P->n), ex4 = BED_LD3(d->ex[i]), ey4 = BED_LD3(d->ey[i]);
     const double R = d->r1[i], s = d->r2[i];
     const double hc = BED_DOT(BED_LD3(d->x[i]) - BED_LD3(P->o), N4); /* v3_dot(v3_sub(c, P->o), N) */
     const double ax = R * BED_DOT(ex4, N4), ay = R * BED_DOT(ey4, N4);
@@ -1070,10 +1040,10 @@ static inline __attribute__((always_inline)) int bed_plane_contact(dem *d, int i
     if (plane_closed(d, i, &P->n, sc, ax, ay, rho, low, o, a)) return 1;
     if (!vec) return 2;
     const double irho = low ? 1.0 / rho : 0.0, ua = -ax * irho, ub = -ay * irho;
-    const bed_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
-    const bed_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
-    bed_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
-    bed_v4 del1 = BED_B4(sc) - (A1 * BED_B4(ax) + B1 * BED_B4(ay));
+    const dem_v4 A0 = {0.0, 1.0, 0.5, -0.5}, B0 = {0.0, 0.0, s3, s3};
+    const dem_v4 A1 = {-1.0, -0.5, 0.5, ua}, B1 = {0.0, -s3, -s3, ub};
+    dem_v4 del0 = BED_B4(sc) - (A0 * BED_B4(ax) + B0 * BED_B4(ay));
+    dem_v4 del1 = BED_B4(sc) - (A1 * BED_B4(ax) + B1 * BED_B4(ay));
     del1[3] = low ? sc + rho : -1.0;
     return plane_law(d, i, P->n, &del0, &del1, ua, ub, o);
 }
@@ -1120,7 +1090,7 @@ __attribute__((noinline)) static int bed_cells_contact(dem *d, int i, const dem_
         if (!(fabs(h) <= Q->hlim)) return 0;
         del[k] = s - h;
     }
-    const bed_v4 del0 = {del[0], del[1], del[2], del[3]}, del1 = {del[4], del[5], del[6], del[7]};
+    const dem_v4 del0 = {del[0], del[1], del[2], del[3]}, del1 = {del[4], del[5], del[6], del[7]};
     return plane_law(d, i, N, &del0, &del1, ua, ub, o);
 }
 
