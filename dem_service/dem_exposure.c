@@ -2,6 +2,7 @@
  * neighbour, with the water coming from rel? */
 #include "dem_internal.h"
 #include "dem_law.h"
+#include "dem_v4.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -9,9 +10,6 @@
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
-#ifdef __AVX__
-#include <immintrin.h>
-#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -28,53 +26,26 @@ typedef struct {
     int *hint;
 } shadow_lists;
 
-/* Does a neighbour in the block k .. k+3 of i's list shadow it? */
-#ifdef DEM_LIST_AVX2
+/* Does a neighbour in the block k .. k+3 of i's list shadow it? Four
+ * neighbours in the lanes (dem_v4.h), each lane the operations of the rule
+ * below (floe_shadowed) */
 typedef struct {
-    __m256d xx, xy, xz, rx, ry, rz, cc;
+    dem_v4 xx, xy, xz, rx, ry, rz, cc;
 } shadow_ctx;
 static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k)
 {
-    /* 4 neighbours at a time: the same operations, in the same order, as
-     * the scalar test below (so the same answer bit for bit) */
     const double *G = (const double *)S->geo + DEM_GEO_X;
     /* the four neighbours' x: a row load each (x and the next double of
      * the record, n.x) and a transpose, instead of three gathers */
     _Static_assert(DEM_GEO_X + 4 <= DEM_GEO_STRIDE, "dem_geo: 4 doubles from x");
     const int *g = &S->g[k];
-    const __m256d r0 = _mm256_loadu_pd(G + g[0]), r1 = _mm256_loadu_pd(G + g[1]);
-    const __m256d r2 = _mm256_loadu_pd(G + g[2]), r3 = _mm256_loadu_pd(G + g[3]);
-    const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1); /* x0 x1 z0 z1, y0 y1 . . */
-    const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-    const __m256d dx = _mm256_sub_pd(_mm256_permute2f128_pd(t0, t2, 0x20), c->xx);
-    const __m256d dy = _mm256_sub_pd(_mm256_permute2f128_pd(t1, t3, 0x20), c->xy);
-    const __m256d dz = _mm256_sub_pd(_mm256_permute2f128_pd(t0, t2, 0x31), c->xz);
-    const __m256d dr = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, c->rx), _mm256_mul_pd(dy, c->ry)),
-                                     _mm256_mul_pd(dz, c->rz));
-    const __m256d dm2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                      _mm256_mul_pd(dz, dz));
-    const __m256d in = _mm256_and_pd(_mm256_cmp_pd(dr, _mm256_setzero_pd(), _CMP_GT_OQ),
-                                     _mm256_cmp_pd(dm2, _mm256_loadu_pd(&S->lim2[k]), _CMP_LT_OQ));
-    return _mm256_movemask_pd(
-        _mm256_and_pd(in, _mm256_cmp_pd(_mm256_mul_pd(dr, dr), _mm256_mul_pd(c->cc, dm2), _CMP_GT_OQ)));
+    dem_v4 r[4];
+    v4_tr4(v4_load(G + g[0]), v4_load(G + g[1]), v4_load(G + g[2]), v4_load(G + g[3]), r);
+    const dem_v4 dx = r[0] - c->xx, dy = r[1] - c->xy, dz = r[2] - c->xz;
+    const dem_v4 dr = dx * c->rx + dy * c->ry + dz * c->rz;
+    const dem_v4 dm2 = dx * dx + dy * dy + dz * dz;
+    return m4_any((dr > DEM_B4(0.0)) & (dm2 < v4_load(&S->lim2[k])) & (dr * dr > c->cc * dm2));
 }
-#else
-typedef struct {
-    ij_vec3 x, rel;
-    double c2r2;
-} shadow_ctx;
-static inline int shadow_block(const shadow_lists *S, const shadow_ctx *c, int k)
-{
-    const double *G = (const double *)S->geo + DEM_GEO_X;
-    for (int l = k; l < k + 4; l++) {
-        const double *gj = G + S->g[l];
-        const ij_vec3 dab = v3(gj[0] - c->x.x, gj[1] - c->x.y, gj[2] - c->x.z);
-        const double dr = v3_dot(dab, c->rel), dm2 = v3_norm2(dab);
-        if (dr > 0 && dm2 < S->lim2[l] && dr * dr > c->c2r2 * dm2) return 1;
-    }
-    return 0;
-}
-#endif
 
 /* Exposure rule (docs/model.md part 3): floe i is shadowed when another floe
  * j lies within L_ij = shadow_distance (R_out,i + R_out,j) of it and in the
@@ -92,14 +63,8 @@ static inline int floe_shadowed(const shadow_lists *S, int i)
     const int k0 = S->start[i], k1 = S->start[i + 1];
     /* (|rel| <= 1e-9 m/s: c2r2 = INFINITY, dr^2 > c2r2 dm2 never holds, and
      * the list has a block at least) */
-#ifdef DEM_LIST_AVX2
-    shadow_ctx c;
-    c.xx = _mm256_set1_pd(gi->x.x), c.xy = _mm256_set1_pd(gi->x.y), c.xz = _mm256_set1_pd(gi->x.z);
-    c.rx = _mm256_set1_pd(gi->rel.x), c.ry = _mm256_set1_pd(gi->rel.y), c.rz = _mm256_set1_pd(gi->rel.z);
-    c.cc = _mm256_set1_pd(c2r2);
-#else
-    const shadow_ctx c = {gi->x, gi->rel, c2r2};
-#endif
+    const shadow_ctx c = {DEM_B4(gi->x.x),   DEM_B4(gi->x.y),   DEM_B4(gi->x.z), DEM_B4(gi->rel.x),
+                          DEM_B4(gi->rel.y), DEM_B4(gi->rel.z), DEM_B4(c2r2)};
     int h = k0 + S->hint[i]; /* the block of the last shadower first */
     if (h >= k1) h = k0;
     if (shadow_block(S, &c, h)) return 1;

@@ -5,6 +5,7 @@
  * call, one a lane, with the same operations per lane. */
 #include "dem_internal.h"
 #include "dem_law.h"
+#include "dem_v4.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -12,9 +13,6 @@
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
-#ifdef __AVX__
-#include <immintrin.h>
-#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -41,8 +39,8 @@ void dem_floe_water(dem *d, int i) { floe_water(d, i); }
 
 /* The pair records' forces (f_el, f_damp, f_t) and torques (t_el, t_damp,
  * t_t; tb_el, tb_damp, tb_t) are each 9 consecutive doubles: the gather
- * sums them as two 4-lane vectors and a scalar with AVX (the same additions,
- * in the same order, as per vec3). */
+ * sums them as two 4-lane vectors and a scalar (the same additions, in the
+ * same order, as per vec3). */
 _Static_assert(offsetof(dem_pair_rec, f_damp) == offsetof(dem_pair_rec, f_el) + 3 * sizeof(double) &&
                    offsetof(dem_pair_rec, f_t) == offsetof(dem_pair_rec, f_el) + 6 * sizeof(double) &&
                    offsetof(dem_pair_rec, t_damp) == offsetof(dem_pair_rec, t_el) + 3 * sizeof(double) &&
@@ -51,22 +49,6 @@ _Static_assert(offsetof(dem_pair_rec, f_damp) == offsetof(dem_pair_rec, f_el) + 
                    offsetof(dem_pair_rec, tb_t) == offsetof(dem_pair_rec, tb_el) + 6 * sizeof(double),
                "dem_pair_rec: force and torque triples must be consecutive");
 
-#ifdef __AVX__
-typedef double gather_v4 __attribute__((vector_size(32)));
-typedef double gather_v2 __attribute__((vector_size(16)));
-static inline gather_v4 load4(const double *p)
-{
-    gather_v4 v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
-static inline gather_v2 load2(const double *p)
-{
-    gather_v2 v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
-#endif
 
 /* The forces on floe i into a: its pair records (in the order of its
  * CSR list), bed, walls, piers, water. Returns the number of touching
@@ -81,18 +63,15 @@ _Static_assert(sizeof(dem_water) == 5 * sizeof(double) && offsetof(dem_water, U)
                    offsetof(dem_water, vp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double) &&
                    offsetof(dem_water, sh) == 4 * sizeof(double),
                "dem_water: H, U, vp, S, sh as 5 consecutive doubles, as water0");
-/* the gather's 32-bit record offsets in bytes, p sizeof(dem_pair_rec) (unsigned) */
-#define DEM_GATHER_NPMAX ((int)(0xffffffffu / sizeof(dem_pair_rec)))
 static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_floe_acc *a)
 {
     int touch = 0;
     /* (the exposure flag d->exposed[i] is set in the pair loop of dem_step) */
     const int k0 = d->adj_start[i], k1 = d->adj_start[i + 1];
-#ifdef __AVX__
-    const gather_v4 z4 = {0, 0, 0, 0};
-    gather_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
-    double f8 = 0, t8 = 0, ovl = 0;                /* ft.z, tt.z */
-    gather_v2 e2 = {0, 0};                         /* e_el, e_t */
+    const dem_v4 z4 = DEM_B4(0.0);
+    dem_v4 f0 = z4, f1 = z4, t0 = z4, t1 = z4; /* (fe, fd.x), (fd.yz, ft.xy); (te, td.x), (td.yz, tt.xy) */
+    double f8 = 0, t8 = 0, ovl = 0;           /* ft.z, tt.z */
+    dem_v2 e2 = {0, 0};                       /* e_el, e_t */
     /* (dem_pair_rec: i second floe reads doubles TB .. O, 0 .. 20, the
      * record's cache lines 0-2; first floe F .. T + 8, 9 .. 29, lines 1-3) */
     enum { F = DEM_PR_AT(f_el), T = DEM_PR_AT(t_el), TB = DEM_PR_AT(tb_el), E = DEM_PR_AT(e_el) };
@@ -102,141 +81,52 @@ static inline __attribute__((always_inline)) int gather_floe(dem *d, int i, dem_
 #define GATHER_REC(r, SGN, TOFF)                                                                   \
     do {                                                                                           \
         const double *o_ = (r);                                                                    \
-        f0 SGN## = load4(o_ + F);                                                                  \
-        f1 SGN## = load4(o_ + F + 4);                                                              \
+        f0 SGN## = v4_load(o_ + F);                                                                \
+        f1 SGN## = v4_load(o_ + F + 4);                                                            \
         f8 SGN## = o_[F + 8];                                                                      \
-        t0 += load4(o_ + (TOFF));                                                                  \
-        t1 += load4(o_ + (TOFF) + 4);                                                              \
+        t0 += v4_load(o_ + (TOFF));                                                                \
+        t1 += v4_load(o_ + (TOFF) + 4);                                                            \
         t8 += o_[(TOFF) + 8];                                                                      \
-        e2 += load2(o_ + E);                                                                       \
+        e2 += v2_load(o_ + E);                                                                     \
         ovl = ovl > o_[O] ? ovl : o_[O]; /* (one instruction; a NaN overlap: NaN until the next) */ \
     } while (0)
-#ifdef DEM_LIST_AVX2
-    if (__builtin_expect(d->np <= DEM_GATHER_NPMAX, 1)) {
-        /* 16 list entries at a time (most floes' whole list), as two
-         * vectors of 8: their touch flags (a gather of the compact flags,
-         * 4 bytes from ptouch + p; ptouch has 4 spare bytes past the end;
-         * bit 0 to the sign) and, of the touching ones, the first floe (a
-         * gather of pi). i's list holds its pairs as second floe (first
-         * floe k < i, so smaller p) before those as first floe, each in
-         * ascending p: in list order the touching entries are the others'
-         * (mask mt & ~mm), then i's own (mm), each in bit order. The same
-         * sums in the same order as one by one, without a branch on the
-         * side. */
-        const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), vi = _mm256_set1_epi32(i);
-        _Static_assert(sizeof(dem_pair_rec) == 1u << 8, "the record offsets: p << 8");
-        const char *P = (const char *)(const void *)d->pout;
-        const int *tf = (const int *)(const void *)d->ptouch;
-        const int *ad = &d->adj[k0];
-        for (int nleft = k1 - k0; nleft > 0; nleft -= 16, ad += 16) { /* (entries k1 - nleft ..) */
-            const __m256i left = _mm256_set1_epi32(nleft);
-            const __m256i live0 = _mm256_cmpgt_epi32(left, lane);
-            const __m256i live1 = _mm256_cmpgt_epi32(left, _mm256_add_epi32(lane, _mm256_set1_epi32(8)));
-            const __m256i vp0 = _mm256_maskload_epi32(ad, live0);
-            const __m256i vp1 = _mm256_maskload_epi32(ad + 8, live1);
-            _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
-            const __m256i tm0 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp0, live0, 1), 31);
-            const __m256i tm1 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp1, live1, 1), 31);
-            const unsigned mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm0)) |
-                                (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm1)) << 8;
-            /* (the first floes of all the live entries: this gather does not
-             * wait for the touch flags' one; mm keeps the touching ones) */
-            const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp0, live0, 4);
-            const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), d->pi, vp1, live1, 4);
-            if (!mt) continue;
-            const unsigned mm = mt & ((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own0, vi))) |
-                                      (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi)))
-                                          << 8);
-            unsigned off[16]; /* byte offsets of the records, p sizeof(dem_pair_rec) */
-            _mm256_storeu_si256((__m256i *)(void *)off, _mm256_slli_epi32(vp0, 8));
-            _mm256_storeu_si256((__m256i *)(void *)(off + 8), _mm256_slli_epi32(vp1, 8));
-            touch += __builtin_popcount(mm);
-            for (unsigned m = mt & ~mm; m; m &= m - 1)
-                GATHER_REC((const double *)(const void *)(P + off[__builtin_ctz(m)]), -, TB);
-            for (unsigned m = mm; m; m &= m - 1)
-                GATHER_REC((const double *)(const void *)(P + off[__builtin_ctz(m)]), +, T);
-        }
-    } else
-#endif
-        for (int k = k0; k < k1; k++) {
-            const int p = d->adj[k];
-            const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
-            if (!(fl & DEM_PAIR_TOUCH)) continue;
-            if (d->pi[p] == i) {
-                touch++;
-                GATHER_REC(&d->pout[p].f_el.x - F, +, T);
-            } else
-                GATHER_REC(&d->pout[p].f_el.x - F, -, TB);
-        }
+    /* 16 list entries at a time (most floes' whole list): their touch
+     * flags and, of the touching ones, which have i as first floe
+     * (dem_list16). i's list holds its pairs as second floe (first floe
+     * k < i, so smaller p) before those as first floe, each in ascending p:
+     * in list order the touching entries are the others' (mask mt & ~mm),
+     * then i's own (mm), each in bit order. The sums in list order, without
+     * a branch on the side. */
+    _Static_assert(DEM_PAIR_TOUCH == 1, "the touch flag is bit 0");
+    const int *ad = &d->adj[k0];
+    for (int nleft = k1 - k0; nleft > 0; nleft -= 16, ad += 16) { /* (entries k1 - nleft ..) */
+        unsigned mt, mm;
+        int pk[16];
+        dem_list16(ad, nleft, d->ptouch, d->pi, i, &mt, &mm, pk);
+        if (!mt) continue;
+        touch += __builtin_popcount(mm);
+        for (unsigned m = mt & ~mm; m; m &= m - 1) GATHER_REC(&d->pout[pk[__builtin_ctz(m)]].f_el.x - F, -, TB);
+        for (unsigned m = mm; m; m &= m - 1) GATHER_REC(&d->pout[pk[__builtin_ctz(m)]].f_el.x - F, +, T);
+    }
 #undef GATHER_REC
     /* fe .. ft and te .. tt are 9 consecutive doubles each, as in the record */
-    memcpy(&a->fe.x, &f0, sizeof f0);
-    memcpy(&a->fe.x + 4, &f1, sizeof f1);
+    v4_store(&a->fe.x, f0);
+    v4_store(&a->fe.x + 4, f1);
     a->ft.z = f8;
-    memcpy(&a->te.x, &t0, sizeof t0);
-    memcpy(&a->te.x + 4, &t1, sizeof t1);
+    v4_store(&a->te.x, t0);
+    v4_store(&a->te.x + 4, t1);
     a->tt.z = t8;
     /* fe + fd + ft in lanes 0-2: fd = (f0[3], f1[0], f1[1]), ft = (f1[2], f1[3], f8) */
-    const __m256d fm = _mm256_permute2f128_pd((__m256d)f0, (__m256d)f1, 0x21); /* f0[2] f0[3] f1[0] f1[1] */
-    const __m256d fdv = _mm256_shuffle_pd(fm, _mm256_permute2f128_pd(fm, fm, 0x81), 0x5); /* f0[3] f1[0] f1[1] 0 */
-    const __m256d ftv = _mm256_permute2f128_pd((__m256d)f1, _mm256_set_pd(0, 0, 0, f8), 0x21); /* f1[2] f1[3] f8 0 */
-    const __m256d fc = _mm256_add_pd(_mm256_add_pd((__m256d)f0, fdv), ftv);
+    const dem_v4 fc = (f0 + v4_win3(f0, f1)) + v4_win2(f1, (dem_v4){f8, 0.0, 0.0, 0.0});
     a->eel = 0.5 * e2[0];
     a->eelt = 0.5 * e2[1];
-#else /* two-lane SSE2 only: per vec3 (the same sums; the 4-lane form costs more there) */
-    const ij_vec3 z = v3(0, 0, 0);
-    ij_vec3 fe = z, fd = z, ft = z, te = z, td = z, tt = z;
-    double eel = 0, eelt = 0, ovl = 0;
-    for (int k = k0; k < k1; k++) {
-        int p = d->adj[k];
-        const int fl = d->ptouch[p]; /* compact flags: untouched records stay out of cache */
-        if (!(fl & DEM_PAIR_TOUCH)) continue;
-        const int mine = d->pi[p] == i;
-        const dem_pair_rec *o = &d->pout[p];
-        if (mine) {
-            touch++;
-            fe = v3_add(fe, o->f_el);
-            fd = v3_add(fd, o->f_damp);
-            ft = v3_add(ft, o->f_t);
-            te = v3_add(te, o->t_el);
-            td = v3_add(td, o->t_damp);
-            tt = v3_add(tt, o->t_t);
-        } else {
-            fe = v3_sub(fe, o->f_el);
-            fd = v3_sub(fd, o->f_damp);
-            ft = v3_sub(ft, o->f_t);
-            te = v3_add(te, o->tb_el);
-            td = v3_add(td, o->tb_damp);
-            tt = v3_add(tt, o->tb_t);
-        }
-        eel += o->e_el;
-        eelt += o->e_t;
-        if (o->overlap > ovl) ovl = o->overlap;
-    }
-    a->fe = fe;
-    a->fd = fd;
-    a->ft = ft;
-    a->te = te;
-    a->td = td;
-    a->tt = tt;
-    a->eel = 0.5 * eel;
-    a->eelt = 0.5 * eelt;
-#endif
     a->ovl = ovl;
     ij_vec3 *fk = a->fk = &d->fk[(size_t)i * DEM_F_NKIND];
     _Static_assert(DEM_F_CONTACTS == DEM_F_NKIND - 1 && DEM_F_CONTACTS * 3 % 4 == 0,
                    "the contacts are the last kind, after a whole number of 4 doubles");
-#ifdef __AVX__
-    for (int k = 0; k < DEM_F_CONTACTS * 3; k += 4) memcpy(&fk->x + k, &z4, sizeof z4);
-#else
-    for (int k = 0; k < DEM_F_CONTACTS; k++) fk[k] = z;
-#endif
-#ifdef __AVX__
-    _mm_storeu_pd(&fk[DEM_F_CONTACTS].x, _mm256_castpd256_pd128(fc));
-    _mm_store_sd(&fk[DEM_F_CONTACTS].z, _mm256_extractf128_pd(fc, 1));
-#else
-    fk[DEM_F_CONTACTS] = v3_add(v3_add(fe, fd), ft);
-#endif
+    for (int k = 0; k < DEM_F_CONTACTS * 3; k += 4) v4_store(&fk->x + k, z4);
+    v4_store2(&fk[DEM_F_CONTACTS].x, fc);
+    fk[DEM_F_CONTACTS].z = fc[2];
     dem_floe_walls(d, i, a);
     /* (dem_floe_walls does not change the water at the centre; uniform
      * water: every floe's d->wat holds water0, read from there: one cache
@@ -356,69 +246,41 @@ static void floe_post(dem *d, int i, const dem_floe_acc *a, dem_block *b, const 
     }
 }
 
-#ifdef __AVX__
-/* Four consecutive floes' integrate_floe at once, one floe a lane (GCC
- * vector extensions): per lane exactly the operations of integrate_floe, in
- * the same order (-ffp-contract=off: no fusing), so the same bits; then
- * floe_water and floe_post, also four at a time. A quad with a held floe
- * goes floe by floe (integrate_floe); the translation has no branch, so it
- * is exact in every lane, and the lanes of a turn of 0.1 rad or more in a
- * step (not the series branch of q4_exp_half) or of a product farther than
- * 1e-8 from unit length (q4_renormalize's exact branch) have their rotation
- * redone by rotate_floe. The works go to the lanes' sums W (added to the
- * block's at its end: docs/model.md part 3 section 5). */
-#include <immintrin.h>
-typedef double v4d __attribute__((vector_size(32)));
+/* Four consecutive floes' integrate_floe at once, one floe a lane (dem_v4.h):
+ * per lane exactly the operations of integrate_floe, in the same order
+ * (-ffp-contract=off: no fusing), so the same bits; then floe_water and
+ * floe_post, also four at a time. A quad with a held floe goes floe by floe
+ * (integrate_floe); the translation has no branch, so it is exact in every
+ * lane, and the lanes of a turn of 0.1 rad or more in a step (not the
+ * series branch of q4_exp_half) or of a product farther than 1e-8 from unit
+ * length (q4_renormalize's exact branch) have their rotation redone by
+ * rotate_floe. The works go to the lanes' sums W (added to the block's at
+ * its end: docs/model.md part 3 section 5). */
+typedef dem_v4 v4d;
 typedef struct {
     v4d x, y, z;
 } v4d3;
-static inline v4d bc4(double s) { return (v4d){s, s, s, s}; }
-static inline v4d ld4(const double *p)
-{
-    v4d v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
-/* 4 consecutive vec3 (12 doubles) to x, y, z lanes and back: 3 loads,
- * 3 128-bit permutes, 3 shuffles */
+static inline v4d bc4(double s) { return DEM_B4(s); }
+static inline v4d ld4(const double *p) { return v4_load(p); }
+/* 4 consecutive vec3 (12 doubles) to x, y, z lanes and back */
 static inline v4d3 ld43(const ij_vec3 *p)
 {
-    const double *q = &p[0].x;
-    const __m256d r0 = _mm256_loadu_pd(q), r1 = _mm256_loadu_pd(q + 4), r2 = _mm256_loadu_pd(q + 8);
-    const __m256d u0 = _mm256_permute2f128_pd(r0, r1, 0x30); /* x0 y0 x2 y2 */
-    const __m256d u1 = _mm256_permute2f128_pd(r0, r2, 0x21); /* z0 x1 z2 x3 */
-    const __m256d u2 = _mm256_permute2f128_pd(r1, r2, 0x30); /* y1 z1 y3 z3 */
-    return (v4d3){(v4d)_mm256_shuffle_pd(u0, u1, 0xA), (v4d)_mm256_shuffle_pd(u0, u2, 0x5),
-                  (v4d)_mm256_shuffle_pd(u1, u2, 0xA)};
+    v4d3 r;
+    v4_load43(&p[0].x, &r.x, &r.y, &r.z);
+    return r;
 }
-static inline void st43(ij_vec3 *p, v4d3 a)
+static inline void st43(ij_vec3 *p, v4d3 a) { v4_store43(&p[0].x, a.x, a.y, a.z); }
+/* 4 x 4 transpose of the 4 doubles at p[l] (rows) to lanes o[k] */
+static inline void ld44(const double *p0, const double *p1, const double *p2, const double *p3, v4d o[4])
 {
-    double *q = &p[0].x;
-    const __m256d X = (__m256d)a.x, Y = (__m256d)a.y, Z = (__m256d)a.z;
-    const __m256d u0 = _mm256_shuffle_pd(X, Y, 0x0); /* x0 y0 x2 y2 */
-    const __m256d u1 = _mm256_shuffle_pd(Z, X, 0xA); /* z0 x1 z2 x3 */
-    const __m256d u2 = _mm256_shuffle_pd(Y, Z, 0xF); /* y1 z1 y3 z3 */
-    _mm256_storeu_pd(q, _mm256_permute2f128_pd(u0, u1, 0x20));
-    _mm256_storeu_pd(q + 4, _mm256_permute2f128_pd(u2, u0, 0x30));
-    _mm256_storeu_pd(q + 8, _mm256_permute2f128_pd(u1, u2, 0x31));
-}
-/* 4 x 4 transpose (rows r[l] to lanes o[k]) */
-static inline void tr44(const __m256d r[4], v4d o[4])
-{
-    const __m256d t0 = _mm256_unpacklo_pd(r[0], r[1]), t1 = _mm256_unpackhi_pd(r[0], r[1]);
-    const __m256d t2 = _mm256_unpacklo_pd(r[2], r[3]), t3 = _mm256_unpackhi_pd(r[2], r[3]);
-    o[0] = (v4d)_mm256_permute2f128_pd(t0, t2, 0x20);
-    o[1] = (v4d)_mm256_permute2f128_pd(t1, t3, 0x20);
-    o[2] = (v4d)_mm256_permute2f128_pd(t0, t2, 0x31);
-    o[3] = (v4d)_mm256_permute2f128_pd(t1, t3, 0x31);
+    v4_tr4(v4_load(p0), v4_load(p1), v4_load(p2), v4_load(p3), o);
 }
 /* lanes a, b, c, e (4 doubles each) to the 4 consecutive doubles at p + l stride */
 static inline void st44(double *p, size_t stride, v4d a, v4d b, v4d c, v4d e)
 {
-    const __m256d r[4] = {(__m256d)a, (__m256d)b, (__m256d)c, (__m256d)e};
     v4d o[4];
-    tr44(r, o);
-    for (int l = 0; l < 4; l++) _mm256_storeu_pd(p + l * stride, (__m256d)o[l]);
+    v4_tr4(a, b, c, e, o);
+    for (int l = 0; l < 4; l++) v4_store(p + l * stride, o[l]);
 }
 _Static_assert(offsetof(dem_floe_acc, fd) == offsetof(dem_floe_acc, fe) + 3 * sizeof(double) &&
                    offsetof(dem_floe_acc, ft) == offsetof(dem_floe_acc, fe) + 6 * sizeof(double) &&
@@ -437,10 +299,7 @@ static inline v4d3 axpy43(v4d3 a, v4d s, v4d3 b) { return (v4d3){a.x + s * b.x, 
 static inline v4d dot43(v4d3 a, v4d3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 static inline ij_vec3 lane3(v4d3 a, int l) { return v3(a.x[l], a.y[l], a.z[l]); }
 /* the doubles at p, p + s, p + 2 s, p + 3 s (s in doubles) */
-static inline v4d gat4(const double *p, int s)
-{
-    return (v4d)_mm256_i32gather_pd(p, _mm_setr_epi32(0, s, 2 * s, 3 * s), 8);
-}
+static inline v4d gat4(const double *p, int s) { return v4_gather(p, (dem_i4){0, s, 2 * s, 3 * s}); }
 
 static inline __attribute__((always_inline)) void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b,
                                                            const pass_ctx *c, v4d W[3])
@@ -466,11 +325,8 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
     v4d3 vm;
     {
         v4d E[8];
-        for (int k = 0; k < 2; k++) {
-            const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 4 * k), _mm256_loadu_pd(&a[1].fe.x + 4 * k),
-                                  _mm256_loadu_pd(&a[2].fe.x + 4 * k), _mm256_loadu_pd(&a[3].fe.x + 4 * k)};
-            tr44(r, &E[4 * k]);
-        }
+        for (int k = 0; k < 2; k++)
+            ld44(&a[0].fe.x + 4 * k, &a[1].fe.x + 4 * k, &a[2].fe.x + 4 * k, &a[3].fe.x + 4 * k, &E[4 * k]);
         const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], gat4(&a[0].ft.z, SA)};
         const v4d3 ff = {gat4(&a[0].ff.x, SA), gat4(&a[0].ff.y, SA), gat4(&a[0].ff.z, SA)};
         const v4d3 fg = {gat4(fk + 3 * DEM_F_GRAVITY, SK), gat4(fk + 3 * DEM_F_GRAVITY + 1, SK),
@@ -493,13 +349,11 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
             const v4d3 xb = ld43(&d->xbuild[i]);
             const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
             const v4d r2 = dx * dx + dy * dy + dz * dz;
-            b->rebuild |= _mm256_movemask_pd(_mm256_cmp_pd((__m256d)r2, _mm256_set1_pd(c->skin2), _CMP_GT_OQ)) != 0;
+            b->rebuild |= m4_any(r2 > bc4(c->skin2));
         }
         const v4d fin = (x1.x - x1.x) + (x1.y - x1.y) + (x1.z - x1.z);
         const v4d ov = gat4(&a[0].ovl, SA);
-        const int bad = _mm256_movemask_pd(
-            _mm256_or_pd(_mm256_cmp_pd((__m256d)ov, _mm256_set1_pd(c->lim), _CMP_GT_OQ),
-                         _mm256_cmp_pd((__m256d)fin, (__m256d)fin, _CMP_UNORD_Q)));
+        const int bad = m4_bits((ov > bc4(c->lim)) | (fin != fin)); /* (fin != fin: NaN) */
         if (__builtin_expect(bad != 0, 0) && b->fail < 0) {
             const int l = __builtin_ctz((unsigned)bad);
             b->fail = i + l;
@@ -508,23 +362,22 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         }
         /* the sections' drag: the floes with one, in order */
         const v4d fx = gat4(fk + 3 * DEM_F_DRAG, SK);
-        const unsigned mdr =
-            (unsigned)_mm256_movemask_pd(_mm256_cmp_pd((__m256d)fx, _mm256_setzero_pd(), _CMP_NEQ_UQ));
+        const unsigned mdr = (unsigned)m4_bits(fx != bc4(0.0)); /* (NaN too, as floe_post) */
         if (mdr) {
             const int s0 = c->nsec > 0 ? 0 : c->nsec - 1; /* (as floe_post's clamp) */
             int sec[4] = {s0, s0, s0, s0};
             if (c->nsec > 1) {
-                const __m256d s = _mm256_floor_pd((__m256d)((x1.x - bc4(c->sx0)) / bc4(c->sdx) + half));
-                const __m128i si = _mm256_cvttpd_epi32(s); /* as (int): out of range INT_MIN, then 0 */
-                _mm_storeu_si128((__m128i *)(void *)sec,
-                                 _mm_min_epi32(_mm_max_epi32(si, _mm_setzero_si128()), _mm_set1_epi32(c->nsec - 1)));
+                const v4d s = v4_floor((x1.x - bc4(c->sx0)) / bc4(c->sdx) + half);
+                /* as (int): out of range INT_MIN, then 0 */
+                const dem_i4 si = i4_clamp(i4_cvtt(s), 0, c->nsec - 1);
+                memcpy(sec, &si, sizeof sec);
             }
             int *dsec = &d->drag_sec[(size_t)(i - i % DEM_BLOCK)];
             double *dxs = &d->drag_x[(size_t)(i - i % DEM_BLOCK)];
             if (__builtin_expect(mdr == 15, 1)) { /* (the usual case: the four in order, one store each) */
                 const int m0 = b->ndrag;
-                _mm_storeu_si128((__m128i *)(void *)&dsec[m0], _mm_loadu_si128((const __m128i *)(const void *)sec));
-                _mm256_storeu_pd(&dxs[m0], (__m256d)fx);
+                memcpy(&dsec[m0], sec, sizeof sec);
+                v4_store(&dxs[m0], fx);
                 b->ndrag = m0 + 4;
             } else
                 for (unsigned m = mdr; m; m &= m - 1) {
@@ -540,11 +393,7 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
     {
         const v4d one = bc4(1.0), two = bc4(2.0);
         v4d E[8]; /* doubles 12 .. 19: td, tt, (ff.x, ff.y) */
-        {
-            const __m256d r[4] = {_mm256_loadu_pd(&a[0].fe.x + 12), _mm256_loadu_pd(&a[1].fe.x + 12),
-                                  _mm256_loadu_pd(&a[2].fe.x + 12), _mm256_loadu_pd(&a[3].fe.x + 12)};
-            tr44(r, &E[0]);
-        }
+        ld44(&a[0].fe.x + 12, &a[1].fe.x + 12, &a[2].fe.x + 12, &a[3].fe.x + 12, &E[0]);
         const v4d3 td = {E[0], E[1], E[2]}, tt = {E[3], gat4(&a[0].tt.y, SA), gat4(&a[0].tt.z, SA)};
         const v4d3 te = {gat4(&a[0].te.x, SA), gat4(&a[0].te.y, SA), gat4(&a[0].te.z, SA)};
         const v4d3 tf = ld43(&d->tf[i]);
@@ -569,9 +418,8 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
         { /* the step's reach of each floe's farthest point (floe_post's) */
             const v4d3 v1 = ld43(&d->v[i]);
-            const v4d reach = (v4d)_mm256_sqrt_pd((__m256d)dot43(v1, v1)) * dt +
-                              (v4d)_mm256_sqrt_pd((__m256d)a2) * ld4(&d->rout[i]);
-            const int far = _mm256_movemask_pd(_mm256_cmp_pd((__m256d)reach, _mm256_set1_pd(c->reach), _CMP_GT_OQ));
+            const v4d reach = v4_sqrt(dot43(v1, v1)) * dt + v4_sqrt(a2) * ld4(&d->rout[i]);
+            const int far = m4_bits(reach > bc4(c->reach));
             if (__builtin_expect(far != 0, 0) && b->fail < 0) {
                 const int l = __builtin_ctz((unsigned)far);
                 b->fail = i + l;
@@ -593,19 +441,14 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         v4d Q[4];
         {
             const double *qp = &d->q[i].w;
-            const __m256d r[4] = {_mm256_loadu_pd(qp), _mm256_loadu_pd(qp + 4), _mm256_loadu_pd(qp + 8),
-                                  _mm256_loadu_pd(qp + 12)};
-            tr44(r, Q);
+            ld44(qp, qp + 4, qp + 8, qp + 12, Q);
         }
         const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
         const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
         const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
         const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one;
         /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN) */
-        const __m256d ok = _mm256_and_pd(_mm256_cmp_pd((__m256d)a2, _mm256_set1_pd(0.01), _CMP_LT_OQ),
-                                         _mm256_cmp_pd(_mm256_andnot_pd(_mm256_set1_pd(-0.0), (__m256d)en),
-                                                       _mm256_set1_pd(1e-8), _CMP_LT_OQ));
-        const int okm = _mm256_movemask_pd(ok);
+        const int okm = m4_bits((a2 < bc4(0.01)) & (DEM_ABS4(en) < bc4(1e-8)));
         const v4d fn = one - half * en;
         const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
         /* q4_axes and refresh_axes */
@@ -671,12 +514,10 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         const v4d rx = v1.x - U;
         const v4d relm2 = rx * rx + v1.y * v1.y + v1.z * v1.z;
         const v4d sc2 = bc4(d->shadow_cos * d->shadow_cos);
-        const v4d c2r2 = (v4d)_mm256_blendv_pd(_mm256_set1_pd(INFINITY), (__m256d)(sc2 * relm2),
-                                               _mm256_cmp_pd((__m256d)relm2, _mm256_set1_pd(1e-18), _CMP_GT_OQ));
+        const v4d c2r2 = v4_sel(relm2 > bc4(1e-18), sc2 * relm2, bc4(INFINITY));
         st44(&d->geo[i].rel.x, SG, rx, v1.y, v1.z, c2r2);
     }
 }
-#endif
 
 /* What a pass over a block needs, xcheck: integrate4 tests the list age */
 static pass_ctx pass_ctx_of(const dem *d, int xcheck)
@@ -700,12 +541,11 @@ static inline void block_kind_sums(const dem *d, dem_block *b, int i0, int i1)
      * accumulators, which stay in registers */
     enum { NF = 3 * DEM_F_NKIND };
     const double *fa = &d->fk[(size_t)i0 * DEM_F_NKIND].x;
-#ifdef __AVX__
     /* (27 doubles a floe: 6 vectors of 4, 2 and 1; the same sums) */
     _Static_assert(NF == 27, "the kinds' sums as 6 x 4 + 2 + 1 doubles");
     /* (six named accumulators: as an array, one stayed in memory) */
     v4d s40 = bc4(0), s41 = bc4(0), s42 = bc4(0), s43 = bc4(0), s44 = bc4(0), s45 = bc4(0);
-    __m128d s2 = _mm_setzero_pd();
+    dem_v2 s2 = {0, 0};
     double s1 = 0;
     for (int i = i0; i < i1; i++, fa += NF) {
         s40 += ld4(fa);
@@ -714,23 +554,17 @@ static inline void block_kind_sums(const dem *d, dem_block *b, int i0, int i1)
         s43 += ld4(fa + 12);
         s44 += ld4(fa + 16);
         s45 += ld4(fa + 20);
-        s2 = _mm_add_pd(s2, _mm_loadu_pd(fa + 24));
+        s2 += v2_load(fa + 24);
         s1 += fa[26];
     }
-    _mm256_storeu_pd(b->imp, (__m256d)s40);
-    _mm256_storeu_pd(b->imp + 4, (__m256d)s41);
-    _mm256_storeu_pd(b->imp + 8, (__m256d)s42);
-    _mm256_storeu_pd(b->imp + 12, (__m256d)s43);
-    _mm256_storeu_pd(b->imp + 16, (__m256d)s44);
-    _mm256_storeu_pd(b->imp + 20, (__m256d)s45);
-    _mm_storeu_pd(b->imp + 24, s2);
+    v4_store(b->imp, s40);
+    v4_store(b->imp + 4, s41);
+    v4_store(b->imp + 8, s42);
+    v4_store(b->imp + 12, s43);
+    v4_store(b->imp + 16, s44);
+    v4_store(b->imp + 20, s45);
+    v2_store(b->imp + 24, s2);
     b->imp[26] = s1;
-#else
-    double s[NF] = {0};
-    for (int i = i0; i < i1; i++, fa += NF)
-        for (int k = 0; k < NF; k++) s[k] += fa[k];
-    memcpy(b->imp, s, sizeof s);
-#endif
 }
 
 /* Forces on the floes of block b, then their integration (pre: their
@@ -747,18 +581,12 @@ void pass_block(dem *d, int bi, const dem_floe_acc *pre)
     b->fail = -1;
     const int i0 = bi * DEM_BLOCK, i1 = i0 + DEM_BLOCK < d->n ? i0 + DEM_BLOCK : d->n;
     const pass_ctx c = pass_ctx_of(d, d->np == 0 || d->nbuild_n != d->n); /* (moved_block's early return) */
-#ifdef __AVX__
     v4d W[3] = {bc4(0), bc4(0), bc4(0)}; /* the works of the lanes of integrate4 */
-#endif
     double e_el = 0, e_t = 0, ovl = 0;
     for (int i4 = i0; i4 < i1;) {
         dem_floe_acc acc[4];
         const dem_floe_acc *a4 = acc;
-#ifdef __AVX__
         const int nl = i4 + 4 <= i1 ? 4 : 1;
-#else
-        const int nl = 1;
-#endif
         if (pre) a4 = &pre[i4];
         else
             for (int l = 0; l < nl; l++) {
@@ -775,10 +603,8 @@ void pass_block(dem *d, int bi, const dem_floe_acc *pre)
             r->eelt = a4[l].eelt;
             r->ovl = a4[l].ovl;
         }
-#ifdef __AVX__
         if (nl == 4) integrate4(d, i4, a4, b, &c, W);
         else
-#endif
         {
             integrate_floe(d, i4, a4, b);
             floe_water(d, i4);
@@ -789,11 +615,9 @@ void pass_block(dem *d, int bi, const dem_floe_acc *pre)
     b->e_el = e_el;
     b->e_t = e_t;
     b->ovl = ovl;
-#ifdef __AVX__
     b->w_damp += (W[0][0] + W[0][1]) + (W[0][2] + W[0][3]);
     b->w_tan += (W[1][0] + W[1][1]) + (W[1][2] + W[1][3]);
     b->w_fluid += (W[2][0] + W[2][1]) + (W[2][2] + W[2][3]);
-#endif
     block_kind_sums(d, b, i0, i1);
 }
 

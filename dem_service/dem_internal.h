@@ -480,12 +480,6 @@ void dem_water_prepare(dem *d);
 
 /* ---- shared between the DEM's files ---------------------------------------- */
 
-/* the list and the exposure test 4 at a time with AVX2 gathers
- * (DEM_LIST_SCALAR: the scalar code, which gives the same bits) */
-#if defined(__AVX2__) && !defined(DEM_LIST_SCALAR)
-#define DEM_LIST_AVX2 1
-#endif
-
 /* p grown to n elements (NULL when out of memory; the caller checks) */
 #define GROW(p, n) ((p) = realloc((p), (size_t)(n) * sizeof *(p)))
 

@@ -3,6 +3,7 @@
  * list's age (moved_block: when a rebuild is due). */
 #include "dem_internal.h"
 #include "dem_law.h"
+#include "dem_v4.h"
 
 #include <math.h>
 #include <stddef.h>
@@ -10,9 +11,6 @@
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
-#ifdef __AVX__
-#include <immintrin.h>
-#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -599,45 +597,24 @@ void moved_block(dem *d, int bi)
      * moved_block does not run (pass_ctx.xcheck): the same operations on the
      * same values (nbuild's x_build is d->xbuild, geo's x d->x) */
     const double skin2 = 0.25 * d->P.skin * d->P.skin;
-#ifdef DEM_LIST_AVX2
     const double *G = (const double *)d->geo;
-    const __m128i step = _mm_set1_epi32(4 * DEM_GEO_STRIDE);
-    __m128i vi = _mm_mullo_epi32(_mm_add_epi32(_mm_set1_epi32(4 * b0), _mm_setr_epi32(0, 1, 2, 3)),
-                                 _mm_set1_epi32(DEM_GEO_STRIDE));
-    for (int b = b0; b < b1; b++, vi = _mm_add_epi32(vi, step)) {
+    const dem_i4 step = {4 * DEM_GEO_STRIDE, 4 * DEM_GEO_STRIDE, 4 * DEM_GEO_STRIDE, 4 * DEM_GEO_STRIDE};
+    dem_i4 vi = ((dem_i4){4 * b0, 4 * b0 + 1, 4 * b0 + 2, 4 * b0 + 3}) * DEM_GEO_STRIDE;
+    for (int b = b0; b < b1; b++, vi += step) {
         const double *nb = &nbuild[(size_t)b * 32];
         /* lanes past n read floe 0 (their limit is INFINITY) */
-        const __m128i vk =
-            4 * b + 4 <= n ? vi
-                           : _mm_and_si128(vi, _mm_cmplt_epi32(_mm_setr_epi32(4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3),
-                                                               _mm_set1_epi32(n)));
-        const __m256d dx = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N, vk, 8), _mm256_loadu_pd(nb));
-        const __m256d dy = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 1, vk, 8), _mm256_loadu_pd(nb + 4));
-        const __m256d dz = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_N + 2, vk, 8), _mm256_loadu_pd(nb + 8));
-        const __m256d dn2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
-                                          _mm256_mul_pd(dz, dz));
-        t |= _mm256_movemask_pd(_mm256_cmp_pd(dn2, _mm256_loadu_pd(nb + 12), _CMP_GT_OQ));
-        const __m256d ex = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X, vk, 8), _mm256_loadu_pd(nb + 16));
-        const __m256d ey = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 1, vk, 8), _mm256_loadu_pd(nb + 20));
-        const __m256d ez = _mm256_sub_pd(_mm256_i32gather_pd(G + DEM_GEO_X + 2, vk, 8), _mm256_loadu_pd(nb + 24));
-        const __m256d dx2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
-                                          _mm256_mul_pd(ez, ez));
-        t |= _mm256_movemask_pd(_mm256_cmp_pd(dx2, _mm256_set1_pd(skin2), _CMP_GT_OQ)) &
-             (4 * b + 4 <= n ? 15 : (1 << (n - 4 * b)) - 1); /* (not the lanes past n) */
-        _mm256_storeu_pd(&hmove[4 * b], _mm256_add_pd(_mm256_sqrt_pd(dx2), _mm256_mul_pd(_mm256_loadu_pd(nb + 28),
-                                                                                       _mm256_sqrt_pd(dn2))));
+        const dem_i4 vk = 4 * b + 4 <= n ? vi : vi & ((dem_i4){4 * b, 4 * b + 1, 4 * b + 2, 4 * b + 3} < n);
+        const dem_v4 dx = v4_gather(G + DEM_GEO_N, vk) - v4_load(nb);
+        const dem_v4 dy = v4_gather(G + DEM_GEO_N + 1, vk) - v4_load(nb + 4);
+        const dem_v4 dz = v4_gather(G + DEM_GEO_N + 2, vk) - v4_load(nb + 8);
+        const dem_v4 dn2 = dx * dx + dy * dy + dz * dz;
+        t |= m4_bits(dn2 > v4_load(nb + 12));
+        const dem_v4 ex = v4_gather(G + DEM_GEO_X, vk) - v4_load(nb + 16);
+        const dem_v4 ey = v4_gather(G + DEM_GEO_X + 1, vk) - v4_load(nb + 20);
+        const dem_v4 ez = v4_gather(G + DEM_GEO_X + 2, vk) - v4_load(nb + 24);
+        const dem_v4 dx2 = ex * ex + ey * ey + ez * ez;
+        t |= m4_bits(dx2 > DEM_B4(skin2)) & (4 * b + 4 <= n ? 15 : (1 << (n - 4 * b)) - 1); /* (not the lanes past n) */
+        v4_store(&hmove[4 * b], v4_sqrt(dx2) + v4_load(nb + 28) * v4_sqrt(dn2));
     }
-#else
-    const dem_geo *const geo = d->geo;
-    const int i1 = 4 * b1 < n ? 4 * b1 : n;
-    for (int i = 4 * b0; i < i1; i++) {
-        const double *nb = &nbuild[(size_t)(i / 4) * 32 + i % 4];
-        const double dn2 = v3_norm2(v3_sub(geo[i].n, v3(nb[0], nb[4], nb[8])));
-        const double dx2 = v3_norm2(v3_sub(geo[i].x, v3(nb[16], nb[20], nb[24])));
-        t |= dn2 > nb[12];
-        t |= dx2 > skin2;
-        hmove[i] = sqrt(dx2) + nb[28] * sqrt(dn2);
-    }
-#endif
     if (t) d->blk[bi].rebuild = 1;
 }

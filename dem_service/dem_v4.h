@@ -23,7 +23,13 @@
  *               outside a mask to its first lane)
  *   transposes: v4_tr4 (4x4), v4_cols2 (doubles 0, 1 of four records),
  *               v4_cols02 (doubles 0, 2), v4_store_cols (4 rows into four
- *               records of 4 doubles), v4_store_cols2, v4_store_cols3 */
+ *               records of 4 doubles), v4_store_cols2, v4_store_cols3,
+ *               v4_load43, v4_store43 (four consecutive vec3 as x, y, z
+ *               lanes), v4_win2, v4_win3 (windows of two vectors)
+ *   rounding:   v4_floor, i4_cvtt (truncation to int), i4_clamp
+ *   2 lanes:    v2_load, v2_store
+ *   pair list:  dem_list16 (16 entries of a floe's list: which touch,
+ *               which the floe owns) */
 #ifndef DEM_V4_H
 #define DEM_V4_H
 
@@ -325,6 +331,141 @@ DEM_IL void v4_store_cols3(double *const o[4], dem_v4 r0, dem_v4 r1, dem_v4 r2)
     dem_v4 c[4];
     v4_tr4(r0, r1, r2, r2, c);
     for (int l = 0; l < 4; l++) v4_store3(o[l], c[l]);
+}
+
+
+/* ---- more lanes ---- */
+/* floor of each lane */
+DEM_IL dem_v4 v4_floor(dem_v4 a)
+{
+#ifdef DEM_V4_AVX
+    return (dem_v4)_mm256_floor_pd((__m256d)a);
+#else
+    return (dem_v4){floor(a[0]), floor(a[1]), floor(a[2]), floor(a[3])};
+#endif
+}
+/* each lane truncated to int (vcvttpd2dq): INT_MIN for NaN and out of range */
+DEM_IL dem_i4 i4_cvtt(dem_v4 a)
+{
+#ifdef DEM_V4_AVX
+    return (dem_i4)_mm256_cvttpd_epi32((__m256d)a);
+#else
+    dem_i4 r;
+    for (int l = 0; l < 4; l++) r[l] = a[l] > -2147483649.0 && a[l] < 2147483648.0 ? (int)a[l] : (-2147483647 - 1);
+    return r;
+#endif
+}
+/* lo <= v <= hi lane-wise (lo <= hi) */
+DEM_IL dem_i4 i4_clamp(dem_i4 v, int lo, int hi)
+{
+    const dem_i4 L = {lo, lo, lo, lo}, H = {hi, hi, hi, hi};
+    const dem_i4 a = v < L, b = v > H;
+    return (v & ~(a | b)) | (L & a) | (H & b);
+}
+/* windows of the 8 lanes of (a, b): (a3, b0, b1, b2) and (a2, a3, b0, b1) */
+DEM_IL dem_v4 v4_win3(dem_v4 a, dem_v4 b)
+{
+#ifdef DEM_V4_AVX
+    const __m256d m = _mm256_permute2f128_pd((__m256d)a, (__m256d)b, 0x21); /* a2 a3 b0 b1 */
+    return (dem_v4)_mm256_shuffle_pd(m, (__m256d)b, 0x5);                     /* a3 b0 b1 b2 */
+#else
+    return (dem_v4){a[3], b[0], b[1], b[2]};
+#endif
+}
+DEM_IL dem_v4 v4_win2(dem_v4 a, dem_v4 b)
+{
+#ifdef DEM_V4_AVX
+    return (dem_v4)_mm256_permute2f128_pd((__m256d)a, (__m256d)b, 0x21);
+#else
+    return (dem_v4){a[2], a[3], b[0], b[1]};
+#endif
+}
+/* two doubles from and to memory (unaligned) */
+DEM_IL dem_v2 v2_load(const double *p)
+{
+    dem_v2 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+DEM_IL void v2_store(double *p, dem_v2 v) { memcpy(p, &v, sizeof v); }
+
+/* four consecutive (x, y, z) triples at p (12 doubles) as the lanes x, y, z,
+ * and back */
+DEM_IL void v4_load43(const double *p, dem_v4 *x, dem_v4 *y, dem_v4 *z)
+{
+#ifdef DEM_V4_AVX
+    const __m256d r0 = _mm256_loadu_pd(p), r1 = _mm256_loadu_pd(p + 4), r2 = _mm256_loadu_pd(p + 8);
+    const __m256d u0 = _mm256_permute2f128_pd(r0, r1, 0x30); /* x0 y0 x2 y2 */
+    const __m256d u1 = _mm256_permute2f128_pd(r0, r2, 0x21); /* z0 x1 z2 x3 */
+    const __m256d u2 = _mm256_permute2f128_pd(r1, r2, 0x30); /* y1 z1 y3 z3 */
+    *x = (dem_v4)_mm256_shuffle_pd(u0, u1, 0xA);
+    *y = (dem_v4)_mm256_shuffle_pd(u0, u2, 0x5);
+    *z = (dem_v4)_mm256_shuffle_pd(u1, u2, 0xA);
+#else
+    *x = (dem_v4){p[0], p[3], p[6], p[9]};
+    *y = (dem_v4){p[1], p[4], p[7], p[10]};
+    *z = (dem_v4){p[2], p[5], p[8], p[11]};
+#endif
+}
+DEM_IL void v4_store43(double *p, dem_v4 x, dem_v4 y, dem_v4 z)
+{
+#ifdef DEM_V4_AVX
+    const __m256d X = (__m256d)x, Y = (__m256d)y, Z = (__m256d)z;
+    const __m256d u0 = _mm256_shuffle_pd(X, Y, 0x0); /* x0 y0 x2 y2 */
+    const __m256d u1 = _mm256_shuffle_pd(Z, X, 0xA); /* z0 x1 z2 x3 */
+    const __m256d u2 = _mm256_shuffle_pd(Y, Z, 0xF); /* y1 z1 y3 z3 */
+    _mm256_storeu_pd(p, _mm256_permute2f128_pd(u0, u1, 0x20));
+    _mm256_storeu_pd(p + 4, _mm256_permute2f128_pd(u2, u0, 0x30));
+    _mm256_storeu_pd(p + 8, _mm256_permute2f128_pd(u1, u2, 0x31));
+#else
+    for (int l = 0; l < 4; l++) p[3 * l] = x[l], p[3 * l + 1] = y[l], p[3 * l + 2] = z[l];
+#endif
+}
+
+/* ---- a floe's pair list, 16 entries at a time ---- */
+/* The entries ad[0 .. n-1] (at most 16 read; n >= 1) of a floe's list of
+ * pairs: bit k of *mt set when entry k's pair touches (bit 0 of flags[ad[k]];
+ * flags has 3 readable bytes past its last pair), bit k of *mm when besides
+ * its first floe pi[ad[k]] is i; pk[k] = ad[k] for those (the others
+ * unspecified). With AVX2: two vectors of 8 entries, the flags and first
+ * floes by gathers. */
+DEM_IL void dem_list16(const int *ad, int n, const unsigned char *flags, const int *pi, int i, unsigned *mt,
+                       unsigned *mm, int pk[16])
+{
+#ifdef DEM_V4_AVX2
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), vi = _mm256_set1_epi32(i);
+    const int *tf = (const int *)(const void *)flags;
+    const __m256i left = _mm256_set1_epi32(n);
+    const __m256i live0 = _mm256_cmpgt_epi32(left, lane);
+    const __m256i live1 = _mm256_cmpgt_epi32(left, _mm256_add_epi32(lane, _mm256_set1_epi32(8)));
+    const __m256i vp0 = _mm256_maskload_epi32(ad, live0);
+    const __m256i vp1 = _mm256_maskload_epi32(ad + 8, live1);
+    const __m256i tm0 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp0, live0, 1), 31);
+    const __m256i tm1 = _mm256_slli_epi32(_mm256_mask_i32gather_epi32(_mm256_setzero_si256(), tf, vp1, live1, 1), 31);
+    *mt = (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm0)) |
+          (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(tm1)) << 8;
+    /* (the first floes of all the live entries: this gather does not wait
+     * for the flags' one) */
+    const __m256i own0 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), pi, vp0, live0, 4);
+    const __m256i own1 = _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), pi, vp1, live1, 4);
+    *mm = *mt & ((unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own0, vi))) |
+                 (unsigned)_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(own1, vi))) << 8);
+    _mm256_storeu_si256((__m256i *)(void *)pk, vp0);
+    _mm256_storeu_si256((__m256i *)(void *)(pk + 8), vp1);
+#else
+    unsigned t = 0, m = 0;
+    const int nk = n < 16 ? n : 16;
+    for (int k = 0; k < nk; k++) {
+        const int p = ad[k];
+        pk[k] = p;
+        if (flags[p] & 1) {
+            t |= 1u << k;
+            if (pi[p] == i) m |= 1u << k;
+        }
+    }
+    *mt = t;
+    *mm = m;
+#endif
 }
 
 #undef DEM_IL
