@@ -1,12 +1,10 @@
 #!/usr/bin/env bash
 # Do the native build and the baseline build (no AVX: the plain-C forms of
-# dem_service/dem_v4.h and the scalar twins of the stacked and edge lanes)
-# give the same bits? Each runs the same dense jam (icejam-bench-dem: 1500
-# floes in 3 layers against a barrier, 300 settling steps, 200 timed steps
-# on 1 and 2 threads) and writes its floes at the end (x, v, q, w per floe,
-# binary); exit 0 when the two files are byte for byte equal. Not in
-# launch/test.sh: today they are not (the pair records agree, dem_pairs; the
-# floes of a 2000-floe jam differ by ~1e-14 after 21 steps).
+# dem_service/dem_v4.h) give the same bits? Each runs the same dense jam
+# (icejam-bench-dem: 1500 floes in 3 layers against a barrier, 300 settling
+# steps, 200 timed steps on 1 and 2 threads) and writes its floes at the end
+# (x, v, q, w per floe, binary); exit 0 when the two files are byte for byte
+# equal. launch/test.sh runs it after the baseline build's tests.
 #   launch/same_bits.sh NATIVE_BUILD_DIR BASELINE_BUILD_DIR
 set -euo pipefail
 [ $# = 2 ] || { echo "usage: launch/same_bits.sh NATIVE_BUILD_DIR BASELINE_BUILD_DIR" >&2; exit 2; }

@@ -4,8 +4,8 @@
 # Then, with clang there (installed with the rest), build the libFuzzer
 # targets (tests/fuzz/, build-clang/) and fuzz each for ICEJAM_FUZZ_SECONDS
 # (25 s; 0 skips them).
-# Then the baseline build (build-baseline/, no AVX) and its DEM tests
-# (ICEJAM_BASELINE=0 skips).
+# Then the baseline build (build-baseline/, no AVX), its DEM tests and the
+# check that it gives the native build's bits (ICEJAM_BASELINE=0 skips).
 # ICEJAM_SANITIZE=1 builds into build-sanitize/ with GCC's ASan+UBSan and runs
 # there; ICEJAM_SANITIZE=clang builds into build-clang/ with clang's (the
 # fuzz build: float-cast-overflow included, as in every sanitizer build) and
@@ -52,14 +52,20 @@ esac
 ij_build
 (cd "$ICEJAM_BUILD_DIR" && ctest --output-on-failure -j 2 --timeout 600 "$@")
 # The baseline instruction set (ICEJAM_ARCH=baseline: no AVX, the plain-C
-# forms of dem_service/dem_v4.h and the scalar twins of the lanes) into
-# build-baseline/, and its DEM tests (ctest -R '^dem_', ~60 s).
+# forms of dem_service/dem_v4.h) into build-baseline/, its DEM tests
+# (ctest -R '^dem_', ~60 s), then the same bits in both builds: the scenes
+# of tests/dem/test_samebits.c (their hashes) and launch/same_bits.sh's
+# dense bench jam (its floes); a difference fails the run.
 # ICEJAM_BASELINE=0 skips it; only for the whole suite (no ctest arguments).
-# (launch/same_bits.sh compares the two builds' floes after a dense jam:
-# not run here, the builds differ in the last bits today.)
 if [ "${ICEJAM_BASELINE:-1}" != 0 ] && [ $# = 0 ]; then
     ICEJAM_BUILD_DIR=$IJ_ROOT/build-baseline ij_build -DICEJAM_ARCH=baseline
     (cd "$IJ_ROOT/build-baseline" && ctest --output-on-failure -j 2 --timeout 600 -R '^dem_')
+    sb=$(mktemp)
+    "$ICEJAM_BUILD_DIR/tests/dem/test_dem_samebits" --write "$sb" >/dev/null
+    "$IJ_ROOT/build-baseline/tests/dem/test_dem_samebits" --expect "$sb" ||
+        { rm -f "$sb"; echo "icejam: the baseline build's DEM scenes differ from the native build's" >&2; exit 1; }
+    rm -f "$sb"
+    bash "$IJ_ROOT/launch/same_bits.sh" "$ICEJAM_BUILD_DIR" "$IJ_ROOT/build-baseline"
 fi
 if [ "$fuzz_seconds" != 0 ] && [ $# = 0 ] && command -v clang >/dev/null; then
     clang_build

@@ -39,12 +39,13 @@ target_include_directories(test_dem_rollback PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_dem_rollback PRIVATE icejam_dem_lib icejam_flow_lib)
 add_test(NAME dem_rollback COMMAND test_dem_rollback)
 set_tests_properties(dem_rollback PROPERTIES TIMEOUT 120)
-# The lanes against the scalar reference: with AVX (x86-64-v3) the pair
-# kernels of dem_contact.c run four pairs in the lanes of a 4-double vector;
-# without AVX the same file compiles its scalar paths. A second copy of the
-# DEM library built with -mno-avx (which wins over -march whatever the order)
-# gives the scalar reference within this build: dem_pairs_scalar writes the
-# records' hashes, dem_pairs (the lanes) must give the same ones.
+# The intrinsic forms against the plain-C ones: with AVX (x86-64-v3) the
+# lanes of dem_v4.h are AVX registers; without AVX GCC lowers the same lane
+# code to SSE2 or scalars. A second copy of the DEM library built with
+# -mno-avx (which wins over -march whatever the order) gives the plain-C
+# forms within this build: dem_pairs_scalar writes the pair records' hashes
+# and dem_samebits_plain the scenes' state hashes, dem_pairs_lanes and
+# dem_samebits (the native library) must give the same ones.
 if(ICEJAM_ARCH STREQUAL "x86-64-v3" OR (ICEJAM_ARCH STREQUAL "auto" AND ICEJAM_HOST_X86_64_V3))
   get_target_property(dem_srcs icejam_dem_lib SOURCES)
   get_target_property(dem_dir icejam_dem_lib SOURCE_DIR)
@@ -61,7 +62,29 @@ if(ICEJAM_ARCH STREQUAL "x86-64-v3" OR (ICEJAM_ARCH STREQUAL "auto" AND ICEJAM_H
   set_tests_properties(dem_pairs_scalar PROPERTIES TIMEOUT 120 FIXTURES_SETUP dem_pairs_ref)
   add_test(NAME dem_pairs_lanes COMMAND test_dem_pairs --expect ${pairs_ref})
   set_tests_properties(dem_pairs_lanes PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED dem_pairs_ref)
+  # whole scenes (test_samebits.c): the plain-C forms' hashes, then the
+  # native build's must be the same
+  add_executable(test_dem_samebits_plain test_samebits.c)
+  target_include_directories(test_dem_samebits_plain PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(test_dem_samebits_plain PRIVATE icejam_dem_lib_scalar)
+  set(samebits_ref ${CMAKE_CURRENT_BINARY_DIR}/dem_samebits_plain.txt)
+  add_test(NAME dem_samebits_plain COMMAND test_dem_samebits_plain --write ${samebits_ref})
+  set_tests_properties(dem_samebits_plain PROPERTIES TIMEOUT 120 FIXTURES_SETUP dem_samebits_ref)
+  add_test(NAME dem_samebits COMMAND test_dem_samebits --expect ${samebits_ref})
+  set_tests_properties(dem_samebits PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED dem_samebits_ref)
 endif()
+# dem_v4.h's intrinsic forms against its plain-C forms (DEM_V4_PLAIN), lane by lane
+add_executable(test_dem_v4_ops test_v4_ops.c v4/v4_native.c v4/v4_plain.c)
+target_include_directories(test_dem_v4_ops PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR}
+                                                   ${PROJECT_SOURCE_DIR}/dem_service)
+target_link_libraries(test_dem_v4_ops PRIVATE icejam_common icejam_options m)
+add_test(NAME dem_v4_ops COMMAND test_dem_v4_ops)
+set_tests_properties(dem_v4_ops PROPERTIES TIMEOUT 60)
+# (every build: the scenes' hashes, which launch/test.sh compares across the
+# native and the baseline build)
+add_executable(test_dem_samebits test_samebits.c)
+target_include_directories(test_dem_samebits PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(test_dem_samebits PRIVATE icejam_dem_lib)
 # the same incline and energy-balance tests on the Hertz-Mindlin law
 add_test(NAME dem_incline_hertz COMMAND test_dem_incline hertz_mindlin)
 add_test(NAME dem_settle_hertz COMMAND test_dem_settle hertz_mindlin)

@@ -17,10 +17,11 @@
  * The same bits, asserted by hashes (FNV-1a of the records):
  *  - each set of 8 pairs through dem_pair_contact_batch in 6 orders and
  *    splits: the hash of each equals the hash of the pairs one at a time;
- *  - the lanes (AVX) against the scalar paths (without AVX): the hashes of
- *    all records, written by this test linked with the DEM library built
- *    with -mno-avx (--write FILE, ctest dem_pairs_scalar), must equal this
- *    build's (--expect FILE, ctest dem_pairs_lanes; tests/dem/CMakeLists.txt). */
+ *  - the lanes' AVX forms against their plain-C forms (dem_v4.h): the
+ *    hashes of all records, written by this test linked with the DEM
+ *    library built with -mno-avx (--write FILE, ctest dem_pairs_scalar),
+ *    must equal this build's (--expect FILE, ctest dem_pairs_lanes;
+ *    tests/dem/CMakeLists.txt). */
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
