@@ -521,20 +521,14 @@ static inline __attribute__((always_inline)) void tangential4(const dem_qpair *c
 #undef GQ
 }
 
-/* The stacked fast path (the common pair in a jam: near-parallel floes whose
- * projections overlap, |na.nb| > 0.9) for the four pairs q[0..3], one a
- * lane; q[nl..3] repeat a real pair (their results are discarded). Each disk
- * in its own 2-D frame: p1 towards the other centre, p2 = n x p1
- * (docs/model.md (part 3) "Stacked floes"). The samples: each rim point
- * towards the other centre, each rim point nearest the other plane (tilted
- * pairs), the two corners of the face region on a's rim; a's face summed
- * in 2-D and folded once, b's rim point (and the tilt points) straight into
- * the 3-D sums, the record written group by group (docs/model.md (part 3)
- * "Force laws"). The baseline build's stacked_fast is one lane of this, in
- * scalars. Pairs with one projection
- * inside the other, with centres on one axis or projections apart go to
- * pair_general (the same tests as there). res[l]: touching. */
-static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+/* What stacked_fast4 reads of its four pairs, one a lane: the queue's dab,
+ * D2, hn = dab.na, cab = na.nb; the floes' normals, radii R1 (Ra, Rb),
+ * R2 (sa, sb) and masses */
+typedef struct {
+    w3 dab, na, nb;
+    dem_v4 D2, hn, cab, Ra, Rb, sa, sb, ma, mb;
+} stk_in4;
+static inline __attribute__((always_inline)) void stk_fields4(const dem *d, const dem_qpair *const q[4], stk_in4 *P)
 {
     const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
     const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
@@ -554,20 +548,194 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
 #define DEM_GF(g, f) ((const double *)(const void *)((const char *)(g) + offsetof(dem_geo, f)))
     dem_v4 t4[4];
     gather4(DEM_QF(0, dx), DEM_QF(1, dx), DEM_QF(2, dx), DEM_QF(3, dx), t4);
-    const w3 dab = {t4[0], t4[1], t4[2]};
-    const dem_v4 D2 = t4[3];
-    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
-    dem_v4 hn, cab;
-    v4_cols2(DEM_QF(0, hn), DEM_QF(1, hn), DEM_QF(2, hn), DEM_QF(3, hn), &hn, &cab);
+    P->dab = (w3){t4[0], t4[1], t4[2]};
+    P->D2 = t4[3];
+    v4_cols2(DEM_QF(0, hn), DEM_QF(1, hn), DEM_QF(2, hn), DEM_QF(3, hn), &P->hn, &P->cab);
     gather4(DEM_GF(a0, n), DEM_GF(a1, n), DEM_GF(a2, n), DEM_GF(a3, n), t4);
-    const w3 na = {t4[0], t4[1], t4[2]};
-    const dem_v4 Ra = t4[3];
+    P->na = (w3){t4[0], t4[1], t4[2]};
+    P->Ra = t4[3];
     gather4(DEM_GF(b0, n), DEM_GF(b1, n), DEM_GF(b2, n), DEM_GF(b3, n), t4);
-    const w3 nb = {t4[0], t4[1], t4[2]};
-    const dem_v4 Rb = t4[3];
-    dem_v4 sa, sb, ma, mb; /* (r2, mass) of a and b: half transposes */
-    v4_cols02(DEM_GF(a0, r2), DEM_GF(a1, r2), DEM_GF(a2, r2), DEM_GF(a3, r2), &sa, &ma);
-    v4_cols02(DEM_GF(b0, r2), DEM_GF(b1, r2), DEM_GF(b2, r2), DEM_GF(b3, r2), &sb, &mb);
+    P->nb = (w3){t4[0], t4[1], t4[2]};
+    P->Rb = t4[3];
+    /* (r2, mass) of a and b: half transposes */
+    v4_cols02(DEM_GF(a0, r2), DEM_GF(a1, r2), DEM_GF(a2, r2), DEM_GF(a3, r2), &P->sa, &P->ma);
+    v4_cols02(DEM_GF(b0, r2), DEM_GF(b1, r2), DEM_GF(b2, r2), DEM_GF(b3, r2), &P->sb, &P->mb);
+#undef DEM_QF
+#undef DEM_GF
+}
+
+/* The velocities of stacked_fast4's pairs: om = wa - wb and v0 = va - vb +
+ * wb x dab (the relative velocity of a's point x is v0 + om x (x - ca)).
+ * The floes' ww and v as rows (x, y, z, 0: nothing read past a vector),
+ * wa - wb and va - vb taken on the rows (the same subtractions), then
+ * transposed into lane vectors. */
+static inline __attribute__((always_inline)) void stk_velocities4(const dem *d, const dem_qpair *const q[4], w3 dab,
+                                                                  w3 *om, w3 *v0)
+{
+    const int i0 = q[0]->i, i1 = q[1]->i, i2 = q[2]->i, i3 = q[3]->i;
+    const int j0 = q[0]->j, j1 = q[1]->j, j2 = q[2]->j, j3 = q[3]->j;
+#define DEM_ROW(arr, k) v4_load3(&d->arr[k].x)
+    dem_v4 c[4];
+    const dem_v4 wr0 = DEM_ROW(ww, j0), wr1 = DEM_ROW(ww, j1), wr2 = DEM_ROW(ww, j2), wr3 = DEM_ROW(ww, j3);
+    v4_tr4(wr0, wr1, wr2, wr3, c);
+    const w3 wb = {c[0], c[1], c[2]};
+    v4_tr4(DEM_ROW(ww, i0) - wr0, DEM_ROW(ww, i1) - wr1, DEM_ROW(ww, i2) - wr2, DEM_ROW(ww, i3) - wr3, c);
+    *om = (w3){c[0], c[1], c[2]};
+    v4_tr4(DEM_ROW(v, i0) - DEM_ROW(v, j0), DEM_ROW(v, i1) - DEM_ROW(v, j1), DEM_ROW(v, i2) - DEM_ROW(v, j2),
+           DEM_ROW(v, i3) - DEM_ROW(v, j3), c);
+    *v0 = w3_add((w3){c[0], c[1], c[2]}, w3_cross(wb, dab));
+#undef DEM_ROW
+}
+
+/* The two corners of a stacked pair's face region (stacked_fast4): where
+ * a's rim crosses the cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 -
+ * Rb^2 = 0 with s = +-sqrt(1 - c^2) (res: squared in-plane distance of the
+ * projection from cb, minus Rb^2), by Newton's method in c from the
+ * crossing at the centre height h0 (one start for both corners: the same
+ * c, s of either sign). Converged (|res| < 1e-9 m^2) the projection is off
+ * b's rim by at most 5e-10 / Rb m and the point is taken as on it: the
+ * distance |h| is then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not
+ * converged in 8 steps (no crossing: c stays clamped at +-1): that rim
+ * point, tested exactly. Each lane and corner the steps of the scalar
+ * iteration, a converged one frozen; the loop runs until all have
+ * converged. Corner 0 has s = -sqrt(1 - c^2) (below the line of centres),
+ * corner 1 s = +sqrt(1 - c^2). */
+typedef struct {
+    dem_v4 C[2], Sn[2]; /* c, s */
+    dem_v4 Hc[2], Rc[2]; /* h and the residual there (the corner samples') */
+    dem_v4 TOL[2];      /* 1e-9 in the lanes that converged, else 0 */
+    dem_m4 act[2];      /* the lanes still iterating */
+    dem_v4 QR;          /* Q - Rb^2 */
+} stk_corners;
+/* corner k's h and residual at its c, s; the converged lanes leave act */
+static inline __attribute__((always_inline)) void stk_corner_eval(const side4 *LA, stk_corners *K, int k)
+{
+    K->Hc[k] = LA->h0 + LA->h1 * K->C[k] + LA->h2 * K->Sn[k];
+    K->Rc[k] = K->QR - LA->T * K->C[k] - K->Hc[k] * K->Hc[k];
+    K->act[k] &= ~(DEM_ABS4(K->Rc[k]) < DEM_B4(1e-9)); /* converged */
+}
+/* the start (from a's frame only; issued early: its latency chain, a
+ * division and square roots, overlaps the work that does not depend on it) */
+static inline __attribute__((always_inline)) void stk_corners_start(const side4 *LA, dem_m4 live, stk_corners *K)
+{
+    const dem_v4 one = DEM_B4(1.0);
+    K->QR = LA->Q - LA->Ro2;
+    K->act[0] = K->act[1] = live;
+    const dem_v4 iT = one / LA->T;
+    const dem_v4 c00 = v4_clamp1((K->QR - LA->h0 * LA->h0) * iT); /* on a's rim */
+    const dem_v4 s00 = v4_sqrt(one - c00 * c00);
+    K->C[0] = K->C[1] = c00;
+    K->Sn[0] = -s00;
+    K->Sn[1] = s00;
+    stk_corner_eval(LA, K, 0);
+    stk_corner_eval(LA, K, 1);
+}
+/* the Newton steps, then TOL */
+static inline __attribute__((always_inline)) void stk_corners_iterate(const side4 *LA, dem_m4 live, stk_corners *K)
+{
+    const dem_v4 one = DEM_B4(1.0);
+    for (int it = 1; it <= 8 && m4_any(K->act[0] | K->act[1]); it++) {
+        for (int k = 0; k < 2; k++) {
+            /* dh/dc = h1 - h2 c / s (s != 0) */
+            const dem_v4 dh =
+                v4_sel(DEM_ABS4(K->Sn[k]) > DEM_B4(1e-9), LA->h1 - LA->h2 * K->C[k] / K->Sn[k], LA->h1);
+            K->C[k] = v4_sel(K->act[k], K->C[k] + K->Rc[k] / (LA->T + DEM_B4(2.0) * K->Hc[k] * dh), K->C[k]);
+            /* (a converged lane: c already clamped, c and s unchanged by this) */
+            K->C[k] = v4_clamp1(K->C[k]); /* on a's rim */
+            const dem_v4 sk = v4_sqrt(one - K->C[k] * K->C[k]);
+            K->Sn[k] = k ? sk : -sk;
+        }
+        stk_corner_eval(LA, K, 0);
+        stk_corner_eval(LA, K, 1);
+    }
+    /* the lanes that converged: on b's rim to 1e-9 m^2 */
+    for (int k = 0; k < 2; k++) K->TOL[k] = (dem_v4)(live & ~K->act[k] & (dem_m4)DEM_B4(1e-9));
+}
+
+/* The end of stacked_fast4: from the totals T and sums Z of its samples the
+ * forces, torques and energies of each lane, the tangential spring
+ * (dem_tangential, each branch a lane select), the records of the touching
+ * lanes (the others into a scratch record) and res; a lane of okb apart
+ * gets its spring reset. */
+static inline __attribute__((always_inline)) void stk_record4(const dem *d, const dem_qpair *const q[4], int nl,
+                                                              int okb, dem_m4 live, const tot4 *T, const sum4 *Z,
+                                                              w3 dab, w3 nb, dem_v4 hnb, w3 v0, w3 om, dem_v4 kn,
+                                                              dem_v4 cn, int res[4])
+{
+    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
+    const dem_v4 S = T->S, e3 = T->e3, N = T->N, wtot = T->wtot, dmax = T->dmax;
+    w3 Fel = Z->Fel, Fd = Z->Fd, Tel = Z->Tel, Td = Z->Td;
+    const w3 nw = Z->nw, xw = Z->xw;
+    const dem_m4 touch = live & (S > zero);
+    const dem_v4 iS = one / S;
+    Fel = w3_scale(Fel, iS);
+    Fd = w3_scale(Fd, iS);
+    Tel = w3_scale(Tel, iS);
+    Td = w3_scale(Td, iS);
+    /* the record per lane (the touching lanes; the others into junk): the
+     * lane vectors of its components in groups of four, transposed, each
+     * group as soon as it is known (dem_pair_rec: [tb | f | e_el e_t
+     * overlap | t | spare], groups 0 and 5 before the spring). Torques on
+     * b: -(t + (ca - cb) x f) = dab x f - t for each family */
+    const int touchb = m4_bits(touch), wbits = okb & touchb & ((1 << nl) - 1);
+    dem_pair_rec junk;
+    const rec4 R = rec4_dst(q, (unsigned)wbits, &junk);
+    rec4_grp(&R, 5, dmax, Tel.x, Tel.y, Tel.z);
+    const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel);
+    const w3 Bd = w3_sub(w3_cross(dab, Fd), Td);
+    rec4_grp(&R, 0, Bel.x, Bel.y, Bel.z, Bd.x);
+    /* tangential spring at the force-weighted point, normal nw / |nw| (the
+     * normal of b's face when the weighted normals cancel) */
+    const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
+    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, DEM_B4(-1.0), one)));
+    const w3 ra = w3_scale(xw, one / wtot);
+    const w3 vrel = w3_add(v0, w3_cross(om, ra));
+    /* dem_tangential (dem_force.h), each branch a lane select */
+    const dem_v4 kt = law_kt4(d, kn, dmax), ct = law_ct4(d, cn, dmax);
+    const dem_v4 cap = DEM_B4(d->P.mu_ice) * N * iS;
+    w3 h, Ft;
+    dem_v4 e_t;
+    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
+    const w3 Tt = w3_cross(ra, Ft);
+    const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
+    rec4_grp(&R, 1, Bd.y, Bd.z, Bt.x, Bt.y);
+    rec4_grp(&R, 2, Bt.z, Fel.x, Fel.y, Fel.z);
+    rec4_grp(&R, 3, Fd.x, Fd.y, Fd.z, Ft.x);
+    rec4_grp(&R, 4, Ft.y, Ft.z, DEM_B4(law_efac(d)) * e3 * iS, e_t);
+    rec4_grp(&R, 6, Td.x, Td.y, Td.z, Tt.x);
+    rec4_grp(&R, 7, Tt.y, Tt.z, zero, zero);
+    rec4_tail(&R, h);
+    if (wbits == 15) {
+        res[0] = res[1] = res[2] = res[3] = 1;
+    } else {
+        for (int l = 0; l < nl; l++) {
+            if (!(okb >> l & 1)) continue;
+            res[l] = touchb >> l & 1;
+            if (!res[l]) *q[l]->hist = v3(0, 0, 0); /* apart (the record is not written) */
+        }
+    }
+}
+
+/* The stacked fast path (the common pair in a jam: near-parallel floes whose
+ * projections overlap, |na.nb| > 0.9) for the four pairs q[0..3], one a
+ * lane; q[nl..3] repeat a real pair (their results are discarded). Each disk
+ * in its own 2-D frame: p1 towards the other centre, p2 = n x p1
+ * (docs/model.md (part 3) "Stacked floes"). The samples: each rim point
+ * towards the other centre, each rim point nearest the other plane (tilted
+ * pairs), the two corners of the face region on a's rim; a's face summed
+ * in 2-D and folded once, b's rim point (and the tilt points) straight into
+ * the 3-D sums, the record written group by group (docs/model.md (part 3)
+ * "Force laws"). The baseline build's stacked_fast is one lane of this, in
+ * scalars. Pairs with one projection
+ * inside the other, with centres on one axis or projections apart go to
+ * pair_general (the same tests as there). res[l]: touching. */
+static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpair *const q[4], int nl, int res[4])
+{
+    stk_in4 P;
+    stk_fields4(d, q, &P);
+    const w3 dab = P.dab, na = P.na, nb = P.nb;
+    const dem_v4 D2 = P.D2, hn = P.hn, cab = P.cab, Ra = P.Ra, Rb = P.Rb;
+    const dem_v4 one = DEM_B4(1.0), zero = DEM_B4(0.0);
     /* centre offsets in each plane: dab = hn na + uA = hnb nb + uB */
     const dem_v4 hnb = w3_dot(dab, nb);
     const w3 uA = w3_subs(dab, hn, na), uB = w3_subs(dab, hnb, nb);
@@ -582,9 +750,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         for (int l = 0; l < nl; l++)
             if (!(okb >> l & 1)) res[l] = pair_general_rec(d, q[l]->i, q[l]->j, q[l]->hist, q[l]->o);
     if (!m4_any(live)) return;
-#undef DEM_QF
-#undef DEM_GF
-    const dem_v4 ssum = sa + sb, hds = DEM_B4(0.5) * (sb - sa);
+    const dem_v4 ssum = P.sa + P.sb, hds = DEM_B4(0.5) * (P.sb - P.sa);
     const dem_v4 um = v4_sqrt(um2), umb = v4_sqrt(umb2);
     const w3 p1a = w3_scale(uA, Ra / um), p2a = w3_cross(na, p1a);
     const w3 p1b = w3_scale(uB, -Rb / umb); /* (p2b = nb x p1b: only for b's tilt sample) */
@@ -602,44 +768,12 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     LB.Ro2 = Ra * Ra;
     /* the normal law's constants (the masses die here) */
     dem_v4 kn, cn;
-    law_pair4(d, ma * mb / (ma + mb), &kn, &cn);
-    /* (first: they need only a's frame; their samples are taken after the
-     * rim samples, the sums in the same order) the two corners of the face region: where a's rim crosses the
-     * cylinder over b's rim, res(c) = Q - T c - h(c, s)^2 - Rb^2 = 0 with
-     * s = +-sqrt(1 - c^2) (res: squared in-plane distance of the projection
-     * from cb, minus Rb^2), by Newton's method in c from the crossing at the
-     * centre height h0 (one start for both corners: the same c, s of either
-     * sign). Converged (|res| < 1e-9 m^2) the projection is off b's rim by at
-     * most 5e-10 / Rb m and the point is taken as on it: the distance |h| is
-     * then exact to (5e-10 / Rb)^2 / (2 |h|) (~1e-18 m); not converged in 8
-     * steps (no crossing: c stays clamped at +-1): that rim point, tested
-     * exactly. Each lane and corner the steps of the scalar iteration, a
-     * converged one frozen; the loop runs until all have converged. */
-    dem_v4 C[2], Sn[2], TOL[2], Hc[2], Rc[2];
-    const dem_v4 QR = LA.Q - LA.Ro2;
-    dem_m4 act[2] = {live, live}; /* lanes still iterating */
-    {
-        const dem_v4 iT = one / LA.T;
-        dem_v4 c00 = (QR - LA.h0 * LA.h0) * iT;
-        c00 = v4_clamp1(c00); /* on a's rim */
-        const dem_v4 s00 = v4_sqrt(one - c00 * c00);
-        /* s = -+sqrt(1 - c^2) (corner 0 below, corner 1 above the line of centres) */
-#define STK_SN(k, v) ((k) ? (v) : -(v))
-        for (int k = 0; k < 2; k++) {
-            C[k] = c00;
-            Sn[k] = STK_SN(k, s00);
-        }
-        /* the residual at c, s of corner k: into Hc, Rc (kept: the corner samples' h
-         * and residual); converged lanes leave act */
-#define STK_EVAL(k)                                                                                               \
-    do {                                                                                                         \
-        Hc[k] = LA.h0 + LA.h1 * C[k] + LA.h2 * Sn[k];                                                            \
-        Rc[k] = QR - LA.T * C[k] - Hc[k] * Hc[k];                                                                \
-        act[k] &= ~(DEM_ABS4(Rc[k]) < DEM_B4(1e-9)); /* converged */                                                \
-    } while (0)
-        STK_EVAL(0);
-        STK_EVAL(1);
-    }
+    law_pair4(d, P.ma * P.mb / (P.ma + P.mb), &kn, &cn);
+    /* the two corners of the face region (stk_corners; first: they need
+     * only a's frame; their samples are taken after the rim samples, the
+     * sums in the same order) */
+    stk_corners K;
+    stk_corners_start(&LA, live, &K);
     /* (the start of the iteration is issued above, its latency chain, a
      * division and square roots, overlapped with the velocities and the rim
      * samples below, which do not depend on it; the loop follows them) */
@@ -648,20 +782,8 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     /* the floes' ww and v as rows (x, y, z, +0: masked loads, nothing read
      * past a vector), wa - wb and va - vb taken on the rows (the same
      * subtractions), then transposed into lane vectors */
-    w3 wb, om, v0;
-    {
-#define DEM_ROW(arr, k) v4_load3(&d->arr[k].x)
-        dem_v4 c[4];
-        const dem_v4 wr0 = DEM_ROW(ww, j0), wr1 = DEM_ROW(ww, j1), wr2 = DEM_ROW(ww, j2), wr3 = DEM_ROW(ww, j3);
-        v4_tr4(wr0, wr1, wr2, wr3, c);
-        wb = (w3){c[0], c[1], c[2]};
-        v4_tr4(DEM_ROW(ww, i0) - wr0, DEM_ROW(ww, i1) - wr1, DEM_ROW(ww, i2) - wr2, DEM_ROW(ww, i3) - wr3, c);
-        om = (w3){c[0], c[1], c[2]};
-        v4_tr4(DEM_ROW(v, i0) - DEM_ROW(v, j0), DEM_ROW(v, i1) - DEM_ROW(v, j1), DEM_ROW(v, i2) - DEM_ROW(v, j2),
-               DEM_ROW(v, i3) - DEM_ROW(v, j3), c);
-        v0 = w3_add((w3){c[0], c[1], c[2]}, w3_cross(wb, dab));
-#undef DEM_ROW
-    }
+    w3 om, v0;
+    stk_velocities4(d, q, dab, &om, &v0);
     {
         const w3 gb = w3_cross(nb, om);
         LA.k0 = w3_dot(v0, nb);
@@ -690,27 +812,11 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
     if (m4_any(off)) stacked_rare4(d, q, G, off, 1, 0, p1a, p2a, one, zero);
     const samp4 sB = side4_add(d, &LB, &T, &off, live, one, zero, LB.Ro2, ssum, hds, kn, cn, -1.0, 1, 0, 0, zero, zero);
     if (m4_any(off)) stacked_rare4(d, q, G, off, 0, 0, p1b, w3_cross(nb, p1b), one, zero);
-    {
-        for (int it = 1; it <= 8 && m4_any(act[0] | act[1]); it++) {
-            for (int k = 0; k < 2; k++) {
-                /* dh/dc = h1 - h2 c / s (s != 0) */
-                const dem_v4 dh = v4_sel(DEM_ABS4(Sn[k]) > DEM_B4(1e-9), LA.h1 - LA.h2 * C[k] / Sn[k], LA.h1);
-                C[k] = v4_sel(act[k], C[k] + Rc[k] / (LA.T + DEM_B4(2.0) * Hc[k] * dh), C[k]);
-                /* (a converged lane: c already clamped, c and s unchanged by this) */
-                C[k] = v4_clamp1(C[k]); /* on a's rim */
-                Sn[k] = STK_SN(k, v4_sqrt(one - C[k] * C[k]));
-            }
-            STK_EVAL(0);
-            STK_EVAL(1);
-        }
-#undef STK_EVAL
-#undef STK_SN
-        /* the lanes that converged: on b's rim to 1e-9 m^2 */
-        for (int k = 0; k < 2; k++) TOL[k] = (dem_v4)(live & ~act[k] & (dem_m4)DEM_B4(1e-9));
-    }
+    stk_corners_iterate(&LA, live, &K);
+    const dem_v4 *const C = K.C, *const Sn = K.Sn;
     for (int k = 0; k < 2; k++) {
         const samp4 u =
-            side4_add(d, &LA, &T, &off, live, C[k], Sn[k], TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, Hc[k], Rc[k]);
+            side4_add(d, &LA, &T, &off, live, C[k], Sn[k], K.TOL[k], ssum, hds, kn, cn, 1.0, 0, 0, 1, K.Hc[k], K.Rc[k]);
         F.s0e += u.ue;
         F.s0d += u.ud;
         F.s0n += u.sw;
@@ -770,57 +876,7 @@ static __attribute__((noinline)) void stacked_fast4(const dem *d, const dem_qpai
         Z = z;
         T = t;
     }
-    const dem_v4 S = T.S, e3 = T.e3, N = T.N, wtot = T.wtot, dmax = T.dmax;
-    w3 Fel = Z.Fel, Fd = Z.Fd, Tel = Z.Tel, Td = Z.Td;
-    const w3 nw = Z.nw, xw = Z.xw;
-    const dem_m4 touch = live & (S > zero);
-    const dem_v4 iS = one / S;
-    Fel = w3_scale(Fel, iS);
-    Fd = w3_scale(Fd, iS);
-    Tel = w3_scale(Tel, iS);
-    Td = w3_scale(Td, iS);
-    /* the record per lane (the touching lanes; the others into junk): the
-     * lane vectors of its components in groups of four, transposed, each
-     * group as soon as it is known (dem_pair_rec: [tb | f | e_el e_t
-     * overlap | t | spare], groups 0 and 5 before the spring). Torques on
-     * b: -(t + (ca - cb) x f) = dab x f - t for each family */
-    const int touchb = m4_bits(touch), wbits = okb & touchb & ((1 << nl) - 1);
-    dem_pair_rec junk;
-    const rec4 R = rec4_dst(q, (unsigned)wbits, &junk);
-    rec4_grp(&R, 5, dmax, Tel.x, Tel.y, Tel.z);
-    const w3 Bel = w3_sub(w3_cross(dab, Fel), Tel);
-    const w3 Bd = w3_sub(w3_cross(dab, Fd), Td);
-    rec4_grp(&R, 0, Bel.x, Bel.y, Bel.z, Bd.x);
-    /* tangential spring at the force-weighted point, normal nw / |nw| (the
-     * normal of b's face when the weighted normals cancel) */
-    const dem_v4 nwm = v4_sqrt(w3_dot(nw, nw));
-    const w3 n = w3_sel(nwm > DEM_B4(1e-300), w3_scale(nw, one / nwm), w3_scale(nb, v4_sel(hnb > zero, DEM_B4(-1.0), one)));
-    const w3 ra = w3_scale(xw, one / wtot);
-    const w3 vrel = w3_add(v0, w3_cross(om, ra));
-    /* dem_tangential (dem_force.h), each branch a lane select */
-    const dem_v4 kt = law_kt4(d, kn, dmax), ct = law_ct4(d, cn, dmax);
-    const dem_v4 cap = DEM_B4(d->P.mu_ice) * N * iS;
-    w3 h, Ft;
-    dem_v4 e_t;
-    tangential4(q, kt, d->dt, n, vrel, cap, ct, &h, &Ft, &e_t);
-    const w3 Tt = w3_cross(ra, Ft);
-    const w3 Bt = w3_sub(w3_cross(dab, Ft), Tt);
-    rec4_grp(&R, 1, Bd.y, Bd.z, Bt.x, Bt.y);
-    rec4_grp(&R, 2, Bt.z, Fel.x, Fel.y, Fel.z);
-    rec4_grp(&R, 3, Fd.x, Fd.y, Fd.z, Ft.x);
-    rec4_grp(&R, 4, Ft.y, Ft.z, DEM_B4(law_efac(d)) * e3 * iS, e_t);
-    rec4_grp(&R, 6, Td.x, Td.y, Td.z, Tt.x);
-    rec4_grp(&R, 7, Tt.y, Tt.z, zero, zero);
-    rec4_tail(&R, h);
-    if (wbits == 15) {
-        res[0] = res[1] = res[2] = res[3] = 1;
-    } else {
-        for (int l = 0; l < nl; l++) {
-            if (!(okb >> l & 1)) continue;
-            res[l] = touchb >> l & 1;
-            if (!res[l]) *q[l]->hist = v3(0, 0, 0); /* apart (the record is not written) */
-        }
-    }
+    stk_record4(d, q, nl, okb, live, &T, &Z, dab, nb, hnb, v0, om, kn, cn, res);
 }
 
 
