@@ -301,201 +301,201 @@ static inline ij_vec3 lane3(v4d3 a, int l) { return v3(a.x[l], a.y[l], a.z[l]); 
 /* the doubles at p, p + s, p + 2 s, p + 3 s (s in doubles) */
 static inline v4d gat4(const double *p, int s) { return v4_gather(p, (dem_i4){0, s, 2 * s, 3 * s}); }
 
-static inline __attribute__((always_inline)) void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b,
-                                                           const pass_ctx *c, v4d W[3])
+/* integrate4's parts. 1. the translation (exact in every lane): fe .. ft.y
+ * of the 4 accumulators by two 4 x 4 transposes, ft.z and ff by gathers;
+ * the list age and the checks (floe_post's), the sections' drag, the
+ * piers; the mid-step velocities vm and the powers fd.vm, ft.vm, ff.vm */
+enum { I4_SA = (int)(sizeof(dem_floe_acc) / sizeof(double)), I4_SK = 3 * DEM_F_NKIND, I4_SG = DEM_GEO_STRIDE };
+static inline __attribute__((always_inline)) void translate4(dem *d, int i, const dem_floe_acc *a, dem_block *b,
+                                                             const pass_ctx *c, v4d3 *vmp, v4d pw[3])
 {
-    uint32_t held4;
-    memcpy(&held4, &d->held[i], sizeof held4);
-    if (__builtin_expect(held4 != 0, 0)) {
-        for (int l = 0; l < 4; l++) {
-            integrate_floe(d, i + l, &a[l], b);
-            floe_water(d, i + l);
-            floe_post(d, i + l, &a[l], b, c);
-        }
-        return;
-    }
-    const double dts = d->dt;
-    const v4d dt = bc4(dts), half = bc4(0.5);
-    enum { SA = (int)(sizeof(dem_floe_acc) / sizeof(double)), SK = 3 * DEM_F_NKIND, SG = DEM_GEO_STRIDE };
-    const double *fk = &d->fk[(size_t)i * DEM_F_NKIND].x; /* (a[l].fk is the floe's entry of d->fk) */
+    const v4d dt = bc4(d->dt), half = bc4(0.5);
     double *G = &d->geo[i].x.x;
-    /* 1. translation (exact in every lane): fe .. ft.y of the 4
-     * accumulators by two 4 x 4 transposes, ft.z and ff by gathers */
-    v4d pd, pt, pf; /* fd.vm, ft.vm, ff.vm */
-    v4d3 vm;
-    {
-        v4d E[8];
-        for (int k = 0; k < 2; k++)
-            ld44(&a[0].fe.x + 4 * k, &a[1].fe.x + 4 * k, &a[2].fe.x + 4 * k, &a[3].fe.x + 4 * k, &E[4 * k]);
-        const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], gat4(&a[0].ft.z, SA)};
-        const v4d3 ff = {gat4(&a[0].ff.x, SA), gat4(&a[0].ff.y, SA), gat4(&a[0].ff.z, SA)};
-        const v4d3 fg = {gat4(fk + 3 * DEM_F_GRAVITY, SK), gat4(fk + 3 * DEM_F_GRAVITY + 1, SK),
-                         gat4(fk + 3 * DEM_F_GRAVITY + 2, SK)};
-        const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
-        const v4d3 v0 = ld43(&d->v[i]);
-        const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
-        vm = scale43(add43(v0, v1), half);
-        pd = dot43(fd, vm);
-        pt = dot43(ft, vm);
-        pf = dot43(ff, vm);
-        const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
-        st43(&d->v[i], v1);
-        st43(&d->x[i], x1);
-        /* the pair loop's record: x (its 4th double, n.x, is written below) */
-        st44(G, SG, x1.x, x1.y, x1.z, x1.x);
-        /* list age (moved_block tests it, from its copy of x_build, when it
-         * runs: c->xcheck) and checks (x - x is 0 for finite x, NaN else) */
-        if (__builtin_expect(c->xcheck, 0)) {
-            const v4d3 xb = ld43(&d->xbuild[i]);
-            const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
-            const v4d r2 = dx * dx + dy * dy + dz * dz;
-            b->rebuild |= m4_any(r2 > bc4(c->skin2));
-        }
-        const v4d fin = (x1.x - x1.x) + (x1.y - x1.y) + (x1.z - x1.z);
-        const v4d ov = gat4(&a[0].ovl, SA);
-        const int bad = m4_bits((ov > bc4(c->lim)) | (fin != fin)); /* (fin != fin: NaN) */
-        if (__builtin_expect(bad != 0, 0) && b->fail < 0) {
-            const int l = __builtin_ctz((unsigned)bad);
-            b->fail = i + l;
-            b->fail_ovl = ov[l];
-            b->fail_disp = 0;
-        }
-        /* the sections' drag: the floes with one, in order */
-        const v4d fx = gat4(fk + 3 * DEM_F_DRAG, SK);
-        const unsigned mdr = (unsigned)m4_bits(fx != bc4(0.0)); /* (NaN too, as floe_post) */
-        if (mdr) {
-            const int s0 = c->nsec > 0 ? 0 : c->nsec - 1; /* (as floe_post's clamp) */
-            int sec[4] = {s0, s0, s0, s0};
-            if (c->nsec > 1) {
-                const v4d s = v4_floor((x1.x - bc4(c->sx0)) / bc4(c->sdx) + half);
-                /* as (int): out of range INT_MIN, then 0 */
-                const dem_i4 si = i4_clamp(i4_cvtt(s), 0, c->nsec - 1);
-                memcpy(sec, &si, sizeof sec);
-            }
-            int *dsec = &d->drag_sec[(size_t)(i - i % DEM_BLOCK)];
-            double *dxs = &d->drag_x[(size_t)(i - i % DEM_BLOCK)];
-            if (__builtin_expect(mdr == 15, 1)) { /* (the usual case: the four in order, one store each) */
-                const int m0 = b->ndrag;
-                memcpy(&dsec[m0], sec, sizeof sec);
-                v4_store(&dxs[m0], fx);
-                b->ndrag = m0 + 4;
-            } else
-                for (unsigned m = mdr; m; m &= m - 1) {
-                    const int l = __builtin_ctz(m);
-                    dsec[b->ndrag] = sec[l];
-                    dxs[b->ndrag++] = fx[l];
-                }
-        }
-        if (c->piers)
-            for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+    const double *fk = &d->fk[(size_t)i * DEM_F_NKIND].x; /* (a[l].fk is the floe's entry of d->fk) */
+    v4d E[8];
+    for (int k = 0; k < 2; k++)
+        ld44(&a[0].fe.x + 4 * k, &a[1].fe.x + 4 * k, &a[2].fe.x + 4 * k, &a[3].fe.x + 4 * k, &E[4 * k]);
+    const v4d3 fe = {E[0], E[1], E[2]}, fd = {E[3], E[4], E[5]}, ft = {E[6], E[7], gat4(&a[0].ft.z, I4_SA)};
+    const v4d3 ff = {gat4(&a[0].ff.x, I4_SA), gat4(&a[0].ff.y, I4_SA), gat4(&a[0].ff.z, I4_SA)};
+    const v4d3 fg = {gat4(fk + 3 * DEM_F_GRAVITY, I4_SK), gat4(fk + 3 * DEM_F_GRAVITY + 1, I4_SK),
+                     gat4(fk + 3 * DEM_F_GRAVITY + 2, I4_SK)};
+    const v4d3 f = add43(add43(add43(fe, fd), add43(ft, ff)), fg);
+    const v4d3 v0 = ld43(&d->v[i]);
+    const v4d3 v1 = axpy43(v0, dt * ld4(&d->inv_m[i]), f);
+    const v4d3 vm = scale43(add43(v0, v1), half);
+    pw[0] = dot43(fd, vm);
+    pw[1] = dot43(ft, vm);
+    pw[2] = dot43(ff, vm);
+    *vmp = vm;
+    const v4d3 x1 = axpy43(ld43(&d->x[i]), dt, v1);
+    st43(&d->v[i], v1);
+    st43(&d->x[i], x1);
+    /* the pair loop's record: x (its 4th double, n.x, is written below) */
+    st44(G, I4_SG, x1.x, x1.y, x1.z, x1.x);
+    /* list age (moved_block tests it, from its copy of x_build, when it
+     * runs: c->xcheck) and checks (x - x is 0 for finite x, NaN else) */
+    if (__builtin_expect(c->xcheck, 0)) {
+        const v4d3 xb = ld43(&d->xbuild[i]);
+        const v4d dx = x1.x - xb.x, dy = x1.y - xb.y, dz = x1.z - xb.z;
+        const v4d r2 = dx * dx + dy * dy + dz * dz;
+        b->rebuild |= m4_any(r2 > bc4(c->skin2));
     }
-    /* 2. rotation: te .. tt by two transposes (te.x from a gather) */
-    {
-        const v4d one = bc4(1.0), two = bc4(2.0);
-        v4d E[8]; /* doubles 12 .. 19: td, tt, (ff.x, ff.y) */
-        ld44(&a[0].fe.x + 12, &a[1].fe.x + 12, &a[2].fe.x + 12, &a[3].fe.x + 12, &E[0]);
-        const v4d3 td = {E[0], E[1], E[2]}, tt = {E[3], gat4(&a[0].tt.y, SA), gat4(&a[0].tt.z, SA)};
-        const v4d3 te = {gat4(&a[0].te.x, SA), gat4(&a[0].te.y, SA), gat4(&a[0].te.z, SA)};
-        const v4d3 tf = ld43(&d->tf[i]);
-        const v4d3 tq = add43(add43(te, td), add43(tt, tf));
-        const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
-        const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
-        const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
-        const v4d3 w0 = ld43(&d->wb[i]);
-        const v4d dtI1 = dt / I1, hdtI1 = half * dtI1;
-        const v4d w1z = w0.z + dt / I3 * tb.z, wmz = half * (w0.z + w1z);
-        const v4d h = hdtI1 * (I3 - I1) * wmz, hc = h / (one + h * h);
-        const v4d px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
-        const v4d e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
-        const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
-        const v4d3 wmb = {px + e_x, py + e_y, wmz};
-        const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
-        const v4d wd = dt * (pd + dot43(td, wmw));
-        const v4d wt = dt * (pt + dot43(tt, wmw));
-        const v4d wf = dt * (pf + dot43(tf, wmw));
-        /* q4_exp_half(w1 dt), its series branch */
-        const v4d3 hv = scale43(w1, dt);
-        const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
-        { /* the step's reach of each floe's farthest point (floe_post's) */
-            const v4d3 v1 = ld43(&d->v[i]);
-            const v4d reach = v4_sqrt(dot43(v1, v1)) * dt + v4_sqrt(a2) * ld4(&d->rout[i]);
-            const int far = m4_bits(reach > bc4(c->reach));
-            if (__builtin_expect(far != 0, 0) && b->fail < 0) {
-                const int l = __builtin_ctz((unsigned)far);
-                b->fail = i + l;
-                b->fail_ovl = 0;
-                b->fail_disp = reach[l];
-            }
+    const v4d fin = (x1.x - x1.x) + (x1.y - x1.y) + (x1.z - x1.z);
+    const v4d ov = gat4(&a[0].ovl, I4_SA);
+    const int bad = m4_bits((ov > bc4(c->lim)) | (fin != fin)); /* (fin != fin: NaN) */
+    if (__builtin_expect(bad != 0, 0) && b->fail < 0) {
+        const int l = __builtin_ctz((unsigned)bad);
+        b->fail = i + l;
+        b->fail_ovl = ov[l];
+        b->fail_disp = 0;
+    }
+    /* the sections' drag: the floes with one, in order */
+    const v4d fx = gat4(fk + 3 * DEM_F_DRAG, I4_SK);
+    const unsigned mdr = (unsigned)m4_bits(fx != bc4(0.0)); /* (NaN too, as floe_post) */
+    if (mdr) {
+        const int s0 = c->nsec > 0 ? 0 : c->nsec - 1; /* (as floe_post's clamp) */
+        int sec[4] = {s0, s0, s0, s0};
+        if (c->nsec > 1) {
+            const v4d s = v4_floor((x1.x - bc4(c->sx0)) / bc4(c->sdx) + half);
+            /* as (int): out of range INT_MIN, then 0 */
+            const dem_i4 si = i4_clamp(i4_cvtt(s), 0, c->nsec - 1);
+            memcpy(sec, &si, sizeof sec);
         }
-        v4d sn = bc4(1.0 / 362880.0);
-        sn = bc4(-1.0 / 5040.0) + x2 * sn;
-        sn = bc4(1.0 / 120.0) + x2 * sn;
-        sn = bc4(-1.0 / 6.0) + x2 * sn;
-        const v4d sh = half + half * (x2 * sn);
-        v4d cs = bc4(1.0 / 40320.0);
-        cs = bc4(-1.0 / 720.0) + x2 * cs;
-        cs = bc4(1.0 / 24.0) + x2 * cs;
-        cs = bc4(-0.5) + x2 * cs;
-        const v4d bw = one + x2 * cs, bx = hv.x * sh, by = hv.y * sh, bz = hv.z * sh;
-        /* q4_mul(q, exp), then q4_renormalize's short branch */
-        v4d Q[4];
-        {
-            const double *qp = &d->q[i].w;
-            ld44(qp, qp + 4, qp + 8, qp + 12, Q);
-        }
-        const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
-        const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
-        const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
-        const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one;
-        /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN) */
-        const int okm = m4_bits((a2 < bc4(0.01)) & (DEM_ABS4(en) < bc4(1e-8)));
-        const v4d fn = one - half * en;
-        const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
-        /* q4_axes and refresh_axes */
-        const v4d x2q = x + x, y2q = y + y, z2q = z + z;
-        const v4d xx = x * x2q, yy = y * y2q, zz = z * z2q, xy = x * y2q, xz = x * z2q, yz = y * z2q;
-        const v4d wx = w * x2q, wy = w * y2q, wz = w * z2q;
-        const v4d3 ex = {one - (yy + zz), xy + wz, xz - wy};
-        const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
-        const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
-        const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
-        if (__builtin_expect(okm == 15, 1)) { /* (the usual case) */
-            W[0] += wd;
-            W[1] += wt;
-            W[2] += wf;
-            st43(&d->wb[i], w1);
-            st43(&d->ex[i], ex);
-            st43(&d->ey[i], ey);
-            st43(&d->ez[i], ez);
-            st43(&d->ww[i], ww);
-            st44(&d->q[i].w, 4, w, x, y, z);
-            /* the pair loop's record: n (and r1 again, its 4th double) */
-            st44(G + 3, SG, ez.x, ez.y, ez.z, gat4(&d->geo[i].r1, SG));
+        int *dsec = &d->drag_sec[(size_t)(i - i % DEM_BLOCK)];
+        double *dxs = &d->drag_x[(size_t)(i - i % DEM_BLOCK)];
+        if (__builtin_expect(mdr == 15, 1)) { /* (the usual case: the four in order, one store each) */
+            const int m0 = b->ndrag;
+            memcpy(&dsec[m0], sec, sizeof sec);
+            v4_store(&dxs[m0], fx);
+            b->ndrag = m0 + 4;
         } else
-            for (int l = 0; l < 4; l++) {
-                const int k = i + l;
-                if (okm >> l & 1) {
-                    b->w_damp += wd[l];
-                    b->w_tan += wt[l];
-                    b->w_fluid += wf[l];
-                    d->wb[k] = lane3(w1, l);
-                    d->q[k] = q4(w[l], x[l], y[l], z[l]);
-                    const ij_vec3 ezl = lane3(ez, l);
-                    d->ex[k] = lane3(ex, l);
-                    d->ey[k] = lane3(ey, l);
-                    d->ez[k] = ezl;
-                    d->ww[k] = lane3(ww, l);
-                    d->geo[k].n = ezl;
-                } else
-                    rotate_floe(d, k, &a[l], b, lane3(vm, l));
+            for (unsigned m = mdr; m; m &= m - 1) {
+                const int l = __builtin_ctz(m);
+                dsec[b->ndrag] = sec[l];
+                dxs[b->ndrag++] = fx[l];
             }
     }
-    /* 3. floe_water: the water at the new centres, rel and c2r2; uniform
-     * water (d->water_uniform): dem_water_at's values are section 0's for
-     * every x (d->water0), which every floe's d->wat holds already (the
-     * refresh of dem_step after any change of the flow or the floes,
-     * water_stale, wrote them, and nothing changes them in between): not
-     * stored again, and gather_floe reads water0 */
+    if (c->piers)
+        for (int s = 0; s < 4 * DEM_NPSLOT; s++) b->pier |= d->pslot_k[(size_t)i * DEM_NPSLOT + s] >= 0;
+}
+
+/* 2. the rotation: te .. tt by two transposes (te.x from a gather), the
+ * implicit midpoint of rotate_floe lane-wise, q4_exp_half's series and
+ * q4_renormalize's short branch; the works into W; a lane out of those
+ * branches by rotate_floe */
+static inline __attribute__((always_inline)) void rotate4(dem *d, int i, const dem_floe_acc *a, dem_block *b,
+                                                          const pass_ctx *c, v4d W[3], v4d3 vm, const v4d pw[3])
+{
+    const v4d dt = bc4(d->dt), half = bc4(0.5);
+    double *G = &d->geo[i].x.x;
+    const v4d one = bc4(1.0), two = bc4(2.0);
+    v4d E[8]; /* doubles 12 .. 19: td, tt, (ff.x, ff.y) */
+    ld44(&a[0].fe.x + 12, &a[1].fe.x + 12, &a[2].fe.x + 12, &a[3].fe.x + 12, &E[0]);
+    const v4d3 td = {E[0], E[1], E[2]}, tt = {E[3], gat4(&a[0].tt.y, I4_SA), gat4(&a[0].tt.z, I4_SA)};
+    const v4d3 te = {gat4(&a[0].te.x, I4_SA), gat4(&a[0].te.y, I4_SA), gat4(&a[0].te.z, I4_SA)};
+    const v4d3 tf = ld43(&d->tf[i]);
+    const v4d3 tq = add43(add43(te, td), add43(tt, tf));
+    const v4d3 ax = ld43(&d->ex[i]), ay = ld43(&d->ey[i]), az = ld43(&d->ez[i]);
+    const v4d3 tb = {dot43(ax, tq), dot43(ay, tq), dot43(az, tq)};
+    const v4d I1 = ld4(&d->i1[i]), I3 = ld4(&d->i3[i]);
+    const v4d3 w0 = ld43(&d->wb[i]);
+    const v4d dtI1 = dt / I1, hdtI1 = half * dtI1;
+    const v4d w1z = w0.z + dt / I3 * tb.z, wmz = half * (w0.z + w1z);
+    const v4d h = hdtI1 * (I3 - I1) * wmz, hc = h / (one + h * h);
+    const v4d px = w0.x + hdtI1 * tb.x, py = w0.y + hdtI1 * tb.y;
+    const v4d e_x = -hc * (py + h * px), e_y = hc * (px - h * py);
+    const v4d3 w1 = {w0.x + (dtI1 * tb.x + two * e_x), w0.y + (dtI1 * tb.y + two * e_y), w1z};
+    const v4d3 wmb = {px + e_x, py + e_y, wmz};
+    const v4d3 wmw = axpy43(axpy43(scale43(ax, wmb.x), wmb.y, ay), wmb.z, az);
+    const v4d wd = dt * (pw[0] + dot43(td, wmw));
+    const v4d wt = dt * (pw[1] + dot43(tt, wmw));
+    const v4d wf = dt * (pw[2] + dot43(tf, wmw));
+    /* q4_exp_half(w1 dt), its series branch */
+    const v4d3 hv = scale43(w1, dt);
+    const v4d a2 = dot43(hv, hv), x2 = bc4(0.25) * a2;
+    { /* the step's reach of each floe's farthest point (floe_post's) */
+        const v4d3 v1 = ld43(&d->v[i]);
+        const v4d reach = v4_sqrt(dot43(v1, v1)) * dt + v4_sqrt(a2) * ld4(&d->rout[i]);
+        const int far = m4_bits(reach > bc4(c->reach));
+        if (__builtin_expect(far != 0, 0) && b->fail < 0) {
+            const int l = __builtin_ctz((unsigned)far);
+            b->fail = i + l;
+            b->fail_ovl = 0;
+            b->fail_disp = reach[l];
+        }
+    }
+    v4d sn = bc4(1.0 / 362880.0);
+    sn = bc4(-1.0 / 5040.0) + x2 * sn;
+    sn = bc4(1.0 / 120.0) + x2 * sn;
+    sn = bc4(-1.0 / 6.0) + x2 * sn;
+    const v4d sh = half + half * (x2 * sn);
+    v4d cs = bc4(1.0 / 40320.0);
+    cs = bc4(-1.0 / 720.0) + x2 * cs;
+    cs = bc4(1.0 / 24.0) + x2 * cs;
+    cs = bc4(-0.5) + x2 * cs;
+    const v4d bw = one + x2 * cs, bx = hv.x * sh, by = hv.y * sh, bz = hv.z * sh;
+    /* q4_mul(q, exp), then q4_renormalize's short branch */
+    v4d Q[4];
+    {
+        const double *qp = &d->q[i].w;
+        ld44(qp, qp + 4, qp + 8, qp + 12, Q);
+    }
+    const v4d qw = Q[0], qx = Q[1], qy = Q[2], qz = Q[3];
+    const v4d mw = qw * bw - qx * bx - qy * by - qz * bz, mx = qw * bx + qx * bw + qy * bz - qz * by;
+    const v4d my = qw * by - qx * bz + qy * bw + qz * bx, mz = qw * bz + qx * by - qy * bx + qz * bw;
+    const v4d en = (mw * mw + mx * mx + my * my + mz * mz) - one;
+    /* all four lanes: a2 < 0.01, |en| < 1e-8 (ordered compares: false for NaN) */
+    const int okm = m4_bits((a2 < bc4(0.01)) & (DEM_ABS4(en) < bc4(1e-8)));
+    const v4d fn = one - half * en;
+    const v4d w = mw * fn, x = mx * fn, y = my * fn, z = mz * fn;
+    /* q4_axes and refresh_axes */
+    const v4d x2q = x + x, y2q = y + y, z2q = z + z;
+    const v4d xx = x * x2q, yy = y * y2q, zz = z * z2q, xy = x * y2q, xz = x * z2q, yz = y * z2q;
+    const v4d wx = w * x2q, wy = w * y2q, wz = w * z2q;
+    const v4d3 ex = {one - (yy + zz), xy + wz, xz - wy};
+    const v4d3 ey = {xy - wz, one - (xx + zz), yz + wx};
+    const v4d3 ez = {xz + wy, yz - wx, one - (xx + yy)};
+    const v4d3 ww = axpy43(axpy43(scale43(ex, w1.x), w1.y, ey), w1.z, ez);
+    if (__builtin_expect(okm == 15, 1)) { /* (the usual case) */
+        W[0] += wd;
+        W[1] += wt;
+        W[2] += wf;
+        st43(&d->wb[i], w1);
+        st43(&d->ex[i], ex);
+        st43(&d->ey[i], ey);
+        st43(&d->ez[i], ez);
+        st43(&d->ww[i], ww);
+        st44(&d->q[i].w, 4, w, x, y, z);
+        /* the pair loop's record: n (and r1 again, its 4th double) */
+        st44(G + 3, I4_SG, ez.x, ez.y, ez.z, gat4(&d->geo[i].r1, I4_SG));
+    } else
+        for (int l = 0; l < 4; l++) {
+            const int k = i + l;
+            if (okm >> l & 1) {
+                b->w_damp += wd[l];
+                b->w_tan += wt[l];
+                b->w_fluid += wf[l];
+                d->wb[k] = lane3(w1, l);
+                d->q[k] = q4(w[l], x[l], y[l], z[l]);
+                const ij_vec3 ezl = lane3(ez, l);
+                d->ex[k] = lane3(ex, l);
+                d->ey[k] = lane3(ey, l);
+                d->ez[k] = ezl;
+                d->ww[k] = lane3(ww, l);
+                d->geo[k].n = ezl;
+            } else
+                rotate_floe(d, k, &a[l], b, lane3(vm, l));
+        }
+}
+
+/* 3. floe_water: the water at the new centres, rel and c2r2; uniform
+ * water (d->water_uniform): dem_water_at's values are section 0's for
+ * every x (d->water0), which every floe's d->wat holds already (the
+ * refresh of dem_step after any change of the flow or the floes,
+ * water_stale, wrote them, and nothing changes them in between): not
+ * stored again, and gather_floe reads water0 */
+static inline __attribute__((always_inline)) void water4(dem *d, int i)
+{
     _Static_assert(sizeof(dem_water) == 5 * sizeof(double) && offsetof(dem_water, U) == sizeof(double) &&
                        offsetof(dem_water, vp) == 2 * sizeof(double) && offsetof(dem_water, S) == 3 * sizeof(double),
                    "dem_water: H, U, vp, S, sh as 5 consecutive doubles (gather stride 5)");
@@ -515,8 +515,29 @@ static inline __attribute__((always_inline)) void integrate4(dem *d, int i, cons
         const v4d relm2 = rx * rx + v1.y * v1.y + v1.z * v1.z;
         const v4d sc2 = bc4(d->shadow_cos * d->shadow_cos);
         const v4d c2r2 = v4_sel(relm2 > bc4(1e-18), sc2 * relm2, bc4(INFINITY));
-        st44(&d->geo[i].rel.x, SG, rx, v1.y, v1.z, c2r2);
+        st44(&d->geo[i].rel.x, I4_SG, rx, v1.y, v1.z, c2r2);
     }
+}
+
+static inline __attribute__((always_inline)) void integrate4(dem *d, int i, const dem_floe_acc *a, dem_block *b,
+                                                           const pass_ctx *c, v4d W[3])
+{
+    uint32_t held4;
+    memcpy(&held4, &d->held[i], sizeof held4);
+    if (__builtin_expect(held4 != 0, 0)) {
+        for (int l = 0; l < 4; l++) {
+            integrate_floe(d, i + l, &a[l], b);
+            floe_water(d, i + l);
+            floe_post(d, i + l, &a[l], b, c);
+        }
+        return;
+    }
+    v4d3 vm;
+    v4d pw[3]; /* fd.vm, ft.vm, ff.vm */
+    translate4(d, i, a, b, c, &vm, pw);
+    rotate4(d, i, a, b, c, W, vm, pw);
+    water4(d, i);
+
 }
 
 /* What a pass over a block needs, xcheck: integrate4 tests the list age */
