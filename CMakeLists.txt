@@ -12,11 +12,14 @@ option(ICEJAM_FUZZ "Build the libFuzzer targets and their bounded runs (clang)" 
 option(ICEJAM_WERROR "Treat warnings as errors" OFF)
 option(ICEJAM_VALIDATE "Runtime assertions in the numerics (docs/verification.md, \"Validate build\")" OFF)
 # Instruction set: "auto" uses x86-64-v3 (AVX2, BMI2) when the build machine
-# has it, "x86-64-v3" forces it, "baseline" keeps plain x86-64. With
-# -ffp-contract=off no FMA is formed: the DEM's pair kernels give the same
-# bits either way (dem_pairs_lanes), the whole DEM step differs by round-off
-# (docs/bench-dem.md); the wider instructions make the DEM ~14 % cheaper. A
-# binary built with v3 does not run on an older CPU.
+# has it, "x86-64-v3" forces it, "baseline" keeps plain x86-64. v3 comes
+# with -mno-fma: -ffp-contract=off keeps GCC from fusing a multiply and an
+# add, but GCC 12's SLP vectorizer still forms vfmaddsub/vfmsubadd from
+# them (it did in q4_axes inlined into add_floe_raw); without FMA
+# instructions the DEM gives the same bits in both builds (dem_samebits,
+# launch/same_bits.sh); the wider instructions make it about twice as fast
+# as the baseline build (docs/bench-dem.md). A binary built with v3 does
+# not run on an older CPU.
 set(ICEJAM_ARCH "auto" CACHE STRING "auto | x86-64-v3 | baseline")
 
 set(CMAKE_C_STANDARD 11)
@@ -89,11 +92,11 @@ if(ICEJAM_ARCH STREQUAL "auto")
       ICEJAM_HOST_X86_64_V3)
     unset(CMAKE_REQUIRED_QUIET)
     if(ICEJAM_HOST_X86_64_V3)
-      target_compile_options(icejam_options INTERFACE -march=x86-64-v3)
+      target_compile_options(icejam_options INTERFACE -march=x86-64-v3 -mno-fma)
     endif()
   endif()
 elseif(ICEJAM_ARCH STREQUAL "x86-64-v3")
-  target_compile_options(icejam_options INTERFACE -march=x86-64-v3)
+  target_compile_options(icejam_options INTERFACE -march=x86-64-v3 -mno-fma)
 elseif(NOT ICEJAM_ARCH STREQUAL "baseline")
   message(FATAL_ERROR "ICEJAM_ARCH must be auto, x86-64-v3 or baseline (got '${ICEJAM_ARCH}')")
 endif()
