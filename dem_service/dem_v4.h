@@ -18,7 +18,7 @@
  *               a cross product), v4_hsum, v4_pos
  *   masks:      v4_nge, v4_ngt, m4_bits, m4_any, m4_first, DEM_M4B
  *   memory:     v4_load, v4_store, v4_load3 (3 doubles, lane 3 zero),
- *               v4_store3, v4_store2, dem_copy32, dem_copy16
+ *               v4_store3, v4_store2, v4_store2hi, dem_copy32, dem_copy16
  *   gathers:    v4_gather (base[idx[l]]), i4_load, i4_fill (lanes
  *               outside a mask to its first lane)
  *   transposes: v4_tr4 (4x4), v4_cols2 (doubles 0, 1 of four records),
