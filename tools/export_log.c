@@ -256,8 +256,11 @@ int setup(run_info *r, double output_interval)
     r->nrows = r->nsteps / r->stride + 1;
     /* The hello's counts size every table: bound them by what a log of this
      * size can hold (the states of a row take at least 8 bytes a section),
-     * so a crafted hello cannot make the exporter allocate gigabytes. */
-    double table_bytes = ((double)r->nrows * (r->n + 10) * 8 * 24) + 3.0 * r->nsteps;
+     * so a crafted hello cannot make the exporter allocate gigabytes or loop
+     * over them for minutes. Each window has its own entries: seen and due
+     * flags, window length and estimate, four hashes here and the
+     * iteration table's count and residual (tables_alloc): 64 bytes. */
+    double table_bytes = ((double)r->nrows * (r->n + 10) * 8 * 24) + 64.0 * r->nsteps;
     double limit = 256.0 * 1048576 + 64.0 * (double)r->file_bytes;
     if (r->nsteps < 0 || r->n < 1 || !(r->dt > 0) || table_bytes > limit) {
         ij_error("the log's hello claims %d windows of %g s and %d sections (%.3g MB of "

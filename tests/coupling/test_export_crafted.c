@@ -5,7 +5,8 @@
  * Logs written here, each with a valid hello of a 3-section, 10-window run:
  *   1. then a flow state whose section count is 0x20000001, a status with a
  *      negative string length, and an event header claiming 2 GB of data;
- *   2. a hello claiming 2e9 windows (the tables it would size: hundreds of GB);
+ *   2. a hello claiming 2e9 windows (the tables it would size: hundreds of GB),
+ *      and one claiming 2e7 windows but 3 output rows (its per-window entries);
  *   3. only a hello whose type-name array count is crafted (the half-decoded
  *      hello, which the exporter must not free as if whole);
  *   4. a whole run's log (hello, flow states 0..10, end) with one stage of
@@ -32,7 +33,7 @@
 static unsigned char buf[8192];
 static ij_auth_ctx sealer;
 
-static int encode_hello_n(int nsteps, int ntypes)
+static int encode_hello_n(int nsteps, int ntypes, double output_interval)
 {
     static char *tn[1] = {(char *)"icejam.x"};
     static int64_t fp[1] = {7};
@@ -46,7 +47,7 @@ static int encode_hello_n(int nsteps, int ntypes)
     h.scene_path = (char *)"crafted.yaml"; h.flow_model = (char *)"";
     h.scene_text = (char *)"name: crafted\n";
     h.dt_couple = 0.1;
-    h.output_interval = 0.1;
+    h.output_interval = output_interval;
     h.nsteps = nsteps;
     h.nsections = 3;
     h.chainage = h.z_bed = h.width = h.y_left = h.y_right = ch;
@@ -56,8 +57,8 @@ static int encode_hello_n(int nsteps, int ntypes)
     return icejam_hello_t_encode(buf, 0, sizeof buf, &h);
 }
 
-static int encode_hello(int nsteps) { return encode_hello_n(nsteps, 0); }
-static int encode_hello_types(int ntypes) { return encode_hello_n(10, ntypes); }
+static int encode_hello(int nsteps) { return encode_hello_n(nsteps, 0, 0.1); }
+static int encode_hello_types(int ntypes) { return encode_hello_n(10, ntypes, 0.1); }
 
 static void put(lcm_eventlog_t *log, const char *channel, const void *data, int len, int64_t k)
 {
@@ -158,6 +159,16 @@ int main(int argc, char **argv)
     lcm_eventlog_destroy(log);
     rc = run_export(exe, "crafted2.lcm", "crafted2.h5");
     printf("hello claiming 2e9 windows: icejam-export exit %d\n", rc);
+    IJ_CHECK(rc == 1);
+    /* 2b: 2e7 windows with one output row every 1e6 s: few table rows, but
+     * every window has its own flags, hashes and iteration entries (64
+     * bytes: 1.3 GB for a 1 kB log, and minutes of loops over them) */
+    log = lcm_eventlog_create("crafted2b.lcm", "w");
+    len = encode_hello_n(20000000, 0, 1e6);
+    put(log, IJ_CH_HELLO, buf, len, 0);
+    lcm_eventlog_destroy(log);
+    rc = run_export(exe, "crafted2b.lcm", "crafted2b.h5");
+    printf("hello claiming 2e7 windows and 3 rows: icejam-export exit %d\n", rc);
     IJ_CHECK(rc == 1);
 
     /* 3: the hello's ntypes, found where an encoding with one type first
